@@ -1,0 +1,62 @@
+cmake_minimum_required(VERSION 3.20)
+project(lunarsite VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Low-fuel lunar landing-site decision: reach, candidates, rover paths")
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+
+option(LUNARSITE_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(LUNARSITE_BUILD_APPS "Build the site_decider CLI" ON)
+option(LUNARSITE_BUILD_BENCH "Build the benchmarks in bench/" ON)
+option(LUNARSITE_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+include(LunarsiteWarnings)
+include(GNUInstallDirs)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Ipopt REQUIRED)            # cmake/FindIpopt.cmake, through pkg-config
+find_package(CGAL REQUIRED)
+find_package(yaml-cpp REQUIRED)
+
+if(LUNARSITE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+add_subdirectory(src)
+if(LUNARSITE_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
+if(LUNARSITE_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+if(LUNARSITE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+# ---- install + exported package --------------------------------------------
+include(CMakePackageConfigHelpers)
+install(DIRECTORY include/lunarsite DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS lunarsite EXPORT lunarsiteTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT lunarsiteTargets NAMESPACE lunarsite::
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lunarsite)
+configure_package_config_file(cmake/lunarsiteConfig.cmake.in
+        ${CMAKE_CURRENT_BINARY_DIR}/lunarsiteConfig.cmake
+        INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lunarsite)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/lunarsiteConfigVersion.cmake
+        VERSION ${PROJECT_VERSION} COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/lunarsiteConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/lunarsiteConfigVersion.cmake
+              cmake/FindIpopt.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lunarsite)

@@ -1,0 +1,6 @@
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+add_executable(site_decider site_decider.cpp)
+target_link_libraries(site_decider PRIVATE lunarsite::lunarsite CLI11::CLI11 nlohmann_json::nlohmann_json)
+lunarsite_warnings(site_decider)
+install(TARGETS site_decider RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,19 @@
+configure_file(${PROJECT_SOURCE_DIR}/cmake/templates/version.hpp.in
+               ${PROJECT_BINARY_DIR}/include/lunarsite/version.hpp @ONLY)
+
+add_library(lunarsite STATIC
+  version.cpp
+)
+add_library(lunarsite::lunarsite ALIAS lunarsite)
+target_include_directories(lunarsite PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(lunarsite PUBLIC cxx_std_17)
+# Eigen appears in public headers; Ipopt, CGAL and yaml-cpp stay behind the .cpp files.
+target_link_libraries(lunarsite
+  PUBLIC Eigen3::Eigen
+  PRIVATE Ipopt::Ipopt CGAL::CGAL yaml-cpp)
+lunarsite_warnings(lunarsite)
+install(FILES ${PROJECT_BINARY_DIR}/include/lunarsite/version.hpp
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/lunarsite)

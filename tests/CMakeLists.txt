@@ -1,0 +1,17 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# lunarsite_test(NAME LABEL sources...): one GoogleTest executable, discovered by ctest.
+function(lunarsite_test name label)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE lunarsite::lunarsite GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+  lunarsite_warnings(${name})
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+lunarsite_test(test_version unit test_version.cpp)
+
+add_test(NAME consumer_project
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(consumer_project PROPERTIES LABELS integration)

@@ -3,8 +3,16 @@ configure_file(${PROJECT_SOURCE_DIR}/cmake/templates/version.hpp.in
 
 add_library(lunarsite STATIC
   version.cpp
+  path.cpp
+  decision.cpp
+  geometry/types.cpp
+  geometry/predicates.cpp
+  geometry/obstacle_set.cpp
+  graph/dijkstra.cpp
+  graph/visibility_graph.cpp
 )
 add_library(lunarsite::lunarsite ALIAS lunarsite)
+target_include_directories(lunarsite PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(lunarsite PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>

@@ -15,3 +15,4 @@ lunarsite_test(test_version unit test_version.cpp)
 add_test(NAME consumer_project
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(consumer_project PROPERTIES LABELS integration)
+lunarsite_test(test_paths_cases unit test_paths_cases.cpp)

@@ -1,0 +1,103 @@
+#pragma once
+/// @file decision.hpp
+/// Landing-site choice (the paper's Sections 2-3, corrected): candidates on the
+/// reachable circle, a single-source shortest-path search from the original site,
+/// and the candidate with the shortest rover path.
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "lunarsite/geometry/types.hpp"
+#include "lunarsite/path.hpp"
+
+namespace lunarsite {
+
+struct PlannerOptions {
+  /// Rover clearance c (km): obstacles are inflated by c (circles r + c; polygons by
+  /// their Minkowski sum with a disk of radius c). Candidates need c of clearance too.
+  double clearance = 0.0;
+  /// Search the contour near the best candidate for the exact minimizer of path length.
+  bool refine_site = true;
+  /// Size guard: a graph larger than this is refused with LimitExceeded.
+  std::size_t max_graph_nodes = 4'000'000;
+  std::size_t max_graph_edges = 40'000'000;
+};
+
+struct SiteQuery {
+  Vec2 lander;                     ///< surface point below the lander, km
+  Vec2 target;                     ///< original landing site, km
+  double radius = 0.0;             ///< reachable radius, km (> 0)
+  int candidates = 120;            ///< candidate k is at bearing 360 k / candidates degrees
+  std::vector<Obstacle> obstacles;
+  PlannerOptions options;
+};
+
+enum class CandidateStatus {
+  kReachable,       ///< free, and a path to the target exists
+  kInsideObstacle,  ///< inside or on the boundary of an obstacle (obstacle names it)
+  kUnreachable,     ///< free, but enclosed away from the target
+};
+
+struct Candidate {
+  int index = 0;
+  double bearing_deg = 0.0;
+  Vec2 position;
+  CandidateStatus status = CandidateStatus::kReachable;
+  std::optional<std::size_t> obstacle;  ///< input index of the obstacle it lies in
+  double path_length = 0.0;             ///< km; +inf unless reachable
+};
+
+enum class SiteOutcome {
+  kChosen,                ///< best is set
+  kTargetInsideObstacle,  ///< the target lies strictly inside an obstacle
+  kTargetEnclosed,        ///< obstacles enclose the target: no path leaves it
+  kNoFeasibleCandidate,   ///< every candidate lies on an obstacle
+  kNoReachableCandidate,  ///< free candidates exist, but none connects to the target
+};
+const char* to_string(SiteOutcome o);
+
+struct RefinedSite {
+  double bearing_deg = 0.0;
+  Vec2 position;
+  double path_length = 0.0;
+  Path path;  ///< from the refined site to the target
+};
+
+struct PlannerStats {
+  std::size_t obstacle_pieces = 0;  ///< basic obstacles after inflation
+  std::size_t graph_nodes = 0;
+  std::size_t graph_edges = 0;
+  std::size_t segment_tests = 0;
+  double tolerance_km = 0.0;
+  double prepare_seconds = 0.0;
+  double build_seconds = 0.0;
+  double search_seconds = 0.0;
+  double refine_seconds = 0.0;
+};
+
+struct SiteDecision {
+  SiteOutcome outcome = SiteOutcome::kChosen;
+  std::string reason;  ///< human-readable explanation of the outcome
+  std::vector<Candidate> candidates;
+  std::optional<int> best;  ///< index of the chosen candidate
+  Path best_path;           ///< from the chosen site to the target
+  std::optional<RefinedSite> refined;
+  std::optional<std::size_t> target_obstacle;  ///< for kTargetInsideObstacle
+  PlannerStats stats;
+};
+
+/// Candidate k of K on the circle of radius R about `lander`.
+Vec2 candidate_position(Vec2 lander, double radius, int k, int count);
+
+/// The shortest obstacle-free path from `from` to `to` (km), or nullopt when none exists
+/// (an end strictly inside an obstacle, or the two ends in different free regions).
+/// Uses options.clearance and the size guard; throws as decide_site does.
+std::optional<Path> shortest_path(const std::vector<Obstacle>& obstacles, Vec2 from, Vec2 to,
+                                  const PlannerOptions& options = {});
+
+/// Decides the site. Throws InvalidObstacle / InvalidParameter for malformed input and
+/// LimitExceeded when the graph would exceed the size guard; every other outcome is a value.
+SiteDecision decide_site(const SiteQuery& query);
+
+}  // namespace lunarsite

@@ -1,0 +1,248 @@
+// Hand-derived shortest paths among circles and polygons.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "lunarsite/decision.hpp"
+#include "lunarsite/errors.hpp"
+#include "path_check.hpp"
+
+using namespace lunarsite;
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+Polygon square(double x0, double y0, double x1, double y1) { return Polygon{{{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}}; }
+
+double len(const std::vector<Obstacle>& obs, Vec2 a, Vec2 b, PlannerOptions opt = {}) {
+  const auto p = shortest_path(obs, a, b, opt);
+  if (!p) return INFINITY;
+  expect_valid_path(*p, a, b, obs, 1e-9);
+  return p->length;
+}
+}  // namespace
+
+TEST(PathsCases, StraightWhenNothingInTheWay) {
+  EXPECT_NEAR(len({}, {0, 0}, {3, 4}), 5.0, 1e-12);
+  EXPECT_NEAR(len({Circle{{10, 10}, 1}}, {0, 0}, {3, 4}), 5.0, 1e-12);
+}
+
+TEST(PathsCases, AroundOneCircleTangentArcTangent) {
+  // d = 2, r = 1: tangent length sqrt(3) each side, the arc between the tangent points is pi/3.
+  const std::vector<Obstacle> obs{Circle{{0, 0}, 1}};
+  EXPECT_NEAR(len(obs, {-2, 0}, {2, 0}), 2 * std::sqrt(3.0) + kPi / 3, 1e-12);
+  const auto p = shortest_path(obs, {-2, 0}, {2, 0});
+  ASSERT_TRUE(p);
+  ASSERT_EQ(p->pieces.size(), 3u);
+  EXPECT_TRUE(std::holds_alternative<PathArc>(p->pieces[1]));
+  EXPECT_NEAR(std::get<PathArc>(p->pieces[1]).radius, 1.0, 0.0);
+}
+
+TEST(PathsCases, AroundASquare) {
+  const std::vector<Obstacle> obs{square(-1, -1, 1, 1)};
+  EXPECT_NEAR(len(obs, {-2, 0}, {2, 0}), 2 + 2 * std::sqrt(2.0), 1e-12);
+  // Either orientation of the polygon gives the same answer.
+  const std::vector<Obstacle> cw{Polygon{{{-1, -1}, {-1, 1}, {1, 1}, {1, -1}}}};
+  EXPECT_NEAR(len(cw, {-2, 0}, {2, 0}), 2 + 2 * std::sqrt(2.0), 1e-12);
+}
+
+TEST(PathsCases, ThroughTheGapBetweenTwoCircles) {
+  const std::vector<Obstacle> obs{Circle{{0, 1.5}, 1}, Circle{{0, -1.5}, 1}};
+  EXPECT_NEAR(len(obs, {-3, 0}, {3, 0}), 6.0, 1e-12);
+}
+
+TEST(PathsCases, TouchingCirclesLetThePathThroughTheTouchPoint) {
+  const std::vector<Obstacle> obs{Circle{{0, 1}, 1}, Circle{{0, -1}, 1}};
+  EXPECT_NEAR(len(obs, {-3, 0}, {3, 0}), 6.0, 1e-12);
+}
+
+TEST(PathsCases, OverlappingCirclesPathAvoidsTheLens) {
+  const std::vector<Obstacle> obs{Circle{{-0.5, 0}, 1}, Circle{{0.5, 0}, 1}};
+  // Around the right disk: two tangents of sqrt(9.25 - 1) and the arc between the tangent points.
+  const double d = std::sqrt(9.25), alpha = std::acos(1 / d);
+  const double up = std::atan2(3.0, -0.5) - alpha;
+  const double expect = 2 * std::sqrt(8.25) + 2 * up;
+  EXPECT_NEAR(len(obs, {0, -3}, {0, 3}), expect, 1e-12);
+}
+
+TEST(PathsCases, NonConvexUShapedPolygon) {
+  const std::vector<Obstacle> obs{Polygon{{{0, 0}, {3, 0}, {3, 3}, {2, 3}, {2, 1}, {1, 1}, {1, 3}, {0, 3}}}};
+  // Out of the slot over an arm's top corner, down the outer side, to below.
+  const double expect = std::sqrt(1.25) + 1 + 3 + std::sqrt(1.5 * 1.5 + 1);
+  EXPECT_NEAR(len(obs, {1.5, 2}, {1.5, -1}), expect, 1e-12);
+  // A diagonal between two vertices of the same polygon that crosses its interior
+  // without properly crossing a side is blocked: (0,0) -> (2,1) runs inside.
+  EXPECT_GT(len(obs, {0, 0}, {2, 1}), std::sqrt(5.0) + 1e-6);
+  // Along the top, touching the boundary only.
+  EXPECT_NEAR(len(obs, {-1, 3}, {4, 3}), 5.0, 1e-12);
+}
+
+TEST(PathsCases, VerticalAndHorizontalSegments) {
+  const std::vector<Obstacle> obs{square(0, 0, 1, 1)};
+  EXPECT_NEAR(len(obs, {0.5, -1}, {0.5, 2}), 2 * std::sqrt(1.25) + 1, 1e-12);
+  EXPECT_NEAR(len(obs, {0, -1}, {0, 2}), 3.0, 1e-12);   // along the left side
+  EXPECT_NEAR(len(obs, {-1, 1}, {2, 1}), 3.0, 1e-12);   // along the top side
+  EXPECT_NEAR(len(obs, {-1, 0.5}, {2, 0.5}), 2 * std::sqrt(1.25) + 1, 1e-12);
+}
+
+TEST(PathsCases, CircleTangentToASquare) {
+  // The circle touches the square's top side at (0, 1): the line y = 1 grazes both.
+  const std::vector<Obstacle> obs{square(-1, -1, 1, 1), Circle{{0, 2}, 1}};
+  EXPECT_NEAR(len(obs, {-3, 1}, {3, 1}), 6.0, 1e-12);
+}
+
+TEST(PathsCases, CoincidentCirclesActAsOne) {
+  const std::vector<Obstacle> one{Circle{{0, 0}, 1}};
+  const std::vector<Obstacle> two{Circle{{0, 0}, 1}, Circle{{0, 0}, 1}};
+  EXPECT_NEAR(len(two, {-2, 0}, {2, 0.5}), len(one, {-2, 0}, {2, 0.5}), 1e-12);
+}
+
+TEST(PathsCases, ConcentricCircleInsideAnother) {
+  const std::vector<Obstacle> obs{Circle{{0, 0}, 1}, Circle{{0, 0}, 0.5}, Circle{{0.2, 0}, 0.3}};
+  EXPECT_NEAR(len(obs, {-2, 0}, {2, 0}), 2 * std::sqrt(3.0) + kPi / 3, 1e-12);
+}
+
+TEST(PathsCases, EndpointOnABoundaryIsFree) {
+  const std::vector<Obstacle> obs{Circle{{0, 0}, 1}};
+  EXPECT_NEAR(len(obs, {-1, 0}, {-3, 0}), 2.0, 1e-12);
+  EXPECT_NEAR(len(obs, {-1, 0}, {1, 0}), kPi, 1e-12);  // half-way round
+  EXPECT_FALSE(shortest_path(obs, {0.5, 0}, {3, 0}));  // strictly inside
+}
+
+TEST(PathsCases, ClearanceInflatesCirclesAndPolygons) {
+  PlannerOptions opt;
+  opt.clearance = 0.5;
+  // Circle r = 0.5 with c = 0.5 behaves like r = 1.
+  EXPECT_NEAR(len({Circle{{0, 0}, 0.5}}, {-2, 0}, {2, 0}, opt), 2 * std::sqrt(3.0) + kPi / 3, 1e-12);
+  // A segment obstacle thickened: square side 2 with c = 0.5 rounds its corners.
+  // From (-3, 0) to (3, 0) around [-1,1]^2 inflated by 0.5: tangent to the corner disks.
+  const std::vector<Obstacle> sq{square(-1, -1, 1, 1)};
+  const double L = len(sq, {-3, 0}, {3, 0}, opt);
+  // Reference: the same region made of explicit pieces.
+  const std::vector<Obstacle> pieces{square(-1.5, -1, 1.5, 1), square(-1, -1.5, 1, 1.5), Circle{{-1, -1}, 0.5},
+                                     Circle{{1, -1}, 0.5}, Circle{{1, 1}, 0.5}, Circle{{-1, 1}, 0.5}};
+  EXPECT_NEAR(L, len(pieces, {-3, 0}, {3, 0}), 1e-12);
+  EXPECT_GT(L, 6.0);
+}
+
+TEST(PathsCases, InvalidObstaclesAreRefusedWithTheirIndex) {
+  auto idx = [](const std::vector<Obstacle>& o) {
+    try {
+      shortest_path(o, {0, 0}, {1, 1});
+    } catch (const InvalidObstacle& e) {
+      return static_cast<long>(e.index());
+    }
+    return -1L;
+  };
+  EXPECT_EQ(idx({Circle{{5, 5}, 1}, Circle{{0, 0}, 0}}), 1);
+  EXPECT_EQ(idx({Circle{{5, 5}, -1}}), 0);
+  EXPECT_EQ(idx({Polygon{{{0, 0}, {1, 0}}}}), 0);
+  EXPECT_EQ(idx({Circle{{5, 5}, 1}, Polygon{{{0, 0}, {1, 0}, {2, 0}}}}), 1);                  // zero area
+  EXPECT_EQ(idx({Polygon{{{0, 0}, {1, 0}, {0, 1}, {1, 1}}}}), 0);                             // bow tie
+  EXPECT_EQ(idx({Polygon{{{0, 0}, {1, 0}, {1, 0}, {0, 1}}}}), 0);                             // repeated
+  EXPECT_EQ(idx({Polygon{{{0, 0}, {1, 0}, {0, 1}, {0, 0}}}}), 0);                             // closing repeat
+  EXPECT_EQ(idx({Polygon{{{0, 0}, {NAN, 0}, {0, 1}}}}), 0);                                   // NaN
+  EXPECT_EQ(idx({Circle{{INFINITY, 0}, 1}}), 0);                                              // inf
+  EXPECT_EQ(idx({Polygon{{{0, 0}, {2, 0}, {1, 0}, {1, 1}}}}), 0);                             // folds back
+}
+
+TEST(Decision, EnclosedTargetIsATypedOutcome) {
+  SiteQuery q;
+  q.lander = {20, 0};
+  q.target = {0, 0};
+  q.radius = 5;
+  q.candidates = 24;
+  for (int k = 0; k < 12; ++k) q.obstacles.push_back(Circle{3.0 * unit(2 * kPi * k / 12), 1.2});
+  const SiteDecision d = decide_site(q);
+  EXPECT_EQ(d.outcome, SiteOutcome::kTargetEnclosed);
+  EXPECT_FALSE(d.best);
+  for (const auto& c : d.candidates) EXPECT_EQ(c.status, CandidateStatus::kUnreachable);
+}
+
+TEST(Decision, TargetInsideAnObstacle) {
+  SiteQuery q;
+  q.lander = {20, 0};
+  q.target = {0, 0};
+  q.radius = 5;
+  q.obstacles = {Circle{{10, 10}, 1}, Circle{{0, 0.5}, 1}};
+  const SiteDecision d = decide_site(q);
+  EXPECT_EQ(d.outcome, SiteOutcome::kTargetInsideObstacle);
+  ASSERT_TRUE(d.target_obstacle);
+  EXPECT_EQ(*d.target_obstacle, 1u);
+}
+
+TEST(Decision, TargetOnABoundaryIsFree) {
+  SiteQuery q;
+  q.lander = {20, 0};
+  q.target = {0, 0};
+  q.radius = 5;
+  q.candidates = 4;
+  q.obstacles = {Circle{{0, 1}, 1}};
+  const SiteDecision d = decide_site(q);
+  ASSERT_EQ(d.outcome, SiteOutcome::kChosen);
+  EXPECT_EQ(*d.best, 2);  // (15, 0)
+  EXPECT_NEAR(d.candidates[2].path_length, 15.0, 1e-12);
+}
+
+TEST(Decision, NoFeasibleCandidate) {
+  SiteQuery q;
+  q.lander = {20, 0};
+  q.target = {0, 0};
+  q.radius = 5;
+  q.candidates = 8;
+  q.obstacles = {Circle{{20, 0}, 6}};
+  const SiteDecision d = decide_site(q);
+  EXPECT_EQ(d.outcome, SiteOutcome::kNoFeasibleCandidate);
+  for (const auto& c : d.candidates) {
+    EXPECT_EQ(c.status, CandidateStatus::kInsideObstacle);
+    EXPECT_EQ(*c.obstacle, 0u);
+  }
+}
+
+TEST(Decision, CandidateOnABoundaryIsInfeasible) {
+  SiteQuery q;
+  q.lander = {20, 0};
+  q.target = {0, 0};
+  q.radius = 5;
+  q.candidates = 4;
+  q.obstacles = {Circle{{15, 1}, 1}, Polygon{{{20, 5}, {21, 5}, {21, 6}}}};  // touch candidates 2 and 1
+  const SiteDecision d = decide_site(q);
+  EXPECT_EQ(d.candidates[2].status, CandidateStatus::kInsideObstacle);
+  EXPECT_EQ(*d.candidates[2].obstacle, 0u);
+  EXPECT_EQ(d.candidates[1].status, CandidateStatus::kInsideObstacle);
+  EXPECT_EQ(*d.candidates[1].obstacle, 1u);
+  ASSERT_EQ(d.outcome, SiteOutcome::kChosen);
+}
+
+TEST(Decision, TiesGoToTheLowerIndex) {
+  SiteQuery q;
+  q.lander = {0, 0};
+  q.target = {0, 0};  // target at the centre: every candidate is at the same distance
+  q.radius = 5;
+  q.candidates = 12;
+  q.options.refine_site = false;
+  const SiteDecision d = decide_site(q);
+  ASSERT_EQ(d.outcome, SiteOutcome::kChosen);
+  EXPECT_EQ(*d.best, 0);
+}
+
+TEST(Decision, RefinedSiteIsTheExactMinimizerOnTheContour) {
+  // No obstacles: the nearest contour point to the target is on the lander-target line.
+  SiteQuery q;
+  q.lander = {0, 0};
+  q.target = {-68, 50};
+  q.radius = 11;
+  q.candidates = 120;
+  const SiteDecision d = decide_site(q);
+  ASSERT_EQ(d.outcome, SiteOutcome::kChosen);
+  ASSERT_TRUE(d.refined);
+  const double exact = std::hypot(68.0, 50.0) - 11.0;
+  EXPECT_NEAR(d.refined->path_length, exact, 1e-9);
+  EXPECT_NEAR(d.refined->bearing_deg, std::atan2(50.0, -68.0) * 180 / kPi, 1e-5);
+  EXPECT_LE(d.refined->path_length, d.candidates[static_cast<std::size_t>(*d.best)].path_length);
+  // With an obstacle in the way the refined site is still no worse than the best candidate
+  // and its path is valid.
+  q.obstacles = {Circle{{-40, 29}, 6}, Polygon{{{-20, 10}, {-15, 12}, {-18, 18}}}};
+  const SiteDecision e = decide_site(q);
+  ASSERT_TRUE(e.refined);
+  EXPECT_LE(e.refined->path_length, e.candidates[static_cast<std::size_t>(*e.best)].path_length + 1e-12);
+  expect_valid_path(e.refined->path, e.refined->position, q.target, q.obstacles, 1e-9);
+}

@@ -110,6 +110,7 @@ SiteDecision decide_site(const SiteQuery& q) {
       c.status = CandidateStatus::kInsideObstacle;
       c.obstacle = obs.piece(*hit).source;
     } else {
+      c.status = CandidateStatus::kUnreachable;  // until the search finds a path
       any_feasible = true;
       cand_node[static_cast<std::size_t>(k)] = static_cast<std::uint32_t>(points.size());
       points.push_back(c.position);
@@ -145,10 +146,8 @@ SiteDecision decide_site(const SiteQuery& q) {
   for (Candidate& c : out.candidates) {
     if (c.status == CandidateStatus::kInsideObstacle) continue;
     const double d = sp.distance[cand_node[static_cast<std::size_t>(c.index)]];
-    if (!std::isfinite(d)) {
-      c.status = CandidateStatus::kUnreachable;
-      continue;
-    }
+    if (!std::isfinite(d)) continue;
+    c.status = CandidateStatus::kReachable;
     c.path_length = d;
     if (d < best_len) best_len = d, out.best = c.index;
   }

@@ -16,3 +16,5 @@ add_test(NAME consumer_project
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(consumer_project PROPERTIES LABELS integration)
 lunarsite_test(test_paths_cases unit test_paths_cases.cpp)
+lunarsite_test(test_paths_random unit test_paths_random.cpp)
+lunarsite_test(test_predicates_graph unit test_predicates_graph.cpp)

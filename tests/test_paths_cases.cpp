@@ -167,6 +167,10 @@ TEST(Decision, TargetInsideAnObstacle) {
   EXPECT_EQ(d.outcome, SiteOutcome::kTargetInsideObstacle);
   ASSERT_TRUE(d.target_obstacle);
   EXPECT_EQ(*d.target_obstacle, 1u);
+  for (const auto& c : d.candidates) {
+    EXPECT_NE(c.status, CandidateStatus::kReachable);
+    EXPECT_FALSE(std::isfinite(c.path_length));
+  }
 }
 
 TEST(Decision, TargetOnABoundaryIsFree) {

@@ -73,8 +73,14 @@ void ObstacleSet::add_piece(Piece p) {
     for (const Piece& q : pieces_)
       if (q.is_circle && q.circle.center == p.circle.center && q.circle.radius == p.circle.radius) return;
     p.box = circle_box(p.circle);
+    p.bound_center = p.circle.center, p.bound_radius = p.circle.radius;
   } else {
     p.box = ring_box(p.ring);
+    p.bound_center = Vec2{0.5 * (p.box.x0 + p.box.x1), 0.5 * (p.box.y0 + p.box.y1)};
+    for (const Vec2& v : p.ring) p.bound_radius = std::max(p.bound_radius, distance(v, p.bound_center));
+    p.bound_radius *= 1.0 + 1e-12;
+    for (std::size_t k = 0, n = p.ring.size(); k < n && p.convex; ++k)
+      p.convex = orientation(p.ring[(k + n - 1) % n], p.ring[k], p.ring[(k + 1) % n]) >= 0;
   }
   pieces_.push_back(std::move(p));
 }
@@ -157,7 +163,10 @@ void ObstacleSet::visit_segment(Vec2 a, Vec2 b, QueryScratch& s, F&& f) const {
   auto col = [&](double x) { return std::clamp<long>(static_cast<long>(std::floor((x - gx0_) / cell_)), 0, nx_ - 1); };
   auto row = [&](double y) { return std::clamp<long>(static_cast<long>(std::floor((y - gy0_) / cell_)), 0, ny_ - 1); };
   const double dx = b.x - a.x, dy = b.y - a.y;
-  for (long cx = col(sb.x0); cx <= col(sb.x1); ++cx) {
+  // Walk from a towards b: blockers near the segment's start are found first.
+  const long c_first = col(a.x < b.x ? sb.x0 : sb.x1), c_last = col(a.x < b.x ? sb.x1 : sb.x0);
+  const long c_step = c_first <= c_last ? 1 : -1;
+  for (long cx = c_first;; cx += c_step) {
     const double cx0 = std::max(sb.x0, gx0_ + static_cast<double>(cx) * cell_);
     const double cx1 = std::min(sb.x1, gx0_ + static_cast<double>(cx + 1) * cell_);
     double ylo = sb.y0, yhi = sb.y1;
@@ -167,7 +176,9 @@ void ObstacleSet::visit_segment(Vec2 a, Vec2 b, QueryScratch& s, F&& f) const {
       ylo = std::min(y0, y1) - pad, yhi = std::max(y0, y1) + pad;
     }
     const Box strip{cx0 - pad, ylo, cx1 + pad, yhi};
-    for (long cy = row(ylo); cy <= row(yhi); ++cy) {
+    const long r_first = row(dy >= 0 ? ylo : yhi), r_last = row(dy >= 0 ? yhi : ylo);
+    const long r_step = r_first <= r_last ? 1 : -1;
+    for (long cy = r_first;; cy += r_step) {
       const std::size_t c = static_cast<std::size_t>(cy * nx_ + cx);
       for (std::uint32_t k = cell_start_[c]; k < cell_start_[c + 1]; ++k) {
         const std::uint32_t id = cell_items_[k];
@@ -177,7 +188,9 @@ void ObstacleSet::visit_segment(Vec2 a, Vec2 b, QueryScratch& s, F&& f) const {
           if (f(static_cast<std::size_t>(id))) return;
         }
       }
+      if (cy == r_last) break;
     }
+    if (cx == c_last) break;
   }
 }
 
@@ -197,6 +210,14 @@ bool ObstacleSet::piece_strictly_contains(const Piece& p, Vec2 q) const {
 
 bool ObstacleSet::piece_blocks_segment(const Piece& p, Vec2 a, Vec2 b) const {
   const double t = tol_.abs;
+  {  // quick rejection in doubles, with a wide margin: the bounding disk is clearly missed
+    const Vec2 ab = b - a;
+    const double L2 = dot(ab, ab);
+    const double u = L2 > 0 ? std::clamp(dot(p.bound_center - a, ab) / L2, 0.0, 1.0) : 0.0;
+    const Vec2 w = p.bound_center - (a + u * ab);
+    const double m = p.bound_radius * (1 + 1e-9) + 1e-9 * (std::abs(a.x) + std::abs(a.y) + std::abs(b.x) + std::abs(b.y)) + t;
+    if (dot(w, w) > m * m) return false;
+  }
   if (p.is_circle) {
     const double r = p.circle.radius - t;
     return r > 0 && compare_sq_dist_segment(p.circle.center, a, b, r * r) < 0;
@@ -217,18 +238,25 @@ bool ObstacleSet::piece_blocks_segment(const Piece& p, Vec2 a, Vec2 b) const {
     }
   };
   push(0.0), push(1.0);
-  const Box sb{std::min(a.x, b.x) - t, std::min(a.y, b.y) - t, std::max(a.x, b.x) + t, std::max(a.y, b.y) + t};
   const std::size_t n = p.ring.size();
+  // Orientation of every vertex against the segment's line, once. All strictly on one
+  // side: the segment cannot reach the polygon.
+  int o_buf[64];
+  std::vector<int> o_heap;
+  int* o = o_buf;
+  if (n > 64) o_heap.resize(n), o = o_heap.data();
+  int pos = 0, neg = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    o[i] = orientation(a, b, p.ring[i]);
+    pos += o[i] > 0, neg += o[i] < 0;
+  }
+  if (pos == static_cast<int>(n) || neg == static_cast<int>(n)) return false;
   const Vec2 ab = b - a;
   for (std::size_t i = 0; i < n; ++i) {
-    const Vec2 u = p.ring[i], v = p.ring[(i + 1) % n];
-    if (std::max(u.x, v.x) < sb.x0 || std::min(u.x, v.x) > sb.x1 || std::max(u.y, v.y) < sb.y0 ||
-        std::min(u.y, v.y) > sb.y1)
-      continue;
-    const int ou = orientation(a, b, u);
-    if (ou == 0 && dot_sign(u, a, b) < 0) push(dot(u - a, ab) / dot(ab, ab));  // vertex u on the open segment
-    const int ov = orientation(a, b, v);
-    if (ou * ov < 0) {
+    const std::size_t j = (i + 1) % n;
+    const Vec2 u = p.ring[i], v = p.ring[j];
+    if (o[i] == 0 && dot_sign(u, a, b) < 0) push(dot(u - a, ab) / dot(ab, ab));  // vertex u on the open segment
+    if (o[i] * o[j] < 0) {
       const int oa = orientation(u, v, a), ob = orientation(u, v, b);
       if (oa * ob < 0) {  // proper crossing of this side
         const Vec2 uv = v - u;
@@ -248,11 +276,15 @@ bool ObstacleSet::piece_blocks_segment(const Piece& p, Vec2 a, Vec2 b) const {
   return false;
 }
 
-bool ObstacleSet::segment_blocked(Vec2 a, Vec2 b, QueryScratch& s, long skip1, long skip2) const {
+bool ObstacleSet::segment_blocked(Vec2 a, Vec2 b, QueryScratch& s, long skip1, long skip2, long* hint) const {
+  if (hint && *hint >= 0 && *hint != skip1 && *hint != skip2 &&
+      piece_blocks_segment(pieces_[static_cast<std::size_t>(*hint)], a, b))
+    return true;
   bool blocked = false;
   visit_segment(a, b, s, [&](std::size_t id) {
     if (static_cast<long>(id) == skip1 || static_cast<long>(id) == skip2) return false;
     blocked = piece_blocks_segment(pieces_[id], a, b);
+    if (blocked && hint) *hint = static_cast<long>(id);
     return blocked;
   });
   return blocked;

@@ -21,6 +21,9 @@ struct Piece {
   Circle circle;                  // when is_circle
   std::vector<Vec2> ring;         // when !is_circle: counter-clockwise vertices
   Box box{0, 0, 0, 0};
+  Vec2 bound_center;              // a disk that contains the piece (quick rejection)
+  double bound_radius = 0.0;
+  bool convex = true;             // polygon with no reflex vertex (exact)
   std::size_t source = 0;         // index of the input obstacle it came from
 };
 
@@ -46,7 +49,10 @@ class ObstacleSet {
 
   /// True when the open segment (a, b) enters some piece's interior by more than the
   /// tolerance. Pieces `skip1` and `skip2` are ignored (the circles a tangent touches).
-  bool segment_blocked(Vec2 a, Vec2 b, QueryScratch& s, long skip1 = -1, long skip2 = -1) const;
+  /// `hint`, when given, names a piece to try first and receives the blocking piece: runs
+  /// of segments from one node tend to be blocked by the same obstacle.
+  bool segment_blocked(Vec2 a, Vec2 b, QueryScratch& s, long skip1 = -1, long skip2 = -1,
+                       long* hint = nullptr) const;
 
   /// A piece whose interior contains p by more than the tolerance, other than `skip`.
   std::optional<std::size_t> strictly_inside(Vec2 p, QueryScratch& s, long skip = -1) const;

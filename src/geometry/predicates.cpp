@@ -24,15 +24,23 @@ NT line_distance_expr(Vec2 p, Vec2 a, Vec2 b, double d2) {
 }
 }  // namespace
 
-int orientation(Vec2 a, Vec2 b, Vec2 c) { return sign_of(CGAL::orientation(cg(a), cg(b), cg(c))); }
+int orientation_exact(Vec2 a, Vec2 b, Vec2 c) { return sign_of(CGAL::orientation(cg(a), cg(b), cg(c))); }
 
-int dot_sign(Vec2 a, Vec2 b, Vec2 c) {
+int dot_sign_exact(Vec2 a, Vec2 b, Vec2 c) {
   // CGAL::angle(b, a, c) is the sign of dot(b - a, c - a): ACUTE > 0, RIGHT = 0, OBTUSE < 0.
   const CGAL::Angle an = CGAL::angle(cg(b), cg(a), cg(c));
   return an == CGAL::ACUTE ? 1 : (an == CGAL::RIGHT ? 0 : -1);
 }
 
 int compare_sq_dist(Vec2 p, Vec2 q, double d2) {
+  {  // filter: |error| of dx^2 + dy^2 - d2 is below 8 eps (dx^2 + dy^2 + |d2|)
+    const double dx = p.x - q.x, dy = p.y - q.y, s = dx * dx + dy * dy;
+    const double e = s - d2, err = 8 * 2.220446049250313e-16 * (s + std::abs(d2));
+    if (err > kFilterUnderflow) {
+      if (e > err) return 1;
+      if (-e > err) return -1;
+    }
+  }
   return cmp_of(CGAL::compare_squared_distance(cg(p), cg(q), d2));
 }
 
@@ -41,6 +49,18 @@ int compare_sq_dist_segment(Vec2 p, Vec2 a, Vec2 b, double d2) {
   if (dot_sign(a, b, p) <= 0) return compare_sq_dist(p, a, d2);  // closest point is a
   if (dot_sign(b, a, p) <= 0) return compare_sq_dist(p, b, d2);  // closest point is b
   // Closest point is interior: compare cross^2 / |b-a|^2 with d2.
+  {  // double filter with a generous forward error bound
+    constexpr double eps = 2.220446049250313e-16;
+    const double ux = b.x - a.x, uy = b.y - a.y, wx = p.x - a.x, wy = p.y - a.y;
+    const double S = std::abs(ux * wy) + std::abs(uy * wx), cr = ux * wy - uy * wx;
+    const double L2 = ux * ux + uy * uy, E = 8 * eps * S;
+    const double e = cr * cr - d2 * L2;
+    const double err = 2 * std::abs(cr) * E + E * E + 8 * eps * (cr * cr + std::abs(d2) * L2);
+    if (err > kFilterUnderflow) {
+      if (e > err) return 1;
+      if (-e > err) return -1;
+    }
+  }
   {
     CGAL::Protect_FPU_rounding<true> guard;
     const CGAL::Interval_nt<false> e = line_distance_expr<CGAL::Interval_nt<false>>(p, a, b, d2);

@@ -80,14 +80,21 @@ VisibilityGraph::VisibilityGraph(const geom::ObstacleSet& obs, const std::vector
   }
   check_limits();
 
+  // A segment that is tangent at a vertex of a convex polygon cannot enter that polygon
+  // (its line supports it), so the polygon need not be tested.
+  auto own_convex = [&](const Node& u) -> long {
+    return u.kind == Node::kVertex && obs.piece(static_cast<std::size_t>(u.piece)).convex ? u.piece : -1;
+  };
+
   // Point/vertex pairs: free segments tangent at both ends.
   for (std::size_t i = 0; i < pointlike_.size(); ++i) {
     const Node& u = nodes_[pointlike_[i]];
+    long hint = -1;
     for (std::size_t j = i + 1; j < pointlike_.size(); ++j) {
       const Node& w = nodes_[pointlike_[j]];
       if (!tangent_at_vertex(u, w.p) || !tangent_at_vertex(w, u.p)) continue;
       ++segment_tests_;
-      if (obs.segment_blocked(u.p, w.p, s)) continue;
+      if (obs.segment_blocked(u.p, w.p, s, own_convex(u), own_convex(w), &hint)) continue;
       const double len = distance(u.p, w.p);
       add_edge(pointlike_[i], pointlike_[j], len, kSeg);
       add_edge(pointlike_[j], pointlike_[i], len, kSeg);
@@ -97,6 +104,7 @@ VisibilityGraph::VisibilityGraph(const geom::ObstacleSet& obs, const std::vector
 
   // Point/vertex to circle tangents.
   for (std::uint32_t uid : pointlike_) {
+    long hint = -1;
     for (std::size_t ci : circles) {
       const Node u = nodes_[uid];
       const Circle& C = obs.piece(ci).circle;
@@ -110,9 +118,9 @@ VisibilityGraph::VisibilityGraph(const geom::ObstacleSet& obs, const std::vector
         const double ang = phi + sgn_a * alpha;
         const Vec2 T = C.center + r * unit(ang);
         if (!tangent_at_vertex(u, T)) continue;
-        if (obs.strictly_inside(T, s, static_cast<long>(ci))) continue;
         ++segment_tests_;
-        if (obs.segment_blocked(u.p, T, s, static_cast<long>(ci))) continue;
+        if (obs.segment_blocked(u.p, T, s, static_cast<long>(ci), own_convex(u), &hint)) continue;
+        if (obs.strictly_inside(T, s, static_cast<long>(ci))) continue;
         const std::uint32_t t = add_circle_node(static_cast<long>(ci), ang);
         const double len = distance(u.p, T);
         const int sense = sgn(cross(T - C.center, T - u.p));
@@ -130,6 +138,7 @@ VisibilityGraph::VisibilityGraph(const geom::ObstacleSet& obs, const std::vector
 
   // Circle-circle bitangents.
   for (std::size_t a = 0; a < circles.size(); ++a) {
+    long hint = -1;
     for (std::size_t b = a + 1; b < circles.size(); ++b) {
       const std::size_t ia = circles[a], ib = circles[b];
       const Circle& A = obs.piece(ia).circle;
@@ -154,10 +163,10 @@ VisibilityGraph::VisibilityGraph(const geom::ObstacleSet& obs, const std::vector
         const Vec2 n = unit(tans[k].psi);
         const Vec2 T1 = A.center + A.radius * n;
         const Vec2 T2 = tans[k].inner ? B.center - B.radius * n : B.center + B.radius * n;
+        ++segment_tests_;
+        if (obs.segment_blocked(T1, T2, s, static_cast<long>(ia), static_cast<long>(ib), &hint)) continue;
         if (obs.strictly_inside(T1, s, static_cast<long>(ia)) || obs.strictly_inside(T2, s, static_cast<long>(ib)))
           continue;
-        ++segment_tests_;
-        if (obs.segment_blocked(T1, T2, s, static_cast<long>(ia), static_cast<long>(ib))) continue;
         const double len = distance(T1, T2);
         const double ang2 = tans[k].inner ? tans[k].psi + kTwoPi / 2 : tans[k].psi;
         const std::uint32_t t1 = add_circle_node(static_cast<long>(ia), tans[k].psi);

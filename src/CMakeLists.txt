@@ -10,6 +10,11 @@ add_library(lunarsite STATIC
   geometry/obstacle_set.cpp
   graph/dijkstra.cpp
   graph/visibility_graph.cpp
+  vehicle.cpp
+  dynamics.cpp
+  collocation/trajectory.cpp
+  collocation/hermite_simpson.cpp
+  nlp/ipopt_adapter.cpp
 )
 add_library(lunarsite::lunarsite ALIAS lunarsite)
 target_include_directories(lunarsite PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -1,0 +1,27 @@
+#pragma once
+/// @file collocation/ocp.hpp
+/// An optimal-control problem with free final time, as the transcription sees it:
+///   min  w_tf tf + w^T x(tf)
+///   s.t. xdot = f(x, u),  x(0) fixed where x0 is finite,  x(tf) fixed where xf is finite,
+///        x_lo <= x(t) <= x_hi,  u_lo <= u(t) <= u_hi,  tf_lo <= tf <= tf_hi.
+/// Scales: the NLP works with x / x_scale, u / u_scale and tf / t_scale.
+#include <Eigen/Dense>
+
+#include "lunarsite/dynamics.hpp"
+
+namespace lunarsite {
+
+struct OcpSpec {
+  Eigen::VectorXd x_lo, x_hi, u_lo, u_hi;
+  Eigen::VectorXd x0;  ///< initial state; NaN entries are free
+  Eigen::VectorXd xf;  ///< final state; NaN entries are free
+  double tf_lo = 1e-3, tf_hi = 1e4;
+  double tf_weight = 0.0;
+  Eigen::VectorXd final_weight;  ///< w, size nx
+  Eigen::VectorXd x_scale, u_scale;
+  double t_scale = 1.0;
+  /// Throws InvalidParameter if sizes disagree with the model or bounds cross.
+  void validate(const DynamicsModel& model) const;
+};
+
+}  // namespace lunarsite

@@ -1,0 +1,48 @@
+#pragma once
+/// @file nlp/ipopt_solver.hpp
+/// Solving an NlpProblem with Ipopt (MUMPS). Every option is passed in.
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "lunarsite/nlp/nlp_problem.hpp"
+
+namespace lunarsite {
+
+struct IpoptOptions {
+  double tol = 1e-8;               ///< Ipopt "tol"
+  double acceptable_tol = 1e-6;    ///< Ipopt "acceptable_tol"
+  int max_iter = 3000;             ///< iteration budget
+  double max_cpu_time = 60.0;      ///< time budget, s
+  int print_level = 0;             ///< 0 = silent
+  std::string linear_solver = "mumps";
+  std::string mu_strategy = "adaptive";
+  /// Warm start (set by mesh refinement): smaller initial barrier and bound push.
+  bool warm_start = false;
+  double warm_mu_init = 1e-6;
+  /// Extra options, passed as they are: (name, value) strings.
+  std::vector<std::pair<std::string, std::string>> extra;
+};
+
+enum class NlpStatus {
+  kSolved,
+  kSolvedAcceptable,
+  kInfeasible,
+  kIterationLimit,
+  kTimeLimit,
+  kFailed,
+};
+
+struct NlpResult {
+  NlpStatus status = NlpStatus::kFailed;
+  std::string solver_message;  ///< Ipopt's ApplicationReturnStatus name
+  int iterations = 0;
+  double objective = 0.0;
+  double seconds = 0.0;
+};
+
+/// Solves `problem` with Ipopt; the solution is handed to problem.set_solution().
+/// Never throws for solver trouble: it is reported in the result.
+NlpResult solve_with_ipopt(NlpProblem& problem, const IpoptOptions& options);
+
+}  // namespace lunarsite

@@ -1,0 +1,32 @@
+#pragma once
+/// @file nlp/nlp_problem.hpp
+/// A smooth nonlinear program  min f(z)  s.t.  g_l <= g(z) <= g_u,  z_l <= z <= z_u,
+/// with exact sparse first and second derivatives. Sparsity patterns are fixed at
+/// construction. The solver adapter (Ipopt) only delegates to this interface.
+#include <vector>
+
+namespace lunarsite {
+
+class NlpProblem {
+ public:
+  virtual ~NlpProblem() = default;
+  virtual int num_variables() const = 0;
+  virtual int num_constraints() const = 0;
+  virtual void bounds(double* z_l, double* z_u, double* g_l, double* g_u) const = 0;
+  virtual void initial_point(double* z) const = 0;
+  virtual double objective(const double* z) const = 0;
+  virtual void objective_gradient(const double* z, double* grad) const = 0;
+  virtual void constraints(const double* z, double* g) const = 0;
+  /// Jacobian of g: fixed (row, column) pattern, then values in the same order.
+  virtual const std::vector<int>& jacobian_rows() const = 0;
+  virtual const std::vector<int>& jacobian_cols() const = 0;
+  virtual void jacobian_values(const double* z, double* values) const = 0;
+  /// Lower triangle (row >= column) of the Hessian of  sigma f(z) + lambda^T g(z).
+  virtual const std::vector<int>& hessian_rows() const = 0;
+  virtual const std::vector<int>& hessian_cols() const = 0;
+  virtual void hessian_values(const double* z, double sigma, const double* lambda, double* values) const = 0;
+  /// Receives the solver's final point.
+  virtual void set_solution(const double* z, const double* lambda) = 0;
+};
+
+}  // namespace lunarsite

@@ -1,0 +1,42 @@
+#include "lunarsite/collocation/trajectory.hpp"
+
+#include <algorithm>
+
+namespace lunarsite {
+
+CollocatedTrajectory::CollocatedTrajectory(const DynamicsModel& model, std::vector<double> t, Eigen::MatrixXd X,
+                                           Eigen::MatrixXd U, Eigen::MatrixXd Xm)
+    : t_(std::move(t)), X_(std::move(X)), U_(std::move(U)), Xm_(std::move(Xm)) {
+  F_.resize(X_.rows(), X_.cols());
+  for (Eigen::Index k = 0; k < X_.cols(); ++k) {
+    Eigen::VectorXd x = X_.col(k), u = U_.col(k), f(X_.rows());
+    model.f(x.data(), u.data(), f.data());
+    F_.col(k) = f;
+  }
+}
+
+int CollocatedTrajectory::interval_of(double t) const {
+  const auto it = std::upper_bound(t_.begin(), t_.end(), t);
+  const int k = static_cast<int>(it - t_.begin()) - 1;
+  return std::clamp(k, 0, intervals() - 1);
+}
+
+Eigen::VectorXd CollocatedTrajectory::state(double t) const {
+  t = std::clamp(t, t_.front(), t_.back());
+  const int k = interval_of(t);
+  const double h = t_[static_cast<std::size_t>(k) + 1] - t_[static_cast<std::size_t>(k)];
+  const double s = h > 0 ? (t - t_[static_cast<std::size_t>(k)]) / h : 0.0;
+  const double h00 = 2 * s * s * s - 3 * s * s + 1, h10 = s * s * s - 2 * s * s + s;
+  const double h01 = -2 * s * s * s + 3 * s * s, h11 = s * s * s - s * s;
+  return h00 * X_.col(k) + h10 * h * F_.col(k) + h01 * X_.col(k + 1) + h11 * h * F_.col(k + 1);
+}
+
+Eigen::VectorXd CollocatedTrajectory::control(double t) const {
+  t = std::clamp(t, t_.front(), t_.back());
+  const int k = interval_of(t);
+  const double h = t_[static_cast<std::size_t>(k) + 1] - t_[static_cast<std::size_t>(k)];
+  const double s = h > 0 ? (t - t_[static_cast<std::size_t>(k)]) / h : 0.0;
+  return (1 - s) * U_.col(k) + s * U_.col(k + 1);
+}
+
+}  // namespace lunarsite

@@ -1,0 +1,153 @@
+// Ipopt TNLP adapter: it adds no functionality and only delegates to an NlpProblem.
+#include <IpIpoptApplication.hpp>
+#include <IpTNLP.hpp>
+#include <algorithm>
+#include <chrono>
+
+#include "lunarsite/nlp/ipopt_solver.hpp"
+
+namespace lunarsite {
+namespace {
+using Ipopt::Index;
+using Ipopt::Number;
+
+class Adapter final : public Ipopt::TNLP {
+ public:
+  explicit Adapter(NlpProblem& p) : p_(p) {}
+  int iterations = 0;
+  double objective = 0.0;
+
+  bool get_nlp_info(Index& n, Index& m, Index& nnz_jac, Index& nnz_h, IndexStyleEnum& style) override {
+    n = p_.num_variables();
+    m = p_.num_constraints();
+    nnz_jac = static_cast<Index>(p_.jacobian_rows().size());
+    nnz_h = static_cast<Index>(p_.hessian_rows().size());
+    style = C_STYLE;
+    return true;
+  }
+  bool get_bounds_info(Index, Number* xl, Number* xu, Index, Number* gl, Number* gu) override {
+    p_.bounds(xl, xu, gl, gu);
+    return true;
+  }
+  bool get_starting_point(Index, bool init_x, Number* x, bool init_z, Number*, Number*, Index, bool init_l,
+                          Number*) override {
+    if (init_z || init_l) return false;
+    if (init_x) p_.initial_point(x);
+    return true;
+  }
+  bool eval_f(Index, const Number* x, bool, Number& f) override {
+    f = p_.objective(x);
+    return true;
+  }
+  bool eval_grad_f(Index, const Number* x, bool, Number* g) override {
+    p_.objective_gradient(x, g);
+    return true;
+  }
+  bool eval_g(Index, const Number* x, bool, Index, Number* g) override {
+    p_.constraints(x, g);
+    return true;
+  }
+  bool eval_jac_g(Index, const Number* x, bool, Index, Index, Index* r, Index* c, Number* v) override {
+    if (!v) {
+      std::copy(p_.jacobian_rows().begin(), p_.jacobian_rows().end(), r);
+      std::copy(p_.jacobian_cols().begin(), p_.jacobian_cols().end(), c);
+    } else {
+      p_.jacobian_values(x, v);
+    }
+    return true;
+  }
+  bool eval_h(Index, const Number* x, bool, Number sigma, Index, const Number* lambda, bool, Index, Index* r,
+              Index* c, Number* v) override {
+    if (!v) {
+      std::copy(p_.hessian_rows().begin(), p_.hessian_rows().end(), r);
+      std::copy(p_.hessian_cols().begin(), p_.hessian_cols().end(), c);
+    } else {
+      p_.hessian_values(x, sigma, lambda, v);
+    }
+    return true;
+  }
+  bool intermediate_callback(Ipopt::AlgorithmMode, Index iter, Number, Number, Number, Number, Number, Number,
+                             Number, Number, Index, const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+    iterations = iter;
+    return true;
+  }
+  void finalize_solution(Ipopt::SolverReturn, Index, const Number* x, const Number*, const Number*, Index,
+                         const Number*, const Number* lambda, Number obj, const Ipopt::IpoptData*,
+                         Ipopt::IpoptCalculatedQuantities*) override {
+    objective = obj;
+    p_.set_solution(x, lambda);
+  }
+
+ private:
+  NlpProblem& p_;
+};
+
+const char* status_name(Ipopt::ApplicationReturnStatus s) {
+  switch (s) {
+    case Ipopt::Solve_Succeeded: return "Solve_Succeeded";
+    case Ipopt::Solved_To_Acceptable_Level: return "Solved_To_Acceptable_Level";
+    case Ipopt::Infeasible_Problem_Detected: return "Infeasible_Problem_Detected";
+    case Ipopt::Search_Direction_Becomes_Too_Small: return "Search_Direction_Becomes_Too_Small";
+    case Ipopt::Diverging_Iterates: return "Diverging_Iterates";
+    case Ipopt::User_Requested_Stop: return "User_Requested_Stop";
+    case Ipopt::Feasible_Point_Found: return "Feasible_Point_Found";
+    case Ipopt::Maximum_Iterations_Exceeded: return "Maximum_Iterations_Exceeded";
+    case Ipopt::Restoration_Failed: return "Restoration_Failed";
+    case Ipopt::Error_In_Step_Computation: return "Error_In_Step_Computation";
+    case Ipopt::Maximum_CpuTime_Exceeded: return "Maximum_CpuTime_Exceeded";
+    case Ipopt::Not_Enough_Degrees_Of_Freedom: return "Not_Enough_Degrees_Of_Freedom";
+    case Ipopt::Invalid_Problem_Definition: return "Invalid_Problem_Definition";
+    case Ipopt::Invalid_Option: return "Invalid_Option";
+    case Ipopt::Invalid_Number_Detected: return "Invalid_Number_Detected";
+    case Ipopt::Unrecoverable_Exception: return "Unrecoverable_Exception";
+    case Ipopt::NonIpopt_Exception_Thrown: return "NonIpopt_Exception_Thrown";
+    case Ipopt::Insufficient_Memory: return "Insufficient_Memory";
+    case Ipopt::Internal_Error: return "Internal_Error";
+  }
+  return "Unknown";
+}
+}  // namespace
+
+NlpResult solve_with_ipopt(NlpProblem& problem, const IpoptOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  NlpResult res;
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
+  app->RethrowNonIpoptException(false);
+  auto opts = app->Options();
+  opts->SetNumericValue("tol", o.tol);
+  opts->SetNumericValue("acceptable_tol", o.acceptable_tol);
+  opts->SetIntegerValue("max_iter", o.max_iter);
+  opts->SetNumericValue("max_cpu_time", o.max_cpu_time);
+  opts->SetIntegerValue("print_level", o.print_level);
+  opts->SetStringValue("sb", "yes");
+  opts->SetStringValue("linear_solver", o.linear_solver);
+  opts->SetStringValue("mu_strategy", o.mu_strategy);
+  if (o.warm_start) {
+    opts->SetNumericValue("mu_init", o.warm_mu_init);
+    opts->SetNumericValue("bound_push", 1e-9);
+    opts->SetNumericValue("bound_frac", 1e-9);
+  }
+  for (const auto& [k, v] : o.extra) opts->SetStringValue(k, v);
+  if (app->Initialize() != Ipopt::Solve_Succeeded) {
+    res.status = NlpStatus::kFailed;
+    res.solver_message = "Ipopt initialization failed (invalid option?)";
+    return res;
+  }
+  Ipopt::SmartPtr<Adapter> tnlp = new Adapter(problem);
+  const Ipopt::ApplicationReturnStatus st = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(tnlp)));
+  res.solver_message = status_name(st);
+  res.iterations = tnlp->iterations;
+  res.objective = tnlp->objective;
+  switch (st) {
+    case Ipopt::Solve_Succeeded: res.status = NlpStatus::kSolved; break;
+    case Ipopt::Solved_To_Acceptable_Level: res.status = NlpStatus::kSolvedAcceptable; break;
+    case Ipopt::Infeasible_Problem_Detected: res.status = NlpStatus::kInfeasible; break;
+    case Ipopt::Maximum_Iterations_Exceeded: res.status = NlpStatus::kIterationLimit; break;
+    case Ipopt::Maximum_CpuTime_Exceeded: res.status = NlpStatus::kTimeLimit; break;
+    default: res.status = NlpStatus::kFailed; break;
+  }
+  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return res;
+}
+
+}  // namespace lunarsite

@@ -1,0 +1,50 @@
+#include "lunarsite/vehicle.hpp"
+
+#include <cmath>
+#include <string>
+
+#include "lunarsite/errors.hpp"
+
+namespace lunarsite {
+namespace {
+void need(bool ok, const char* field, const std::string& why) {
+  if (!ok) throw InvalidParameter(field, why);
+}
+}  // namespace
+
+void VehicleParams::validate() const {
+  const std::pair<const char*, double> all[] = {
+      {"m0", m0}, {"m_min", m_min}, {"h0", h0}, {"td_min", td_min}, {"td_max", td_max}, {"tatt_max", tatt_max},
+      {"izz", izz}, {"arm", arm}, {"theta_min", theta_min}, {"theta_max", theta_max}, {"q_max", q_max},
+      {"g", g}, {"isp", isp}, {"g0", g0}};
+  for (const auto& [name, v] : all) need(std::isfinite(v), name, "must be a finite number");
+  need(m0 > 0, "m0", "must be > 0");
+  need(m_min > 0, "m_min", "must be > 0");
+  need(m_min < m0, "m_min", "must be < m0 (no fuel otherwise)");
+  need(h0 > 0, "h0", "must be > 0");
+  need(td_min >= 0, "td_min", "must be >= 0");
+  need(td_max > 0, "td_max", "maximum thrust must be > 0");
+  need(td_max > td_min, "td_max", "must exceed td_min");
+  need(tatt_max > 0, "tatt_max", "must be > 0");
+  need(izz > 0, "izz", "must be > 0");
+  need(arm > 0, "arm", "must be > 0");
+  const double half_pi = 1.5707963267948966;
+  need(theta_min < half_pi, "theta_min", "must be below 90 deg: the lander starts and lands upright");
+  need(theta_max > half_pi, "theta_max", "must be above 90 deg: the lander starts and lands upright");
+  need(theta_min > 0, "theta_min", "must be > 0 deg");
+  need(theta_max < 2 * half_pi, "theta_max", "must be < 180 deg");
+  need(q_max > 0, "q_max", "must be > 0");
+  need(g > 0, "g", "must be > 0");
+  need(isp > 0, "isp", "must be > 0");
+  need(g0 > 0, "g0", "must be > 0");
+}
+
+VehicleParams VehicleParams::paper_reproduction() {
+  VehicleParams p;
+  p.attitude_fuel = AttitudeFuel::kSigned;
+  p.g = 1.625;
+  p.g0 = 1.625;
+  return p;
+}
+
+}  // namespace lunarsite

@@ -15,6 +15,9 @@ add_library(lunarsite STATIC
   collocation/trajectory.cpp
   collocation/hermite_simpson.cpp
   nlp/ipopt_adapter.cpp
+  collocation/mesh_refinement.cpp
+  simulate.cpp
+  reach.cpp
 )
 add_library(lunarsite::lunarsite ALIAS lunarsite)
 target_include_directories(lunarsite PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

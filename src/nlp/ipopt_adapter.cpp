@@ -3,6 +3,7 @@
 #include <IpTNLP.hpp>
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 
 #include "lunarsite/nlp/ipopt_solver.hpp"
 
@@ -127,7 +128,23 @@ NlpResult solve_with_ipopt(NlpProblem& problem, const IpoptOptions& o) {
     opts->SetNumericValue("bound_push", 1e-9);
     opts->SetNumericValue("bound_frac", 1e-9);
   }
-  for (const auto& [k, v] : o.extra) opts->SetStringValue(k, v);
+  for (const auto& [k, v] : o.extra) {
+    // Integer, then real, then string: Ipopt refuses a value of the wrong kind.
+    char* end = nullptr;
+    const long iv = std::strtol(v.c_str(), &end, 10);
+    bool ok = false;
+    if (end && *end == '\0' && !v.empty()) ok = opts->SetIntegerValue(k, static_cast<Index>(iv));
+    if (!ok) {
+      const double dv = std::strtod(v.c_str(), &end);
+      if (end && *end == '\0' && !v.empty()) ok = opts->SetNumericValue(k, dv);
+    }
+    if (!ok) ok = opts->SetStringValue(k, v);
+    if (!ok) {
+      res.status = NlpStatus::kFailed;
+      res.solver_message = "Ipopt rejected option " + k + " = " + v;
+      return res;
+    }
+  }
   if (app->Initialize() != Ipopt::Solve_Succeeded) {
     res.status = NlpStatus::kFailed;
     res.solver_message = "Ipopt initialization failed (invalid option?)";

@@ -19,7 +19,7 @@ struct IpoptOptions {
   std::string mu_strategy = "adaptive";
   /// Warm start (set by mesh refinement): smaller initial barrier and bound push.
   bool warm_start = false;
-  double warm_mu_init = 1e-6;
+  double warm_mu_init = 1e-4;
   /// Extra options, passed as they are: (name, value) strings.
   std::vector<std::pair<std::string, std::string>> extra;
 };

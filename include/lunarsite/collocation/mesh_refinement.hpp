@@ -1,0 +1,24 @@
+#pragma once
+/// @file collocation/mesh_refinement.hpp
+/// Error estimate of a collocated solution and mesh refinement (after Betts, Sec. 4.7).
+///
+/// On interval k the collocated state x_c(t) is a cubic and the control u(t) is linear.
+/// The estimate is the integrated defect of the differential equation,
+///   e_k = max_i  (1 / s_i) * integral over [t_k, t_{k+1}] of |xdot_c,i - f_i(x_c, u)| dt,
+/// by 5-point Gauss-Legendre quadrature, relative to s_i = 1 + max_k |X_k,i|.
+/// It is the local error committed on the interval, so it is small where the solution is
+/// smooth and large across a control switch.
+#include <vector>
+
+#include "lunarsite/collocation/trajectory.hpp"
+
+namespace lunarsite {
+
+std::vector<double> interval_errors(const DynamicsModel& model, const CollocatedTrajectory& traj);
+
+/// Splits every interval whose error exceeds `tol` into 2..6 equal parts, more where the
+/// error is larger; the result never exceeds `max_intervals` (worst intervals first).
+std::vector<double> refine_mesh(const std::vector<double>& mesh, const std::vector<double>& errors, double tol,
+                                int max_intervals);
+
+}  // namespace lunarsite

@@ -1,0 +1,94 @@
+#pragma once
+/// @file reach.hpp
+/// Maximum downrange of the lander (paper Section 2, eq. 1-7; errata): maximise x(tf)
+/// subject to the dynamics, soft-landing end conditions h = Vx = Vh = 0, theta = 90 deg,
+/// q = 0 (eq. 4), h >= 0, attitude and rate limits (eq. 5), thrust limits (eq. 6) and
+/// the fuel limit m >= m_min (eq. 7), with free final time. Hermite-Simpson collocation
+/// (collocation/hermite_simpson.hpp), Ipopt, mesh refinement until the error estimate is
+/// below tolerance, and a forward simulation of the returned controls.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "lunarsite/collocation/trajectory.hpp"
+#include "lunarsite/nlp/ipopt_solver.hpp"
+#include "lunarsite/vehicle.hpp"
+
+namespace lunarsite {
+
+struct MeshOptions {
+  int initial_intervals = 40;   ///< uniform starting mesh
+  double tolerance = 1e-6;      ///< relative error estimate to reach (mesh_refinement.hpp)
+  int max_refinements = 12;     ///< mesh budget: re-solves after the first
+  int max_intervals = 3000;     ///< mesh budget: intervals
+  bool refine = true;           ///< false: solve on the uniform mesh only
+};
+
+struct ReachOptions {
+  IpoptOptions ipopt;
+  MeshOptions mesh;
+  bool simulate = true;          ///< forward-simulate the controls and report the miss
+  double time_limit = 60.0;      ///< wall-clock budget for all solves, s
+};
+
+enum class ReachStatus {
+  kConverged,           ///< error estimate below tolerance
+  kMeshBudgetExhausted, ///< a valid solution, but the mesh budget ran out before the tolerance
+  kCannotLand,          ///< no soft landing exists (e.g. fuel exhausted before touchdown)
+  kIterationLimit,      ///< Ipopt's iteration budget ran out
+  kTimeLimit,           ///< the time budget ran out
+  kSolverFailure,       ///< Ipopt failed for another reason (solver_message says which)
+};
+const char* to_string(ReachStatus s);
+/// True when the result carries a usable x_max.
+inline bool has_solution(ReachStatus s) {
+  return s == ReachStatus::kConverged || s == ReachStatus::kMeshBudgetExhausted;
+}
+
+struct MeshIteration {
+  int intervals = 0;
+  int iterations = 0;        ///< Ipopt iterations of this solve
+  double seconds = 0.0;
+  double x_max = 0.0;        ///< m
+  double max_error = 0.0;    ///< error estimate of this solve
+  std::string solver_message;
+};
+
+struct SimulationCheck {
+  double h_final = 0.0;          ///< m (target 0)
+  double vx_final = 0.0;         ///< m/s
+  double vh_final = 0.0;         ///< m/s
+  double x_final = 0.0;          ///< m
+  double x_miss = 0.0;           ///< |x_final - x_max|, m
+  double theta_final = 0.0;      ///< rad
+  double q_final = 0.0;          ///< rad/s
+  double m_final = 0.0;          ///< kg
+  double min_altitude = 0.0;     ///< lowest h before the final node, m
+  double max_theta_violation = 0.0;  ///< rad beyond [theta_min, theta_max]
+  double max_q_violation = 0.0;      ///< rad/s beyond the rate limit
+  double max_mass_violation = 0.0;   ///< kg below m_min
+  int steps = 0;
+};
+
+struct ReachResult {
+  ReachStatus status = ReachStatus::kSolverFailure;
+  std::string reason;           ///< human-readable explanation
+  std::string solver_message;   ///< Ipopt's last return status
+  double x_max = 0.0;           ///< maximum downrange, m
+  double tf = 0.0;              ///< s
+  double fuel_used = 0.0;       ///< kg
+  int iterations = 0;           ///< Ipopt iterations, all solves
+  int intervals = 0;            ///< final mesh size
+  double error_estimate = 0.0;  ///< final max interval error
+  double solve_seconds = 0.0;   ///< Ipopt time, all solves
+  double total_seconds = 0.0;
+  std::vector<MeshIteration> history;
+  CollocatedTrajectory trajectory;
+  std::optional<SimulationCheck> simulation;
+};
+
+/// Solves the maximum-downrange problem. Throws InvalidParameter for invalid parameters
+/// or options; every solver outcome is reported in the result.
+ReachResult solve_reach(const VehicleParams& vehicle, const ReachOptions& options = {});
+
+}  // namespace lunarsite

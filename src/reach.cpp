@@ -1,0 +1,225 @@
+#include "lunarsite/reach.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include "lunarsite/collocation/hermite_simpson.hpp"
+#include "lunarsite/collocation/mesh_refinement.hpp"
+#include "lunarsite/dynamics.hpp"
+#include "lunarsite/errors.hpp"
+#include "lunarsite/simulate.hpp"
+
+namespace lunarsite {
+namespace {
+constexpr double kHalfPi = 1.5707963267948966;
+using Clock = std::chrono::steady_clock;
+
+OcpSpec make_spec(const LanderModel& model) {
+  const VehicleParams& p = model.params();
+  const int nu = model.nu();
+  const double inf = INFINITY;
+  OcpSpec s;
+  s.x_lo = Eigen::VectorXd(7), s.x_hi = Eigen::VectorXd(7);
+  s.x_lo << -inf, 0.0, -inf, -inf, p.m_min, p.theta_min, -p.q_max;
+  s.x_hi << inf, inf, inf, inf, p.m0, p.theta_max, p.q_max;
+  s.u_lo = Eigen::VectorXd::Zero(nu);
+  s.u_hi = Eigen::VectorXd::Constant(nu, p.tatt_max);
+  s.u_lo[0] = p.td_min, s.u_hi[0] = p.td_max;
+  if (nu == 2) s.u_lo[1] = -p.tatt_max;
+  s.x0 = Eigen::VectorXd(7);
+  s.x0 << 0.0, p.h0, 0.0, 0.0, p.m0, kHalfPi, 0.0;
+  s.xf = Eigen::VectorXd::Constant(7, NAN);
+  s.xf[LanderModel::kH] = 0, s.xf[LanderModel::kVx] = 0, s.xf[LanderModel::kVh] = 0;
+  s.xf[LanderModel::kTheta] = kHalfPi, s.xf[LanderModel::kQ] = 0;
+  // Free-fall time is a lower bound on tf; a generous upper bound from the fuel.
+  s.tf_lo = 0.5 * std::sqrt(2 * p.h0 / p.g);
+  s.tf_hi = 100.0 * (std::sqrt(2 * p.h0 / p.g) + (p.m0 - p.m_min) * p.isp * p.g0 / std::max(p.td_max, 1.0) + 1.0);
+  s.final_weight = Eigen::VectorXd::Zero(7);
+  s.final_weight[LanderModel::kX] = -1.0;  // maximise x(tf) (errata: by symmetry)
+  // Scales: every scaled variable O(1).
+  s.x_scale = Eigen::VectorXd(7);
+  const double v_ref = std::sqrt(2 * p.g * p.h0);
+  s.x_scale << p.h0 / 2, p.h0 / 2, v_ref / 2.5, v_ref / 2.5, p.m0 / 4, 1.0, p.q_max;
+  s.u_scale = Eigen::VectorXd::Constant(nu, p.tatt_max);
+  s.u_scale[0] = p.td_max;
+  s.t_scale = std::sqrt(2 * p.h0 / p.g);
+  return s;
+}
+
+// Built-in initial guess: straight descent from h0 to 0 with a sine-shaped downrange
+// velocity, mass burnt linearly to the middle of the budget, upright attitude.
+std::vector<double> builtin_guess(const HermiteSimpson& hs, const OcpSpec& s, const VehicleParams& p) {
+  const double tf = 1.3 * std::sqrt(2 * p.h0 / p.g) * 1.2;
+  const double xg = 0.5 * p.h0;
+  std::vector<double> z(static_cast<std::size_t>(hs.num_variables()), 0.0);
+  auto fill = [&](int off, double sn) {
+    const double x[7] = {xg * sn, p.h0 * (1 - sn), 1.5 * xg / tf * std::sin(M_PI * sn), -p.h0 / tf,
+                         p.m0 - 0.5 * (p.m0 - p.m_min) * sn, kHalfPi, 0.0};
+    for (int i = 0; i < 7; ++i) z[static_cast<std::size_t>(off + i)] = x[i] / s.x_scale[i];
+  };
+  const auto& mesh = hs.mesh();
+  for (int k = 0; k <= hs.intervals(); ++k) {
+    fill(hs.ix(k), mesh[static_cast<std::size_t>(k)]);
+    z[static_cast<std::size_t>(hs.iu(k))] = 0.6 * p.td_max / s.u_scale[0];
+    for (int j = 1; j < static_cast<int>(s.u_scale.size()); ++j)
+      z[static_cast<std::size_t>(hs.iu(k) + j)] = (s.u_scale.size() == 3 ? 0.02 * p.tatt_max : 0.0) / s.u_scale[j];
+    if (k < hs.intervals())
+      fill(hs.im(k), 0.5 * (mesh[static_cast<std::size_t>(k)] + mesh[static_cast<std::size_t>(k) + 1]));
+  }
+  z.back() = tf / s.t_scale;
+  return z;
+}
+
+ReachStatus map_status(NlpStatus s) {
+  switch (s) {
+    case NlpStatus::kSolved:
+    case NlpStatus::kSolvedAcceptable: return ReachStatus::kConverged;
+    case NlpStatus::kInfeasible: return ReachStatus::kCannotLand;
+    case NlpStatus::kIterationLimit: return ReachStatus::kIterationLimit;
+    case NlpStatus::kTimeLimit: return ReachStatus::kTimeLimit;
+    case NlpStatus::kFailed: return ReachStatus::kSolverFailure;
+  }
+  return ReachStatus::kSolverFailure;
+}
+
+SimulationCheck check_by_simulation(const LanderModel& model, const OcpSpec& spec, const CollocatedTrajectory& tr,
+                                    double x_max) {
+  const VehicleParams& p = model.params();
+  const Simulation sim = simulate(model, spec.x0, tr);
+  SimulationCheck c;
+  const Eigen::VectorXd xf = sim.final_state();
+  c.h_final = xf[LanderModel::kH], c.vx_final = xf[LanderModel::kVx], c.vh_final = xf[LanderModel::kVh];
+  c.x_final = xf[LanderModel::kX], c.x_miss = std::abs(c.x_final - x_max);
+  c.theta_final = xf[LanderModel::kTheta], c.q_final = xf[LanderModel::kQ], c.m_final = xf[LanderModel::kM];
+  c.steps = static_cast<int>(sim.t.size()) - 1;
+  c.min_altitude = p.h0;
+  for (std::size_t i = 0; i + 1 < sim.x.size(); ++i) {
+    const Eigen::VectorXd& x = sim.x[i];
+    c.min_altitude = std::min(c.min_altitude, x[LanderModel::kH]);
+    c.max_theta_violation = std::max({c.max_theta_violation, p.theta_min - x[LanderModel::kTheta],
+                                      x[LanderModel::kTheta] - p.theta_max});
+    c.max_q_violation = std::max(c.max_q_violation, std::abs(x[LanderModel::kQ]) - p.q_max);
+    c.max_mass_violation = std::max(c.max_mass_violation, p.m_min - x[LanderModel::kM]);
+  }
+  return c;
+}
+}  // namespace
+
+const char* to_string(ReachStatus s) {
+  switch (s) {
+    case ReachStatus::kConverged: return "converged";
+    case ReachStatus::kMeshBudgetExhausted: return "mesh_budget_exhausted";
+    case ReachStatus::kCannotLand: return "cannot_land";
+    case ReachStatus::kIterationLimit: return "iteration_limit";
+    case ReachStatus::kTimeLimit: return "time_limit";
+    case ReachStatus::kSolverFailure: return "solver_failure";
+  }
+  return "unknown";
+}
+
+ReachResult solve_reach(const VehicleParams& p, const ReachOptions& o) {
+  p.validate();
+  if (o.mesh.initial_intervals < 2) throw InvalidParameter("mesh.initial_intervals", "must be >= 2");
+  if (!(o.mesh.tolerance > 0)) throw InvalidParameter("mesh.tolerance", "must be > 0");
+  if (o.mesh.max_intervals < o.mesh.initial_intervals)
+    throw InvalidParameter("mesh.max_intervals", "must be >= mesh.initial_intervals");
+  if (!(o.time_limit > 0)) throw InvalidParameter("time_limit", "must be > 0");
+  const auto t_start = Clock::now();
+  ReachResult r;
+
+  // A soft landing needs at least sqrt(2 g h0) of delta-v: with theta in (0, pi) thrust never
+  // pushes down, so tf >= sqrt(2 h0 / g), and the vertical impulse g tf is all paid by thrust.
+  const double dv_have = p.isp * p.g0 * std::log(p.m0 / p.m_min);
+  const double dv_need = std::sqrt(2 * p.g * p.h0);
+  if (dv_have < dv_need) {
+    r.status = ReachStatus::kCannotLand;
+    r.reason = "cannot land softly: fuel exhausted before touchdown (needs at least " + std::to_string(dv_need) +
+               " m/s of delta-v, the fuel gives " + std::to_string(dv_have) + " m/s)";
+    r.total_seconds = std::chrono::duration<double>(Clock::now() - t_start).count();
+    return r;
+  }
+
+  const LanderModel model(p);
+  const OcpSpec spec = make_spec(model);
+  std::vector<double> mesh(static_cast<std::size_t>(o.mesh.initial_intervals) + 1);
+  for (std::size_t k = 0; k < mesh.size(); ++k) mesh[k] = static_cast<double>(k) / o.mesh.initial_intervals;
+  mesh.back() = 1.0;
+
+  CollocatedTrajectory previous;
+  for (int round = 0;; ++round) {
+    HermiteSimpson hs(model, spec, mesh);
+    IpoptOptions io = o.ipopt;
+    const double elapsed = std::chrono::duration<double>(Clock::now() - t_start).count();
+    io.max_cpu_time = std::max(1e-3, std::min(io.max_cpu_time, o.time_limit - elapsed));
+    if (previous.empty()) {
+      hs.set_initial_point(builtin_guess(hs, spec, p));
+    } else {
+      hs.set_initial_guess(previous);
+      io.warm_start = true;
+    }
+    const NlpResult nr = solve_with_ipopt(hs, io);
+    r.iterations += nr.iterations;
+    r.solve_seconds += nr.seconds;
+    r.solver_message = nr.solver_message;
+    r.intervals = hs.intervals();
+    MeshIteration it;
+    it.intervals = hs.intervals(), it.iterations = nr.iterations, it.seconds = nr.seconds;
+    it.solver_message = nr.solver_message;
+    const ReachStatus st = map_status(nr.status);
+    if (st != ReachStatus::kConverged || hs.solution().empty()) {
+      r.history.push_back(it);
+      r.status = st;
+      switch (st) {
+        case ReachStatus::kCannotLand:
+          r.reason = "cannot land softly: Ipopt finds the soft-landing conditions infeasible with this fuel and thrust";
+          break;
+        case ReachStatus::kIterationLimit: r.reason = "Ipopt iteration budget exhausted"; break;
+        case ReachStatus::kTimeLimit: r.reason = "time budget exhausted"; break;
+        default: r.reason = "Ipopt failed: " + nr.solver_message; break;
+      }
+      if (!previous.empty() && st != ReachStatus::kCannotLand) {
+        // Keep the last converged mesh's answer, flagged as not converged to tolerance.
+        r.status = ReachStatus::kMeshBudgetExhausted;
+        r.reason += "; reporting the previous mesh's solution";
+      } else {
+        break;
+      }
+    } else {
+      previous = hs.trajectory(hs.solution());
+      const std::vector<double> err = interval_errors(model, previous);
+      double emax = 0;
+      for (double e : err) emax = std::max(emax, e);
+      it.max_error = emax;
+      it.x_max = previous.node_states()(LanderModel::kX, previous.intervals());
+      r.history.push_back(it);
+      r.error_estimate = emax;
+      const double elapsed2 = std::chrono::duration<double>(Clock::now() - t_start).count();
+      if (emax <= o.mesh.tolerance) {
+        r.status = ReachStatus::kConverged;
+        r.reason = "converged: mesh error estimate " + std::to_string(emax) + " <= " + std::to_string(o.mesh.tolerance);
+      } else if (!o.mesh.refine || round >= o.mesh.max_refinements || hs.intervals() >= o.mesh.max_intervals ||
+                 elapsed2 >= o.time_limit) {
+        r.status = o.mesh.refine || emax > o.mesh.tolerance ? ReachStatus::kMeshBudgetExhausted : ReachStatus::kConverged;
+        r.reason = o.mesh.refine ? "mesh budget exhausted with error estimate " + std::to_string(emax)
+                                 : "uniform mesh (refinement off), error estimate " + std::to_string(emax);
+      } else {
+        mesh = refine_mesh(mesh, err, o.mesh.tolerance, o.mesh.max_intervals);
+        continue;
+      }
+    }
+    break;
+  }
+  if (has_solution(r.status) && !previous.empty()) {
+    r.trajectory = previous;
+    r.intervals = previous.intervals();
+    const auto& X = previous.node_states();
+    r.x_max = X(LanderModel::kX, previous.intervals());
+    r.tf = previous.final_time();
+    r.fuel_used = p.m0 - X(LanderModel::kM, previous.intervals());
+    if (o.simulate) r.simulation = check_by_simulation(model, spec, previous, r.x_max);
+  }
+  r.total_seconds = std::chrono::duration<double>(Clock::now() - t_start).count();
+  return r;
+}
+
+}  // namespace lunarsite

@@ -16,6 +16,7 @@ add_library(lunarsite STATIC
   collocation/hermite_simpson.cpp
   nlp/ipopt_adapter.cpp
   collocation/mesh_refinement.cpp
+  collocation/ocp_solver.cpp
   simulate.cpp
   reach.cpp
 )

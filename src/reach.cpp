@@ -4,7 +4,6 @@
 #include <cmath>
 
 #include "lunarsite/collocation/hermite_simpson.hpp"
-#include "lunarsite/collocation/mesh_refinement.hpp"
 #include "lunarsite/dynamics.hpp"
 #include "lunarsite/errors.hpp"
 #include "lunarsite/simulate.hpp"
@@ -119,11 +118,6 @@ const char* to_string(ReachStatus s) {
 
 ReachResult solve_reach(const VehicleParams& p, const ReachOptions& o) {
   p.validate();
-  if (o.mesh.initial_intervals < 2) throw InvalidParameter("mesh.initial_intervals", "must be >= 2");
-  if (!(o.mesh.tolerance > 0)) throw InvalidParameter("mesh.tolerance", "must be > 0");
-  if (o.mesh.max_intervals < o.mesh.initial_intervals)
-    throw InvalidParameter("mesh.max_intervals", "must be >= mesh.initial_intervals");
-  if (!(o.time_limit > 0)) throw InvalidParameter("time_limit", "must be > 0");
   const auto t_start = Clock::now();
   ReachResult r;
 
@@ -141,82 +135,47 @@ ReachResult solve_reach(const VehicleParams& p, const ReachOptions& o) {
 
   const LanderModel model(p);
   const OcpSpec spec = make_spec(model);
-  std::vector<double> mesh(static_cast<std::size_t>(o.mesh.initial_intervals) + 1);
-  for (std::size_t k = 0; k < mesh.size(); ++k) mesh[k] = static_cast<double>(k) / o.mesh.initial_intervals;
-  mesh.back() = 1.0;
-
-  CollocatedTrajectory previous;
-  for (int round = 0;; ++round) {
-    HermiteSimpson hs(model, spec, mesh);
-    IpoptOptions io = o.ipopt;
-    const double elapsed = std::chrono::duration<double>(Clock::now() - t_start).count();
-    io.max_cpu_time = std::max(1e-3, std::min(io.max_cpu_time, o.time_limit - elapsed));
-    if (previous.empty()) {
-      hs.set_initial_point(builtin_guess(hs, spec, p));
-    } else {
-      hs.set_initial_guess(previous);
-      io.warm_start = true;
-    }
-    const NlpResult nr = solve_with_ipopt(hs, io);
-    r.iterations += nr.iterations;
-    r.solve_seconds += nr.seconds;
-    r.solver_message = nr.solver_message;
-    r.intervals = hs.intervals();
-    MeshIteration it;
-    it.intervals = hs.intervals(), it.iterations = nr.iterations, it.seconds = nr.seconds;
-    it.solver_message = nr.solver_message;
-    const ReachStatus st = map_status(nr.status);
-    if (st != ReachStatus::kConverged || hs.solution().empty()) {
-      r.history.push_back(it);
-      r.status = st;
-      switch (st) {
+  OcpSolveOptions so;
+  so.ipopt = o.ipopt, so.mesh = o.mesh, so.time_limit = o.time_limit;
+  const OcpSolveResult sr = solve_ocp(
+      model, spec, [&](const HermiteSimpson& hs) { return builtin_guess(hs, spec, p); }, so);
+  r.iterations = sr.iterations;
+  r.solve_seconds = sr.solve_seconds;
+  r.solver_message = sr.solver_message;
+  r.history = sr.history;
+  r.error_estimate = sr.error_estimate;
+  switch (sr.outcome) {
+    case OcpSolveResult::Outcome::kConverged:
+      r.status = ReachStatus::kConverged;
+      r.reason = "converged: mesh error estimate " + std::to_string(sr.error_estimate) + " <= " +
+                 std::to_string(o.mesh.tolerance) + " and control switches resolved";
+      break;
+    case OcpSolveResult::Outcome::kMeshBudget:
+      r.status = ReachStatus::kMeshBudgetExhausted;
+      r.reason = "mesh budget exhausted (error estimate " + std::to_string(sr.error_estimate) + "; last solve: " +
+                 sr.solver_message + ")";
+      break;
+    case OcpSolveResult::Outcome::kSolverStopped:
+      r.status = map_status(sr.last_status);
+      switch (r.status) {
         case ReachStatus::kCannotLand:
           r.reason = "cannot land softly: Ipopt finds the soft-landing conditions infeasible with this fuel and thrust";
           break;
         case ReachStatus::kIterationLimit: r.reason = "Ipopt iteration budget exhausted"; break;
         case ReachStatus::kTimeLimit: r.reason = "time budget exhausted"; break;
-        default: r.reason = "Ipopt failed: " + nr.solver_message; break;
+        default: r.reason = "Ipopt failed: " + sr.solver_message; break;
       }
-      if (!previous.empty() && st != ReachStatus::kCannotLand) {
-        // Keep the last converged mesh's answer, flagged as not converged to tolerance.
-        r.status = ReachStatus::kMeshBudgetExhausted;
-        r.reason += "; reporting the previous mesh's solution";
-      } else {
-        break;
-      }
-    } else {
-      previous = hs.trajectory(hs.solution());
-      const std::vector<double> err = interval_errors(model, previous);
-      double emax = 0;
-      for (double e : err) emax = std::max(emax, e);
-      it.max_error = emax;
-      it.x_max = previous.node_states()(LanderModel::kX, previous.intervals());
-      r.history.push_back(it);
-      r.error_estimate = emax;
-      const double elapsed2 = std::chrono::duration<double>(Clock::now() - t_start).count();
-      if (emax <= o.mesh.tolerance) {
-        r.status = ReachStatus::kConverged;
-        r.reason = "converged: mesh error estimate " + std::to_string(emax) + " <= " + std::to_string(o.mesh.tolerance);
-      } else if (!o.mesh.refine || round >= o.mesh.max_refinements || hs.intervals() >= o.mesh.max_intervals ||
-                 elapsed2 >= o.time_limit) {
-        r.status = o.mesh.refine || emax > o.mesh.tolerance ? ReachStatus::kMeshBudgetExhausted : ReachStatus::kConverged;
-        r.reason = o.mesh.refine ? "mesh budget exhausted with error estimate " + std::to_string(emax)
-                                 : "uniform mesh (refinement off), error estimate " + std::to_string(emax);
-      } else {
-        mesh = refine_mesh(mesh, err, o.mesh.tolerance, o.mesh.max_intervals);
-        continue;
-      }
-    }
-    break;
+      break;
   }
-  if (has_solution(r.status) && !previous.empty()) {
-    r.trajectory = previous;
-    r.intervals = previous.intervals();
-    const auto& X = previous.node_states();
-    r.x_max = X(LanderModel::kX, previous.intervals());
-    r.tf = previous.final_time();
-    r.fuel_used = p.m0 - X(LanderModel::kM, previous.intervals());
-    if (o.simulate) r.simulation = check_by_simulation(model, spec, previous, r.x_max);
+  if (sr.has_solution()) {
+    const CollocatedTrajectory& tr = sr.trajectory;
+    r.trajectory = tr;
+    r.intervals = tr.intervals();
+    const auto& X = tr.node_states();
+    r.x_max = X(LanderModel::kX, tr.intervals());
+    r.tf = tr.final_time();
+    r.fuel_used = p.m0 - X(LanderModel::kM, tr.intervals());
+    if (o.simulate) r.simulation = check_by_simulation(model, spec, tr, r.x_max);
   }
   r.total_seconds = std::chrono::duration<double>(Clock::now() - t_start).count();
   return r;

@@ -10,19 +10,12 @@
 #include <string>
 #include <vector>
 
+#include "lunarsite/collocation/ocp_solver.hpp"
 #include "lunarsite/collocation/trajectory.hpp"
 #include "lunarsite/nlp/ipopt_solver.hpp"
 #include "lunarsite/vehicle.hpp"
 
 namespace lunarsite {
-
-struct MeshOptions {
-  int initial_intervals = 40;   ///< uniform starting mesh
-  double tolerance = 1e-6;      ///< relative error estimate to reach (mesh_refinement.hpp)
-  int max_refinements = 12;     ///< mesh budget: re-solves after the first
-  int max_intervals = 3000;     ///< mesh budget: intervals
-  bool refine = true;           ///< false: solve on the uniform mesh only
-};
 
 struct ReachOptions {
   IpoptOptions ipopt;
@@ -44,15 +37,6 @@ const char* to_string(ReachStatus s);
 inline bool has_solution(ReachStatus s) {
   return s == ReachStatus::kConverged || s == ReachStatus::kMeshBudgetExhausted;
 }
-
-struct MeshIteration {
-  int intervals = 0;
-  int iterations = 0;        ///< Ipopt iterations of this solve
-  double seconds = 0.0;
-  double x_max = 0.0;        ///< m
-  double max_error = 0.0;    ///< error estimate of this solve
-  std::string solver_message;
-};
 
 struct SimulationCheck {
   double h_final = 0.0;          ///< m (target 0)
@@ -82,7 +66,7 @@ struct ReachResult {
   double error_estimate = 0.0;  ///< final max interval error
   double solve_seconds = 0.0;   ///< Ipopt time, all solves
   double total_seconds = 0.0;
-  std::vector<MeshIteration> history;
+  std::vector<MeshIteration> history;  ///< objective there is -x(tf), m
   CollocatedTrajectory trajectory;
   std::optional<SimulationCheck> simulation;
 };

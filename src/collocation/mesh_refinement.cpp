@@ -39,18 +39,37 @@ std::vector<double> interval_errors(const DynamicsModel& model, const Collocated
   return err;
 }
 
+std::vector<double> control_jumps(const CollocatedTrajectory& tr, const Eigen::VectorXd& u_lo,
+                                  const Eigen::VectorXd& u_hi) {
+  const auto& U = tr.node_controls();
+  std::vector<double> j(static_cast<std::size_t>(tr.intervals()), 0.0);
+  for (int k = 0; k < tr.intervals(); ++k)
+    for (Eigen::Index c = 0; c < U.rows(); ++c) {
+      const double range = u_hi[c] - u_lo[c];
+      if (range > 0) j[static_cast<std::size_t>(k)] = std::max(j[static_cast<std::size_t>(k)], std::abs(U(c, k + 1) - U(c, k)) / range);
+    }
+  return j;
+}
+
 std::vector<double> refine_mesh(const std::vector<double>& mesh, const std::vector<double>& errors, double tol,
+                                const std::vector<double>& jumps, double jump_tol, double min_length,
                                 int max_intervals) {
   const std::size_t N = errors.size();
   std::vector<int> parts(N, 1);
   int total = static_cast<int>(N);
+  for (std::size_t k = 0; k < N && total < max_intervals; ++k)
+    if (jumps[k] > jump_tol && mesh[k + 1] - mesh[k] > 2 * min_length) {
+      const int p = std::clamp(static_cast<int>((mesh[k + 1] - mesh[k]) / min_length), 2, 4);
+      parts[k] = std::min(p, 1 + max_intervals - total), total += parts[k] - 1;
+    }
   std::vector<std::size_t> order(N);
   std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return errors[a] > errors[b]; });
+  auto ratio = [&](std::size_t k) { return errors[k] / (tol * (mesh[k + 1] - mesh[k])); };
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return ratio(a) > ratio(b); });
   for (std::size_t k : order) {
-    if (!(errors[k] > tol)) break;
-    const int want = std::clamp(static_cast<int>(std::ceil(std::cbrt(errors[k] / tol))), 2, 6);
-    const int extra = std::min(want - 1, max_intervals - total);
+    if (!(ratio(k) > 1.0)) break;
+    const int want = std::clamp(static_cast<int>(std::ceil(std::sqrt(std::sqrt(ratio(k))))), 2, 6);
+    const int extra = std::min(want - parts[k], max_intervals - total);
     if (extra <= 0) break;
     parts[k] += extra;
     total += extra;

@@ -124,6 +124,8 @@ NlpResult solve_with_ipopt(NlpProblem& problem, const IpoptOptions& o) {
   opts->SetStringValue("linear_solver", o.linear_solver);
   opts->SetStringValue("mu_strategy", o.mu_strategy);
   if (o.warm_start) {
+    // The adaptive strategy ignores mu_init: a warm start uses the monotone one.
+    opts->SetStringValue("mu_strategy", "monotone");
     opts->SetNumericValue("mu_init", o.warm_mu_init);
     opts->SetNumericValue("bound_push", 1e-9);
     opts->SetNumericValue("bound_frac", 1e-9);

@@ -1,0 +1,62 @@
+#pragma once
+/// @file collocation/ocp_solver.hpp
+/// Solve an optimal-control problem: Hermite-Simpson on a uniform mesh, then repeated
+/// mesh refinement (collocation/mesh_refinement.hpp), each re-solve warm-started from
+/// the previous solution interpolated onto the new mesh.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "lunarsite/collocation/hermite_simpson.hpp"
+#include "lunarsite/nlp/ipopt_solver.hpp"
+
+namespace lunarsite {
+
+struct MeshOptions {
+  int initial_intervals = 40;    ///< uniform starting mesh
+  double tolerance = 1e-6;       ///< relative error estimate to reach (mesh_refinement.hpp)
+  double jump_tolerance = 0.05;  ///< refine intervals where a control changes by more than this fraction of its range
+  double min_interval = 5e-5;    ///< ... until they are this short (normalised time)
+  int max_refinements = 20;      ///< mesh budget: re-solves after the first
+  int max_intervals = 3000;      ///< mesh budget: intervals
+  bool refine = true;            ///< false: solve on the uniform mesh only
+};
+
+struct MeshIteration {
+  int intervals = 0;
+  int iterations = 0;      ///< Ipopt iterations of this solve
+  double seconds = 0.0;
+  double objective = 0.0;  ///< physical objective w_tf tf + w^T x(tf)
+  double max_error = 0.0;  ///< error estimate of this solve
+  std::string solver_message;
+};
+
+struct OcpSolveOptions {
+  IpoptOptions ipopt;
+  MeshOptions mesh;
+  double time_limit = 60.0;  ///< wall-clock budget for all solves, s
+};
+
+struct OcpSolveResult {
+  enum class Outcome {
+    kConverged,      ///< error estimate and control resolution within tolerance
+    kMeshBudget,     ///< a solution, but the mesh budget ran out first
+    kSolverStopped,  ///< the first solve, or a re-solve without an earlier solution, failed
+  };
+  Outcome outcome = Outcome::kSolverStopped;
+  NlpStatus last_status = NlpStatus::kFailed;  ///< of the last Ipopt run
+  std::string solver_message;
+  int iterations = 0;
+  double solve_seconds = 0.0;
+  double error_estimate = 0.0;
+  std::vector<MeshIteration> history;
+  CollocatedTrajectory trajectory;  ///< the last successful solve's (empty if none)
+  bool has_solution() const { return !trajectory.empty(); }
+};
+
+/// `initial_point` gives the scaled starting point for the first (uniform) mesh.
+OcpSolveResult solve_ocp(const DynamicsModel& model, const OcpSpec& spec,
+                         const std::function<std::vector<double>(const HermiteSimpson&)>& initial_point,
+                         const OcpSolveOptions& options);
+
+}  // namespace lunarsite

@@ -1,0 +1,80 @@
+#include "lunarsite/collocation/ocp_solver.hpp"
+
+#include <algorithm>
+#include <chrono>
+
+#include "lunarsite/collocation/mesh_refinement.hpp"
+#include "lunarsite/errors.hpp"
+
+namespace lunarsite {
+
+OcpSolveResult solve_ocp(const DynamicsModel& model, const OcpSpec& spec,
+                         const std::function<std::vector<double>(const HermiteSimpson&)>& initial_point,
+                         const OcpSolveOptions& o) {
+  if (o.mesh.initial_intervals < 1) throw InvalidParameter("mesh.initial_intervals", "must be >= 1");
+  if (!(o.mesh.tolerance > 0)) throw InvalidParameter("mesh.tolerance", "must be > 0");
+  if (!(o.mesh.min_interval > 0 && o.mesh.min_interval < 1)) throw InvalidParameter("mesh.min_interval", "must be in (0, 1)");
+  if (o.mesh.max_intervals < o.mesh.initial_intervals)
+    throw InvalidParameter("mesh.max_intervals", "must be >= mesh.initial_intervals");
+  if (!(o.time_limit > 0)) throw InvalidParameter("time_limit", "must be > 0");
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
+
+  OcpSolveResult r;
+  std::vector<double> mesh(static_cast<std::size_t>(o.mesh.initial_intervals) + 1);
+  for (std::size_t k = 0; k < mesh.size(); ++k) mesh[k] = static_cast<double>(k) / o.mesh.initial_intervals;
+  mesh.back() = 1.0;
+  for (int round = 0;; ++round) {
+    HermiteSimpson hs(model, spec, mesh);
+    IpoptOptions io = o.ipopt;
+    io.max_cpu_time = std::max(1e-3, std::min(io.max_cpu_time, o.time_limit - elapsed()));
+    if (r.trajectory.empty()) {
+      hs.set_initial_point(initial_point(hs));
+    } else {
+      hs.set_initial_guess(r.trajectory);
+      io.warm_start = true;
+    }
+    const NlpResult nr = solve_with_ipopt(hs, io);
+    r.iterations += nr.iterations;
+    r.solve_seconds += nr.seconds;
+    r.last_status = nr.status;
+    r.solver_message = nr.solver_message;
+    MeshIteration it;
+    it.intervals = hs.intervals(), it.iterations = nr.iterations, it.seconds = nr.seconds;
+    it.solver_message = nr.solver_message;
+    const bool ok = (nr.status == NlpStatus::kSolved || nr.status == NlpStatus::kSolvedAcceptable) &&
+                    !hs.solution().empty();
+    if (!ok) {
+      r.history.push_back(it);
+      r.outcome = r.trajectory.empty() ? OcpSolveResult::Outcome::kSolverStopped : OcpSolveResult::Outcome::kMeshBudget;
+      return r;
+    }
+    r.trajectory = hs.trajectory(hs.solution());
+    const std::vector<double> err = interval_errors(model, r.trajectory);
+    const std::vector<double> jumps = control_jumps(r.trajectory, spec.u_lo, spec.u_hi);
+    double emax = 0;  // global estimate: the sum of the local ones
+    for (double e : err) emax += e;
+    bool jumps_resolved = true;
+    for (std::size_t k = 0; k < jumps.size(); ++k)
+      if (jumps[k] > o.mesh.jump_tolerance && mesh[k + 1] - mesh[k] > 2 * o.mesh.min_interval) jumps_resolved = false;
+    const Eigen::VectorXd xN = r.trajectory.node_states().col(r.trajectory.intervals());
+    it.objective = spec.tf_weight * r.trajectory.final_time() + spec.final_weight.dot(xN);
+    it.max_error = emax;
+    r.history.push_back(it);
+    r.error_estimate = emax;
+    if (emax <= o.mesh.tolerance && (jumps_resolved || !o.mesh.refine)) {
+      r.outcome = OcpSolveResult::Outcome::kConverged;
+      return r;
+    }
+    if (!o.mesh.refine || round >= o.mesh.max_refinements || hs.intervals() >= o.mesh.max_intervals ||
+        elapsed() >= o.time_limit) {
+      r.outcome = OcpSolveResult::Outcome::kMeshBudget;
+      return r;
+    }
+    mesh = refine_mesh(mesh, err, o.mesh.tolerance, jumps, o.mesh.jump_tolerance, o.mesh.min_interval,
+                       o.mesh.max_intervals);
+  }
+}
+
+}  // namespace lunarsite

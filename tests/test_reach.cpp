@@ -1,0 +1,214 @@
+// The maximum-downrange solve against independent truth: the converged reference of
+// the errata, forward simulation, a bang-bang problem with an analytic answer, and
+// typed outcomes for bad parameters and for too little fuel.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "lunarsite/collocation/ocp_solver.hpp"
+#include "lunarsite/errors.hpp"
+#include "lunarsite/reach.hpp"
+#include "lunarsite/simulate.hpp"
+
+using namespace lunarsite;
+namespace {
+// Minimum-time double integrator: xdot = v, vdot = u, |u| <= 1, (0,0) -> (1,0).
+// Bang-bang: u = +1 on [0, 1], -1 on [1, 2]; tf = 2.
+class DoubleIntegrator final : public DynamicsModel {
+ public:
+  int nx() const override { return 2; }
+  int nu() const override { return 1; }
+  void f(const double* x, const double* u, double* o) const override { o[0] = x[1], o[1] = u[0]; }
+  void jacobian(const double*, const double*, Eigen::Ref<Eigen::MatrixXd> J) const override {
+    J.setZero();
+    J(0, 1) = 1, J(1, 2) = 1;
+  }
+  void hessian(const double*, const double*, const double*, Eigen::Ref<Eigen::MatrixXd> H) const override { H.setZero(); }
+  std::vector<std::pair<int, int>> jacobian_pattern() const override { return {{0, 1}, {1, 2}}; }
+  std::vector<std::pair<int, int>> hessian_pattern() const override { return {}; }
+};
+
+const ReachResult& default_solution() {
+  static const ReachResult r = solve_reach(VehicleParams{});
+  return r;
+}
+// Reference optimum (errata: CasADi switch-time solution, checked by forward simulation).
+constexpr double kXmaxAbs162 = 10920.5;
+}  // namespace
+
+TEST(MinimumTimeDoubleIntegrator, BangBangAnswerToAnalyticValue) {
+  const DoubleIntegrator m;
+  OcpSpec s;
+  s.x_lo = Eigen::Vector2d(-INFINITY, -INFINITY), s.x_hi = Eigen::Vector2d(INFINITY, INFINITY);
+  s.u_lo = Eigen::VectorXd::Constant(1, -1.0), s.u_hi = Eigen::VectorXd::Constant(1, 1.0);
+  s.x0 = Eigen::Vector2d(0, 0), s.xf = Eigen::Vector2d(1, 0);
+  s.tf_lo = 0.1, s.tf_hi = 10, s.tf_weight = 1.0;
+  s.final_weight = Eigen::Vector2d::Zero();
+  s.x_scale = Eigen::Vector2d(1, 1), s.u_scale = Eigen::VectorXd::Constant(1, 1.0), s.t_scale = 1;
+  OcpSolveOptions o;
+  o.mesh.initial_intervals = 10;
+  o.mesh.min_interval = 1e-6;
+  const auto guess = [](const HermiteSimpson& hs) {
+    std::vector<double> z(static_cast<std::size_t>(hs.num_variables()), 0.0);
+    for (int k = 0; k <= hs.intervals(); ++k) z[static_cast<std::size_t>(hs.ix(k))] = hs.mesh()[static_cast<std::size_t>(k)];
+    z.back() = 3.0;
+    return z;
+  };
+  const OcpSolveResult r = solve_ocp(m, s, guess, o);
+  ASSERT_EQ(r.outcome, OcpSolveResult::Outcome::kConverged) << r.solver_message;
+  EXPECT_NEAR(r.trajectory.final_time(), 2.0, 1e-5);
+  // Switch at t = 1: full positive before, full negative after.
+  EXPECT_NEAR(r.trajectory.control(0.5)[0], 1.0, 1e-6);
+  EXPECT_NEAR(r.trajectory.control(1.5)[0], -1.0, 1e-6);
+  EXPECT_NEAR(r.trajectory.state(1.0)[1], 1.0, 1e-4);  // peak velocity
+}
+
+TEST(Reach, DefaultsConvergeToTheContinuousOptimum) {
+  const ReachResult& r = default_solution();
+  ASSERT_EQ(r.status, ReachStatus::kConverged) << r.reason;
+  EXPECT_NEAR(r.x_max / kXmaxAbs162, 1.0, 1e-4) << r.x_max;
+  EXPECT_NEAR(r.tf, 267.4, 0.5);
+  EXPECT_NEAR(r.fuel_used, 300.0, 1e-6);  // all the fuel is used
+  EXPECT_LE(r.error_estimate, 1e-6);
+}
+
+TEST(Reach, ForwardSimulationOfTheControlsLandsSoftly) {
+  const ReachResult& r = default_solution();
+  ASSERT_TRUE(r.simulation);
+  const SimulationCheck& s = *r.simulation;
+  EXPECT_LT(std::abs(s.h_final), 1.0);
+  EXPECT_LT(std::hypot(s.vx_final, s.vh_final), 0.1);
+  EXPECT_LT(s.x_miss, 1.0);
+  EXPECT_LT(std::abs(s.theta_final - M_PI / 2), 1e-3);
+  EXPECT_LT(std::abs(s.q_final), 1e-3);
+  // Path constraints hold between the nodes too (no chatter, no excursion).
+  EXPECT_GT(s.min_altitude, -1.0);
+  EXPECT_LT(s.max_theta_violation, 1e-4);
+  EXPECT_LT(s.max_q_violation, 1e-4);
+  EXPECT_LT(s.max_mass_violation, 1e-3);
+}
+
+TEST(Reach, ReturnedTrajectorySatisfiesEndConditionsAndBounds) {
+  const ReachResult& r = default_solution();
+  const VehicleParams p;
+  const auto& X = r.trajectory.node_states();
+  const auto& U = r.trajectory.node_controls();
+  const int N = r.trajectory.intervals();
+  EXPECT_NEAR(X(1, N), 0.0, 1e-6);
+  EXPECT_NEAR(X(2, N), 0.0, 1e-8);
+  EXPECT_NEAR(X(3, N), 0.0, 1e-8);
+  EXPECT_NEAR(X(5, N), M_PI / 2, 1e-9);
+  EXPECT_NEAR(X(6, N), 0.0, 1e-9);
+  EXPECT_NEAR(X(1, 0), p.h0, 1e-6);
+  EXPECT_NEAR(X(4, 0), p.m0, 1e-6);
+  for (int k = 0; k <= N; ++k) {
+    EXPECT_GE(X(1, k), -1e-6);
+    EXPECT_GE(X(4, k), p.m_min - 1e-6);
+    EXPECT_GE(X(5, k), p.theta_min - 1e-8);
+    EXPECT_LE(X(5, k), p.theta_max + 1e-8);
+    EXPECT_LE(std::abs(X(6, k)), p.q_max + 1e-8);
+    EXPECT_GE(U(0, k), -1e-6);
+    EXPECT_LE(U(0, k), p.td_max + 1e-6);
+    EXPECT_GE(U(1, k), -1e-6);
+    EXPECT_LE(U(1, k), p.tatt_max + 1e-6);
+  }
+  // Evaluable at any time through the collocation polynomials: continuous at the nodes.
+  const auto& t = r.trajectory.node_times();
+  for (std::size_t k = 1; k + 1 < t.size(); k += 7) {
+    const Eigen::VectorXd a = r.trajectory.state(t[k] - 1e-9), b = r.trajectory.state(t[k] + 1e-9);
+    EXPECT_LT((a - b).cwiseAbs().maxCoeff(), 1e-4);
+  }
+}
+
+TEST(Reach, BangOffBangStructure) {
+  const ReachResult& r = default_solution();
+  // Errata: off while pitching over (~4.7 s), full thrust to ~50 s, coast to ~216 s, full to touchdown.
+  EXPECT_LT(r.trajectory.control(2.0)[0], 1.0);
+  EXPECT_GT(r.trajectory.control(25.0)[0], 999.0);
+  EXPECT_LT(r.trajectory.control(130.0)[0], 1.0);
+  EXPECT_GT(r.trajectory.control(245.0)[0], 999.0);
+}
+
+TEST(Reach, TighterToleranceChangesTheAnswerByLessThan1e5) {
+  ReachOptions o;
+  o.mesh.tolerance = 1e-7;
+  const ReachResult fine = solve_reach(VehicleParams{}, o);
+  ASSERT_EQ(fine.status, ReachStatus::kConverged) << fine.reason;
+  EXPECT_NEAR(fine.x_max / default_solution().x_max, 1.0, 1e-5);
+}
+
+TEST(Reach, PaperReproductionSignedFuelAt1625) {
+  const ReachResult r = solve_reach(VehicleParams::paper_reproduction());
+  ASSERT_EQ(r.status, ReachStatus::kConverged) << r.reason;
+  EXPECT_NEAR(r.x_max, 11010.0, 10.0);
+  ASSERT_TRUE(r.simulation);
+  EXPECT_LT(std::abs(r.simulation->h_final), 1.0);
+  EXPECT_LT(r.simulation->x_miss, 1.0);
+}
+
+TEST(Reach, TooLittleFuelIsATypedCannotLand) {
+  VehicleParams p;
+  p.m_min = 390;
+  const ReachResult r = solve_reach(p);
+  EXPECT_EQ(r.status, ReachStatus::kCannotLand);
+  EXPECT_FALSE(has_solution(r.status));
+  EXPECT_NE(r.reason.find("fuel exhausted"), std::string::npos) << r.reason;
+  EXPECT_TRUE(r.trajectory.empty());
+}
+
+TEST(Reach, FuelAboveTheImpulsiveBoundButStillTooLittle) {
+  VehicleParams p;
+  p.m_min = 180;  // 259 m/s of delta-v passes the impulsive bound of 255 m/s, gravity losses do not
+  ReachOptions o;
+  o.mesh.refine = false;
+  o.mesh.initial_intervals = 20;
+  const ReachResult r = solve_reach(p, o);
+  EXPECT_FALSE(has_solution(r.status)) << to_string(r.status);
+  EXPECT_TRUE(r.status == ReachStatus::kCannotLand || r.status == ReachStatus::kSolverFailure) << to_string(r.status);
+}
+
+TEST(Reach, IdenticalRunToRun) {
+  ReachOptions o;
+  o.mesh.initial_intervals = 20;
+  o.mesh.max_refinements = 2;
+  const ReachResult a = solve_reach(VehicleParams{}, o), b = solve_reach(VehicleParams{}, o);
+  EXPECT_EQ(a.x_max, b.x_max);
+  EXPECT_EQ(a.iterations, b.iterations);
+  EXPECT_EQ(a.intervals, b.intervals);
+}
+
+TEST(Reach, BudgetsAreTypedOutcomes) {
+  ReachOptions o;
+  o.ipopt.max_iter = 3;
+  const ReachResult r = solve_reach(VehicleParams{}, o);
+  EXPECT_EQ(r.status, ReachStatus::kIterationLimit);
+  EXPECT_FALSE(has_solution(r.status));
+}
+
+TEST(VehicleParams, ValidationNamesTheField) {
+  auto field = [](VehicleParams p) {
+    try {
+      p.validate();
+    } catch (const InvalidParameter& e) {
+      return e.field();
+    }
+    return std::string("ok");
+  };
+  VehicleParams p;
+  EXPECT_EQ(field(p), "ok");
+  p = {}, p.m_min = 400;
+  EXPECT_EQ(field(p), "m_min");
+  p = {}, p.theta_min = 95 * M_PI / 180;
+  EXPECT_EQ(field(p), "theta_min");
+  p = {}, p.theta_max = 85 * M_PI / 180;
+  EXPECT_EQ(field(p), "theta_max");
+  p = {}, p.td_max = 0;
+  EXPECT_EQ(field(p), "td_max");
+  p = {}, p.isp = NAN;
+  EXPECT_EQ(field(p), "isp");
+  p = {}, p.g = INFINITY;
+  EXPECT_EQ(field(p), "g");
+  p = {}, p.izz = -1;
+  EXPECT_EQ(field(p), "izz");
+  EXPECT_THROW(solve_reach(p), InvalidParameter);
+}

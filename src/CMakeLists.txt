@@ -1,3 +1,4 @@
+find_package(nlohmann_json 3 REQUIRED)
 configure_file(${PROJECT_SOURCE_DIR}/cmake/templates/version.hpp.in
                ${PROJECT_BINARY_DIR}/include/lunarsite/version.hpp @ONLY)
 
@@ -19,6 +20,9 @@ add_library(lunarsite STATIC
   collocation/ocp_solver.cpp
   simulate.cpp
   reach.cpp
+  scenario.cpp
+  report/json.cpp
+  report/figures.cpp
 )
 add_library(lunarsite::lunarsite ALIAS lunarsite)
 target_include_directories(lunarsite PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -30,7 +34,7 @@ target_compile_features(lunarsite PUBLIC cxx_std_17)
 # Eigen appears in public headers; Ipopt, CGAL and yaml-cpp stay behind the .cpp files.
 target_link_libraries(lunarsite
   PUBLIC Eigen3::Eigen
-  PRIVATE Ipopt::Ipopt CGAL::CGAL yaml-cpp)
+  PRIVATE Ipopt::Ipopt CGAL::CGAL yaml-cpp nlohmann_json::nlohmann_json)
 lunarsite_warnings(lunarsite)
 install(FILES ${PROJECT_BINARY_DIR}/include/lunarsite/version.hpp
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/lunarsite)

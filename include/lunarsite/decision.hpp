@@ -22,6 +22,8 @@ struct PlannerOptions {
   /// Size guard: a graph larger than this is refused with LimitExceeded.
   std::size_t max_graph_nodes = 4'000'000;
   std::size_t max_graph_edges = 40'000'000;
+  /// Return the visibility graph's edges (segments and arcs) in SiteDecision::graph_edges.
+  bool export_graph = false;
 };
 
 struct SiteQuery {
@@ -85,6 +87,7 @@ struct SiteDecision {
   std::optional<RefinedSite> refined;
   std::optional<std::size_t> target_obstacle;  ///< for kTargetInsideObstacle
   PlannerStats stats;
+  std::vector<PathPrimitive> graph_edges;  ///< when options.export_graph
 };
 
 /// Candidate k of K on the circle of radius R about `lander`.

@@ -19,6 +19,22 @@ double wrap(double a) {
 }
 int sgn(double v) { return v > 0 ? 1 : (v < 0 ? -1 : 0); }
 constexpr std::uint8_t kSeg = 0, kArc = 1;
+
+// Appends a piece in travel order: zero-length pieces are dropped and an arc that continues
+// the previous one (same circle, same direction) extends it, so a path reads as the rover
+// drives it.
+void append(std::vector<PathPrimitive>& out, const PathPrimitive& p) {
+  if (length(p) == 0.0) return;
+  if (!out.empty())
+    if (auto* last = std::get_if<PathArc>(&out.back()))
+      if (const auto* a = std::get_if<PathArc>(&p))
+        if (last->center == a->center && last->radius == a->radius && last->direction == a->direction &&
+            std::abs(wrap(last->end_angle) - wrap(a->start_angle)) < 1e-12) {
+          last->end_angle += a->end_angle - a->start_angle;
+          return;
+        }
+  out.push_back(p);
+}
 }  // namespace
 
 std::uint32_t VisibilityGraph::add_circle_node(long piece, double angle) {
@@ -224,22 +240,39 @@ VisibilityGraph::VisibilityGraph(const geom::ObstacleSet& obs, const std::vector
   ef_.shrink_to_fit(), et_.shrink_to_fit(), ew_.shrink_to_fit(), ek_.shrink_to_fit();
 }
 
+std::vector<PathPrimitive> VisibilityGraph::edge_geometry() const {
+  std::vector<PathPrimitive> out;
+  for (std::uint32_t u = 0; u < nodes_.size(); ++u)
+    for (std::uint32_t e = csr_.offset[u]; e < csr_.offset[u + 1]; ++e) {
+      const std::uint32_t v = csr_.target[e];
+      const Node& a = nodes_[u];
+      if (edge_kind_[e] == kSeg) {
+        if (u < v) out.push_back(PathSegment{a.p, nodes_[v].p});
+      } else if (a.sense > 0) {
+        const Circle& C = obs_.piece(static_cast<std::size_t>(a.piece)).circle;
+        out.push_back(PathArc{C.center, C.radius, a.angle, a.angle + csr_.weight[e] / C.radius, 1});
+      }
+    }
+  return out;
+}
+
 Path VisibilityGraph::path_to(const ShortestPaths& sp, std::uint32_t node) const {
   Path path;
   if (node >= sp.distance.size() || !std::isfinite(sp.distance[node])) return path;
+  std::vector<PathPrimitive> backwards;
   for (std::uint32_t v = node; sp.pred_vertex[v] != ShortestPaths::kNone; v = sp.pred_vertex[v]) {
     const std::uint32_t u = sp.pred_vertex[v], e = sp.pred_edge[v];
     const Node& a = nodes_[u];
     const Node& b = nodes_[v];
     if (edge_kind_[e] == kSeg) {
-      path.pieces.push_back(PathSegment{a.p, b.p});
+      backwards.push_back(PathSegment{a.p, b.p});
     } else {
       const Circle& C = obs_.piece(static_cast<std::size_t>(a.piece)).circle;
       const double sweep = csr_.weight[e] / C.radius;
-      path.pieces.push_back(PathArc{C.center, C.radius, a.angle, a.angle + a.sense * sweep, a.sense});
+      backwards.push_back(PathArc{C.center, C.radius, a.angle, a.angle + a.sense * sweep, a.sense});
     }
   }
-  std::reverse(path.pieces.begin(), path.pieces.end());
+  for (auto it = backwards.rbegin(); it != backwards.rend(); ++it) append(path.pieces, *it);
   path.length = sp.distance[node];
   return path;
 }
@@ -297,8 +330,8 @@ double VisibilityGraph::distance_to_point(const ShortestPaths& sp, Vec2 q, Path*
   }
   if (path && best_node != ShortestPaths::kNone) {
     *path = path_to(sp, best_node);
-    if (use_arc) path->pieces.push_back(best_arc);
-    path->pieces.push_back(PathSegment{best_from, q});
+    if (use_arc) append(path->pieces, best_arc);
+    append(path->pieces, PathSegment{best_from, q});
     path->length = best;
   }
   return best;

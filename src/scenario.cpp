@@ -1,0 +1,222 @@
+#include "lunarsite/scenario.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+namespace lunarsite {
+namespace {
+constexpr double kDeg = 0.017453292519943295;
+
+class Parser {
+ public:
+  explicit Parser(std::string file) : file_(std::move(file)) {}
+
+  [[noreturn]] void fail(const YAML::Node& n, const std::string& key, const std::string& msg) const {
+    const YAML::Mark m = n.Mark();
+    const int line = m.line >= 0 ? m.line + 1 : 1, col = m.column >= 0 ? m.column + 1 : 1;
+    throw ScenarioError(file_, line, col, key, "'" + key + "': " + msg);
+  }
+
+  void only_keys(const YAML::Node& map, const std::string& where, const std::set<std::string>& allowed) const {
+    for (const auto& kv : map) {
+      const std::string k = kv.first.as<std::string>();
+      if (!allowed.count(k)) {
+        std::string list;
+        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+        fail(kv.first, where.empty() ? k : where + "." + k, "unknown key (allowed: " + list + ")");
+      }
+    }
+  }
+
+  YAML::Node need_map(const YAML::Node& n, const std::string& key) const {
+    if (!n.IsMap()) fail(n, key, "must be a mapping");
+    return n;
+  }
+
+  double number(const YAML::Node& n, const std::string& key) const {
+    if (!n.IsScalar()) fail(n, key, "must be a number");
+    double v = 0;
+    const std::string s = n.Scalar();
+    if (s == ".nan" || s == ".NaN" || s == ".NAN") fail(n, key, "must be a finite number, got " + s);
+    if (s == ".inf" || s == "-.inf" || s == "+.inf" || s == ".Inf" || s == "-.Inf")
+      fail(n, key, "must be a finite number, got " + s);
+    try {
+      std::size_t used = 0;
+      v = std::stod(s, &used);
+      if (used != s.size()) throw std::invalid_argument(s);
+    } catch (const std::exception&) {
+      fail(n, key, "must be a number, got '" + s + "'");
+    }
+    if (!std::isfinite(v)) fail(n, key, "must be a finite number, got " + s);
+    return v;
+  }
+
+  int integer(const YAML::Node& n, const std::string& key) const {
+    const double v = number(n, key);
+    if (v != std::floor(v) || std::abs(v) > 1e9) fail(n, key, "must be a whole number");
+    return static_cast<int>(v);
+  }
+
+  Vec2 point(const YAML::Node& n, const std::string& key) const {
+    if (!n.IsSequence() || n.size() != 2) fail(n, key, "must be a point [x, y] in km");
+    return Vec2{number(n[0], key + "[0]"), number(n[1], key + "[1]")};
+  }
+
+  Scenario parse(const YAML::Node& root) {
+    Scenario sc;
+    sc.source = file_;
+    if (!root.IsDefined() || root.IsNull()) {
+      throw ScenarioError(file_, 1, 1, "", "empty scenario: 'lander', 'target' and 'reachable' are required");
+    }
+    need_map(root, "(document)");
+    only_keys(root, "", {"lander", "target", "reachable", "obstacles", "vehicle", "rover"});
+    if (!root["lander"]) fail(root, "lander", "required key is missing");
+    const YAML::Node lander = need_map(root["lander"], "lander");
+    only_keys(lander, "lander", {"position"});
+    if (!lander["position"]) fail(lander, "lander.position", "required key is missing");
+    sc.lander = point(lander["position"], "lander.position");
+    if (!root["target"]) fail(root, "target", "required key is missing");
+    sc.target = point(root["target"], "target");
+    if (!root["reachable"]) fail(root, "reachable", "required key is missing");
+    const YAML::Node reach = need_map(root["reachable"], "reachable");
+    only_keys(reach, "reachable", {"radius", "candidates"});
+    if (reach["radius"] && !reach["radius"].IsNull()) {
+      const double r = number(reach["radius"], "reachable.radius");
+      if (!(r > 0)) fail(reach["radius"], "reachable.radius", "must be > 0 km");
+      sc.radius = r;
+    }
+    if (!reach["candidates"]) fail(reach, "reachable.candidates", "required key is missing");
+    sc.candidates = integer(reach["candidates"], "reachable.candidates");
+    if (sc.candidates < 1 || sc.candidates > 100000)
+      fail(reach["candidates"], "reachable.candidates", "must be between 1 and 100000");
+    if (const YAML::Node obs = root["obstacles"]; obs && !obs.IsNull()) {
+      if (!obs.IsSequence()) fail(obs, "obstacles", "must be a list");
+      for (std::size_t i = 0; i < obs.size(); ++i) sc.obstacles.push_back(obstacle(obs[i], i));
+    }
+    if (const YAML::Node v = root["vehicle"]; v && !v.IsNull()) vehicle(need_map(v, "vehicle"), sc.vehicle);
+    if (const YAML::Node r = root["rover"]; r && !r.IsNull()) {
+      need_map(r, "rover");
+      only_keys(r, "rover", {"clearance"});
+      if (r["clearance"]) {
+        sc.clearance = number(r["clearance"], "rover.clearance");
+        if (sc.clearance < 0) fail(r["clearance"], "rover.clearance", "must be >= 0 km");
+      }
+    }
+    return sc;
+  }
+
+ private:
+  Obstacle obstacle(const YAML::Node& n, std::size_t i) {
+    const std::string key = "obstacles[" + std::to_string(i) + "]";
+    if (!n.IsMap() || n.size() != 1) fail(n, key, "must be one of {circle: {...}} or {polygon: [...]}");
+    only_keys(n, key, {"circle", "polygon"});
+    Obstacle o;
+    if (const YAML::Node c = n["circle"]) {
+      const std::string ck = key + ".circle";
+      need_map(c, ck);
+      only_keys(c, ck, {"center", "radius"});
+      if (!c["center"]) fail(c, ck + ".center", "required key is missing");
+      if (!c["radius"]) fail(c, ck + ".radius", "required key is missing");
+      Circle circle{point(c["center"], ck + ".center"), number(c["radius"], ck + ".radius")};
+      if (!(circle.radius > 0)) fail(c["radius"], ck + ".radius", "must be > 0 km");
+      o = circle;
+    } else {
+      const YAML::Node p = n["polygon"];
+      const std::string pk = key + ".polygon";
+      if (!p.IsSequence()) fail(p, pk, "must be a list of [x, y] vertices");
+      Polygon poly;
+      for (std::size_t k = 0; k < p.size(); ++k) poly.vertices.push_back(point(p[k], pk + "[" + std::to_string(k) + "]"));
+      o = poly;
+    }
+    try {
+      validate_obstacles({o});
+    } catch (const InvalidObstacle& e) {
+      std::string msg = e.what();
+      const std::string pre = "invalid obstacle #0: ";
+      if (msg.rfind(pre, 0) == 0) msg = msg.substr(pre.size());
+      fail(n, key, msg);
+    }
+    return o;
+  }
+
+  void vehicle(const YAML::Node& v, VehicleParams& p) {
+    struct Field {
+      const char* key;
+      double* dst;
+      double factor;  // from the file's unit to SI / radians
+    };
+    const Field fields[] = {{"m0", &p.m0, 1},
+                            {"m_min", &p.m_min, 1},
+                            {"h0", &p.h0, 1},
+                            {"td_min", &p.td_min, 1},
+                            {"td_max", &p.td_max, 1},
+                            {"tatt_max", &p.tatt_max, 1},
+                            {"izz", &p.izz, 1},
+                            {"arm", &p.arm, 1},
+                            {"theta_min_deg", &p.theta_min, kDeg},
+                            {"theta_max_deg", &p.theta_max, kDeg},
+                            {"q_max_deg_s", &p.q_max, kDeg},
+                            {"g", &p.g, 1},
+                            {"isp", &p.isp, 1},
+                            {"g0", &p.g0, 1}};
+    std::set<std::string> allowed{"attitude_fuel"};
+    for (const auto& f : fields) allowed.insert(f.key);
+    only_keys(v, "vehicle", allowed);
+    bool g0_given = false;
+    for (const auto& f : fields)
+      if (v[f.key]) {
+        *f.dst = number(v[f.key], std::string("vehicle.") + f.key) * f.factor;
+        if (std::string(f.key) == "g0") g0_given = true;
+      }
+    if (v["g"] && !g0_given) p.g0 = p.g;  // the paper's convention: the mass-flow gravity is g
+    if (const YAML::Node af = v["attitude_fuel"]) {
+      const std::string s = af.IsScalar() ? af.Scalar() : "";
+      if (s == "absolute") p.attitude_fuel = AttitudeFuel::kAbsolute;
+      else if (s == "signed") p.attitude_fuel = AttitudeFuel::kSigned;
+      else fail(af, "vehicle.attitude_fuel", "must be 'absolute' or 'signed'");
+    }
+    try {
+      p.validate();
+    } catch (const InvalidParameter& e) {
+      std::string f = e.field();
+      if (f == "theta_min" || f == "theta_max") f += "_deg";
+      if (f == "q_max") f = "q_max_deg_s";
+      const YAML::Node at = v[f] ? v[f] : v;
+      std::string msg = e.what();
+      const std::string pre = "invalid parameter '" + e.field() + "': ";
+      if (msg.rfind(pre, 0) == 0) msg = msg.substr(pre.size());
+      fail(at, "vehicle." + f, msg);
+    }
+  }
+
+  std::string file_;
+};
+}  // namespace
+
+Scenario parse_scenario(const std::string& text, const std::string& name) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError(name, e.mark.line + 1, e.mark.column + 1, "", "YAML syntax error: " + e.msg);
+  }
+  try {
+    return Parser(name).parse(root);
+  } catch (const YAML::Exception& e) {  // e.g. a key that is not a scalar
+    throw ScenarioError(name, e.mark.line + 1, e.mark.column + 1, "", "malformed scenario: " + e.msg);
+  }
+}
+
+Scenario load_scenario(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ScenarioError(path, 0, 0, "", "cannot open the file for reading");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return parse_scenario(ss.str(), path);
+}
+
+}  // namespace lunarsite

@@ -139,7 +139,7 @@ SiteDecision decide_site(const SiteQuery& q) {
   out.stats.graph_nodes = g.nodes().size();
   out.stats.graph_edges = g.edge_count();
   out.stats.segment_tests = g.segment_tests();
-  if (q.options.export_graph) out.graph_edges = g.edge_geometry();
+  if (q.options.export_graph) out.graph_edges = g.edge_geometry(1);  // without the escape point
 
   t0 = Clock::now();
   const ShortestPaths sp = dijkstra(g.csr(), 0);

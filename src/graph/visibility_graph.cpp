@@ -240,11 +240,12 @@ VisibilityGraph::VisibilityGraph(const geom::ObstacleSet& obs, const std::vector
   ef_.shrink_to_fit(), et_.shrink_to_fit(), ew_.shrink_to_fit(), ek_.shrink_to_fit();
 }
 
-std::vector<PathPrimitive> VisibilityGraph::edge_geometry() const {
+std::vector<PathPrimitive> VisibilityGraph::edge_geometry(std::uint32_t skip) const {
   std::vector<PathPrimitive> out;
   for (std::uint32_t u = 0; u < nodes_.size(); ++u)
     for (std::uint32_t e = csr_.offset[u]; e < csr_.offset[u + 1]; ++e) {
       const std::uint32_t v = csr_.target[e];
+      if (u == skip || v == skip) continue;
       const Node& a = nodes_[u];
       if (edge_kind_[e] == kSeg) {
         if (u < v) out.push_back(PathSegment{a.p, nodes_[v].p});

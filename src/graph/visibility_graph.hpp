@@ -45,8 +45,9 @@ class VisibilityGraph {
   std::size_t edge_count() const { return csr_.target.size(); }
   std::size_t segment_tests() const { return segment_tests_; }
 
-  /// Every edge once (segments with the lower node id first, arcs counter-clockwise).
-  std::vector<PathPrimitive> edge_geometry() const;
+  /// Every edge once (segments with the lower node id first, arcs counter-clockwise),
+  /// leaving out the edges of node `skip`.
+  std::vector<PathPrimitive> edge_geometry(std::uint32_t skip) const;
 
   /// The path from the source of `sp` to `node`, in travel order from the source.
   Path path_to(const ShortestPaths& sp, std::uint32_t node) const;

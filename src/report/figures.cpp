@@ -117,19 +117,32 @@ std::string map_svg(const DecisionReport& r, bool show_graph) {
   o << "<text x=\"" << fmt(f.X(0.5 * (x0 + x1)), 1) << "\" y=\"" << fmt(f.Y(y0) + 38, 1)
     << "\" text-anchor=\"middle\">x [km]</text>\n<text transform=\"translate(18," << fmt(f.Y(0.5 * (y0 + y1)), 1)
     << ") rotate(-90)\" text-anchor=\"middle\">y [km]</text>\n</g>\n";
-  // Obstacles.
-  o << "<g fill=\"#c8b89a\" fill-opacity=\"0.75\" stroke=\"#6b5a3a\" stroke-width=\"1\">\n";
-  for (std::size_t i = 0; i < sc.obstacles.size(); ++i) {
-    const auto& ob = sc.obstacles[i];
-    if (const auto* c = std::get_if<Circle>(&ob)) {
-      o << "<circle cx=\"" << fmt(f.X(c->center.x), 2) << "\" cy=\"" << fmt(f.Y(c->center.y), 2) << "\" r=\""
-        << fmt(c->radius * s, 2) << "\"><title>obstacle #" << i << " (crater)</title></circle>\n";
-    } else {
-      o << "<polygon points=\"";
-      for (Vec2 v : std::get<Polygon>(ob).vertices) o << fmt(f.X(v.x), 2) << "," << fmt(f.Y(v.y), 2) << " ";
-      o << "\"><title>obstacle #" << i << " (rock)</title></polygon>\n";
+  // Everything inside the plot area is clipped to it.
+  o << "<clipPath id=\"plot\"><rect x=\"" << fmt(f.X(x0), 1) << "\" y=\"" << fmt(f.Y(y1), 1) << "\" width=\""
+    << fmt((x1 - x0) * s, 1) << "\" height=\"" << fmt((y1 - y0) * s, 1) << "\"/></clipPath>\n<g clip-path=\"url(#plot)\">\n";
+  // Obstacles; with a rover clearance c, a round-joined stroke of width 2c draws the
+  // inflated region (the Minkowski sum with a disk) that the path keeps out of.
+  auto shapes = [&](const std::string& extra) {
+    for (std::size_t i = 0; i < sc.obstacles.size(); ++i) {
+      const auto& ob = sc.obstacles[i];
+      if (const auto* c = std::get_if<Circle>(&ob)) {
+        o << "<circle cx=\"" << fmt(f.X(c->center.x), 2) << "\" cy=\"" << fmt(f.Y(c->center.y), 2) << "\" r=\""
+          << fmt(c->radius * s, 2) << "\"" << extra << "><title>obstacle #" << i << " (crater)</title></circle>\n";
+      } else {
+        o << "<polygon points=\"";
+        for (Vec2 v : std::get<Polygon>(ob).vertices) o << fmt(f.X(v.x), 2) << "," << fmt(f.Y(v.y), 2) << " ";
+        o << "\"" << extra << "><title>obstacle #" << i << " (rock)</title></polygon>\n";
+      }
     }
+  };
+  if (sc.clearance > 0) {
+    o << "<g fill=\"#e8dfcc\" stroke=\"#e8dfcc\" stroke-linejoin=\"round\" stroke-width=\"" << fmt(2 * sc.clearance * s, 2)
+      << "\">\n";
+    shapes("");
+    o << "</g>\n";
   }
+  o << "<g fill=\"#c8b89a\" fill-opacity=\"0.75\" stroke=\"#6b5a3a\" stroke-width=\"1\">\n";
+  shapes("");
   o << "</g>\n";
   if (show_graph) {
     o << "<g fill=\"none\" stroke=\"#2a9d2a\" stroke-width=\"0.4\" stroke-dasharray=\"2,2\" opacity=\"0.6\">\n";
@@ -146,6 +159,7 @@ std::string map_svg(const DecisionReport& r, bool show_graph) {
     o << "\" fill=\"none\" stroke=\"#d1008f\" stroke-width=\"2.2\"><title>optimal rover path, "
       << fmt(d.best_path.length, 4) << " km</title></path>\n";
   }
+  o << "</g>\n";
   // Candidates.
   for (const auto& c : d.candidates) {
     const char* col = c.status == CandidateStatus::kReachable ? "#00b7c7"
@@ -167,16 +181,17 @@ std::string map_svg(const DecisionReport& r, bool show_graph) {
   // Legend.
   const double lx = W + 5, ly = top + 10;
   struct Item { const char* label; const char* kind; const char* color; };
-  const Item items[] = {{"crater / rock", "box", "#c8b89a"},       {"reachable circle", "dash", "#1f4e9e"},
+  const Item items[] = {{"crater / rock", "box", "#c8b89a"},      {"rover clearance", "box", "#e8dfcc"},       {"reachable circle", "dash", "#1f4e9e"},
                         {"feasible candidate", "dot", "#00b7c7"},  {"candidate on obstacle", "dot", "#e03c31"},
                         {"unreachable candidate", "dot", "#f29e1f"}, {"optimal path", "line", "#d1008f"},
                         {"target", "big", "#ffd400"},              {"chosen site", "big", "#ff0000"},
                         {"refined site", "ring", "#7a00cc"},       {"graph edges", "dash", "#2a9d2a"}};
   o << "<g>\n<rect x=\"" << lx << "\" y=\"" << ly << "\" width=\"" << legend_w - 15 << "\" height=\""
-    << 22 * (show_graph ? 10 : 9) + 10 << "\" fill=\"white\" stroke=\"#999\"/>\n";
+    << 22 * (9 + (show_graph ? 1 : 0) + (sc.clearance > 0 ? 1 : 0)) + 10 << "\" fill=\"white\" stroke=\"#999\"/>\n";
   int row = 0;
   for (const auto& it : items) {
     if (!show_graph && std::string(it.label) == "graph edges") continue;
+    if (!(sc.clearance > 0) && std::string(it.label) == "rover clearance") continue;
     const double y = ly + 18 + 22 * row++;
     const std::string k = it.kind;
     if (k == "box")

@@ -1,0 +1,1 @@
+# expect: exit=2 line=1 key=

@@ -1,4 +1,7 @@
-# Benchmarks: executables here, run side by side with Python peers by bench/run-*.sh.
-add_executable(bench_paths bench_paths.cpp)
-target_link_libraries(bench_paths PRIVATE lunarsite::lunarsite)
-lunarsite_warnings(bench_paths)
+# Benchmarks: executables here, run side by side with the Python peers of
+# shared/anchors by bench/run-reach.sh and bench/run-paths.sh.
+foreach(b bench_paths bench_reach bench_paths_scenario)
+  add_executable(${b} ${b}.cpp)
+  target_link_libraries(${b} PRIVATE lunarsite::lunarsite)
+  lunarsite_warnings(${b})
+endforeach()

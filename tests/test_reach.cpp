@@ -28,10 +28,15 @@ class DoubleIntegrator final : public DynamicsModel {
   std::vector<std::pair<int, int>> hessian_pattern() const override { return {}; }
 };
 
+// One solve serves every check of the default problem (ctest runs each TEST in its own process).
 const ReachResult& default_solution() {
   static const ReachResult r = solve_reach(VehicleParams{});
   return r;
 }
+void check_converged_optimum(const ReachResult& r);
+void check_forward_simulation(const ReachResult& r);
+void check_end_conditions_and_bounds(const ReachResult& r);
+void check_bang_off_bang(const ReachResult& r);
 // Reference optimum (errata: CasADi switch-time solution, checked by forward simulation).
 constexpr double kXmaxAbs162 = 10920.5;
 }  // namespace
@@ -56,15 +61,27 @@ TEST(MinimumTimeDoubleIntegrator, BangBangAnswerToAnalyticValue) {
   };
   const OcpSolveResult r = solve_ocp(m, s, guess, o);
   ASSERT_EQ(r.outcome, OcpSolveResult::Outcome::kConverged) << r.solver_message;
-  EXPECT_NEAR(r.trajectory.final_time(), 2.0, 1e-5);
+  EXPECT_NEAR(r.trajectory.final_time(), 2.0, 1e-6);
   // Switch at t = 1: full positive before, full negative after.
   EXPECT_NEAR(r.trajectory.control(0.5)[0], 1.0, 1e-6);
   EXPECT_NEAR(r.trajectory.control(1.5)[0], -1.0, 1e-6);
-  EXPECT_NEAR(r.trajectory.state(1.0)[1], 1.0, 1e-4);  // peak velocity
+  // Peak velocity at the switch. The objective is only second-order sensitive to how sharply
+  // the control switches, so at Ipopt's tolerance the switch is smeared over ~0.02 s.
+  EXPECT_NEAR(r.trajectory.state(1.0)[1], 1.0, 5e-4);
+  EXPECT_NEAR(r.trajectory.state(2.0)[0], 1.0, 1e-9);
 }
 
-TEST(Reach, DefaultsConvergeToTheContinuousOptimum) {
+TEST(Reach, DefaultProblemMeetsEveryFigure) {
   const ReachResult& r = default_solution();
+  ASSERT_EQ(r.status, ReachStatus::kConverged) << r.reason;
+  check_converged_optimum(r);
+  check_forward_simulation(r);
+  check_end_conditions_and_bounds(r);
+  check_bang_off_bang(r);
+}
+
+namespace {
+void check_converged_optimum(const ReachResult& r) {
   ASSERT_EQ(r.status, ReachStatus::kConverged) << r.reason;
   EXPECT_NEAR(r.x_max / kXmaxAbs162, 1.0, 1e-4) << r.x_max;
   EXPECT_NEAR(r.tf, 267.4, 0.5);
@@ -72,8 +89,7 @@ TEST(Reach, DefaultsConvergeToTheContinuousOptimum) {
   EXPECT_LE(r.error_estimate, 1e-6);
 }
 
-TEST(Reach, ForwardSimulationOfTheControlsLandsSoftly) {
-  const ReachResult& r = default_solution();
+void check_forward_simulation(const ReachResult& r) {
   ASSERT_TRUE(r.simulation);
   const SimulationCheck& s = *r.simulation;
   EXPECT_LT(std::abs(s.h_final), 1.0);
@@ -88,8 +104,7 @@ TEST(Reach, ForwardSimulationOfTheControlsLandsSoftly) {
   EXPECT_LT(s.max_mass_violation, 1e-3);
 }
 
-TEST(Reach, ReturnedTrajectorySatisfiesEndConditionsAndBounds) {
-  const ReachResult& r = default_solution();
+void check_end_conditions_and_bounds(const ReachResult& r) {
   const VehicleParams p;
   const auto& X = r.trajectory.node_states();
   const auto& U = r.trajectory.node_controls();
@@ -120,14 +135,14 @@ TEST(Reach, ReturnedTrajectorySatisfiesEndConditionsAndBounds) {
   }
 }
 
-TEST(Reach, BangOffBangStructure) {
-  const ReachResult& r = default_solution();
+void check_bang_off_bang(const ReachResult& r) {
   // Errata: off while pitching over (~4.7 s), full thrust to ~50 s, coast to ~216 s, full to touchdown.
   EXPECT_LT(r.trajectory.control(2.0)[0], 1.0);
   EXPECT_GT(r.trajectory.control(25.0)[0], 999.0);
   EXPECT_LT(r.trajectory.control(130.0)[0], 1.0);
   EXPECT_GT(r.trajectory.control(245.0)[0], 999.0);
 }
+}  // namespace
 
 TEST(Reach, TighterToleranceChangesTheAnswerByLessThan1e5) {
   ReachOptions o;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
+#include <mutex>
 
 #include "lunarsite/nlp/ipopt_solver.hpp"
 
@@ -110,6 +111,10 @@ const char* status_name(Ipopt::ApplicationReturnStatus s) {
 }  // namespace
 
 NlpResult solve_with_ipopt(NlpProblem& problem, const IpoptOptions& o) {
+  // Debian's Ipopt 3.11 links the sequential MUMPS, whose MPI stub keeps global state and is
+  // not safe to enter from two threads; Ipopt itself only serialises this from 3.14 on.
+  static std::mutex mumps_mutex;
+  const std::lock_guard<std::mutex> lock(mumps_mutex);
   const auto t0 = std::chrono::steady_clock::now();
   NlpResult res;
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();

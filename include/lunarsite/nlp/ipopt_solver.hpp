@@ -42,7 +42,9 @@ struct NlpResult {
 };
 
 /// Solves `problem` with Ipopt; the solution is handed to problem.set_solution().
-/// Never throws for solver trouble: it is reported in the result.
+/// Never throws for solver trouble: it is reported in the result. Safe to call from several
+/// threads: the Ipopt/MUMPS part of concurrent calls runs one at a time (sequential MUMPS is
+/// not thread-safe); everything else runs concurrently.
 NlpResult solve_with_ipopt(NlpProblem& problem, const IpoptOptions& options);
 
 }  // namespace lunarsite

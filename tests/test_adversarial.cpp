@@ -1,0 +1,154 @@
+// Adversarial geometry: each case asserts the right answer or the right typed refusal.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <thread>
+
+#include "lunarsite/decision.hpp"
+#include "lunarsite/errors.hpp"
+#include "path_check.hpp"
+
+using namespace lunarsite;
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+double len(const std::vector<Obstacle>& obs, Vec2 a, Vec2 b) {
+  const auto p = shortest_path(obs, a, b);
+  return p ? p->length : INFINITY;
+}
+SiteQuery basic() {
+  SiteQuery q;
+  q.lander = {20, 0};
+  q.target = {0, 0};
+  q.radius = 5;
+  q.candidates = 12;
+  return q;
+}
+}  // namespace
+
+TEST(Adversarial, NearTangentSegments) {
+  // The straight line y = 1 + d passes a unit circle at distance 1 + d from its centre. The
+  // map's tolerance is 1e-9 of its extent (3 km here): 3e-9 km.
+  for (double d : {1e-6, 1e-9, 1e-12, 0.0, -1e-12, -1e-9}) {
+    const auto p = shortest_path({Circle{{0, 0}, 1}}, {-3, 1 + d}, {3, 1 + d});
+    ASSERT_TRUE(p);
+    EXPECT_EQ(p->pieces.size(), 1u) << d;  // grazing within the tolerance: straight through
+    EXPECT_NEAR(p->length, 6.0, 1e-12) << d;
+  }
+  for (double d : {-1e-8, -1e-6, -1e-3}) {  // cutting in by more: a detour around the circle
+    const auto p = shortest_path({Circle{{0, 0}, 1}}, {-3, 1 + d}, {3, 1 + d});
+    ASSERT_TRUE(p);
+    EXPECT_EQ(p->pieces.size(), 3u) << d;
+    EXPECT_GE(p->length, 6.0) << d;
+    EXPECT_LT(p->length, 6.0 + 1e-3) << d;
+    expect_valid_path(*p, {-3, 1 + d}, {3, 1 + d}, {Circle{{0, 0}, 1}}, 3e-9);
+  }
+}
+
+TEST(Adversarial, CirclesAlmostTouchingOrOverlappingBy1e12) {
+  for (double gap : {1e-12, 0.0, -1e-12}) {
+    const std::vector<Obstacle> obs{Circle{{0, 1 + gap / 2}, 1}, Circle{{0, -1 - gap / 2}, 1}};
+    // Within the tolerance the circles touch: the touching point is free, the line y = 0 passes.
+    EXPECT_NEAR(len(obs, {-3, 0}, {3, 0}), 6.0, 1e-9) << gap;
+  }
+  // Overlapping by far more than the tolerance: the path goes round the pair.
+  const std::vector<Obstacle> lens{Circle{{0, 0.999}, 1}, Circle{{0, -0.999}, 1}};
+  EXPECT_GT(len(lens, {-3, 0}, {3, 0}), 6.5);
+}
+
+TEST(Adversarial, HugeCoordinatesAndTinyRadii) {
+  const double big = 1e6;
+  // Around one circle, translated to 1e6 km: same length as at the origin.
+  EXPECT_NEAR(len({Circle{{big, big}, 1}}, {big - 2, big}, {big + 2, big}), 2 * std::sqrt(3.0) + kPi / 3, 1e-6);
+  // A 1e-9 km crater on the straight line is avoided by a detour of almost nothing.
+  const double L = len({Circle{{0, 0}, 1e-9}}, {-1, 0}, {1, 0});
+  EXPECT_GE(L, 2.0);
+  EXPECT_LT(L, 2.0 + 1e-8);
+}
+
+TEST(Adversarial, PolygonWithThousandsOfCollinearVertices) {
+  // A square whose bottom side is split into 4000 collinear pieces.
+  Polygon p;
+  for (int i = 0; i <= 4000; ++i) p.vertices.push_back({-1.0 + 2.0 * i / 4000, -1.0});
+  p.vertices.push_back({1, 1});
+  p.vertices.push_back({-1, 1});
+  EXPECT_NEAR(len({p}, {-2, 0}, {2, 0}), 2 + 2 * std::sqrt(2.0), 1e-9);
+  EXPECT_NEAR(len({p}, {-2, -1}, {2, -1}), 4.0, 1e-9);  // along the split side
+}
+
+TEST(Adversarial, DuplicateObstaclesAndAnObstacleInsideAnother) {
+  const Polygon sq{{{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}};
+  const Polygon inner{{{-0.5, -0.5}, {0.5, -0.5}, {0.5, 0.5}, {-0.5, 0.5}}};
+  const double one = len({sq}, {-2, 0.3}, {2, -0.2});
+  EXPECT_NEAR(len({sq, sq, sq}, {-2, 0.3}, {2, -0.2}), one, 1e-12);
+  EXPECT_NEAR(len({sq, inner, Circle{{0, 0}, 0.7}}, {-2, 0.3}, {2, -0.2}), one, 1e-12);
+  EXPECT_NEAR(len({Circle{{0, 0}, 1}, Circle{{0, 0}, 1}}, {-2, 0}, {2, 0}), 2 * std::sqrt(3.0) + kPi / 3, 1e-12);
+}
+
+TEST(Adversarial, NonFiniteInputIsRefusedWithTypedErrors) {
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(shortest_path({Circle{{nan, 0}, 1}}, {0, 5}, {1, 5}), InvalidObstacle);
+  EXPECT_THROW(shortest_path({Circle{{0, 0}, inf}}, {0, 5}, {1, 5}), InvalidObstacle);
+  EXPECT_THROW(shortest_path({}, {nan, 0}, {1, 1}), InvalidParameter);
+  SiteQuery q = basic();
+  q.radius = nan;
+  EXPECT_THROW(decide_site(q), InvalidParameter);
+  q = basic();
+  q.target = {inf, 0};
+  EXPECT_THROW(decide_site(q), InvalidParameter);
+  q = basic();
+  q.options.clearance = -1;
+  EXPECT_THROW(decide_site(q), InvalidParameter);
+  q = basic();
+  q.candidates = 0;
+  EXPECT_THROW(decide_site(q), InvalidParameter);
+}
+
+TEST(Adversarial, EmptyMap) {
+  const SiteDecision d = decide_site(basic());
+  ASSERT_EQ(d.outcome, SiteOutcome::kChosen);
+  EXPECT_EQ(*d.best, 6);  // (15, 0), straight at 15 km
+  EXPECT_NEAR(d.best_path.length, 15.0, 1e-12);
+  ASSERT_TRUE(d.refined);
+  EXPECT_NEAR(d.refined->path_length, 15.0, 1e-9);
+}
+
+TEST(Adversarial, CandidateAndTargetExactlyOnBoundaries) {
+  SiteQuery q = basic();
+  // Candidate 6 at (15, 0) lies exactly on this square's side; the target on a circle.
+  q.obstacles = {Polygon{{{15, -1}, {16, -1}, {16, 1}, {15, 1}}}, Circle{{-1, 0}, 1}};
+  const SiteDecision d = decide_site(q);
+  EXPECT_EQ(d.candidates[6].status, CandidateStatus::kInsideObstacle);
+  ASSERT_EQ(d.outcome, SiteOutcome::kChosen);
+  EXPECT_NE(*d.best, 6);
+  const auto& c = d.candidates[static_cast<std::size_t>(*d.best)];
+  expect_valid_path(d.best_path, c.position, q.target, q.obstacles, d.stats.tolerance_km);
+}
+
+TEST(Adversarial, SizeGuardIsATypedRefusal) {
+  SiteQuery q = basic();
+  for (int i = 0; i < 30; ++i) q.obstacles.push_back(Circle{{5.0 + i, 8.0}, 0.3});
+  q.options.max_graph_nodes = 50;
+  EXPECT_THROW(decide_site(q), LimitExceeded);
+}
+
+TEST(Reentrancy, TwoThreadsDecideTwoScenariosAtOnce) {
+  SiteQuery a = basic(), b = basic();
+  for (int i = 0; i < 20; ++i) {
+    a.obstacles.push_back(Circle{{2.0 + i * 0.9, std::sin(i) * 3}, 0.4});
+    b.obstacles.push_back(Polygon{{{1.0 + i, -2}, {1.5 + i, -2}, {1.2 + i, 2.5}}});
+  }
+  const SiteDecision sa = decide_site(a), sb = decide_site(b);
+  SiteDecision ta, tb;
+  for (int rep = 0; rep < 5; ++rep) {
+    std::thread t1([&] { ta = decide_site(a); });
+    std::thread t2([&] { tb = decide_site(b); });
+    t1.join();
+    t2.join();
+    ASSERT_TRUE(ta.best && tb.best);
+    EXPECT_EQ(*ta.best, *sa.best);
+    EXPECT_EQ(*tb.best, *sb.best);
+    EXPECT_EQ(ta.best_path.length, sa.best_path.length);
+    EXPECT_EQ(tb.best_path.length, sb.best_path.length);
+  }
+}

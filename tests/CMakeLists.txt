@@ -12,8 +12,14 @@ endfunction()
 
 lunarsite_test(test_version unit test_version.cpp)
 
+set(consumer_flags "")
+if(LUNARSITE_SANITIZE)
+  set(consumer_flags "-fsanitize=address,undefined")
+elseif(LUNARSITE_SANITIZE_THREAD)
+  set(consumer_flags "-fsanitize=thread")
+endif()
 add_test(NAME consumer_project
-         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} "${consumer_flags}")
 set_tests_properties(consumer_project PROPERTIES LABELS integration)
 lunarsite_test(test_paths_cases unit test_paths_cases.cpp)
 lunarsite_test(test_paths_random unit test_paths_random.cpp)

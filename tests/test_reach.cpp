@@ -28,9 +28,17 @@ class DoubleIntegrator final : public DynamicsModel {
   std::vector<std::pair<int, int>> hessian_pattern() const override { return {}; }
 };
 
+// Budgets that no test machine reaches (sanitizer builds are several times slower): the
+// figures below must not depend on the machine's speed.
+ReachOptions generous() {
+  ReachOptions o;
+  o.time_limit = 1e4;
+  o.ipopt.max_cpu_time = 1e4;
+  return o;
+}
 // One solve serves every check of the default problem (ctest runs each TEST in its own process).
 const ReachResult& default_solution() {
-  static const ReachResult r = solve_reach(VehicleParams{});
+  static const ReachResult r = solve_reach(VehicleParams{}, generous());
   return r;
 }
 void check_converged_optimum(const ReachResult& r);
@@ -145,7 +153,7 @@ void check_bang_off_bang(const ReachResult& r) {
 }  // namespace
 
 TEST(Reach, TighterToleranceChangesTheAnswerByLessThan1e5) {
-  ReachOptions o;
+  ReachOptions o = generous();
   o.mesh.tolerance = 1e-7;
   const ReachResult fine = solve_reach(VehicleParams{}, o);
   ASSERT_EQ(fine.status, ReachStatus::kConverged) << fine.reason;
@@ -153,7 +161,7 @@ TEST(Reach, TighterToleranceChangesTheAnswerByLessThan1e5) {
 }
 
 TEST(Reach, PaperReproductionSignedFuelAt1625) {
-  const ReachResult r = solve_reach(VehicleParams::paper_reproduction());
+  const ReachResult r = solve_reach(VehicleParams::paper_reproduction(), generous());
   ASSERT_EQ(r.status, ReachStatus::kConverged) << r.reason;
   EXPECT_NEAR(r.x_max, 11010.0, 10.0);
   ASSERT_TRUE(r.simulation);
@@ -183,7 +191,7 @@ TEST(Reach, FuelAboveTheImpulsiveBoundButStillTooLittle) {
 }
 
 TEST(Reach, IdenticalRunToRun) {
-  ReachOptions o;
+  ReachOptions o = generous();
   o.mesh.initial_intervals = 20;
   o.mesh.max_refinements = 2;
   const ReachResult a = solve_reach(VehicleParams{}, o), b = solve_reach(VehicleParams{}, o);

@@ -21,7 +21,9 @@ struct ReachOptions {
   IpoptOptions ipopt;
   MeshOptions mesh;
   bool simulate = true;          ///< forward-simulate the controls and report the miss
-  double time_limit = 60.0;      ///< wall-clock budget for all solves, s
+  /// Wall-clock budget for all solves, s. When it stops the mesh refinement early the answer
+  /// depends on the machine's speed (status kMeshBudgetExhausted or kTimeLimit says so).
+  double time_limit = 300.0;
 };
 
 enum class ReachStatus {

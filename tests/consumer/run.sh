@@ -2,10 +2,10 @@
 # Installs lunarsite from BUILD_DIR into a temporary prefix, builds the consumer
 # project against that install, and runs it.
 set -euo pipefail
-build_dir=$1; src_dir=$2
+build_dir=$1; src_dir=$2; flags=${3:-}   # flags: e.g. the sanitizer flags of an instrumented build
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 cmake --install "$build_dir" --prefix "$tmp/prefix" >/dev/null
 cmake -S "$src_dir/tests/consumer" -B "$tmp/build" -G Ninja -DCMAKE_PREFIX_PATH="$tmp/prefix" \
-      -DCMAKE_BUILD_TYPE=Release >/dev/null
+      -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="$flags" >/dev/null
 cmake --build "$tmp/build" >/dev/null
 "$tmp/build/consumer"

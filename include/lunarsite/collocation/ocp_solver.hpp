@@ -34,7 +34,7 @@ struct MeshIteration {
 struct OcpSolveOptions {
   IpoptOptions ipopt;
   MeshOptions mesh;
-  double time_limit = 60.0;  ///< wall-clock budget for all solves, s
+  double time_limit = 300.0;  ///< wall-clock budget for all solves, s
 };
 
 struct OcpSolveResult {

@@ -1,0 +1,10 @@
+# expect: exit=2 line=10 key=obstacles[1]
+lander:
+  position: [0.0, 0.0]
+target: [-68.0, 50.0]
+reachable:
+  radius: 11.01
+  candidates: 120
+obstacles:
+  - circle: {center: [-30.0, 20.0], radius: 8.0}
+  - polygon: [[0, 0], [2, 0], [0, 2], [2, 2]]

@@ -28,14 +28,16 @@ lunarsite_test(test_transcription unit test_transcription.cpp)
 lunarsite_test(test_reach slow test_reach.cpp)
 
 # End-to-end tests of the CLI.
-find_package(Python3 REQUIRED COMPONENTS Interpreter)
-foreach(group broken data outputs trajectory)
-  add_test(NAME cli_${group}
-           COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_cli_tests.py
-                   $<TARGET_FILE:site_decider> ${PROJECT_SOURCE_DIR} ${group})
-  set_tests_properties(cli_${group} PROPERTIES LABELS integration)
-endforeach()
-set_tests_properties(cli_trajectory PROPERTIES LABELS "integration;slow")
+if(TARGET site_decider)
+  find_package(Python3 REQUIRED COMPONENTS Interpreter)
+  foreach(group broken data outputs trajectory)
+    add_test(NAME cli_${group}
+             COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_cli_tests.py
+                     $<TARGET_FILE:site_decider> ${PROJECT_SOURCE_DIR} ${group})
+    set_tests_properties(cli_${group} PROPERTIES LABELS integration)
+  endforeach()
+  set_tests_properties(cli_trajectory PROPERTIES LABELS "integration;slow")
+endif()
 lunarsite_test(test_adversarial unit test_adversarial.cpp)
 find_package(Threads REQUIRED)
 target_link_libraries(test_adversarial PRIVATE Threads::Threads)

@@ -8,6 +8,7 @@
 
 #include "geometry/obstacle_set.hpp"
 #include "geometry/predicates.hpp"
+#include "lunarsite/errors.hpp"
 #include "lunarsite/graph/dijkstra.hpp"
 
 using namespace lunarsite;
@@ -103,4 +104,13 @@ TEST(Dijkstra, MatchesBellmanFordOnRandomGraphs) {
       EXPECT_NEAR(sum, bf[v], 1e-12);
     }
   }
+}
+
+TEST(Dijkstra, RefusesMalformedGraphsWithTypedErrors) {
+  EXPECT_THROW(make_csr(2, {0}, {2}, {1.0}), InvalidParameter);            // vertex outside
+  EXPECT_THROW(make_csr(2, {0}, {1}, {-1.0}), InvalidParameter);           // negative weight
+  EXPECT_THROW(make_csr(2, {0}, {1}, {std::nan("")}), InvalidParameter);   // NaN weight
+  EXPECT_THROW(make_csr(2, {0, 1}, {1}, {1.0}), InvalidParameter);         // ragged
+  const ShortestPaths sp = dijkstra(make_csr(2, {0}, {1}, {1.0}), 7);       // source outside: nothing reachable
+  EXPECT_FALSE(std::isfinite(sp.distance[0]));
 }

@@ -8,6 +8,7 @@
 
 #include "lunarsite/collocation/hermite_simpson.hpp"
 #include "lunarsite/dynamics.hpp"
+#include "lunarsite/errors.hpp"
 
 using namespace lunarsite;
 namespace {
@@ -191,4 +192,16 @@ TEST(Defects, RecomputedIndependentlyFromThePhysicalTrajectory) {
       EXPECT_NEAR(g[static_cast<std::size_t>(14 * k + 7 + i)], H[i] / spec.x_scale[i], 1e-9);
     }
   }
+}
+
+TEST(Trajectory, MalformedOrEmptyTrajectoriesAreTypedErrors) {
+  const LanderModel m(VehicleParams{});
+  EXPECT_THROW(CollocatedTrajectory(m, {0.0}, Eigen::MatrixXd(7, 1), Eigen::MatrixXd(3, 1), Eigen::MatrixXd(7, 0)),
+               InvalidParameter);
+  EXPECT_THROW(CollocatedTrajectory(m, {0.0, 0.0}, Eigen::MatrixXd::Ones(7, 2), Eigen::MatrixXd::Ones(3, 2),
+                                    Eigen::MatrixXd::Ones(7, 1)),
+               InvalidParameter);
+  const CollocatedTrajectory empty;
+  EXPECT_THROW(empty.state(1.0), InvalidParameter);
+  EXPECT_THROW(empty.control(1.0), InvalidParameter);
 }

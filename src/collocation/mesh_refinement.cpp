@@ -4,9 +4,12 @@
 #include <cmath>
 #include <numeric>
 
+#include "lunarsite/errors.hpp"
+
 namespace lunarsite {
 
 std::vector<double> interval_errors(const DynamicsModel& model, const CollocatedTrajectory& tr) {
+  if (tr.empty()) return {};
   static const double gx[5] = {-0.9061798459386640, -0.5384693101056831, 0.0, 0.5384693101056831,
                                0.9061798459386640};
   static const double gw[5] = {0.2369268850561891, 0.4786286704993665, 0.5688888888888889, 0.4786286704993665,
@@ -55,6 +58,8 @@ std::vector<double> refine_mesh(const std::vector<double>& mesh, const std::vect
                                 const std::vector<double>& jumps, double jump_tol, double min_length,
                                 int max_intervals) {
   const std::size_t N = errors.size();
+  if (mesh.size() != N + 1 || jumps.size() != N)
+    throw InvalidParameter("mesh", "needs one error and one jump per interval");
   std::vector<int> parts(N, 1);
   int total = static_cast<int>(N);
   for (std::size_t k = 0; k < N && total < max_intervals; ++k)

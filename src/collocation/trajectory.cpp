@@ -2,11 +2,19 @@
 
 #include <algorithm>
 
+#include "lunarsite/errors.hpp"
+
 namespace lunarsite {
 
 CollocatedTrajectory::CollocatedTrajectory(const DynamicsModel& model, std::vector<double> t, Eigen::MatrixXd X,
                                            Eigen::MatrixXd U, Eigen::MatrixXd Xm)
     : t_(std::move(t)), X_(std::move(X)), U_(std::move(U)), Xm_(std::move(Xm)) {
+  const auto n = static_cast<Eigen::Index>(t_.size());
+  if (n < 2 || X_.cols() != n || U_.cols() != n || Xm_.cols() != n - 1 || X_.rows() != model.nx() ||
+      U_.rows() != model.nu() || Xm_.rows() != model.nx())
+    throw InvalidParameter("trajectory", "needs at least two node times and matching state, control and midpoint columns");
+  for (std::size_t k = 0; k + 1 < t_.size(); ++k)
+    if (!(t_[k + 1] > t_[k])) throw InvalidParameter("trajectory", "node times must increase");
   F_.resize(X_.rows(), X_.cols());
   for (Eigen::Index k = 0; k < X_.cols(); ++k) {
     Eigen::VectorXd x = X_.col(k), u = U_.col(k), f(X_.rows());
@@ -22,6 +30,7 @@ int CollocatedTrajectory::interval_of(double t) const {
 }
 
 Eigen::VectorXd CollocatedTrajectory::state(double t) const {
+  if (t_.empty()) throw InvalidParameter("trajectory", "is empty");
   t = std::clamp(t, t_.front(), t_.back());
   const int k = interval_of(t);
   const double h = t_[static_cast<std::size_t>(k) + 1] - t_[static_cast<std::size_t>(k)];
@@ -32,6 +41,7 @@ Eigen::VectorXd CollocatedTrajectory::state(double t) const {
 }
 
 Eigen::VectorXd CollocatedTrajectory::control(double t) const {
+  if (t_.empty()) throw InvalidParameter("trajectory", "is empty");
   t = std::clamp(t, t_.front(), t_.back());
   const int k = interval_of(t);
   const double h = t_[static_cast<std::size_t>(k) + 1] - t_[static_cast<std::size_t>(k)];

@@ -1,6 +1,9 @@
 #include "lunarsite/graph/dijkstra.hpp"
 
 #include <functional>
+#include <string>
+
+#include "lunarsite/errors.hpp"
 #include <queue>
 #include <utility>
 
@@ -40,6 +43,13 @@ ShortestPaths dijkstra(const CsrGraph& g, std::uint32_t source) {
 CsrGraph make_csr(std::size_t vertex_count, const std::vector<std::uint32_t>& from,
                   const std::vector<std::uint32_t>& to, const std::vector<double>& weight,
                   std::vector<std::uint32_t>* edge_index) {
+  if (from.size() != to.size() || from.size() != weight.size())
+    throw InvalidParameter("edges", "from, to and weight must have the same length");
+  for (std::size_t i = 0; i < from.size(); ++i) {
+    if (from[i] >= vertex_count || to[i] >= vertex_count)
+      throw InvalidParameter("edges", "edge " + std::to_string(i) + " names a vertex outside the graph");
+    if (!(weight[i] >= 0.0)) throw InvalidParameter("edges", "edge " + std::to_string(i) + " has a negative or NaN weight");
+  }
   CsrGraph g;
   g.offset.assign(vertex_count + 1, 0);
   for (std::uint32_t f : from) ++g.offset[f + 1];

@@ -132,8 +132,8 @@ NlpResult solve_with_ipopt(NlpProblem& problem, const IpoptOptions& o) {
     // The adaptive strategy ignores mu_init: a warm start uses the monotone one.
     opts->SetStringValue("mu_strategy", "monotone");
     opts->SetNumericValue("mu_init", o.warm_mu_init);
-    opts->SetNumericValue("bound_push", 1e-9);
-    opts->SetNumericValue("bound_frac", 1e-9);
+    opts->SetNumericValue("bound_push", o.warm_bound_push);
+    opts->SetNumericValue("bound_frac", o.warm_bound_push);
   }
   for (const auto& [k, v] : o.extra) {
     // Integer, then real, then string: Ipopt refuses a value of the wrong kind.

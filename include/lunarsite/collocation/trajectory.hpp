@@ -14,7 +14,7 @@ class CollocatedTrajectory {
  public:
   CollocatedTrajectory() = default;
   /// t: node times (increasing, t[0] = 0); X, U: node states/controls (one column per node);
-  /// Xm: midpoint states (one column per interval).
+  /// Xm: midpoint states (one column per interval). Throws InvalidParameter on mismatched sizes.
   CollocatedTrajectory(const DynamicsModel& model, std::vector<double> t, Eigen::MatrixXd X, Eigen::MatrixXd U,
                        Eigen::MatrixXd Xm);
 
@@ -27,7 +27,7 @@ class CollocatedTrajectory {
   const Eigen::MatrixXd& node_derivatives() const { return F_; }
   int intervals() const { return static_cast<int>(t_.size()) - 1; }
 
-  /// State and control at time t (clamped to [0, tf]).
+  /// State and control at time t (clamped to [0, tf]). Throw InvalidParameter when empty.
   Eigen::VectorXd state(double t) const;
   Eigen::VectorXd control(double t) const;
   /// Index of the interval containing t.

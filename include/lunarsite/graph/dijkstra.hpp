@@ -29,6 +29,7 @@ ShortestPaths dijkstra(const CsrGraph& g, std::uint32_t source);
 
 /// Builds a CSR graph from edge triplets (from, to, weight); edge order within a
 /// vertex follows input order. Returns, in `edge_index`, where each input edge went.
+/// Throws InvalidParameter for an edge outside the graph or a negative or NaN weight.
 CsrGraph make_csr(std::size_t vertex_count, const std::vector<std::uint32_t>& from,
                   const std::vector<std::uint32_t>& to, const std::vector<double>& weight,
                   std::vector<std::uint32_t>* edge_index = nullptr);

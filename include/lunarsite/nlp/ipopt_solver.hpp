@@ -19,7 +19,8 @@ struct IpoptOptions {
   std::string mu_strategy = "adaptive";
   /// Warm start (set by mesh refinement): smaller initial barrier and bound push.
   bool warm_start = false;
-  double warm_mu_init = 1e-4;
+  double warm_mu_init = 1e-4;      ///< Ipopt "mu_init" of a warm start (monotone strategy)
+  double warm_bound_push = 1e-9;   ///< Ipopt "bound_push" and "bound_frac" of a warm start
   /// Extra options, passed as they are: (name, value) strings.
   std::vector<std::pair<std::string, std::string>> extra;
 };

@@ -29,23 +29,24 @@ int CollocatedTrajectory::interval_of(double t) const {
   return std::clamp(k, 0, intervals() - 1);
 }
 
-Eigen::VectorXd CollocatedTrajectory::state(double t) const {
+CollocatedTrajectory::Where CollocatedTrajectory::locate(double t) const {
   if (t_.empty()) throw InvalidParameter("trajectory", "is empty");
   t = std::clamp(t, t_.front(), t_.back());
   const int k = interval_of(t);
   const double h = t_[static_cast<std::size_t>(k) + 1] - t_[static_cast<std::size_t>(k)];
-  const double s = h > 0 ? (t - t_[static_cast<std::size_t>(k)]) / h : 0.0;
+  return {k, h, h > 0 ? (t - t_[static_cast<std::size_t>(k)]) / h : 0.0};
+}
+
+Eigen::VectorXd CollocatedTrajectory::state(double t) const {
+  const auto [k, h, s] = locate(t);
   const double h00 = 2 * s * s * s - 3 * s * s + 1, h10 = s * s * s - 2 * s * s + s;
   const double h01 = -2 * s * s * s + 3 * s * s, h11 = s * s * s - s * s;
   return h00 * X_.col(k) + h10 * h * F_.col(k) + h01 * X_.col(k + 1) + h11 * h * F_.col(k + 1);
 }
 
 Eigen::VectorXd CollocatedTrajectory::control(double t) const {
-  if (t_.empty()) throw InvalidParameter("trajectory", "is empty");
-  t = std::clamp(t, t_.front(), t_.back());
-  const int k = interval_of(t);
-  const double h = t_[static_cast<std::size_t>(k) + 1] - t_[static_cast<std::size_t>(k)];
-  const double s = h > 0 ? (t - t_[static_cast<std::size_t>(k)]) / h : 0.0;
+  const auto [k, h, s] = locate(t);
+  (void)h;
   return (1 - s) * U_.col(k) + s * U_.col(k + 1);
 }
 

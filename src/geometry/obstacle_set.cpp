@@ -104,8 +104,6 @@ void ObstacleSet::build_grid() {
   ny_ = std::clamp<long>(static_cast<long>(std::ceil(h / cell_)), 1, 1024);
   gx0_ = b.x0, gy0_ = b.y0;
   std::vector<std::vector<std::uint32_t>> cells(static_cast<std::size_t>(nx_ * ny_));
-  auto col = [&](double x) { return std::clamp<long>(static_cast<long>(std::floor((x - gx0_) / cell_)), 0, nx_ - 1); };
-  auto row = [&](double y) { return std::clamp<long>(static_cast<long>(std::floor((y - gy0_) / cell_)), 0, ny_ - 1); };
   for (std::size_t i = 0; i < pieces_.size(); ++i) {
     const Box pb = grow(pieces_[i].box, tol_.abs + 1e-12 * cell_);
     for (long cx = col(pb.x0); cx <= col(pb.x1); ++cx)
@@ -120,6 +118,22 @@ void ObstacleSet::build_grid() {
   for (const auto& c : cells) cell_items_.insert(cell_items_.end(), c.begin(), c.end());
 }
 
+long ObstacleSet::col(double x) const {
+  return std::clamp<long>(static_cast<long>(std::floor((x - gx0_) / cell_)), 0, nx_ - 1);
+}
+long ObstacleSet::row(double y) const {
+  return std::clamp<long>(static_cast<long>(std::floor((y - gy0_) / cell_)), 0, ny_ - 1);
+}
+
+// A new query: pieces stamped with the current value have been visited by it.
+void ObstacleSet::begin_query(QueryScratch& s) const {
+  if (s.stamp.size() != pieces_.size()) s.stamp.assign(pieces_.size(), 0);
+  if (++s.current == 0) {
+    std::fill(s.stamp.begin(), s.stamp.end(), 0);
+    s.current = 1;
+  }
+}
+
 QueryScratch ObstacleSet::make_scratch() const {
   QueryScratch s;
   s.stamp.assign(pieces_.size(), 0);
@@ -129,13 +143,7 @@ QueryScratch ObstacleSet::make_scratch() const {
 template <class F>
 void ObstacleSet::visit_box(const Box& q, QueryScratch& s, F&& f) const {
   if (!q.overlaps(grow(bounds_, tol_.abs))) return;
-  if (s.stamp.size() != pieces_.size()) s.stamp.assign(pieces_.size(), 0);
-  if (++s.current == 0) {
-    std::fill(s.stamp.begin(), s.stamp.end(), 0);
-    s.current = 1;
-  }
-  auto col = [&](double x) { return std::clamp<long>(static_cast<long>(std::floor((x - gx0_) / cell_)), 0, nx_ - 1); };
-  auto row = [&](double y) { return std::clamp<long>(static_cast<long>(std::floor((y - gy0_) / cell_)), 0, ny_ - 1); };
+  begin_query(s);
   for (long cx = col(q.x0); cx <= col(q.x1); ++cx)
     for (long cy = row(q.y0); cy <= row(q.y1); ++cy) {
       const std::size_t c = static_cast<std::size_t>(cy * nx_ + cx);
@@ -155,13 +163,7 @@ void ObstacleSet::visit_segment(Vec2 a, Vec2 b, QueryScratch& s, F&& f) const {
   const Box sb{std::min(a.x, b.x) - pad, std::min(a.y, b.y) - pad, std::max(a.x, b.x) + pad,
                std::max(a.y, b.y) + pad};
   if (!sb.overlaps(grow(bounds_, tol_.abs))) return;
-  if (s.stamp.size() != pieces_.size()) s.stamp.assign(pieces_.size(), 0);
-  if (++s.current == 0) {
-    std::fill(s.stamp.begin(), s.stamp.end(), 0);
-    s.current = 1;
-  }
-  auto col = [&](double x) { return std::clamp<long>(static_cast<long>(std::floor((x - gx0_) / cell_)), 0, nx_ - 1); };
-  auto row = [&](double y) { return std::clamp<long>(static_cast<long>(std::floor((y - gy0_) / cell_)), 0, ny_ - 1); };
+  begin_query(s);
   const double dx = b.x - a.x, dy = b.y - a.y;
   // Walk from a towards b: blockers near the segment's start are found first.
   const long c_first = col(a.x < b.x ? sb.x0 : sb.x1), c_last = col(a.x < b.x ? sb.x1 : sb.x0);

@@ -73,6 +73,9 @@ class ObstacleSet {
   template <class F>
   void visit_segment(Vec2 a, Vec2 b, QueryScratch& s, F&& f) const;
   void add_piece(Piece p);
+  void begin_query(QueryScratch& s) const;
+  long col(double x) const;  // grid cell of a coordinate, clamped to the grid
+  long row(double y) const;
   void build_grid();
 
   std::vector<Piece> pieces_;

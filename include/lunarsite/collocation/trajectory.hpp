@@ -34,6 +34,12 @@ class CollocatedTrajectory {
   int interval_of(double t) const;
 
  private:
+  struct Where {
+    int k;     // interval
+    double h;  // its length, s
+    double s;  // normalised position in it, [0, 1]
+  };
+  Where locate(double t) const;
   std::vector<double> t_;
   Eigen::MatrixXd X_, U_, Xm_, F_;
 };

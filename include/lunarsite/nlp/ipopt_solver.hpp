@@ -16,7 +16,7 @@ struct IpoptOptions {
   double max_cpu_time = 60.0;      ///< time budget, s
   int print_level = 0;             ///< 0 = silent
   std::string linear_solver = "mumps";
-  std::string mu_strategy = "adaptive";
+  std::string mu_strategy = "monotone";  // Ipopt's default; "adaptive" needed 3x the iterations here
   /// Warm start (set by mesh refinement): smaller initial barrier and bound push.
   bool warm_start = false;
   double warm_mu_init = 1e-4;      ///< Ipopt "mu_init" of a warm start (monotone strategy)

@@ -61,6 +61,7 @@ int run(int argc, char** argv) {
   std::string map, json_out, svg_out, csv_out, tsvg_out, geo_out;
   std::optional<double> radius, clearance, mesh_tol, time_limit;
   std::optional<int> candidates;
+  unsigned threads = 1;
   bool show_graph = false, quiet = false, verbose = false;
   app.add_option("--map", map, "scenario file (YAML)")->required();
   app.add_option("--json", json_out, "write the JSON report to FILE, or '-' for stdout");
@@ -75,6 +76,8 @@ int run(int argc, char** argv) {
   app.add_option("--clearance", clearance, "rover clearance in km")->check(CLI::NonNegativeNumber);
   app.add_option("--mesh-tolerance", mesh_tol, "mesh-refinement tolerance of the reach solve")->check(CLI::PositiveNumber);
   app.add_option("--time-limit", time_limit, "time budget of the reach solve, s")->check(CLI::PositiveNumber);
+  app.add_option("--threads", threads, "threads for the visibility-graph build (0: all cores); same answer for any")
+      ->check(CLI::Range(0, 256));
   auto* q = app.add_flag("--quiet", quiet, "print nothing on success");
   app.add_flag("--verbose", verbose, "report progress on stderr")->excludes(q);
   try {
@@ -137,6 +140,7 @@ int run(int argc, char** argv) {
   query.obstacles = sc.obstacles;
   query.options.clearance = sc.clearance;
   query.options.export_graph = show_graph;
+  query.options.threads = threads;
   lunarsite::SiteDecision d;
   progress("building the tangent visibility graph and searching");
   try {

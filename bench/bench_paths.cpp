@@ -14,8 +14,8 @@ int main(int argc, char** argv) {
     sizes.clear();
     for (int i = 1; i < argc; ++i) sizes.push_back(std::atoi(argv[i]));
   }
-  std::printf("%8s %10s %10s %10s %10s %10s %10s\n", "obstacles", "nodes", "edges", "build_s", "search_s", "total_s",
-              "best_km");
+  std::printf("%8s %10s %10s %10s %10s %10s %12s %10s\n", "obstacles", "nodes", "edges", "build_s", "search_s", "total_s",
+              "total_2thr_s", "best_km");
   std::vector<double> lx, ly;
   for (int n : sizes) {
     const auto q = bench::random_query(n, 1000u + static_cast<unsigned>(n), false);
@@ -27,9 +27,18 @@ int main(int argc, char** argv) {
       d = lunarsite::decide_site(q);
       best = std::min(best, std::chrono::duration<double>(Clock::now() - t0).count());
     }
+    auto q2 = q;
+    q2.options.threads = 2;
+    double best2 = 1e300;
+    for (int r = 0; r < reps; ++r) {
+      const auto t0 = Clock::now();
+      const auto d2 = lunarsite::decide_site(q2);
+      best2 = std::min(best2, std::chrono::duration<double>(Clock::now() - t0).count());
+      if (d2.stats.graph_edges != d.stats.graph_edges) std::printf("warning: threads changed the graph\n");
+    }
     const double km = d.best ? d.candidates[static_cast<std::size_t>(*d.best)].path_length : NAN;
-    std::printf("%8d %10zu %10zu %10.4f %10.4f %10.4f %10.3f\n", n, d.stats.graph_nodes, d.stats.graph_edges,
-                d.stats.build_seconds, d.stats.search_seconds, best, km);
+    std::printf("%8d %10zu %10zu %10.4f %10.4f %10.4f %12.4f %10.3f\n", n, d.stats.graph_nodes, d.stats.graph_edges,
+                d.stats.build_seconds, d.stats.search_seconds, best, best2, km);
     lx.push_back(std::log(n)), ly.push_back(std::log(best));
   }
   if (lx.size() >= 2) {

@@ -68,7 +68,7 @@ std::optional<Path> shortest_path(const std::vector<Obstacle>& obstacles, Vec2 f
   geom::QueryScratch s = obs.make_scratch();
   if (obs.strictly_inside(from, s) || obs.strictly_inside(to, s)) return std::nullopt;
   const graph::VisibilityGraph g(obs, {to, from}, {1, 1},
-                                 graph::BuildLimits{options.max_graph_nodes, options.max_graph_edges});
+                                 graph::BuildLimits{options.max_graph_nodes, options.max_graph_edges, options.threads});
   const ShortestPaths sp = dijkstra(g.csr(), 0);
   if (!std::isfinite(sp.distance[1])) return std::nullopt;
   return reversed_path(g.path_to(sp, 1));
@@ -134,7 +134,7 @@ SiteDecision decide_site(const SiteQuery& q) {
 
   t0 = Clock::now();
   const graph::VisibilityGraph g(obs, points, free,
-                                 graph::BuildLimits{q.options.max_graph_nodes, q.options.max_graph_edges});
+                                 graph::BuildLimits{q.options.max_graph_nodes, q.options.max_graph_edges, q.options.threads});
   out.stats.build_seconds = since(t0);
   out.stats.graph_nodes = g.nodes().size();
   out.stats.graph_edges = g.edge_count();

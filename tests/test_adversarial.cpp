@@ -152,3 +152,28 @@ TEST(Reentrancy, TwoThreadsDecideTwoScenariosAtOnce) {
     EXPECT_EQ(tb.best_path.length, sb.best_path.length);
   }
 }
+
+TEST(Reentrancy, ParallelGraphBuildGivesTheIdenticalAnswer) {
+  SiteQuery q = basic();
+  q.candidates = 36;
+  for (int i = 0; i < 40; ++i) {
+    const double x = 1.0 + (i % 8) * 2.1, y = -6.0 + (i / 8) * 2.7;
+    if (i % 3) q.obstacles.push_back(Circle{{x, y}, 0.5 + 0.1 * (i % 4)});
+    else q.obstacles.push_back(Polygon{{{x - 0.6, y - 0.5}, {x + 0.7, y - 0.4}, {x + 0.1, y + 0.8}}});
+  }
+  const SiteDecision one = decide_site(q);
+  q.options.threads = 2;
+  const SiteDecision two = decide_site(q);
+  q.options.threads = 0;
+  const SiteDecision all = decide_site(q);
+  ASSERT_TRUE(one.best);
+  for (const SiteDecision* d : {&two, &all}) {
+    EXPECT_EQ(d->stats.graph_nodes, one.stats.graph_nodes);
+    EXPECT_EQ(d->stats.graph_edges, one.stats.graph_edges);
+    EXPECT_EQ(d->stats.segment_tests, one.stats.segment_tests);
+    ASSERT_TRUE(d->best);
+    EXPECT_EQ(*d->best, *one.best);
+    for (std::size_t k = 0; k < one.candidates.size(); ++k)
+      EXPECT_EQ(d->candidates[k].path_length, one.candidates[k].path_length) << k;  // bit for bit
+  }
+}

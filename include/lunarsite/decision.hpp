@@ -22,6 +22,9 @@ struct PlannerOptions {
   /// Size guard: a graph larger than this is refused with LimitExceeded.
   std::size_t max_graph_nodes = 4'000'000;
   std::size_t max_graph_edges = 40'000'000;
+  /// Threads for the graph's segment tests (1: none are started; 0: one per hardware thread).
+  /// The graph, and so every answer, is identical for any number.
+  unsigned threads = 1;
   /// Return the visibility graph's edges (segments and arcs) in SiteDecision::graph_edges.
   bool export_graph = false;
 };

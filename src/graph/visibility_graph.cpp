@@ -3,7 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <atomic>
+#include <exception>
+#include <mutex>
 #include <numeric>
+#include <thread>
 
 #include "geometry/predicates.hpp"
 #include "lunarsite/errors.hpp"
@@ -102,45 +106,105 @@ VisibilityGraph::VisibilityGraph(const geom::ObstacleSet& obs, const std::vector
     return u.kind == Node::kVertex && obs.piece(static_cast<std::size_t>(u.piece)).convex ? u.piece : -1;
   };
 
+  // The three candidate loops below test segments in parallel (each worker with its own
+  // scratch), then commit nodes and edges serially in the outer index's order, so the graph
+  // is identical for any number of threads.
+  const unsigned nthreads = limits_.threads == 0 ? std::max(1u, std::thread::hardware_concurrency()) : limits_.threads;
+  auto parallel_for = [&](std::size_t n, auto&& body) {  // body(i, scratch, tests)
+    std::atomic<std::size_t> next{0};
+    std::atomic<std::size_t> tests{0};
+    auto work = [&] {
+      geom::QueryScratch sc = obs.make_scratch();
+      std::size_t local = 0;
+      for (std::size_t i; (i = next.fetch_add(1)) < n;) body(i, sc, local);
+      tests += local;
+    };
+    const unsigned extra = static_cast<unsigned>(std::min<std::size_t>(nthreads, std::max<std::size_t>(n, 1)) - 1);
+    std::vector<std::thread> pool;
+    std::exception_ptr failure;
+    std::mutex failure_mutex;
+    auto guarded = [&] {
+      try {
+        work();
+      } catch (...) {
+        const std::lock_guard<std::mutex> lock(failure_mutex);
+        if (!failure) failure = std::current_exception();
+        next = n;
+      }
+    };
+    for (unsigned t = 0; t < extra; ++t) pool.emplace_back(guarded);
+    guarded();
+    for (auto& th : pool) th.join();
+    if (failure) std::rethrow_exception(failure);
+    segment_tests_ += tests;
+  };
+
   // Point/vertex pairs: free segments tangent at both ends.
-  for (std::size_t i = 0; i < pointlike_.size(); ++i) {
-    const Node& u = nodes_[pointlike_[i]];
-    long hint = -1;
-    for (std::size_t j = i + 1; j < pointlike_.size(); ++j) {
-      const Node& w = nodes_[pointlike_[j]];
-      if (!tangent_at_vertex(u, w.p) || !tangent_at_vertex(w, u.p)) continue;
-      ++segment_tests_;
-      if (obs.segment_blocked(u.p, w.p, s, own_convex(u), own_convex(w), &hint)) continue;
-      const double len = distance(u.p, w.p);
-      add_edge(pointlike_[i], pointlike_[j], len, kSeg);
-      add_edge(pointlike_[j], pointlike_[i], len, kSeg);
+  {
+    std::vector<std::vector<std::uint32_t>> found(pointlike_.size());
+    parallel_for(pointlike_.size(), [&](std::size_t i, geom::QueryScratch& sc, std::size_t& tests) {
+      const Node& u = nodes_[pointlike_[i]];
+      long hint = -1;
+      for (std::size_t j = i + 1; j < pointlike_.size(); ++j) {
+        const Node& w = nodes_[pointlike_[j]];
+        if (!tangent_at_vertex(u, w.p) || !tangent_at_vertex(w, u.p)) continue;
+        ++tests;
+        if (obs.segment_blocked(u.p, w.p, sc, own_convex(u), own_convex(w), &hint)) continue;
+        found[i].push_back(static_cast<std::uint32_t>(j));
+      }
+    });
+    for (std::size_t i = 0; i < pointlike_.size(); ++i) {
+      for (std::uint32_t j : found[i]) {
+        const double len = distance(nodes_[pointlike_[i]].p, nodes_[pointlike_[j]].p);
+        add_edge(pointlike_[i], pointlike_[j], len, kSeg);
+        add_edge(pointlike_[j], pointlike_[i], len, kSeg);
+      }
+      check_limits();
     }
-    check_limits();
   }
 
   // Point/vertex to circle tangents.
-  for (std::uint32_t uid : pointlike_) {
-    long hint = -1;
-    for (std::size_t ci : circles) {
-      const Node u = nodes_[uid];
-      const Circle& C = obs.piece(ci).circle;
-      const Vec2 dv = u.p - C.center;
-      const double d = norm(dv), r = C.radius;
-      if (d < r - tol) continue;
-      const double phi = std::atan2(dv.y, dv.x);
-      const double alpha = d > r ? std::acos(r / d) : 0.0;
-      for (int sgn_a : {+1, -1}) {
-        if (alpha == 0.0 && sgn_a < 0) break;
-        const double ang = phi + sgn_a * alpha;
-        const Vec2 T = C.center + r * unit(ang);
-        if (!tangent_at_vertex(u, T)) continue;
-        ++segment_tests_;
-        if (obs.segment_blocked(u.p, T, s, static_cast<long>(ci), own_convex(u), &hint)) continue;
-        if (obs.strictly_inside(T, s, static_cast<long>(ci))) continue;
-        const std::uint32_t t = add_circle_node(static_cast<long>(ci), ang);
-        const double len = distance(u.p, T);
-        const int sense = sgn(cross(T - C.center, T - u.p));
-        if (alpha == 0.0 || sense == 0) {  // u on the circle: either sense
+  {
+    struct Tangent {
+      std::uint32_t circle;  // index into `circles`
+      double angle;
+      bool on_circle;        // u lies on the circle: one tangent point, either sense
+    };
+    std::vector<std::vector<Tangent>> found(pointlike_.size());
+    parallel_for(pointlike_.size(), [&](std::size_t i, geom::QueryScratch& sc, std::size_t& tests) {
+      const Node& u = nodes_[pointlike_[i]];
+      long hint = -1;
+      for (std::size_t c = 0; c < circles.size(); ++c) {
+        const std::size_t ci = circles[c];
+        const Circle& C = obs.piece(ci).circle;
+        const Vec2 dv = u.p - C.center;
+        const double d = norm(dv), r = C.radius;
+        if (d < r - tol) continue;
+        const double phi = std::atan2(dv.y, dv.x);
+        const double alpha = d > r ? std::acos(r / d) : 0.0;
+        for (int sgn_a : {+1, -1}) {
+          if (alpha == 0.0 && sgn_a < 0) break;
+          const double ang = phi + sgn_a * alpha;
+          const Vec2 T = C.center + r * unit(ang);
+          if (!tangent_at_vertex(u, T)) continue;
+          ++tests;
+          if (obs.segment_blocked(u.p, T, sc, static_cast<long>(ci), own_convex(u), &hint)) continue;
+          if (obs.strictly_inside(T, sc, static_cast<long>(ci))) continue;
+          found[i].push_back(Tangent{static_cast<std::uint32_t>(c), ang, alpha == 0.0});
+        }
+      }
+    });
+    for (std::size_t i = 0; i < pointlike_.size(); ++i) {
+      const std::uint32_t uid = pointlike_[i];
+      for (const Tangent& tg : found[i]) {
+        const std::size_t ci = circles[tg.circle];
+        const Circle& C = obs.piece(ci).circle;
+        const Vec2 up = nodes_[uid].p;
+        const Vec2 T = C.center + C.radius * unit(tg.angle);
+        const std::uint32_t t = add_circle_node(static_cast<long>(ci), tg.angle);
+        const double len = distance(up, T);
+        const int sense = sgn(cross(T - C.center, T - up));
+        if (tg.on_circle || sense == 0) {  // u on the circle: either sense
           add_edge(uid, t, len, kSeg), add_edge(t + 1, uid, len, kSeg);
           add_edge(uid, t + 1, len, kSeg), add_edge(t, uid, len, kSeg);
         } else {
@@ -148,44 +212,63 @@ VisibilityGraph::VisibilityGraph(const geom::ObstacleSet& obs, const std::vector
           add_edge(uid, arrive, len, kSeg), add_edge(leave, uid, len, kSeg);
         }
       }
+      check_limits();
     }
-    check_limits();
   }
 
   // Circle-circle bitangents.
-  for (std::size_t a = 0; a < circles.size(); ++a) {
-    long hint = -1;
-    for (std::size_t b = a + 1; b < circles.size(); ++b) {
-      const std::size_t ia = circles[a], ib = circles[b];
-      const Circle& A = obs.piece(ia).circle;
-      const Circle& B = obs.piece(ib).circle;
-      const Vec2 dc = B.center - A.center;
-      const double d = norm(dc);
-      if (d == 0.0) continue;
-      const double phi = std::atan2(dc.y, dc.x);
-      struct Tan { double psi; bool inner; };
-      Tan tans[4];
-      int nt = 0;
-      if (d > std::abs(A.radius - B.radius) + tol) {
-        const double g = std::acos(std::clamp((A.radius - B.radius) / d, -1.0, 1.0));
-        tans[nt++] = {phi + g, false}, tans[nt++] = {phi - g, false};
+  {
+    struct Bitangent {
+      std::uint32_t b;  // index into `circles`
+      double psi;       // angle of the tangent point on the first circle
+      bool inner;
+    };
+    std::vector<std::vector<Bitangent>> found(circles.size());
+    parallel_for(circles.size(), [&](std::size_t a, geom::QueryScratch& sc, std::size_t& tests) {
+      long hint = -1;
+      for (std::size_t b = a + 1; b < circles.size(); ++b) {
+        const std::size_t ia = circles[a], ib = circles[b];
+        const Circle& A = obs.piece(ia).circle;
+        const Circle& B = obs.piece(ib).circle;
+        const Vec2 dc = B.center - A.center;
+        const double d = norm(dc);
+        if (d == 0.0) continue;
+        const double phi = std::atan2(dc.y, dc.x);
+        Bitangent tans[4];
+        int nt = 0;
+        if (d > std::abs(A.radius - B.radius) + tol) {
+          const double g = std::acos(std::clamp((A.radius - B.radius) / d, -1.0, 1.0));
+          tans[nt++] = {static_cast<std::uint32_t>(b), phi + g, false};
+          tans[nt++] = {static_cast<std::uint32_t>(b), phi - g, false};
+        }
+        if (d >= A.radius + B.radius - tol) {
+          const double g = std::acos(std::min(1.0, (A.radius + B.radius) / d));
+          tans[nt++] = {static_cast<std::uint32_t>(b), phi + g, true};
+          if (g > 0.0) tans[nt++] = {static_cast<std::uint32_t>(b), phi - g, true};
+        }
+        for (int k = 0; k < nt; ++k) {
+          const Vec2 n = unit(tans[k].psi);
+          const Vec2 T1 = A.center + A.radius * n;
+          const Vec2 T2 = tans[k].inner ? B.center - B.radius * n : B.center + B.radius * n;
+          ++tests;
+          if (obs.segment_blocked(T1, T2, sc, static_cast<long>(ia), static_cast<long>(ib), &hint)) continue;
+          if (obs.strictly_inside(T1, sc, static_cast<long>(ia)) || obs.strictly_inside(T2, sc, static_cast<long>(ib)))
+            continue;
+          found[a].push_back(tans[k]);
+        }
       }
-      if (d >= A.radius + B.radius - tol) {
-        const double g = std::acos(std::min(1.0, (A.radius + B.radius) / d));
-        tans[nt++] = {phi + g, true};
-        if (g > 0.0) tans[nt++] = {phi - g, true};
-      }
-      for (int k = 0; k < nt; ++k) {
-        const Vec2 n = unit(tans[k].psi);
+    });
+    for (std::size_t a = 0; a < circles.size(); ++a) {
+      for (const Bitangent& tg : found[a]) {
+        const std::size_t ia = circles[a], ib = circles[tg.b];
+        const Circle& A = obs.piece(ia).circle;
+        const Circle& B = obs.piece(ib).circle;
+        const Vec2 n = unit(tg.psi);
         const Vec2 T1 = A.center + A.radius * n;
-        const Vec2 T2 = tans[k].inner ? B.center - B.radius * n : B.center + B.radius * n;
-        ++segment_tests_;
-        if (obs.segment_blocked(T1, T2, s, static_cast<long>(ia), static_cast<long>(ib), &hint)) continue;
-        if (obs.strictly_inside(T1, s, static_cast<long>(ia)) || obs.strictly_inside(T2, s, static_cast<long>(ib)))
-          continue;
+        const Vec2 T2 = tg.inner ? B.center - B.radius * n : B.center + B.radius * n;
         const double len = distance(T1, T2);
-        const double ang2 = tans[k].inner ? tans[k].psi + kTwoPi / 2 : tans[k].psi;
-        const std::uint32_t t1 = add_circle_node(static_cast<long>(ia), tans[k].psi);
+        const double ang2 = tg.inner ? tg.psi + kTwoPi / 2 : tg.psi;
+        const std::uint32_t t1 = add_circle_node(static_cast<long>(ia), tg.psi);
         const std::uint32_t t2 = add_circle_node(static_cast<long>(ib), ang2);
         Vec2 dirs[2] = {T2 - T1, Vec2{-n.y, n.x}};
         int ndir = 1;
@@ -197,8 +280,8 @@ VisibilityGraph::VisibilityGraph(const geom::ObstacleSet& obs, const std::vector
           add_edge(s2 > 0 ? t2 + 1 : t2, s1 > 0 ? t1 + 1 : t1, len, kSeg);
         }
       }
+      check_limits();
     }
-    check_limits();
   }
 
   // Arcs between consecutive nodes of each circle, where no other obstacle covers them.

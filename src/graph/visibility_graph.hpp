@@ -32,6 +32,7 @@ struct Node {
 struct BuildLimits {
   std::size_t max_nodes = 4'000'000;
   std::size_t max_edges = 40'000'000;
+  unsigned threads = 1;  ///< worker threads for the segment tests; 0: one per hardware thread
 };
 
 class VisibilityGraph {

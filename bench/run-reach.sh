@@ -3,6 +3,7 @@
 # on the same machine in the same script, uniform meshes N = 25..400, then the refined
 # solve against CasADi's time to the same accuracy. Prints ratios, never bare times alone.
 # usage: bench/run-reach.sh [BUILD_DIR]   (default build/release)
+#        FULL=1 bench/run-reach.sh        also runs CasADi at N = 1600 (minutes) for time-to-accuracy
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$root/build/release}
@@ -20,11 +21,18 @@ PY
 done
 R=$("$build/bench/bench_reach" --repeat 1 refined)
 echo "refined: $R"
-"$py" - "$R" <<'PY'
+C1600=null
+if [ "${FULL:-0}" = 1 ]; then
+  C1600=$("$py" "$anchors/casadi_ref.py" --N 1600 --variant abs --g 1.62 --isp 200 --repeat 1)
+fi
+"$py" - "$R" "$C1600" <<'PY'
 import json, sys
-r = json.loads(sys.argv[1])
+r, c = json.loads(sys.argv[1]), json.loads(sys.argv[2])
 ref = 10.9205  # converged optimum (errata)
 print(f"refined lunarsite: {r['x_tf_km']:.6f} km, rel. error {abs(r['x_tf_km']-ref)/ref:.1e}, {r['t_wall_min_s']:.3f} s, {r['iter']} iterations")
-print("CasADi reaches 1e-4 of the optimum only at N = 1600 on a uniform mesh (errata: more than 50 s);")
-print("run 'casadi_ref.py --N 1600' by hand for the time-to-accuracy ratio (it takes minutes).")
+if c:
+    print(f"CasADi uniform N = 1600: {c['x_tf_km']:.6f} km, rel. error {abs(c['x_tf_km']-ref)/ref:.1e}, {c['t_wall_min_s']:.1f} s")
+    print(f"time to 1e-4 of the optimum: CasADi / lunarsite = {c['t_wall_min_s'] / r['t_wall_min_s']:.1f}")
+else:
+    print("CasADi needs N = 1600 on a uniform mesh to reach 1e-4 (errata: more than 50 s); FULL=1 runs it.")
 PY

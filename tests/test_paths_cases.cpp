@@ -12,6 +12,16 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 Polygon square(double x0, double y0, double x1, double y1) { return Polygon{{{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}}; }
 
+// Lander at (20, 0), target at the origin, reachable radius 5 km: candidates between 15 and 25 km away.
+SiteQuery lander_at_20km(int candidates) {
+  SiteQuery q;
+  q.lander = {20, 0};
+  q.target = {0, 0};
+  q.radius = 5;
+  q.candidates = candidates;
+  return q;
+}
+
 double len(const std::vector<Obstacle>& obs, Vec2 a, Vec2 b, PlannerOptions opt = {}) {
   const auto p = shortest_path(obs, a, b, opt);
   if (!p) return INFINITY;
@@ -145,11 +155,7 @@ TEST(PathsCases, InvalidObstaclesAreRefusedWithTheirIndex) {
 }
 
 TEST(Decision, EnclosedTargetIsATypedOutcome) {
-  SiteQuery q;
-  q.lander = {20, 0};
-  q.target = {0, 0};
-  q.radius = 5;
-  q.candidates = 24;
+  SiteQuery q = lander_at_20km(24);
   for (int k = 0; k < 12; ++k) q.obstacles.push_back(Circle{3.0 * unit(2 * kPi * k / 12), 1.2});
   const SiteDecision d = decide_site(q);
   EXPECT_EQ(d.outcome, SiteOutcome::kTargetEnclosed);
@@ -158,10 +164,7 @@ TEST(Decision, EnclosedTargetIsATypedOutcome) {
 }
 
 TEST(Decision, TargetInsideAnObstacle) {
-  SiteQuery q;
-  q.lander = {20, 0};
-  q.target = {0, 0};
-  q.radius = 5;
+  SiteQuery q = lander_at_20km(120);
   q.obstacles = {Circle{{10, 10}, 1}, Circle{{0, 0.5}, 1}};
   const SiteDecision d = decide_site(q);
   EXPECT_EQ(d.outcome, SiteOutcome::kTargetInsideObstacle);
@@ -174,11 +177,7 @@ TEST(Decision, TargetInsideAnObstacle) {
 }
 
 TEST(Decision, TargetOnABoundaryIsFree) {
-  SiteQuery q;
-  q.lander = {20, 0};
-  q.target = {0, 0};
-  q.radius = 5;
-  q.candidates = 4;
+  SiteQuery q = lander_at_20km(4);
   q.obstacles = {Circle{{0, 1}, 1}};
   const SiteDecision d = decide_site(q);
   ASSERT_EQ(d.outcome, SiteOutcome::kChosen);
@@ -187,11 +186,7 @@ TEST(Decision, TargetOnABoundaryIsFree) {
 }
 
 TEST(Decision, NoFeasibleCandidate) {
-  SiteQuery q;
-  q.lander = {20, 0};
-  q.target = {0, 0};
-  q.radius = 5;
-  q.candidates = 8;
+  SiteQuery q = lander_at_20km(8);
   q.obstacles = {Circle{{20, 0}, 6}};
   const SiteDecision d = decide_site(q);
   EXPECT_EQ(d.outcome, SiteOutcome::kNoFeasibleCandidate);
@@ -202,11 +197,7 @@ TEST(Decision, NoFeasibleCandidate) {
 }
 
 TEST(Decision, CandidateOnABoundaryIsInfeasible) {
-  SiteQuery q;
-  q.lander = {20, 0};
-  q.target = {0, 0};
-  q.radius = 5;
-  q.candidates = 4;
+  SiteQuery q = lander_at_20km(4);
   q.obstacles = {Circle{{15, 1}, 1}, Polygon{{{20, 5}, {21, 5}, {21, 6}}}};  // touch candidates 2 and 1
   const SiteDecision d = decide_site(q);
   EXPECT_EQ(d.candidates[2].status, CandidateStatus::kInsideObstacle);

@@ -185,10 +185,11 @@ void ObstacleSet::visit_segment(Vec2 a, Vec2 b, QueryScratch& s, F&& f) const {
       for (std::uint32_t k = cell_start_[c]; k < cell_start_[c + 1]; ++k) {
         const std::uint32_t id = cell_items_[k];
         if (s.stamp[id] == s.current) continue;
+        // Only pieces whose box meets the segment's strip in this column can meet the segment
+        // here; one that does not stays unstamped, for a later column's strip.
+        if (!pieces_[id].box.overlaps(strip)) continue;
         s.stamp[id] = s.current;
-        if (pieces_[id].box.overlaps(strip) || pieces_[id].box.overlaps(sb)) {
-          if (f(static_cast<std::size_t>(id))) return;
-        }
+        if (f(static_cast<std::size_t>(id))) return;
       }
       if (cy == r_last) break;
     }

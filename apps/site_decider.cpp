@@ -115,16 +115,18 @@ int run(int argc, char** argv) {
     if (mesh_tol) ro.mesh.tolerance = *mesh_tol;
     if (time_limit) ro.time_limit = *time_limit, ro.ipopt.max_cpu_time = *time_limit;
     progress("solving the maximum-downrange trajectory (Hermite-Simpson + Ipopt, mesh refinement)");
+    if (verbose)
+      ro.on_iteration = [&](const lunarsite::MeshIteration& h) {
+        progress("  mesh " + std::to_string(h.intervals) + " intervals: " + std::to_string(h.iterations) +
+                 " Ipopt iterations, x(tf) = " + std::to_string(-h.objective) + " m, error estimate " +
+                 std::to_string(h.max_error) + " (" + h.solver_message + ")");
+      };
     try {
       reach = lunarsite::solve_reach(sc.vehicle, ro);
     } catch (const lunarsite::InvalidParameter& e) {
       std::cerr << sc.source << ": " << e.what() << "\n";
       return kBadScenario;
     }
-    for (const auto& h : reach->history)
-      progress("  mesh " + std::to_string(h.intervals) + " intervals: " + std::to_string(h.iterations) +
-               " Ipopt iterations, x(tf) = " + std::to_string(-h.objective) + " m, error estimate " +
-               std::to_string(h.max_error) + " (" + h.solver_message + ")");
     if (!lunarsite::has_solution(reach->status)) {
       std::cerr << "site_decider: trajectory solve failed (" << lunarsite::to_string(reach->status)
                 << "): " << reach->reason << "\n";

@@ -136,7 +136,7 @@ ReachResult solve_reach(const VehicleParams& p, const ReachOptions& o) {
   const LanderModel model(p);
   const OcpSpec spec = make_spec(model);
   OcpSolveOptions so;
-  so.ipopt = o.ipopt, so.mesh = o.mesh, so.time_limit = o.time_limit;
+  so.ipopt = o.ipopt, so.mesh = o.mesh, so.time_limit = o.time_limit, so.on_iteration = o.on_iteration;
   const OcpSolveResult sr = solve_ocp(
       model, spec, [&](const HermiteSimpson& hs) { return builtin_guess(hs, spec, p); }, so);
   r.iterations = sr.iterations;
@@ -152,8 +152,8 @@ ReachResult solve_reach(const VehicleParams& p, const ReachOptions& o) {
       break;
     case OcpSolveResult::Outcome::kMeshBudget:
       r.status = ReachStatus::kMeshBudgetExhausted;
-      r.reason = "mesh budget exhausted (error estimate " + std::to_string(sr.error_estimate) + "; last solve: " +
-                 sr.solver_message + ")";
+      r.reason = "mesh budget exhausted: " + sr.stop_reason + "; best error estimate " +
+                 std::to_string(sr.error_estimate) + " (tolerance " + std::to_string(o.mesh.tolerance) + ")";
       break;
     case OcpSolveResult::Outcome::kSolverStopped:
       r.status = map_status(sr.last_status);

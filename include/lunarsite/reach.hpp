@@ -6,6 +6,7 @@
 /// the fuel limit m >= m_min (eq. 7), with free final time. Hermite-Simpson collocation
 /// (collocation/hermite_simpson.hpp), Ipopt, mesh refinement until the error estimate is
 /// below tolerance, and a forward simulation of the returned controls.
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -24,6 +25,8 @@ struct ReachOptions {
   /// Wall-clock budget for all solves, s. When it stops the mesh refinement early the answer
   /// depends on the machine's speed (status kMeshBudgetExhausted or kTimeLimit says so).
   double time_limit = 300.0;
+  /// Called after every mesh iteration, e.g. for progress output; objective there is -x(tf).
+  std::function<void(const MeshIteration&)> on_iteration;
 };
 
 enum class ReachStatus {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <limits>
 
 #include "lunarsite/collocation/mesh_refinement.hpp"
 #include "lunarsite/errors.hpp"
@@ -25,6 +26,9 @@ OcpSolveResult solve_ocp(const DynamicsModel& model, const OcpSpec& spec,
   std::vector<double> mesh(static_cast<std::size_t>(o.mesh.initial_intervals) + 1);
   for (std::size_t k = 0; k < mesh.size(); ++k) mesh[k] = static_cast<double>(k) / o.mesh.initial_intervals;
   mesh.back() = 1.0;
+  CollocatedTrajectory best;
+  double best_err = std::numeric_limits<double>::infinity();
+  int stalled = 0;
   for (int round = 0;; ++round) {
     HermiteSimpson hs(model, spec, mesh);
     IpoptOptions io = o.ipopt;
@@ -47,7 +51,14 @@ OcpSolveResult solve_ocp(const DynamicsModel& model, const OcpSpec& spec,
                     !hs.solution().empty();
     if (!ok) {
       r.history.push_back(it);
-      r.outcome = r.trajectory.empty() ? OcpSolveResult::Outcome::kSolverStopped : OcpSolveResult::Outcome::kMeshBudget;
+      if (o.on_iteration) o.on_iteration(it);
+      if (best.empty()) {
+        r.outcome = OcpSolveResult::Outcome::kSolverStopped;
+      } else {
+        r.outcome = OcpSolveResult::Outcome::kMeshBudget;
+        r.stop_reason = "a re-solve failed (" + nr.solver_message + ")";
+        r.trajectory = best, r.error_estimate = best_err;
+      }
       return r;
     }
     r.trajectory = hs.trajectory(hs.solution());
@@ -62,14 +73,25 @@ OcpSolveResult solve_ocp(const DynamicsModel& model, const OcpSpec& spec,
     it.objective = spec.tf_weight * r.trajectory.final_time() + spec.final_weight.dot(xN);
     it.max_error = emax;
     r.history.push_back(it);
+    if (o.on_iteration) o.on_iteration(it);
     r.error_estimate = emax;
     if (emax <= o.mesh.tolerance && (jumps_resolved || !o.mesh.refine)) {
       r.outcome = OcpSolveResult::Outcome::kConverged;
       return r;
     }
-    if (!o.mesh.refine || round >= o.mesh.max_refinements || hs.intervals() >= o.mesh.max_intervals ||
-        elapsed() >= o.time_limit) {
+    // Keep the solution with the lowest estimate; count rounds that fail to halve it.
+    stalled = emax < 0.5 * best_err ? 0 : stalled + 1;
+    if (emax < best_err) best = r.trajectory, best_err = emax;
+    std::string stop;
+    if (!o.mesh.refine) stop = "refinement is off";
+    else if (round >= o.mesh.max_refinements) stop = "max_refinements reached";
+    else if (hs.intervals() >= o.mesh.max_intervals) stop = "max_intervals reached";
+    else if (elapsed() >= o.time_limit) stop = "time_limit reached";
+    else if (stalled >= o.mesh.stall_rounds) stop = "refinement stalled";
+    if (!stop.empty()) {
       r.outcome = OcpSolveResult::Outcome::kMeshBudget;
+      r.stop_reason = stop;
+      r.trajectory = best, r.error_estimate = best_err;
       return r;
     }
     mesh = refine_mesh(mesh, err, o.mesh.tolerance, jumps, o.mesh.jump_tolerance, o.mesh.min_interval,

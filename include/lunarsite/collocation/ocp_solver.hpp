@@ -18,6 +18,7 @@ struct MeshOptions {
   double jump_tolerance = 0.05;  ///< refine intervals where a control changes by more than this fraction of its range
   double min_interval = 5e-5;    ///< ... until they are this short (normalised time)
   int max_refinements = 20;      ///< mesh budget: re-solves after the first
+  int stall_rounds = 4;          ///< stop when this many re-solves in a row fail to halve the best estimate
   int max_intervals = 3000;      ///< mesh budget: intervals
   bool refine = true;            ///< false: solve on the uniform mesh only
 };
@@ -35,6 +36,8 @@ struct OcpSolveOptions {
   IpoptOptions ipopt;
   MeshOptions mesh;
   double time_limit = 300.0;  ///< wall-clock budget for all solves, s
+  /// Called after every mesh iteration (progress reporting); may be empty.
+  std::function<void(const MeshIteration&)> on_iteration;
 };
 
 struct OcpSolveResult {
@@ -46,11 +49,12 @@ struct OcpSolveResult {
   Outcome outcome = Outcome::kSolverStopped;
   NlpStatus last_status = NlpStatus::kFailed;  ///< of the last Ipopt run
   std::string solver_message;
+  std::string stop_reason;  ///< why refinement stopped short (kMeshBudget)
   int iterations = 0;
   double solve_seconds = 0.0;
   double error_estimate = 0.0;
   std::vector<MeshIteration> history;
-  CollocatedTrajectory trajectory;  ///< the last successful solve's (empty if none)
+  CollocatedTrajectory trajectory;  ///< converged: the last solve's; kMeshBudget: the one with the lowest estimate
   bool has_solution() const { return !trajectory.empty(); }
 };
 

@@ -79,8 +79,9 @@ OcpSolveResult solve_ocp(const DynamicsModel& model, const OcpSpec& spec,
       r.outcome = OcpSolveResult::Outcome::kConverged;
       return r;
     }
-    // Keep the solution with the lowest estimate; count rounds that fail to halve it.
-    stalled = emax < 0.5 * best_err ? 0 : stalled + 1;
+    // Keep the solution with the lowest estimate; count rounds that fail to halve it while it
+    // is above the tolerance (below it, refinement only sharpens control switches: that ends).
+    stalled = (emax > o.mesh.tolerance && !(emax < 0.5 * best_err)) ? stalled + 1 : 0;
     if (emax < best_err) best = r.trajectory, best_err = emax;
     std::string stop;
     if (!o.mesh.refine) stop = "refinement is off";

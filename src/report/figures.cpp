@@ -361,8 +361,9 @@ std::string trajectory_svg(const ReachResult& r) {
     for (const auto& se : panels[p].series) {
       o << "<polyline fill=\"none\" stroke=\"" << se.color << "\" stroke-width=\"1.3\" points=\"";
       for (std::size_t i = 0; i < s.t.size(); ++i) o << fmt(X(s.t[i]), 2) << "," << fmt(Y(se.v[i]), 2) << " ";
-      o << "\"/>\n<text x=\"" << ox + pw - 60 << "\" y=\"" << oy + 16 + 14 * li++ << "\" fill=\"" << se.color << "\">"
-        << se.name << "</text>\n";
+      // Series names above the panel's top-right corner, clear of the curves.
+      o << "\"/>\n<text x=\"" << ox + pw - 45 * (static_cast<double>(panels[p].series.size()) - li++) << "\" y=\""
+        << oy - 8 << "\" fill=\"" << se.color << "\" font-weight=\"bold\">" << se.name << "</text>\n";
     }
   }
   o << "</svg>\n";

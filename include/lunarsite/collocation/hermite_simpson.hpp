@@ -63,7 +63,6 @@ class HermiteSimpson final : public NlpProblem {
   void set_solution(const double* z, const double* lambda) override;
 
  private:
-  struct Eval;  // per-point model values, scaled
   void eval_point(const double* xs, const double* us, double* F, Eigen::MatrixXd* J) const;
   void hess_point(const double* xs, const double* us, const double* w, Eigen::MatrixXd& H) const;
   template <class Sink>

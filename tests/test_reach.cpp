@@ -79,6 +79,35 @@ TEST(MinimumTimeDoubleIntegrator, BangBangAnswerToAnalyticValue) {
   EXPECT_NEAR(r.trajectory.state(2.0)[0], 1.0, 1e-9);
 }
 
+TEST(MinimumTimeDoubleIntegrator, MeshBudgetReturnsTheBestSolutionWithTheReason) {
+  const DoubleIntegrator m;
+  OcpSpec s;
+  s.x_lo = Eigen::Vector2d(-INFINITY, -INFINITY), s.x_hi = Eigen::Vector2d(INFINITY, INFINITY);
+  s.u_lo = Eigen::VectorXd::Constant(1, -1.0), s.u_hi = Eigen::VectorXd::Constant(1, 1.0);
+  s.x0 = Eigen::Vector2d(0, 0), s.xf = Eigen::Vector2d(1, 0);
+  s.tf_lo = 0.1, s.tf_hi = 10, s.tf_weight = 1.0;
+  s.final_weight = Eigen::Vector2d::Zero();
+  s.x_scale = Eigen::Vector2d(1, 1), s.u_scale = Eigen::VectorXd::Constant(1, 1.0), s.t_scale = 1;
+  OcpSolveOptions o;
+  o.mesh.initial_intervals = 7;  // no node at the switch
+  o.mesh.min_interval = 1e-9;
+  o.mesh.max_refinements = 2;
+  const auto guess = [](const HermiteSimpson& hs) {
+    std::vector<double> z(static_cast<std::size_t>(hs.num_variables()), 0.0);
+    z.back() = 3.0;
+    return z;
+  };
+  const OcpSolveResult r = solve_ocp(m, s, guess, o);
+  ASSERT_EQ(r.outcome, OcpSolveResult::Outcome::kMeshBudget);
+  EXPECT_EQ(r.stop_reason, "max_refinements reached");
+  ASSERT_TRUE(r.has_solution());
+  EXPECT_EQ(r.history.size(), 3u);
+  double best = INFINITY;
+  for (const auto& h : r.history) best = std::min(best, h.max_error);
+  EXPECT_EQ(r.error_estimate, best);  // the solution kept is the one with the lowest estimate
+  EXPECT_NEAR(r.trajectory.final_time(), 2.0, 1e-2);
+}
+
 TEST(Reach, DefaultProblemMeetsEveryFigure) {
   const ReachResult& r = default_solution();
   ASSERT_EQ(r.status, ReachStatus::kConverged) << r.reason;

@@ -118,6 +118,9 @@ const char* to_string(ReachStatus s) {
 
 ReachResult solve_reach(const VehicleParams& p, const ReachOptions& o) {
   p.validate();
+  OcpSolveOptions so;
+  so.ipopt = o.ipopt, so.mesh = o.mesh, so.time_limit = o.time_limit, so.on_iteration = o.on_iteration;
+  validate(so);  // before the fuel check below, so bad options are refused whatever the vehicle
   const auto t_start = Clock::now();
   ReachResult r;
 
@@ -135,8 +138,6 @@ ReachResult solve_reach(const VehicleParams& p, const ReachOptions& o) {
 
   const LanderModel model(p);
   const OcpSpec spec = make_spec(model);
-  OcpSolveOptions so;
-  so.ipopt = o.ipopt, so.mesh = o.mesh, so.time_limit = o.time_limit, so.on_iteration = o.on_iteration;
   const OcpSolveResult sr = solve_ocp(
       model, spec, [&](const HermiteSimpson& hs) { return builtin_guess(hs, spec, p); }, so);
   r.iterations = sr.iterations;

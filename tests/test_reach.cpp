@@ -45,12 +45,8 @@ void check_converged_optimum(const ReachResult& r);
 void check_forward_simulation(const ReachResult& r);
 void check_end_conditions_and_bounds(const ReachResult& r);
 void check_bang_off_bang(const ReachResult& r);
-// Reference optimum (errata: CasADi switch-time solution, checked by forward simulation).
-constexpr double kXmaxAbs162 = 10920.5;
-}  // namespace
-
-TEST(MinimumTimeDoubleIntegrator, BangBangAnswerToAnalyticValue) {
-  const DoubleIntegrator m;
+// Minimum time from (0, 0) to (1, 0) with |u| <= 1.
+OcpSpec double_integrator_spec() {
   OcpSpec s;
   s.x_lo = Eigen::Vector2d(-INFINITY, -INFINITY), s.x_hi = Eigen::Vector2d(INFINITY, INFINITY);
   s.u_lo = Eigen::VectorXd::Constant(1, -1.0), s.u_hi = Eigen::VectorXd::Constant(1, 1.0);
@@ -58,6 +54,15 @@ TEST(MinimumTimeDoubleIntegrator, BangBangAnswerToAnalyticValue) {
   s.tf_lo = 0.1, s.tf_hi = 10, s.tf_weight = 1.0;
   s.final_weight = Eigen::Vector2d::Zero();
   s.x_scale = Eigen::Vector2d(1, 1), s.u_scale = Eigen::VectorXd::Constant(1, 1.0), s.t_scale = 1;
+  return s;
+}
+// Reference optimum (errata: CasADi switch-time solution, checked by forward simulation).
+constexpr double kXmaxAbs162 = 10920.5;
+}  // namespace
+
+TEST(MinimumTimeDoubleIntegrator, BangBangAnswerToAnalyticValue) {
+  const DoubleIntegrator m;
+  const OcpSpec s = double_integrator_spec();
   OcpSolveOptions o;
   o.mesh.initial_intervals = 10;
   o.mesh.min_interval = 1e-6;
@@ -81,13 +86,7 @@ TEST(MinimumTimeDoubleIntegrator, BangBangAnswerToAnalyticValue) {
 
 TEST(MinimumTimeDoubleIntegrator, MeshBudgetReturnsTheBestSolutionWithTheReason) {
   const DoubleIntegrator m;
-  OcpSpec s;
-  s.x_lo = Eigen::Vector2d(-INFINITY, -INFINITY), s.x_hi = Eigen::Vector2d(INFINITY, INFINITY);
-  s.u_lo = Eigen::VectorXd::Constant(1, -1.0), s.u_hi = Eigen::VectorXd::Constant(1, 1.0);
-  s.x0 = Eigen::Vector2d(0, 0), s.xf = Eigen::Vector2d(1, 0);
-  s.tf_lo = 0.1, s.tf_hi = 10, s.tf_weight = 1.0;
-  s.final_weight = Eigen::Vector2d::Zero();
-  s.x_scale = Eigen::Vector2d(1, 1), s.u_scale = Eigen::VectorXd::Constant(1, 1.0), s.t_scale = 1;
+  const OcpSpec s = double_integrator_spec();
   OcpSolveOptions o;
   o.mesh.initial_intervals = 7;  // no node at the switch
   o.mesh.min_interval = 1e-9;
@@ -263,4 +262,10 @@ TEST(VehicleParams, ValidationNamesTheField) {
   p = {}, p.izz = -1;
   EXPECT_EQ(field(p), "izz");
   EXPECT_THROW(solve_reach(p), InvalidParameter);
+  // Bad options are refused even when the fuel check alone would answer "cannot land".
+  VehicleParams little_fuel;
+  little_fuel.m_min = 390;
+  ReachOptions bad;
+  bad.mesh.tolerance = -1;
+  EXPECT_THROW(solve_reach(little_fuel, bad), InvalidParameter);
 }

@@ -9,15 +9,19 @@
 
 namespace lunarsite {
 
-OcpSolveResult solve_ocp(const DynamicsModel& model, const OcpSpec& spec,
-                         const std::function<std::vector<double>(const HermiteSimpson&)>& initial_point,
-                         const OcpSolveOptions& o) {
+void validate(const OcpSolveOptions& o) {
   if (o.mesh.initial_intervals < 1) throw InvalidParameter("mesh.initial_intervals", "must be >= 1");
   if (!(o.mesh.tolerance > 0)) throw InvalidParameter("mesh.tolerance", "must be > 0");
   if (!(o.mesh.min_interval > 0 && o.mesh.min_interval < 1)) throw InvalidParameter("mesh.min_interval", "must be in (0, 1)");
   if (o.mesh.max_intervals < o.mesh.initial_intervals)
     throw InvalidParameter("mesh.max_intervals", "must be >= mesh.initial_intervals");
   if (!(o.time_limit > 0)) throw InvalidParameter("time_limit", "must be > 0");
+}
+
+OcpSolveResult solve_ocp(const DynamicsModel& model, const OcpSpec& spec,
+                         const std::function<std::vector<double>(const HermiteSimpson&)>& initial_point,
+                         const OcpSolveOptions& o) {
+  validate(o);
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };

@@ -58,6 +58,9 @@ struct OcpSolveResult {
   bool has_solution() const { return !trajectory.empty(); }
 };
 
+/// Throws InvalidParameter naming the first invalid mesh or budget option.
+void validate(const OcpSolveOptions& options);
+
 /// `initial_point` gives the scaled starting point for the first (uniform) mesh.
 OcpSolveResult solve_ocp(const DynamicsModel& model, const OcpSpec& spec,
                          const std::function<std::vector<double>(const HermiteSimpson&)>& initial_point,

@@ -1,6 +1,6 @@
 // Reach benchmark: solve time and Ipopt iterations on uniform meshes and for the refined
 // solve. Prints one JSON line per run (min wall time of --repeat solves).
-// usage: bench_reach [--repeat K] [--variant abs|signed] [--g G] N... [refined]
+// usage: bench_reach [--repeat K] [--variant abs|signed] [--g G] [--ipopt NAME=VALUE]... N... [refined]
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -14,18 +14,43 @@ int main(int argc, char** argv) {
   int repeat = 3;
   VehicleParams p;
   std::vector<std::string> runs;
+  std::vector<std::pair<std::string, std::string>> extra;
+  int initial = 0;
+  double jump_tol = 0, warm_mu = 0, mesh_tol = 0, warm_push = 0;
+  bool verbose = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--repeat" && i + 1 < argc) repeat = std::atoi(argv[++i]);
     else if (a == "--variant" && i + 1 < argc) p.attitude_fuel = std::string(argv[++i]) == "signed" ? AttitudeFuel::kSigned : AttitudeFuel::kAbsolute;
     else if (a == "--g" && i + 1 < argc) p.g = p.g0 = std::atof(argv[++i]);
-    else runs.push_back(a);
+    else if (a == "--initial" && i + 1 < argc) initial = std::atoi(argv[++i]);
+    else if (a == "--jump-tol" && i + 1 < argc) jump_tol = std::atof(argv[++i]);
+    else if (a == "--warm-mu" && i + 1 < argc) warm_mu = std::atof(argv[++i]);
+    else if (a == "--warm-push" && i + 1 < argc) warm_push = std::atof(argv[++i]);
+    else if (a == "--mesh-tol" && i + 1 < argc) mesh_tol = std::atof(argv[++i]);
+    else if (a == "--verbose") verbose = true;
+    else if (a == "--ipopt" && i + 1 < argc) {
+      const std::string kv = argv[++i];
+      const auto eq = kv.find('=');
+      extra.emplace_back(kv.substr(0, eq), eq == std::string::npos ? "" : kv.substr(eq + 1));
+    } else runs.push_back(a);
   }
   if (runs.empty()) runs = {"25", "50", "100", "200", "400", "refined"};
   for (const auto& run : runs) {
     ReachOptions o;
     o.simulate = false;
     o.ipopt.tol = 1e-8;
+    o.ipopt.extra = extra;
+    if (initial > 0) o.mesh.initial_intervals = initial;
+    if (jump_tol > 0) o.mesh.jump_tolerance = jump_tol;
+    if (warm_mu > 0) o.ipopt.warm_mu_init = warm_mu;
+    if (mesh_tol > 0) o.mesh.tolerance = mesh_tol;
+    if (warm_push > 0) o.ipopt.warm_bound_push = warm_push;
+    if (verbose)
+      o.on_iteration = [](const MeshIteration& it) {
+        std::fprintf(stderr, "  %4d intervals: %4d iterations %.3f s, objective %.6f, estimate %.2e\n", it.intervals,
+                     it.iterations, it.seconds, it.objective, it.max_error);
+      };
     if (run != "refined") {
       o.mesh.refine = false;
       o.mesh.initial_intervals = std::atoi(run.c_str());

@@ -29,7 +29,7 @@ Simulation simulate(const DynamicsModel& model, const Eigen::VectorXd& x0, const
   int steps = 0;
   for (int iv = 0; iv < ctl.intervals(); ++iv) {
     const double ta = tn[static_cast<std::size_t>(iv)], tb = tn[static_cast<std::size_t>(iv) + 1];
-    const Eigen::VectorXd ua = ctl.node_controls().col(iv), ub = ctl.node_controls().col(iv + 1);
+    const Eigen::VectorXd ua = ctl.start_controls().col(iv), ub = ctl.end_controls().col(iv);
     auto rhs = [&](double t, const Eigen::VectorXd& xx, Eigen::VectorXd& out) {
       const double s = tb > ta ? (t - ta) / (tb - ta) : 0.0;
       const Eigen::VectorXd u = (1 - s) * ua + s * ub;

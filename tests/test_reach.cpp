@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "lunarsite/collocation/mesh_refinement.hpp"
 #include "lunarsite/collocation/ocp_solver.hpp"
 #include "lunarsite/errors.hpp"
 #include "lunarsite/reach.hpp"
@@ -84,6 +85,48 @@ TEST(MinimumTimeDoubleIntegrator, BangBangAnswerToAnalyticValue) {
   EXPECT_NEAR(r.trajectory.state(2.0)[0], 1.0, 1e-9);
 }
 
+// A phase break at a free switch time: the break starts at t = 0.9 (a mesh point at 0.3 of
+// tf = 3) and the NLP moves it onto the switch. With the control constant on each side, the
+// collocation is exact: three intervals give the analytic answer to solver tolerance.
+TEST(MinimumTimeDoubleIntegrator, FreeSwitchTimeLandsOnTheSwitchWithThreeIntervals) {
+  const DoubleIntegrator m;
+  const OcpSpec s = double_integrator_spec();
+  HermiteSimpson hs(m, s, {0.0, 0.3, 0.7, 1.0}, {0.3});
+  ASSERT_EQ(hs.phases(), 2);
+  std::vector<double> z(static_cast<std::size_t>(hs.num_variables()), 0.0);
+  for (int k = 0; k <= hs.intervals(); ++k) z[static_cast<std::size_t>(hs.ix(k))] = hs.mesh()[static_cast<std::size_t>(k)];
+  z[static_cast<std::size_t>(hs.itf())] = 3.0;
+  z[static_cast<std::size_t>(hs.ibreak(0))] = 0.9;
+  hs.set_initial_point(z);
+  IpoptOptions io;
+  io.tol = 1e-10;
+  const NlpResult nr = solve_with_ipopt(hs, io);
+  ASSERT_EQ(nr.status, NlpStatus::kSolved) << nr.solver_message;
+  const CollocatedTrajectory tr = hs.trajectory(hs.solution());
+  EXPECT_NEAR(tr.final_time(), 2.0, 1e-8);
+  EXPECT_NEAR(tr.node_times()[1], 1.0, 1e-7);  // the break, on the switch
+  EXPECT_TRUE(tr.control_jumps_at(1));
+  const double tb = tr.node_times()[1];
+  EXPECT_NEAR(tr.control_before(tb)[0], 1.0, 1e-7);  // left and right limits at the break
+  EXPECT_NEAR(tr.control(tb)[0], -1.0, 1e-7);
+  EXPECT_NEAR(tr.state(1.0)[1], 1.0, 1e-7);  // peak velocity, exactly at the switch
+  EXPECT_NEAR(tr.state(0.5)[0], 0.125, 1e-7);
+  EXPECT_NEAR(tr.state(2.0)[0], 1.0, 1e-9);
+  EXPECT_LT(interval_errors(m, tr)[0] + interval_errors(m, tr)[1] + interval_errors(m, tr)[2], 1e-7);
+}
+
+TEST(IpoptOptionsReachIpopt, AnInvalidOrderingIsRefusedNotIgnored) {
+  const DoubleIntegrator m;
+  HermiteSimpson hs(m, double_integrator_spec(), {0.0, 0.5, 1.0});
+  IpoptOptions io;
+  io.mumps_pivot_order = 99;
+  const NlpResult nr = solve_with_ipopt(hs, io);
+  EXPECT_EQ(nr.status, NlpStatus::kFailed);
+  EXPECT_NE(nr.solver_message.find("mumps_pivot_order"), std::string::npos) << nr.solver_message;
+  io.mumps_pivot_order = 0;  // AMD: a valid choice solves
+  EXPECT_EQ(solve_with_ipopt(hs, io).status, NlpStatus::kSolved);
+}
+
 TEST(MinimumTimeDoubleIntegrator, MeshBudgetReturnsTheBestSolutionWithTheReason) {
   const DoubleIntegrator m;
   const OcpSpec s = double_integrator_spec();
@@ -143,7 +186,8 @@ void check_forward_simulation(const ReachResult& r) {
 void check_end_conditions_and_bounds(const ReachResult& r) {
   const VehicleParams p;
   const auto& X = r.trajectory.node_states();
-  const auto& U = r.trajectory.node_controls();
+  const auto& Ua = r.trajectory.start_controls();
+  const auto& Ub = r.trajectory.end_controls();
   const int N = r.trajectory.intervals();
   EXPECT_NEAR(X(1, N), 0.0, 1e-6);
   EXPECT_NEAR(X(2, N), 0.0, 1e-8);
@@ -158,11 +202,14 @@ void check_end_conditions_and_bounds(const ReachResult& r) {
     EXPECT_GE(X(5, k), p.theta_min - 1e-8);
     EXPECT_LE(X(5, k), p.theta_max + 1e-8);
     EXPECT_LE(std::abs(X(6, k)), p.q_max + 1e-8);
-    EXPECT_GE(U(0, k), -1e-6);
-    EXPECT_LE(U(0, k), p.td_max + 1e-6);
-    EXPECT_GE(U(1, k), -1e-6);
-    EXPECT_LE(U(1, k), p.tatt_max + 1e-6);
   }
+  for (int k = 0; k < N; ++k)
+    for (const Eigen::MatrixXd* U : {&Ua, &Ub}) {
+      EXPECT_GE((*U)(0, k), -1e-6);
+      EXPECT_LE((*U)(0, k), p.td_max + 1e-6);
+      EXPECT_GE((*U)(1, k), -1e-6);
+      EXPECT_LE((*U)(1, k), p.tatt_max + 1e-6);
+    }
   // Evaluable at any time through the collocation polynomials: continuous at the nodes.
   const auto& t = r.trajectory.node_times();
   for (std::size_t k = 1; k + 1 < t.size(); k += 7) {

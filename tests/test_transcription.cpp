@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <map>
+#include <ostream>
 #include <random>
 
 #include "lunarsite/collocation/hermite_simpson.hpp"
@@ -45,7 +46,15 @@ std::vector<double> random_point(const HermiteSimpson& hs, std::mt19937_64& rng)
     z[static_cast<std::size_t>(hs.ix(k) + 4)] = 2.5 + U(rng);
     if (k < hs.intervals()) z[static_cast<std::size_t>(hs.im(k) + 4)] = 2.5 + U(rng);
   }
-  z.back() = 2.0 + U(rng);
+  const double tf = 2.0 + U(rng);
+  z[static_cast<std::size_t>(hs.itf())] = tf;
+  // Break times near their mesh points, inside their neighbouring intervals.
+  const auto& mesh = hs.mesh();
+  for (std::size_t b = 0; b < hs.breaks().size(); ++b) {
+    const auto k = static_cast<std::size_t>(std::find(mesh.begin(), mesh.end(), hs.breaks()[b]) - mesh.begin());
+    const double lo = 0.5 * (mesh[k - 1] + mesh[k]), hi = 0.5 * (mesh[k] + mesh[k + 1]);
+    z[static_cast<std::size_t>(hs.ibreak(static_cast<int>(b)))] = tf * (lo + (hi - lo) * 0.5 * (1 + U(rng)));
+  }
   return z;
 }
 
@@ -102,14 +111,22 @@ TEST_P(ModelDerivatives, JacobianAndHessianMatchFiniteDifferences) {
 INSTANTIATE_TEST_SUITE_P(BothFuelModels, ModelDerivatives,
                          ::testing::Values(AttitudeFuel::kAbsolute, AttitudeFuel::kSigned));
 
-class NlpDerivatives : public ::testing::TestWithParam<AttitudeFuel> {};
+struct NlpCase {
+  AttitudeFuel fuel;
+  std::vector<double> breaks;  // phase breaks (free switch times)
+};
+void PrintTo(const NlpCase& c, std::ostream* os) {
+  *os << (c.fuel == AttitudeFuel::kSigned ? "signed" : "absolute") << " fuel, " << c.breaks.size() << " breaks";
+}
+class NlpDerivatives : public ::testing::TestWithParam<NlpCase> {};
 
 TEST_P(NlpDerivatives, JacobianAndHessianOfLagrangianMatchFiniteDifferences) {
   VehicleParams p;
-  p.attitude_fuel = GetParam();
+  p.attitude_fuel = GetParam().fuel;
   const LanderModel m(p);
   const OcpSpec spec = lander_spec(m);
-  const HermiteSimpson hs(m, spec, {0.0, 0.1, 0.35, 0.4, 0.8, 1.0});  // non-uniform mesh
+  const HermiteSimpson hs(m, spec, {0.0, 0.1, 0.35, 0.4, 0.8, 1.0}, GetParam().breaks);  // non-uniform mesh
+  ASSERT_EQ(hs.phases(), static_cast<int>(GetParam().breaks.size()) + 1);
   const int n = hs.num_variables(), mc = hs.num_constraints();
   std::mt19937_64 rng(2);
   std::uniform_real_distribution<double> U(-1, 1);
@@ -162,36 +179,90 @@ TEST_P(NlpDerivatives, JacobianAndHessianOfLagrangianMatchFiniteDifferences) {
     }
   }
 }
-INSTANTIATE_TEST_SUITE_P(BothFuelModels, NlpDerivatives,
-                         ::testing::Values(AttitudeFuel::kAbsolute, AttitudeFuel::kSigned));
+INSTANTIATE_TEST_SUITE_P(FuelModelsAndPhases, NlpDerivatives,
+                         ::testing::Values(NlpCase{AttitudeFuel::kAbsolute, {}}, NlpCase{AttitudeFuel::kSigned, {}},
+                                           NlpCase{AttitudeFuel::kAbsolute, {0.35, 0.8}},
+                                           NlpCase{AttitudeFuel::kSigned, {0.1}}),
+                         [](const ::testing::TestParamInfo<NlpCase>& i) {
+                           return std::string(i.param.fuel == AttitudeFuel::kSigned ? "Signed" : "Absolute") +
+                                  std::to_string(i.param.breaks.size()) + "Breaks";
+                         });
 
-TEST(Defects, RecomputedIndependentlyFromThePhysicalTrajectory) {
+namespace {
+// Independent: the physical states, controls and time steps are read from z by hand from the
+// documented layout (not through HermiteSimpson::trajectory), then the defects are formed in
+// physical units and divided by the scales.
+void check_defects(const std::vector<double>& mesh, const std::vector<double>& breaks) {
   const LanderModel m(VehicleParams{});
   const OcpSpec spec = lander_spec(m);
-  const HermiteSimpson hs(m, spec, {0.0, 0.2, 0.5, 1.0});
+  const HermiteSimpson hs(m, spec, mesh, breaks);
   std::mt19937_64 rng(5);
   const std::vector<double> z = random_point(hs, rng);
   std::vector<double> g(static_cast<std::size_t>(hs.num_constraints()));
   hs.constraints(z.data(), g.data());
-  // Independent: physical states, physical controls, physical time step, then divide by scale.
-  const CollocatedTrajectory tr = hs.trajectory(z);
-  const auto& t = tr.node_times();
-  for (int k = 0; k < hs.intervals(); ++k) {
-    const double h = t[static_cast<std::size_t>(k) + 1] - t[static_cast<std::size_t>(k)];
-    Eigen::VectorXd xk = tr.node_states().col(k), xk1 = tr.node_states().col(k + 1), xm = tr.midpoint_states().col(k);
-    Eigen::VectorXd uk = tr.node_controls().col(k), uk1 = tr.node_controls().col(k + 1);
-    Eigen::VectorXd um = 0.5 * (uk + uk1);
-    Eigen::VectorXd fk(7), fk1(7), fm(7);
-    m.f(xk.data(), uk.data(), fk.data());
-    m.f(xk1.data(), uk1.data(), fk1.data());
+  const int N = static_cast<int>(mesh.size()) - 1, P = static_cast<int>(breaks.size()) + 1, B = 17, nu = 3;
+  ASSERT_EQ(hs.num_variables(), N * B + 7 + nu + (P - 1) * nu + (P - 1) + 1);
+  auto vec = [&](int at, int n, const Eigen::VectorXd& sc) {
+    Eigen::VectorXd v(n);
+    for (int i = 0; i < n; ++i) v[i] = z[static_cast<std::size_t>(at + i)] * sc[i];
+    return v;
+  };
+  const int nb = P - 1, itf = N * B + 7 + nu + nb * nu + nb;
+  auto node_time = [&](int k) {  // s_k tf, or the break's own time
+    for (int q = 0; q < nb; ++q)
+      if (mesh[static_cast<std::size_t>(k)] == breaks[static_cast<std::size_t>(q)])
+        return z[static_cast<std::size_t>(N * B + 7 + nu + nb * nu + q)] * spec.t_scale;
+    return mesh[static_cast<std::size_t>(k)] * z[static_cast<std::size_t>(itf)] * spec.t_scale;
+  };
+  int p = 0, gap_row = 14 * N;
+  double t = 0;
+  for (int k = 0; k < N; ++k) {
+    const double h = node_time(k + 1) - node_time(k);
+    const bool from_break = p > 0 && mesh[static_cast<std::size_t>(k)] == breaks[static_cast<std::size_t>(p) - 1];
+    const bool at_break = p < P - 1 && mesh[static_cast<std::size_t>(k) + 1] == breaks[static_cast<std::size_t>(p)];
+    const Eigen::VectorXd xk = vec(k * B, 7, spec.x_scale), xk1 = vec((k + 1) * B, 7, spec.x_scale);
+    const Eigen::VectorXd xm = vec(k * B + 7 + nu, 7, spec.x_scale);
+    const Eigen::VectorXd ua = vec(k * B + 7, nu, spec.u_scale);
+    const Eigen::VectorXd ub = at_break ? vec(N * B + 7 + nu + p * nu, nu, spec.u_scale) : vec((k + 1) * B + 7, nu, spec.u_scale);
+    const Eigen::VectorXd um = 0.5 * (ua + ub);
+    Eigen::VectorXd fa(7), fb(7), fm(7);
+    m.f(xk.data(), ua.data(), fa.data());
+    m.f(xk1.data(), ub.data(), fb.data());
     m.f(xm.data(), um.data(), fm.data());
-    const Eigen::VectorXd S = xk1 - xk - h / 6 * (fk + 4 * fm + fk1);
-    const Eigen::VectorXd H = xm - 0.5 * (xk + xk1) - h / 8 * (fk - fk1);
+    const Eigen::VectorXd S = xk1 - xk - h / 6 * (fa + 4 * fm + fb);
+    const Eigen::VectorXd H = xm - 0.5 * (xk + xk1) - h / 8 * (fa - fb);
     for (int i = 0; i < 7; ++i) {
       EXPECT_NEAR(g[static_cast<std::size_t>(14 * k + i)], S[i] / spec.x_scale[i], 1e-9);
       EXPECT_NEAR(g[static_cast<std::size_t>(14 * k + 7 + i)], H[i] / spec.x_scale[i], 1e-9);
     }
+    // The trajectory reports the same times and end controls.
+    const CollocatedTrajectory tr = hs.trajectory(z);
+    EXPECT_NEAR(tr.node_times()[static_cast<std::size_t>(k)], t, 1e-9);
+    EXPECT_LT((tr.start_controls().col(k) - ua).norm() + (tr.end_controls().col(k) - ub).norm(), 1e-12);
+    if (at_break || from_break) {  // the row keeping the interval open
+      EXPECT_NEAR(g[static_cast<std::size_t>(gap_row)], h / spec.t_scale, 1e-12);
+      ++gap_row;
+    }
+    t += h;
+    if (at_break) ++p;
   }
+  EXPECT_EQ(gap_row, hs.num_constraints());
+}
+}  // namespace
+
+TEST(Defects, RecomputedIndependentlyFromThePhysicalTrajectory) { check_defects({0.0, 0.2, 0.5, 1.0}, {}); }
+
+TEST(Defects, RecomputedIndependentlyWithPhaseBreaks) {
+  check_defects({0.0, 0.2, 0.5, 0.6, 0.9, 1.0}, {0.2, 0.6});
+  check_defects({0.0, 0.25, 0.5, 0.75, 1.0}, {0.25, 0.5, 0.75});  // one interval per phase
+}
+
+TEST(Transcription, BreaksThatAreNotMeshPointsAreRefused) {
+  const LanderModel m(VehicleParams{});
+  const OcpSpec spec = lander_spec(m);
+  EXPECT_THROW(HermiteSimpson(m, spec, {0.0, 0.5, 1.0}, {0.3}), InvalidParameter);
+  EXPECT_THROW(HermiteSimpson(m, spec, {0.0, 0.5, 1.0}, {1.0}), InvalidParameter);
+  EXPECT_THROW(HermiteSimpson(m, spec, {0.0, 0.25, 0.5, 1.0}, {0.5, 0.25}), InvalidParameter);
 }
 
 TEST(Trajectory, MalformedOrEmptyTrajectoriesAreTypedErrors) {
@@ -204,4 +275,44 @@ TEST(Trajectory, MalformedOrEmptyTrajectoriesAreTypedErrors) {
   const CollocatedTrajectory empty;
   EXPECT_THROW(empty.state(1.0), InvalidParameter);
   EXPECT_THROW(empty.control(1.0), InvalidParameter);
+}
+
+// A control that jumps at a node: left and right limits, the side picked by a point inside,
+// a continuous state, and an interpolant whose derivative matches finite differences.
+TEST(Trajectory, ControlJumpAtANodeHasBothLimitsAndAContinuousState) {
+  const LanderModel m(VehicleParams{});
+  const std::vector<double> t{0.0, 1.0, 3.0};
+  Eigen::MatrixXd X(7, 3), Xm(7, 2), Ua(3, 2), Ub(3, 2);
+  for (int k = 0; k < 3; ++k) X.col(k) << 10.0 * k, 2e4 - 5.0 * k, 1.0 + k, -2.0 * k, 400.0 - k, 1.5 + 0.01 * k, 0.001 * k;
+  Xm.col(0) = 0.5 * (X.col(0) + X.col(1)), Xm.col(1) = 0.5 * (X.col(1) + X.col(2));
+  Ua.col(0) << 1000, 0, 0;
+  Ub.col(0) << 800, 10, 0;  // end of interval 0
+  Ua.col(1) << 0, 0, 20;    // start of interval 1: jumps at t = 1
+  Ub.col(1) << 0, 0, 40;
+  const CollocatedTrajectory tr(m, t, X, Ua, Ub, Xm);
+  EXPECT_TRUE(tr.control_jumps_at(1));
+  EXPECT_FALSE(tr.control_jumps_at(0));
+  EXPECT_LT((tr.control_before(1.0) - Ub.col(0)).norm(), 1e-12);
+  EXPECT_LT((tr.control(1.0) - Ua.col(1)).norm(), 1e-12);
+  EXPECT_LT((tr.control_within(1.0, 0.5) - Ub.col(0)).norm(), 1e-12);
+  EXPECT_LT((tr.control_within(1.0, 2.0) - Ua.col(1)).norm(), 1e-12);
+  EXPECT_LT((tr.control(2.0) - 0.5 * (Ua.col(1) + Ub.col(1))).norm(), 1e-12);
+  EXPECT_LT((tr.state(1.0 - 1e-12) - tr.state(1.0 + 1e-12)).norm(), 1e-6);
+  // The end derivatives use each interval's own control.
+  Eigen::VectorXd f(7);
+  Eigen::VectorXd x1 = X.col(1), u = Ub.col(0);
+  m.f(x1.data(), u.data(), f.data());
+  EXPECT_LT((tr.end_derivatives().col(0) - f).norm(), 1e-12);
+  u = Ua.col(1);
+  m.f(x1.data(), u.data(), f.data());
+  EXPECT_LT((tr.start_derivatives().col(1) - f).norm(), 1e-12);
+  for (int k = 0; k < 2; ++k)
+    for (double s : {0.1, 0.5, 0.9}) {
+      Eigen::VectorXd x, xd, xp, xm;
+      tr.interpolate(k, s, x, &xd);
+      const double h = t[static_cast<std::size_t>(k) + 1] - t[static_cast<std::size_t>(k)], ds = 1e-6;
+      tr.interpolate(k, s + ds, xp), tr.interpolate(k, s - ds, xm);
+      EXPECT_LT((xd - (xp - xm) / (2 * ds * h)).lpNorm<Eigen::Infinity>(), 1e-5 * (1 + xd.lpNorm<Eigen::Infinity>()));
+      EXPECT_LT((tr.state(t[static_cast<std::size_t>(k)] + s * h) - x).norm(), 1e-9);
+    }
 }

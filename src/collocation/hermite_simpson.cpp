@@ -52,10 +52,13 @@ void OcpSpec::validate(const DynamicsModel& model) const {
   }
   if (!(tf_lo > 0 && tf_lo <= tf_hi)) throw InvalidParameter("tf_lo", "need 0 < tf_lo <= tf_hi");
   if (!(t_scale > 0)) throw InvalidParameter("t_scale", "must be > 0");
+  if (!(break_gap >= 1e-7 && break_gap * t_scale < tf_hi))
+    throw InvalidParameter("break_gap", "need 1e-7 <= break_gap and break_gap * t_scale < tf_hi");
 }
 
-HermiteSimpson::HermiteSimpson(const DynamicsModel& model, const OcpSpec& spec, std::vector<double> mesh)
-    : model_(model), spec_(spec), mesh_(std::move(mesh)) {
+HermiteSimpson::HermiteSimpson(const DynamicsModel& model, const OcpSpec& spec, std::vector<double> mesh,
+                               std::vector<double> breaks)
+    : model_(model), spec_(spec), mesh_(std::move(mesh)), breaks_(std::move(breaks)) {
   spec_.validate(model);
   if (mesh_.size() < 2 || mesh_.front() != 0.0 || mesh_.back() != 1.0)
     throw InvalidParameter("mesh", "must run from 0 to 1 with at least one interval");
@@ -63,9 +66,34 @@ HermiteSimpson::HermiteSimpson(const DynamicsModel& model, const OcpSpec& spec, 
     if (!(mesh_[k + 1] > mesh_[k])) throw InvalidParameter("mesh", "must be strictly increasing");
   nx_ = model.nx(), nu_ = model.nu();
   N_ = static_cast<int>(mesh_.size()) - 1;
+  const int nb = static_cast<int>(breaks_.size());
   B_ = 2 * nx_ + nu_;
-  n_ = N_ * B_ + nx_ + nu_ + 1;
-  m_ = 2 * nx_ * N_;
+  n_ = N_ * B_ + nx_ + nu_ + nb * nu_ + nb + 1;
+
+  // Breaks must be mesh points; node k's time is s_k tf, or t_b at break b.
+  std::vector<int> node_break(static_cast<std::size_t>(N_) + 1, -1);
+  int last = 0;
+  for (int b = 0; b < nb; ++b) {
+    const auto it = std::find(mesh_.begin() + 1, mesh_.end() - 1, breaks_[static_cast<std::size_t>(b)]);
+    if (it == mesh_.end() - 1) throw InvalidParameter("breaks", "each break must be a mesh point inside (0, 1)");
+    const int node = static_cast<int>(it - mesh_.begin());
+    if (node <= last) throw InvalidParameter("breaks", "must be increasing");
+    node_break[static_cast<std::size_t>(node)] = b, last = node;
+  }
+  ib_.assign(static_cast<std::size_t>(N_), 0);
+  hlin_.assign(static_cast<std::size_t>(N_), {});
+  for (int k = 0; k < N_; ++k) {
+    const auto kk = static_cast<std::size_t>(k);
+    const int ba = node_break[kk], bb = node_break[kk + 1];
+    ib_[kk] = bb >= 0 ? N_ * B_ + nx_ + nu_ + bb * nu_ : iu(k + 1);
+    auto& h = hlin_[kk];
+    const double ctf = (bb >= 0 ? 0.0 : mesh_[kk + 1]) - (ba >= 0 ? 0.0 : mesh_[kk]);
+    if (ctf != 0.0) h.push_back({itf(), ctf});
+    if (bb >= 0) h.push_back({ibreak(bb), 1.0});
+    if (ba >= 0) h.push_back({ibreak(ba), -1.0});
+    if (ba >= 0 || bb >= 0) gap_rows_.push_back(k);
+  }
+  m_ = 2 * nx_ * N_ + static_cast<int>(gap_rows_.size());
   obj_scale_ = std::abs(spec_.tf_weight) * spec_.t_scale;
   for (int i = 0; i < nx_; ++i) obj_scale_ = std::max(obj_scale_, std::abs(spec_.final_weight[i]) * spec_.x_scale[i]);
   if (obj_scale_ == 0) obj_scale_ = 1;
@@ -93,6 +121,8 @@ HermiteSimpson::HermiteSimpson(const DynamicsModel& model, const OcpSpec& spec, 
       z0_[static_cast<std::size_t>(i)] = std::isfinite(lo) && std::isfinite(hi) ? 0.5 * (lo + hi)
                                           : std::isfinite(lo) ? lo : std::isfinite(hi) ? hi : 0.0;
     }
+    for (int b = 0; b < nb; ++b)
+      z0_[static_cast<std::size_t>(ibreak(b))] = breaks_[static_cast<std::size_t>(b)] * z0_[static_cast<std::size_t>(itf())];
   }
   PatternSink pj;
   jacobian_impl(z0_.data(), pj);
@@ -103,9 +133,21 @@ HermiteSimpson::HermiteSimpson(const DynamicsModel& model, const OcpSpec& spec, 
   dedupe(ph.rc, hr_, hc_, hslot_);
 }
 
+double HermiteSimpson::interval_length(const double* z, int k) const {
+  double h = 0;
+  for (const Term& t : hlin_[static_cast<std::size_t>(k)]) h += t.coef * z[t.var];
+  return h * spec_.t_scale;
+}
+
 void HermiteSimpson::bounds(double* zl, double* zu, double* gl, double* gu) const {
   const double inf = 2e19;  // Ipopt's default nlp_upper_bound_inf is 1e19
   auto clampinf = [&](double v) { return std::isfinite(v) ? v : (v > 0 ? inf : -inf); };
+  auto control_bounds = [&](int at) {
+    for (int j = 0; j < nu_; ++j) {
+      zl[at + j] = clampinf(spec_.u_lo[j] / spec_.u_scale[j]);
+      zu[at + j] = clampinf(spec_.u_hi[j] / spec_.u_scale[j]);
+    }
+  };
   for (int k = 0; k <= N_; ++k) {
     for (int i = 0; i < nx_; ++i) {
       double lo = spec_.x_lo[i], hi = spec_.x_hi[i];
@@ -118,14 +160,18 @@ void HermiteSimpson::bounds(double* zl, double* zu, double* gl, double* gu) cons
         zu[im(k) + i] = clampinf(spec_.x_hi[i] / spec_.x_scale[i]);
       }
     }
-    for (int j = 0; j < nu_; ++j) {
-      zl[iu(k) + j] = clampinf(spec_.u_lo[j] / spec_.u_scale[j]);
-      zu[iu(k) + j] = clampinf(spec_.u_hi[j] / spec_.u_scale[j]);
-    }
+    control_bounds(iu(k));
+  }
+  const int nb = static_cast<int>(breaks_.size());
+  for (int b = 0; b < nb; ++b) {
+    control_bounds(N_ * B_ + nx_ + nu_ + b * nu_);
+    zl[ibreak(b)] = 0.0;
+    zu[ibreak(b)] = spec_.tf_hi / spec_.t_scale;
   }
   zl[itf()] = spec_.tf_lo / spec_.t_scale;
   zu[itf()] = spec_.tf_hi / spec_.t_scale;
-  for (int r = 0; r < m_; ++r) gl[r] = gu[r] = 0.0;
+  for (int r = 0; r < 2 * nx_ * N_; ++r) gl[r] = gu[r] = 0.0;
+  for (int r = 2 * nx_ * N_; r < m_; ++r) gl[r] = spec_.break_gap, gu[r] = inf;
 }
 
 void HermiteSimpson::initial_point(double* z) const { std::copy(z0_.begin(), z0_.end(), z); }
@@ -178,62 +224,68 @@ void HermiteSimpson::hess_point(const double* xs, const double* us, const double
 }
 
 void HermiteSimpson::constraints(const double* z, double* g) const {
-  const double tf = z[itf()];
-  std::vector<double> Fk(static_cast<std::size_t>(nx_)), Fk1(static_cast<std::size_t>(nx_)),
-      Fm(static_cast<std::size_t>(nx_)), um(static_cast<std::size_t>(nu_));
-  eval_point(z + ix(0), z + iu(0), Fk.data(), nullptr);
+  const auto nxs = static_cast<std::size_t>(nx_);
+  std::vector<double> Fa(nxs), Fb(nxs), Fm(nxs), um(static_cast<std::size_t>(nu_));
   for (int k = 0; k < N_; ++k) {
-    const double dk = mesh_[static_cast<std::size_t>(k) + 1] - mesh_[static_cast<std::size_t>(k)];
-    eval_point(z + ix(k + 1), z + iu(k + 1), Fk1.data(), nullptr);
-    for (int j = 0; j < nu_; ++j) um[static_cast<std::size_t>(j)] = 0.5 * (z[iu(k) + j] + z[iu(k + 1) + j]);
+    const double h = interval_length(z, k) / spec_.t_scale;
+    eval_point(z + ix(k), z + ia(k), Fa.data(), nullptr);
+    eval_point(z + ix(k + 1), z + ib(k), Fb.data(), nullptr);
+    for (int j = 0; j < nu_; ++j) um[static_cast<std::size_t>(j)] = 0.5 * (z[ia(k) + j] + z[ib(k) + j]);
     eval_point(z + im(k), um.data(), Fm.data(), nullptr);
     double* S = g + 2 * nx_ * k;
     double* H = S + nx_;
     for (int i = 0; i < nx_; ++i) {
       const auto ii = static_cast<std::size_t>(i);
-      S[i] = z[ix(k + 1) + i] - z[ix(k) + i] - dk * tf / 6.0 * (Fk[ii] + 4 * Fm[ii] + Fk1[ii]);
-      H[i] = z[im(k) + i] - 0.5 * (z[ix(k) + i] + z[ix(k + 1) + i]) - dk * tf / 8.0 * (Fk[ii] - Fk1[ii]);
+      S[i] = z[ix(k + 1) + i] - z[ix(k) + i] - h / 6.0 * (Fa[ii] + 4 * Fm[ii] + Fb[ii]);
+      H[i] = z[im(k) + i] - 0.5 * (z[ix(k) + i] + z[ix(k + 1) + i]) - h / 8.0 * (Fa[ii] - Fb[ii]);
     }
-    std::swap(Fk, Fk1);
   }
+  int r = 2 * nx_ * N_;
+  for (int k : gap_rows_) g[r++] = interval_length(z, k) / spec_.t_scale;
 }
 
 template <class Sink>
 void HermiteSimpson::jacobian_impl(const double* z, Sink& sink) const {
-  const double tf = z[itf()];
   const auto nxs = static_cast<std::size_t>(nx_);
-  std::vector<double> Fk(nxs), Fk1(nxs), Fm(nxs), um(static_cast<std::size_t>(nu_));
-  Eigen::MatrixXd Jk, Jk1, Jm;
-  eval_point(z + ix(0), z + iu(0), Fk.data(), &Jk);
+  std::vector<double> Fa(nxs), Fb(nxs), Fm(nxs), um(static_cast<std::size_t>(nu_));
+  Eigen::MatrixXd Ja, Jb, Jm;
   for (int k = 0; k < N_; ++k) {
-    const double dk = mesh_[static_cast<std::size_t>(k) + 1] - mesh_[static_cast<std::size_t>(k)];
-    const double cS = dk / 6.0, cH = dk / 8.0;
-    eval_point(z + ix(k + 1), z + iu(k + 1), Fk1.data(), &Jk1);
-    for (int j = 0; j < nu_; ++j) um[static_cast<std::size_t>(j)] = 0.5 * (z[iu(k) + j] + z[iu(k + 1) + j]);
+    const auto& hk = hlin_[static_cast<std::size_t>(k)];
+    const double tau = interval_length(z, k) / spec_.t_scale;
+    const double cS = 1.0 / 6.0, cH = 1.0 / 8.0;
+    const int a = ia(k), b = ib(k);
+    eval_point(z + ix(k), z + a, Fa.data(), &Ja);
+    eval_point(z + ix(k + 1), z + b, Fb.data(), &Jb);
+    for (int j = 0; j < nu_; ++j) um[static_cast<std::size_t>(j)] = 0.5 * (z[a + j] + z[b + j]);
     eval_point(z + im(k), um.data(), Fm.data(), &Jm);
     const int rS = 2 * nx_ * k, rH = rS + nx_;
     // Simpson rows
-    for (const auto& [i, j] : dx_) sink.add(rS + i, ix(k) + j, -(i == j) - cS * tf * Jk(i, j));
-    for (const auto& [i, j] : ju_) sink.add(rS + i, iu(k) + j, -cS * tf * (Jk(i, nx_ + j) + 2 * Jm(i, nx_ + j)));
-    for (const auto& [i, j] : jx_) sink.add(rS + i, im(k) + j, -4 * cS * tf * Jm(i, j));
-    for (const auto& [i, j] : dx_) sink.add(rS + i, ix(k + 1) + j, (i == j) - cS * tf * Jk1(i, j));
-    for (const auto& [i, j] : ju_) sink.add(rS + i, iu(k + 1) + j, -cS * tf * (Jk1(i, nx_ + j) + 2 * Jm(i, nx_ + j)));
-    for (int i = 0; i < nx_; ++i) {
-      const auto ii = static_cast<std::size_t>(i);
-      sink.add(rS + i, itf(), -cS * (Fk[ii] + 4 * Fm[ii] + Fk1[ii]));
-    }
+    for (const auto& [i, j] : dx_) sink.add(rS + i, ix(k) + j, -(i == j) - cS * tau * Ja(i, j));
+    for (const auto& [i, j] : ju_) sink.add(rS + i, a + j, -cS * tau * (Ja(i, nx_ + j) + 2 * Jm(i, nx_ + j)));
+    for (const auto& [i, j] : jx_) sink.add(rS + i, im(k) + j, -4 * cS * tau * Jm(i, j));
+    for (const auto& [i, j] : dx_) sink.add(rS + i, ix(k + 1) + j, (i == j) - cS * tau * Jb(i, j));
+    for (const auto& [i, j] : ju_) sink.add(rS + i, b + j, -cS * tau * (Jb(i, nx_ + j) + 2 * Jm(i, nx_ + j)));
+    for (int i = 0; i < nx_; ++i)
+      for (const Term& t : hk) {
+        const auto ii = static_cast<std::size_t>(i);
+        sink.add(rS + i, t.var, -cS * t.coef * (Fa[ii] + 4 * Fm[ii] + Fb[ii]));
+      }
     // Hermite rows
-    for (const auto& [i, j] : dx_) sink.add(rH + i, ix(k) + j, -0.5 * (i == j) - cH * tf * Jk(i, j));
-    for (const auto& [i, j] : ju_) sink.add(rH + i, iu(k) + j, -cH * tf * Jk(i, nx_ + j));
+    for (const auto& [i, j] : dx_) sink.add(rH + i, ix(k) + j, -0.5 * (i == j) - cH * tau * Ja(i, j));
+    for (const auto& [i, j] : ju_) sink.add(rH + i, a + j, -cH * tau * Ja(i, nx_ + j));
     for (int i = 0; i < nx_; ++i) sink.add(rH + i, im(k) + i, 1.0);
-    for (const auto& [i, j] : dx_) sink.add(rH + i, ix(k + 1) + j, -0.5 * (i == j) + cH * tf * Jk1(i, j));
-    for (const auto& [i, j] : ju_) sink.add(rH + i, iu(k + 1) + j, cH * tf * Jk1(i, nx_ + j));
-    for (int i = 0; i < nx_; ++i) {
-      const auto ii = static_cast<std::size_t>(i);
-      sink.add(rH + i, itf(), -cH * (Fk[ii] - Fk1[ii]));
-    }
-    std::swap(Fk, Fk1);
-    std::swap(Jk, Jk1);
+    for (const auto& [i, j] : dx_) sink.add(rH + i, ix(k + 1) + j, -0.5 * (i == j) + cH * tau * Jb(i, j));
+    for (const auto& [i, j] : ju_) sink.add(rH + i, b + j, cH * tau * Jb(i, nx_ + j));
+    for (int i = 0; i < nx_; ++i)
+      for (const Term& t : hk) {
+        const auto ii = static_cast<std::size_t>(i);
+        sink.add(rH + i, t.var, -cH * t.coef * (Fa[ii] - Fb[ii]));
+      }
+  }
+  int r = 2 * nx_ * N_;
+  for (int k : gap_rows_) {
+    for (const Term& t : hlin_[static_cast<std::size_t>(k)]) sink.add(r, t.var, t.coef);
+    ++r;
   }
 }
 
@@ -243,68 +295,70 @@ void HermiteSimpson::jacobian_values(const double* z, double* values) const {
   jacobian_impl(z, s);
 }
 
+// Per interval k, with multipliers lS (Simpson) and lH (Hermite) and the scaled length
+// h = sum_j c_j v_j (linear in tf and the break times), the Lagrangian holds
+// h (muA . Fa + muM . Fm + muB . Fb) plus linear terms, with muA = -(lS/6 + lH/8),
+// muB = -(lS/6 - lH/8), muM = -4 lS/6. So the (x, u) blocks get h times the weighted model
+// Hessians and the (v_j, (x, u)) entries c_j times the weighted model Jacobians.
 template <class Sink>
 void HermiteSimpson::hessian_impl(const double* z, const double* lambda, Sink& sink) const {
-  const double tf = z[itf()];
   const auto nxs = static_cast<std::size_t>(nx_);
-  std::vector<double> mu(nxs), nu(nxs), F(nxs), um(static_cast<std::size_t>(nu_));
+  std::vector<double> mu(nxs), F(nxs), um(static_cast<std::size_t>(nu_));
   Eigen::MatrixXd J, H;
-  const int T = itf();
-  for (int k = 0; k <= N_; ++k) {
-    // Weight of F_k in the Lagrangian, without the factor tf.
-    std::fill(mu.begin(), mu.end(), 0.0);
-    if (k < N_) {
-      const double dk = mesh_[static_cast<std::size_t>(k) + 1] - mesh_[static_cast<std::size_t>(k)];
-      const double* lS = lambda + 2 * nx_ * k;
-      const double* lH = lS + nx_;
-      for (std::size_t i = 0; i < nxs; ++i) mu[i] += -dk / 6.0 * lS[i] - dk / 8.0 * lH[i];
-    }
-    if (k > 0) {
-      const double dk = mesh_[static_cast<std::size_t>(k)] - mesh_[static_cast<std::size_t>(k) - 1];
-      const double* lS = lambda + 2 * nx_ * (k - 1);
-      const double* lH = lS + nx_;
-      for (std::size_t i = 0; i < nxs; ++i) mu[i] += -dk / 6.0 * lS[i] + dk / 8.0 * lH[i];
-    }
-    eval_point(z + ix(k), z + iu(k), F.data(), &J);
-    hess_point(z + ix(k), z + iu(k), mu.data(), H);
-    for (const auto& [a, b] : hp_) sink.add(ix(k) + a, ix(k) + b, tf * H(a, b));
-    for (int c : jcols_) {
-      double v = 0;
-      for (int i = 0; i < nx_; ++i) v += mu[static_cast<std::size_t>(i)] * J(i, c);
-      sink.add(T, ix(k) + c, v);
-    }
-    if (k == N_) break;
-    // Midpoint k: weight -4 h/6 lambda_S; its control is the mean of U_k and U_{k+1}.
-    const double dk = mesh_[static_cast<std::size_t>(k) + 1] - mesh_[static_cast<std::size_t>(k)];
+  auto lower = [&](int r, int c, double v) { sink.add(std::max(r, c), std::min(r, c), v); };
+  for (int k = 0; k < N_; ++k) {
+    const auto& hk = hlin_[static_cast<std::size_t>(k)];
+    const double tau = interval_length(z, k) / spec_.t_scale;
+    const int a = ia(k), b = ib(k);
     const double* lS = lambda + 2 * nx_ * k;
-    for (std::size_t i = 0; i < nxs; ++i) nu[i] = -4.0 * dk / 6.0 * lS[i];
-    for (int j = 0; j < nu_; ++j) um[static_cast<std::size_t>(j)] = 0.5 * (z[iu(k) + j] + z[iu(k + 1) + j]);
+    const double* lH = lS + nx_;
+    // An interval end: state block xi, control block ci, weights mu (times tau).
+    auto end_point = [&](int xi, int ci) {
+      eval_point(z + xi, z + ci, F.data(), &J);
+      hess_point(z + xi, z + ci, mu.data(), H);
+      auto g = [&](int l) { return l < nx_ ? xi + l : ci + l - nx_; };
+      for (const auto& [p, q] : hp_) lower(g(p), g(q), tau * H(p, q));
+      for (int c : jcols_) {
+        double v = 0;
+        for (int i = 0; i < nx_; ++i) v += mu[static_cast<std::size_t>(i)] * J(i, c);
+        for (const Term& t : hk) lower(t.var, g(c), t.coef * v);
+      }
+    };
+    for (std::size_t i = 0; i < nxs; ++i) mu[i] = -lS[i] / 6.0 - lH[i] / 8.0;
+    end_point(ix(k), a);
+    for (std::size_t i = 0; i < nxs; ++i) mu[i] = -lS[i] / 6.0 + lH[i] / 8.0;
+    end_point(ix(k + 1), b);
+    // Midpoint: weight -4/6 lS; its control is the mean of the interval's end controls.
+    for (std::size_t i = 0; i < nxs; ++i) mu[i] = -4.0 * lS[i] / 6.0;
+    for (int j = 0; j < nu_; ++j) um[static_cast<std::size_t>(j)] = 0.5 * (z[a + j] + z[b + j]);
     eval_point(z + im(k), um.data(), F.data(), &J);
-    hess_point(z + im(k), um.data(), nu.data(), H);
-    for (const auto& [a, b] : hp_) {
-      const double v = tf * H(a, b);
-      if (a < nx_) {  // state-state (b <= a < nx)
-        sink.add(im(k) + a, im(k) + b, v);
-      } else if (b < nx_) {  // control a, state b
-        const int ca = a - nx_;
-        sink.add(im(k) + b, iu(k) + ca, 0.5 * v);
-        sink.add(iu(k + 1) + ca, im(k) + b, 0.5 * v);
+    hess_point(z + im(k), um.data(), mu.data(), H);
+    for (const auto& [p, q] : hp_) {
+      const double v = tau * H(p, q);
+      if (p < nx_) {  // state-state (q <= p < nx)
+        lower(im(k) + p, im(k) + q, v);
+      } else if (q < nx_) {  // control p, state q
+        const int cp = p - nx_;
+        lower(im(k) + q, a + cp, 0.5 * v);
+        lower(b + cp, im(k) + q, 0.5 * v);
       } else {  // control-control
-        const int ca = a - nx_, cb = b - nx_;
-        sink.add(iu(k) + ca, iu(k) + cb, 0.25 * v);
-        sink.add(iu(k + 1) + ca, iu(k + 1) + cb, 0.25 * v);
-        sink.add(iu(k + 1) + ca, iu(k) + cb, 0.25 * v);
-        if (ca != cb) sink.add(iu(k + 1) + cb, iu(k) + ca, 0.25 * v);
+        const int cp = p - nx_, cq = q - nx_;
+        lower(a + cp, a + cq, 0.25 * v);
+        lower(b + cp, b + cq, 0.25 * v);
+        lower(b + cp, a + cq, 0.25 * v);
+        if (cp != cq) lower(b + cq, a + cp, 0.25 * v);
       }
     }
     for (int c : jcols_) {
       double v = 0;
-      for (int i = 0; i < nx_; ++i) v += nu[static_cast<std::size_t>(i)] * J(i, c);
-      if (c < nx_) {
-        sink.add(T, im(k) + c, v);
-      } else {
-        sink.add(T, iu(k) + c - nx_, 0.5 * v);
-        sink.add(T, iu(k + 1) + c - nx_, 0.5 * v);
+      for (int i = 0; i < nx_; ++i) v += mu[static_cast<std::size_t>(i)] * J(i, c);
+      for (const Term& t : hk) {
+        if (c < nx_) {
+          lower(t.var, im(k) + c, t.coef * v);
+        } else {
+          lower(t.var, a + c - nx_, 0.5 * t.coef * v);
+          lower(t.var, b + c - nx_, 0.5 * t.coef * v);
+        }
       }
     }
   }
@@ -323,34 +377,45 @@ void HermiteSimpson::set_solution(const double* z, const double* lambda) {
 }
 
 CollocatedTrajectory HermiteSimpson::trajectory(const std::vector<double>& z) const {
-  const double tf = z[static_cast<std::size_t>(itf())] * spec_.t_scale;
-  std::vector<double> t(static_cast<std::size_t>(N_) + 1);
-  Eigen::MatrixXd X(nx_, N_ + 1), U(nu_, N_ + 1), Xm(nx_, N_);
+  std::vector<double> t(static_cast<std::size_t>(N_) + 1, 0.0);
+  Eigen::MatrixXd X(nx_, N_ + 1), Ua(nu_, N_), Ub(nu_, N_), Xm(nx_, N_);
   for (int k = 0; k <= N_; ++k) {
-    t[static_cast<std::size_t>(k)] = mesh_[static_cast<std::size_t>(k)] * tf;
+    const auto kk = static_cast<std::size_t>(k);
     for (int i = 0; i < nx_; ++i) X(i, k) = z[static_cast<std::size_t>(ix(k) + i)] * spec_.x_scale[i];
-    for (int j = 0; j < nu_; ++j) U(j, k) = z[static_cast<std::size_t>(iu(k) + j)] * spec_.u_scale[j];
-    if (k < N_)
-      for (int i = 0; i < nx_; ++i) Xm(i, k) = z[static_cast<std::size_t>(im(k) + i)] * spec_.x_scale[i];
+    if (k == N_) break;
+    t[kk + 1] = t[kk] + interval_length(z.data(), k);
+    for (int j = 0; j < nu_; ++j) {
+      Ua(j, k) = z[static_cast<std::size_t>(ia(k) + j)] * spec_.u_scale[j];
+      Ub(j, k) = z[static_cast<std::size_t>(ib(k) + j)] * spec_.u_scale[j];
+    }
+    for (int i = 0; i < nx_; ++i) Xm(i, k) = z[static_cast<std::size_t>(im(k) + i)] * spec_.x_scale[i];
   }
-  return CollocatedTrajectory(model_, std::move(t), std::move(X), std::move(U), std::move(Xm));
+  return CollocatedTrajectory(model_, std::move(t), std::move(X), std::move(Ua), std::move(Ub), std::move(Xm));
 }
 
 void HermiteSimpson::set_initial_guess(const CollocatedTrajectory& g) {
   const double tf = g.final_time();
   z0_.assign(static_cast<std::size_t>(n_), 0.0);
+  auto put_u = [&](int at, const Eigen::VectorXd& u) {
+    for (int j = 0; j < nu_; ++j) z0_[static_cast<std::size_t>(at + j)] = u[j] / spec_.u_scale[j];
+  };
+  auto put_x = [&](int at, const Eigen::VectorXd& x) {
+    for (int i = 0; i < nx_; ++i) z0_[static_cast<std::size_t>(at + i)] = x[i] / spec_.x_scale[i];
+  };
   for (int k = 0; k <= N_; ++k) {
-    const double t = mesh_[static_cast<std::size_t>(k)] * tf;
-    const Eigen::VectorXd x = g.state(t), u = g.control(t);
-    for (int i = 0; i < nx_; ++i) z0_[static_cast<std::size_t>(ix(k) + i)] = x[i] / spec_.x_scale[i];
-    for (int j = 0; j < nu_; ++j) z0_[static_cast<std::size_t>(iu(k) + j)] = u[j] / spec_.u_scale[j];
-    if (k < N_) {
-      const double tm = 0.5 * (mesh_[static_cast<std::size_t>(k)] + mesh_[static_cast<std::size_t>(k) + 1]) * tf;
-      const Eigen::VectorXd xm = g.state(tm);
-      for (int i = 0; i < nx_; ++i) z0_[static_cast<std::size_t>(im(k) + i)] = xm[i] / spec_.x_scale[i];
-    }
+    const auto kk = static_cast<std::size_t>(k);
+    put_x(ix(k), g.state(mesh_[kk] * tf));
+    if (k == N_) break;
+    // Each interval's end controls from the guess interval holding its middle, so that a
+    // jump of the guess at a shared node lands on the right side.
+    const double ta = mesh_[kk] * tf, tb = mesh_[kk + 1] * tf, tm = 0.5 * (ta + tb);
+    put_u(ia(k), g.control_within(ta, tm));
+    put_u(ib(k), g.control_within(tb, tm));
+    put_x(im(k), g.state(tm));
   }
   z0_[static_cast<std::size_t>(itf())] = tf / spec_.t_scale;
+  for (std::size_t b = 0; b < breaks_.size(); ++b)
+    z0_[static_cast<std::size_t>(ibreak(static_cast<int>(b)))] = breaks_[b] * tf / spec_.t_scale;
 }
 
 }  // namespace lunarsite

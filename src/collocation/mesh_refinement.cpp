@@ -16,7 +16,6 @@ std::vector<double> interval_errors(const DynamicsModel& model, const Collocated
                                0.2369268850561891};
   const int nx = model.nx();
   const auto& X = tr.node_states();
-  const auto& F = tr.node_derivatives();
   const auto& t = tr.node_times();
   Eigen::VectorXd scale = Eigen::VectorXd::Ones(nx);
   for (Eigen::Index k = 0; k < X.cols(); ++k)
@@ -24,16 +23,13 @@ std::vector<double> interval_errors(const DynamicsModel& model, const Collocated
   std::vector<double> err(static_cast<std::size_t>(tr.intervals()));
   Eigen::VectorXd x(nx), xd(nx), f(nx);
   for (int k = 0; k < tr.intervals(); ++k) {
-    const double t0 = t[static_cast<std::size_t>(k)], h = t[static_cast<std::size_t>(k) + 1] - t0;
+    const double h = t[static_cast<std::size_t>(k) + 1] - t[static_cast<std::size_t>(k)];
+    const Eigen::VectorXd ua = tr.start_controls().col(k), ub = tr.end_controls().col(k);
     Eigen::VectorXd acc = Eigen::VectorXd::Zero(nx);
     for (int q = 0; q < 5; ++q) {
       const double s = 0.5 * (gx[q] + 1.0);
-      const double h00 = 2 * s * s * s - 3 * s * s + 1, h10 = s * s * s - 2 * s * s + s;
-      const double h01 = -2 * s * s * s + 3 * s * s, h11 = s * s * s - s * s;
-      const double d00 = 6 * s * s - 6 * s, d10 = 3 * s * s - 4 * s + 1, d01 = -d00, d11 = 3 * s * s - 2 * s;
-      x = h00 * X.col(k) + h10 * h * F.col(k) + h01 * X.col(k + 1) + h11 * h * F.col(k + 1);
-      xd = (d00 * X.col(k) + d01 * X.col(k + 1)) / h + d10 * F.col(k) + d11 * F.col(k + 1);
-      const Eigen::VectorXd u = tr.control(t0 + s * h);
+      tr.interpolate(k, s, x, &xd);
+      const Eigen::VectorXd u = (1 - s) * ua + s * ub;
       model.f(x.data(), u.data(), f.data());
       acc += 0.5 * h * gw[q] * (xd - f).cwiseAbs();
     }
@@ -44,12 +40,13 @@ std::vector<double> interval_errors(const DynamicsModel& model, const Collocated
 
 std::vector<double> control_jumps(const CollocatedTrajectory& tr, const Eigen::VectorXd& u_lo,
                                   const Eigen::VectorXd& u_hi) {
-  const auto& U = tr.node_controls();
+  const auto& Ua = tr.start_controls();
+  const auto& Ub = tr.end_controls();
   std::vector<double> j(static_cast<std::size_t>(tr.intervals()), 0.0);
   for (int k = 0; k < tr.intervals(); ++k)
-    for (Eigen::Index c = 0; c < U.rows(); ++c) {
+    for (Eigen::Index c = 0; c < Ua.rows(); ++c) {
       const double range = u_hi[c] - u_lo[c];
-      if (range > 0) j[static_cast<std::size_t>(k)] = std::max(j[static_cast<std::size_t>(k)], std::abs(U(c, k + 1) - U(c, k)) / range);
+      if (range > 0) j[static_cast<std::size_t>(k)] = std::max(j[static_cast<std::size_t>(k)], std::abs(Ub(c, k) - Ua(c, k)) / range);
     }
   return j;
 }

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <mutex>
+#include <string>
 
 #include "lunarsite/nlp/ipopt_solver.hpp"
 
@@ -127,6 +128,11 @@ NlpResult solve_with_ipopt(NlpProblem& problem, const IpoptOptions& o) {
   opts->SetIntegerValue("print_level", o.print_level);
   opts->SetStringValue("sb", "yes");
   opts->SetStringValue("linear_solver", o.linear_solver);
+  if (o.linear_solver == "mumps" && !opts->SetIntegerValue("mumps_pivot_order", o.mumps_pivot_order)) {
+    res.status = NlpStatus::kFailed;
+    res.solver_message = "Ipopt rejected option mumps_pivot_order = " + std::to_string(o.mumps_pivot_order);
+    return res;
+  }
   opts->SetStringValue("mu_strategy", o.mu_strategy);
   if (o.warm_start) {
     // The adaptive strategy ignores mu_init: a warm start uses the monotone one.

@@ -2,19 +2,29 @@
 /// @file collocation/hermite_simpson.hpp
 /// Hermite-Simpson direct collocation with free final time (Hargraves & Paris 1987;
 /// Betts, "Practical Methods for Optimal Control", 2nd ed., Sec. 4.6), separated form
-/// with midpoint controls tied to the nodes.
+/// with midpoint controls tied to the interval's end controls, and optional phase breaks
+/// at free switch times.
 ///
-/// Mesh 0 = s_0 < s_1 < ... < s_N = 1 in normalised time s = t / tf; interval k has
-/// h_k = (s_{k+1} - s_k) tf. Variables: node states X_k and controls U_k (k = 0..N),
-/// midpoint states Xm_k (k = 0..N-1) and tf. The midpoint control is
-/// Um_k = (U_k + U_{k+1}) / 2: controls are piecewise linear, which removes the
+/// Mesh 0 = s_0 < s_1 < ... < s_N = 1 in normalised time. Node k sits at t_k = s_k tf,
+/// except at a break: breaks are mesh points strictly inside (0, 1) whose times t_b are
+/// free variables, and the control may jump there while the state stays continuous. A
+/// break moves between its neighbouring nodes only (each interval next to a break keeps at
+/// least spec.break_gap t_scale), so the mesh cannot drift away from the solution; mesh
+/// refinement re-centres it. Interval k lasts h_k = t_{k+1} - t_k, linear in tf and the t_b.
+///
+/// Variables: node states X_k, the start control U_k of every interval (U_N: the last
+/// interval's end control), midpoint states Xm_k, one extra control V_b per break (the end
+/// control of the interval that ends at it), the break times and tf. Interval k runs from
+/// control Ua_k = U_k to Ub_k (U_{k+1}, or V_b at a break); its midpoint control is
+/// Um_k = (Ua_k + Ub_k) / 2, so controls are linear on every interval, which removes the
 /// node/midpoint control null space of the fully separated form (see the errata).
-/// Per interval, with F_k = f(X_k, U_k) and Fm_k = f(Xm_k, Um_k):
-///   Simpson:  X_{k+1} - X_k - h_k/6 (F_k + 4 Fm_k + F_{k+1}) = 0
-///   Hermite:  Xm_k - (X_k + X_{k+1})/2 - h_k/8 (F_k - F_{k+1}) = 0
-/// State bounds hold at nodes and midpoints, control bounds at nodes (and so at
-/// midpoints). Everything is scaled: x/x_scale, u/u_scale, tf/t_scale; the defects are
-/// divided by x_scale. Jacobian and Hessian of the Lagrangian are exact and sparse.
+/// Per interval, with Fa_k = f(X_k, Ua_k), Fb_k = f(X_{k+1}, Ub_k), Fm_k = f(Xm_k, Um_k):
+///   Simpson:  X_{k+1} - X_k - h_k/6 (Fa_k + 4 Fm_k + Fb_k) = 0
+///   Hermite:  Xm_k - (X_k + X_{k+1})/2 - h_k/8 (Fa_k - Fb_k) = 0
+/// then one linear row h_k >= break_gap t_scale per interval next to a break. State bounds
+/// hold at nodes and midpoints, control bounds at interval ends (and so at midpoints).
+/// Everything is scaled: x/x_scale, u/u_scale, times/t_scale; the defects are divided by
+/// x_scale. Jacobian and Hessian of the Lagrangian are exact and sparse.
 #include <Eigen/Dense>
 #include <vector>
 
@@ -27,18 +37,30 @@ namespace lunarsite {
 class HermiteSimpson final : public NlpProblem {
  public:
   /// `mesh`: strictly increasing normalised times from 0 to 1 (at least one interval).
-  HermiteSimpson(const DynamicsModel& model, const OcpSpec& spec, std::vector<double> mesh);
+  /// `breaks`: phase breaks, each a point of `mesh` strictly inside (0, 1), increasing.
+  HermiteSimpson(const DynamicsModel& model, const OcpSpec& spec, std::vector<double> mesh,
+                 std::vector<double> breaks = {});
 
   int intervals() const { return N_; }
+  int phases() const { return static_cast<int>(breaks_.size()) + 1; }
   const std::vector<double>& mesh() const { return mesh_; }
+  const std::vector<double>& breaks() const { return breaks_; }
   // Variable layout (indices into the scaled vector z).
   int ix(int k) const { return k * B_; }
   int iu(int k) const { return k * B_ + nx_; }
   int im(int k) const { return k * B_ + nx_ + nu_; }
+  /// Start / end control of interval k.
+  int ia(int k) const { return iu(k); }
+  int ib(int k) const { return ib_[static_cast<std::size_t>(k)]; }
+  /// Time of break b; the final time.
+  int ibreak(int b) const { return n_ - 1 - static_cast<int>(breaks_.size()) + b; }
   int itf() const { return n_ - 1; }
+  /// Length of interval k at a scaled point, s.
+  double interval_length(const double* z, int k) const;
 
   /// Initial point from a trajectory (any mesh): node and midpoint states from its
-  /// polynomials, controls linear, tf its final time.
+  /// polynomials, interval end controls from its controls (on the interval's side of any
+  /// jump), tf its final time and the break times from this mesh.
   void set_initial_guess(const CollocatedTrajectory& guess);
   void set_initial_point(std::vector<double> z) { z0_ = std::move(z); }
   /// Physical trajectory from a scaled point.
@@ -73,7 +95,15 @@ class HermiteSimpson final : public NlpProblem {
   const DynamicsModel& model_;
   OcpSpec spec_;
   std::vector<double> mesh_;
+  struct Term {
+    int var;
+    double coef;
+  };
+  std::vector<double> breaks_;
   int nx_, nu_, N_, B_, n_, m_;
+  std::vector<int> ib_;                  // per interval: index of its end control
+  std::vector<std::vector<Term>> hlin_;  // per interval: h_k / t_scale = sum coef * z[var]
+  std::vector<int> gap_rows_;            // intervals with a row h_k >= break_gap t_scale
   double obj_scale_ = 1.0;
   std::vector<std::pair<int, int>> jx_, ju_, dx_, hp_;  // patterns
   std::vector<int> jcols_;                             // columns of the model Jacobian pattern

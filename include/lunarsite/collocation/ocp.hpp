@@ -16,6 +16,9 @@ struct OcpSpec {
   Eigen::VectorXd x0;  ///< initial state; NaN entries are free
   Eigen::VectorXd xf;  ///< final state; NaN entries are free
   double tf_lo = 1e-3, tf_hi = 1e4;
+  /// Shortest interval next to a phase break (free switch time), as a fraction of t_scale.
+  /// It must stay well above Ipopt's bound relaxation (1e-8).
+  double break_gap = 1e-5;
   double tf_weight = 0.0;
   Eigen::VectorXd final_weight;  ///< w, size nx
   Eigen::VectorXd x_scale, u_scale;

@@ -16,6 +16,11 @@ struct IpoptOptions {
   double max_cpu_time = 60.0;      ///< time budget, s
   int print_level = 0;             ///< 0 = silent
   std::string linear_solver = "mumps";
+  /// MUMPS fill-reducing ordering (Ipopt "mumps_pivot_order"; 7 = automatic, Ipopt's default).
+  /// 6 (QAMD) or 0 (AMD) factorise the reach NLP 20-30 % faster per iteration, but change the
+  /// iterates enough that refinement at mesh tolerance 1e-7 wandered for minutes instead of
+  /// converging in 8 s; so the default stays 7.
+  int mumps_pivot_order = 7;
   std::string mu_strategy = "monotone";  // Ipopt's default; "adaptive" needed 3x the iterations here
   /// Warm start (set by mesh refinement): smaller initial barrier and bound push.
   bool warm_start = false;

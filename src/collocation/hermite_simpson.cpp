@@ -85,7 +85,7 @@ HermiteSimpson::HermiteSimpson(const DynamicsModel& model, const OcpSpec& spec, 
   for (int k = 0; k < N_; ++k) {
     const auto kk = static_cast<std::size_t>(k);
     const int ba = node_break[kk], bb = node_break[kk + 1];
-    ib_[kk] = bb >= 0 ? N_ * B_ + nx_ + nu_ + bb * nu_ : iu(k + 1);
+    ib_[kk] = bb >= 0 ? ivb(bb) : iu(k + 1);
     auto& h = hlin_[kk];
     const double ctf = (bb >= 0 ? 0.0 : mesh_[kk + 1]) - (ba >= 0 ? 0.0 : mesh_[kk]);
     if (ctf != 0.0) h.push_back({itf(), ctf});
@@ -164,7 +164,7 @@ void HermiteSimpson::bounds(double* zl, double* zu, double* gl, double* gu) cons
   }
   const int nb = static_cast<int>(breaks_.size());
   for (int b = 0; b < nb; ++b) {
-    control_bounds(N_ * B_ + nx_ + nu_ + b * nu_);
+    control_bounds(ivb(b));
     zl[ibreak(b)] = 0.0;
     zu[ibreak(b)] = spec_.tf_hi / spec_.t_scale;
   }
@@ -251,7 +251,7 @@ void HermiteSimpson::jacobian_impl(const double* z, Sink& sink) const {
   Eigen::MatrixXd Ja, Jb, Jm;
   for (int k = 0; k < N_; ++k) {
     const auto& hk = hlin_[static_cast<std::size_t>(k)];
-    const double tau = interval_length(z, k) / spec_.t_scale;
+    const double h = interval_length(z, k) / spec_.t_scale;  // scaled length
     const double cS = 1.0 / 6.0, cH = 1.0 / 8.0;
     const int a = ia(k), b = ib(k);
     eval_point(z + ix(k), z + a, Fa.data(), &Ja);
@@ -260,22 +260,22 @@ void HermiteSimpson::jacobian_impl(const double* z, Sink& sink) const {
     eval_point(z + im(k), um.data(), Fm.data(), &Jm);
     const int rS = 2 * nx_ * k, rH = rS + nx_;
     // Simpson rows
-    for (const auto& [i, j] : dx_) sink.add(rS + i, ix(k) + j, -(i == j) - cS * tau * Ja(i, j));
-    for (const auto& [i, j] : ju_) sink.add(rS + i, a + j, -cS * tau * (Ja(i, nx_ + j) + 2 * Jm(i, nx_ + j)));
-    for (const auto& [i, j] : jx_) sink.add(rS + i, im(k) + j, -4 * cS * tau * Jm(i, j));
-    for (const auto& [i, j] : dx_) sink.add(rS + i, ix(k + 1) + j, (i == j) - cS * tau * Jb(i, j));
-    for (const auto& [i, j] : ju_) sink.add(rS + i, b + j, -cS * tau * (Jb(i, nx_ + j) + 2 * Jm(i, nx_ + j)));
+    for (const auto& [i, j] : dx_) sink.add(rS + i, ix(k) + j, -(i == j) - cS * h * Ja(i, j));
+    for (const auto& [i, j] : ju_) sink.add(rS + i, a + j, -cS * h * (Ja(i, nx_ + j) + 2 * Jm(i, nx_ + j)));
+    for (const auto& [i, j] : jx_) sink.add(rS + i, im(k) + j, -4 * cS * h * Jm(i, j));
+    for (const auto& [i, j] : dx_) sink.add(rS + i, ix(k + 1) + j, (i == j) - cS * h * Jb(i, j));
+    for (const auto& [i, j] : ju_) sink.add(rS + i, b + j, -cS * h * (Jb(i, nx_ + j) + 2 * Jm(i, nx_ + j)));
     for (int i = 0; i < nx_; ++i)
       for (const Term& t : hk) {
         const auto ii = static_cast<std::size_t>(i);
         sink.add(rS + i, t.var, -cS * t.coef * (Fa[ii] + 4 * Fm[ii] + Fb[ii]));
       }
     // Hermite rows
-    for (const auto& [i, j] : dx_) sink.add(rH + i, ix(k) + j, -0.5 * (i == j) - cH * tau * Ja(i, j));
-    for (const auto& [i, j] : ju_) sink.add(rH + i, a + j, -cH * tau * Ja(i, nx_ + j));
+    for (const auto& [i, j] : dx_) sink.add(rH + i, ix(k) + j, -0.5 * (i == j) - cH * h * Ja(i, j));
+    for (const auto& [i, j] : ju_) sink.add(rH + i, a + j, -cH * h * Ja(i, nx_ + j));
     for (int i = 0; i < nx_; ++i) sink.add(rH + i, im(k) + i, 1.0);
-    for (const auto& [i, j] : dx_) sink.add(rH + i, ix(k + 1) + j, -0.5 * (i == j) + cH * tau * Jb(i, j));
-    for (const auto& [i, j] : ju_) sink.add(rH + i, b + j, cH * tau * Jb(i, nx_ + j));
+    for (const auto& [i, j] : dx_) sink.add(rH + i, ix(k + 1) + j, -0.5 * (i == j) + cH * h * Jb(i, j));
+    for (const auto& [i, j] : ju_) sink.add(rH + i, b + j, cH * h * Jb(i, nx_ + j));
     for (int i = 0; i < nx_; ++i)
       for (const Term& t : hk) {
         const auto ii = static_cast<std::size_t>(i);
@@ -308,16 +308,16 @@ void HermiteSimpson::hessian_impl(const double* z, const double* lambda, Sink& s
   auto lower = [&](int r, int c, double v) { sink.add(std::max(r, c), std::min(r, c), v); };
   for (int k = 0; k < N_; ++k) {
     const auto& hk = hlin_[static_cast<std::size_t>(k)];
-    const double tau = interval_length(z, k) / spec_.t_scale;
+    const double h = interval_length(z, k) / spec_.t_scale;  // scaled length
     const int a = ia(k), b = ib(k);
     const double* lS = lambda + 2 * nx_ * k;
     const double* lH = lS + nx_;
-    // An interval end: state block xi, control block ci, weights mu (times tau).
+    // An interval end: state block xi, control block ci, weights mu (times h).
     auto end_point = [&](int xi, int ci) {
       eval_point(z + xi, z + ci, F.data(), &J);
       hess_point(z + xi, z + ci, mu.data(), H);
       auto g = [&](int l) { return l < nx_ ? xi + l : ci + l - nx_; };
-      for (const auto& [p, q] : hp_) lower(g(p), g(q), tau * H(p, q));
+      for (const auto& [p, q] : hp_) lower(g(p), g(q), h * H(p, q));
       for (int c : jcols_) {
         double v = 0;
         for (int i = 0; i < nx_; ++i) v += mu[static_cast<std::size_t>(i)] * J(i, c);
@@ -334,7 +334,7 @@ void HermiteSimpson::hessian_impl(const double* z, const double* lambda, Sink& s
     eval_point(z + im(k), um.data(), F.data(), &J);
     hess_point(z + im(k), um.data(), mu.data(), H);
     for (const auto& [p, q] : hp_) {
-      const double v = tau * H(p, q);
+      const double v = h * H(p, q);
       if (p < nx_) {  // state-state (q <= p < nx)
         lower(im(k) + p, im(k) + q, v);
       } else if (q < nx_) {  // control p, state q

@@ -52,6 +52,8 @@ class HermiteSimpson final : public NlpProblem {
   /// Start / end control of interval k.
   int ia(int k) const { return iu(k); }
   int ib(int k) const { return ib_[static_cast<std::size_t>(k)]; }
+  /// End control V_b of the interval that ends at break b.
+  int ivb(int b) const { return N_ * B_ + nx_ + nu_ + b * nu_; }
   /// Time of break b; the final time.
   int ibreak(int b) const { return n_ - 1 - static_cast<int>(breaks_.size()) + b; }
   int itf() const { return n_ - 1; }

@@ -15,9 +15,9 @@ int main(int argc, char** argv) {
   VehicleParams p;
   std::vector<std::string> runs;
   std::vector<std::pair<std::string, std::string>> extra;
-  int initial = 0;
+  int initial = 0, jump_parts = 0;
   double jump_tol = 0, warm_mu = 0, mesh_tol = 0, warm_push = 0;
-  bool verbose = false;
+  bool verbose = false, warm_duals = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--repeat" && i + 1 < argc) repeat = std::atoi(argv[++i]);
@@ -29,6 +29,8 @@ int main(int argc, char** argv) {
     else if (a == "--warm-push" && i + 1 < argc) warm_push = std::atof(argv[++i]);
     else if (a == "--mesh-tol" && i + 1 < argc) mesh_tol = std::atof(argv[++i]);
     else if (a == "--verbose") verbose = true;
+    else if (a == "--warm-duals") warm_duals = true;
+    else if (a == "--jump-parts" && i + 1 < argc) jump_parts = std::atoi(argv[++i]);
     else if (a == "--ipopt" && i + 1 < argc) {
       const std::string kv = argv[++i];
       const auto eq = kv.find('=');
@@ -46,6 +48,8 @@ int main(int argc, char** argv) {
     if (warm_mu > 0) o.ipopt.warm_mu_init = warm_mu;
     if (mesh_tol > 0) o.mesh.tolerance = mesh_tol;
     if (warm_push > 0) o.ipopt.warm_bound_push = warm_push;
+    o.mesh.warm_duals = warm_duals;
+    if (jump_parts > 0) o.mesh.jump_parts = jump_parts;
     if (verbose)
       o.on_iteration = [](const MeshIteration& it) {
         std::fprintf(stderr, "  %4d intervals: %4d iterations %.3f s, objective %.6f, estimate %.2e\n", it.intervals,

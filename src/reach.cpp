@@ -13,7 +13,9 @@ namespace {
 constexpr double kHalfPi = 1.5707963267948966;
 using Clock = std::chrono::steady_clock;
 
-OcpSpec make_spec(const LanderModel& model) {
+}  // namespace
+
+OcpSpec reach_ocp_spec(const LanderModel& model) {
   const VehicleParams& p = model.params();
   const int nu = model.nu();
   const double inf = INFINITY;
@@ -45,6 +47,7 @@ OcpSpec make_spec(const LanderModel& model) {
   return s;
 }
 
+namespace {
 // Built-in initial guess: straight descent from h0 to 0 with a sine-shaped downrange
 // velocity, mass burnt linearly to the middle of the budget, upright attitude.
 std::vector<double> builtin_guess(const HermiteSimpson& hs, const OcpSpec& s, const VehicleParams& p) {
@@ -137,7 +140,7 @@ ReachResult solve_reach(const VehicleParams& p, const ReachOptions& o) {
   }
 
   const LanderModel model(p);
-  const OcpSpec spec = make_spec(model);
+  const OcpSpec spec = reach_ocp_spec(model);
   const OcpSolveResult sr = solve_ocp(
       model, spec, [&](const HermiteSimpson& hs) { return builtin_guess(hs, spec, p); }, so);
   r.iterations = sr.iterations;

@@ -150,6 +150,143 @@ TEST(MinimumTimeDoubleIntegrator, MeshBudgetReturnsTheBestSolutionWithTheReason)
   EXPECT_NEAR(r.trajectory.final_time(), 2.0, 1e-2);
 }
 
+// Primal-dual warm start. The speed-limited double integrator (v <= 0.8) has a state-
+// constrained arc and bang arcs, so constraint, control-bound and state-bound multipliers
+// are all nonzero: accelerate to 0.8 by t = 0.8, cruise to t = 1.25, brake; tf = 2.05.
+namespace {
+OcpSpec speed_limited_spec() {
+  OcpSpec s = double_integrator_spec();
+  s.x_hi[1] = 0.8;
+  return s;
+}
+std::vector<double> uniform_mesh(int n) {
+  std::vector<double> m(static_cast<std::size_t>(n) + 1);
+  for (int k = 0; k <= n; ++k) m[static_cast<std::size_t>(k)] = static_cast<double>(k) / n;
+  m.back() = 1.0;
+  return m;
+}
+// Solved cold on a uniform mesh of n intervals.
+void solve_cold(HermiteSimpson& hs) {
+  std::vector<double> z(static_cast<std::size_t>(hs.num_variables()), 0.0);
+  for (int k = 0; k <= hs.intervals(); ++k) z[static_cast<std::size_t>(hs.ix(k))] = hs.mesh()[static_cast<std::size_t>(k)];
+  z.back() = 3.0;
+  hs.set_initial_point(z);
+  IpoptOptions io;
+  io.tol = 1e-10;
+  ASSERT_EQ(solve_with_ipopt(hs, io).status, NlpStatus::kSolved);
+}
+struct Multipliers {
+  std::vector<double> zl, zu, lambda;
+};
+Multipliers starting_multipliers(const HermiteSimpson& hs) {
+  Multipliers m;
+  m.zl.resize(static_cast<std::size_t>(hs.num_variables()));
+  m.zu.resize(m.zl.size());
+  m.lambda.resize(static_cast<std::size_t>(hs.num_constraints()));
+  hs.initial_multipliers(m.zl.data(), m.zu.data(), m.lambda.data());
+  return m;
+}
+double max_abs(const std::vector<double>& v) {
+  double a = 0;
+  for (double x : v) a = std::max(a, std::abs(x));
+  return a;
+}
+}  // namespace
+
+TEST(PrimalDualWarmStart, MultipliersMapBackExactlyOnTheSameMesh) {
+  const DoubleIntegrator m;
+  const OcpSpec s = speed_limited_spec();
+  HermiteSimpson a(m, s, uniform_mesh(9));
+  solve_cold(a);
+  ASSERT_NEAR(a.trajectory(a.solution()).final_time(), 2.05, 2e-2);
+  ASSERT_GT(max_abs(a.upper_bound_multipliers()), 1e-3);  // the speed limit and u <= 1 are active
+  HermiteSimpson b(m, s, uniform_mesh(9));
+  EXPECT_FALSE(b.has_initial_multipliers());
+  b.set_initial_guess(a.trajectory(a.solution()), nullptr);
+  EXPECT_FALSE(b.has_initial_multipliers());  // a primal guess carries none
+  const CollocationDuals d = a.duals();
+  b.set_initial_guess(a.trajectory(a.solution()), &d);
+  ASSERT_TRUE(b.has_initial_multipliers());
+  const Multipliers mb = starting_multipliers(b);
+  for (std::size_t r = 0; r < mb.lambda.size(); ++r)
+    EXPECT_NEAR(mb.lambda[r], a.multipliers()[r], 1e-9 * (1 + std::abs(a.multipliers()[r]))) << "row " << r;
+  // Bound multipliers come back net (z_u - z_l) on every variable that is not fixed.
+  std::vector<double> zl(mb.zl.size()), zu(mb.zl.size()), gl(mb.lambda.size()), gu(mb.lambda.size());
+  a.bounds(zl.data(), zu.data(), gl.data(), gu.data());
+  for (std::size_t v = 0; v + 1 < mb.zl.size(); ++v) {  // tf last: never at a bound here
+    if (zl[v] == zu[v]) continue;
+    const double want = a.upper_bound_multipliers()[v] - a.lower_bound_multipliers()[v];
+    EXPECT_NEAR(mb.zu[v] - mb.zl[v], want, 1e-9 * (1 + std::abs(want))) << "variable " << v;
+    EXPECT_GE(std::min(mb.zl[v], mb.zu[v]), 0.0);
+  }
+  // From its own primal-dual solution, Ipopt has nothing left to do.
+  IpoptOptions io;
+  io.tol = 1e-10;
+  io.warm_start = true, io.warm_mu_init = 1e-10;
+  const NlpResult nr = solve_with_ipopt(b, io);
+  ASSERT_EQ(nr.status, NlpStatus::kSolved);
+  EXPECT_LE(nr.iterations, 3);
+}
+
+// On a finer mesh the mapped multipliers are the new solution's to within the mesh change:
+// the Simpson ones (the costate) directly, the Hermite and bound ones scaled by the new
+// quadrature weights. A density mapped without its weight would be off by the refinement
+// factor 3.
+TEST(PrimalDualWarmStart, MappedMultipliersApproximateTheFinerMeshSolution) {
+  const DoubleIntegrator m;
+  const OcpSpec s = speed_limited_spec();
+  HermiteSimpson coarse(m, s, uniform_mesh(10));
+  solve_cold(coarse);
+  const CollocationDuals d = coarse.duals();
+  HermiteSimpson fine(m, s, uniform_mesh(30));
+  fine.set_initial_guess(coarse.trajectory(coarse.solution()), &d);
+  const Multipliers start = starting_multipliers(fine);
+  IpoptOptions io;
+  io.tol = 1e-10;
+  io.warm_start = true, io.warm_mu_init = 1e-8;
+  const NlpResult warm = solve_with_ipopt(fine, io);
+  ASSERT_EQ(warm.status, NlpStatus::kSolved);
+  // Simpson rows: the costate (lambda_x constant, lambda_v piecewise linear).
+  std::vector<double> dl;
+  for (std::size_t r = 0; r < start.lambda.size(); ++r) dl.push_back(start.lambda[r] - fine.multipliers()[r]);
+  EXPECT_LT(max_abs(dl), 0.15 * max_abs(fine.multipliers()));
+  // Control bounds (u = +-1 on the bang arcs): the switching function, closely.
+  auto net = [](const std::vector<double>& zl, const std::vector<double>& zu, int v) {
+    return zu[static_cast<std::size_t>(v)] - zl[static_cast<std::size_t>(v)];
+  };
+  std::vector<double> du, uwant;
+  for (int k = 0; k <= fine.intervals(); ++k) {
+    uwant.push_back(net(fine.lower_bound_multipliers(), fine.upper_bound_multipliers(), fine.iu(k)));
+    du.push_back(net(start.zl, start.zu, fine.iu(k)) - uwant.back());
+  }
+  EXPECT_GT(max_abs(uwant), 1e-2);
+  EXPECT_LT(max_abs(du), 0.1 * max_abs(uwant));
+  // The speed limit: state-bound multipliers of a collocated state constraint are not unique
+  // from mesh to mesh (they sit on alternate nodes), so only where they are is checked: on
+  // the cruise arc [0.8, 1.25] s, give or take one coarse interval.
+  const CollocatedTrajectory tf = fine.trajectory(fine.solution());
+  const double hc = 2.05 / 10;
+  for (int k = 0; k < fine.intervals(); ++k) {
+    const double tk = tf.node_times()[static_cast<std::size_t>(k)];
+    const double tm = 0.5 * (tk + tf.node_times()[static_cast<std::size_t>(k) + 1]);
+    for (const auto& [v, t] : {std::pair<int, double>{fine.ix(k) + 1, tk}, {fine.im(k) + 1, tm}}) {
+      const double mv = net(start.zl, start.zu, v);
+      EXPECT_GE(mv, -1e-12) << "the speed limit is an upper bound";
+      if (mv > 1e-6) {
+        EXPECT_GT(t, 0.8 - hc);
+        EXPECT_LT(t, 1.25 + hc);
+      }
+    }
+  }
+  // And the warm start pays: fewer iterations than from the states and controls alone.
+  HermiteSimpson primal(m, s, uniform_mesh(30));
+  primal.set_initial_guess(coarse.trajectory(coarse.solution()), nullptr);
+  const NlpResult cold_duals = solve_with_ipopt(primal, io);
+  ASSERT_EQ(cold_duals.status, NlpStatus::kSolved);
+  EXPECT_LT(warm.iterations, cold_duals.iterations);
+  EXPECT_NEAR(fine.trajectory(fine.solution()).final_time(), primal.trajectory(primal.solution()).final_time(), 1e-8);
+}
+
 TEST(Reach, DefaultProblemMeetsEveryFigure) {
   const ReachResult& r = default_solution();
   ASSERT_EQ(r.status, ReachStatus::kConverged) << r.reason;

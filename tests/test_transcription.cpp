@@ -8,6 +8,7 @@
 #include <random>
 
 #include "lunarsite/collocation/hermite_simpson.hpp"
+#include "lunarsite/collocation/mesh_refinement.hpp"
 #include "lunarsite/dynamics.hpp"
 #include "lunarsite/errors.hpp"
 
@@ -315,4 +316,41 @@ TEST(Trajectory, ControlJumpAtANodeHasBothLimitsAndAContinuousState) {
       EXPECT_LT((xd - (xp - xm) / (2 * ds * h)).lpNorm<Eigen::Infinity>(), 1e-5 * (1 + xd.lpNorm<Eigen::Infinity>()));
       EXPECT_LT((tr.state(t[static_cast<std::size_t>(k)] + s * h) - x).norm(), 1e-9);
     }
+}
+
+// refine_mesh against hand-worked meshes.
+TEST(MeshRefinement, SplitsByErrorRatioAndControlJumpWithinTheBudget) {
+  const std::vector<double> mesh{0.0, 0.25, 0.5, 1.0};
+  const std::vector<double> none(3, 0.0);
+  EXPECT_EQ(refine_mesh(mesh, {1e-9, 1e-9, 1e-9}, 1e-6, none, 0.05, 1e-3, 100), mesh);
+  // Error ratio e_k / (tol * length): 16 -> ceil(16^(1/4)) = 2 parts; 1e4 -> 10, clamped to 6.
+  EXPECT_EQ(refine_mesh(mesh, {16 * 0.25e-6, 0.0, 0.0}, 1e-6, none, 0.05, 1e-3, 100),
+            (std::vector<double>{0.0, 0.125, 0.25, 0.5, 1.0}));
+  const auto six = refine_mesh(mesh, {0.0, 0.0, 1e4 * 0.5e-6}, 1e-6, none, 0.05, 1e-3, 100);
+  ASSERT_EQ(six.size(), 9u);
+  EXPECT_DOUBLE_EQ(six[3], 0.5 + 0.5 / 6);
+  // A control jump: into jump_parts pieces, never shorter than min_length.
+  EXPECT_EQ(refine_mesh(mesh, {0.0, 0.0, 0.0}, 1e-6, {0.0, 0.9, 0.0}, 0.05, 1e-3, 100, 5).size(), 4u + 4u);
+  EXPECT_EQ(refine_mesh(mesh, {0.0, 0.0, 0.0}, 1e-6, {0.0, 0.9, 0.0}, 0.05, 0.1, 100, 5),
+            (std::vector<double>{0.0, 0.25, 0.375, 0.5, 1.0}));  // 0.25 / 0.1 -> 2 parts
+  EXPECT_EQ(refine_mesh(mesh, {0.0, 0.0, 0.0}, 1e-6, {0.0, 0.9, 0.0}, 0.05, 0.2, 100), mesh);  // short enough
+  // Budget: worst error first, never more than max_intervals.
+  const auto capped = refine_mesh(mesh, {16 * 0.25e-6, 1e4 * 0.25e-6, 0.0}, 1e-6, none, 0.05, 1e-3, 5);
+  EXPECT_EQ(capped.size(), 6u);
+  EXPECT_EQ(capped[1], 0.25);  // the first interval's smaller ratio got nothing
+  EXPECT_THROW(refine_mesh(mesh, {0.0, 0.0}, 1e-6, none, 0.05, 1e-3, 100), InvalidParameter);
+  EXPECT_THROW(refine_mesh(mesh, none, 1e-6, none, 0.05, 1e-3, 100, 1), InvalidParameter);
+}
+
+// The error pass stops at the first interval (in error order) already split enough at a
+// jump: while switches are being resolved, only intervals worse than it are refined.
+TEST(MeshRefinement, ErrorPassStopsAtAnIntervalSplitForItsJump) {
+  const std::vector<double> mesh{0.0, 0.5, 1.0};
+  // Interval 0: a jump (4 parts) and the largest error ratio, 50 (wants 3 parts, has 4);
+  // interval 1: ratio 16 (wants 2), after it in error order: left for the next round.
+  EXPECT_EQ(refine_mesh(mesh, {50 * 0.5e-6, 16 * 0.5e-6}, 1e-6, {0.9, 0.0}, 0.05, 1e-3, 100, 4),
+            (std::vector<double>{0.0, 0.125, 0.25, 0.375, 0.5, 1.0}));
+  // With interval 1 the worse one, it is refined first.
+  EXPECT_EQ(refine_mesh(mesh, {10 * 0.5e-6, 16 * 0.5e-6}, 1e-6, {0.9, 0.0}, 0.05, 1e-3, 100, 4),
+            (std::vector<double>{0.0, 0.125, 0.25, 0.375, 0.5, 0.75, 1.0}));
 }

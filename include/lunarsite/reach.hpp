@@ -13,6 +13,7 @@
 
 #include "lunarsite/collocation/ocp_solver.hpp"
 #include "lunarsite/collocation/trajectory.hpp"
+#include "lunarsite/dynamics.hpp"
 #include "lunarsite/nlp/ipopt_solver.hpp"
 #include "lunarsite/vehicle.hpp"
 
@@ -75,6 +76,10 @@ struct ReachResult {
   CollocatedTrajectory trajectory;
   std::optional<SimulationCheck> simulation;
 };
+
+/// The maximum-downrange problem as an optimal-control problem: bounds, end conditions,
+/// objective -x(tf) and the scales the transcription uses.
+OcpSpec reach_ocp_spec(const LanderModel& model);
 
 /// Solves the maximum-downrange problem. Throws InvalidParameter for invalid parameters
 /// or options; every solver outcome is reported in the result.

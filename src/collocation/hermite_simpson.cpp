@@ -371,9 +371,54 @@ void HermiteSimpson::hessian_values(const double* z, double sigma, const double*
   hessian_impl(z, lambda, s);
 }
 
-void HermiteSimpson::set_solution(const double* z, const double* lambda) {
+void HermiteSimpson::set_solution(const double* z, const double* z_l, const double* z_u, const double* lambda) {
   z_sol_.assign(z, z + n_);
+  zl_sol_.assign(z_l, z_l + n_);
+  zu_sol_.assign(z_u, z_u + n_);
   lambda_sol_.assign(lambda, lambda + m_);
+}
+
+void HermiteSimpson::initial_multipliers(double* z_l, double* z_u, double* lambda) const {
+  std::copy(zl0_.begin(), zl0_.end(), z_l);
+  std::copy(zu0_.begin(), zu0_.end(), z_u);
+  std::copy(lambda0_.begin(), lambda0_.end(), lambda);
+}
+
+CollocationDuals HermiteSimpson::duals() const {
+  CollocationDuals d;
+  if (z_sol_.empty()) return d;
+  const double* z = z_sol_.data();
+  auto net = [&](int v) { return zu_sol_[static_cast<std::size_t>(v)] - zl_sol_[static_cast<std::size_t>(v)]; };
+  std::vector<double> h(static_cast<std::size_t>(N_)), wn(static_cast<std::size_t>(N_) + 1, 0.0);
+  std::vector<double> wu(static_cast<std::size_t>(n_), 0.0);  // control weight per variable
+  d.t.assign(static_cast<std::size_t>(N_) + 1, 0.0);
+  for (int k = 0; k < N_; ++k) {
+    const auto kk = static_cast<std::size_t>(k);
+    h[kk] = interval_length(z, k);
+    d.t[kk + 1] = d.t[kk] + h[kk];
+    wn[kk] += h[kk] / 6, wn[kk + 1] += h[kk] / 6;
+    wu[static_cast<std::size_t>(ia(k))] += h[kk] / 2, wu[static_cast<std::size_t>(ib(k))] += h[kk] / 2;
+  }
+  d.simpson.resize(nx_, N_), d.hermite.resize(nx_, N_);
+  d.x_start.resize(nx_, N_), d.x_mid.resize(nx_, N_), d.x_end.resize(nx_, N_);
+  d.u_start.resize(nu_, N_), d.u_end.resize(nu_, N_);
+  for (int k = 0; k < N_; ++k) {
+    const auto kk = static_cast<std::size_t>(k);
+    for (int i = 0; i < nx_; ++i) {
+      d.simpson(i, k) = lambda_sol_[static_cast<std::size_t>(2 * nx_ * k + i)];
+      d.hermite(i, k) = lambda_sol_[static_cast<std::size_t>(2 * nx_ * k + nx_ + i)] / h[kk];
+      d.x_start(i, k) = net(ix(k) + i) / wn[kk];
+      d.x_mid(i, k) = net(im(k) + i) / (4 * h[kk] / 6);
+      d.x_end(i, k) = net(ix(k + 1) + i) / wn[kk + 1];
+    }
+    for (int j = 0; j < nu_; ++j) {
+      d.u_start(j, k) = net(ia(k) + j) / wu[static_cast<std::size_t>(ia(k))];
+      d.u_end(j, k) = net(ib(k) + j) / wu[static_cast<std::size_t>(ib(k))];
+    }
+  }
+  d.x_final.resize(nx_);
+  for (int i = 0; i < nx_; ++i) d.x_final[i] = net(ix(N_) + i);
+  return d;
 }
 
 CollocatedTrajectory HermiteSimpson::trajectory(const std::vector<double>& z) const {
@@ -393,7 +438,7 @@ CollocatedTrajectory HermiteSimpson::trajectory(const std::vector<double>& z) co
   return CollocatedTrajectory(model_, std::move(t), std::move(X), std::move(Ua), std::move(Ub), std::move(Xm));
 }
 
-void HermiteSimpson::set_initial_guess(const CollocatedTrajectory& g) {
+void HermiteSimpson::set_initial_guess(const CollocatedTrajectory& g, const CollocationDuals* duals) {
   const double tf = g.final_time();
   z0_.assign(static_cast<std::size_t>(n_), 0.0);
   auto put_u = [&](int at, const Eigen::VectorXd& u) {
@@ -416,6 +461,68 @@ void HermiteSimpson::set_initial_guess(const CollocatedTrajectory& g) {
   z0_[static_cast<std::size_t>(itf())] = tf / spec_.t_scale;
   for (std::size_t b = 0; b < breaks_.size(); ++b)
     z0_[static_cast<std::size_t>(ibreak(static_cast<int>(b)))] = breaks_[b] * tf / spec_.t_scale;
+  zl0_.clear(), zu0_.clear(), lambda0_.clear();
+  if (duals && !duals->empty()) map_duals(*duals);
+}
+
+namespace {
+// Old interval holding `inside` (clamped), and the normalised position of t in it.
+std::pair<int, double> locate(const std::vector<double>& t, double at, double inside) {
+  const int N = static_cast<int>(t.size()) - 1;
+  const auto it = std::upper_bound(t.begin(), t.end(), std::clamp(inside, t.front(), t.back()));
+  const int k = std::clamp(static_cast<int>(it - t.begin()) - 1, 0, N - 1);
+  const auto kk = static_cast<std::size_t>(k);
+  const double s = (at - t[kk]) / (t[kk + 1] - t[kk]);
+  return {k, std::clamp(s, 0.0, 1.0)};
+}
+// Value at time `at` of a quantity sampled at interval midpoints, linear between them.
+double at_midpoints(const std::vector<double>& t, const Eigen::MatrixXd& M, int row, double at) {
+  const int N = static_cast<int>(M.cols());
+  auto mid = [&](int k) { return 0.5 * (t[static_cast<std::size_t>(k)] + t[static_cast<std::size_t>(k) + 1]); };
+  if (at <= mid(0)) return M(row, 0);
+  if (at >= mid(N - 1)) return M(row, N - 1);
+  const int k = locate(t, at, at).first;
+  const int a = at < mid(k) ? k - 1 : k;
+  const double w = (at - mid(a)) / (mid(a + 1) - mid(a));
+  return (1 - w) * M(row, a) + w * M(row, a + 1);
+}
+}  // namespace
+
+void HermiteSimpson::map_duals(const CollocationDuals& d) {
+  const auto& t = d.t;
+  const double tf_new = z0_[static_cast<std::size_t>(itf())] * spec_.t_scale;
+  const double stretch = t.back() / tf_new;  // evaluate the old duals at the same normalised time
+  std::vector<double> net(static_cast<std::size_t>(n_), 0.0);
+  lambda0_.assign(static_cast<std::size_t>(m_), 0.0);
+  auto state_density = [&](int i, double at, double inside) {  // through start, midpoint, end
+    const auto [k, s] = locate(t, at, inside);
+    return s <= 0.5 ? (1 - 2 * s) * d.x_start(i, k) + 2 * s * d.x_mid(i, k)
+                    : (2 - 2 * s) * d.x_mid(i, k) + (2 * s - 1) * d.x_end(i, k);
+  };
+  auto control_density = [&](int j, double at, double inside) {
+    const auto [k, s] = locate(t, at, inside);
+    return (1 - s) * d.u_start(j, k) + s * d.u_end(j, k);
+  };
+  double ta = 0;
+  for (int k = 0; k < N_; ++k) {
+    const double h = interval_length(z0_.data(), k);
+    const double tb = ta + h * stretch, tm = 0.5 * (ta + tb);
+    for (int i = 0; i < nx_; ++i) {
+      lambda0_[static_cast<std::size_t>(2 * nx_ * k + i)] = at_midpoints(t, d.simpson, i, tm);
+      lambda0_[static_cast<std::size_t>(2 * nx_ * k + nx_ + i)] = at_midpoints(t, d.hermite, i, tm) * h;
+      net[static_cast<std::size_t>(ix(k) + i)] += state_density(i, ta, tm) * h / 6;
+      net[static_cast<std::size_t>(ix(k + 1) + i)] += state_density(i, tb, tm) * h / 6;
+      net[static_cast<std::size_t>(im(k) + i)] = state_density(i, tm, tm) * 4 * h / 6;
+    }
+    for (int j = 0; j < nu_; ++j) {
+      net[static_cast<std::size_t>(ia(k) + j)] += control_density(j, ta, tm) * h / 2;
+      net[static_cast<std::size_t>(ib(k) + j)] += control_density(j, tb, tm) * h / 2;
+    }
+    ta = tb;
+  }
+  for (int i = 0; i < nx_; ++i) net[static_cast<std::size_t>(ix(N_) + i)] = d.x_final[i];
+  zl0_.resize(static_cast<std::size_t>(n_)), zu0_.resize(static_cast<std::size_t>(n_));
+  for (std::size_t v = 0; v < net.size(); ++v) zl0_[v] = std::max(-net[v], 0.0), zu0_[v] = std::max(net[v], 0.0);
 }
 
 }  // namespace lunarsite

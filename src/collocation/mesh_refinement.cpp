@@ -53,15 +53,16 @@ std::vector<double> control_jumps(const CollocatedTrajectory& tr, const Eigen::V
 
 std::vector<double> refine_mesh(const std::vector<double>& mesh, const std::vector<double>& errors, double tol,
                                 const std::vector<double>& jumps, double jump_tol, double min_length,
-                                int max_intervals) {
+                                int max_intervals, int jump_parts) {
   const std::size_t N = errors.size();
   if (mesh.size() != N + 1 || jumps.size() != N)
     throw InvalidParameter("mesh", "needs one error and one jump per interval");
+  if (jump_parts < 2) throw InvalidParameter("jump_parts", "must be >= 2");
   std::vector<int> parts(N, 1);
   int total = static_cast<int>(N);
   for (std::size_t k = 0; k < N && total < max_intervals; ++k)
     if (jumps[k] > jump_tol && mesh[k + 1] - mesh[k] > 2 * min_length) {
-      const int p = std::clamp(static_cast<int>((mesh[k + 1] - mesh[k]) / min_length), 2, 4);
+      const int p = std::clamp(static_cast<int>((mesh[k + 1] - mesh[k]) / min_length), 2, jump_parts);
       parts[k] = std::min(p, 1 + max_intervals - total), total += parts[k] - 1;
     }
   std::vector<std::size_t> order(N);
@@ -72,7 +73,7 @@ std::vector<double> refine_mesh(const std::vector<double>& mesh, const std::vect
     if (!(ratio(k) > 1.0)) break;
     const int want = std::clamp(static_cast<int>(std::ceil(std::sqrt(std::sqrt(ratio(k))))), 2, 6);
     const int extra = std::min(want - parts[k], max_intervals - total);
-    if (extra <= 0) break;
+    if (extra <= 0) break;  // budget spent, or reached an interval already split at a jump
     parts[k] += extra;
     total += extra;
   }

@@ -13,6 +13,7 @@ void validate(const OcpSolveOptions& o) {
   if (o.mesh.initial_intervals < 1) throw InvalidParameter("mesh.initial_intervals", "must be >= 1");
   if (!(o.mesh.tolerance > 0)) throw InvalidParameter("mesh.tolerance", "must be > 0");
   if (!(o.mesh.min_interval > 0 && o.mesh.min_interval < 1)) throw InvalidParameter("mesh.min_interval", "must be in (0, 1)");
+  if (o.mesh.jump_parts < 2) throw InvalidParameter("mesh.jump_parts", "must be >= 2");
   if (o.mesh.max_intervals < o.mesh.initial_intervals)
     throw InvalidParameter("mesh.max_intervals", "must be >= mesh.initial_intervals");
   if (!(o.time_limit > 0)) throw InvalidParameter("time_limit", "must be > 0");
@@ -31,6 +32,7 @@ OcpSolveResult solve_ocp(const DynamicsModel& model, const OcpSpec& spec,
   for (std::size_t k = 0; k < mesh.size(); ++k) mesh[k] = static_cast<double>(k) / o.mesh.initial_intervals;
   mesh.back() = 1.0;
   CollocatedTrajectory best;
+  CollocationDuals duals;  // of the last solve, for a primal-dual warm start
   double best_err = std::numeric_limits<double>::infinity();
   int stalled = 0;
   for (int round = 0;; ++round) {
@@ -40,7 +42,7 @@ OcpSolveResult solve_ocp(const DynamicsModel& model, const OcpSpec& spec,
     if (r.trajectory.empty()) {
       hs.set_initial_point(initial_point(hs));
     } else {
-      hs.set_initial_guess(r.trajectory);
+      hs.set_initial_guess(r.trajectory, o.mesh.warm_duals ? &duals : nullptr);
       io.warm_start = true;
     }
     const NlpResult nr = solve_with_ipopt(hs, io);
@@ -66,6 +68,7 @@ OcpSolveResult solve_ocp(const DynamicsModel& model, const OcpSpec& spec,
       return r;
     }
     r.trajectory = hs.trajectory(hs.solution());
+    duals = hs.duals();
     const std::vector<double> err = interval_errors(model, r.trajectory);
     const std::vector<double> jumps = control_jumps(r.trajectory, spec.u_lo, spec.u_hi);
     double emax = 0;  // global estimate: the sum of the local ones
@@ -100,7 +103,7 @@ OcpSolveResult solve_ocp(const DynamicsModel& model, const OcpSpec& spec,
       return r;
     }
     mesh = refine_mesh(mesh, err, o.mesh.tolerance, jumps, o.mesh.jump_tolerance, o.mesh.min_interval,
-                       o.mesh.max_intervals);
+                       o.mesh.max_intervals, o.mesh.jump_parts);
   }
 }
 

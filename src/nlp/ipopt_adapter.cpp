@@ -32,10 +32,11 @@ class Adapter final : public Ipopt::TNLP {
     p_.bounds(xl, xu, gl, gu);
     return true;
   }
-  bool get_starting_point(Index, bool init_x, Number* x, bool init_z, Number*, Number*, Index, bool init_l,
-                          Number*) override {
-    if (init_z || init_l) return false;
+  bool get_starting_point(Index, bool init_x, Number* x, bool init_z, Number* z_l, Number* z_u, Index, bool init_l,
+                          Number* lambda) override {
+    if ((init_z || init_l) && !p_.has_initial_multipliers()) return false;
     if (init_x) p_.initial_point(x);
+    if (init_z || init_l) p_.initial_multipliers(z_l, z_u, lambda);
     return true;
   }
   bool eval_f(Index, const Number* x, bool, Number& f) override {
@@ -74,11 +75,11 @@ class Adapter final : public Ipopt::TNLP {
     iterations = iter;
     return true;
   }
-  void finalize_solution(Ipopt::SolverReturn, Index, const Number* x, const Number*, const Number*, Index,
+  void finalize_solution(Ipopt::SolverReturn, Index, const Number* x, const Number* z_l, const Number* z_u, Index,
                          const Number*, const Number* lambda, Number obj, const Ipopt::IpoptData*,
                          Ipopt::IpoptCalculatedQuantities*) override {
     objective = obj;
-    p_.set_solution(x, lambda);
+    p_.set_solution(x, z_l, z_u, lambda);
   }
 
  private:
@@ -140,6 +141,15 @@ NlpResult solve_with_ipopt(NlpProblem& problem, const IpoptOptions& o) {
     opts->SetNumericValue("mu_init", o.warm_mu_init);
     opts->SetNumericValue("bound_push", o.warm_bound_push);
     opts->SetNumericValue("bound_frac", o.warm_bound_push);
+    if (problem.has_initial_multipliers()) {
+      // Primal-dual warm start: Ipopt's warm-start pushes default to 1e-3, which would move
+      // a converged point far off its active bounds.
+      opts->SetStringValue("warm_start_init_point", "yes");
+      for (const char* name : {"warm_start_bound_push", "warm_start_bound_frac", "warm_start_slack_bound_push",
+                               "warm_start_slack_bound_frac"})
+        opts->SetNumericValue(name, o.warm_bound_push);
+      opts->SetNumericValue("warm_start_mult_bound_push", o.warm_mult_push);
+    }
   }
   for (const auto& [k, v] : o.extra) {
     // Integer, then real, then string: Ipopt refuses a value of the wrong kind.

@@ -34,6 +34,24 @@
 
 namespace lunarsite {
 
+/// The multipliers of a solved transcription as functions of time, so that a re-solve on
+/// another mesh can start from them (a primal-dual warm start). At a solution the Simpson
+/// multipliers approximate the (scaled) costate and do not depend on the mesh; the Hermite
+/// multipliers and the bound multipliers scale with the quadrature weight of their variable
+/// (s), so they are stored per second of that weight: Simpson weight (h_{k-1} + h_k)/6 for a
+/// node state, 4 h_k/6 for a midpoint state, h_k/2 per interval end for a control. Bound
+/// multipliers are stored net, z_u - z_l. The final node's state-bound multipliers are point
+/// values (e.g. m(tf) = m_min), not densities.
+struct CollocationDuals {
+  std::vector<double> t;                  ///< node times, s
+  Eigen::MatrixXd simpson;                ///< nx x N
+  Eigen::MatrixXd hermite;                ///< nx x N, per second
+  Eigen::MatrixXd x_start, x_mid, x_end;  ///< nx x N, per second of weight
+  Eigen::MatrixXd u_start, u_end;         ///< nu x N, per second of weight
+  Eigen::VectorXd x_final;                ///< nx, point values
+  bool empty() const { return t.empty(); }
+};
+
 class HermiteSimpson final : public NlpProblem {
  public:
   /// `mesh`: strictly increasing normalised times from 0 to 1 (at least one interval).
@@ -63,12 +81,23 @@ class HermiteSimpson final : public NlpProblem {
   /// Initial point from a trajectory (any mesh): node and midpoint states from its
   /// polynomials, interval end controls from its controls (on the interval's side of any
   /// jump), tf its final time and the break times from this mesh.
-  void set_initial_guess(const CollocatedTrajectory& guess);
-  void set_initial_point(std::vector<double> z) { z0_ = std::move(z); }
+  /// With `duals` (from a solve of the same problem on any mesh), the multipliers are
+  /// mapped too, for a primal-dual warm start.
+  void set_initial_guess(const CollocatedTrajectory& guess, const CollocationDuals* duals = nullptr);
+  /// A primal starting point (scaled); clears any starting multipliers.
+  void set_initial_point(std::vector<double> z) {
+    z0_ = std::move(z);
+    zl0_.clear(), zu0_.clear(), lambda0_.clear();
+  }
   /// Physical trajectory from a scaled point.
   CollocatedTrajectory trajectory(const std::vector<double>& z) const;
   const std::vector<double>& solution() const { return z_sol_; }
   const std::vector<double>& multipliers() const { return lambda_sol_; }
+  /// Bound multipliers of the solution (z_l, z_u >= 0), in the layout of z.
+  const std::vector<double>& lower_bound_multipliers() const { return zl_sol_; }
+  const std::vector<double>& upper_bound_multipliers() const { return zu_sol_; }
+  /// Multipliers of the solution as densities in time; empty before a solve.
+  CollocationDuals duals() const;
 
   // NlpProblem
   int num_variables() const override { return n_; }
@@ -84,9 +113,12 @@ class HermiteSimpson final : public NlpProblem {
   const std::vector<int>& hessian_rows() const override { return hr_; }
   const std::vector<int>& hessian_cols() const override { return hc_; }
   void hessian_values(const double* z, double sigma, const double* lambda, double* values) const override;
-  void set_solution(const double* z, const double* lambda) override;
+  bool has_initial_multipliers() const override { return !lambda0_.empty(); }
+  void initial_multipliers(double* z_l, double* z_u, double* lambda) const override;
+  void set_solution(const double* z, const double* z_l, const double* z_u, const double* lambda) override;
 
  private:
+  void map_duals(const CollocationDuals& duals);
   void eval_point(const double* xs, const double* us, double* F, Eigen::MatrixXd* J) const;
   void hess_point(const double* xs, const double* us, const double* w, Eigen::MatrixXd& H) const;
   template <class Sink>
@@ -111,7 +143,8 @@ class HermiteSimpson final : public NlpProblem {
   std::vector<int> jcols_;                             // columns of the model Jacobian pattern
   std::vector<int> jr_, jc_, hr_, hc_;
   std::vector<int> jslot_, hslot_;  // contribution -> unique entry
-  std::vector<double> z0_, z_sol_, lambda_sol_;
+  std::vector<double> z0_, z_sol_, zl_sol_, zu_sol_, lambda_sol_;
+  std::vector<double> zl0_, zu0_, lambda0_;  // starting multipliers (primal-dual warm start)
 };
 
 }  // namespace lunarsite

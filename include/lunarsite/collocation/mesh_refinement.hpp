@@ -23,12 +23,17 @@ std::vector<double> interval_errors(const DynamicsModel& model, const Collocated
 std::vector<double> control_jumps(const CollocatedTrajectory& traj, const Eigen::VectorXd& u_lo,
                                   const Eigen::VectorXd& u_hi);
 
-/// Splits every interval whose error exceeds its share of `tol` (tol times its normalised
-/// length) into 2..6 equal parts, more where the error is larger, and halves every interval whose control jump exceeds `jump_tol` while
-/// it is longer than `min_length` (normalised time); the result never exceeds
-/// `max_intervals` (worst intervals first).
+/// Two passes. Jumps: every interval whose control jump exceeds `jump_tol`, while it is
+/// longer than 2 `min_length` (normalised time), is split into up to `jump_parts` equal
+/// parts, none shorter than min_length. Errors: intervals whose error exceeds their share of
+/// `tol` (tol times the normalised length) are taken from the worst ratio down and split
+/// into 2..6 parts, more where the ratio is larger. This pass stops at the first interval
+/// that already has as many parts as it wants, which is one split at a jump: while switches
+/// are being resolved, only intervals worse than the worst one at a switch are refined for
+/// error. (Letting the pass go on cost 2-10x the solve time on the reach problem for the
+/// same answer; README, Benchmarks.) The result never exceeds `max_intervals`.
 std::vector<double> refine_mesh(const std::vector<double>& mesh, const std::vector<double>& errors, double tol,
                                 const std::vector<double>& jumps, double jump_tol, double min_length,
-                                int max_intervals);
+                                int max_intervals, int jump_parts = 4);
 
 }  // namespace lunarsite

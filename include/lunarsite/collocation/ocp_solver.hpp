@@ -17,10 +17,16 @@ struct MeshOptions {
   double tolerance = 1e-6;       ///< relative error estimate to reach (mesh_refinement.hpp)
   double jump_tolerance = 0.05;  ///< refine intervals where a control changes by more than this fraction of its range
   double min_interval = 5e-5;    ///< ... until they are this short (normalised time)
+  int jump_parts = 4;            ///< ... splitting each into at most this many parts per round
   int max_refinements = 20;      ///< mesh budget: re-solves after the first
   int stall_rounds = 4;          ///< stop when this many re-solves in a row fail to halve the best estimate
   int max_intervals = 3000;      ///< mesh budget: intervals
   bool refine = true;            ///< false: solve on the uniform mesh only
+  /// Warm-start each re-solve from the previous multipliers too (primal-dual), not only
+  /// from its states and controls. Off by default: on the reach problem it cuts the
+  /// iterations of a re-solve, but the refinement then took more rounds and ended on
+  /// different nearby optima (README, Benchmarks).
+  bool warm_duals = false;
 };
 
 struct MeshIteration {

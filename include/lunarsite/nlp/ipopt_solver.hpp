@@ -26,6 +26,9 @@ struct IpoptOptions {
   bool warm_start = false;
   double warm_mu_init = 1e-4;      ///< Ipopt "mu_init" of a warm start (monotone strategy)
   double warm_bound_push = 1e-9;   ///< Ipopt "bound_push" and "bound_frac" of a warm start
+  /// Floor of the starting bound multipliers when the problem supplies them (Ipopt
+  /// "warm_start_mult_bound_push").
+  double warm_mult_push = 1e-9;
   /// Extra options, passed as they are: (name, value) strings.
   std::vector<std::pair<std::string, std::string>> extra;
 };

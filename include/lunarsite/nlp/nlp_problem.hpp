@@ -25,8 +25,16 @@ class NlpProblem {
   virtual const std::vector<int>& hessian_rows() const = 0;
   virtual const std::vector<int>& hessian_cols() const = 0;
   virtual void hessian_values(const double* z, double sigma, const double* lambda, double* values) const = 0;
-  /// Receives the solver's final point.
-  virtual void set_solution(const double* z, const double* lambda) = 0;
+  /// Starting multipliers for a primal-dual warm start: bound multipliers z_l, z_u (size n,
+  /// >= 0) and constraint multipliers lambda (size m). Called only when
+  /// has_initial_multipliers() is true.
+  virtual bool has_initial_multipliers() const { return false; }
+  virtual void initial_multipliers(double* z_l, double* z_u, double* lambda) const {
+    (void)z_l, (void)z_u, (void)lambda;
+  }
+  /// Receives the solver's final point: primal z, bound multipliers z_l, z_u (size n) and
+  /// constraint multipliers lambda (size m).
+  virtual void set_solution(const double* z, const double* z_l, const double* z_u, const double* lambda) = 0;
 };
 
 }  // namespace lunarsite

@@ -1,6 +1,8 @@
 // Reach benchmark: solve time and Ipopt iterations on uniform meshes and for the refined
 // solve. Prints one JSON line per run (min wall time of --repeat solves).
 // usage: bench_reach [--repeat K] [--variant abs|signed] [--g G] [--ipopt NAME=VALUE]... N... [refined]
+//        tuning: --verbose --initial N --mesh-tol T --jump-tol J --jump-parts P --warm-mu M --warm-push P
+//                --warm-duals-below E --warm-dual-mu M
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -17,7 +19,8 @@ int main(int argc, char** argv) {
   std::vector<std::pair<std::string, std::string>> extra;
   int initial = 0, jump_parts = 0;
   double jump_tol = 0, warm_mu = 0, mesh_tol = 0, warm_push = 0;
-  bool verbose = false, warm_duals = false;
+  bool verbose = false;
+  double warm_duals_below = -1, warm_dual_mu = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--repeat" && i + 1 < argc) repeat = std::atoi(argv[++i]);
@@ -29,7 +32,8 @@ int main(int argc, char** argv) {
     else if (a == "--warm-push" && i + 1 < argc) warm_push = std::atof(argv[++i]);
     else if (a == "--mesh-tol" && i + 1 < argc) mesh_tol = std::atof(argv[++i]);
     else if (a == "--verbose") verbose = true;
-    else if (a == "--warm-duals") warm_duals = true;
+    else if (a == "--warm-duals-below" && i + 1 < argc) warm_duals_below = std::atof(argv[++i]);
+    else if (a == "--warm-dual-mu" && i + 1 < argc) warm_dual_mu = std::atof(argv[++i]);
     else if (a == "--jump-parts" && i + 1 < argc) jump_parts = std::atoi(argv[++i]);
     else if (a == "--ipopt" && i + 1 < argc) {
       const std::string kv = argv[++i];
@@ -48,7 +52,8 @@ int main(int argc, char** argv) {
     if (warm_mu > 0) o.ipopt.warm_mu_init = warm_mu;
     if (mesh_tol > 0) o.mesh.tolerance = mesh_tol;
     if (warm_push > 0) o.ipopt.warm_bound_push = warm_push;
-    o.mesh.warm_duals = warm_duals;
+    if (warm_duals_below >= 0) o.mesh.warm_duals_below = warm_duals_below;
+    if (warm_dual_mu > 0) o.ipopt.warm_dual_mu_init = warm_dual_mu;
     if (jump_parts > 0) o.mesh.jump_parts = jump_parts;
     if (verbose)
       o.on_iteration = [](const MeshIteration& it) {

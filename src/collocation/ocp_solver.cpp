@@ -13,6 +13,7 @@ void validate(const OcpSolveOptions& o) {
   if (o.mesh.initial_intervals < 1) throw InvalidParameter("mesh.initial_intervals", "must be >= 1");
   if (!(o.mesh.tolerance > 0)) throw InvalidParameter("mesh.tolerance", "must be > 0");
   if (!(o.mesh.min_interval > 0 && o.mesh.min_interval < 1)) throw InvalidParameter("mesh.min_interval", "must be in (0, 1)");
+  if (!(o.mesh.warm_duals_below >= 0)) throw InvalidParameter("mesh.warm_duals_below", "must be >= 0");
   if (o.mesh.jump_parts < 2) throw InvalidParameter("mesh.jump_parts", "must be >= 2");
   if (o.mesh.max_intervals < o.mesh.initial_intervals)
     throw InvalidParameter("mesh.max_intervals", "must be >= mesh.initial_intervals");
@@ -42,7 +43,9 @@ OcpSolveResult solve_ocp(const DynamicsModel& model, const OcpSpec& spec,
     if (r.trajectory.empty()) {
       hs.set_initial_point(initial_point(hs));
     } else {
-      hs.set_initial_guess(r.trajectory, o.mesh.warm_duals ? &duals : nullptr);
+      // Multipliers too once the previous solve is close (its estimate below warm_duals_below):
+      // far from convergence the mesh changes too much for them to help.
+      hs.set_initial_guess(r.trajectory, r.error_estimate < o.mesh.warm_duals_below ? &duals : nullptr);
       io.warm_start = true;
     }
     const NlpResult nr = solve_with_ipopt(hs, io);

@@ -145,6 +145,7 @@ NlpResult solve_with_ipopt(NlpProblem& problem, const IpoptOptions& o) {
       // Primal-dual warm start: Ipopt's warm-start pushes default to 1e-3, which would move
       // a converged point far off its active bounds.
       opts->SetStringValue("warm_start_init_point", "yes");
+      opts->SetNumericValue("mu_init", o.warm_dual_mu_init);
       for (const char* name : {"warm_start_bound_push", "warm_start_bound_frac", "warm_start_slack_bound_push",
                                "warm_start_slack_bound_frac"})
         opts->SetNumericValue(name, o.warm_bound_push);

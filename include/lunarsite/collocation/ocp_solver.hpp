@@ -22,11 +22,11 @@ struct MeshOptions {
   int stall_rounds = 4;          ///< stop when this many re-solves in a row fail to halve the best estimate
   int max_intervals = 3000;      ///< mesh budget: intervals
   bool refine = true;            ///< false: solve on the uniform mesh only
-  /// Warm-start each re-solve from the previous multipliers too (primal-dual), not only
-  /// from its states and controls. Off by default: on the reach problem it cuts the
-  /// iterations of a re-solve, but the refinement then took more rounds and ended on
-  /// different nearby optima (README, Benchmarks).
-  bool warm_duals = false;
+  /// A re-solve starts from the previous multipliers too (primal-dual warm start, Ipopt
+  /// mu_init = ipopt.warm_dual_mu_init) once the previous error estimate is below this;
+  /// before, from its states and controls only. 0: never. Early on the mesh changes too much
+  /// for the multipliers to help (docs/reach-performance.md).
+  double warm_duals_below = 1e-3;
 };
 
 struct MeshIteration {

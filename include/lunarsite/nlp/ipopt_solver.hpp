@@ -16,18 +16,19 @@ struct IpoptOptions {
   double max_cpu_time = 60.0;      ///< time budget, s
   int print_level = 0;             ///< 0 = silent
   std::string linear_solver = "mumps";
-  /// MUMPS fill-reducing ordering (Ipopt "mumps_pivot_order"; 7 = automatic, Ipopt's default).
-  /// 6 (QAMD) or 0 (AMD) factorise the reach NLP 20-30 % faster per iteration, but change the
-  /// iterates enough that refinement at mesh tolerance 1e-7 wandered for minutes instead of
-  /// converging in 8 s; so the default stays 7.
+  /// MUMPS fill-reducing ordering (Ipopt "mumps_pivot_order": 0 AMD, 2 AMF, 3 SCOTCH,
+  /// 4 PORD, 5 METIS, 6 QAMD, 7 automatic). SCOTCH factorises the reach NLP about 30 % faster,
+  /// but its random generator carries over from one solve to the next in a process, so two
+  /// identical solves differ in the last digits; the default keeps runs identical.
   int mumps_pivot_order = 7;
   std::string mu_strategy = "monotone";  // Ipopt's default; "adaptive" needed 3x the iterations here
   /// Warm start (set by mesh refinement): smaller initial barrier and bound push.
   bool warm_start = false;
   double warm_mu_init = 1e-4;      ///< Ipopt "mu_init" of a warm start (monotone strategy)
   double warm_bound_push = 1e-9;   ///< Ipopt "bound_push" and "bound_frac" of a warm start
-  /// Floor of the starting bound multipliers when the problem supplies them (Ipopt
-  /// "warm_start_mult_bound_push").
+  /// When the problem also supplies multipliers (primal-dual warm start): Ipopt "mu_init",
+  /// and the floor of the starting bound multipliers ("warm_start_mult_bound_push").
+  double warm_dual_mu_init = 1e-8;
   double warm_mult_push = 1e-9;
   /// Extra options, passed as they are: (name, value) strings.
   std::vector<std::pair<std::string, std::string>> extra;

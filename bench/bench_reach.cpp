@@ -1,5 +1,6 @@
 // Reach benchmark: solve time and Ipopt iterations on uniform meshes and for the refined
-// solve. Prints one JSON line per run (min wall time of --repeat solves).
+// solve. Prints one JSON line per run (min wall time of --repeat solves), with the rounds of
+// that fastest run: [intervals, wall seconds since the start, x(tf) km] (time to accuracy).
 // usage: bench_reach [--repeat K] [--variant abs|signed] [--g G] [--ipopt NAME=VALUE]... N... [refined]
 //        tuning: --verbose --initial N --mesh-tol T --jump-tol J --jump-parts P --warm-mu M --warm-push P
 //                --warm-duals-below E --warm-dual-mu M
@@ -55,11 +56,20 @@ int main(int argc, char** argv) {
     if (warm_duals_below >= 0) o.mesh.warm_duals_below = warm_duals_below;
     if (warm_dual_mu > 0) o.ipopt.warm_dual_mu_init = warm_dual_mu;
     if (jump_parts > 0) o.mesh.jump_parts = jump_parts;
-    if (verbose)
-      o.on_iteration = [](const MeshIteration& it) {
+    // Per mesh iteration: intervals, wall time since the solve began, x(tf) (time to accuracy).
+    struct Round {
+      int intervals;
+      double seconds, x_km;
+    };
+    std::vector<Round> rounds, best_rounds;
+    std::chrono::steady_clock::time_point t0;
+    o.on_iteration = [&](const MeshIteration& it) {
+      rounds.push_back({it.intervals, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+                        -it.objective / 1e3});
+      if (verbose)
         std::fprintf(stderr, "  %4d intervals: %4d iterations %.3f s, objective %.6f, estimate %.2e\n", it.intervals,
                      it.iterations, it.seconds, it.objective, it.max_error);
-      };
+    };
     if (run != "refined") {
       o.mesh.refine = false;
       o.mesh.initial_intervals = std::atoi(run.c_str());
@@ -68,12 +78,21 @@ int main(int argc, char** argv) {
     double best = 1e300;
     ReachResult r;
     for (int k = 0; k < repeat; ++k) {
-      const auto t0 = std::chrono::steady_clock::now();
+      rounds.clear();
+      t0 = std::chrono::steady_clock::now();
       r = solve_reach(p, o);
-      best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (t < best) best = t, best_rounds = rounds;
     }
-    std::printf("{\"run\": \"%s\", \"N\": %d, \"x_tf_km\": %.7f, \"iter\": %d, \"t_wall_min_s\": %.4f, \"status\": \"%s\"}\n",
-                run.c_str(), r.intervals, r.x_max / 1e3, r.iterations, best, to_string(r.status));
+    std::string hist;
+    for (const Round& h : best_rounds) {
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "%s[%d, %.4f, %.7f]", hist.empty() ? "" : ", ", h.intervals, h.seconds, h.x_km);
+      hist += buf;
+    }
+    std::printf("{\"run\": \"%s\", \"N\": %d, \"x_tf_km\": %.7f, \"iter\": %d, \"t_wall_min_s\": %.4f, \"status\": \"%s\", "
+                "\"rounds\": [%s]}\n",
+                run.c_str(), r.intervals, r.x_max / 1e3, r.iterations, best, to_string(r.status), hist.c_str());
     std::fflush(stdout);
   }
   return 0;

@@ -1,38 +1,61 @@
 #!/usr/bin/env bash
 # Reach benchmark: lunarsite (bench_reach) and the CasADi peer (shared/anchors/casadi_ref.py)
-# on the same machine in the same script, uniform meshes N = 25..400, then the refined
-# solve against CasADi's time to the same accuracy. Prints ratios, never bare times alone.
+# on the same machine in the same script. Prints ratios, never bare times alone.
+#  1. Uniform meshes N = 25..400. The two transcriptions differ (lunarsite ties midpoint
+#     controls to the interval ends, CasADi leaves them free), so x_max differs: the table
+#     says by how much, and these ratios are per-mesh costs, not like with like.
+#  2. Like with like, time to accuracy: the wall time each needs to get within 1e-4 of the
+#     converged optimum (errata: 10.9205 km). lunarsite: the first refinement round within
+#     1e-4. CasADi: the first uniform N in 25..400 (or 1600 with FULL=1) within 1e-4; when
+#     none is, its N = 400 time is a lower bound (time grows with N).
 # usage: bench/run-reach.sh [BUILD_DIR]   (default build/release)
-#        FULL=1 bench/run-reach.sh        also runs CasADi at N = 1600 (minutes) for time-to-accuracy
+#        FULL=1 bench/run-reach.sh        also runs CasADi at N = 1600 (minutes)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$root/build/release}
 anchors=${LUNARSITE_ANCHORS:-$root/../shared/anchors}
 py=$("$root/bench/peers-venv.sh")
-echo "N  lunarsite_s  lunarsite_iter  lunarsite_km  casadi_s  casadi_iter  casadi_km  ratio(casadi/lunarsite)"
-for N in 25 50 100 200 400; do
-  L=$("$build/bench/bench_reach" --repeat 3 "$N")
-  C=$("$py" "$anchors/casadi_ref.py" --N "$N" --variant abs --g 1.62 --isp 200 --repeat 3)
-  "$py" - "$L" "$C" <<'PY'
-import json, sys
-l, c = json.loads(sys.argv[1]), json.loads(sys.argv[2])
-print(f"{l['N']:<4} {l['t_wall_min_s']:.4f}  {l['iter']:>5}  {l['x_tf_km']:.5f}  {c['t_wall_min_s']:.4f}  {c['iter']:>5}  {c['x_tf_km']:.5f}  {c['t_wall_min_s']/l['t_wall_min_s']:.2f}")
-PY
+Ns="25 50 100 200 400"
+[ "${FULL:-0}" = 1 ] && Ns="$Ns 1600"
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+for N in $Ns; do
+  if [ "$N" != 1600 ]; then "$build/bench/bench_reach" --repeat 3 "$N" >"$tmp/l$N"; fi
+  "$py" "$anchors/casadi_ref.py" --N "$N" --variant abs --g 1.62 --isp 200 --repeat $([ "$N" = 1600 ] && echo 1 || echo 3) >"$tmp/c$N"
 done
-R=$("$build/bench/bench_reach" --repeat 1 refined)
-echo "refined: $R"
-C1600=null
-if [ "${FULL:-0}" = 1 ]; then
-  C1600=$("$py" "$anchors/casadi_ref.py" --N 1600 --variant abs --g 1.62 --isp 200 --repeat 1)
-fi
-"$py" - "$R" "$C1600" <<'PY'
-import json, sys
-r, c = json.loads(sys.argv[1]), json.loads(sys.argv[2])
-ref = 10.9205  # converged optimum (errata)
-print(f"refined lunarsite: {r['x_tf_km']:.6f} km, rel. error {abs(r['x_tf_km']-ref)/ref:.1e}, {r['t_wall_min_s']:.3f} s, {r['iter']} iterations")
-if c:
-    print(f"CasADi uniform N = 1600: {c['x_tf_km']:.6f} km, rel. error {abs(c['x_tf_km']-ref)/ref:.1e}, {c['t_wall_min_s']:.1f} s")
-    print(f"time to 1e-4 of the optimum: CasADi / lunarsite = {c['t_wall_min_s'] / r['t_wall_min_s']:.1f}")
+"$build/bench/bench_reach" --repeat 3 refined >"$tmp/refined"
+"$py" - "$tmp" $Ns <<'PY'
+import json, os, sys
+d, Ns = sys.argv[1], sys.argv[2:]
+ref, acc = 10.9205, 1e-4  # converged optimum (errata), accuracy for time to accuracy
+load = lambda f: json.load(open(os.path.join(d, f)))
+print("1. uniform meshes (different transcriptions: x_max differs, ratios are per-mesh costs)")
+print("N     lunarsite_s  iter  x_km       casadi_s  iter  x_km       x_diff   ratio(casadi/lunarsite)")
+for N in Ns:
+    c = load("c" + N)
+    if not os.path.exists(os.path.join(d, "l" + N)):
+        print(f"{N:<5} {'-':>11}  {'-':>4}  {'-':>9}  {c['t_wall_min_s']:8.3f}  {c['iter']:>4}  {c['x_tf_km']:.6f}")
+        continue
+    l = load("l" + N)
+    print(f"{N:<5} {l['t_wall_min_s']:11.4f}  {l['iter']:>4}  {l['x_tf_km']:.6f}  {c['t_wall_min_s']:8.4f}  {c['iter']:>4}  "
+          f"{c['x_tf_km']:.6f}  {abs(l['x_tf_km'] - c['x_tf_km']) / c['x_tf_km']:.1e}  {c['t_wall_min_s'] / l['t_wall_min_s']:.2f}")
+r = load("refined")
+print(f"\nrefined lunarsite: {r['x_tf_km']:.6f} km (rel. error {abs(r['x_tf_km'] - ref) / ref:.1e}), {r['N']} intervals, "
+      f"{r['iter']} iterations, {r['t_wall_min_s']:.3f} s, {r['status']}")
+print("\n2. time to accuracy (within 1e-4 of 10.9205 km)")
+lt = next(((s, n, x) for n, s, x in r["rounds"] if abs(x - ref) / ref <= acc), None)
+if lt is None:
+    print("lunarsite: no refinement round within 1e-4")
+    sys.exit(0)
+print(f"lunarsite: {lt[0]:.3f} s (round with {lt[1]} intervals, {lt[2]:.6f} km)")
+hit = next((N for N in Ns if abs(load("c" + N)["x_tf_km"] - ref) / ref <= acc), None)
+if hit:
+    c = load("c" + hit)
+    print(f"CasADi:    {c['t_wall_min_s']:.3f} s (uniform N = {hit}, {c['x_tf_km']:.6f} km)")
+    print(f"time to accuracy, CasADi / lunarsite = {c['t_wall_min_s'] / lt[0]:.1f}")
 else:
-    print("CasADi needs N = 1600 on a uniform mesh to reach 1e-4 (errata: more than 50 s); FULL=1 runs it.")
+    c = load("c" + Ns[-1])
+    print(f"CasADi:    more than {c['t_wall_min_s']:.3f} s (uniform N <= {Ns[-1]} is not within 1e-4; "
+          f"N = {Ns[-1]} gives {c['x_tf_km']:.6f} km; FULL=1 runs N = 1600)")
+    print(f"time to accuracy, CasADi / lunarsite > {c['t_wall_min_s'] / lt[0]:.1f}")
 PY

@@ -287,6 +287,30 @@ TEST(PrimalDualWarmStart, MappedMultipliersApproximateTheFinerMeshSolution) {
   EXPECT_NEAR(fine.trajectory(fine.solution()).final_time(), primal.trajectory(primal.solution()).final_time(), 1e-8);
 }
 
+// End to end in the refinement loop: re-solves close to convergence start from the mapped
+// multipliers, which saves iterations and changes nothing in the answer.
+TEST(PrimalDualWarmStart, RefinementReachesTheSameAnswerInFewerIterations) {
+  const DoubleIntegrator m;
+  const OcpSpec s = double_integrator_spec();
+  const auto guess = [](const HermiteSimpson& hs) {
+    std::vector<double> z(static_cast<std::size_t>(hs.num_variables()), 0.0);
+    for (int k = 0; k <= hs.intervals(); ++k) z[static_cast<std::size_t>(hs.ix(k))] = hs.mesh()[static_cast<std::size_t>(k)];
+    z.back() = 3.0;
+    return z;
+  };
+  OcpSolveOptions o;
+  o.mesh.initial_intervals = 9;  // no node at the switch
+  o.mesh.min_interval = 1e-6;
+  const OcpSolveResult dual = solve_ocp(m, s, guess, o);
+  o.mesh.warm_duals_below = 0;  // primal warm starts only
+  const OcpSolveResult primal = solve_ocp(m, s, guess, o);
+  ASSERT_EQ(dual.outcome, OcpSolveResult::Outcome::kConverged) << dual.solver_message;
+  ASSERT_EQ(primal.outcome, OcpSolveResult::Outcome::kConverged) << primal.solver_message;
+  EXPECT_NEAR(dual.trajectory.final_time(), 2.0, 1e-6);
+  EXPECT_NEAR(dual.trajectory.final_time(), primal.trajectory.final_time(), 1e-7);
+  EXPECT_LT(dual.iterations, primal.iterations) << dual.iterations << " vs " << primal.iterations;
+}
+
 TEST(Reach, DefaultProblemMeetsEveryFigure) {
   const ReachResult& r = default_solution();
   ASSERT_EQ(r.status, ReachStatus::kConverged) << r.reason;

@@ -219,6 +219,14 @@ TEST(PrimalDualWarmStart, MultipliersMapBackExactlyOnTheSameMesh) {
     EXPECT_NEAR(mb.zu[v] - mb.zl[v], want, 1e-9 * (1 + std::abs(want))) << "variable " << v;
     EXPECT_GE(std::min(mb.zl[v], mb.zu[v]), 0.0);
   }
+  // Multipliers of another model or a damaged mesh are refused, not read out of range.
+  CollocationDuals wrong = d;
+  wrong.u_start.conservativeResize(2, Eigen::NoChange);
+  EXPECT_THROW(b.set_initial_guess(a.trajectory(a.solution()), &wrong), InvalidParameter);
+  wrong = d;
+  wrong.t[3] = wrong.t[2];
+  EXPECT_THROW(b.set_initial_guess(a.trajectory(a.solution()), &wrong), InvalidParameter);
+  b.set_initial_guess(a.trajectory(a.solution()), &d);
   // From its own primal-dual solution, Ipopt has nothing left to do.
   IpoptOptions io;
   io.tol = 1e-10;

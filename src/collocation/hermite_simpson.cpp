@@ -390,7 +390,7 @@ CollocationDuals HermiteSimpson::duals() const {
   const double* z = z_sol_.data();
   auto net = [&](int v) { return zu_sol_[static_cast<std::size_t>(v)] - zl_sol_[static_cast<std::size_t>(v)]; };
   std::vector<double> h(static_cast<std::size_t>(N_)), wn(static_cast<std::size_t>(N_) + 1, 0.0);
-  std::vector<double> wu(static_cast<std::size_t>(n_), 0.0);  // control weight per variable
+  std::vector<double> wu(static_cast<std::size_t>(n_), 0.0);  // weight of each control block, at its first index
   d.t.assign(static_cast<std::size_t>(N_) + 1, 0.0);
   for (int k = 0; k < N_; ++k) {
     const auto kk = static_cast<std::size_t>(k);
@@ -490,6 +490,16 @@ double at_midpoints(const std::vector<double>& t, const Eigen::MatrixXd& M, int 
 
 void HermiteSimpson::map_duals(const CollocationDuals& d) {
   const auto& t = d.t;
+  const auto N = static_cast<Eigen::Index>(t.size()) - 1;
+  const bool fits = N >= 1 && d.simpson.rows() == nx_ && d.simpson.cols() == N && d.hermite.rows() == nx_ &&
+                    d.hermite.cols() == N && d.x_start.rows() == nx_ && d.x_start.cols() == N &&
+                    d.x_mid.rows() == nx_ && d.x_mid.cols() == N && d.x_end.rows() == nx_ && d.x_end.cols() == N &&
+                    d.u_start.rows() == nu_ && d.u_start.cols() == N && d.u_end.rows() == nu_ &&
+                    d.u_end.cols() == N && d.x_final.size() == nx_;
+  if (!fits) throw InvalidParameter("duals", "sizes do not match this model and a mesh of " + std::to_string(N) + " intervals");
+  for (Eigen::Index k = 0; k < N; ++k)
+    if (!(t[static_cast<std::size_t>(k) + 1] > t[static_cast<std::size_t>(k)]))
+      throw InvalidParameter("duals", "node times must increase");
   const double tf_new = z0_[static_cast<std::size_t>(itf())] * spec_.t_scale;
   const double stretch = t.back() / tf_new;  // evaluate the old duals at the same normalised time
   std::vector<double> net(static_cast<std::size_t>(n_), 0.0);

@@ -82,7 +82,9 @@ class HermiteSimpson final : public NlpProblem {
   /// polynomials, interval end controls from its controls (on the interval's side of any
   /// jump), tf its final time and the break times from this mesh.
   /// With `duals` (from a solve of the same problem on any mesh), the multipliers are
-  /// mapped too, for a primal-dual warm start.
+  /// mapped too, for a primal-dual warm start; duals whose sizes do not fit this model, or
+  /// whose times do not increase, throw InvalidParameter (the primal point is then set, the
+  /// multipliers not).
   void set_initial_guess(const CollocatedTrajectory& guess, const CollocationDuals* duals = nullptr);
   /// A primal starting point (scaled); clears any starting multipliers.
   void set_initial_point(std::vector<double> z) {

@@ -18,13 +18,15 @@ struct IpoptOptions {
   std::string linear_solver = "mumps";
   /// MUMPS fill-reducing ordering (Ipopt "mumps_pivot_order": 0 AMD, 2 AMF, 3 SCOTCH,
   /// 4 PORD, 5 METIS, 6 QAMD, 7 automatic). SCOTCH factorises the reach NLP about 30 % faster,
-  /// but its random generator carries over from one solve to the next in a process, so two
-  /// identical solves differ in the last digits; the default keeps runs identical.
+  /// but two identical solves in one process then differ in the last digits (also with
+  /// SCOTCH's random generator reset in between); the default keeps runs identical.
   int mumps_pivot_order = 7;
   std::string mu_strategy = "monotone";  // Ipopt's default; "adaptive" needed 3x the iterations here
   /// Warm start (set by mesh refinement): smaller initial barrier and bound push.
   bool warm_start = false;
-  double warm_mu_init = 1e-4;      ///< Ipopt "mu_init" of a warm start (monotone strategy)
+  /// Ipopt "mu_init" of a primal warm start (monotone strategy). 1e-4 pushed the controls
+  /// further off their active bounds and cost more iterations on every reach setting measured.
+  double warm_mu_init = 1e-3;
   double warm_bound_push = 1e-9;   ///< Ipopt "bound_push" and "bound_frac" of a warm start
   /// When the problem also supplies multipliers (primal-dual warm start): Ipopt "mu_init",
   /// and the floor of the starting bound multipliers ("warm_start_mult_bound_push").

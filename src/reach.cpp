@@ -119,8 +119,11 @@ const char* to_string(ReachStatus s) {
   return "unknown";
 }
 
-ReachResult solve_reach(const VehicleParams& p, const ReachOptions& o) {
+namespace {
+ReachResult solve_reach_impl(const VehicleParams& p, const ReachOptions& o, const ReachResult* previous) {
   p.validate();
+  if (previous && previous->trajectory.empty())
+    throw InvalidParameter("previous", "carries no trajectory to start from");
   OcpSolveOptions so;
   so.ipopt = o.ipopt, so.mesh = o.mesh, so.time_limit = o.time_limit, so.on_iteration = o.on_iteration;
   validate(so);  // before the fuel check below, so bad options are refused whatever the vehicle
@@ -141,8 +144,9 @@ ReachResult solve_reach(const VehicleParams& p, const ReachOptions& o) {
 
   const LanderModel model(p);
   const OcpSpec spec = reach_ocp_spec(model);
-  const OcpSolveResult sr = solve_ocp(
-      model, spec, [&](const HermiteSimpson& hs) { return builtin_guess(hs, spec, p); }, so);
+  const OcpSolveResult sr =
+      previous ? solve_ocp(model, spec, previous->trajectory, previous->duals, so)
+               : solve_ocp(model, spec, [&](const HermiteSimpson& hs) { return builtin_guess(hs, spec, p); }, so);
   r.iterations = sr.iterations;
   r.solve_seconds = sr.solve_seconds;
   r.solver_message = sr.solver_message;
@@ -174,6 +178,7 @@ ReachResult solve_reach(const VehicleParams& p, const ReachOptions& o) {
   if (sr.has_solution()) {
     const CollocatedTrajectory& tr = sr.trajectory;
     r.trajectory = tr;
+    r.duals = sr.duals;
     r.intervals = tr.intervals();
     const auto& X = tr.node_states();
     r.x_max = X(LanderModel::kX, tr.intervals());
@@ -183,6 +188,16 @@ ReachResult solve_reach(const VehicleParams& p, const ReachOptions& o) {
   }
   r.total_seconds = std::chrono::duration<double>(Clock::now() - t_start).count();
   return r;
+}
+
+}  // namespace
+
+ReachResult solve_reach(const VehicleParams& vehicle, const ReachOptions& options) {
+  return solve_reach_impl(vehicle, options, nullptr);
+}
+
+ReachResult solve_reach(const VehicleParams& vehicle, const ReachOptions& options, const ReachResult& previous) {
+  return solve_reach_impl(vehicle, options, &previous);
 }
 
 }  // namespace lunarsite

@@ -236,6 +236,30 @@ TEST(PrimalDualWarmStart, MultipliersMapBackExactlyOnTheSameMesh) {
   EXPECT_LE(nr.iterations, 3);
 }
 
+// Duals are stored unscaled, so they carry over to the same problem with other scales: the
+// mapped multipliers are what a cold solve of the rescaled NLP finds.
+TEST(PrimalDualWarmStart, MultipliersCarryOverToOtherScales) {
+  const DoubleIntegrator m;
+  const OcpSpec s1 = speed_limited_spec();
+  OcpSpec s2 = s1;
+  s2.x_scale = Eigen::Vector2d(2.0, 0.5), s2.u_scale[0] = 4.0, s2.t_scale = 2.5;  // objective scale 2.5 too
+  HermiteSimpson a(m, s1, uniform_mesh(9)), b(m, s2, uniform_mesh(9));
+  solve_cold(a);
+  solve_cold(b);
+  const CollocationDuals d = a.duals();
+  HermiteSimpson c(m, s2, uniform_mesh(9));
+  c.set_initial_guess(a.trajectory(a.solution()), &d);
+  const Multipliers mc = starting_multipliers(c);
+  const double lmax = max_abs(b.multipliers());
+  for (std::size_t r = 0; r < mc.lambda.size(); ++r) EXPECT_NEAR(mc.lambda[r], b.multipliers()[r], 1e-6 * lmax) << "row " << r;
+  std::vector<double> zb;
+  for (std::size_t v = 0; v < mc.zl.size(); ++v) zb.push_back(b.upper_bound_multipliers()[v] - b.lower_bound_multipliers()[v]);
+  for (int k = 0; k <= c.intervals(); ++k) {  // control bounds; the speed limit is not unique (see below)
+    const auto v = static_cast<std::size_t>(c.iu(k));
+    EXPECT_NEAR(mc.zu[v] - mc.zl[v], zb[v], 1e-6 * max_abs(zb)) << "control at node " << k;
+  }
+}
+
 // On a finer mesh the mapped multipliers are the new solution's to within the mesh change:
 // the Simpson ones (the costate) directly, the Hermite and bound ones scaled by the new
 // quadrature weights. A density mapped without its weight would be off by the refinement
@@ -432,6 +456,45 @@ TEST(Reach, FuelAboveTheImpulsiveBoundButStillTooLittle) {
   const ReachResult r = solve_reach(p, o);
   EXPECT_FALSE(has_solution(r.status)) << to_string(r.status);
   EXPECT_TRUE(r.status == ReachStatus::kCannotLand || r.status == ReachStatus::kSolverFailure) << to_string(r.status);
+}
+
+// Re-planning from an earlier result: its mesh, trajectory and multipliers.
+TEST(Reach, ReplanWithUnchangedDataTakesAFewIterations) {
+  const ReachResult& base = default_solution();
+  ASSERT_EQ(base.status, ReachStatus::kConverged);
+  ASSERT_FALSE(base.duals.empty());
+  const ReachResult again = solve_reach(VehicleParams{}, generous(), base);
+  ASSERT_EQ(again.status, ReachStatus::kConverged) << again.reason;
+  EXPECT_NEAR(again.x_max, base.x_max, 1e-8 * base.x_max);  // Ipopt re-converges to its tolerance
+  EXPECT_EQ(again.intervals, base.intervals);
+  EXPECT_LE(again.iterations, 10);
+}
+
+TEST(Reach, ReplanAfterAKilogramOfHoverFuelMatchesAColdSolve) {
+  const ReachResult& base = default_solution();
+  VehicleParams lighter;
+  lighter.m0 = 399.0;
+  const ReachResult warm = solve_reach(lighter, generous(), base);
+  const ReachResult cold = solve_reach(lighter, generous());
+  ASSERT_EQ(warm.status, ReachStatus::kConverged) << warm.reason;
+  ASSERT_EQ(cold.status, ReachStatus::kConverged) << cold.reason;
+  EXPECT_LT(warm.x_max, base.x_max - 10.0);  // less fuel, shorter reach
+  EXPECT_NEAR(warm.x_max, cold.x_max, 1e-6 * cold.x_max);
+  EXPECT_LT(warm.iterations, cold.iterations / 2);
+  ASSERT_TRUE(warm.simulation.has_value());
+  EXPECT_LT(std::abs(warm.simulation->h_final), 1.0);
+  EXPECT_LT(warm.simulation->x_miss, 1.0);
+}
+
+TEST(Reach, ReplanFromAnUnusableResultIsRefused) {
+  EXPECT_THROW(solve_reach(VehicleParams{}, generous(), ReachResult{}), InvalidParameter);
+  VehicleParams signed_fuel;
+  signed_fuel.attitude_fuel = AttitudeFuel::kSigned;  // two controls, not three
+  ReachOptions quick = generous();
+  quick.mesh.refine = false, quick.mesh.initial_intervals = 10;
+  const ReachResult other = solve_reach(signed_fuel, quick);
+  ASSERT_TRUE(has_solution(other.status)) << other.reason;
+  EXPECT_THROW(solve_reach(VehicleParams{}, quick, other), InvalidParameter);
 }
 
 TEST(Reach, IdenticalRunToRun) {

@@ -74,6 +74,7 @@ struct ReachResult {
   double total_seconds = 0.0;
   std::vector<MeshIteration> history;  ///< objective there is -x(tf), m
   CollocatedTrajectory trajectory;
+  CollocationDuals duals;  ///< multipliers of `trajectory`, for a re-plan (solve_reach with `previous`)
   std::optional<SimulationCheck> simulation;
 };
 
@@ -84,5 +85,12 @@ OcpSpec reach_ocp_spec(const LanderModel& model);
 /// Solves the maximum-downrange problem. Throws InvalidParameter for invalid parameters
 /// or options; every solver outcome is reported in the result.
 ReachResult solve_reach(const VehicleParams& vehicle, const ReachOptions& options = {});
+
+/// Re-plan: the same problem for a vehicle whose data changed a little (e.g. mass after some
+/// hover), started from an earlier result's trajectory, mesh and multipliers instead of the
+/// built-in guess. It refines from there as solve_reach does. A large change may end on
+/// another local optimum than a cold solve would. Throws InvalidParameter as solve_reach
+/// does, and when `previous` has no trajectory or its multipliers do not fit.
+ReachResult solve_reach(const VehicleParams& vehicle, const ReachOptions& options, const ReachResult& previous);
 
 }  // namespace lunarsite

@@ -402,22 +402,26 @@ CollocationDuals HermiteSimpson::duals() const {
   d.simpson.resize(nx_, N_), d.hermite.resize(nx_, N_);
   d.x_start.resize(nx_, N_), d.x_mid.resize(nx_, N_), d.x_end.resize(nx_, N_);
   d.u_start.resize(nu_, N_), d.u_end.resize(nu_, N_);
+  // Unscaled: the NLP's Lagrangian is the physical one divided by obj_scale_, with rows and
+  // variables divided by their scales.
   for (int k = 0; k < N_; ++k) {
     const auto kk = static_cast<std::size_t>(k);
     for (int i = 0; i < nx_; ++i) {
-      d.simpson(i, k) = lambda_sol_[static_cast<std::size_t>(2 * nx_ * k + i)];
-      d.hermite(i, k) = lambda_sol_[static_cast<std::size_t>(2 * nx_ * k + nx_ + i)] / h[kk];
-      d.x_start(i, k) = net(ix(k) + i) / wn[kk];
-      d.x_mid(i, k) = net(im(k) + i) / (4 * h[kk] / 6);
-      d.x_end(i, k) = net(ix(k + 1) + i) / wn[kk + 1];
+      const double c = obj_scale_ / spec_.x_scale[i];
+      d.simpson(i, k) = c * lambda_sol_[static_cast<std::size_t>(2 * nx_ * k + i)];
+      d.hermite(i, k) = c * lambda_sol_[static_cast<std::size_t>(2 * nx_ * k + nx_ + i)] / h[kk];
+      d.x_start(i, k) = c * net(ix(k) + i) / wn[kk];
+      d.x_mid(i, k) = c * net(im(k) + i) / (4 * h[kk] / 6);
+      d.x_end(i, k) = c * net(ix(k + 1) + i) / wn[kk + 1];
     }
     for (int j = 0; j < nu_; ++j) {
-      d.u_start(j, k) = net(ia(k) + j) / wu[static_cast<std::size_t>(ia(k))];
-      d.u_end(j, k) = net(ib(k) + j) / wu[static_cast<std::size_t>(ib(k))];
+      const double c = obj_scale_ / spec_.u_scale[j];
+      d.u_start(j, k) = c * net(ia(k) + j) / wu[static_cast<std::size_t>(ia(k))];
+      d.u_end(j, k) = c * net(ib(k) + j) / wu[static_cast<std::size_t>(ib(k))];
     }
   }
   d.x_final.resize(nx_);
-  for (int i = 0; i < nx_; ++i) d.x_final[i] = net(ix(N_) + i);
+  for (int i = 0; i < nx_; ++i) d.x_final[i] = obj_scale_ / spec_.x_scale[i] * net(ix(N_) + i);
   return d;
 }
 
@@ -439,6 +443,9 @@ CollocatedTrajectory HermiteSimpson::trajectory(const std::vector<double>& z) co
 }
 
 void HermiteSimpson::set_initial_guess(const CollocatedTrajectory& g, const CollocationDuals* duals) {
+  if (g.empty() || g.node_states().rows() != nx_ || g.start_controls().rows() != nu_)
+    throw InvalidParameter("guess", "needs a trajectory with " + std::to_string(nx_) + " states and " +
+                                        std::to_string(nu_) + " controls");
   const double tf = g.final_time();
   z0_.assign(static_cast<std::size_t>(n_), 0.0);
   auto put_u = [&](int at, const Eigen::VectorXd& u) {
@@ -518,19 +525,21 @@ void HermiteSimpson::map_duals(const CollocationDuals& d) {
     const double h = interval_length(z0_.data(), k);
     const double tb = ta + h * stretch, tm = 0.5 * (ta + tb);
     for (int i = 0; i < nx_; ++i) {
-      lambda0_[static_cast<std::size_t>(2 * nx_ * k + i)] = at_midpoints(t, d.simpson, i, tm);
-      lambda0_[static_cast<std::size_t>(2 * nx_ * k + nx_ + i)] = at_midpoints(t, d.hermite, i, tm) * h;
-      net[static_cast<std::size_t>(ix(k) + i)] += state_density(i, ta, tm) * h / 6;
-      net[static_cast<std::size_t>(ix(k + 1) + i)] += state_density(i, tb, tm) * h / 6;
-      net[static_cast<std::size_t>(im(k) + i)] = state_density(i, tm, tm) * 4 * h / 6;
+      const double c = spec_.x_scale[i] / obj_scale_;  // back to this NLP's scaling
+      lambda0_[static_cast<std::size_t>(2 * nx_ * k + i)] = c * at_midpoints(t, d.simpson, i, tm);
+      lambda0_[static_cast<std::size_t>(2 * nx_ * k + nx_ + i)] = c * at_midpoints(t, d.hermite, i, tm) * h;
+      net[static_cast<std::size_t>(ix(k) + i)] += c * state_density(i, ta, tm) * h / 6;
+      net[static_cast<std::size_t>(ix(k + 1) + i)] += c * state_density(i, tb, tm) * h / 6;
+      net[static_cast<std::size_t>(im(k) + i)] = c * state_density(i, tm, tm) * 4 * h / 6;
     }
     for (int j = 0; j < nu_; ++j) {
-      net[static_cast<std::size_t>(ia(k) + j)] += control_density(j, ta, tm) * h / 2;
-      net[static_cast<std::size_t>(ib(k) + j)] += control_density(j, tb, tm) * h / 2;
+      const double c = spec_.u_scale[j] / obj_scale_;
+      net[static_cast<std::size_t>(ia(k) + j)] += c * control_density(j, ta, tm) * h / 2;
+      net[static_cast<std::size_t>(ib(k) + j)] += c * control_density(j, tb, tm) * h / 2;
     }
     ta = tb;
   }
-  for (int i = 0; i < nx_; ++i) net[static_cast<std::size_t>(ix(N_) + i)] = d.x_final[i];
+  for (int i = 0; i < nx_; ++i) net[static_cast<std::size_t>(ix(N_) + i)] = spec_.x_scale[i] / obj_scale_ * d.x_final[i];
   zl0_.resize(static_cast<std::size_t>(n_)), zu0_.resize(static_cast<std::size_t>(n_));
   for (std::size_t v = 0; v < net.size(); ++v) zl0_[v] = std::max(-net[v], 0.0), zu0_[v] = std::max(net[v], 0.0);
 }

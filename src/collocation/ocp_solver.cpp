@@ -20,28 +20,26 @@ void validate(const OcpSolveOptions& o) {
   if (!(o.time_limit > 0)) throw InvalidParameter("time_limit", "must be > 0");
 }
 
-OcpSolveResult solve_ocp(const DynamicsModel& model, const OcpSpec& spec,
-                         const std::function<std::vector<double>(const HermiteSimpson&)>& initial_point,
-                         const OcpSolveOptions& o) {
-  validate(o);
+namespace {
+// The refinement loop from `mesh`; `first` sets up the first solve's starting point.
+OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std::vector<double> mesh,
+                           const std::function<void(HermiteSimpson&, IpoptOptions&)>& first,
+                           const OcpSolveOptions& o) {
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
 
   OcpSolveResult r;
-  std::vector<double> mesh(static_cast<std::size_t>(o.mesh.initial_intervals) + 1);
-  for (std::size_t k = 0; k < mesh.size(); ++k) mesh[k] = static_cast<double>(k) / o.mesh.initial_intervals;
-  mesh.back() = 1.0;
   CollocatedTrajectory best;
-  CollocationDuals duals;  // of the last solve, for a primal-dual warm start
+  CollocationDuals duals, best_duals;  // of the last and of the best solve
   double best_err = std::numeric_limits<double>::infinity();
   int stalled = 0;
   for (int round = 0;; ++round) {
     HermiteSimpson hs(model, spec, mesh);
     IpoptOptions io = o.ipopt;
     io.max_cpu_time = std::max(1e-3, std::min(io.max_cpu_time, o.time_limit - elapsed()));
-    if (r.trajectory.empty()) {
-      hs.set_initial_point(initial_point(hs));
+    if (round == 0) {
+      first(hs, io);
     } else {
       // Multipliers too once the previous solve is close (its estimate below warm_duals_below):
       // far from convergence the mesh changes too much for them to help.
@@ -66,12 +64,12 @@ OcpSolveResult solve_ocp(const DynamicsModel& model, const OcpSpec& spec,
       } else {
         r.outcome = OcpSolveResult::Outcome::kMeshBudget;
         r.stop_reason = "a re-solve failed (" + nr.solver_message + ")";
-        r.trajectory = best, r.error_estimate = best_err;
+        r.trajectory = best, r.duals = best_duals, r.error_estimate = best_err;
       }
       return r;
     }
     r.trajectory = hs.trajectory(hs.solution());
-    duals = hs.duals();
+    r.duals = duals = hs.duals();
     const std::vector<double> err = interval_errors(model, r.trajectory);
     const std::vector<double> jumps = control_jumps(r.trajectory, spec.u_lo, spec.u_hi);
     double emax = 0;  // global estimate: the sum of the local ones
@@ -92,7 +90,7 @@ OcpSolveResult solve_ocp(const DynamicsModel& model, const OcpSpec& spec,
     // Keep the solution with the lowest estimate; count rounds that fail to halve it while it
     // is above the tolerance (below it, refinement only sharpens control switches: that ends).
     stalled = (emax > o.mesh.tolerance && !(emax < 0.5 * best_err)) ? stalled + 1 : 0;
-    if (emax < best_err) best = r.trajectory, best_err = emax;
+    if (emax < best_err) best = r.trajectory, best_duals = duals, best_err = emax;
     std::string stop;
     if (!o.mesh.refine) stop = "refinement is off";
     else if (round >= o.mesh.max_refinements) stop = "max_refinements reached";
@@ -102,12 +100,40 @@ OcpSolveResult solve_ocp(const DynamicsModel& model, const OcpSpec& spec,
     if (!stop.empty()) {
       r.outcome = OcpSolveResult::Outcome::kMeshBudget;
       r.stop_reason = stop;
-      r.trajectory = best, r.error_estimate = best_err;
+      r.trajectory = best, r.duals = best_duals, r.error_estimate = best_err;
       return r;
     }
     mesh = refine_mesh(mesh, err, o.mesh.tolerance, jumps, o.mesh.jump_tolerance, o.mesh.min_interval,
                        o.mesh.max_intervals, o.mesh.jump_parts);
   }
+}
+}  // namespace
+
+OcpSolveResult solve_ocp(const DynamicsModel& model, const OcpSpec& spec,
+                         const std::function<std::vector<double>(const HermiteSimpson&)>& initial_point,
+                         const OcpSolveOptions& o) {
+  validate(o);
+  std::vector<double> mesh(static_cast<std::size_t>(o.mesh.initial_intervals) + 1);
+  for (std::size_t k = 0; k < mesh.size(); ++k) mesh[k] = static_cast<double>(k) / o.mesh.initial_intervals;
+  mesh.back() = 1.0;
+  return refine_loop(
+      model, spec, mesh, [&](HermiteSimpson& hs, IpoptOptions&) { hs.set_initial_point(initial_point(hs)); }, o);
+}
+
+OcpSolveResult solve_ocp(const DynamicsModel& model, const OcpSpec& spec, const CollocatedTrajectory& start,
+                         const CollocationDuals& duals, const OcpSolveOptions& o) {
+  validate(o);
+  if (start.empty()) throw InvalidParameter("start", "carries no trajectory");
+  std::vector<double> mesh;
+  for (double t : start.node_times()) mesh.push_back(t / start.final_time());
+  mesh.back() = 1.0;
+  return refine_loop(
+      model, spec, mesh,
+      [&](HermiteSimpson& hs, IpoptOptions& io) {
+        hs.set_initial_guess(start, duals.empty() ? nullptr : &duals);
+        io.warm_start = true;
+      },
+      o);
 }
 
 }  // namespace lunarsite

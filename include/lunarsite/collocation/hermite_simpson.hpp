@@ -35,7 +35,9 @@
 namespace lunarsite {
 
 /// The multipliers of a solved transcription as functions of time, so that a re-solve on
-/// another mesh can start from them (a primal-dual warm start). At a solution the Simpson
+/// another mesh, or with other scales, can start from them (a primal-dual warm start). They
+/// are those of the unscaled problem (objective, defects and variables in physical units).
+/// At a solution the Simpson
 /// multipliers approximate the (scaled) costate and do not depend on the mesh; the Hermite
 /// multipliers and the bound multipliers scale with the quadrature weight of their variable
 /// (s), so they are stored per second of that weight: Simpson weight (h_{k-1} + h_k)/6 for a

@@ -61,6 +61,7 @@ struct OcpSolveResult {
   double error_estimate = 0.0;
   std::vector<MeshIteration> history;
   CollocatedTrajectory trajectory;  ///< converged: the last solve's; kMeshBudget: the one with the lowest estimate
+  CollocationDuals duals;           ///< the multipliers of `trajectory`, for a later warm start
   bool has_solution() const { return !trajectory.empty(); }
 };
 
@@ -71,5 +72,13 @@ void validate(const OcpSolveOptions& options);
 OcpSolveResult solve_ocp(const DynamicsModel& model, const OcpSpec& spec,
                          const std::function<std::vector<double>(const HermiteSimpson&)>& initial_point,
                          const OcpSolveOptions& options);
+
+/// Re-solve warm-started from an earlier solution (of this problem, or of one with slightly
+/// different data): the first solve is on `start`'s mesh, from its states and controls and,
+/// when `duals` is not empty, its multipliers; refinement goes on from there.
+/// mesh.initial_intervals is not used. Throws InvalidParameter when `start` is empty or the
+/// duals do not fit the model.
+OcpSolveResult solve_ocp(const DynamicsModel& model, const OcpSpec& spec, const CollocatedTrajectory& start,
+                         const CollocationDuals& duals, const OcpSolveOptions& options);
 
 }  // namespace lunarsite

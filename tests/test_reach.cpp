@@ -57,6 +57,13 @@ OcpSpec double_integrator_spec() {
   s.x_scale = Eigen::Vector2d(1, 1), s.u_scale = Eigen::VectorXd::Constant(1, 1.0), s.t_scale = 1;
   return s;
 }
+// Double-integrator starting point: x along the normalised mesh, everything else 0, tf = 3.
+std::vector<double> straight_line_guess(const HermiteSimpson& hs) {
+  std::vector<double> z(static_cast<std::size_t>(hs.num_variables()), 0.0);
+  for (int k = 0; k <= hs.intervals(); ++k) z[static_cast<std::size_t>(hs.ix(k))] = hs.mesh()[static_cast<std::size_t>(k)];
+  z[static_cast<std::size_t>(hs.itf())] = 3.0;
+  return z;
+}
 // Reference optimum (errata: CasADi switch-time solution, checked by forward simulation).
 constexpr double kXmaxAbs162 = 10920.5;
 }  // namespace
@@ -67,13 +74,7 @@ TEST(MinimumTimeDoubleIntegrator, BangBangAnswerToAnalyticValue) {
   OcpSolveOptions o;
   o.mesh.initial_intervals = 10;
   o.mesh.min_interval = 1e-6;
-  const auto guess = [](const HermiteSimpson& hs) {
-    std::vector<double> z(static_cast<std::size_t>(hs.num_variables()), 0.0);
-    for (int k = 0; k <= hs.intervals(); ++k) z[static_cast<std::size_t>(hs.ix(k))] = hs.mesh()[static_cast<std::size_t>(k)];
-    z.back() = 3.0;
-    return z;
-  };
-  const OcpSolveResult r = solve_ocp(m, s, guess, o);
+  const OcpSolveResult r = solve_ocp(m, s, straight_line_guess, o);
   ASSERT_EQ(r.outcome, OcpSolveResult::Outcome::kConverged) << r.solver_message;
   EXPECT_NEAR(r.trajectory.final_time(), 2.0, 1e-6);
   // Switch at t = 1: full positive before, full negative after.
@@ -167,10 +168,7 @@ std::vector<double> uniform_mesh(int n) {
 }
 // Solved cold on a uniform mesh of n intervals.
 void solve_cold(HermiteSimpson& hs) {
-  std::vector<double> z(static_cast<std::size_t>(hs.num_variables()), 0.0);
-  for (int k = 0; k <= hs.intervals(); ++k) z[static_cast<std::size_t>(hs.ix(k))] = hs.mesh()[static_cast<std::size_t>(k)];
-  z.back() = 3.0;
-  hs.set_initial_point(z);
+  hs.set_initial_point(straight_line_guess(hs));
   IpoptOptions io;
   io.tol = 1e-10;
   ASSERT_EQ(solve_with_ipopt(hs, io).status, NlpStatus::kSolved);
@@ -324,18 +322,12 @@ TEST(PrimalDualWarmStart, MappedMultipliersApproximateTheFinerMeshSolution) {
 TEST(PrimalDualWarmStart, RefinementReachesTheSameAnswerInFewerIterations) {
   const DoubleIntegrator m;
   const OcpSpec s = double_integrator_spec();
-  const auto guess = [](const HermiteSimpson& hs) {
-    std::vector<double> z(static_cast<std::size_t>(hs.num_variables()), 0.0);
-    for (int k = 0; k <= hs.intervals(); ++k) z[static_cast<std::size_t>(hs.ix(k))] = hs.mesh()[static_cast<std::size_t>(k)];
-    z.back() = 3.0;
-    return z;
-  };
   OcpSolveOptions o;
   o.mesh.initial_intervals = 9;  // no node at the switch
   o.mesh.min_interval = 1e-6;
-  const OcpSolveResult dual = solve_ocp(m, s, guess, o);
+  const OcpSolveResult dual = solve_ocp(m, s, straight_line_guess, o);
   o.mesh.warm_duals_below = 0;  // primal warm starts only
-  const OcpSolveResult primal = solve_ocp(m, s, guess, o);
+  const OcpSolveResult primal = solve_ocp(m, s, straight_line_guess, o);
   ASSERT_EQ(dual.outcome, OcpSolveResult::Outcome::kConverged) << dual.solver_message;
   ASSERT_EQ(primal.outcome, OcpSolveResult::Outcome::kConverged) << primal.solver_message;
   EXPECT_NEAR(dual.trajectory.final_time(), 2.0, 1e-6);

@@ -450,6 +450,27 @@ TEST(Reach, FuelAboveTheImpulsiveBoundButStillTooLittle) {
   EXPECT_TRUE(r.status == ReachStatus::kCannotLand || r.status == ReachStatus::kSolverFailure) << to_string(r.status);
 }
 
+// The public OCP of the reach: eq. (4) end conditions, eq. (5)-(7) bounds, objective -x(tf).
+TEST(Reach, OcpSpecHoldsTheEndConditionsAndBounds) {
+  VehicleParams p;
+  p.h0 = 15e3, p.m_min = 150;
+  const LanderModel model(p);
+  const OcpSpec s = reach_ocp_spec(model);
+  EXPECT_NO_THROW(s.validate(model));
+  EXPECT_EQ(s.x0[LanderModel::kH], 15e3);
+  EXPECT_EQ(s.x0[LanderModel::kM], p.m0);
+  EXPECT_NEAR(s.x0[LanderModel::kTheta], M_PI / 2, 1e-15);
+  for (int i : {LanderModel::kH, LanderModel::kVx, LanderModel::kVh, LanderModel::kQ}) EXPECT_EQ(s.xf[i], 0.0);
+  EXPECT_NEAR(s.xf[LanderModel::kTheta], M_PI / 2, 1e-15);
+  EXPECT_TRUE(std::isnan(s.xf[LanderModel::kX]) && std::isnan(s.xf[LanderModel::kM]));  // free
+  EXPECT_EQ(s.x_lo[LanderModel::kM], 150.0);
+  EXPECT_EQ(s.x_lo[LanderModel::kH], 0.0);
+  EXPECT_EQ(s.x_hi[LanderModel::kQ], p.q_max);
+  EXPECT_EQ(s.u_hi[0], p.td_max);
+  EXPECT_EQ(s.final_weight[LanderModel::kX], -1.0);
+  EXPECT_EQ(s.final_weight.cwiseAbs().sum(), 1.0);
+}
+
 // Re-planning from an earlier result: its mesh, trajectory and multipliers.
 TEST(Reach, ReplanWithUnchangedDataTakesAFewIterations) {
   const ReachResult& base = default_solution();

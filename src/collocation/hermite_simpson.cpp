@@ -473,22 +473,13 @@ void HermiteSimpson::set_initial_guess(const CollocatedTrajectory& g, const Coll
 }
 
 namespace {
-// Old interval holding `inside` (clamped), and the normalised position of t in it.
-std::pair<int, double> locate(const std::vector<double>& t, double at, double inside) {
-  const int N = static_cast<int>(t.size()) - 1;
-  const auto it = std::upper_bound(t.begin(), t.end(), std::clamp(inside, t.front(), t.back()));
-  const int k = std::clamp(static_cast<int>(it - t.begin()) - 1, 0, N - 1);
-  const auto kk = static_cast<std::size_t>(k);
-  const double s = (at - t[kk]) / (t[kk + 1] - t[kk]);
-  return {k, std::clamp(s, 0.0, 1.0)};
-}
 // Value at time `at` of a quantity sampled at interval midpoints, linear between them.
 double at_midpoints(const std::vector<double>& t, const Eigen::MatrixXd& M, int row, double at) {
   const int N = static_cast<int>(M.cols());
   auto mid = [&](int k) { return 0.5 * (t[static_cast<std::size_t>(k)] + t[static_cast<std::size_t>(k) + 1]); };
   if (at <= mid(0)) return M(row, 0);
   if (at >= mid(N - 1)) return M(row, N - 1);
-  const int k = locate(t, at, at).first;
+  const int k = locate_on_mesh(t, at, at).first;
   const int a = at < mid(k) ? k - 1 : k;
   const double w = (at - mid(a)) / (mid(a + 1) - mid(a));
   return (1 - w) * M(row, a) + w * M(row, a + 1);
@@ -512,12 +503,12 @@ void HermiteSimpson::map_duals(const CollocationDuals& d) {
   std::vector<double> net(static_cast<std::size_t>(n_), 0.0);
   lambda0_.assign(static_cast<std::size_t>(m_), 0.0);
   auto state_density = [&](int i, double at, double inside) {  // through start, midpoint, end
-    const auto [k, s] = locate(t, at, inside);
+    const auto [k, s] = locate_on_mesh(t, at, inside);
     return s <= 0.5 ? (1 - 2 * s) * d.x_start(i, k) + 2 * s * d.x_mid(i, k)
                     : (2 - 2 * s) * d.x_mid(i, k) + (2 * s - 1) * d.x_end(i, k);
   };
   auto control_density = [&](int j, double at, double inside) {
-    const auto [k, s] = locate(t, at, inside);
+    const auto [k, s] = locate_on_mesh(t, at, inside);
     return (1 - s) * d.u_start(j, k) + s * d.u_end(j, k);
   };
   double ta = 0;

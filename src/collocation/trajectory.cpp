@@ -45,11 +45,15 @@ bool CollocatedTrajectory::control_jumps_at(int k) const {
   return k > 0 && k < intervals() && Ue_.col(k - 1) != Us_.col(k);
 }
 
-int CollocatedTrajectory::interval_of(double t) const {
-  const auto it = std::upper_bound(t_.begin(), t_.end(), t);
-  const int k = static_cast<int>(it - t_.begin()) - 1;
-  return std::clamp(k, 0, intervals() - 1);
+std::pair<int, double> locate_on_mesh(const std::vector<double>& t, double at, double inside) {
+  const int N = static_cast<int>(t.size()) - 1;
+  const auto it = std::upper_bound(t.begin(), t.end(), std::clamp(inside, t.front(), t.back()));
+  const int k = std::clamp(static_cast<int>(it - t.begin()) - 1, 0, N - 1);
+  const auto kk = static_cast<std::size_t>(k);
+  return {k, std::clamp((at - t[kk]) / (t[kk + 1] - t[kk]), 0.0, 1.0)};
 }
+
+int CollocatedTrajectory::interval_of(double t) const { return locate_on_mesh(t_, t, t).first; }
 
 void CollocatedTrajectory::interpolate(int k, double s, Eigen::VectorXd& x, Eigen::VectorXd* xdot) const {
   const double h = t_[static_cast<std::size_t>(k) + 1] - t_[static_cast<std::size_t>(k)];
@@ -71,18 +75,15 @@ double position(const std::vector<double>& t, int k, double at) {
 
 Eigen::VectorXd CollocatedTrajectory::state(double t) const {
   if (t_.empty()) throw InvalidParameter("trajectory", "is empty");
-  t = std::clamp(t, t_.front(), t_.back());
-  const int k = interval_of(t);
+  const auto [k, s] = locate_on_mesh(t_, t, t);
   Eigen::VectorXd x;
-  interpolate(k, position(t_, k, t), x);
+  interpolate(k, s, x);
   return x;
 }
 
 Eigen::VectorXd CollocatedTrajectory::control(double t) const {
   if (t_.empty()) throw InvalidParameter("trajectory", "is empty");
-  t = std::clamp(t, t_.front(), t_.back());
-  const int k = interval_of(t);
-  const double s = position(t_, k, t);
+  const auto [k, s] = locate_on_mesh(t_, t, t);
   return (1 - s) * Us_.col(k) + s * Ue_.col(k);
 }
 
@@ -98,8 +99,7 @@ Eigen::VectorXd CollocatedTrajectory::control_before(double t) const {
 
 Eigen::VectorXd CollocatedTrajectory::control_within(double t, double inside) const {
   if (t_.empty()) throw InvalidParameter("trajectory", "is empty");
-  const int k = interval_of(std::clamp(inside, t_.front(), t_.back()));
-  const double s = position(t_, k, t);
+  const auto [k, s] = locate_on_mesh(t_, t, inside);
   return (1 - s) * Us_.col(k) + s * Ue_.col(k);
 }
 

@@ -11,11 +11,17 @@
 /// right limit (the start control of the interval beginning there) and control_before(t)
 /// the left limit.
 #include <Eigen/Dense>
+#include <utility>
 #include <vector>
 
 #include "lunarsite/dynamics.hpp"
 
 namespace lunarsite {
+
+/// Lookup on a mesh of node times t (increasing, at least two): the interval that holds
+/// `inside` (clamped to [t.front(), t.back()]; at a node, the interval starting there) and the
+/// normalised position of `at` in that interval, clamped to [0, 1].
+std::pair<int, double> locate_on_mesh(const std::vector<double>& t, double at, double inside);
 
 class CollocatedTrajectory {
  public:

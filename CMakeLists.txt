@@ -63,9 +63,11 @@ endif()
 # ---- install + exported package --------------------------------------------
 include(CMakePackageConfigHelpers)
 install(DIRECTORY include/lunarsite DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(TARGETS lunarsite EXPORT lunarsiteTargets
+install(TARGETS lunarsite lunarsite_kkt EXPORT lunarsiteTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS lunarsite_pardiso LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(EXPORT lunarsiteTargets NAMESPACE lunarsite::
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lunarsite)
 configure_package_config_file(cmake/lunarsiteConfig.cmake.in
@@ -75,5 +77,5 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/lunarsiteConfigVers
         VERSION ${PROJECT_VERSION} COMPATIBILITY SameMajorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/lunarsiteConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/lunarsiteConfigVersion.cmake
-              cmake/FindIpopt.cmake
+              cmake/FindIpopt.cmake cmake/FindMumpsSeq.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lunarsite)

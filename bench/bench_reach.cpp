@@ -3,7 +3,7 @@
 // that fastest run: [intervals, wall seconds since the start, x(tf) km] (time to accuracy).
 // usage: bench_reach [--repeat K] [--variant abs|signed] [--g G] [--ipopt NAME=VALUE]... N... [refined]
 //        tuning: --verbose --initial N --mesh-tol T --jump-tol J --jump-parts P --warm-mu M --warm-push P
-//                --warm-duals-below E --warm-dual-mu M
+//                --warm-duals-below E --warm-dual-mu M --kkt auto|structured|mumps
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   int initial = 0, jump_parts = 0;
   double jump_tol = 0, warm_mu = 0, mesh_tol = 0, warm_push = 0;
   bool verbose = false;
+  KktSolver kkt = KktSolver::kAuto;
   double warm_duals_below = -1, warm_dual_mu = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -36,6 +37,10 @@ int main(int argc, char** argv) {
     else if (a == "--warm-duals-below" && i + 1 < argc) warm_duals_below = std::atof(argv[++i]);
     else if (a == "--warm-dual-mu" && i + 1 < argc) warm_dual_mu = std::atof(argv[++i]);
     else if (a == "--jump-parts" && i + 1 < argc) jump_parts = std::atoi(argv[++i]);
+    else if (a == "--kkt" && i + 1 < argc) {
+      const std::string k = argv[++i];
+      kkt = k == "mumps" ? KktSolver::kMumps : k == "structured" ? KktSolver::kStructured : KktSolver::kAuto;
+    }
     else if (a == "--ipopt" && i + 1 < argc) {
       const std::string kv = argv[++i];
       const auto eq = kv.find('=');
@@ -48,6 +53,7 @@ int main(int argc, char** argv) {
     o.simulate = false;
     o.ipopt.tol = 1e-8;
     o.ipopt.extra = extra;
+    o.ipopt.kkt_solver = kkt;
     if (initial > 0) o.mesh.initial_intervals = initial;
     if (jump_tol > 0) o.mesh.jump_tolerance = jump_tol;
     if (warm_mu > 0) o.ipopt.warm_mu_init = warm_mu;
@@ -67,8 +73,9 @@ int main(int argc, char** argv) {
       rounds.push_back({it.intervals, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
                         -it.objective / 1e3});
       if (verbose)
-        std::fprintf(stderr, "  %4d intervals: %4d iterations %.3f s, objective %.6f, estimate %.2e\n", it.intervals,
-                     it.iterations, it.seconds, it.objective, it.max_error);
+        std::fprintf(stderr, "  %4d intervals: %4d iterations %.3f s, objective %.6f, estimate %.2e, KKT %s %ld/%ld %s\n",
+                     it.intervals, it.iterations, it.seconds, it.objective, it.max_error, it.linear_solver.c_str(),
+                     it.structured_factorizations, it.mumps_factorizations, it.kkt_note.c_str());
     };
     if (run != "refined") {
       o.mesh.refine = false;

@@ -133,6 +133,25 @@ HermiteSimpson::HermiteSimpson(const DynamicsModel& model, const OcpSpec& spec, 
   dedupe(ph.rc, hr_, hc_, hslot_);
 }
 
+bool HermiteSimpson::stages(std::vector<int>& var_stage, std::vector<int>& con_stage) const {
+  var_stage.assign(static_cast<std::size_t>(n_), -1);
+  con_stage.assign(static_cast<std::size_t>(m_), -1);
+  for (int k = 0; k < N_; ++k) {
+    for (int i = ix(k); i < ix(k) + B_; ++i) var_stage[static_cast<std::size_t>(i)] = k;
+    if (ib(k) != iu(k + 1))
+      for (int j = 0; j < nu_; ++j) var_stage[static_cast<std::size_t>(ib(k) + j)] = k;
+    // Each defect goes with the variable it defines through an identity, so that every leading
+    // group of stages is a truncated problem of full row rank (docs/kkt-solver.md): the
+    // Simpson defect defines X_{k+1} (stage k + 1), the Hermite defect Xm_k (stage k).
+    for (int i = 0; i < nx_; ++i) {
+      con_stage[static_cast<std::size_t>(2 * nx_ * k + i)] = k + 1;
+      con_stage[static_cast<std::size_t>(2 * nx_ * k + nx_ + i)] = k;
+    }
+  }
+  for (int i = ix(N_); i < ix(N_) + nx_ + nu_; ++i) var_stage[static_cast<std::size_t>(i)] = N_;
+  return true;
+}
+
 double HermiteSimpson::interval_length(const double* z, int k) const {
   double h = 0;
   for (const Term& t : hlin_[static_cast<std::size_t>(k)]) h += t.coef * z[t.var];

@@ -54,6 +54,8 @@ OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std:
     MeshIteration it;
     it.intervals = hs.intervals(), it.iterations = nr.iterations, it.seconds = nr.seconds;
     it.solver_message = nr.solver_message;
+    it.linear_solver = nr.linear_solver, it.kkt_note = nr.note;
+    it.structured_factorizations = nr.structured_factorizations, it.mumps_factorizations = nr.mumps_factorizations;
     const bool ok = (nr.status == NlpStatus::kSolved || nr.status == NlpStatus::kSolvedAcceptable) &&
                     !hs.solution().empty();
     if (!ok) {

@@ -1,13 +1,18 @@
 // Ipopt TNLP adapter: it adds no functionality and only delegates to an NlpProblem.
 #include <IpIpoptApplication.hpp>
 #include <IpTNLP.hpp>
+#include <PardisoLoader.h>
+#include <dlfcn.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <mutex>
 #include <string>
 
+#include "lunarsite/kkt/structured_kkt.h"
 #include "lunarsite/nlp/ipopt_solver.hpp"
+#include "lunarsite/nlp/kkt_layout.hpp"
 
 namespace lunarsite {
 namespace {
@@ -110,6 +115,78 @@ const char* status_name(Ipopt::ApplicationReturnStatus s) {
   }
   return "Unknown";
 }
+// Makes Ipopt's Pardiso slot hold the structured solver. Ipopt 3.11 opens "libpardiso.so" by
+// that bare name whenever it builds its algorithm; the module liblunarsite_pardiso.so has
+// that SONAME, so once it is open (by its full path, next to liblunarsite_kkt) Ipopt's dlopen
+// finds it among the loaded objects. It is checked here first, since Ipopt aborts the process
+// on a Pardiso library that lacks a symbol. Caller holds the Ipopt mutex. Returns an empty
+// string on success, else why not.
+std::string load_structured_solver(const std::string& requested) {
+  static std::vector<std::pair<std::string, void*>> opened;  // kept open for the process
+  std::string path = requested;
+  if (path.empty()) {
+    Dl_info info{};
+    if (dladdr(reinterpret_cast<void*>(&lunarsite_kkt_abi_version), &info) == 0 || !info.dli_fname)
+      return "cannot locate liblunarsite_kkt in this process";
+    path = info.dli_fname;
+    const auto slash = path.find_last_of('/');
+    path = (slash == std::string::npos ? std::string() : path.substr(0, slash + 1)) + LUNARSITE_KKT_PARDISO_MODULE;
+  }
+  for (const auto& [p, h] : opened)
+    if (p == path) return {};
+  if (!opened.empty()) return "Ipopt already holds another Pardiso library (" + opened.front().first + ")";
+  void* h = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+  if (!h) {
+    const char* e = dlerror();
+    return "cannot load " + path + ": " + (e ? e : "unknown error");
+  }
+  std::string why;
+  for (const char* sym : {"pardisoinit", "pardiso", "pardiso_ipopt_newinterface"})
+    if (why.empty() && !dlsym(h, sym)) why = path + " lacks " + sym;
+  using VersionFn = int (*)();
+  auto version = reinterpret_cast<VersionFn>(dlsym(h, "lunarsite_pardiso_module_abi_version"));
+  if (why.empty() && (!version || version() != LUNARSITE_KKT_ABI_VERSION))
+    why = path + " is not lunarsite's Pardiso module of ABI version " + std::to_string(LUNARSITE_KKT_ABI_VERSION);
+  if (why.empty()) {
+    // Ipopt must find this very object under the bare name.
+    void* by_name = dlopen(LSL_PardisoLibraryName(), RTLD_NOW | RTLD_NOLOAD);
+    if (by_name != h) why = std::string("\"") + LSL_PardisoLibraryName() + "\" does not resolve to " + path;
+    if (by_name) dlclose(by_name);
+  }
+  if (!why.empty()) {
+    dlclose(h);
+    return why;
+  }
+  opened.emplace_back(path, h);
+  return {};
+}
+
+// Chooses the KKT solver and sets the structured solver's layout. Returns true for the
+// structured solver; `note` says why not when that was asked for.
+bool use_structured(const NlpProblem& problem, const IpoptOptions& o, std::string& note) {
+  if (o.kkt_solver == KktSolver::kMumps) return false;
+  const std::vector<int> stages = ipopt_kkt_stages(problem);
+  if (stages.empty()) {
+    if (o.kkt_solver == KktSolver::kStructured) note = "the problem has no stage layout; MUMPS used";
+    return false;
+  }
+  const std::string why = load_structured_solver(o.kkt_library);
+  if (!why.empty()) {
+    note = "structured KKT solver unavailable (" + why + "); MUMPS used";
+    return false;
+  }
+  lunarsite_kkt_layout layout{};
+  layout.n = static_cast<int>(stages.size());
+  layout.stage = stages.data();
+  layout.rcond_min = o.kkt_rcond_min;
+  layout.residual_tol = o.kkt_residual_tol;
+  layout.refine_steps = o.kkt_refine_steps;
+  if (lunarsite_kkt_set_layout(&layout) != 0) {
+    note = "invalid structured KKT options; MUMPS used";
+    return false;
+  }
+  return true;
+}
 }  // namespace
 
 NlpResult solve_with_ipopt(NlpProblem& problem, const IpoptOptions& o) {
@@ -128,8 +205,14 @@ NlpResult solve_with_ipopt(NlpProblem& problem, const IpoptOptions& o) {
   opts->SetNumericValue("max_cpu_time", o.max_cpu_time);
   opts->SetIntegerValue("print_level", o.print_level);
   opts->SetStringValue("sb", "yes");
-  opts->SetStringValue("linear_solver", o.linear_solver);
-  if (o.linear_solver == "mumps" && !opts->SetIntegerValue("mumps_pivot_order", o.mumps_pivot_order)) {
+  const bool structured = use_structured(problem, o, res.note);
+  // Cleared on every return below: no layout outlives this call on this thread.
+  struct LayoutGuard {
+    ~LayoutGuard() { lunarsite_kkt_clear_layout(); }
+  } layout_guard;
+  lunarsite_kkt_reset_stats();
+  opts->SetStringValue("linear_solver", structured ? "pardiso" : "mumps");
+  if (!opts->SetIntegerValue("mumps_pivot_order", o.mumps_pivot_order)) {
     res.status = NlpStatus::kFailed;
     res.solver_message = "Ipopt rejected option mumps_pivot_order = " + std::to_string(o.mumps_pivot_order);
     return res;
@@ -186,6 +269,17 @@ NlpResult solve_with_ipopt(NlpProblem& problem, const IpoptOptions& o) {
     case Ipopt::Maximum_Iterations_Exceeded: res.status = NlpStatus::kIterationLimit; break;
     case Ipopt::Maximum_CpuTime_Exceeded: res.status = NlpStatus::kTimeLimit; break;
     default: res.status = NlpStatus::kFailed; break;
+  }
+  if (structured) {
+    lunarsite_kkt_stats ks{};
+    lunarsite_kkt_get_stats(&ks);
+    res.linear_solver = "structured";
+    res.structured_factorizations = ks.structured_factorizations;
+    res.mumps_factorizations = ks.mumps_factorizations;
+    if (ks.mumps_factorizations > 0)
+      res.note = "structured KKT solver fell back to MUMPS for " + std::to_string(ks.mumps_factorizations) + " of " +
+                 std::to_string(ks.mumps_factorizations + ks.structured_factorizations) +
+                 " factorisations (last: " + ks.last_fallback + ")";
   }
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;

@@ -120,6 +120,11 @@ class HermiteSimpson final : public NlpProblem {
   bool has_initial_multipliers() const override { return !lambda0_.empty(); }
   void initial_multipliers(double* z_l, double* z_u, double* lambda) const override;
   void set_solution(const double* z, const double* z_l, const double* z_u, const double* lambda) override;
+  /// Stage k: node k's state and start control, midpoint k's state, the end control V_b of an
+  /// interval k that ends at a break, interval k's Hermite defect and interval k-1's Simpson
+  /// defect (each defect with the state it defines); stage N: the final node and the last
+  /// Simpson defect. Border: the break times, tf and the rows h_k >= break_gap.
+  bool stages(std::vector<int>& var_stage, std::vector<int>& con_stage) const override;
 
  private:
   void map_duals(const CollocationDuals& duals);

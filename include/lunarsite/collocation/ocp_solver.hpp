@@ -36,6 +36,10 @@ struct MeshIteration {
   double objective = 0.0;  ///< physical objective w_tf tf + w^T x(tf)
   double max_error = 0.0;  ///< error estimate of this solve
   std::string solver_message;
+  std::string linear_solver;           ///< "structured" or "mumps" (NlpResult::linear_solver)
+  std::string kkt_note;                ///< NlpResult::note: why not structured, or its fallbacks
+  long structured_factorizations = 0;  ///< KKT factorisations by the stage LDL^T
+  long mumps_factorizations = 0;       ///< by the structured solver's MUMPS fallback
 };
 
 struct OcpSolveOptions {

@@ -9,13 +9,28 @@
 
 namespace lunarsite {
 
+/// Which linear solver factorises Ipopt's KKT systems.
+enum class KktSolver {
+  kAuto,        ///< the structured solver when the problem has stages, else MUMPS (silently)
+  kStructured,  ///< the structured solver; MUMPS with a note in the result when it cannot be used
+  kMumps,       ///< Ipopt's own MUMPS
+};
+
 struct IpoptOptions {
   double tol = 1e-8;               ///< Ipopt "tol"
   double acceptable_tol = 1e-6;    ///< Ipopt "acceptable_tol"
   int max_iter = 3000;             ///< iteration budget
   double max_cpu_time = 60.0;      ///< time budget, s
   int print_level = 0;             ///< 0 = silent
-  std::string linear_solver = "mumps";
+  /// The structured solver (docs/kkt-solver.md) is liblunarsite_kkt, which lunarsite links;
+  /// Ipopt loads it through its Pardiso slot. It falls back to MUMPS inside itself, per
+  /// factorisation, when a stage pivot is singular or ill-conditioned.
+  KktSolver kkt_solver = KktSolver::kAuto;
+  /// The solver library to load; empty: the liblunarsite_kkt this program is linked with.
+  std::string kkt_library;
+  double kkt_rcond_min = 1e-14;     ///< stage pivots less well conditioned fall back to MUMPS
+  double kkt_residual_tol = 1e-10;  ///< relative residual above which a solve is refined, then falls back
+  int kkt_refine_steps = 2;         ///< iterative refinement steps before that fallback
   /// MUMPS fill-reducing ordering (Ipopt "mumps_pivot_order": 0 AMD, 2 AMF, 3 SCOTCH,
   /// 4 PORD, 5 METIS, 6 QAMD, 7 automatic). SCOTCH factorises the reach NLP about 30 % faster,
   /// but two identical solves in one process then differ in the last digits (also with
@@ -51,6 +66,12 @@ struct NlpResult {
   int iterations = 0;
   double objective = 0.0;
   double seconds = 0.0;
+  /// The linear solver that factorised the KKT systems: "structured" or "mumps".
+  std::string linear_solver = "mumps";
+  /// Why the structured solver was not used, or how often it fell back; empty otherwise.
+  std::string note;
+  long structured_factorizations = 0;  ///< KKT factorisations by the stage LDL^T
+  long mumps_factorizations = 0;       ///< by MUMPS (inside the structured solver, or Ipopt's own)
 };
 
 /// Solves `problem` with Ipopt; the solution is handed to problem.set_solution().

@@ -32,6 +32,15 @@ class NlpProblem {
   virtual void initial_multipliers(double* z_l, double* z_u, double* lambda) const {
     (void)z_l, (void)z_u, (void)lambda;
   }
+  /// Stages for a structured KKT factorisation (docs/kkt-solver.md): the stage of each
+  /// variable (size n) and constraint (size m), >= 0, or -1 for the border (variables and
+  /// rows that couple to every stage, such as a free final time). Variables and constraints
+  /// of stage k may couple only to stages k - 1, k, k + 1 and the border, through the
+  /// Jacobian and the Hessian. Return false when the problem has no such structure.
+  virtual bool stages(std::vector<int>& var_stage, std::vector<int>& con_stage) const {
+    (void)var_stage, (void)con_stage;
+    return false;
+  }
   /// Receives the solver's final point: primal z, bound multipliers z_l, z_u (size n) and
   /// constraint multipliers lambda (size m).
   virtual void set_solution(const double* z, const double* z_l, const double* z_u, const double* lambda) = 0;

@@ -1,0 +1,74 @@
+#ifndef LUNARSITE_KKT_STRUCTURED_KKT_H
+#define LUNARSITE_KKT_STRUCTURED_KKT_H
+/* @file kkt/structured_kkt.h
+ * liblunarsite_kkt: a stage-structured LDL^T for the KKT systems of a direct transcription,
+ * behind the Pardiso (Basel >= 4.0) ABI that Ipopt 3.11 loads at run time for
+ * linear_solver = pardiso. docs/kkt-solver.md describes the algorithm, the side channel and
+ * the fallback.
+ *
+ * The side channel: before Ipopt factorises, the calling thread states which stage each row
+ * of Ipopt's KKT matrix belongs to (lunarsite_kkt_set_layout). At each symbolic phase the
+ * solver checks the matrix's pattern against that layout: rows may couple within a stage,
+ * to the neighbouring stages and to the border (stage -1) only. A pattern that does not fit,
+ * a missing layout, a singular or ill-conditioned stage pivot, or a solve whose residual is
+ * too large after refinement falls back to the library's own call of Debian's MUMPS. The
+ * layout only orders the elimination: a wrong one costs speed, never accuracy.
+ *
+ * Everything here is per thread (Ipopt calls the solver on the thread that runs the solve).
+ */
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define LUNARSITE_KKT_ABI_VERSION 1
+
+typedef struct lunarsite_kkt_layout {
+  int n;              /* KKT dimension the layout is for */
+  const int* stage;   /* n entries: stage of each KKT row (>= 0), or -1 for the border */
+  double rcond_min;   /* stage pivots with a smaller reciprocal condition estimate fall back */
+  double residual_tol;  /* a solve falls back when |b - A x|_inf > tol (|A|_inf |x|_inf + |b|_inf) */
+  int refine_steps;   /* iterative refinement steps before that test gives up */
+  int force_mumps;    /* nonzero: every factorisation by MUMPS (for comparisons) */
+} lunarsite_kkt_layout;
+
+typedef struct lunarsite_kkt_stats {
+  long structured_factorizations; /* factorisations done by the stage LDL^T */
+  long mumps_factorizations;      /* factorisations done by the MUMPS fallback */
+  long solves;                    /* right-hand sides solved */
+  long refinement_steps;          /* iterative refinement steps taken */
+  long residual_fallbacks;        /* solves handed to MUMPS for their residual */
+  char last_fallback[200];        /* why the last fallback happened ("" if none) */
+} lunarsite_kkt_stats;
+
+/* Copies the layout for this thread's next symbolic phases. 0 on success, -1 if invalid. */
+int lunarsite_kkt_set_layout(const lunarsite_kkt_layout* layout);
+void lunarsite_kkt_clear_layout(void);
+/* This thread's counters since the last reset. */
+void lunarsite_kkt_get_stats(lunarsite_kkt_stats* stats);
+void lunarsite_kkt_reset_stats(void);
+int lunarsite_kkt_abi_version(void);
+
+/* The Pardiso ABI (Basel >= 4.0, as Ipopt 3.11's PardisoLoader calls it). Only mtype -2
+ * (real symmetric indefinite) and phases 11, 12, 13, 22, 23, 33, 0 and -1 are supported.
+ * IPARM on output: [6] refinement steps, [13] perturbed pivots (always 0), [21] positive and
+ * [22] negative eigenvalues. With iparm[5] = 1 the solution overwrites b, else it goes to x.
+ *
+ * Ipopt 3.11 opens its Pardiso library by the bare name "libpardiso.so" each time it builds
+ * its algorithm. The module liblunarsite_pardiso.so, installed next to this library, has that
+ * SONAME and exports pardisoinit, pardiso and pardiso_ipopt_newinterface, which call these
+ * two; once lunarsite has opened the module by its full path, Ipopt's dlopen finds it among
+ * the loaded objects by its SONAME. No file named libpardiso.so and no environment variable
+ * are involved. */
+void lunarsite_kkt_pardisoinit(void* pt, const int* mtype, const int* solver, int* iparm, double* dparm,
+                               int* error);
+void lunarsite_kkt_pardiso(void** pt, const int* maxfct, const int* mnum, const int* mtype, const int* phase,
+                           const int* n, const double* a, const int* ia, const int* ja, const int* perm,
+                           const int* nrhs, int* iparm, const int* msglvl, double* b, double* x, int* error,
+                           double* dparm);
+/* The module's file name, in the directory of liblunarsite_kkt. */
+#define LUNARSITE_KKT_PARDISO_MODULE "liblunarsite_pardiso.so"
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,266 @@
+// The Pardiso ABI over the stage LDL^T, with the MUMPS fallback and the per-thread side channel.
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <new>
+#include <string>
+#include <vector>
+
+#include "kkt/mumps_ldlt.hpp"
+#include "kkt/stage_ldlt.hpp"
+#include "lunarsite/kkt/structured_kkt.h"
+
+namespace lunarsite::kkt {
+namespace {
+
+struct Layout {
+  bool set = false;
+  std::vector<int> stage;
+  double rcond_min = 1e-14;
+  double residual_tol = 1e-10;
+  int refine_steps = 2;
+  bool force_mumps = false;
+};
+
+thread_local Layout t_layout;
+thread_local lunarsite_kkt_stats t_stats{};
+
+void note_fallback(const std::string& why) {
+  std::strncpy(t_stats.last_fallback, why.c_str(), sizeof t_stats.last_fallback - 1);
+  t_stats.last_fallback[sizeof t_stats.last_fallback - 1] = '\0';
+}
+
+// Pardiso error codes used here.
+constexpr int kOk = 0, kInconsistent = -1, kNoMemory = -2, kZeroPivot = -4, kInternal = -5;
+
+class Solver {
+ public:
+  int analyse(int n, const int* ia, const int* ja) {
+    n_ = n;
+    row_ptr_.assign(static_cast<std::size_t>(n) + 1, 0);
+    for (int i = 0; i <= n; ++i) row_ptr_[static_cast<std::size_t>(i)] = ia[i] - 1;
+    const int nnz = row_ptr_.back();
+    if (nnz < 0 || row_ptr_.front() != 0) return kInconsistent;
+    col_.assign(static_cast<std::size_t>(nnz), 0);
+    for (int p = 0; p < nnz; ++p) col_[static_cast<std::size_t>(p)] = ja[p] - 1;
+    values_.assign(static_cast<std::size_t>(nnz), 0.0);
+    layout_ = t_layout;
+    structured_ = false;
+    mumps_ready_ = false;
+    std::string why;
+    if (layout_.force_mumps) {
+      why = "MUMPS requested";
+    } else if (!layout_.set) {
+      why = "no stage layout set";
+    } else if (static_cast<int>(layout_.stage.size()) != n) {
+      why = "the layout has " + std::to_string(layout_.stage.size()) + " rows, the matrix " + std::to_string(n);
+    } else {
+      StageLdltOptions o;
+      o.rcond_min = layout_.rcond_min;
+      why = ldlt_.analyse(n, row_ptr_.data(), col_.data(), layout_.stage.data(), o);
+      structured_ = why.empty();
+    }
+    if (!structured_) note_fallback("structure: " + why);
+    return kOk;
+  }
+
+  // Returns a Pardiso error code; sets the inertia into iparm.
+  int factor(const double* a, int* iparm) {
+    std::copy(a, a + values_.size(), values_.begin());
+    a_norm_ = 0;
+    {
+      std::vector<double> rows(static_cast<std::size_t>(n_), 0.0);
+      for (int i = 0; i < n_; ++i) {
+        for (int p = row_ptr_[static_cast<std::size_t>(i)]; p < row_ptr_[static_cast<std::size_t>(i) + 1]; ++p) {
+          const double v = std::abs(values_[static_cast<std::size_t>(p)]);
+          const int j = col_[static_cast<std::size_t>(p)];
+          rows[static_cast<std::size_t>(i)] += v;
+          if (j != i) rows[static_cast<std::size_t>(j)] += v;
+        }
+      }
+      for (double r : rows) a_norm_ = std::max(a_norm_, r);
+    }
+    on_mumps_ = false;
+    if (structured_) {
+      const FactorStatus f = ldlt_.factor(values_.data());
+      if (f == FactorStatus::kOk) {
+        ++t_stats.structured_factorizations;
+        iparm[21] = ldlt_.inertia().positive;
+        iparm[22] = ldlt_.inertia().negative;
+        return kOk;
+      }
+      note_fallback("pivot: " + ldlt_.detail());
+    }
+    return factor_mumps(iparm);
+  }
+
+  int solve(double* b, double* x, int nrhs, bool overwrite, int* iparm) {
+    iparm[6] = 0;
+    for (int r = 0; r < nrhs; ++r) {
+      double* br = b + static_cast<std::ptrdiff_t>(r) * n_;
+      double* out = overwrite ? br : x + static_cast<std::ptrdiff_t>(r) * n_;
+      const std::vector<double> rhs(br, br + n_);
+      std::vector<double> z = rhs;
+      ++t_stats.solves;
+      if (!on_mumps_) {
+        ldlt_.solve(z.data());
+        int steps = 0;
+        while (!accurate(rhs, z) && steps < layout_.refine_steps) {
+          std::vector<double> res = residual(rhs, z);
+          ldlt_.solve(res.data());
+          for (int i = 0; i < n_; ++i) z[static_cast<std::size_t>(i)] += res[static_cast<std::size_t>(i)];
+          ++steps, ++t_stats.refinement_steps, ++iparm[6];
+        }
+        if (!accurate(rhs, z)) {
+          // The stage pivots lost accuracy: this factorisation goes to MUMPS.
+          ++t_stats.residual_fallbacks;
+          note_fallback("residual after refinement");
+          const int e = factor_mumps(iparm);
+          if (e != kOk) return e;
+        }
+      }
+      if (on_mumps_) {
+        z = rhs;
+        if (!mumps_.solve(z.data())) return kInternal;
+      }
+      std::copy(z.begin(), z.end(), out);
+    }
+    return kOk;
+  }
+
+ private:
+  int factor_mumps(int* iparm) {
+    if (!mumps_ready_) {
+      const std::string e = mumps_.analyse(n_, row_ptr_.data(), col_.data());
+      if (!e.empty()) return note_fallback(e), kInternal;
+      mumps_ready_ = true;
+    }
+    const FactorStatus f = mumps_.factor(values_.data());
+    ++t_stats.mumps_factorizations;
+    if (f == FactorStatus::kSingular) return kZeroPivot;
+    if (f != FactorStatus::kOk) return note_fallback(mumps_.detail()), kInternal;
+    on_mumps_ = true;
+    iparm[22] = mumps_.negative_eigenvalues();
+    iparm[21] = n_ - iparm[22];
+    return kOk;
+  }
+  std::vector<double> residual(const std::vector<double>& b, const std::vector<double>& z) const {
+    std::vector<double> r = b;
+    for (int i = 0; i < n_; ++i) {
+      for (int p = row_ptr_[static_cast<std::size_t>(i)]; p < row_ptr_[static_cast<std::size_t>(i) + 1]; ++p) {
+        const auto j = static_cast<std::size_t>(col_[static_cast<std::size_t>(p)]);
+        const double v = values_[static_cast<std::size_t>(p)];
+        r[static_cast<std::size_t>(i)] -= v * z[j];
+        if (j != static_cast<std::size_t>(i)) r[j] -= v * z[static_cast<std::size_t>(i)];
+      }
+    }
+    return r;
+  }
+  bool accurate(const std::vector<double>& b, const std::vector<double>& z) const {
+    double rn = 0, zn = 0, bn = 0;
+    const std::vector<double> r = residual(b, z);
+    for (int i = 0; i < n_; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      rn = std::max(rn, std::abs(r[k])), zn = std::max(zn, std::abs(z[k])), bn = std::max(bn, std::abs(b[k]));
+    }
+    return std::isfinite(rn) && rn <= layout_.residual_tol * (a_norm_ * zn + bn);
+  }
+
+  int n_ = 0;
+  std::vector<int> row_ptr_, col_;
+  std::vector<double> values_;
+  double a_norm_ = 0;
+  Layout layout_;
+  bool structured_ = false, mumps_ready_ = false, on_mumps_ = false;
+  StageLdlt ldlt_;
+  MumpsLdlt mumps_;
+};
+
+}  // namespace
+}  // namespace lunarsite::kkt
+
+using lunarsite::kkt::Solver;
+
+extern "C" {
+
+int lunarsite_kkt_set_layout(const lunarsite_kkt_layout* layout) {
+  try {
+    if (!layout || layout->n <= 0 || !layout->stage || !(layout->residual_tol > 0) || !(layout->rcond_min >= 0) ||
+        layout->refine_steps < 0)
+      return -1;
+    for (int i = 0; i < layout->n; ++i)
+      if (layout->stage[i] < -1) return -1;
+    auto& t = lunarsite::kkt::t_layout;
+    t.stage.assign(layout->stage, layout->stage + layout->n);
+    t.rcond_min = layout->rcond_min;
+    t.residual_tol = layout->residual_tol;
+    t.refine_steps = layout->refine_steps;
+    t.force_mumps = layout->force_mumps != 0;
+    t.set = true;
+    return 0;
+  } catch (...) {
+    return -1;
+  }
+}
+
+void lunarsite_kkt_clear_layout(void) { lunarsite::kkt::t_layout = lunarsite::kkt::Layout{}; }
+
+void lunarsite_kkt_get_stats(lunarsite_kkt_stats* stats) {
+  if (stats) *stats = lunarsite::kkt::t_stats;
+}
+
+void lunarsite_kkt_reset_stats(void) { lunarsite::kkt::t_stats = lunarsite_kkt_stats{}; }
+
+int lunarsite_kkt_abi_version(void) { return LUNARSITE_KKT_ABI_VERSION; }
+
+void lunarsite_kkt_pardisoinit(void* pt, const int* mtype, const int* solver, int* iparm, double* dparm, int* error) {
+  (void)solver;
+  std::memset(pt, 0, 64 * sizeof(void*));
+  std::fill(iparm, iparm + 64, 0);
+  std::fill(dparm, dparm + 64, 0.0);
+  iparm[0] = 1;
+  *error = (mtype && *mtype == -2) ? 0 : lunarsite::kkt::kInconsistent;
+}
+
+void lunarsite_kkt_pardiso(void** pt, const int* maxfct, const int* mnum, const int* mtype, const int* phase, const int* n,
+             const double* a, const int* ia, const int* ja, const int* perm, const int* nrhs, int* iparm,
+             const int* msglvl, double* b, double* x, int* error, double* dparm) {
+  using namespace lunarsite::kkt;
+  (void)maxfct, (void)mnum, (void)perm, (void)msglvl, (void)dparm;
+  try {
+    *error = kOk;
+    auto*& s = reinterpret_cast<Solver*&>(pt[0]);
+    const int ph = *phase;
+    if (ph == -1 || ph == 0) {
+      delete s;
+      s = nullptr;
+      return;
+    }
+    if (*mtype != -2 || *n <= 0) {
+      *error = kInconsistent;
+      return;
+    }
+    iparm[13] = 0;  // never perturbed pivots: Ipopt then never redoes the analysis for them
+    if (ph == 11 || ph == 12 || ph == 13) {
+      if (!s) s = new Solver;
+      *error = s->analyse(*n, ia, ja);
+      if (*error != kOk) return;
+    }
+    if (!s) {
+      *error = kInconsistent;
+      return;
+    }
+    if (ph == 12 || ph == 13 || ph == 22 || ph == 23) {
+      *error = s->factor(a, iparm);
+      if (*error != kOk) return;
+    }
+    if (ph == 13 || ph == 23 || ph == 33) *error = s->solve(b, x, *nrhs, iparm[5] == 1, iparm);
+    if (ph != 11 && ph != 12 && ph != 13 && ph != 22 && ph != 23 && ph != 33) *error = kInconsistent;
+  } catch (const std::bad_alloc&) {
+    *error = kNoMemory;
+  } catch (...) {
+    *error = kInternal;
+  }
+}
+
+}  // extern "C"

@@ -1,0 +1,89 @@
+#pragma once
+// Block LDL^T of a symmetric indefinite matrix whose rows are grouped into stages that only
+// couple to neighbouring stages, plus a small dense border (e.g. the free final time).
+// docs/kkt-solver.md states the algorithm; this header the interface.
+//
+// With the rows ordered stage 0, ..., stage S-1, border, the matrix is
+//   [ D_0  C_0^T                    E_0^T ]
+//   [ C_0  D_1   C_1^T              E_1^T ]
+//   [      C_1   D_2   ...          ...   ]
+//   [                  C_{S-2} D_{S-1} E_{S-1}^T ]
+//   [ E_0  E_1   ...           E_{S-1} F  ]
+// and block Gaussian elimination stage by stage gives the Schur complements
+//   S_0 = D_0,  S_{k+1} = D_{k+1} - C_k S_k^-1 C_k^T,
+//   G_0 = E_0,  G_{k+1} = E_{k+1} - G_k S_k^-1 C_k^T,
+//   F_S = F - sum_k G_k S_k^-1 G_k^T.
+// Each S_k and F_S is equilibrated symmetrically (P S P with P = diag(1/sqrt(max_j |s_ij|)),
+// which leaves the inertia alone) and factorised densely by Bunch-Kaufman (LAPACK dsytrf). The inertia of the
+// matrix is the sum of the inertias of the S_k and of F_S (Haynsworth), so it is exact without
+// any pivoting across stages. Only the rows of stage k+1 that couple back to stage k enter
+// C_k; they are ordered first within their stage so that the updates touch a corner.
+#include <Eigen/Dense>
+#include <string>
+#include <vector>
+
+namespace lunarsite::kkt {
+
+struct StageLdltOptions {
+  /// A stage pivot whose reciprocal condition number (LAPACK dsycon's 1-norm estimate) is
+  /// below this is ill-conditioned: factor() then reports kIllConditioned.
+  double rcond_min = 1e-14;
+  int max_stage_rows = 1024;  ///< larger stages: not structured (dense cost)
+  int max_border_rows = 64;   ///< larger borders: not structured
+};
+
+enum class FactorStatus { kOk, kSingular, kIllConditioned };
+
+struct Inertia {
+  int positive = 0, negative = 0, zero = 0;
+};
+
+class StageLdlt {
+ public:
+  /// Pattern of one triangle of the matrix (each unordered pair at most once; duplicates are
+  /// summed), 0-based CSR. `stage[i]` is row i's stage (>= 0) or -1 for the border.
+  /// Returns an empty string when the pattern fits the stages, else why it does not (then the
+  /// object must not be factorised).
+  std::string analyse(int n, const int* row_ptr, const int* col, const int* stage, const StageLdltOptions& options);
+  /// Numeric factorisation of the values, in the order of the pattern's entries.
+  FactorStatus factor(const double* values);
+  /// After kOk: the matrix's inertia.
+  const Inertia& inertia() const { return inertia_; }
+  /// After kSingular / kIllConditioned: which pivot block, in words.
+  const std::string& detail() const { return detail_; }
+  /// Solves A x = b in place (original row order). Valid after factor() returned kOk.
+  void solve(double* b) const;
+  int stages() const { return static_cast<int>(stage_.size()); }
+  int border_rows() const { return static_cast<int>(border_.size()); }
+
+ private:
+  struct Stage {
+    std::vector<int> rows;  // global rows; the first `back` of them couple to the previous stage
+    int back = 0;
+    Eigen::MatrixXd D;      // the stage's block, then its Schur complement, then its factor
+    Eigen::MatrixXd C;      // (next stage's back rows) x (this stage's rows)
+    Eigen::MatrixXd E;      // border x this stage: E_k, then G_k
+    Eigen::MatrixXd X;      // S_k^-1 [C_k^T  G_k^T]
+    std::vector<int> ipiv;
+    Eigen::VectorXd scale;  // symmetric equilibration of the pivot block: S = P^-1 (P S P) P^-1
+  };
+  struct Target {
+    Eigen::MatrixXd* m;
+    int r, c;
+  };
+  FactorStatus factor_block(Eigen::MatrixXd& a, std::vector<int>& ipiv, Eigen::VectorXd& scale, const char* what,
+                            int index);
+
+  int n_ = 0;
+  StageLdltOptions options_;
+  std::vector<Stage> stage_;
+  std::vector<int> border_;
+  Eigen::MatrixXd F_;
+  std::vector<int> ipivF_;
+  Eigen::VectorXd scaleF_;
+  std::vector<Target> first_, second_;  // per pattern entry; second_.m null when none
+  Inertia inertia_;
+  std::string detail_;
+};
+
+}  // namespace lunarsite::kkt

@@ -561,3 +561,99 @@ TEST(VehicleParams, ValidationNamesTheField) {
   bad.mesh.tolerance = -1;
   EXPECT_THROW(solve_reach(little_fuel, bad), InvalidParameter);
 }
+
+// ---- The structured KKT solver end to end (docs/kkt-solver.md) ------------------------------
+namespace lunarsite {
+namespace {
+ReachOptions uniform_reach(int intervals, KktSolver kkt) {
+  ReachOptions o;
+  o.simulate = false;
+  o.mesh.refine = false;
+  o.mesh.initial_intervals = intervals;
+  o.ipopt.kkt_solver = kkt;
+  return o;
+}
+}  // namespace
+
+TEST(StructuredKkt, SameIterationsAndAnswerAsMumps) {
+  for (AttitudeFuel fuel : {AttitudeFuel::kAbsolute, AttitudeFuel::kSigned}) {
+    VehicleParams p;
+    p.attitude_fuel = fuel;
+    const ReachResult m = solve_reach(p, uniform_reach(60, KktSolver::kMumps));
+    const ReachResult s = solve_reach(p, uniform_reach(60, KktSolver::kStructured));
+    ASSERT_TRUE(has_solution(m.status)) << m.reason;
+    ASSERT_TRUE(has_solution(s.status)) << s.reason;
+    EXPECT_EQ(s.iterations, m.iterations);
+    EXPECT_NEAR(s.x_max, m.x_max, 1e-9 * m.x_max);
+    ASSERT_EQ(s.history.size(), 1u);
+    EXPECT_EQ(s.history[0].linear_solver, "structured");
+    EXPECT_GT(s.history[0].structured_factorizations, s.iterations);
+    EXPECT_EQ(s.history[0].mumps_factorizations, 0) << s.history[0].kkt_note;
+    EXPECT_EQ(m.history[0].linear_solver, "mumps");
+  }
+}
+
+TEST(StructuredKkt, RefinedSolveUsesItInEveryRoundBitIdentically) {
+  ReachOptions o;
+  o.simulate = false;
+  const ReachResult a = solve_reach(VehicleParams{}, o);
+  const ReachResult b = solve_reach(VehicleParams{}, o);
+  ASSERT_EQ(a.status, ReachStatus::kConverged) << a.reason;
+  EXPECT_NEAR(a.x_max, kXmaxAbs162, 1e-4 * kXmaxAbs162);
+  for (const MeshIteration& it : a.history) {
+    EXPECT_EQ(it.linear_solver, "structured");
+    EXPECT_EQ(it.mumps_factorizations, 0) << it.kkt_note;
+  }
+  EXPECT_EQ(a.iterations, b.iterations);
+  EXPECT_EQ(a.x_max, b.x_max);  // bit for bit
+  ReachOptions mumps = o;
+  mumps.ipopt.kkt_solver = KktSolver::kMumps;
+  const ReachResult m = solve_reach(VehicleParams{}, mumps);
+  EXPECT_EQ(m.iterations, a.iterations);
+  EXPECT_NEAR(m.x_max, a.x_max, 1e-7 * a.x_max);
+}
+
+// Phase breaks: several border variables (tf, the break time) and inequality rows with slacks.
+TEST(StructuredKkt, PhaseBreaksAndInequalityRows) {
+  const DoubleIntegrator m;
+  HermiteSimpson hs(m, double_integrator_spec(), {0.0, 0.3, 0.7, 1.0}, {0.3});
+  std::vector<double> z = straight_line_guess(hs);
+  z[static_cast<std::size_t>(hs.ibreak(0))] = 0.9;
+  hs.set_initial_point(z);
+  IpoptOptions io;
+  io.tol = 1e-10;
+  io.kkt_solver = KktSolver::kStructured;
+  const NlpResult nr = solve_with_ipopt(hs, io);
+  ASSERT_EQ(nr.status, NlpStatus::kSolved) << nr.solver_message;
+  EXPECT_EQ(nr.linear_solver, "structured") << nr.note;
+  EXPECT_GT(nr.structured_factorizations, 0);
+  EXPECT_EQ(nr.mumps_factorizations, 0) << nr.note;
+  EXPECT_NEAR(hs.trajectory(hs.solution()).final_time(), 2.0, 1e-8);
+}
+
+TEST(StructuredKkt, AMissingLibraryFallsBackToMumpsWithANote) {
+  ReachOptions o = uniform_reach(20, KktSolver::kStructured);
+  o.ipopt.kkt_library = "/nonexistent/liblunarsite_pardiso.so";
+  const ReachResult r = solve_reach(VehicleParams{}, o);
+  ASSERT_TRUE(has_solution(r.status)) << r.reason;
+  EXPECT_EQ(r.history[0].linear_solver, "mumps");
+  EXPECT_NE(r.history[0].kkt_note.find("cannot load"), std::string::npos) << r.history[0].kkt_note;
+}
+
+TEST(StructuredKkt, ABrokenLibraryFallsBackToMumpsWithANote) {
+  ReachOptions o = uniform_reach(20, KktSolver::kStructured);
+  o.ipopt.kkt_library = LUNARSITE_KKT_LIBRARY;  // the solver itself: it lacks the Pardiso names
+  const ReachResult r = solve_reach(VehicleParams{}, o);
+  ASSERT_TRUE(has_solution(r.status)) << r.reason;
+  EXPECT_EQ(r.history[0].linear_solver, "mumps");
+  EXPECT_NE(r.history[0].kkt_note.find("lacks pardiso"), std::string::npos) << r.history[0].kkt_note;
+}
+
+TEST(StructuredKkt, MumpsOnRequestSaysNothing) {
+  const ReachResult r = solve_reach(VehicleParams{}, uniform_reach(20, KktSolver::kMumps));
+  ASSERT_TRUE(has_solution(r.status)) << r.reason;
+  EXPECT_EQ(r.history[0].linear_solver, "mumps");
+  EXPECT_EQ(r.history[0].kkt_note, "");
+}
+
+}  // namespace lunarsite

@@ -132,9 +132,6 @@ std::string load_structured_solver(const std::string& requested) {
     const auto slash = path.find_last_of('/');
     path = (slash == std::string::npos ? std::string() : path.substr(0, slash + 1)) + LUNARSITE_KKT_PARDISO_MODULE;
   }
-  for (const auto& [p, h] : opened)
-    if (p == path) return {};
-  if (!opened.empty()) return "Ipopt already holds another Pardiso library (" + opened.front().first + ")";
   void* h = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
   if (!h) {
     const char* e = dlerror();
@@ -153,8 +150,11 @@ std::string load_structured_solver(const std::string& requested) {
     if (by_name != h) why = std::string("\"") + LSL_PardisoLibraryName() + "\" does not resolve to " + path;
     if (by_name) dlclose(by_name);
   }
-  if (!why.empty()) {
-    dlclose(h);
+  for (const auto& [p, held] : opened) {
+    if (why.empty() && p != path) why = "Ipopt already holds another Pardiso library (" + p + ")";
+  }
+  if (!why.empty() || !opened.empty()) {
+    dlclose(h);  // already held, or not to be held
     return why;
   }
   opened.emplace_back(path, h);

@@ -1,0 +1,352 @@
+// The structured KKT solver against MUMPS and against known inertia, on KKT systems of the
+// collocation pattern (the reach transcription's own Jacobian and Hessian at random points),
+// through its C++ core and through the Pardiso ABI that Ipopt calls.
+#include <gtest/gtest.h>
+
+#include <Eigen/Sparse>
+#include <cstring>
+#include <map>
+#include <random>
+
+#include "kkt/mumps_ldlt.hpp"
+#include "kkt/stage_ldlt.hpp"
+#include "lunarsite/collocation/hermite_simpson.hpp"
+#include "lunarsite/dynamics.hpp"
+#include "lunarsite/kkt/structured_kkt.h"
+#include "lunarsite/nlp/kkt_layout.hpp"
+#include "lunarsite/reach.hpp"
+
+namespace lunarsite {
+namespace {
+
+// One triangle (upper: col >= row) of a symmetric matrix in 0-based CSR.
+struct Csr {
+  int n = 0;
+  std::vector<int> ptr, col;
+  std::vector<double> val;
+  Eigen::MatrixXd dense() const {
+    Eigen::MatrixXd a = Eigen::MatrixXd::Zero(n, n);
+    for (int i = 0; i < n; ++i)
+      for (int p = ptr[static_cast<std::size_t>(i)]; p < ptr[static_cast<std::size_t>(i) + 1]; ++p) {
+        const int j = col[static_cast<std::size_t>(p)];
+        a(i, j) += val[static_cast<std::size_t>(p)];
+        if (i != j) a(j, i) += val[static_cast<std::size_t>(p)];
+      }
+    return a;
+  }
+};
+
+Csr to_csr(int n, const std::map<std::pair<int, int>, double>& entries) {
+  Csr c;
+  c.n = n;
+  c.ptr.assign(static_cast<std::size_t>(n) + 1, 0);
+  for (const auto& [rc, v] : entries) ++c.ptr[static_cast<std::size_t>(rc.first) + 1];
+  for (int i = 0; i < n; ++i) c.ptr[static_cast<std::size_t>(i) + 1] += c.ptr[static_cast<std::size_t>(i)];
+  for (const auto& [rc, v] : entries) c.col.push_back(rc.second), c.val.push_back(v);  // map order = CSR order
+  return c;
+}
+
+struct Kkt {
+  Csr a;
+  std::vector<int> stage;
+  int primal = 0, dual = 0;
+};
+
+// Ipopt's KKT matrix of the reach transcription at a random point:
+//   [ W + D_x   J^T   ]
+//   [ J        -d_c I ]
+// over the free variables, with W the Lagrangian Hessian at random multipliers and D_x a
+// barrier-like diagonal spanning `decades` decades (0: none). Rows ordered as Ipopt orders
+// them; the stages from ipopt_kkt_stages.
+Kkt reach_kkt(int intervals, unsigned seed, double decades, double delta_c, double delta_w, AttitudeFuel fuel) {
+  VehicleParams p;
+  p.attitude_fuel = fuel;
+  const LanderModel model(p);
+  const OcpSpec spec = reach_ocp_spec(model);
+  std::vector<double> mesh(static_cast<std::size_t>(intervals) + 1);
+  for (int k = 0; k <= intervals; ++k) mesh[static_cast<std::size_t>(k)] = double(k) / intervals;
+  HermiteSimpson hs(model, spec, mesh);
+  const int n = hs.num_variables(), m = hs.num_constraints();
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<double> zl(static_cast<std::size_t>(n)), zu(static_cast<std::size_t>(n)), gl(static_cast<std::size_t>(m)),
+      gu(static_cast<std::size_t>(m)), z(static_cast<std::size_t>(n)), lam(static_cast<std::size_t>(m));
+  hs.bounds(zl.data(), zu.data(), gl.data(), gu.data());
+  hs.initial_point(z.data());
+  for (int i = 0; i < n; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    if (zl[k] != zu[k]) z[k] += 0.05 * u(rng);
+  }
+  for (double& l : lam) l = u(rng);
+  std::vector<int> free_index(static_cast<std::size_t>(n), -1);
+  int nf = 0;
+  for (int i = 0; i < n; ++i)
+    if (zl[static_cast<std::size_t>(i)] != zu[static_cast<std::size_t>(i)]) free_index[static_cast<std::size_t>(i)] = nf++;
+  std::map<std::pair<int, int>, double> e;
+  auto add = [&](int r, int c, double v) {
+    if (r > c) std::swap(r, c);
+    e[{r, c}] += v;
+  };
+  std::vector<double> hv(hs.hessian_rows().size()), jv(hs.jacobian_rows().size());
+  hs.hessian_values(z.data(), 1.0, lam.data(), hv.data());
+  for (std::size_t q = 0; q < hv.size(); ++q) {
+    const int r = free_index[static_cast<std::size_t>(hs.hessian_rows()[q])];
+    const int c = free_index[static_cast<std::size_t>(hs.hessian_cols()[q])];
+    if (r >= 0 && c >= 0) add(r, c, hv[q]);
+  }
+  std::uniform_real_distribution<double> expo(0, decades);
+  for (int i = 0; i < nf; ++i) add(i, i, delta_w + (decades > 0 ? std::pow(10.0, expo(rng) - decades / 2) : 0.0));
+  hs.jacobian_values(z.data(), jv.data());
+  for (std::size_t q = 0; q < jv.size(); ++q) {
+    const int c = free_index[static_cast<std::size_t>(hs.jacobian_cols()[q])];
+    if (c >= 0) add(c, nf + hs.jacobian_rows()[q], jv[q]);
+  }
+  for (int r = 0; r < m; ++r) add(nf + r, nf + r, -delta_c);
+  Kkt out;
+  out.a = to_csr(nf + m, e);
+  out.stage = ipopt_kkt_stages(hs);
+  out.primal = nf, out.dual = m;
+  return out;
+}
+
+Eigen::VectorXd random_vector(int n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> g;
+  Eigen::VectorXd v(n);
+  for (int i = 0; i < n; ++i) v[i] = g(rng);
+  return v;
+}
+
+double relative_residual(const Eigen::MatrixXd& a, const Eigen::VectorXd& x, const Eigen::VectorXd& b) {
+  const double anorm = a.cwiseAbs().rowwise().sum().maxCoeff();
+  return (b - a * x).lpNorm<Eigen::Infinity>() / (anorm * x.lpNorm<Eigen::Infinity>() + b.lpNorm<Eigen::Infinity>());
+}
+
+// MUMPS's inertia from an independent factorisation.
+int mumps_negative(const Csr& c) {
+  kkt::MumpsLdlt m;
+  EXPECT_EQ(m.analyse(c.n, c.ptr.data(), c.col.data()), "");
+  EXPECT_EQ(m.factor(c.val.data()), kkt::FactorStatus::kOk);
+  return m.negative_eigenvalues();
+}
+
+}  // namespace
+
+TEST(KktLayout, IpoptOrderDropsFixedVariablesAndPutsEachDefectWithItsState) {
+  const LanderModel model{VehicleParams{}};
+  HermiteSimpson hs(model, reach_ocp_spec(model), {0.0, 0.5, 1.0});
+  const std::vector<int> st = ipopt_kkt_stages(hs);
+  std::vector<double> zl(static_cast<std::size_t>(hs.num_variables())), zu(zl.size());
+  std::vector<double> gl(static_cast<std::size_t>(hs.num_constraints())), gu(gl.size());
+  hs.bounds(zl.data(), zu.data(), gl.data(), gu.data());
+  int fixed = 0;
+  for (std::size_t i = 0; i < zl.size(); ++i) fixed += zl[i] == zu[i];
+  ASSERT_EQ(static_cast<int>(st.size()), hs.num_variables() - fixed + hs.num_constraints());
+  EXPECT_EQ(st[st.size() - static_cast<std::size_t>(hs.num_constraints()) - 1], -1);  // tf, the last variable
+  // Constraint rows: interval 0's Simpson rows to stage 1, its Hermite rows to stage 0.
+  const std::size_t c0 = st.size() - static_cast<std::size_t>(hs.num_constraints());
+  const auto nx = static_cast<std::size_t>(model.nx());
+  EXPECT_EQ(st[c0], 1);
+  EXPECT_EQ(st[c0 + nx], 0);
+  EXPECT_EQ(st[c0 + 2 * nx], 2);
+  EXPECT_EQ(st[c0 + 3 * nx], 1);
+}
+
+// Positive definite W + D_x and a full-rank J: the inertia is known, (n, m, 0).
+TEST(StageLdlt, KnownInertiaAndResidualOnReachKktSystems) {
+  for (unsigned seed = 1; seed <= 4; ++seed) {
+    const Kkt k = reach_kkt(12, seed, 0, 1e-9, 1e4, AttitudeFuel::kAbsolute);
+    kkt::StageLdlt s;
+    ASSERT_EQ(s.analyse(k.a.n, k.a.ptr.data(), k.a.col.data(), k.stage.data(), {}), "");
+    EXPECT_GT(s.stages(), 12);
+    ASSERT_EQ(s.factor(k.a.val.data()), kkt::FactorStatus::kOk) << s.detail();
+    EXPECT_EQ(s.inertia().positive, k.primal);
+    EXPECT_EQ(s.inertia().negative, k.dual);
+    EXPECT_EQ(s.inertia().zero, 0);
+    const Eigen::VectorXd b = random_vector(k.a.n, seed);
+    Eigen::VectorXd x = b;
+    s.solve(x.data());
+    // Block elimination with pivoting inside the stages only: a backward error of about
+    // eps cond(S_k). The Pardiso layer refines to its tolerance (next tests), Ipopt refines too.
+    EXPECT_LT(relative_residual(k.a.dense(), x, b), 1e-10);
+  }
+}
+
+TEST(StageLdlt, RefusesPatternsThatSkipAStage) {
+  // Rows 0, 1, 2 in stages 0, 1, 2; an entry couples 0 and 2.
+  const Csr c = to_csr(3, {{{0, 0}, 1.0}, {{0, 2}, 1.0}, {{1, 1}, 1.0}, {{2, 2}, 1.0}});
+  const std::vector<int> st = {0, 1, 2};
+  kkt::StageLdlt s;
+  EXPECT_NE(s.analyse(3, c.ptr.data(), c.col.data(), st.data(), {}).find("not neighbours"), std::string::npos);
+}
+
+TEST(StageLdlt, SingularStagePivotIsReportedNotFactorised) {
+  // [[0 1] [1 0]] with one row per stage: the first pivot is 0, the matrix is not singular.
+  const Csr c = to_csr(2, {{{0, 0}, 0.0}, {{0, 1}, 1.0}, {{1, 1}, 0.0}});
+  const std::vector<int> st = {0, 1};
+  kkt::StageLdlt s;
+  ASSERT_EQ(s.analyse(2, c.ptr.data(), c.col.data(), st.data(), {}), "");
+  EXPECT_EQ(s.factor(c.val.data()), kkt::FactorStatus::kSingular);
+}
+
+namespace {
+// The Pardiso ABI as Ipopt's PardisoSolverInterface drives it: 1-based upper CSR, phases 11,
+// 22, 33, -1, IPARM[5] = 1 (solution over the right-hand side).
+struct PardisoRun {
+  int error = 0, negative = -1;
+  Eigen::VectorXd x;
+  lunarsite_kkt_stats stats{};
+};
+PardisoRun run_pardiso(const Csr& c, const Eigen::VectorXd& b) {
+  PardisoRun r;
+  void* pt[64];
+  int iparm[64];
+  double dparm[64];
+  const int mtype = -2, solver = 0, one = 1, msglvl = 0;
+  lunarsite_kkt_pardisoinit(pt, &mtype, &solver, iparm, dparm, &r.error);
+  if (r.error) return r;
+  iparm[5] = 1;
+  std::vector<int> ia(c.ptr), ja(c.col);
+  for (int& v : ia) ++v;
+  for (int& v : ja) ++v;
+  lunarsite_kkt_reset_stats();
+  r.x = b;
+  double ddum = 0;
+  int idum = 0;
+  for (int phase : {11, 22, 33}) {
+    lunarsite_kkt_pardiso(pt, &one, &one, &mtype, &phase, &c.n, c.val.data(), ia.data(), ja.data(), &idum, &one, iparm,
+                          &msglvl, r.x.data(), &ddum, &r.error, dparm);
+    if (r.error) break;
+    if (phase == 22) r.negative = iparm[22];
+  }
+  const int release = -1;
+  lunarsite_kkt_pardiso(pt, &one, &one, &mtype, &release, &c.n, c.val.data(), ia.data(), ja.data(), &idum, &one,
+                        iparm, &msglvl, &ddum, &ddum, &idum, dparm);
+  lunarsite_kkt_get_stats(&r.stats);
+  return r;
+}
+lunarsite_kkt_layout layout_for(const std::vector<int>& stage) {
+  lunarsite_kkt_layout l{};
+  l.n = static_cast<int>(stage.size());
+  l.stage = stage.data();
+  l.rcond_min = 1e-14;
+  l.residual_tol = 1e-10;
+  l.refine_steps = 2;
+  return l;
+}
+}  // namespace
+
+// Indefinite Lagrangian Hessians and barrier diagonals over 8 decades, both attitude-fuel
+// models: the inertia against the dense eigenvalues (where no eigenvalue is ambiguously near
+// zero) and against MUMPS; the refined residual at 1e-12; the solution against MUMPS's to
+// the system's conditioning (these systems have condition numbers of 1e10 to 1e12).
+TEST(PardisoAbi, InertiaResidualAndSolutionOnRandomIndefiniteReachSystems) {
+  int cases = 0, structured = 0;
+  for (AttitudeFuel fuel : {AttitudeFuel::kAbsolute, AttitudeFuel::kSigned}) {
+    for (unsigned seed = 10; seed < 20; ++seed) {
+      const Kkt k = reach_kkt(6 + static_cast<int>(seed % 4) * 5, seed, 8, seed % 2 ? 1e-8 : 0.0, 0.0, fuel);
+      const Eigen::MatrixXd a = k.a.dense();
+      const Eigen::VectorXd ev = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(a, Eigen::EigenvaluesOnly).eigenvalues();
+      const double emax = ev.cwiseAbs().maxCoeff(), emin = ev.cwiseAbs().minCoeff();
+      if (emin < 1e-12 * emax) continue;  // the sign of an eigenvalue this small is noise
+      ++cases;
+      const int negative = static_cast<int>((ev.array() < 0).count());
+      lunarsite_kkt_layout l = layout_for(k.stage);
+      l.residual_tol = 1e-12;
+      l.refine_steps = 3;
+      ASSERT_EQ(lunarsite_kkt_set_layout(&l), 0);
+      const Eigen::VectorXd b = random_vector(k.a.n, seed + 100);
+      const PardisoRun s = run_pardiso(k.a, b);
+      lunarsite_kkt_clear_layout();
+      ASSERT_EQ(s.error, 0);
+      structured += s.stats.structured_factorizations == 1 && s.stats.residual_fallbacks == 0;
+      EXPECT_EQ(s.negative, negative) << "seed " << seed;
+      EXPECT_EQ(mumps_negative(k.a), negative) << "seed " << seed;
+      EXPECT_LE(relative_residual(a, s.x, b), 1e-12) << "seed " << seed;
+      Eigen::VectorXd xm = b;
+      kkt::MumpsLdlt m;
+      ASSERT_EQ(m.analyse(k.a.n, k.a.ptr.data(), k.a.col.data()), "");
+      ASSERT_EQ(m.factor(k.a.val.data()), kkt::FactorStatus::kOk);
+      ASSERT_TRUE(m.solve(xm.data()));
+      // Forward error: at most the condition number times the backward errors.
+      const double bound = 100 * emax / emin * (relative_residual(a, s.x, b) + relative_residual(a, xm, b));
+      EXPECT_LT((s.x - xm).lpNorm<Eigen::Infinity>() / xm.lpNorm<Eigen::Infinity>(), bound) << "seed " << seed;
+    }
+  }
+  EXPECT_GE(cases, 10);
+  EXPECT_GE(structured, cases - 2);  // the stage LDL^T itself, not its fallback, nearly always
+}
+
+TEST(PardisoAbi, StructuredWithALayoutMumpsWithoutOneSameAnswer) {
+  const Kkt k = reach_kkt(20, 7, 8, 1e-8, 0.0, AttitudeFuel::kAbsolute);
+  const Eigen::VectorXd b = random_vector(k.a.n, 3);
+  const lunarsite_kkt_layout l = layout_for(k.stage);
+  ASSERT_EQ(lunarsite_kkt_set_layout(&l), 0);
+  const PardisoRun s = run_pardiso(k.a, b);
+  lunarsite_kkt_clear_layout();
+  const PardisoRun m = run_pardiso(k.a, b);
+  ASSERT_EQ(s.error, 0);
+  ASSERT_EQ(m.error, 0);
+  EXPECT_EQ(s.stats.structured_factorizations, 1);
+  EXPECT_EQ(s.stats.mumps_factorizations, 0);
+  EXPECT_EQ(m.stats.structured_factorizations, 0);
+  EXPECT_EQ(m.stats.mumps_factorizations, 1);
+  EXPECT_NE(std::string(m.stats.last_fallback).find("no stage layout"), std::string::npos);
+  EXPECT_EQ(s.negative, m.negative);
+  EXPECT_EQ(s.negative, mumps_negative(k.a));
+  const Eigen::MatrixXd a = k.a.dense();
+  EXPECT_LT(relative_residual(a, s.x, b), 1e-12);
+  EXPECT_LT(relative_residual(a, m.x, b), 1e-12);
+}
+
+TEST(PardisoAbi, APatternThatDoesNotFitFallsBackToMumps) {
+  const Kkt k = reach_kkt(6, 2, 0, 1e-9, 1e4, AttitudeFuel::kAbsolute);
+  std::vector<int> shuffled = k.stage;  // stages reversed in pairs: neighbours become far apart
+  for (int& s : shuffled)
+    if (s >= 0) s = (s % 2) * 100 + s;
+  const lunarsite_kkt_layout l = layout_for(shuffled);
+  ASSERT_EQ(lunarsite_kkt_set_layout(&l), 0);
+  const Eigen::VectorXd b = random_vector(k.a.n, 4);
+  const PardisoRun r = run_pardiso(k.a, b);
+  lunarsite_kkt_clear_layout();
+  ASSERT_EQ(r.error, 0);
+  EXPECT_EQ(r.stats.mumps_factorizations, 1);
+  EXPECT_NE(std::string(r.stats.last_fallback).find("structure"), std::string::npos) << r.stats.last_fallback;
+  EXPECT_EQ(r.negative, k.dual);
+  EXPECT_LT(relative_residual(k.a.dense(), r.x, b), 1e-12);
+}
+
+TEST(PardisoAbi, ASingularStagePivotFallsBackToMumpsWithTheRightInertia) {
+  const Csr c = to_csr(2, {{{0, 0}, 0.0}, {{0, 1}, 1.0}, {{1, 1}, 0.0}});
+  const std::vector<int> st = {0, 1};
+  const lunarsite_kkt_layout l = layout_for(st);
+  ASSERT_EQ(lunarsite_kkt_set_layout(&l), 0);
+  const PardisoRun r = run_pardiso(c, Eigen::Vector2d(2.0, 3.0));
+  lunarsite_kkt_clear_layout();
+  ASSERT_EQ(r.error, 0);
+  EXPECT_EQ(r.stats.mumps_factorizations, 1);
+  EXPECT_NE(std::string(r.stats.last_fallback).find("pivot"), std::string::npos);
+  EXPECT_EQ(r.negative, 1);
+  EXPECT_NEAR(r.x[0], 3.0, 1e-15);
+  EXPECT_NEAR(r.x[1], 2.0, 1e-15);
+}
+
+TEST(PardisoAbi, ASingularMatrixIsReportedAsAZeroPivot) {
+  const Csr c = to_csr(2, {{{0, 0}, 1.0}, {{0, 1}, 1.0}, {{1, 1}, 1.0}});
+  const std::vector<int> st = {0, 1};
+  const lunarsite_kkt_layout l = layout_for(st);
+  ASSERT_EQ(lunarsite_kkt_set_layout(&l), 0);
+  const PardisoRun r = run_pardiso(c, Eigen::Vector2d(1.0, 1.0));
+  lunarsite_kkt_clear_layout();
+  EXPECT_EQ(r.error, -4);  // Ipopt: SYMSOLVER_SINGULAR, it then regularises
+}
+
+TEST(PardisoAbi, InvalidLayoutsAreRefused) {
+  EXPECT_EQ(lunarsite_kkt_set_layout(nullptr), -1);
+  const std::vector<int> st = {0, -2};
+  const lunarsite_kkt_layout l = layout_for(st);
+  EXPECT_EQ(lunarsite_kkt_set_layout(&l), -1);
+  EXPECT_EQ(lunarsite_kkt_abi_version(), LUNARSITE_KKT_ABI_VERSION);
+}
+
+}  // namespace lunarsite

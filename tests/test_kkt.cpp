@@ -232,6 +232,7 @@ lunarsite_kkt_layout layout_for(const std::vector<int>& stage) {
   l.rcond_min = 1e-14;
   l.residual_tol = 1e-10;
   l.refine_steps = 2;
+  l.expected_negative = -1;
   return l;
 }
 }  // namespace

@@ -17,9 +17,10 @@ struct Layout {
   bool set = false;
   std::vector<int> stage;
   double rcond_min = 1e-14;
-  double residual_tol = 1e-10;
-  int refine_steps = 2;
+  double residual_tol = 1e-12;
+  int refine_steps = 3;
   bool force_mumps = false;
+  int expected_negative = -1;
 };
 
 thread_local Layout t_layout;
@@ -85,8 +86,7 @@ class Solver {
       const FactorStatus f = ldlt_.factor(values_.data());
       if (f == FactorStatus::kOk) {
         ++t_stats.structured_factorizations;
-        iparm[21] = ldlt_.inertia().positive;
-        iparm[22] = ldlt_.inertia().negative;
+        report_inertia(ldlt_.inertia().positive, ldlt_.inertia().negative, iparm);
         return kOk;
       }
       note_fallback("pivot: " + ldlt_.detail());
@@ -140,9 +140,17 @@ class Solver {
     if (f == FactorStatus::kSingular) return kZeroPivot;
     if (f != FactorStatus::kOk) return note_fallback(mumps_.detail()), kInternal;
     on_mumps_ = true;
-    iparm[22] = mumps_.negative_eigenvalues();
-    iparm[21] = n_ - iparm[22];
+    report_inertia(n_ - mumps_.negative_eigenvalues(), mumps_.negative_eigenvalues(), iparm);
     return kOk;
+  }
+  // Ipopt 3.11's Pardiso interface takes max(IPARM(23), required) as the negative count, so
+  // it cannot see too few negative eigenvalues (its MUMPS interface can, and regularises).
+  // When the layout says how many are required, too few is reported as one too many: Ipopt
+  // then sees the wrong inertia it would have seen through MUMPS.
+  void report_inertia(int positive, int negative, int* iparm) const {
+    iparm[21] = positive;
+    iparm[22] = layout_.expected_negative >= 0 && negative < layout_.expected_negative ? layout_.expected_negative + 1
+                                                                                       : negative;
   }
   std::vector<double> residual(const std::vector<double>& b, const std::vector<double>& z) const {
     std::vector<double> r = b;
@@ -196,6 +204,7 @@ int lunarsite_kkt_set_layout(const lunarsite_kkt_layout* layout) {
     t.residual_tol = layout->residual_tol;
     t.refine_steps = layout->refine_steps;
     t.force_mumps = layout->force_mumps != 0;
+    t.expected_negative = layout->expected_negative;
     t.set = true;
     return 0;
   } catch (...) {

@@ -181,6 +181,7 @@ bool use_structured(const NlpProblem& problem, const IpoptOptions& o, std::strin
   layout.rcond_min = o.kkt_rcond_min;
   layout.residual_tol = o.kkt_residual_tol;
   layout.refine_steps = o.kkt_refine_steps;
+  layout.expected_negative = problem.num_constraints();  // Ipopt's required count: c and d rows
   if (lunarsite_kkt_set_layout(&layout) != 0) {
     note = "invalid structured KKT options; MUMPS used";
     return false;

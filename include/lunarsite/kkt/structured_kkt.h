@@ -29,6 +29,10 @@ typedef struct lunarsite_kkt_layout {
   double residual_tol;  /* a solve falls back when |b - A x|_inf > tol (|A|_inf |x|_inf + |b|_inf) */
   int refine_steps;   /* iterative refinement steps before that test gives up */
   int force_mumps;    /* nonzero: every factorisation by MUMPS (for comparisons) */
+  int expected_negative;  /* negative eigenvalues Ipopt requires (its constraint rows), or -1.
+                           * Fewer are reported as expected_negative + 1, since Ipopt 3.11's
+                           * Pardiso interface reads max(IPARM(23), required) and would miss
+                           * them (docs/kkt-solver.md). */
 } lunarsite_kkt_layout;
 
 typedef struct lunarsite_kkt_stats {

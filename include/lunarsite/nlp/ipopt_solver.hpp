@@ -29,8 +29,8 @@ struct IpoptOptions {
   /// The solver library to load; empty: the liblunarsite_kkt this program is linked with.
   std::string kkt_library;
   double kkt_rcond_min = 1e-14;     ///< stage pivots less well conditioned fall back to MUMPS
-  double kkt_residual_tol = 1e-10;  ///< relative residual above which a solve is refined, then falls back
-  int kkt_refine_steps = 2;         ///< iterative refinement steps before that fallback
+  double kkt_residual_tol = 1e-12;  ///< normwise backward error above which a solve is refined, then falls back
+  int kkt_refine_steps = 3;         ///< iterative refinement steps before that fallback
   /// MUMPS fill-reducing ordering (Ipopt "mumps_pivot_order": 0 AMD, 2 AMF, 3 SCOTCH,
   /// 4 PORD, 5 METIS, 6 QAMD, 7 automatic). SCOTCH factorises the reach NLP about 30 % faster,
   /// but two identical solves in one process then differ in the last digits (also with

@@ -40,6 +40,7 @@ add_library(lunarsite STATIC
   collocation/hermite_simpson.cpp
   nlp/ipopt_adapter.cpp
   nlp/kkt_layout.cpp
+  nlp/kkt_select.cpp
   collocation/mesh_refinement.cpp
   collocation/ocp_solver.cpp
   simulate.cpp

@@ -105,13 +105,14 @@ class Solver {
       if (!on_mumps_) {
         ldlt_.solve(z.data());
         int steps = 0;
-        while (!accurate(rhs, z) && steps < layout_.refine_steps) {
-          std::vector<double> res = residual(rhs, z);
+        std::vector<double> res = residual(rhs, z);
+        while (!accurate(rhs, z, res) && steps < layout_.refine_steps) {
           ldlt_.solve(res.data());
           for (int i = 0; i < n_; ++i) z[static_cast<std::size_t>(i)] += res[static_cast<std::size_t>(i)];
+          res = residual(rhs, z);
           ++steps, ++t_stats.refinement_steps, ++iparm[6];
         }
-        if (!accurate(rhs, z)) {
+        if (!accurate(rhs, z, res)) {
           // The stage pivots lost accuracy: this factorisation goes to MUMPS.
           ++t_stats.residual_fallbacks;
           note_fallback("residual after refinement");
@@ -164,9 +165,9 @@ class Solver {
     }
     return r;
   }
-  bool accurate(const std::vector<double>& b, const std::vector<double>& z) const {
+  // r = b - A z, as residual() gives it.
+  bool accurate(const std::vector<double>& b, const std::vector<double>& z, const std::vector<double>& r) const {
     double rn = 0, zn = 0, bn = 0;
-    const std::vector<double> r = residual(b, z);
     for (int i = 0; i < n_; ++i) {
       const auto k = static_cast<std::size_t>(i);
       rn = std::max(rn, std::abs(r[k])), zn = std::max(zn, std::abs(z[k])), bn = std::max(bn, std::abs(b[k]));

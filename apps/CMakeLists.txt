@@ -1,6 +1,5 @@
 find_package(CLI11 REQUIRED)
-find_package(nlohmann_json 3 REQUIRED)
-add_executable(site_decider site_decider.cpp)
-target_link_libraries(site_decider PRIVATE lunarsite::lunarsite CLI11::CLI11 nlohmann_json::nlohmann_json)
+add_executable(site_decider site_decider.cpp cli_args.cpp output_files.cpp summary.cpp)
+target_link_libraries(site_decider PRIVATE lunarsite::lunarsite CLI11::CLI11)
 lunarsite_warnings(site_decider)
 install(TARGETS site_decider RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -18,7 +18,7 @@ int main(int argc, char** argv) {
     if (std::string(argv[i]) == "--repeat") repeat = std::atoi(argv[i + 1]);
   const Scenario sc = load_scenario(argv[1]);
   SiteQuery q;
-  q.lander = sc.lander, q.target = sc.target, q.radius = sc.radius.value_or(10.0), q.candidates = sc.candidates;
+  q.contour = Contour::circle(sc.lander, sc.radius.value_or(10.0)), q.target = sc.target, q.candidates = sc.candidates;
   q.obstacles = sc.obstacles;
   q.options.refine_site = false;
   double best = 1e300;

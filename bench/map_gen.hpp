@@ -16,14 +16,13 @@ inline lunarsite::SiteQuery random_query(int n, unsigned seed, bool polygons_onl
   std::uniform_real_distribution<double> U(0, 1);
   const double side = 10.0 * std::sqrt(static_cast<double>(n));
   SiteQuery q;
-  q.lander = {0.5 * side, 0.5 * side};
+  q.contour = Contour::circle({0.5 * side, 0.5 * side}, 0.2 * side);
   q.target = {0.02 * side, 0.97 * side};
-  q.radius = 0.2 * side;
   q.candidates = 120;
   q.options.refine_site = false;
   while (static_cast<int>(q.obstacles.size()) < n) {
     const Vec2 c{side * U(rng), side * U(rng)};
-    if (distance(c, q.target) < 5 || std::abs(distance(c, q.lander) - q.radius) < 3) continue;
+    if (distance(c, q.target) < 5 || std::abs(distance(c, q.contour.center()) - q.contour.radius_at(0)) < 3) continue;
     if (!polygons_only && U(rng) < 0.5) {
       q.obstacles.push_back(Circle{c, 0.5 + 2.0 * U(rng)});
       continue;

@@ -1,5 +1,7 @@
 # The paper's scenario (Section 4): lander at (0, 0) at 20 km, original landing site
-# (-68, 50) km, 120 candidates on the reachable circle (R = 11.01 km, the paper's value).
+# (-68, 50) km, 120 candidates on the reachable circle. No radius is given: site_decider
+# solves the reach in the paper's setting (signed attitude fuel, g = 1.625 m/s^2 also in
+# the mass flow), which gives 11.014 km, the paper's 11.01 km.
 #
 # RECONSTRUCTION: the paper's obstacle map (its Fig. 2) is not in its text. The craters
 # and rocks below are our own map, drawn so that, as in the paper, the direct route to
@@ -10,8 +12,10 @@ lander:
   position: [0.0, 0.0]
 target: [-68.0, 50.0]
 reachable:
-  radius: 11.01
   candidates: 120
+vehicle:
+  attitude_fuel: signed
+  g: 1.625
 obstacles:
   # a chain of overlapping craters across the direct route
   - circle: {center: [-24.0, 17.0], radius: 11.0}

@@ -28,6 +28,7 @@ lunarsite_warnings(lunarsite_pardiso)
 add_library(lunarsite STATIC
   version.cpp
   path.cpp
+  contour.cpp
   decision.cpp
   geometry/types.cpp
   geometry/predicates.cpp
@@ -45,6 +46,7 @@ add_library(lunarsite STATIC
   collocation/ocp_solver.cpp
   simulate.cpp
   reach.cpp
+  plan.cpp
   scenario.cpp
   report/json.cpp
   report/figures.cpp

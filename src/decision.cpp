@@ -9,14 +9,65 @@
 #include "graph/visibility_graph.hpp"
 #include "lunarsite/errors.hpp"
 #include "lunarsite/geometry/tolerance.hpp"
+#include "lunarsite/units.hpp"
 
 namespace lunarsite {
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 using Clock = std::chrono::steady_clock;
+using graph::PointRole;
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 bool finite(Vec2 v) { return std::isfinite(v.x) && std::isfinite(v.y); }
+
+void poll(const PlannerOptions& o) {
+  if (o.cancel && o.cancel()) throw Cancelled();
+}
+
+void check_coordinate(Vec2 p, const char* field) {
+  if (!finite(p)) throw InvalidParameter(field, "must be finite");
+  if (std::max(std::abs(p.x), std::abs(p.y)) > Tolerance::kMaxCoordinateKm)
+    throw InvalidParameter(field, "lies beyond the documented bound of 1e9 km from the map's origin");
+}
+
+void check_obstacles(const std::vector<Obstacle>& obstacles) {
+  validate_obstacles(obstacles);
+  for (std::size_t i = 0; i < obstacles.size(); ++i) {
+    const double m = Tolerance::kMaxCoordinateKm;
+    bool ok = true;
+    if (const auto* c = std::get_if<Circle>(&obstacles[i])) {
+      ok = std::abs(c->center.x) + c->radius <= m && std::abs(c->center.y) + c->radius <= m;
+    } else {
+      for (Vec2 v : std::get<Polygon>(obstacles[i]).vertices) ok = ok && std::max(std::abs(v.x), std::abs(v.y)) <= m;
+    }
+    if (!ok) throw InvalidObstacle(i, "lies beyond the documented bound of 1e9 km from the map's origin");
+  }
+}
+
+// The query in a frame centred on `origin`: the tolerance then follows the map's size, not its
+// offset, and the answer does not depend on where the map's origin is.
+struct LocalFrame {
+  Vec2 origin;
+  Vec2 in(Vec2 p) const { return p - origin; }
+  Vec2 out(Vec2 p) const { return p + origin; }
+  Obstacle in(const Obstacle& o) const {
+    if (const auto* c = std::get_if<Circle>(&o)) return Circle{in(c->center), c->radius};
+    Polygon p = std::get<Polygon>(o);
+    for (Vec2& v : p.vertices) v = in(v);
+    return p;
+  }
+  PathPrimitive out(const PathPrimitive& p) const {
+    if (const auto* s = std::get_if<PathSegment>(&p)) return PathSegment{out(s->from), out(s->to)};
+    PathArc a = std::get<PathArc>(p);
+    a.center = out(a.center);
+    return a;
+  }
+  Path out(const Path& p) const {
+    Path r;
+    r.length = p.length;
+    for (const auto& q : p.pieces) r.pieces.push_back(out(q));
+    return r;
+  }
+};
 
 Path reversed_path(const Path& p) {
   Path r;
@@ -25,17 +76,156 @@ Path reversed_path(const Path& p) {
   return r;
 }
 
-double map_extent(const SiteQuery& q) {
-  double e = std::max({std::abs(q.lander.x), std::abs(q.lander.y), std::abs(q.target.x), std::abs(q.target.y)});
-  e = std::max(e, std::max(std::abs(q.lander.x), std::abs(q.lander.y)) + q.radius);
-  for (const Obstacle& o : q.obstacles) {
+double local_extent(const std::vector<Obstacle>& obstacles, std::initializer_list<Vec2> points, double reach,
+                    double clearance) {
+  double e = reach;
+  for (Vec2 p : points) e = std::max({e, std::abs(p.x), std::abs(p.y)});
+  for (const Obstacle& o : obstacles) {
     if (const auto* c = std::get_if<Circle>(&o)) {
       e = std::max(e, std::max(std::abs(c->center.x), std::abs(c->center.y)) + c->radius);
     } else {
       for (const Vec2& v : std::get<Polygon>(o).vertices) e = std::max({e, std::abs(v.x), std::abs(v.y)});
     }
   }
-  return e + q.options.clearance;
+  return e + clearance;
+}
+
+std::vector<Obstacle> to_local(const LocalFrame& f, const std::vector<Obstacle>& obstacles) {
+  std::vector<Obstacle> out;
+  out.reserve(obstacles.size());
+  for (const Obstacle& o : obstacles) out.push_back(f.in(o));
+  return out;
+}
+
+graph::BuildLimits limits_of(const PlannerOptions& o) {
+  return graph::BuildLimits{o.max_graph_nodes, o.max_graph_edges, o.threads, o.cancel ? &o.cancel : nullptr};
+}
+
+void validate(const SiteQuery& q) {
+  if (!q.contour.valid()) throw InvalidParameter("contour", "must be a circle or polar contour with finite radii > 0 km");
+  check_coordinate(q.contour.center(), "contour.center");
+  if (q.contour.max_radius() > Tolerance::kMaxCoordinateKm)
+    throw InvalidParameter("contour", "radius beyond the documented bound of 1e9 km");
+  check_coordinate(q.target, "target");
+  if (q.candidates < 1 || q.candidates > kMaxCandidates)
+    throw InvalidParameter("candidates", "must be between 1 and " + std::to_string(kMaxCandidates));
+  if (!std::isfinite(q.options.clearance) || q.options.clearance < 0.0)
+    throw InvalidParameter("options.clearance", "must be a finite number >= 0");
+  check_obstacles(q.obstacles);
+}
+
+// Step 1, placement: candidate k at bearing 2 pi k / K on the contour; free unless inside or on
+// an (inflated) obstacle. Free candidates become sink points of the graph.
+struct Placement {
+  std::vector<Vec2> points;  // 0: target, 1: escape point, then the free candidates
+  std::vector<PointRole> roles;
+  std::vector<std::uint32_t> node;  // by candidate index; 0 when on an obstacle
+  bool any_free = false;
+};
+
+Placement place_candidates(const SiteQuery& q, const Contour& local, Vec2 target, const geom::ObstacleSet& obs,
+                           geom::QueryScratch& s, std::vector<Candidate>& out) {
+  Placement pl;
+  const geom::Box& b = obs.bounds();
+  const double span = std::max({b.x1 - b.x0, b.y1 - b.y0, 1.0});
+  pl.points = {target, Vec2{std::max(b.x1, target.x) + span, std::max(b.y1, target.y) + span}};
+  pl.roles = {PointRole::kHub, PointRole::kSink};
+  pl.node.assign(static_cast<std::size_t>(q.candidates), 0);
+  out.reserve(static_cast<std::size_t>(q.candidates));
+  for (int k = 0; k < q.candidates; ++k) {
+    if (k % 4096 == 0) poll(q.options);
+    Candidate c;
+    c.index = k;
+    const double a = candidate_bearing(k, q.candidates);
+    c.bearing_deg = units::rad_to_deg(a);
+    c.position = local.point_at(a);
+    c.path_length = kInf;
+    if (const auto hit = obs.inside_or_on(c.position, s)) {
+      c.status = CandidateStatus::kInsideObstacle;
+      c.obstacle = obs.piece(*hit).source;
+    } else {
+      c.status = CandidateStatus::kUnreachable;  // until the search finds a path
+      pl.any_free = true;
+      pl.node[static_cast<std::size_t>(k)] = static_cast<std::uint32_t>(pl.points.size());
+      pl.points.push_back(c.position);
+      pl.roles.push_back(PointRole::kSink);
+    }
+    out.push_back(c);
+  }
+  return pl;
+}
+
+// Step 2, search: path lengths from the target; the best is the shortest, ties (within
+// Tolerance::kTieRelative) to the lowest index.
+void search(const ShortestPaths& sp, const Placement& pl, SiteDecision& out) {
+  double best_len = kInf;
+  for (Candidate& c : out.candidates) {
+    if (c.status == CandidateStatus::kInsideObstacle) continue;
+    const double d = sp.distance[pl.node[static_cast<std::size_t>(c.index)]];
+    if (!std::isfinite(d)) continue;
+    c.status = CandidateStatus::kReachable;
+    c.path_length = d;
+    if (Tolerance::shorter(d, best_len)) best_len = d, out.best = c.index;
+  }
+}
+
+// Step 3, refinement: minimise L(bearing) along the contour on [b_k - step, b_k + step]: a
+// dense scan, then golden-section search around the best sample. L is continuous; the
+// result is never worse than candidate k.
+RefinedSite refine(const SiteQuery& q, const Contour& local, const geom::ObstacleSet& obs,
+                   const graph::VisibilityGraph& g, const ShortestPaths& sp, const Placement& pl, int best,
+                   double best_len, geom::QueryScratch& s) {
+  const double step = units::kTwoPi / q.candidates;
+  const double a_k = candidate_bearing(best, q.candidates);
+  auto L = [&](double a) {
+    poll(q.options);
+    const Vec2 p = local.point_at(a);
+    if (obs.inside_or_on(p, s)) return kInf;
+    return g.distance_to_point(sp, p, nullptr, s);
+  };
+  const int n_scan = 40;
+  double best_a = a_k, best_v = best_len;
+  for (int i = 0; i <= n_scan; ++i) {
+    const double a = a_k - step + 2.0 * step * i / n_scan;
+    const double v = L(a);
+    if (Tolerance::shorter(v, best_v)) best_v = v, best_a = a;
+  }
+  double lo = best_a - 2.0 * step / n_scan, hi = best_a + 2.0 * step / n_scan;
+  const double gr = 0.5 * (std::sqrt(5.0) - 1.0);
+  double x1 = hi - gr * (hi - lo), x2 = lo + gr * (hi - lo), f1 = L(x1), f2 = L(x2);
+  for (int it = 0; it < 200 && (hi - lo) > 1e-13; ++it) {
+    if (f1 <= f2) {
+      hi = x2, x2 = x1, f2 = f1, x1 = hi - gr * (hi - lo), f1 = L(x1);
+    } else {
+      lo = x1, x1 = x2, f1 = f2, x2 = lo + gr * (hi - lo), f2 = L(x2);
+    }
+  }
+  for (const auto& [a, v] : {std::pair{x1, f1}, std::pair{x2, f2}})
+    if (Tolerance::shorter(v, best_v)) best_v = v, best_a = a;
+  RefinedSite r;
+  r.bearing_deg = units::rad_to_deg(best_a);
+  r.position = local.point_at(best_a);
+  Path p;
+  if (best_a == a_k) {
+    p = g.path_to(sp, pl.node[static_cast<std::size_t>(best)]);
+  } else {
+    g.distance_to_point(sp, r.position, &p, s);
+  }
+  r.path = reversed_path(p);
+  r.path_length = p.length;
+  return r;
+}
+
+// Results back in the caller's frame.
+void to_world(const LocalFrame& f, SiteDecision& out) {
+  for (Candidate& c : out.candidates) c.position = f.out(c.position);
+  out.best_path = f.out(out.best_path);
+  if (out.refined) out.refined->position = f.out(out.refined->position), out.refined->path = f.out(out.refined->path);
+  for (PathPrimitive& e : out.graph_edges) e = f.out(e);
+}
+
+Contour local_contour(const Contour& c, const LocalFrame& f) {
+  return c.is_circle() ? Contour::circle(f.in(c.center()), c.samples()[0]) : Contour::polar(f.in(c.center()), c.samples());
 }
 }  // namespace
 
@@ -50,165 +240,91 @@ const char* to_string(SiteOutcome o) {
   return "unknown";
 }
 
-Vec2 candidate_position(Vec2 lander, double radius, int k, int count) {
-  const double a = 2.0 * kPi * static_cast<double>(k) / static_cast<double>(count);
-  return lander + radius * unit(a);
+double candidate_bearing(int k, int count) {
+  return units::kTwoPi * static_cast<double>(k) / static_cast<double>(count);
 }
 
 std::optional<Path> shortest_path(const std::vector<Obstacle>& obstacles, Vec2 from, Vec2 to,
                                   const PlannerOptions& options) {
-  if (!finite(from)) throw InvalidParameter("from", "must be finite");
-  if (!finite(to)) throw InvalidParameter("to", "must be finite");
+  check_coordinate(from, "from");
+  check_coordinate(to, "to");
   if (!std::isfinite(options.clearance) || options.clearance < 0.0)
-    throw InvalidParameter("clearance", "must be a finite number >= 0");
-  validate_obstacles(obstacles);
-  SiteQuery q;
-  q.lander = from, q.target = to, q.radius = 0.0, q.obstacles = obstacles, q.options = options;
-  const geom::ObstacleSet obs(obstacles, options.clearance, Tolerance::for_extent(map_extent(q)));
+    throw InvalidParameter("options.clearance", "must be a finite number >= 0");
+  check_obstacles(obstacles);
+  const LocalFrame f{from};
+  const std::vector<Obstacle> local = to_local(f, obstacles);
+  const Vec2 a{0.0, 0.0}, b = f.in(to);
+  const geom::ObstacleSet obs(local, options.clearance, Tolerance::for_extent(local_extent(local, {a, b}, 0.0, options.clearance)));
   geom::QueryScratch s = obs.make_scratch();
-  if (obs.strictly_inside(from, s) || obs.strictly_inside(to, s)) return std::nullopt;
-  const graph::VisibilityGraph g(obs, {to, from}, {1, 1},
-                                 graph::BuildLimits{options.max_graph_nodes, options.max_graph_edges, options.threads});
+  if (obs.strictly_inside(a, s) || obs.strictly_inside(b, s)) return std::nullopt;
+  const graph::VisibilityGraph g(obs, {b, a}, {PointRole::kHub, PointRole::kSink}, limits_of(options));
+  poll(options);
   const ShortestPaths sp = dijkstra(g.csr(), 0);
   if (!std::isfinite(sp.distance[1])) return std::nullopt;
-  return reversed_path(g.path_to(sp, 1));
+  return f.out(reversed_path(g.path_to(sp, 1)));
 }
 
 SiteDecision decide_site(const SiteQuery& q) {
-  if (!finite(q.lander)) throw InvalidParameter("lander.position", "must be finite");
-  if (!finite(q.target)) throw InvalidParameter("target", "must be finite");
-  if (!std::isfinite(q.radius) || q.radius <= 0.0) throw InvalidParameter("reachable.radius", "must be a finite number > 0");
-  if (q.candidates < 1 || q.candidates > 1'000'000)
-    throw InvalidParameter("reachable.candidates", "must be between 1 and 1000000");
-  if (!std::isfinite(q.options.clearance) || q.options.clearance < 0.0)
-    throw InvalidParameter("clearance", "must be a finite number >= 0");
-  validate_obstacles(q.obstacles);
-
+  validate(q);
   SiteDecision out;
   auto t0 = Clock::now();
-  const Tolerance tol = Tolerance::for_extent(map_extent(q));
-  const geom::ObstacleSet obs(q.obstacles, q.options.clearance, tol);
+  const LocalFrame f{q.contour.center()};
+  const std::vector<Obstacle> local_obstacles = to_local(f, q.obstacles);
+  const Contour contour = local_contour(q.contour, f);
+  const Vec2 target = f.in(q.target);
+  const Tolerance tol =
+      Tolerance::for_extent(local_extent(local_obstacles, {target}, contour.max_radius(), q.options.clearance));
+  const geom::ObstacleSet obs(local_obstacles, q.options.clearance, tol);
   geom::QueryScratch s = obs.make_scratch();
   out.stats.obstacle_pieces = obs.size();
   out.stats.tolerance_km = tol.abs;
 
-  // Candidates: free unless inside or on an (inflated) obstacle.
-  std::vector<Vec2> points{q.target};
-  const geom::Box& b = obs.bounds();
-  const double span = std::max({b.x1 - b.x0, b.y1 - b.y0, 1.0});
-  points.push_back(Vec2{std::max(b.x1, q.target.x) + span, std::max(b.y1, q.target.y) + span});  // escape point
-  std::vector<char> free{1, 1};
-  std::vector<std::uint32_t> cand_node(static_cast<std::size_t>(q.candidates), 0);
-  bool any_feasible = false;
-  for (int k = 0; k < q.candidates; ++k) {
-    Candidate c;
-    c.index = k;
-    c.bearing_deg = 360.0 * k / q.candidates;
-    c.position = candidate_position(q.lander, q.radius, k, q.candidates);
-    c.path_length = kInf;
-    if (const auto hit = obs.inside_or_on(c.position, s)) {
-      c.status = CandidateStatus::kInsideObstacle;
-      c.obstacle = obs.piece(*hit).source;
-    } else {
-      c.status = CandidateStatus::kUnreachable;  // until the search finds a path
-      any_feasible = true;
-      cand_node[static_cast<std::size_t>(k)] = static_cast<std::uint32_t>(points.size());
-      points.push_back(c.position);
-      free.push_back(1);
-    }
-    out.candidates.push_back(c);
-  }
-  if (const auto hit = obs.strictly_inside(q.target, s)) {
+  const Placement pl = place_candidates(q, contour, target, obs, s, out.candidates);
+  if (const auto hit = obs.strictly_inside(target, s)) {
     out.outcome = SiteOutcome::kTargetInsideObstacle;
     out.target_obstacle = obs.piece(*hit).source;
     out.reason = "the target lies inside obstacle #" + std::to_string(*out.target_obstacle);
-    free[0] = 0;
-  }
-  out.stats.prepare_seconds = since(t0);
-  if (out.outcome == SiteOutcome::kTargetInsideObstacle) return out;
-  if (!any_feasible) {
+  } else if (!pl.any_free) {
     out.outcome = SiteOutcome::kNoFeasibleCandidate;
     out.reason = "every candidate lies on an obstacle";
+  }
+  out.stats.prepare_seconds = since(t0);
+  if (out.outcome != SiteOutcome::kChosen) {
+    to_world(f, out);
     return out;
   }
 
   t0 = Clock::now();
-  const graph::VisibilityGraph g(obs, points, free,
-                                 graph::BuildLimits{q.options.max_graph_nodes, q.options.max_graph_edges, q.options.threads});
+  const graph::VisibilityGraph g(obs, pl.points, pl.roles, limits_of(q.options));
   out.stats.build_seconds = since(t0);
   out.stats.graph_nodes = g.nodes().size();
   out.stats.graph_edges = g.edge_count();
   out.stats.segment_tests = g.segment_tests();
   if (q.options.export_graph) out.graph_edges = g.edge_geometry(1);  // without the escape point
 
+  poll(q.options);
   t0 = Clock::now();
   const ShortestPaths sp = dijkstra(g.csr(), 0);
-  double best_len = kInf;
-  for (Candidate& c : out.candidates) {
-    if (c.status == CandidateStatus::kInsideObstacle) continue;
-    const double d = sp.distance[cand_node[static_cast<std::size_t>(c.index)]];
-    if (!std::isfinite(d)) continue;
-    c.status = CandidateStatus::kReachable;
-    c.path_length = d;
-    if (d < best_len) best_len = d, out.best = c.index;
-  }
+  search(sp, pl, out);
   out.stats.search_seconds = since(t0);
   if (!out.best) {
     const bool enclosed = !std::isfinite(sp.distance[1]);
     out.outcome = enclosed ? SiteOutcome::kTargetEnclosed : SiteOutcome::kNoReachableCandidate;
     out.reason = enclosed ? "obstacles enclose the target: no path leaves it"
                           : "no free candidate connects to the target";
+    to_world(f, out);
     return out;
   }
   out.outcome = SiteOutcome::kChosen;
   out.reason = "shortest rover path among reachable candidates";
-  out.best_path = reversed_path(g.path_to(sp, cand_node[static_cast<std::size_t>(*out.best)]));
-
+  const double best_len = out.candidates[static_cast<std::size_t>(*out.best)].path_length;
+  out.best_path = reversed_path(g.path_to(sp, pl.node[static_cast<std::size_t>(*out.best)]));
   if (q.options.refine_site) {
-    // Minimise L(bearing) on [b_k - step, b_k + step]: a dense scan, then golden-section
-    // search around the best sample. L is continuous; the result is never worse than b_k.
     t0 = Clock::now();
-    const double step = 2.0 * kPi / q.candidates;
-    const double a_k = step * (*out.best);
-    auto L = [&](double a) {
-      const Vec2 p = q.lander + q.radius * unit(a);
-      if (obs.inside_or_on(p, s)) return kInf;
-      return g.distance_to_point(sp, p, nullptr, s);
-    };
-    const int n_scan = 40;
-    double best_a = a_k, best_v = best_len;
-    std::vector<double> vals(n_scan + 1);
-    for (int i = 0; i <= n_scan; ++i) {
-      const double a = a_k - step + 2.0 * step * i / n_scan;
-      vals[static_cast<std::size_t>(i)] = L(a);
-      if (vals[static_cast<std::size_t>(i)] < best_v) best_v = vals[static_cast<std::size_t>(i)], best_a = a;
-    }
-    double lo = best_a - 2.0 * step / n_scan, hi = best_a + 2.0 * step / n_scan;
-    const double gr = 0.5 * (std::sqrt(5.0) - 1.0);
-    double x1 = hi - gr * (hi - lo), x2 = lo + gr * (hi - lo), f1 = L(x1), f2 = L(x2);
-    for (int it = 0; it < 200 && (hi - lo) > 1e-13; ++it) {
-      if (f1 <= f2) {
-        hi = x2, x2 = x1, f2 = f1, x1 = hi - gr * (hi - lo), f1 = L(x1);
-      } else {
-        lo = x1, x1 = x2, f1 = f2, x2 = lo + gr * (hi - lo), f2 = L(x2);
-      }
-    }
-    for (const auto& [a, v] : {std::pair{x1, f1}, std::pair{x2, f2}})
-      if (v < best_v) best_v = v, best_a = a;
-    RefinedSite r;
-    r.bearing_deg = best_a * 180.0 / kPi;
-    r.position = q.lander + q.radius * unit(best_a);
-    Path p;
-    if (best_a == a_k) {
-      p = g.path_to(sp, cand_node[static_cast<std::size_t>(*out.best)]);
-    } else {
-      g.distance_to_point(sp, r.position, &p, s);
-    }
-    r.path = reversed_path(p);
-    r.path_length = p.length;
-    out.refined = std::move(r);
+    out.refined = refine(q, contour, obs, g, sp, pl, *out.best, best_len, s);
     out.stats.refine_seconds = since(t0);
   }
+  to_world(f, out);
   return out;
 }
 

@@ -79,6 +79,7 @@ ReachStatus map_status(NlpStatus s) {
     case NlpStatus::kInfeasible: return ReachStatus::kCannotLand;
     case NlpStatus::kIterationLimit: return ReachStatus::kIterationLimit;
     case NlpStatus::kTimeLimit: return ReachStatus::kTimeLimit;
+    case NlpStatus::kCancelled: return ReachStatus::kCancelled;
     case NlpStatus::kFailed: return ReachStatus::kSolverFailure;
   }
   return ReachStatus::kSolverFailure;
@@ -114,6 +115,7 @@ const char* to_string(ReachStatus s) {
     case ReachStatus::kCannotLand: return "cannot_land";
     case ReachStatus::kIterationLimit: return "iteration_limit";
     case ReachStatus::kTimeLimit: return "time_limit";
+    case ReachStatus::kCancelled: return "cancelled";
     case ReachStatus::kSolverFailure: return "solver_failure";
   }
   return "unknown";
@@ -171,11 +173,12 @@ ReachResult solve_reach_impl(const VehicleParams& p, const ReachOptions& o, cons
           break;
         case ReachStatus::kIterationLimit: r.reason = "Ipopt iteration budget exhausted"; break;
         case ReachStatus::kTimeLimit: r.reason = "time budget exhausted"; break;
+        case ReachStatus::kCancelled: r.reason = "cancelled by the caller"; break;
         default: r.reason = "Ipopt failed: " + sr.solver_message; break;
       }
       break;
   }
-  if (sr.has_solution()) {
+  if (sr.has_solution() && r.status != ReachStatus::kCancelled) {
     const CollocatedTrajectory& tr = sr.trajectory;
     r.trajectory = tr;
     r.duals = sr.duals;

@@ -1,15 +1,22 @@
 #include "lunarsite/scenario.hpp"
 
+#include "lunarsite/decision.hpp"
+#include "lunarsite/units.hpp"
+
 #include <yaml-cpp/yaml.h>
 
+#include <cerrno>
 #include <cmath>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 
 namespace lunarsite {
 namespace {
-constexpr double kDeg = 0.017453292519943295;
+using units::kDeg;
 
 class Parser {
  public:
@@ -22,8 +29,13 @@ class Parser {
   }
 
   void only_keys(const YAML::Node& map, const std::string& where, const std::set<std::string>& allowed) const {
+    std::map<std::string, int> seen;  // key -> line of its first occurrence
     for (const auto& kv : map) {
       const std::string k = kv.first.as<std::string>();
+      const std::string path = where.empty() ? k : where + "." + k;
+      if (const auto it = seen.find(k); it != seen.end())
+        fail(kv.first, path, "duplicate key (first given on line " + std::to_string(it->second) + ")");
+      seen.emplace(k, kv.first.Mark().line + 1);
       if (!allowed.count(k)) {
         std::string list;
         for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
@@ -41,6 +53,7 @@ class Parser {
     if (!n.IsScalar()) fail(n, key, "must be a number");
     double v = 0;
     const std::string s = n.Scalar();
+    if (n.Tag() == "!") fail(n, key, "must be a number, got the quoted string \"" + s + "\"");
     if (s == ".nan" || s == ".NaN" || s == ".NAN") fail(n, key, "must be a finite number, got " + s);
     if (s == ".inf" || s == "-.inf" || s == "+.inf" || s == ".Inf" || s == "-.Inf")
       fail(n, key, "must be a finite number, got " + s);
@@ -91,8 +104,8 @@ class Parser {
     }
     if (!reach["candidates"]) fail(reach, "reachable.candidates", "required key is missing");
     sc.candidates = integer(reach["candidates"], "reachable.candidates");
-    if (sc.candidates < 1 || sc.candidates > 100000)
-      fail(reach["candidates"], "reachable.candidates", "must be between 1 and 100000");
+    if (sc.candidates < 1 || sc.candidates > kMaxCandidates)
+      fail(reach["candidates"], "reachable.candidates", "must be between 1 and " + std::to_string(kMaxCandidates));
     if (const YAML::Node obs = root["obstacles"]; obs && !obs.IsNull()) {
       if (!obs.IsSequence()) fail(obs, "obstacles", "must be a list");
       for (std::size_t i = 0; i < obs.size(); ++i) sc.obstacles.push_back(obstacle(obs[i], i));
@@ -200,7 +213,13 @@ class Parser {
 Scenario parse_scenario(const std::string& text, const std::string& name) {
   YAML::Node root;
   try {
-    root = YAML::Load(text);
+    const std::vector<YAML::Node> docs = YAML::LoadAll(text);
+    if (docs.size() > 1) {
+      const YAML::Mark m = docs[1].Mark();
+      throw ScenarioError(name, m.line >= 0 ? m.line + 1 : 1, m.column >= 0 ? m.column + 1 : 1, "",
+                          "a second YAML document: a scenario file holds exactly one");
+    }
+    if (!docs.empty()) root = docs[0];
   } catch (const YAML::Exception& e) {
     throw ScenarioError(name, e.mark.line + 1, e.mark.column + 1, "", "YAML syntax error: " + e.msg);
   }
@@ -212,10 +231,18 @@ Scenario parse_scenario(const std::string& text, const std::string& name) {
 }
 
 Scenario load_scenario(const std::string& path) {
+  errno = 0;
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw ScenarioError(path, 0, 0, "", "cannot open the file for reading");
+  if (!in) {
+    const int err = errno;
+    throw ScenarioError(path, 0, 0, "", std::string("cannot open the file for reading: ") +
+                                            (err ? std::strerror(err) : "unknown error"));
+  }
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw ScenarioError(path, 0, 0, "", "cannot read: " + std::string(std::strerror(EISDIR)));
   std::ostringstream ss;
   ss << in.rdbuf();
+  if (in.bad()) throw ScenarioError(path, 0, 0, "", "cannot read the file: " + std::string(std::strerror(errno ? errno : EIO)));
   return parse_scenario(ss.str(), path);
 }
 

@@ -18,9 +18,8 @@ double len(const std::vector<Obstacle>& obs, Vec2 a, Vec2 b) {
 }
 SiteQuery basic() {
   SiteQuery q;
-  q.lander = {20, 0};
+  q.contour = Contour::circle({20, 0}, 5);
   q.target = {0, 0};
-  q.radius = 5;
   q.candidates = 12;
   return q;
 }
@@ -91,7 +90,8 @@ TEST(Adversarial, NonFiniteInputIsRefusedWithTypedErrors) {
   EXPECT_THROW(shortest_path({Circle{{0, 0}, inf}}, {0, 5}, {1, 5}), InvalidObstacle);
   EXPECT_THROW(shortest_path({}, {nan, 0}, {1, 1}), InvalidParameter);
   SiteQuery q = basic();
-  q.radius = nan;
+  EXPECT_THROW(q.contour = Contour::circle({20, 0}, nan), InvalidParameter);
+  q.contour = Contour{};
   EXPECT_THROW(decide_site(q), InvalidParameter);
   q = basic();
   q.target = {inf, 0};

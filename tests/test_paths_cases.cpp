@@ -15,9 +15,8 @@ Polygon square(double x0, double y0, double x1, double y1) { return Polygon{{{x0
 // Lander at (20, 0), target at the origin, reachable radius 5 km: candidates between 15 and 25 km away.
 SiteQuery lander_at_20km(int candidates) {
   SiteQuery q;
-  q.lander = {20, 0};
+  q.contour = Contour::circle({20, 0}, 5);
   q.target = {0, 0};
-  q.radius = 5;
   q.candidates = candidates;
   return q;
 }
@@ -209,9 +208,8 @@ TEST(Decision, CandidateOnABoundaryIsInfeasible) {
 
 TEST(Decision, TiesGoToTheLowerIndex) {
   SiteQuery q;
-  q.lander = {0, 0};
+  q.contour = Contour::circle({0, 0}, 5);
   q.target = {0, 0};  // target at the centre: every candidate is at the same distance
-  q.radius = 5;
   q.candidates = 12;
   q.options.refine_site = false;
   const SiteDecision d = decide_site(q);
@@ -222,9 +220,8 @@ TEST(Decision, TiesGoToTheLowerIndex) {
 TEST(Decision, RefinedSiteIsTheExactMinimizerOnTheContour) {
   // No obstacles: the nearest contour point to the target is on the lander-target line.
   SiteQuery q;
-  q.lander = {0, 0};
+  q.contour = Contour::circle({0, 0}, 11);
   q.target = {-68, 50};
-  q.radius = 11;
   q.candidates = 120;
   const SiteDecision d = decide_site(q);
   ASSERT_EQ(d.outcome, SiteOutcome::kChosen);

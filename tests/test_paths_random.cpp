@@ -60,8 +60,8 @@ Scene random_scene(std::mt19937_64& rng) {
   Scene s;
   s.q.obstacles = random_map(rng, 2 + static_cast<int>(U(rng) * 7));
   s.q.target = {-2 + 14 * U(rng), -2 + 14 * U(rng)};
-  s.q.lander = {-2 + 14 * U(rng), -2 + 14 * U(rng)};
-  s.q.radius = 1 + 4 * U(rng);
+  const Vec2 lander{-2 + 14 * U(rng), -2 + 14 * U(rng)};
+  s.q.contour = Contour::circle(lander, 1 + 4 * U(rng));
   s.q.candidates = 6;
   s.q.options.refine_site = false;
   return s;
@@ -116,8 +116,7 @@ TEST(PathsRandom, LengthsInvariantUnderRigidMotionScalingAndReversal) {
     };
     SiteQuery q2 = sc.q;
     q2.target = tf(sc.q.target);
-    q2.lander = tf(sc.q.lander);
-    q2.radius = sc.q.radius * sc_f;
+    q2.contour = Contour::circle(tf(sc.q.contour.center()), sc.q.contour.radius_at(0) * sc_f);
     for (auto& o : q2.obstacles) {
       if (auto* c = std::get_if<Circle>(&o)) {
         c->center = tf(c->center), c->radius *= sc_f;

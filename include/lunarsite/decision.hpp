@@ -1,17 +1,24 @@
 #pragma once
 /// @file decision.hpp
 /// Landing-site choice (the paper's Sections 2-3, corrected): candidates on the
-/// reachable circle, a single-source shortest-path search from the original site,
-/// and the candidate with the shortest rover path.
+/// reachable contour, a single-source shortest-path search from the original site,
+/// and the candidate with the shortest rover path (ties go to the lowest index).
 #include <cstddef>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "lunarsite/contour.hpp"
 #include "lunarsite/geometry/types.hpp"
 #include "lunarsite/path.hpp"
 
 namespace lunarsite {
+
+/// The most candidates a query may ask for: the scenario check, the CLI and the library
+/// all use this one limit. Candidates are sinks of the graph (no candidate-to-candidate
+/// edges), so the graph grows linearly with their number.
+inline constexpr int kMaxCandidates = 100000;
 
 struct PlannerOptions {
   /// Rover clearance c (km): obstacles are inflated by c (circles r + c; polygons by
@@ -27,13 +34,15 @@ struct PlannerOptions {
   unsigned threads = 1;
   /// Return the visibility graph's edges (segments and arcs) in SiteDecision::graph_edges.
   bool export_graph = false;
+  /// Polled in the graph build, the search and the refinement (at least every few ms of
+  /// work); when it returns true the call throws Cancelled.
+  std::function<bool()> cancel;
 };
 
 struct SiteQuery {
-  Vec2 lander;                     ///< surface point below the lander, km
+  Contour contour;                 ///< the reachable boundary; its centre is the lander's ground point
   Vec2 target;                     ///< original landing site, km
-  double radius = 0.0;             ///< reachable radius, km (> 0)
-  int candidates = 120;            ///< candidate k is at bearing 360 k / candidates degrees
+  int candidates = 120;            ///< candidate k is at bearing 2 pi k / candidates, 1..kMaxCandidates
   std::vector<Obstacle> obstacles;
   PlannerOptions options;
 };
@@ -93,8 +102,8 @@ struct SiteDecision {
   std::vector<PathPrimitive> graph_edges;  ///< when options.export_graph
 };
 
-/// Candidate k of K on the circle of radius R about `lander`.
-Vec2 candidate_position(Vec2 lander, double radius, int k, int count);
+/// Bearing of candidate k of `count`, rad: 2 pi k / count.
+double candidate_bearing(int k, int count);
 
 /// The shortest obstacle-free path from `from` to `to` (km), or nullopt when none exists
 /// (an end strictly inside an obstacle, or the two ends in different free regions).
@@ -102,8 +111,10 @@ Vec2 candidate_position(Vec2 lander, double radius, int k, int count);
 std::optional<Path> shortest_path(const std::vector<Obstacle>& obstacles, Vec2 from, Vec2 to,
                                   const PlannerOptions& options = {});
 
-/// Decides the site. Throws InvalidObstacle / InvalidParameter for malformed input and
-/// LimitExceeded when the graph would exceed the size guard; every other outcome is a value.
+/// Decides the site. Throws InvalidObstacle / InvalidParameter for malformed input (fields
+/// named as in SiteQuery: "contour", "target", "candidates", "options.clearance"),
+/// LimitExceeded when the graph would exceed the size guard and Cancelled when
+/// options.cancel asks; every other outcome is a value.
 SiteDecision decide_site(const SiteQuery& query);
 
 }  // namespace lunarsite

@@ -44,4 +44,10 @@ class LimitExceeded : public Error {
   using Error::Error;
 };
 
+/// The caller's cancellation callback asked to stop (PlannerOptions::cancel).
+class Cancelled : public Error {
+ public:
+  Cancelled() : Error("cancelled by the caller") {}
+};
+
 }  // namespace lunarsite

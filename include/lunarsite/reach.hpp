@@ -36,6 +36,7 @@ enum class ReachStatus {
   kCannotLand,          ///< no soft landing exists (e.g. fuel exhausted before touchdown)
   kIterationLimit,      ///< Ipopt's iteration budget ran out
   kTimeLimit,           ///< the time budget ran out
+  kCancelled,           ///< options.ipopt.cancel asked to stop
   kSolverFailure,       ///< Ipopt failed for another reason (solver_message says which)
 };
 const char* to_string(ReachStatus s);

@@ -1,28 +1,29 @@
 #pragma once
 /// @file report.hpp
-/// Renderings of a decision for people and tools: JSON (schema in docs/output.schema.json),
+/// Renderings of a plan for people and tools: JSON (schema in docs/output.schema.json),
 /// the map figure (SVG, the paper's Fig. 4), the trajectory panels (SVG and CSV, the
 /// paper's Fig. 3) and GeoJSON. Each returns the document as a string; writing files is
 /// the caller's business.
+///
+/// Every outcome renders, not only a chosen site: a plan that found no site, or whose
+/// reach failed, gives the map and the JSON with the status and its reason. A result that
+/// is not a finished plan (a default PlanResult, a cancelled one, a chosen index outside
+/// the candidates, a trajectory output without a solved reach) throws InvalidParameter
+/// naming the field ("result", "result.decision.best", "reach.trajectory").
 #include <string>
 
-#include "lunarsite/decision.hpp"
-#include "lunarsite/reach.hpp"
-#include "lunarsite/scenario.hpp"
+#include "lunarsite/plan.hpp"
 
 namespace lunarsite {
 
-struct DecisionReport {
-  const Scenario* scenario = nullptr;
-  double radius = 0.0;            ///< km, used for the candidates
-  std::string radius_source;      ///< "scenario", "override" or "solved"
-  const SiteDecision* decision = nullptr;
-  const ReachResult* reach = nullptr;  ///< when the trajectory was solved
+struct MapFigureOptions {
+  bool show_graph = false;  ///< draw the visibility graph's edges (needs PlannerOptions::export_graph)
 };
 
-std::string to_json(const DecisionReport& r);
-std::string map_svg(const DecisionReport& r, bool show_graph);
-std::string to_geojson(const DecisionReport& r);
+std::string to_json(const Mission& mission, const PlanResult& result);
+std::string map_svg(const Mission& mission, const PlanResult& result, const MapFigureOptions& options = {});
+/// RFC 7946 GeoJSON in the map's local frame (km): see docs/output.md for loading it in GIS.
+std::string to_geojson(const Mission& mission, const PlanResult& result);
 /// Columns t, x, h, Vx, Vh, m, theta, q, T_D, T_att (SI, angles in degrees), sampled on
 /// the collocation polynomials at every node and midpoint.
 std::string trajectory_csv(const ReachResult& reach);

@@ -1,7 +1,8 @@
 #pragma once
 /// @file scenario.hpp
-/// Scenario files (shared/spec/scenario-format.md, plus the `vehicle:` and `rover:`
-/// sections documented in the README). Every error names the file, line, column and key.
+/// Scenario files (docs/scenario-format.md). Every error names the file, line, column and
+/// key; duplicate keys, a second YAML document and quoted strings where numbers belong are
+/// errors too.
 #include <optional>
 #include <string>
 #include <vector>
@@ -12,11 +13,13 @@
 
 namespace lunarsite {
 
-/// A malformed or invalid scenario. what() is "FILE:LINE:COLUMN: message" (1-based).
+/// A malformed or invalid scenario. what() is "FILE:LINE:COLUMN: message" (1-based), or
+/// "FILE: message" when no position applies (line() == 0, e.g. a file that cannot be read).
 class ScenarioError : public Error {
  public:
   ScenarioError(std::string file, int line, int column, std::string key, const std::string& message)
-      : Error(file + ":" + std::to_string(line) + ":" + std::to_string(column) + ": " + message),
+      : Error(line > 0 ? file + ":" + std::to_string(line) + ":" + std::to_string(column) + ": " + message
+                       : file + ": " + message),
         file_(std::move(file)), line_(line), column_(column), key_(std::move(key)) {}
   const std::string& file() const noexcept { return file_; }
   int line() const noexcept { return line_; }

@@ -35,6 +35,12 @@ OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std:
   double best_err = std::numeric_limits<double>::infinity();
   int stalled = 0;
   for (int round = 0;; ++round) {
+    if (round > 0 && o.ipopt.cancel && o.ipopt.cancel()) {
+      r.outcome = OcpSolveResult::Outcome::kSolverStopped;
+      r.last_status = NlpStatus::kCancelled;
+      r.solver_message = "User_Requested_Stop";
+      return r;
+    }
     HermiteSimpson hs(model, spec, mesh);
     IpoptOptions io = o.ipopt;
     io.max_cpu_time = std::max(1e-3, std::min(io.max_cpu_time, o.time_limit - elapsed()));
@@ -61,7 +67,7 @@ OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std:
     if (!ok) {
       r.history.push_back(it);
       if (o.on_iteration) o.on_iteration(it);
-      if (best.empty()) {
+      if (best.empty() || nr.status == NlpStatus::kCancelled) {
         r.outcome = OcpSolveResult::Outcome::kSolverStopped;
       } else {
         r.outcome = OcpSolveResult::Outcome::kMeshBudget;

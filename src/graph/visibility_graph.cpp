@@ -73,14 +73,15 @@ void VisibilityGraph::check_limits() const {
 }
 
 VisibilityGraph::VisibilityGraph(const geom::ObstacleSet& obs, const std::vector<Vec2>& points,
-                                 const std::vector<char>& point_free, BuildLimits limits)
+                                 const std::vector<PointRole>& roles, BuildLimits limits)
     : obs_(obs), limits_(limits) {
   geom::QueryScratch s = obs.make_scratch();
   const double tol = obs.tolerance().abs;
   rings_.resize(obs.size());
   for (std::size_t i = 0; i < points.size(); ++i) {
     nodes_.push_back(Node{points[i], Node::kPoint, -1, 0, 0.0, 0});
-    if (point_free[i]) pointlike_.push_back(static_cast<std::uint32_t>(i));
+    if (roles[i] == PointRole::kHub) pointlike_.push_back(static_cast<std::uint32_t>(i));
+    if (roles[i] == PointRole::kSink) sinks_.push_back(static_cast<std::uint32_t>(i));
   }
   std::vector<std::size_t> circles;
   for (std::size_t pi = 0; pi < obs.size(); ++pi) {
@@ -109,14 +110,25 @@ VisibilityGraph::VisibilityGraph(const geom::ObstacleSet& obs, const std::vector
   // The three candidate loops below test segments in parallel (each worker with its own
   // scratch), then commit nodes and edges serially in the outer index's order, so the graph
   // is identical for any number of threads.
+  // Found edges are counted as they are found, so the size guard refuses before the edges
+  // are stored; the cancellation callback is polled once per outer item.
   const unsigned nthreads = limits_.threads == 0 ? std::max(1u, std::thread::hardware_concurrency()) : limits_.threads;
+  std::atomic<std::size_t> pending_edges{0};
+  auto reserve_edges = [&](std::size_t k) {
+    if (ef_.size() + (pending_edges += k) > limits_.max_edges)
+      throw LimitExceeded("visibility graph exceeds max_edges = " + std::to_string(limits_.max_edges));
+  };
   auto parallel_for = [&](std::size_t n, auto&& body) {  // body(i, scratch, tests)
     std::atomic<std::size_t> next{0};
     std::atomic<std::size_t> tests{0};
+    pending_edges = 0;
     auto work = [&] {
       geom::QueryScratch sc = obs.make_scratch();
       std::size_t local = 0;
-      for (std::size_t i; (i = next.fetch_add(1)) < n;) body(i, sc, local);
+      for (std::size_t i; (i = next.fetch_add(1)) < n;) {
+        if (limits_.cancel && *limits_.cancel && (*limits_.cancel)()) throw Cancelled();
+        body(i, sc, local);
+      }
       tests += local;
     };
     const unsigned extra = static_cast<unsigned>(std::min<std::size_t>(nthreads, std::max<std::size_t>(n, 1)) - 1);
@@ -139,25 +151,31 @@ VisibilityGraph::VisibilityGraph(const geom::ObstacleSet& obs, const std::vector
     segment_tests_ += tests;
   };
 
-  // Point/vertex pairs: free segments tangent at both ends.
+  // Point/vertex pairs: free segments tangent at both ends. Hubs pair with later hubs (edges
+  // both ways); each sink pairs with every hub (one edge, into the sink).
   {
-    std::vector<std::vector<std::uint32_t>> found(pointlike_.size());
-    parallel_for(pointlike_.size(), [&](std::size_t i, geom::QueryScratch& sc, std::size_t& tests) {
-      const Node& u = nodes_[pointlike_[i]];
+    const std::size_t nh = pointlike_.size(), items = nh + sinks_.size();
+    std::vector<std::vector<std::uint32_t>> found(items);
+    parallel_for(items, [&](std::size_t i, geom::QueryScratch& sc, std::size_t& tests) {
+      const bool sink = i >= nh;
+      const Node& u = nodes_[sink ? sinks_[i - nh] : pointlike_[i]];
       long hint = -1;
-      for (std::size_t j = i + 1; j < pointlike_.size(); ++j) {
+      for (std::size_t j = sink ? 0 : i + 1; j < nh; ++j) {
         const Node& w = nodes_[pointlike_[j]];
         if (!tangent_at_vertex(u, w.p) || !tangent_at_vertex(w, u.p)) continue;
         ++tests;
         if (obs.segment_blocked(u.p, w.p, sc, own_convex(u), own_convex(w), &hint)) continue;
+        reserve_edges(sink ? 1 : 2);
         found[i].push_back(static_cast<std::uint32_t>(j));
       }
     });
-    for (std::size_t i = 0; i < pointlike_.size(); ++i) {
+    for (std::size_t i = 0; i < items; ++i) {
+      const bool sink = i >= nh;
+      const std::uint32_t uid = sink ? sinks_[i - nh] : pointlike_[i];
       for (std::uint32_t j : found[i]) {
-        const double len = distance(nodes_[pointlike_[i]].p, nodes_[pointlike_[j]].p);
-        add_edge(pointlike_[i], pointlike_[j], len, kSeg);
-        add_edge(pointlike_[j], pointlike_[i], len, kSeg);
+        const double len = distance(nodes_[uid].p, nodes_[pointlike_[j]].p);
+        add_edge(pointlike_[j], uid, len, kSeg);
+        if (!sink) add_edge(uid, pointlike_[j], len, kSeg);
       }
       check_limits();
     }
@@ -170,9 +188,11 @@ VisibilityGraph::VisibilityGraph(const geom::ObstacleSet& obs, const std::vector
       double angle;
       bool on_circle;        // u lies on the circle: one tangent point, either sense
     };
-    std::vector<std::vector<Tangent>> found(pointlike_.size());
-    parallel_for(pointlike_.size(), [&](std::size_t i, geom::QueryScratch& sc, std::size_t& tests) {
-      const Node& u = nodes_[pointlike_[i]];
+    const std::size_t nh = pointlike_.size(), items = nh + sinks_.size();
+    auto item_node = [&](std::size_t i) { return i < nh ? pointlike_[i] : sinks_[i - nh]; };
+    std::vector<std::vector<Tangent>> found(items);
+    parallel_for(items, [&](std::size_t i, geom::QueryScratch& sc, std::size_t& tests) {
+      const Node& u = nodes_[item_node(i)];
       long hint = -1;
       for (std::size_t c = 0; c < circles.size(); ++c) {
         const std::size_t ci = circles[c];
@@ -190,12 +210,14 @@ VisibilityGraph::VisibilityGraph(const geom::ObstacleSet& obs, const std::vector
           ++tests;
           if (obs.segment_blocked(u.p, T, sc, static_cast<long>(ci), own_convex(u), &hint)) continue;
           if (obs.strictly_inside(T, sc, static_cast<long>(ci))) continue;
+          reserve_edges(4);
           found[i].push_back(Tangent{static_cast<std::uint32_t>(c), ang, alpha == 0.0});
         }
       }
     });
-    for (std::size_t i = 0; i < pointlike_.size(); ++i) {
-      const std::uint32_t uid = pointlike_[i];
+    for (std::size_t i = 0; i < items; ++i) {
+      const bool sink = i >= nh;
+      const std::uint32_t uid = item_node(i);
       for (const Tangent& tg : found[i]) {
         const std::size_t ci = circles[tg.circle];
         const Circle& C = obs.piece(ci).circle;
@@ -205,11 +227,12 @@ VisibilityGraph::VisibilityGraph(const geom::ObstacleSet& obs, const std::vector
         const double len = distance(up, T);
         const int sense = sgn(cross(T - C.center, T - up));
         if (tg.on_circle || sense == 0) {  // u on the circle: either sense
-          add_edge(uid, t, len, kSeg), add_edge(t + 1, uid, len, kSeg);
-          add_edge(uid, t + 1, len, kSeg), add_edge(t, uid, len, kSeg);
+          add_edge(t + 1, uid, len, kSeg), add_edge(t, uid, len, kSeg);
+          if (!sink) add_edge(uid, t, len, kSeg), add_edge(uid, t + 1, len, kSeg);
         } else {
           const std::uint32_t arrive = sense > 0 ? t : t + 1, leave = sense > 0 ? t + 1 : t;
-          add_edge(uid, arrive, len, kSeg), add_edge(leave, uid, len, kSeg);
+          add_edge(leave, uid, len, kSeg);
+          if (!sink) add_edge(uid, arrive, len, kSeg);
         }
       }
       check_limits();
@@ -254,6 +277,7 @@ VisibilityGraph::VisibilityGraph(const geom::ObstacleSet& obs, const std::vector
           if (obs.segment_blocked(T1, T2, sc, static_cast<long>(ia), static_cast<long>(ib), &hint)) continue;
           if (obs.strictly_inside(T1, sc, static_cast<long>(ia)) || obs.strictly_inside(T2, sc, static_cast<long>(ib)))
             continue;
+          reserve_edges(4);
           found[a].push_back(tans[k]);
         }
       }

@@ -11,6 +11,7 @@
 // No cusps: every circle node exists twice, once per sense of travel (counter-clockwise,
 // clockwise); a segment leaves a circle in the sense it arrived and arcs keep their sense.
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "geometry/obstacle_set.hpp"
@@ -31,15 +32,26 @@ struct Node {
 
 struct BuildLimits {
   std::size_t max_nodes = 4'000'000;
-  std::size_t max_edges = 40'000'000;
+  std::size_t max_edges = 40'000'000;  ///< checked while edges are found, before they are stored
   unsigned threads = 1;  ///< worker threads for the segment tests; 0: one per hardware thread
+  /// Polled once per outer item of each loop, from the worker threads (so it must be
+  /// thread-safe); true throws Cancelled.
+  const std::function<bool()>* cancel = nullptr;
+};
+
+/// What a query point is in the graph.
+enum class PointRole : std::uint8_t {
+  kOff,   ///< no edges (a point inside an obstacle)
+  kHub,   ///< edges both ways, to every visible hub, vertex and tangent (the search's source)
+  kSink,  ///< edges only into it, and none from other points: a shortest path never bends at a
+          ///< free point, so sinks (candidates) need no edges among themselves
 };
 
 class VisibilityGraph {
  public:
-  /// `points` become nodes 0..points.size()-1; those with `point_free[i] == false` get no edges.
+  /// `points` become nodes 0..points.size()-1, with the given roles.
   VisibilityGraph(const geom::ObstacleSet& obstacles, const std::vector<Vec2>& points,
-                  const std::vector<char>& point_free, BuildLimits limits = {});
+                  const std::vector<PointRole>& roles, BuildLimits limits = {});
 
   const CsrGraph& csr() const { return csr_; }
   const std::vector<Node>& nodes() const { return nodes_; }
@@ -71,7 +83,8 @@ class VisibilityGraph {
   const geom::ObstacleSet& obs_;
   BuildLimits limits_;
   std::vector<Node> nodes_;
-  std::vector<std::uint32_t> pointlike_;  // free points and vertex nodes
+  std::vector<std::uint32_t> pointlike_;  // hub points and vertex nodes
+  std::vector<std::uint32_t> sinks_;      // sink points
   std::vector<Ring> rings_;               // indexed by piece id (empty for polygons)
   std::vector<std::uint32_t> ef_, et_;
   std::vector<double> ew_;

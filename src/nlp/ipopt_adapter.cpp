@@ -18,7 +18,7 @@ using Ipopt::Number;
 
 class Adapter final : public Ipopt::TNLP {
  public:
-  explicit Adapter(NlpProblem& p) : p_(p) {}
+  Adapter(NlpProblem& p, const std::function<bool()>* cancel) : p_(p), cancel_(cancel) {}
   int iterations = 0;
   double objective = 0.0;
 
@@ -75,7 +75,7 @@ class Adapter final : public Ipopt::TNLP {
   bool intermediate_callback(Ipopt::AlgorithmMode, Index iter, Number, Number, Number, Number, Number, Number,
                              Number, Number, Index, const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
     iterations = iter;
-    return true;
+    return !(cancel_ && *cancel_ && (*cancel_)());
   }
   void finalize_solution(Ipopt::SolverReturn, Index, const Number* x, const Number* z_l, const Number* z_u, Index,
                          const Number*, const Number* lambda, Number obj, const Ipopt::IpoptData*,
@@ -86,6 +86,7 @@ class Adapter final : public Ipopt::TNLP {
 
  private:
   NlpProblem& p_;
+  const std::function<bool()>* cancel_;
 };
 
 const char* status_name(Ipopt::ApplicationReturnStatus s) {
@@ -182,7 +183,7 @@ NlpResult solve_with_ipopt(NlpProblem& problem, const IpoptOptions& o) {
     res.solver_message = "Ipopt initialization failed (invalid option?)";
     return res;
   }
-  Ipopt::SmartPtr<Adapter> tnlp = new Adapter(problem);
+  Ipopt::SmartPtr<Adapter> tnlp = new Adapter(problem, &o.cancel);
   const Ipopt::ApplicationReturnStatus st = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(tnlp)));
   res.solver_message = status_name(st);
   res.iterations = tnlp->iterations;
@@ -193,6 +194,7 @@ NlpResult solve_with_ipopt(NlpProblem& problem, const IpoptOptions& o) {
     case Ipopt::Infeasible_Problem_Detected: res.status = NlpStatus::kInfeasible; break;
     case Ipopt::Maximum_Iterations_Exceeded: res.status = NlpStatus::kIterationLimit; break;
     case Ipopt::Maximum_CpuTime_Exceeded: res.status = NlpStatus::kTimeLimit; break;
+    case Ipopt::User_Requested_Stop: res.status = NlpStatus::kCancelled; break;
     default: res.status = NlpStatus::kFailed; break;
   }
   if (structured) {

@@ -3,9 +3,12 @@
 #include <cstdio>
 #include <string>
 
+#include "lunarsite/plan.hpp"
+#include "lunarsite/units.hpp"
+
 namespace lunarsite::report {
-constexpr double kDeg = 0.017453292519943295;
-constexpr double kPi = 3.14159265358979323846;
+using units::kDeg;
+using units::kPi;
 
 inline std::string fmt(double v, int prec = 4) {
   char b[64];
@@ -19,4 +22,21 @@ inline std::string fmtg(double v) {
 }
 /// A "nice" tick step (1, 2 or 5 times a power of ten) for about `n` ticks over `span`.
 double nice_step(double span, int n);
+
+/// A plan result checked for rendering: the decision (null when the plan ended before the
+/// candidates) and the chosen candidate (null without one). Throws InvalidParameter when
+/// the result is not a finished plan.
+struct View {
+  const Scenario& scenario;
+  const PlanResult& result;
+  const SiteDecision* decision = nullptr;
+  const Candidate* chosen = nullptr;
+};
+View checked(const Mission& mission, const PlanResult& result);
+/// Throws InvalidParameter("reach.trajectory") for a result without a trajectory.
+void require_trajectory(const ReachResult& reach);
+/// Escapes &, <, >, " for XML text and attributes.
+std::string xml_escape(const std::string& s);
+/// Escapes a string for a JSON string literal (quotes and backslashes).
+std::string json_escape(const std::string& s);
 }  // namespace lunarsite::report

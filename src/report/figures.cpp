@@ -73,11 +73,29 @@ std::vector<Vec2> sample(const Path& p, int per_arc = 48) {
 }
 }  // namespace
 
-std::string map_svg(const DecisionReport& r, bool show_graph) {
-  const Scenario& sc = *r.scenario;
-  const SiteDecision& d = *r.decision;
+namespace {
+// Text with a white halo, legible over lines and fills.
+std::string label(double x, double y, const std::string& text, const char* anchor = "start", int size = 13) {
+  return "<text x=\"" + fmt(x, 1) + "\" y=\"" + fmt(y, 1) + "\" text-anchor=\"" + anchor + "\" font-size=\"" +
+         std::to_string(size) + "\" paint-order=\"stroke\" stroke=\"white\" stroke-width=\"3\" stroke-linejoin=\"round\">" +
+         text + "</text>\n";
+}
+constexpr const char* kFeasible = "#00a6b4";
+constexpr const char* kBlocked = "#555555";
+constexpr const char* kUnreachable = "#f29e1f";
+constexpr const char* kChosen = "#e6007e";
+constexpr const char* kRefined = "#7a00cc";
+constexpr const char* kContour = "#1f4e9e";
+}  // namespace
+
+std::string map_svg(const Mission& m, const PlanResult& r, const MapFigureOptions& opt) {
+  const report::View view = report::checked(m, r);
+  const Scenario& sc = m.scenario;
+  const SiteDecision* d = view.decision;
+  const Candidate* best = view.chosen;
+  const bool show_graph = opt.show_graph && d && !d->graph_edges.empty();
   double x0 = sc.target.x, y0 = sc.target.y, x1 = x0, y1 = y0;
-  extend(x0, y0, x1, y1, sc.lander, r.radius);
+  extend(x0, y0, x1, y1, sc.lander, r.contour ? r.contour->max_radius() : 0.0);
   for (const auto& o : sc.obstacles) {
     if (const auto* c = std::get_if<Circle>(&o)) extend(x0, y0, x1, y1, c->center, c->radius);
     else
@@ -85,15 +103,15 @@ std::string map_svg(const DecisionReport& r, bool show_graph) {
   }
   const double pad = 0.05 * std::max(x1 - x0, y1 - y0) + 1e-9;
   x0 -= pad, y0 -= pad, x1 += pad, y1 += pad;
-  const double W = 900, left = 70, top = 30, legend_w = 210;
+  const double W = 900, left = 70, top = 36, legend_w = 230;
   const double s = (W - left - 20) / (x1 - x0);
   const double H = top + (y1 - y0) * s + 60;
   const Frame f{x0, y0, x1, y1, s, left, top};
   std::ostringstream o;
   o << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
     << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << fmt(W + legend_w, 0) << "\" height=\"" << fmt(H, 0)
-    << "\" viewBox=\"0 0 " << fmt(W + legend_w, 0) << " " << fmt(H, 0) << "\" font-family=\"sans-serif\" font-size=\"12\">\n"
-    << "<title>lunarsite: landing-site decision for " << sc.source << "</title>\n"
+    << "\" viewBox=\"0 0 " << fmt(W + legend_w, 0) << " " << fmt(H, 0) << "\" font-family=\"sans-serif\" font-size=\"14\">\n"
+    << "<title>lunarsite: landing-site decision for " << report::xml_escape(sc.source) << "</title>\n"
     << "<rect x=\"0\" y=\"0\" width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
   // Axes with ticks (km).
   const double step = report::nice_step(std::max(x1 - x0, y1 - y0), 8);
@@ -108,20 +126,22 @@ std::string map_svg(const DecisionReport& r, bool show_graph) {
     << "\" height=\"" << fmt((y1 - y0) * s, 1) << "\" fill=\"none\" stroke=\"black\"/>\n<g>\n";
   for (double t = std::ceil(x0 / step) * step; t <= x1; t += step)
     o << "<line x1=\"" << fmt(f.X(t), 1) << "\" y1=\"" << fmt(f.Y(y0), 1) << "\" x2=\"" << fmt(f.X(t), 1) << "\" y2=\""
-      << fmt(f.Y(y0) + 5, 1) << "\" stroke=\"black\"/><text x=\"" << fmt(f.X(t), 1) << "\" y=\"" << fmt(f.Y(y0) + 18, 1)
+      << fmt(f.Y(y0) + 5, 1) << "\" stroke=\"black\"/><text x=\"" << fmt(f.X(t), 1) << "\" y=\"" << fmt(f.Y(y0) + 20, 1)
       << "\" text-anchor=\"middle\">" << fmtg(std::abs(t) < 1e-9 * step ? 0.0 : t) << "</text>\n";
   for (double t = std::ceil(y0 / step) * step; t <= y1; t += step)
     o << "<line x1=\"" << fmt(f.X(x0) - 5, 1) << "\" y1=\"" << fmt(f.Y(t), 1) << "\" x2=\"" << fmt(f.X(x0), 1)
       << "\" y2=\"" << fmt(f.Y(t), 1) << "\" stroke=\"black\"/><text x=\"" << fmt(f.X(x0) - 8, 1) << "\" y=\""
-      << fmt(f.Y(t) + 4, 1) << "\" text-anchor=\"end\">" << fmtg(std::abs(t) < 1e-9 * step ? 0.0 : t) << "</text>\n";
-  o << "<text x=\"" << fmt(f.X(0.5 * (x0 + x1)), 1) << "\" y=\"" << fmt(f.Y(y0) + 38, 1)
+      << fmt(f.Y(t) + 5, 1) << "\" text-anchor=\"end\">" << fmtg(std::abs(t) < 1e-9 * step ? 0.0 : t) << "</text>\n";
+  o << "<text x=\"" << fmt(f.X(0.5 * (x0 + x1)), 1) << "\" y=\"" << fmt(f.Y(y0) + 42, 1)
     << "\" text-anchor=\"middle\">x [km]</text>\n<text transform=\"translate(18," << fmt(f.Y(0.5 * (y0 + y1)), 1)
     << ") rotate(-90)\" text-anchor=\"middle\">y [km]</text>\n</g>\n";
   // Everything inside the plot area is clipped to it.
   o << "<clipPath id=\"plot\"><rect x=\"" << fmt(f.X(x0), 1) << "\" y=\"" << fmt(f.Y(y1), 1) << "\" width=\""
     << fmt((x1 - x0) * s, 1) << "\" height=\"" << fmt((y1 - y0) * s, 1) << "\"/></clipPath>\n<g clip-path=\"url(#plot)\">\n";
   // Obstacles; with a rover clearance c, a round-joined stroke of width 2c draws the
-  // inflated region (the Minkowski sum with a disk) that the path keeps out of.
+  // inflated region (the Minkowski sum with a disk) that the path keeps out of. The fills
+  // are drawn first and the outlines above all of them, then the fills again without a
+  // stroke: overlapping obstacles show only their union's outline.
   auto shapes = [&](const std::string& extra) {
     for (std::size_t i = 0; i < sc.obstacles.size(); ++i) {
       const auto& ob = sc.obstacles[i];
@@ -135,63 +155,104 @@ std::string map_svg(const DecisionReport& r, bool show_graph) {
       }
     }
   };
-  if (sc.clearance > 0) {
-    o << "<g fill=\"#e8dfcc\" stroke=\"#e8dfcc\" stroke-linejoin=\"round\" stroke-width=\"" << fmt(2 * sc.clearance * s, 2)
+  if (r.clearance_km > 0) {
+    o << "<g fill=\"#e8dfcc\" stroke=\"#e8dfcc\" stroke-linejoin=\"round\" stroke-width=\"" << fmt(2 * r.clearance_km * s, 2)
       << "\">\n";
     shapes("");
     o << "</g>\n";
   }
-  o << "<g fill=\"#c8b89a\" fill-opacity=\"0.75\" stroke=\"#6b5a3a\" stroke-width=\"1\">\n";
+  o << "<g fill=\"none\" stroke=\"#6b5a3a\" stroke-width=\"2\">\n";
+  shapes("");
+  o << "</g>\n<g fill=\"#c8b89a\" stroke=\"none\">\n";
   shapes("");
   o << "</g>\n";
   if (show_graph) {
     o << "<g fill=\"none\" stroke=\"#2a9d2a\" stroke-width=\"0.4\" stroke-dasharray=\"2,2\" opacity=\"0.6\">\n";
-    for (const auto& e : d.graph_edges) o << "<path d=\"" << primitive_path(f, e) << "\"/>\n";
+    for (const auto& e : d->graph_edges) o << "<path d=\"" << primitive_path(f, e) << "\"/>\n";
     o << "</g>\n";
   }
-  // Reachable circle.
-  o << "<circle cx=\"" << fmt(f.X(sc.lander.x), 2) << "\" cy=\"" << fmt(f.Y(sc.lander.y), 2) << "\" r=\""
-    << fmt(r.radius * s, 2) << "\" fill=\"none\" stroke=\"#1f4e9e\" stroke-width=\"1.2\" stroke-dasharray=\"6,3\"/>\n";
-  // Optimal path.
-  if (d.best) {
-    o << "<path d=\"";
-    for (const auto& p : d.best_path.pieces) o << primitive_path(f, p) << " ";
-    o << "\" fill=\"none\" stroke=\"#d1008f\" stroke-width=\"2.2\"><title>optimal rover path, "
-      << fmt(d.best_path.length, 4) << " km</title></path>\n";
+  // Paths: the refined site's (dashed) under the chosen candidate's.
+  auto path_d = [&](const Path& p) {
+    std::string out;
+    for (const auto& q : p.pieces) out += primitive_path(f, q) + " ";
+    return out;
+  };
+  const bool show_refined = best && d->refined && d->refined->position != best->position;
+  if (show_refined)
+    o << "<path d=\"" << path_d(d->refined->path) << "\" fill=\"none\" stroke=\"" << kRefined
+      << "\" stroke-width=\"2\" stroke-dasharray=\"5,3\"><title>refined site's path, " << fmt(d->refined->path_length, 4)
+      << " km</title></path>\n";
+  if (best)
+    o << "<path d=\"" << path_d(d->best_path) << "\" fill=\"none\" stroke=\"" << kChosen
+      << "\" stroke-width=\"2.4\"><title>optimal rover path, " << fmt(d->best_path.length, 4) << " km</title></path>\n";
+  // Candidates, then the reachable contour above them.
+  bool drawn[3] = {false, false, false};
+  if (d) {
+    for (const auto& c : d->candidates) {
+      const int k = c.status == CandidateStatus::kReachable ? 0 : c.status == CandidateStatus::kInsideObstacle ? 1 : 2;
+      drawn[k] = true;
+      const char* col = k == 0 ? kFeasible : k == 1 ? kBlocked : kUnreachable;
+      o << "<circle cx=\"" << fmt(f.X(c.position.x), 2) << "\" cy=\"" << fmt(f.Y(c.position.y), 2)
+        << "\" r=\"2.6\" fill=\"" << col << "\"><title>candidate " << c.index << "</title></circle>\n";
+    }
+  }
+  if (r.contour) {
+    const Contour& c = *r.contour;
+    if (c.is_circle()) {
+      o << "<circle cx=\"" << fmt(f.X(c.center().x), 2) << "\" cy=\"" << fmt(f.Y(c.center().y), 2) << "\" r=\""
+        << fmt(c.samples()[0] * s, 2) << "\"";
+    } else {
+      o << "<polygon points=\"";
+      for (int k = 0; k < 720; ++k) {
+        const Vec2 p = c.point_at(units::kTwoPi * k / 720);
+        o << fmt(f.X(p.x), 2) << "," << fmt(f.Y(p.y), 2) << " ";
+      }
+      o << "\"";
+    }
+    o << " fill=\"none\" stroke=\"" << kContour << "\" stroke-width=\"1.4\" stroke-dasharray=\"6,3\"/>\n";
   }
   o << "</g>\n";
-  // Candidates.
-  for (const auto& c : d.candidates) {
-    const char* col = c.status == CandidateStatus::kReachable ? "#00b7c7"
-                      : c.status == CandidateStatus::kInsideObstacle ? "#e03c31" : "#f29e1f";
-    o << "<circle cx=\"" << fmt(f.X(c.position.x), 2) << "\" cy=\"" << fmt(f.Y(c.position.y), 2)
-      << "\" r=\"2.6\" fill=\"" << col << "\"><title>candidate " << c.index << "</title></circle>\n";
+  // Candidate indices, about every 30 degrees, outside the contour.
+  if (d && r.contour && !d->candidates.empty()) {
+    const std::size_t n = d->candidates.size(), every = std::max<std::size_t>(1, n / 12);
+    for (std::size_t i = 0; i < n; i += every) {
+      const Candidate& c = d->candidates[i];
+      const double a = c.bearing_deg * units::kDeg;
+      const Vec2 p = c.position + (14.0 / s) * unit(a);
+      o << label(f.X(p.x), f.Y(p.y) + 4, std::to_string(c.index), "middle", 11);
+    }
   }
-  auto marker = [&](Vec2 p, const char* fill, const char* label, double rad) {
+  auto marker = [&](Vec2 p, const char* fill, const std::string& text, double rad) {
     o << "<circle cx=\"" << fmt(f.X(p.x), 2) << "\" cy=\"" << fmt(f.Y(p.y), 2) << "\" r=\"" << rad << "\" fill=\"" << fill
-      << "\" stroke=\"black\"/><text x=\"" << fmt(f.X(p.x) + 8, 2) << "\" y=\"" << fmt(f.Y(p.y) - 8, 2) << "\">" << label
-      << "</text>\n";
+      << "\" stroke=\"black\"/>\n"
+      << label(f.X(p.x) + 9, f.Y(p.y) - 9, text);
   };
-  marker(sc.lander, "#1f4e9e", "lander", 3.5);
+  marker(sc.lander, kContour, "lander", 3.5);
   marker(sc.target, "#ffd400", "target", 6);
-  if (d.best) marker(d.candidates[static_cast<std::size_t>(*d.best)].position, "#ff0000", "chosen site", 5.5);
-  if (d.refined)
-    o << "<circle cx=\"" << fmt(f.X(d.refined->position.x), 2) << "\" cy=\"" << fmt(f.Y(d.refined->position.y), 2)
-      << "\" r=\"4\" fill=\"none\" stroke=\"#7a00cc\" stroke-width=\"1.5\"><title>refined site</title></circle>\n";
-  // Legend.
+  if (best) marker(best->position, kChosen, "chosen site " + std::to_string(best->index), 5.5);
+  if (show_refined)
+    o << "<circle cx=\"" << fmt(f.X(d->refined->position.x), 2) << "\" cy=\"" << fmt(f.Y(d->refined->position.y), 2)
+      << "\" r=\"4.5\" fill=\"none\" stroke=\"" << kRefined << "\" stroke-width=\"1.8\"><title>refined site</title></circle>\n";
+  // Legend: only what is drawn.
+  struct Item { std::string label; const char* kind; const char* color; };
+  std::vector<Item> items;
+  if (!sc.obstacles.empty()) items.push_back({"crater / rock", "box", "#c8b89a"});
+  if (r.clearance_km > 0 && !sc.obstacles.empty()) items.push_back({"rover clearance", "box", "#e8dfcc"});
+  if (r.contour) items.push_back({"reachable contour", "dash", kContour});
+  if (drawn[0]) items.push_back({"feasible candidate", "dot", kFeasible});
+  if (drawn[1]) items.push_back({"candidate on obstacle", "dot", kBlocked});
+  if (drawn[2]) items.push_back({"unreachable candidate", "dot", kUnreachable});
+  if (best) items.push_back({"optimal path", "line", kChosen});
+  if (show_refined) items.push_back({"refined site and path", "ring", kRefined});
+  items.push_back({"lander", "big", kContour});
+  items.push_back({"target", "big", "#ffd400"});
+  if (best) items.push_back({"chosen site", "big", kChosen});
+  if (show_graph) items.push_back({"graph edges", "dash", "#2a9d2a"});
   const double lx = W + 5, ly = top + 10;
-  struct Item { const char* label; const char* kind; const char* color; };
-  const Item items[] = {{"crater / rock", "box", "#c8b89a"},      {"rover clearance", "box", "#e8dfcc"},       {"reachable circle", "dash", "#1f4e9e"},
-                        {"feasible candidate", "dot", "#00b7c7"},  {"candidate on obstacle", "dot", "#e03c31"},
-                        {"unreachable candidate", "dot", "#f29e1f"}, {"optimal path", "line", "#d1008f"},
-                        {"target", "big", "#ffd400"},              {"chosen site", "big", "#ff0000"},
-                        {"refined site", "ring", "#7a00cc"},       {"graph edges", "dash", "#2a9d2a"}};
   o << "<g>\n<rect x=\"" << lx << "\" y=\"" << ly << "\" width=\"" << legend_w - 15 << "\" height=\""
-    << 22 * (9 + (show_graph ? 1 : 0) + (sc.clearance > 0 ? 1 : 0)) + 10 << "\" fill=\"white\" stroke=\"#999\"/>\n";
+    << 22 * items.size() + 12 << "\" fill=\"white\" stroke=\"#999\"/>\n";
   int row = 0;
   for (const auto& it : items) {
-    if (!show_graph && std::string(it.label) == "graph edges") continue;
-    if (!(sc.clearance > 0) && std::string(it.label) == "rover clearance") continue;
     const double y = ly + 18 + 22 * row++;
     const std::string k = it.kind;
     if (k == "box")
@@ -204,66 +265,128 @@ std::string map_svg(const DecisionReport& r, bool show_graph) {
     else
       o << "<circle cx=\"" << lx + 17 << "\" cy=\"" << y << "\" r=\"" << (k == "big" ? 5 : 3) << "\" fill=\"" << it.color
         << "\" stroke=\"" << (k == "big" ? "black" : "none") << "\"/>";
-    o << "<text x=\"" << lx + 34 << "\" y=\"" << y + 4 << "\">" << it.label << "</text>\n";
+    o << "<text x=\"" << lx + 34 << "\" y=\"" << y + 5 << "\">" << it.label << "</text>\n";
   }
   o << "</g>\n";
-  std::string cap = "R = " + fmt(r.radius, 4) + " km (" + r.radius_source + ")";
-  if (d.best) cap += ", path " + fmt(d.best_path.length, 4) + " km";
-  o << "<text x=\"" << left << "\" y=\"18\" font-size=\"14\">" << cap << "</text>\n</svg>\n";
+  std::string cap;
+  if (r.radius_km > 0) cap = "R = " + fmt(r.radius_km, 4) + " km (" + to_string(r.radius_source) + ")";
+  if (r.solved_radius_km && r.radius_source != RadiusSource::kSolved) cap += ", solved reach " + fmt(*r.solved_radius_km, 4) + " km";
+  if (best) cap += ", candidate " + std::to_string(best->index) + ", path " + fmt(d->best_path.length, 4) + " km";
+  if (r.status != PlanStatus::kChosen) cap += (cap.empty() ? "" : "; ") + std::string(to_string(r.status)) + ": " + r.reason;
+  o << "<text x=\"" << left << "\" y=\"22\" font-size=\"15\">" << report::xml_escape(cap) << "</text>\n</svg>\n";
   return o.str();
 }
 
-std::string to_geojson(const DecisionReport& r) {
-  // Coordinates are the map's local Cartesian frame in km (not longitude/latitude).
-  const Scenario& sc = *r.scenario;
-  const SiteDecision& d = *r.decision;
+namespace {
+// Local engineering CRS of the map (km, x east, y north), in the GeoJSON 2008 "crs" member
+// that GDAL reads; without it GDAL (and QGIS) would take the km for WGS 84 degrees.
+constexpr const char* kLocalCrsWkt =
+    "ENGCRS[\"lunarsite local map frame\",EDATUM[\"lunarsite map origin\"],CS[Cartesian,2],"
+    "AXIS[\"easting (x)\",east,LENGTHUNIT[\"kilometre\",1000]],"
+    "AXIS[\"northing (y)\",north,LENGTHUNIT[\"kilometre\",1000]]]";
+
+double signed_area(const std::vector<Vec2>& v) {
+  double a = 0;
+  for (std::size_t i = 0; i < v.size(); ++i) a += cross(v[i], v[(i + 1) % v.size()]);
+  return 0.5 * a;
+}
+// A counter-clockwise ring (RFC 7946 exterior), closed.
+std::vector<Vec2> ccw_ring(std::vector<Vec2> v) {
+  if (signed_area(v) < 0) std::reverse(v.begin(), v.end());
+  v.push_back(v.front());
+  return v;
+}
+// n points on a circle, counter-clockwise, on the circumscribed polygon (so the polygon
+// contains the disk: conservative for hazards).
+std::vector<Vec2> circle_ring(Vec2 c, double r, int n = 96) {
+  std::vector<Vec2> v;
+  const double rc = r / std::cos(report::kPi / n);
+  for (int k = 0; k < n; ++k) v.push_back(c + rc * unit(2 * report::kPi * k / n));
+  return v;
+}
+// The rover clearance zone of an obstacle: the disk r + c, or the polygon's Minkowski sum
+// with a disk of radius c as convex pieces (the polygon's edge capsules and the polygon).
+std::vector<std::vector<Vec2>> clearance_zone(const Obstacle& o, double c) {
+  if (const auto* ci = std::get_if<Circle>(&o)) return {circle_ring(ci->center, ci->radius + c)};
+  const auto& v = std::get<Polygon>(o).vertices;
+  std::vector<std::vector<Vec2>> parts{v};
+  const int n_arc = 16;
+  const double rc = c / std::cos(report::kPi / (2 * n_arc));
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const Vec2 a = v[i], b = v[(i + 1) % v.size()];
+    const Vec2 d = b - a;
+    const double t = std::atan2(d.y, d.x);
+    std::vector<Vec2> cap;  // half circle about b, then about a: counter-clockwise
+    for (int k = 0; k <= n_arc; ++k) cap.push_back(b + rc * unit(t - report::kPi / 2 + report::kPi * k / n_arc));
+    for (int k = 0; k <= n_arc; ++k) cap.push_back(a + rc * unit(t + report::kPi / 2 + report::kPi * k / n_arc));
+    parts.push_back(cap);
+  }
+  return parts;
+}
+}  // namespace
+
+std::string to_geojson(const Mission& m, const PlanResult& r) {
+  const report::View view = report::checked(m, r);
+  const Scenario& sc = m.scenario;
+  const SiteDecision* d = view.decision;
   std::ostringstream o;
   auto xy = [&](Vec2 p) { return "[" + fmtg(p.x) + "," + fmtg(p.y) + "]"; };
+  auto ring_text = [&](const std::vector<Vec2>& pts) {
+    std::string ring;
+    for (std::size_t k = 0; k < pts.size(); ++k) ring += (k ? "," : "") + xy(pts[k]);
+    return "[" + ring + "]";
+  };
   std::vector<std::string> feats;
   for (std::size_t i = 0; i < sc.obstacles.size(); ++i) {
-    std::string ring;
-    std::vector<Vec2> pts;
-    std::string kind;
-    if (const auto* c = std::get_if<Circle>(&sc.obstacles[i])) {
-      kind = "crater";
-      for (int k = 0; k < 64; ++k) pts.push_back(c->center + c->radius * unit(2 * report::kPi * k / 64));
-    } else {
-      kind = "rock";
-      pts = std::get<Polygon>(sc.obstacles[i]).vertices;
+    const bool crater = std::holds_alternative<Circle>(sc.obstacles[i]);
+    const std::vector<Vec2> pts = crater ? circle_ring(std::get<Circle>(sc.obstacles[i]).center,
+                                                       std::get<Circle>(sc.obstacles[i]).radius)
+                                         : std::get<Polygon>(sc.obstacles[i]).vertices;
+    feats.push_back("{\"type\":\"Feature\",\"properties\":{\"kind\":\"" + std::string(crater ? "crater" : "rock") +
+                    "\",\"index\":" + std::to_string(i) + "},\"geometry\":{\"type\":\"Polygon\",\"coordinates\":[" +
+                    ring_text(ccw_ring(pts)) + "]}}");
+    if (r.clearance_km > 0) {
+      std::string parts;
+      for (const auto& part : clearance_zone(sc.obstacles[i], r.clearance_km))
+        parts += (parts.empty() ? "[" : ",[") + ring_text(ccw_ring(part)) + "]";
+      feats.push_back("{\"type\":\"Feature\",\"properties\":{\"kind\":\"clearance\",\"index\":" + std::to_string(i) +
+                      ",\"clearance_km\":" + fmtg(r.clearance_km) +
+                      "},\"geometry\":{\"type\":\"MultiPolygon\",\"coordinates\":[" + parts + "]}}");
     }
-    pts.push_back(pts.front());
-    for (std::size_t k = 0; k < pts.size(); ++k) ring += (k ? "," : "") + xy(pts[k]);
-    feats.push_back("{\"type\":\"Feature\",\"properties\":{\"kind\":\"" + kind + "\",\"index\":" + std::to_string(i) +
-                    "},\"geometry\":{\"type\":\"Polygon\",\"coordinates\":[[" + ring + "]]}}");
   }
-  for (const auto& c : d.candidates) {
-    const std::string st = c.status == CandidateStatus::kReachable ? "reachable"
-                           : c.status == CandidateStatus::kInsideObstacle ? "inside_obstacle" : "unreachable";
-    feats.push_back("{\"type\":\"Feature\",\"properties\":{\"kind\":\"candidate\",\"index\":" + std::to_string(c.index) +
-                    ",\"status\":\"" + st + "\",\"path_length_km\":" +
-                    (std::isfinite(c.path_length) ? fmtg(c.path_length) : "null") +
-                    "},\"geometry\":{\"type\":\"Point\",\"coordinates\":" + xy(c.position) + "}}");
+  if (r.contour) {
+    std::vector<Vec2> pts;
+    for (int k = 0; k < 360; ++k) pts.push_back(r.contour->point_at(2 * report::kPi * k / 360));
+    feats.push_back("{\"type\":\"Feature\",\"properties\":{\"kind\":\"reachable_contour\",\"radius_km\":" +
+                    fmtg(r.contour->max_radius()) + "},\"geometry\":{\"type\":\"LineString\",\"coordinates\":" +
+                    ring_text(ccw_ring(pts)) + "}}");
   }
+  if (d)
+    for (const auto& c : d->candidates) {
+      const std::string st = c.status == CandidateStatus::kReachable ? "reachable"
+                             : c.status == CandidateStatus::kInsideObstacle ? "inside_obstacle" : "unreachable";
+      feats.push_back("{\"type\":\"Feature\",\"properties\":{\"kind\":\"candidate\",\"index\":" + std::to_string(c.index) +
+                      ",\"status\":\"" + st + "\",\"path_length_km\":" +
+                      (std::isfinite(c.path_length) ? fmtg(c.path_length) : "null") +
+                      "},\"geometry\":{\"type\":\"Point\",\"coordinates\":" + xy(c.position) + "}}");
+    }
   feats.push_back("{\"type\":\"Feature\",\"properties\":{\"kind\":\"target\"},\"geometry\":{\"type\":\"Point\","
                   "\"coordinates\":" + xy(sc.target) + "}}");
   feats.push_back("{\"type\":\"Feature\",\"properties\":{\"kind\":\"lander\"},\"geometry\":{\"type\":\"Point\","
                   "\"coordinates\":" + xy(sc.lander) + "}}");
-  if (d.best) {
-    const auto pts = sample(d.best_path);
-    std::string line;
-    for (std::size_t k = 0; k < pts.size(); ++k) line += (k ? "," : "") + xy(pts[k]);
-    feats.push_back("{\"type\":\"Feature\",\"properties\":{\"kind\":\"path\",\"length_km\":" + fmtg(d.best_path.length) +
-                    "},\"geometry\":{\"type\":\"LineString\",\"coordinates\":[" + line + "]}}");
-    feats.push_back("{\"type\":\"Feature\",\"properties\":{\"kind\":\"chosen_site\",\"index\":" + std::to_string(*d.best) +
-                    "},\"geometry\":{\"type\":\"Point\",\"coordinates\":" +
-                    xy(d.candidates[static_cast<std::size_t>(*d.best)].position) + "}}");
+  if (const Candidate* best = view.chosen) {
+    feats.push_back("{\"type\":\"Feature\",\"properties\":{\"kind\":\"path\",\"length_km\":" + fmtg(d->best_path.length) +
+                    "},\"geometry\":{\"type\":\"LineString\",\"coordinates\":" + ring_text(sample(d->best_path)) + "}}");
+    feats.push_back("{\"type\":\"Feature\",\"properties\":{\"kind\":\"chosen_site\",\"index\":" + std::to_string(best->index) +
+                    "},\"geometry\":{\"type\":\"Point\",\"coordinates\":" + xy(best->position) + "}}");
+    if (d->refined)
+      feats.push_back("{\"type\":\"Feature\",\"properties\":{\"kind\":\"refined_site\",\"path_length_km\":" +
+                      fmtg(d->refined->path_length) + "},\"geometry\":{\"type\":\"Point\",\"coordinates\":" +
+                      xy(d->refined->position) + "}}");
   }
-  if (d.refined)
-    feats.push_back("{\"type\":\"Feature\",\"properties\":{\"kind\":\"refined_site\",\"path_length_km\":" +
-                    fmtg(d.refined->path_length) + "},\"geometry\":{\"type\":\"Point\",\"coordinates\":" +
-                    xy(d.refined->position) + "}}");
-  o << "{\"type\":\"FeatureCollection\",\"properties\":{\"units\":\"km\",\"frame\":\"local Cartesian, x east, y north\"},"
-       "\"features\":[\n";
+  o << "{\"type\":\"FeatureCollection\",\"crs\":{\"type\":\"name\",\"properties\":{\"name\":\""
+    << report::json_escape(kLocalCrsWkt) << "\"}},\"properties\":{\"units\":\"km\",\"frame\":\"local Cartesian, x east, y north\",\"status\":\""
+    << to_string(r.status) << "\"},\"features\":[\n";
   for (std::size_t k = 0; k < feats.size(); ++k) o << feats[k] << (k + 1 < feats.size() ? ",\n" : "\n");
   o << "]}\n";
   return o.str();
@@ -290,6 +413,7 @@ double tatt(const Eigen::VectorXd& u) { return u.size() == 3 ? u[1] - u[2] : u[1
 }  // namespace
 
 std::string trajectory_csv(const ReachResult& r) {
+  report::require_trajectory(r);
   std::ostringstream o;
   o << "t_s,x_m,h_m,vx_m_s,vh_m_s,m_kg,theta_deg,q_deg_s,td_n,tatt_n\n";
   const Sampled s = sample_traj(r);
@@ -303,6 +427,7 @@ std::string trajectory_csv(const ReachResult& r) {
 }
 
 std::string trajectory_svg(const ReachResult& r) {
+  report::require_trajectory(r);
   const Sampled s = sample_traj(r);
   struct Series { std::string name; std::vector<double> v; const char* color; };
   struct Panel { std::string title; std::vector<Series> series; };

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "lunarsite/errors.hpp"
 #include "lunarsite/report.hpp"
 #include "lunarsite/version.hpp"
 #include "report/common.hpp"
@@ -35,9 +36,66 @@ const char* status_name(CandidateStatus s) {
 }
 }  // namespace
 
-std::string to_json(const DecisionReport& r) {
-  const Scenario& sc = *r.scenario;
-  const SiteDecision& d = *r.decision;
+namespace report {
+void require_trajectory(const ReachResult& reach) {
+  if (reach.trajectory.empty()) throw InvalidParameter("reach.trajectory", "is empty: the reach was not solved");
+}
+std::string xml_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+std::string json_escape(const std::string& s) {
+  const std::string q = json(s).dump();
+  return q.substr(1, q.size() - 2);
+}
+View checked(const Mission& m, const PlanResult& r) {
+  auto bad = [](const std::string& field, const std::string& what) { throw InvalidParameter(field, what); };
+  View v{m.scenario, r};
+  switch (r.status) {
+    case PlanStatus::kCancelled: throw InvalidParameter("result", "a cancelled or default plan result has nothing to report");
+    case PlanStatus::kChosen:
+    case PlanStatus::kChosenUnconverged:
+    case PlanStatus::kNoSite:
+      if (!r.decision) bad("result.decision", "is missing for status " + std::string(to_string(r.status)));
+      if (!r.contour || !r.contour->valid()) bad("result.contour", "is missing or invalid");
+      break;
+    case PlanStatus::kReachFailed:
+    case PlanStatus::kRadiusBeyondReach:
+      if (!r.reach) bad("result.reach", "is missing for status " + std::string(to_string(r.status)));
+      break;
+  }
+  if (r.decision) {
+    const SiteDecision& d = *r.decision;
+    for (std::size_t i = 0; i < d.candidates.size(); ++i) {
+      if (d.candidates[i].index != static_cast<int>(i)) bad("result.decision.candidates", "indices are not 0..K-1");
+      if (d.candidates[i].obstacle && *d.candidates[i].obstacle >= m.scenario.obstacles.size())
+        bad("result.decision.candidates", "names an obstacle the mission does not have");
+    }
+    if (d.best && (*d.best < 0 || static_cast<std::size_t>(*d.best) >= d.candidates.size()))
+      bad("result.decision.best", "is not a candidate index");
+    if (d.target_obstacle && *d.target_obstacle >= m.scenario.obstacles.size())
+      bad("result.decision.target_obstacle", "names an obstacle the mission does not have");
+    v.decision = &d;
+  }
+  v.chosen = r.chosen();
+  if ((r.status == PlanStatus::kChosen || r.status == PlanStatus::kChosenUnconverged) && !v.chosen)
+    bad("result.decision.best", "is missing for a chosen site");
+  return v;
+}
+}  // namespace report
+
+std::string to_json(const Mission& m, const PlanResult& r) {
+  const report::View view = report::checked(m, r);
+  const Scenario& sc = m.scenario;
   json obstacles = json::array();
   for (const auto& o : sc.obstacles) {
     if (const auto* c = std::get_if<Circle>(&o)) {
@@ -60,44 +118,52 @@ std::string to_json(const DecisionReport& r) {
   json input = {{"file", sc.source},
                 {"lander", {{"position", pt(sc.lander)}}},
                 {"target", pt(sc.target)},
-                {"reachable", {{"radius", sc.radius ? json(*sc.radius) : json(nullptr)}, {"candidates", sc.candidates}}},
+                {"reachable", {{"radius", sc.radius ? json(*sc.radius) : json(nullptr)}, {"candidates", m.options.candidates > 0 ? m.options.candidates : sc.candidates}}},
                 {"obstacles", obstacles},
                 {"vehicle", vehicle},
-                {"rover", {{"clearance", sc.clearance}}}};
+                {"rover", {{"clearance", r.clearance_km}}}};
   json cands = json::array();
   int feasible = 0;
-  for (const auto& c : d.candidates) {
-    feasible += c.status == CandidateStatus::kReachable;
-    cands.push_back({{"index", c.index},
-                     {"bearing_deg", c.bearing_deg},
-                     {"position", pt(c.position)},
-                     {"feasible", c.status == CandidateStatus::kReachable},
-                     {"status", status_name(c.status)},
-                     {"reason", c.status == CandidateStatus::kInsideObstacle
-                                    ? "inside or on obstacle #" + std::to_string(*c.obstacle)
-                                    : (c.status == CandidateStatus::kUnreachable ? "no path to the target" : "")},
-                     {"obstacle", c.obstacle ? json(*c.obstacle) : json(nullptr)},
-                     {"path_length_km", num(c.path_length)}});
-  }
+  const SiteDecision* d = view.decision;
+  if (d)
+    for (const auto& c : d->candidates) {
+      feasible += c.status == CandidateStatus::kReachable;
+      cands.push_back({{"index", c.index},
+                       {"bearing_deg", c.bearing_deg},
+                       {"position", pt(c.position)},
+                       {"feasible", c.status == CandidateStatus::kReachable},
+                       {"status", status_name(c.status)},
+                       {"reason", c.status == CandidateStatus::kInsideObstacle
+                                      ? "inside or on obstacle #" + std::to_string(*c.obstacle)
+                                      : (c.status == CandidateStatus::kUnreachable ? "no path to the target" : "")},
+                       {"obstacle", c.obstacle ? json(*c.obstacle) : json(nullptr)},
+                       {"path_length_km", num(c.path_length)}});
+    }
+  auto opt = [](const std::optional<double>& v) { return v ? json(*v) : json(nullptr); };
   json out = {{"lunarsite_version", kVersion},
               {"input", input},
-              {"radius", {{"km", r.radius}, {"source", r.radius_source}}},
-              {"outcome", to_string(d.outcome)},
-              {"reason", d.reason},
+              {"status", to_string(r.status)},
+              {"warnings", r.warnings},
+              {"radius",
+               {{"km", r.radius_km > 0 ? json(r.radius_km) : json(nullptr)},
+                {"source", to_string(r.radius_source)},
+                {"given_km", opt(r.given_radius_km)},
+                {"solved_km", opt(r.solved_radius_km)}}},
+              {"outcome", d ? json(to_string(d->outcome)) : json(nullptr)},
+              {"reason", r.reason},
               {"candidates_feasible", feasible},
-              {"candidates_total", static_cast<int>(d.candidates.size())},
+              {"candidates_total", d ? static_cast<int>(d->candidates.size()) : 0},
               {"candidates", cands}};
-  if (d.best) {
-    const auto& c = d.candidates[static_cast<std::size_t>(*d.best)];
-    out["chosen"] = {{"index", c.index}, {"bearing_deg", c.bearing_deg}, {"position", pt(c.position)},
-                     {"path", path(d.best_path)}};
+  if (const Candidate* c = view.chosen) {
+    out["chosen"] = {{"index", c->index}, {"bearing_deg", c->bearing_deg}, {"position", pt(c->position)},
+                     {"path", path(d->best_path)}};
   } else {
     out["chosen"] = nullptr;
   }
-  if (d.refined) {
-    out["refined"] = {{"bearing_deg", d.refined->bearing_deg},
-                      {"position", pt(d.refined->position)},
-                      {"path", path(d.refined->path)}};
+  if (view.chosen && d->refined) {
+    out["refined"] = {{"bearing_deg", d->refined->bearing_deg},
+                      {"position", pt(d->refined->position)},
+                      {"path", path(d->refined->path)}};
   } else {
     out["refined"] = nullptr;
   }
@@ -107,9 +173,11 @@ std::string to_json(const DecisionReport& r) {
     for (const auto& h : t.history)
       hist.push_back({{"intervals", h.intervals}, {"iterations", h.iterations}, {"seconds", h.seconds},
                       {"x_max_m", -h.objective}, {"error_estimate", h.max_error}, {"solver", h.solver_message}});
+    const bool solved = has_solution(t.status);
     json traj = {{"status", to_string(t.status)},   {"reason", t.reason},
-                 {"x_max_m", t.x_max},              {"tf_s", t.tf},
-                 {"fuel_used_kg", t.fuel_used},     {"iterations", t.iterations},
+                 {"x_max_m", solved ? json(t.x_max) : json(nullptr)},
+                 {"tf_s", solved ? json(t.tf) : json(nullptr)},
+                 {"fuel_used_kg", solved ? json(t.fuel_used) : json(nullptr)}, {"iterations", t.iterations},
                  {"intervals", t.intervals},        {"error_estimate", t.error_estimate},
                  {"solve_seconds", t.solve_seconds}, {"mesh_history", hist}};
     if (t.simulation) {
@@ -123,12 +191,14 @@ std::string to_json(const DecisionReport& r) {
   } else {
     out["trajectory"] = nullptr;
   }
-  const PlannerStats& st = d.stats;
+  const PlannerStats st = d ? d->stats : PlannerStats{};
   out["stats"] = {{"obstacle_pieces", st.obstacle_pieces}, {"graph_nodes", st.graph_nodes},
                   {"graph_edges", st.graph_edges},         {"segment_tests", st.segment_tests},
                   {"tolerance_km", st.tolerance_km},       {"prepare_seconds", st.prepare_seconds},
                   {"build_seconds", st.build_seconds},     {"search_seconds", st.search_seconds},
-                  {"refine_seconds", st.refine_seconds}};
+                  {"refine_seconds", st.refine_seconds},
+                  {"reach_seconds", r.reach ? r.reach->total_seconds : 0.0},
+                  {"total_seconds", r.total_seconds}};
   return out.dump(2) + "\n";
 }
 

@@ -1,12 +1,13 @@
 #!/usr/bin/env python3
 """End-to-end tests of site_decider: the bundled scenarios, the broken-scenario corpus,
 every output format (JSON against its schema, SVG parsed as XML and rendered to PNG,
-GeoJSON, CSV), exit codes and all-or-nothing output writing.
+GeoJSON, CSV), exit codes, option values, output destinations (symlinks, FIFOs, /dev/fd,
+'-'), all-or-nothing writing, outcomes that are answers, and interrupting a solve.
 
 usage: run_cli_tests.py SITE_DECIDER SOURCE_DIR GROUP    (GROUP: broken | data | outputs | trajectory)
 Prints one line per case and closes with 'N passed, N failed'.
 """
-import csv, glob, io, json, os, re, subprocess, sys, tempfile
+import csv, glob, io, json, os, re, shutil, signal, stat, subprocess, sys, tempfile, threading, time
 import xml.etree.ElementTree as ET
 
 exe, src, group = sys.argv[1], sys.argv[2], sys.argv[3]
@@ -23,9 +24,13 @@ def check(name, ok, detail=""):
         print(f"FAIL {name}: {detail}")
 
 
-def run(*args, timeout=900):
-    p = subprocess.run([exe, *args], capture_output=True, text=True, timeout=timeout)
+def run(*args, timeout=900, stdin=None, pass_fds=()):
+    p = subprocess.run([exe, *args], capture_output=True, text=True, timeout=timeout, input=stdin, pass_fds=pass_fds)
     return p.returncode, p.stdout, p.stderr
+
+
+PAPER = os.path.join(src, "data/paper_scenario.yaml")
+FAST = ("--map", PAPER, "--radius", "11.01")  # the paper's map without the reach solve
 
 
 def validate_schema(doc, schema):
@@ -64,13 +69,35 @@ if group == "broken":
                 check(name + " names the key", f"'{want_key}'" in mm.group(3), err.strip())
         check(name + " prints nothing on stdout", out == "", out)
     code, out, err = run("--map", os.path.join(src, "does/not/exist.yaml"))
-    check("missing file is refused", code != 0 and "exist.yaml" in err, err)
-    code, out, err = run("--map", os.path.join(src, "data/paper_scenario.yaml"), "--no-such-flag")
+    check("missing file is refused", code == 2 and "exist.yaml" in err, err)
+    check("missing file gives the OS's reason, not :0:0:", "No such file or directory" in err and ":0:0:" not in err, err)
+    code, out, err = run("--map", src)
+    check("a directory as the map is refused with the reason", code == 2 and "directory" in err, err)
+    code, out, err = run("--map", PAPER, "--no-such-flag")
     check("unknown flag is a usage error (exit 1)", code == 1, f"{code} {err}")
     code, out, err = run("--help")
     check("--help exits 0", code == 0 and "--map" in out, err)
-    code, out, err = run("--version")
-    check("--version exits 0", code == 0 and "site_decider" in out, out + err)
+    check("--help lists the exit codes", "Exit codes" in out and "130/143" in out, out)
+    check("--help shows the defaults", "default 300" in out and "default 1e-06" in out and re.search(r"--threads.*=\d+", out),
+          out)
+    for flag in ("--version", "-V"):
+        code, out, err = run(flag)
+        check(f"{flag} exits 0", code == 0 and "site_decider" in out, out + err)
+    # Option values: readable, exit 1, not blamed on the scenario.
+    for flag, val, words in [("--radius", "0", "out of range"), ("--radius", "abc", "not a number"),
+                             ("--radius", "nan", "not finite"), ("--clearance", "-1", "out of range"),
+                             ("--time-limit", "inf", "not finite"), ("--candidates", "2.5", "not a whole number"),
+                             ("--candidates", "100001", "out of range"), ("--threads", "0", "out of range"),
+                             ("--mesh-tolerance", "-1e-3", "out of range")]:
+        code, out, err = run(*FAST, flag, val)
+        check(f"{flag} {val}: exit 1 with a readable message", code == 1 and words in err and len(err) < 300
+              and "paper_scenario" not in err, f"{code} {err}")
+    code, out, err = run(*FAST, "--show-graph")
+    check("--show-graph without --svg is a usage error", code == 1 and "--svg" in err, f"{code} {err}")
+    code, out, err = run("--map", "-", "--radius", "11.01", stdin=open(PAPER).read())
+    check("--map - reads stdin", code == 0 and "candidate 61" in out and "<stdin>" in out, f"{code} {out} {err}")
+    code, out, err = run("--map", "-", stdin="lander: {position: [0, 0]}\ntarget: 5\n")
+    check("errors in stdin name <stdin>:LINE", code == 2 and err.startswith("<stdin>:2:"), err)
 
 elif group == "data":
     expect = {"paper_scenario.yaml": 0, "dense_craters.yaml": 0, "overlapping_rocks.yaml": 0,
@@ -78,24 +105,44 @@ elif group == "data":
     for name, want in expect.items():
         code, out, err = run("--map", os.path.join(src, "data", name))
         check(f"{name} exit {want}", code == want, f"got {code}: {err}")
-    code, out, err = run("--map", os.path.join(src, "data/paper_scenario.yaml"))
-    check("paper scenario chooses candidate 61", "candidate 61 at (-10.9949, -0.5762) km" in out, out)
+    # The front door: the paper scenario solves its reach in the paper's setting.
+    code, out, err = run("--map", PAPER)
+    check("paper scenario solves the reach: 11.014 km", re.search(r"solved reach: 11\.01[34]\d km \(converged", out)
+          and re.search(r"radius used: +11\.01[34]\d km \(solved\)", out), out)
+    check("paper scenario chooses candidate 61", "chosen site: candidate 61 at (-10.99" in out, out)
+    code, out, err = run(*FAST)
+    check("with the paper's radius: candidate 61 at (-10.9949, -0.5762)", "candidate 61 at (-10.9949, -0.5762) km" in out
+          and "given radius: 11.0100 km (from the --radius option)" in out and "not solved" in out, out)
     code, out, err = run("--map", os.path.join(src, "data/enclosed_target.yaml"))
     check("enclosed target says so", "target_enclosed" in err, err)
-    code, out, err = run("--map", os.path.join(src, "data/paper_scenario.yaml"), "--quiet")
+    code, out, err = run(*FAST, "--quiet")
     check("--quiet prints nothing", code == 0 and out == "" and err == "", out + err)
-    code, out, err = run("--map", os.path.join(src, "data/paper_scenario.yaml"), "--radius", "5", "--candidates", "36",
-                         "--clearance", "0.3", "--verbose")
+    code, out, err = run(*FAST, "-q")
+    check("-q prints nothing", code == 0 and out == "" and err == "", out + err)
+    code, out, err = run("--map", PAPER, "--radius", "5", "--candidates", "36", "--clearance", "0.3", "--verbose")
     check("overrides are applied", code == 0 and "(from the --radius option)" in out and "/ 36 total" in out, out)
     check("--verbose reports progress on stderr", "visibility graph" in err, err)
+    code, out, err = run(*FAST, "-v")
+    check("-v reports progress", code == 0 and "visibility graph" in err, err)
+    code, out, err = run(*FAST, "--quiet", "--verbose")
+    check("--quiet and --verbose exclude each other", code == 1, f"{code} {err}")
+    # Candidates are sinks: the documented maximum finishes in seconds.
+    t0 = time.time()
+    code, out, err = run(*FAST, "--candidates", "100000", timeout=120)
+    dt = time.time() - t0
+    m = re.search(r"\((\d+) nodes, (\d+) edges\)", out)
+    check("--candidates 100000 finishes within 60 s", code == 0 and dt < 60, f"{code} {dt:.1f} s {err}")
+    check("--candidates 100000: edges grow linearly (< 60 per candidate)", m and int(m.group(2)) < 60 * 100000,
+          out)
 
 elif group == "outputs":
     schema = json.load(open(os.path.join(src, "docs/output.schema.json")))
     with tempfile.TemporaryDirectory() as tmp:
         for scen in ["paper_scenario.yaml", "overlapping_rocks.yaml", "dense_craters.yaml"]:
             j, s, g = (os.path.join(tmp, scen + ext) for ext in (".json", ".svg", ".geojson"))
-            code, out, err = run("--map", os.path.join(src, "data", scen), "--json", j, "--svg", s, "--geojson", g,
-                                 "--show-graph")
+            extra = ["--radius", "11.01"] if scen == "paper_scenario.yaml" else []
+            code, out, err = run("--map", os.path.join(src, "data", scen), *extra, "--json", j, "--svg", s, "--geojson", g,
+                                 "--show-graph", "--clearance", "0.2")
             check(f"{scen} with outputs exits 0", code == 0, err)
             doc = json.load(open(j))
             try:
@@ -109,30 +156,102 @@ elif group == "outputs":
             check_svg(scen + " SVG", s, tmp)
             gj = json.load(open(g))
             kinds = {f["properties"]["kind"] for f in gj["features"]}
-            check(f"{scen} GeoJSON has path, target and chosen site", {"path", "target", "chosen_site"} <= kinds, str(kinds))
+            check(f"{scen} GeoJSON has path, target, chosen site, contour and clearance",
+                  {"path", "target", "chosen_site", "reachable_contour", "clearance"} <= kinds, str(kinds))
+            def area(r):
+                return 0.5 * sum(r[i][0] * r[i + 1][1] - r[i + 1][0] * r[i][1] for i in range(len(r) - 1))
+            rings = [f["geometry"]["coordinates"][0] for f in gj["features"] if f["geometry"]["type"] == "Polygon"]
+            rings += [p[0] for f in gj["features"] if f["geometry"]["type"] == "MultiPolygon" for p in f["geometry"]["coordinates"]]
+            check(f"{scen} GeoJSON exterior rings are counter-clockwise (RFC 7946)", rings and all(area(r) > 0 for r in rings))
+            if shutil.which("ogrinfo"):
+                r = subprocess.run(["ogrinfo", "-al", "-so", g], capture_output=True, text=True)
+                check(f"{scen} ogrinfo reads the local km frame, not WGS 84", "ENGCRS" in r.stdout and "kilometre" in r.stdout
+                      and "WGS 84" not in r.stdout, r.stdout[-600:] + r.stderr)
         # JSON to stdout stays parseable: the summary goes to stderr.
-        code, out, err = run("--map", os.path.join(src, "data/paper_scenario.yaml"), "--json", "-")
+        code, out, err = run(*FAST, "--json", "-")
         try:
             json.loads(out)
             check("--json - writes only JSON to stdout", code == 0 and "chosen site" in err)
         except ValueError as e:
             check("--json - writes only JSON to stdout", False, str(e))
-        # All or nothing: one unwritable output means none is written, exit 5.
+        code, out, err = run(*FAST, "--svg", "-")
+        check("--svg - writes the SVG to stdout", code == 0 and out.startswith("<?xml") and "chosen site" in err, out[:80])
+        code, out, err = run(*FAST, "--svg", "-", "--json", "-")
+        check("two outputs on stdout is a usage error", code == 1 and "same destination" in err, f"{code} {err}")
+        # All or nothing, checked before any work: one unwritable output means none is written, exit 5.
         j = os.path.join(tmp, "partial.json")
-        code, out, err = run("--map", os.path.join(src, "data/paper_scenario.yaml"), "--json", j, "--svg",
-                             os.path.join(tmp, "no/such/dir/map.svg"))
-        check("unwritable output exits 5", code == 5, f"{code} {err}")
-        check("no output is written half-way", not os.path.exists(j) and not glob.glob(os.path.join(tmp, "*.tmp")),
+        t0 = time.time()
+        code, out, err = run("--map", PAPER, "--json", j, "--svg", os.path.join(tmp, "no/such/dir/map.svg"))
+        check("unwritable output exits 5 before the solve", code == 5 and time.time() - t0 < 2 and "solved" not in out,
+              f"{code} {time.time() - t0:.1f} s {err}")
+        check("the message gives the OS's reason", "No such file or directory" in err, err)
+        check("no output is written half-way", not os.path.exists(j) and not [f for f in os.listdir(tmp) if f.startswith(".")],
               str(os.listdir(tmp)))
-        # A failing run writes nothing either.
-        j = os.path.join(tmp, "enclosed.json")
-        code, out, err = run("--map", os.path.join(src, "data/enclosed_target.yaml"), "--json", j)
-        check("a run without a site writes no output", code == 3 and not os.path.exists(j), f"{code}")
+        os.makedirs(os.path.join(tmp, "ro"))
+        os.chmod(os.path.join(tmp, "ro"), 0o555)
+        code, out, err = run(*FAST, "--json", os.path.join(tmp, "ro/x.json"))
+        if os.getuid() != 0:
+            check("a read-only directory exits 5 with the reason", code == 5 and "Permission denied" in err, f"{code} {err}")
+        code, out, err = run(*FAST, "--json", j, "--geojson", os.path.join(tmp, ".", "partial.json"))
+        check("the same path twice is a usage error", code == 1 and "same destination" in err and not os.path.exists(j),
+              f"{code} {err}")
+        # Write through symlinks: the link stays, its target gets the content.
+        real = os.path.join(tmp, "real.json")
+        open(real, "w").write("old")
+        link = os.path.join(tmp, "link.json")
+        os.symlink(real, link)
+        code, out, err = run(*FAST, "--json", link)
+        check("a symlink is written through", code == 0 and os.path.islink(link) and json.load(open(real))["status"] == "chosen",
+              f"{code} {err}")
+        dangling = os.path.join(tmp, "dangling.svg")
+        os.symlink(os.path.join(tmp, "made_by_link.svg"), dangling)
+        code, out, err = run(*FAST, "--svg", dangling)
+        check("a dangling symlink creates its target", code == 0 and os.path.islink(dangling)
+              and open(os.path.join(tmp, "made_by_link.svg")).read().startswith("<?xml"), f"{code} {err}")
+        # FIFOs and /dev/fd/N are written straight, not replaced.
+        fifo = os.path.join(tmp, "fifo")
+        os.mkfifo(fifo)
+        got = {}
+        reader = threading.Thread(target=lambda: got.update(text=open(fifo).read()))
+        reader.start()
+        code, out, err = run(*FAST, "--json", fifo, timeout=60)
+        reader.join(timeout=30)
+        check("a FIFO is written straight", code == 0 and stat.S_ISFIFO(os.stat(fifo).st_mode)
+              and json.loads(got.get("text", "{}")).get("status") == "chosen", f"{code} {err}")
+        rfd, wfd = os.pipe()
+        got = {}
+        def drain():
+            with os.fdopen(rfd) as f:
+                got["text"] = f.read()
+        reader = threading.Thread(target=drain)
+        reader.start()
+        p = subprocess.Popen([exe, *FAST, "--geojson", f"/dev/fd/{wfd}"], pass_fds=(wfd,), stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True)
+        os.close(wfd)
+        out, err = p.communicate(timeout=60)
+        reader.join(timeout=30)
+        check("/dev/fd/N (as from >(...)) is written straight", p.returncode == 0 and '"FeatureCollection"' in got.get("text", ""),
+              f"{p.returncode} {err}")
+        code, out, err = run(*FAST, "--json", "/dev/stdout")
+        check("/dev/stdout stays a device and gets the JSON", code == 0 and out.lstrip().startswith("{")
+              and os.path.islink("/dev/stdout") or stat.S_ISCHR(os.stat("/dev/stdout").st_mode), f"{code} {err}")
+        code, out, err = run(*FAST, "--json", "/dev/null", "--svg", "/dev/null")
+        check("/dev/null twice is the same destination", code == 1, f"{code} {err}")
+        # Outcomes are answers: exit 3 writes the JSON and the map with the outcome.
+        j, m = os.path.join(tmp, "enclosed.json"), os.path.join(tmp, "enclosed.svg")
+        code, out, err = run("--map", os.path.join(src, "data/enclosed_target.yaml"), "--json", j, "--svg", m)
+        doc = json.load(open(j)) if os.path.exists(j) else {}
+        check("a run without a site writes the JSON and the map", code == 3 and doc.get("status") == "no_site"
+              and doc.get("outcome") == "target_enclosed" and doc.get("chosen") is None and os.path.exists(m), f"{code} {doc}")
+        validate_schema(doc, schema)
+        check("the no-site JSON matches the schema", True)
+        check_svg("no-site SVG", m, tmp)
 
 elif group == "trajectory":
     with tempfile.TemporaryDirectory() as tmp:
         scen = os.path.join(tmp, "no_radius.yaml")
-        text = open(os.path.join(src, "data/paper_scenario.yaml")).read().replace("  radius: 11.01\n", "")
+        # The default vehicle (absolute attitude fuel): a reach of about 10.92 km.
+        text = open(PAPER).read().replace("vehicle:\n  attitude_fuel: signed\n  g: 1.625\n", "")
         open(scen, "w").write(text)
         c, t, j = (os.path.join(tmp, n) for n in ("traj.csv", "traj.svg", "out.json"))
         code, out, err = run("--map", scen, "--trajectory-csv", c, "--trajectory-svg", t, "--json", j)
@@ -148,10 +267,40 @@ elif group == "trajectory":
         check("trajectory CSV lands softly", abs(float(rows[-1]["h_m"])) < 1e-3 and abs(float(rows[-1]["vx_m_s"])) < 1e-3,
               str(rows[-1]))
         check_svg("trajectory SVG", t, tmp)
+        # A given radius beyond the solved reach is refused (exit 7), with both numbers.
+        code, out, err = run("--map", scen, "--radius", "11.01", "--trajectory-csv", c, "--json", j)
+        doc = json.load(open(j))
+        check("a radius beyond the solved reach exits 7", code == 7 and doc["status"] == "radius_beyond_reach"
+              and doc["radius"]["given_km"] == 11.01 and abs(doc["radius"]["solved_km"] - 10.9205) < 1.1e-3
+              and "exceeds the solved reach" in err, f"{code} {err}")
+        code, out, err = run("--map", scen, "--radius", "9", "--trajectory-svg", t, "--json", j)
+        doc = json.load(open(j))
+        check("a smaller given radius: the solved reach is used, both shown", code == 0 and doc["radius"]["source"] == "solved"
+              and doc["radius"]["given_km"] == 9 and abs(doc["radius"]["km"] - 10.9205) < 1.1e-3
+              and "given radius: 9.0000 km" in out, f"{code} {out}")
+        # Unconverged: a warning, exit 4, the answer still written.
+        code, out, err = run("--map", scen, "--time-limit", "0.3", "--json", j)
+        doc = json.load(open(j)) if os.path.exists(j) else {}
+        check("--time-limit 0.3 exits 4 with a warning", code == 4 and ("warning" in err or "reach_failed" in err)
+              and doc.get("status") in ("chosen_unconverged", "reach_failed"), f"{code} {err}")
         bad = os.path.join(tmp, "no_fuel.yaml")
         open(bad, "w").write(text + "vehicle:\n  m_min: 390\n")
-        code, out, err = run("--map", bad)
+        code, out, err = run("--map", bad, "--json", j, "--svg", os.path.join(tmp, "no_fuel.svg"))
+        doc = json.load(open(j))
         check("too little fuel exits 4 with the reason", code == 4 and "fuel exhausted" in err, f"{code} {err}")
+        check("cannot land writes the JSON and the map", doc["status"] == "reach_failed" and "fuel exhausted" in doc["reason"]
+              and os.path.exists(os.path.join(tmp, "no_fuel.svg")), str(doc.get("status")))
+        # Interrupting a solve: exit 130 / 143 within a second, nothing written.
+        for sig, want in ((signal.SIGINT, 130), (signal.SIGTERM, 143)):
+            out_j = os.path.join(tmp, f"sig{want}.json")
+            p = subprocess.Popen([exe, "--map", PAPER, "--json", out_j], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+            time.sleep(1.5)
+            t0 = time.time()
+            p.send_signal(sig)
+            out, err = p.communicate(timeout=30)
+            dt = time.time() - t0
+            check(f"{signal.Signals(sig).name} during the solve exits {want} within 1 s, writing nothing",
+                  p.returncode == want and dt < 1.0 and not os.path.exists(out_j), f"{p.returncode} {dt:.2f} s {err}")
 
 print(f"{passed} passed, {failed} failed")
 sys.exit(1 if failed else 0)

@@ -1,6 +1,7 @@
 #pragma once
 /// @file nlp/ipopt_solver.hpp
 /// Solving an NlpProblem with Ipopt (MUMPS). Every option is passed in.
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -47,6 +48,8 @@ struct IpoptOptions {
   /// and the floor of the starting bound multipliers ("warm_start_mult_bound_push").
   double warm_dual_mu_init = 1e-8;
   double warm_mult_push = 1e-9;
+  /// Polled after every Ipopt iteration; true stops the solve (NlpStatus::kCancelled).
+  std::function<bool()> cancel;
   /// Extra options, passed as they are: (name, value) strings.
   std::vector<std::pair<std::string, std::string>> extra;
 };
@@ -57,6 +60,7 @@ enum class NlpStatus {
   kInfeasible,
   kIterationLimit,
   kTimeLimit,
+  kCancelled,  ///< IpoptOptions::cancel asked to stop
   kFailed,
 };
 

@@ -1,0 +1,106 @@
+#include "cli_args.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <thread>
+
+#include "lunarsite/decision.hpp"
+#include "lunarsite/lunarsite.hpp"
+#include "lunarsite/reach.hpp"
+
+namespace site_decider {
+namespace {
+std::string g(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+// A strict number check on the option's text, with a readable message (CLI11's own range
+// check prints the whole double range).
+CLI::Validator number(const std::string& what, double lo, bool lo_open) {
+  return CLI::Validator(
+      [=](std::string& s) -> std::string {
+        std::size_t used = 0;
+        double v = 0;
+        try {
+          v = std::stod(s, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used != s.size() || s.empty()) return "'" + s + "' is not a number; expected " + what;
+        if (!std::isfinite(v)) return "'" + s + "' is not finite; expected " + what;
+        if (lo_open ? !(v > lo) : !(v >= lo)) return s + " is out of range; expected " + what;
+        return {};
+      },
+      what);
+}
+
+CLI::Validator whole(const std::string& what, long lo, long hi) {
+  return CLI::Validator(
+      [=](std::string& s) -> std::string {
+        std::size_t used = 0;
+        long v = 0;
+        try {
+          v = std::stol(s, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used != s.size() || s.empty()) return "'" + s + "' is not a whole number; expected " + what;
+        if (v < lo || v > hi) return s + " is out of range; expected " + what;
+        return {};
+      },
+      what);
+}
+
+const char* kFooter =
+    "Indices are 0-based: candidate k sits at bearing 360 k / K degrees, counter-clockwise from +x.\n"
+    "Exit codes: 0 a site was chosen; 1 usage error; 2 invalid scenario; 3 no feasible or reachable\n"
+    "site; 4 the reach solve failed or did not converge (a site on an unconverged reach is still\n"
+    "written); 5 an output cannot be written; 6 planner size guard; 7 the given radius exceeds the\n"
+    "solved reach; 70 internal error; 130/143 interrupted by SIGINT/SIGTERM (nothing is written).\n"
+    "Every output accepts '-' (stdout) for one of them; the summary then goes to stderr.";
+}  // namespace
+
+std::optional<int> parse_args(int argc, char** argv, Args& a) {
+  const lunarsite::ReachOptions reach_defaults;
+  a.threads = std::max(1u, std::thread::hardware_concurrency());
+  CLI::App app{"site_decider: choose a new lunar landing site when the original one is out of reach"};
+  app.footer(kFooter);
+  app.set_version_flag("-V,--version", std::string("site_decider ") + lunarsite::version());
+  app.add_option("--map", a.map, "scenario file (YAML, docs/scenario-format.md); '-' reads stdin")->required();
+  auto* svg = app.add_option("--svg", a.svg, "write the map figure (SVG) to FILE");
+  app.add_option("--json", a.json, "write the JSON report (docs/output.schema.json) to FILE");
+  app.add_flag("--show-graph", a.show_graph, "draw the visibility graph's edges in the map figure")->needs(svg);
+  app.add_option("--trajectory-csv", a.csv, "write the trajectory samples (CSV; solves the reach) to FILE");
+  app.add_option("--trajectory-svg", a.tsvg, "write the trajectory panels (SVG; solves the reach) to FILE");
+  app.add_option("--geojson", a.geojson, "write obstacles, contour, candidates and path as GeoJSON (local km frame)");
+  app.add_option("--radius", a.radius, "reachable radius in km; replaces the scenario's and skips the reach solve "
+                                       "unless a trajectory output is asked for")
+      ->check(number("a number of km > 0", 0, true));
+  app.add_option("--candidates", a.candidates, "number of candidates on the contour")
+      ->check(whole("a whole number in 1.." + std::to_string(lunarsite::kMaxCandidates), 1, lunarsite::kMaxCandidates));
+  app.add_option("--clearance", a.clearance, "rover clearance in km")->check(number("a number of km >= 0", 0, false));
+  app.add_option("--mesh-tolerance", a.mesh_tolerance,
+                 "mesh-refinement tolerance of the reach solve (default " + g(reach_defaults.mesh.tolerance) + ")")
+      ->check(number("a number > 0", 0, true));
+  app.add_option("--time-limit", a.time_limit,
+                 "wall-clock budget of the reach solve, s (default " + g(reach_defaults.time_limit) + ")")
+      ->check(number("a number of seconds > 0", 0, true));
+  app.add_option("--threads", a.threads, "threads for the visibility-graph build; the answer is the same for any")
+      ->check(whole("a whole number in 1..256", 1, 256))
+      ->capture_default_str();
+  auto* q = app.add_flag("-q,--quiet", a.quiet, "print nothing but errors and warnings");
+  app.add_flag("-v,--verbose", a.verbose, "report every stage and mesh round on stderr")->excludes(q);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? kOk : kUsage;
+  }
+  return std::nullopt;
+}
+
+}  // namespace site_decider

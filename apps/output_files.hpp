@@ -1,0 +1,32 @@
+#pragma once
+// Output files of site_decider: checked before any work, written all or nothing.
+//
+//  - "-" is stdout (at most one output may use it).
+//  - Paths under /dev/ and /proc/, and existing files that are not regular (FIFOs, character
+//    devices, sockets), are streams: written straight through, in place, after the files.
+//  - Regular files (existing or new) are written to a temporary file in the directory of
+//    their real location (symlinks are followed, so the link stays and its target gets the
+//    content), then renamed over it. A failure before the renames leaves every file as it
+//    was: a failed run writes no regular file.
+#include <string>
+#include <vector>
+
+namespace site_decider {
+
+struct Output {
+  std::string flag;  // "--json", for messages
+  std::string path;  // as given
+  enum Kind { kStdout, kStream, kFile } kind = kFile;
+  std::string real;  // kFile: the path the content goes to (symlinks resolved)
+  std::string text;  // the document, filled in after the plan
+};
+
+/// Classifies and checks every output: the same destination twice is a usage error
+/// (returns 1), a destination that cannot be written an output error (returns 5); 0 is
+/// fine. `error` gets the message, with the OS's reason.
+int prepare_outputs(std::vector<Output>& outputs, std::string& error);
+
+/// Writes every output. Returns false with `error` set when one fails.
+bool write_outputs(const std::vector<Output>& outputs, std::string& error);
+
+}  // namespace site_decider

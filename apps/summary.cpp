@@ -1,0 +1,60 @@
+#include "summary.hpp"
+
+#include <cstdarg>
+#include <cstdio>
+#include <string>
+
+#include "lunarsite/lunarsite.hpp"
+
+namespace site_decider {
+namespace {
+std::string f(const char* format, ...) __attribute__((format(printf, 1, 2)));
+std::string f(const char* format, ...) {
+  char b[512];
+  va_list ap;
+  va_start(ap, format);
+  std::vsnprintf(b, sizeof b, format, ap);
+  va_end(ap);
+  return b;
+}
+}  // namespace
+
+void print_summary(std::ostream& out, const lunarsite::Mission& m, const lunarsite::PlanResult& r) {
+  using namespace lunarsite;
+  out << "site_decider " << version() << " — " << m.scenario.source << "\n";
+  if (r.reach) {
+    const ReachResult& t = *r.reach;
+    if (has_solution(t.status))
+      out << f("solved reach: %.4f km (%s; tf %.2f s, fuel %.2f kg, %d intervals, %d Ipopt iterations, %.2f s)\n",
+               t.x_max / 1000.0, to_string(t.status), t.tf, t.fuel_used, t.intervals, t.iterations, t.total_seconds);
+    else
+      out << "solved reach: none (" << to_string(t.status) << ")\n";
+  } else {
+    out << "solved reach: not solved (a radius is given)\n";
+  }
+  if (r.given_radius_km)
+    out << f("given radius: %.4f km (from the %s)\n", *r.given_radius_km,
+             r.radius_source == RadiusSource::kOverride || m.options.radius_km ? "--radius option" : "scenario");
+  if (r.radius_km > 0) out << f("radius used:  %.4f km (%s)\n", r.radius_km, to_string(r.radius_source));
+  if (r.decision) {
+    int feasible = 0;
+    for (const auto& c : r.decision->candidates) feasible += c.status == CandidateStatus::kReachable;
+    out << "candidates: " << feasible << " feasible / " << r.decision->candidates.size() << " total\n";
+  }
+  if (const Candidate* c = r.chosen()) {
+    const SiteDecision& d = *r.decision;
+    out << f("chosen site: candidate %d at (%.4f, %.4f) km, bearing %.2f deg; rover path %.4f km (%zu pieces)\n",
+             c->index, c->position.x, c->position.y, c->bearing_deg, d.best_path.length, d.best_path.pieces.size());
+    if (d.refined)
+      out << f("refined site:  (%.4f, %.4f) km, bearing %.4f deg; rover path %.4f km\n", d.refined->position.x,
+               d.refined->position.y, d.refined->bearing_deg, d.refined->path_length);
+  }
+  if (r.decision) {
+    const PlannerStats& s = r.decision->stats;
+    out << f("timings: reach %.3f s, graph %.3f s (%zu nodes, %zu edges), search %.3f s, refine %.3f s\n",
+             r.reach ? r.reach->total_seconds : 0.0, s.build_seconds, s.graph_nodes, s.graph_edges, s.search_seconds,
+             s.refine_seconds);
+  }
+}
+
+}  // namespace site_decider

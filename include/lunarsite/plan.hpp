@@ -1,0 +1,78 @@
+#pragma once
+/// @file plan.hpp
+/// The whole job in one call (docs/library.md): solve the reach (or take the given radius),
+/// place candidates on the reachable contour, search the rover paths and choose the site.
+/// Every front end (the CLI, the Python module, batch runs) calls plan() and renders its
+/// PlanResult with the functions of report.hpp.
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "lunarsite/contour.hpp"
+#include "lunarsite/decision.hpp"
+#include "lunarsite/reach.hpp"
+#include "lunarsite/scenario.hpp"
+
+namespace lunarsite {
+
+struct MissionOptions {
+  /// A radius that replaces the scenario's (km, > 0); it is "given" like the scenario's.
+  std::optional<double> radius_km;
+  int candidates = 0;                   ///< > 0 replaces the scenario's count
+  std::optional<double> clearance_km;   ///< replaces the scenario's rover clearance
+  /// Solve the reach even when a radius is given (needed for the trajectory). When the reach
+  /// is solved, its radius is the one used; a given radius larger than the solved reach
+  /// (by more than 1e-9 relative) is refused: PlanStatus::kRadiusBeyondReach.
+  bool solve_reach = false;
+  ReachOptions reach;
+  PlannerOptions planner;  ///< its clearance is taken from the scenario (or clearance_km)
+  /// Polled by the reach solve (every Ipopt iteration) and the planner; true ends the plan
+  /// with PlanStatus::kCancelled. It may be called from worker threads.
+  std::function<bool()> cancel;
+  /// Stage messages for a progress display ("reach", "graph", ...), and each mesh round.
+  std::function<void(const std::string& stage, const std::string& detail)> progress;
+};
+
+/// A mission: the scenario data (map, lander, target, vehicle) and how to plan it.
+struct Mission {
+  Scenario scenario;
+  MissionOptions options;
+};
+
+enum class PlanStatus {
+  kChosen,             ///< a site; the reach converged or was given
+  kChosenUnconverged,  ///< a site, but the reach ended mesh_budget_exhausted: not converged
+  kNoSite,             ///< no feasible or reachable candidate (decision.outcome says which)
+  kReachFailed,        ///< the reach solve has no solution (cannot land, solver failure, limits)
+  kRadiusBeyondReach,  ///< the given radius exceeds the solved reach
+  kCancelled,          ///< options.cancel asked to stop
+};
+const char* to_string(PlanStatus s);
+
+enum class RadiusSource { kNone, kScenario, kOverride, kSolved };
+const char* to_string(RadiusSource s);
+
+struct PlanResult {
+  PlanStatus status = PlanStatus::kCancelled;
+  std::string reason;                 ///< human-readable explanation of the status
+  std::vector<std::string> warnings;  ///< things a user must see even when a site is chosen
+  std::optional<double> given_radius_km;   ///< the scenario's or the override's
+  std::optional<double> solved_radius_km;  ///< x_max of a solved reach
+  double radius_km = 0.0;                  ///< the one used for the candidates (0: none)
+  RadiusSource radius_source = RadiusSource::kNone;
+  std::optional<Contour> contour;          ///< the reachable boundary used
+  double clearance_km = 0.0;               ///< the rover clearance used (scenario or override)
+  std::optional<ReachResult> reach;        ///< when the reach was solved
+  std::optional<SiteDecision> decision;    ///< when candidates were placed
+  double total_seconds = 0.0;
+  /// The chosen candidate (status kChosen or kChosenUnconverged), else nullptr.
+  const Candidate* chosen() const;
+};
+
+/// Plans the mission. Throws InvalidParameter / InvalidObstacle for invalid data (the
+/// parser's checks make that rare for a loaded scenario) and LimitExceeded for the size
+/// guard; every other outcome is a PlanResult.
+PlanResult plan(const Mission& mission);
+
+}  // namespace lunarsite

@@ -1,0 +1,144 @@
+#include "lunarsite/plan.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "lunarsite/errors.hpp"
+#include "lunarsite/units.hpp"
+
+namespace lunarsite {
+namespace {
+using Clock = std::chrono::steady_clock;
+
+std::string km(double v) {
+  char b[48];
+  std::snprintf(b, sizeof b, "%.6g km", v);
+  return b;
+}
+
+// Step 1: the reach, solved or given. Returns false when the plan ends here.
+bool settle_radius(const Mission& m, PlanResult& r) {
+  const MissionOptions& o = m.options;
+  if (o.radius_km) r.given_radius_km = o.radius_km, r.radius_source = RadiusSource::kOverride;
+  else if (m.scenario.radius) r.given_radius_km = m.scenario.radius, r.radius_source = RadiusSource::kScenario;
+  if (r.given_radius_km && !(std::isfinite(*r.given_radius_km) && *r.given_radius_km > 0.0))
+    throw InvalidParameter("options.radius_km", "must be a finite number > 0");
+  if (r.given_radius_km && !o.solve_reach) {
+    r.radius_km = *r.given_radius_km;
+    return true;
+  }
+  ReachOptions ro = o.reach;
+  if (o.cancel) ro.ipopt.cancel = o.cancel;
+  if (o.progress) {
+    o.progress("reach", "solving the maximum-downrange trajectory (Hermite-Simpson collocation, Ipopt)");
+    ro.on_iteration = [&, user = o.reach.on_iteration](const MeshIteration& h) {
+      char b[200];
+      std::snprintf(b, sizeof b, "mesh %d intervals: %d Ipopt iterations, x(tf) = %.3f m, error estimate %.3g",
+                    h.intervals, h.iterations, -h.objective, h.max_error);
+      o.progress("reach", b);
+      if (user) user(h);
+    };
+  }
+  r.reach = solve_reach(m.scenario.vehicle, ro);
+  const ReachResult& t = *r.reach;
+  if (t.status == ReachStatus::kCancelled) {
+    r.status = PlanStatus::kCancelled, r.reason = "cancelled during the reach solve";
+    return false;
+  }
+  if (!has_solution(t.status)) {
+    r.status = PlanStatus::kReachFailed;
+    r.reason = std::string("the reach solve ended ") + to_string(t.status) + ": " + t.reason;
+    return false;
+  }
+  r.solved_radius_km = units::m_to_km(t.x_max);
+  if (r.given_radius_km && *r.given_radius_km > *r.solved_radius_km * (1.0 + 1e-9)) {
+    r.status = PlanStatus::kRadiusBeyondReach;
+    r.reason = std::string("the ") + (r.radius_source == RadiusSource::kOverride ? "radius option" : "scenario's radius") +
+               " " + km(*r.given_radius_km) + " exceeds the solved reach " + km(*r.solved_radius_km) +
+               ": sites there cannot be reached";
+    return false;
+  }
+  r.radius_km = *r.solved_radius_km;
+  r.radius_source = RadiusSource::kSolved;
+  if (t.status == ReachStatus::kMeshBudgetExhausted)
+    r.warnings.push_back("the reach did not converge (" + t.reason + "): the radius " + km(r.radius_km) +
+                         " is the best estimate found, not a converged one");
+  return true;
+}
+
+// Step 2: candidates, paths and the decision on the contour.
+void decide(const Mission& m, PlanResult& r) {
+  const Scenario& sc = m.scenario;
+  const MissionOptions& o = m.options;
+  SiteQuery q;
+  r.contour = Contour::circle(sc.lander, r.radius_km);
+  q.contour = *r.contour;
+  q.target = sc.target;
+  q.candidates = o.candidates > 0 ? o.candidates : sc.candidates;
+  q.obstacles = sc.obstacles;
+  q.options = o.planner;
+  q.options.clearance = r.clearance_km;
+  if (o.cancel) q.options.cancel = o.cancel;
+  if (o.progress) o.progress("graph", "building the tangent visibility graph and searching");
+  try {
+    r.decision = decide_site(q);
+  } catch (const Cancelled&) {
+    r.status = PlanStatus::kCancelled, r.reason = "cancelled while planning the rover paths";
+    return;
+  }
+  const SiteDecision& d = *r.decision;
+  if (d.outcome != SiteOutcome::kChosen) {
+    r.status = PlanStatus::kNoSite;
+    r.reason = std::string("no landing site (") + to_string(d.outcome) + "): " + d.reason;
+    return;
+  }
+  const bool unconverged = r.reach && r.reach->status != ReachStatus::kConverged;
+  r.status = unconverged ? PlanStatus::kChosenUnconverged : PlanStatus::kChosen;
+  r.reason = unconverged ? "a site on the unconverged reach: " + d.reason : d.reason;
+}
+}  // namespace
+
+const char* to_string(PlanStatus s) {
+  switch (s) {
+    case PlanStatus::kChosen: return "chosen";
+    case PlanStatus::kChosenUnconverged: return "chosen_unconverged";
+    case PlanStatus::kNoSite: return "no_site";
+    case PlanStatus::kReachFailed: return "reach_failed";
+    case PlanStatus::kRadiusBeyondReach: return "radius_beyond_reach";
+    case PlanStatus::kCancelled: return "cancelled";
+  }
+  return "unknown";
+}
+
+const char* to_string(RadiusSource s) {
+  switch (s) {
+    case RadiusSource::kNone: return "none";
+    case RadiusSource::kScenario: return "scenario";
+    case RadiusSource::kOverride: return "override";
+    case RadiusSource::kSolved: return "solved";
+  }
+  return "unknown";
+}
+
+const Candidate* PlanResult::chosen() const {
+  if ((status != PlanStatus::kChosen && status != PlanStatus::kChosenUnconverged) || !decision || !decision->best)
+    return nullptr;
+  const auto i = static_cast<std::size_t>(*decision->best);
+  return i < decision->candidates.size() ? &decision->candidates[i] : nullptr;
+}
+
+PlanResult plan(const Mission& m) {
+  const auto t0 = Clock::now();
+  PlanResult r;
+  if (m.options.cancel && m.options.cancel()) {
+    r.status = PlanStatus::kCancelled, r.reason = "cancelled before the plan started";
+    return r;
+  }
+  r.clearance_km = m.options.clearance_km ? *m.options.clearance_km : m.scenario.clearance;
+  if (settle_radius(m, r)) decide(m, r);
+  r.total_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  return r;
+}
+
+}  // namespace lunarsite

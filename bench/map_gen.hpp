@@ -7,11 +7,12 @@
 #include <vector>
 
 #include "lunarsite/decision.hpp"
+#include "lunarsite/units.hpp"
 
 namespace bench {
 inline lunarsite::SiteQuery random_query(int n, unsigned seed, bool polygons_only, int max_vertices = 8) {
   using namespace lunarsite;
-  constexpr double kPi = 3.14159265358979323846;
+  using units::kPi;
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> U(0, 1);
   const double side = 10.0 * std::sqrt(static_cast<double>(n));

@@ -1,4 +1,5 @@
 #include "lunarsite/reach.hpp"
+#include "lunarsite/units.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -55,7 +56,7 @@ std::vector<double> builtin_guess(const HermiteSimpson& hs, const OcpSpec& s, co
   const double xg = 0.5 * p.h0;
   std::vector<double> z(static_cast<std::size_t>(hs.num_variables()), 0.0);
   auto fill = [&](int off, double sn) {
-    const double x[7] = {xg * sn, p.h0 * (1 - sn), 1.5 * xg / tf * std::sin(M_PI * sn), -p.h0 / tf,
+    const double x[7] = {xg * sn, p.h0 * (1 - sn), 1.5 * xg / tf * std::sin(units::kPi * sn), -p.h0 / tf,
                          p.m0 - 0.5 * (p.m0 - p.m_min) * sn, kHalfPi, 0.0};
     for (int i = 0; i < 7; ++i) z[static_cast<std::size_t>(off + i)] = x[i] / s.x_scale[i];
   };

@@ -16,7 +16,6 @@
 
 namespace lunarsite {
 namespace {
-using units::kDeg;
 
 class Parser {
  public:
@@ -157,34 +156,12 @@ class Parser {
   }
 
   void vehicle(const YAML::Node& v, VehicleParams& p) {
-    struct Field {
-      const char* key;
-      double* dst;
-      double factor;  // from the file's unit to SI / radians
-    };
-    const Field fields[] = {{"m0", &p.m0, 1},
-                            {"m_min", &p.m_min, 1},
-                            {"h0", &p.h0, 1},
-                            {"td_min", &p.td_min, 1},
-                            {"td_max", &p.td_max, 1},
-                            {"tatt_max", &p.tatt_max, 1},
-                            {"izz", &p.izz, 1},
-                            {"arm", &p.arm, 1},
-                            {"theta_min_deg", &p.theta_min, kDeg},
-                            {"theta_max_deg", &p.theta_max, kDeg},
-                            {"q_max_deg_s", &p.q_max, kDeg},
-                            {"g", &p.g, 1},
-                            {"isp", &p.isp, 1},
-                            {"g0", &p.g0, 1}};
     std::set<std::string> allowed{"attitude_fuel"};
-    for (const auto& f : fields) allowed.insert(f.key);
+    for (const auto& f : kVehicleFields) allowed.insert(f.key);
     only_keys(v, "vehicle", allowed);
-    bool g0_given = false;
-    for (const auto& f : fields)
-      if (v[f.key]) {
-        *f.dst = number(v[f.key], std::string("vehicle.") + f.key) * f.factor;
-        if (std::string(f.key) == "g0") g0_given = true;
-      }
+    for (const auto& f : kVehicleFields)
+      if (v[f.key]) p.*f.member = number(v[f.key], std::string("vehicle.") + f.key) * f.to_si;
+    const bool g0_given = static_cast<bool>(v["g0"]);
     if (v["g"] && !g0_given) p.g0 = p.g;  // the paper's convention: the mass-flow gravity is g
     if (const YAML::Node af = v["attitude_fuel"]) {
       const std::string s = af.IsScalar() ? af.Scalar() : "";
@@ -196,8 +173,8 @@ class Parser {
       p.validate();
     } catch (const InvalidParameter& e) {
       std::string f = e.field();
-      if (f == "theta_min" || f == "theta_max") f += "_deg";
-      if (f == "q_max") f = "q_max_deg_s";
+      for (const auto& vf : kVehicleFields)
+        if (f == vf.field) f = vf.key;
       const YAML::Node at = v[f] ? v[f] : v;
       std::string msg = e.what();
       const std::string pre = "invalid parameter '" + e.field() + "': ";

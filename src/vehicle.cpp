@@ -13,11 +13,7 @@ void need(bool ok, const char* field, const std::string& why) {
 }  // namespace
 
 void VehicleParams::validate() const {
-  const std::pair<const char*, double> all[] = {
-      {"m0", m0}, {"m_min", m_min}, {"h0", h0}, {"td_min", td_min}, {"td_max", td_max}, {"tatt_max", tatt_max},
-      {"izz", izz}, {"arm", arm}, {"theta_min", theta_min}, {"theta_max", theta_max}, {"q_max", q_max},
-      {"g", g}, {"isp", isp}, {"g0", g0}};
-  for (const auto& [name, v] : all) need(std::isfinite(v), name, "must be a finite number");
+  for (const VehicleField& f : kVehicleFields) need(std::isfinite(this->*f.member), f.field, "must be a finite number");
   need(m0 > 0, "m0", "must be > 0");
   need(m_min > 0, "m_min", "must be > 0");
   need(m_min < m0, "m_min", "must be < m0 (no fuel otherwise)");
@@ -28,7 +24,7 @@ void VehicleParams::validate() const {
   need(tatt_max > 0, "tatt_max", "must be > 0");
   need(izz > 0, "izz", "must be > 0");
   need(arm > 0, "arm", "must be > 0");
-  const double half_pi = 1.5707963267948966;
+  const double half_pi = units::kPi / 2;
   need(theta_min < half_pi, "theta_min", "must be below 90 deg: the lander starts and lands upright");
   need(theta_max > half_pi, "theta_max", "must be above 90 deg: the lander starts and lands upright");
   need(theta_min > 0, "theta_min", "must be > 0 deg");

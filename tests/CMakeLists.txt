@@ -28,6 +28,7 @@ lunarsite_test(test_transcription unit test_transcription.cpp)
 lunarsite_test(test_reach slow test_reach.cpp)
 target_compile_definitions(test_reach PRIVATE LUNARSITE_KKT_LIBRARY="$<TARGET_FILE:lunarsite_kkt>")
 lunarsite_test(test_kkt unit test_kkt.cpp)
+lunarsite_test(test_plan unit test_plan.cpp)
 
 # End-to-end tests of the CLI.
 if(TARGET site_decider)

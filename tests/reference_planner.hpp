@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "lunarsite/geometry/types.hpp"
+#include "lunarsite/units.hpp"
 
 namespace ref {
 using lunarsite::Circle;
@@ -20,7 +21,7 @@ using lunarsite::Obstacle;
 using lunarsite::Polygon;
 using lunarsite::Vec2;
 
-constexpr double kPi = 3.14159265358979323846;
+using lunarsite::units::kPi;
 
 inline double seg_point_dist(Vec2 p, Vec2 a, Vec2 b) {
   const Vec2 ab = b - a;

@@ -6,12 +6,13 @@
 #include <thread>
 
 #include "lunarsite/decision.hpp"
+#include "lunarsite/units.hpp"
 #include "lunarsite/errors.hpp"
 #include "path_check.hpp"
 
 using namespace lunarsite;
 namespace {
-constexpr double kPi = 3.14159265358979323846;
+using lunarsite::units::kPi;
 double len(const std::vector<Obstacle>& obs, Vec2 a, Vec2 b) {
   const auto p = shortest_path(obs, a, b);
   return p ? p->length : INFINITY;

@@ -4,12 +4,13 @@
 #include <cmath>
 
 #include "lunarsite/decision.hpp"
+#include "lunarsite/units.hpp"
 #include "lunarsite/errors.hpp"
 #include "path_check.hpp"
 
 using namespace lunarsite;
 namespace {
-constexpr double kPi = 3.14159265358979323846;
+using lunarsite::units::kPi;
 Polygon square(double x0, double y0, double x1, double y1) { return Polygon{{{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}}; }
 
 // Lander at (20, 0), target at the origin, reachable radius 5 km: candidates between 15 and 25 km away.

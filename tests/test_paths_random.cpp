@@ -6,13 +6,14 @@
 #include <random>
 
 #include "lunarsite/decision.hpp"
+#include "lunarsite/units.hpp"
 #include "lunarsite/errors.hpp"
 #include "path_check.hpp"
 #include "reference_planner.hpp"
 
 using namespace lunarsite;
 namespace {
-constexpr double kPi = 3.14159265358979323846;
+using lunarsite::units::kPi;
 
 // A random simple polygon: star-shaped about its centre (angles sorted), convex or not.
 Polygon random_polygon(std::mt19937_64& rng, Vec2 c, double size, bool convex) {

@@ -3,12 +3,16 @@
 // typed outcomes for bad parameters and for too little fuel.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 
 #include "lunarsite/collocation/mesh_refinement.hpp"
+#include "lunarsite/units.hpp"
 #include "lunarsite/collocation/ocp_solver.hpp"
 #include "lunarsite/errors.hpp"
+#include "lunarsite/plan.hpp"
 #include "lunarsite/reach.hpp"
+#include "lunarsite/report.hpp"
 #include "lunarsite/simulate.hpp"
 
 using namespace lunarsite;
@@ -359,7 +363,7 @@ void check_forward_simulation(const ReachResult& r) {
   EXPECT_LT(std::abs(s.h_final), 1.0);
   EXPECT_LT(std::hypot(s.vx_final, s.vh_final), 0.1);
   EXPECT_LT(s.x_miss, 1.0);
-  EXPECT_LT(std::abs(s.theta_final - M_PI / 2), 1e-3);
+  EXPECT_LT(std::abs(s.theta_final - lunarsite::units::kPi / 2), 1e-3);
   EXPECT_LT(std::abs(s.q_final), 1e-3);
   // Path constraints hold between the nodes too (no chatter, no excursion).
   EXPECT_GT(s.min_altitude, -1.0);
@@ -377,7 +381,7 @@ void check_end_conditions_and_bounds(const ReachResult& r) {
   EXPECT_NEAR(X(1, N), 0.0, 1e-6);
   EXPECT_NEAR(X(2, N), 0.0, 1e-8);
   EXPECT_NEAR(X(3, N), 0.0, 1e-8);
-  EXPECT_NEAR(X(5, N), M_PI / 2, 1e-9);
+  EXPECT_NEAR(X(5, N), lunarsite::units::kPi / 2, 1e-9);
   EXPECT_NEAR(X(6, N), 0.0, 1e-9);
   EXPECT_NEAR(X(1, 0), p.h0, 1e-6);
   EXPECT_NEAR(X(4, 0), p.m0, 1e-6);
@@ -459,9 +463,9 @@ TEST(Reach, OcpSpecHoldsTheEndConditionsAndBounds) {
   EXPECT_NO_THROW(s.validate(model));
   EXPECT_EQ(s.x0[LanderModel::kH], 15e3);
   EXPECT_EQ(s.x0[LanderModel::kM], p.m0);
-  EXPECT_NEAR(s.x0[LanderModel::kTheta], M_PI / 2, 1e-15);
+  EXPECT_NEAR(s.x0[LanderModel::kTheta], lunarsite::units::kPi / 2, 1e-15);
   for (int i : {LanderModel::kH, LanderModel::kVx, LanderModel::kVh, LanderModel::kQ}) EXPECT_EQ(s.xf[i], 0.0);
-  EXPECT_NEAR(s.xf[LanderModel::kTheta], M_PI / 2, 1e-15);
+  EXPECT_NEAR(s.xf[LanderModel::kTheta], lunarsite::units::kPi / 2, 1e-15);
   EXPECT_TRUE(std::isnan(s.xf[LanderModel::kX]) && std::isnan(s.xf[LanderModel::kM]));  // free
   EXPECT_EQ(s.x_lo[LanderModel::kM], 150.0);
   EXPECT_EQ(s.x_lo[LanderModel::kH], 0.0);
@@ -541,9 +545,9 @@ TEST(VehicleParams, ValidationNamesTheField) {
   EXPECT_EQ(field(p), "ok");
   p = {}, p.m_min = 400;
   EXPECT_EQ(field(p), "m_min");
-  p = {}, p.theta_min = 95 * M_PI / 180;
+  p = {}, p.theta_min = 95 * lunarsite::units::kPi / 180;
   EXPECT_EQ(field(p), "theta_min");
-  p = {}, p.theta_max = 85 * M_PI / 180;
+  p = {}, p.theta_max = 85 * lunarsite::units::kPi / 180;
   EXPECT_EQ(field(p), "theta_max");
   p = {}, p.td_max = 0;
   EXPECT_EQ(field(p), "td_max");
@@ -657,3 +661,64 @@ TEST(StructuredKkt, MumpsOnRequestSaysNothing) {
 }
 
 }  // namespace lunarsite
+
+// ---- plan() with a solved reach, and cancelling a solve -------------------------------
+
+TEST(PlanReach, TheSolvedRadiusIsUsedAndALargerGivenOneRefused) {
+  Mission m;
+  m.scenario.source = "test";
+  m.scenario.target = {-68, 50};
+  m.scenario.candidates = 24;
+  m.scenario.obstacles = {Circle{{-24, 17}, 11}};
+  PlanResult r = plan(m);
+  ASSERT_EQ(r.status, PlanStatus::kChosen) << r.reason;
+  ASSERT_TRUE(r.reach && r.solved_radius_km);
+  EXPECT_EQ(r.radius_source, RadiusSource::kSolved);
+  EXPECT_EQ(r.radius_km, r.reach->x_max / 1000.0);
+  EXPECT_NEAR(r.radius_km, 10.9205, 1e-3);
+  m.scenario.radius = 11.01;
+  m.options.solve_reach = true;
+  r = plan(m);
+  EXPECT_EQ(r.status, PlanStatus::kRadiusBeyondReach);
+  EXPECT_FALSE(r.decision);
+  EXPECT_NE(to_json(m, r).find("radius_beyond_reach"), std::string::npos);
+  m.scenario.radius = 9.0;
+  r = plan(m);
+  EXPECT_EQ(r.status, PlanStatus::kChosen);
+  EXPECT_EQ(r.radius_source, RadiusSource::kSolved);
+  EXPECT_EQ(*r.given_radius_km, 9.0);
+  EXPECT_NEAR(r.radius_km, 10.9205, 1e-3);
+}
+
+TEST(PlanReach, AnUnconvergedReachIsFlagged) {
+  Mission m;
+  m.scenario.target = {-68, 50};
+  m.scenario.candidates = 12;
+  m.options.reach.mesh.max_refinements = 0;  // one solve on the initial mesh: not converged
+  const PlanResult r = plan(m);
+  ASSERT_TRUE(r.reach);
+  EXPECT_EQ(r.reach->status, ReachStatus::kMeshBudgetExhausted);
+  EXPECT_EQ(r.status, PlanStatus::kChosenUnconverged);
+  ASSERT_EQ(r.warnings.size(), 1u);
+  EXPECT_NE(r.warnings[0].find("did not converge"), std::string::npos);
+}
+
+TEST(PlanReach, CancellingTheSolveEndsItWithinAnIteration) {
+  ReachOptions o;
+  int calls = 0;
+  std::chrono::steady_clock::time_point asked;
+  o.ipopt.cancel = [&] {
+    if (++calls == 10) asked = std::chrono::steady_clock::now();
+    return calls >= 10;
+  };
+  const ReachResult r = solve_reach(VehicleParams{}, o);
+  const double after = std::chrono::duration<double>(std::chrono::steady_clock::now() - asked).count();
+  EXPECT_EQ(r.status, ReachStatus::kCancelled);
+  EXPECT_FALSE(has_solution(r.status));
+  EXPECT_TRUE(r.trajectory.empty());
+  EXPECT_LT(after, 1.0);
+  Mission m;
+  m.scenario.target = {-68, 50};
+  m.options.cancel = [n = 0]() mutable { return ++n > 5; };
+  EXPECT_EQ(plan(m).status, PlanStatus::kCancelled);
+}

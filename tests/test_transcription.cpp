@@ -8,6 +8,7 @@
 #include <random>
 
 #include "lunarsite/collocation/hermite_simpson.hpp"
+#include "lunarsite/units.hpp"
 #include "lunarsite/collocation/mesh_refinement.hpp"
 #include "lunarsite/dynamics.hpp"
 #include "lunarsite/errors.hpp"
@@ -26,8 +27,8 @@ OcpSpec lander_spec(const LanderModel& m) {
   s.u_hi[0] = p.td_max;
   if (nu == 2) s.u_lo[1] = -p.tatt_max;
   s.x0 = Eigen::VectorXd(7), s.xf = Eigen::VectorXd::Constant(7, NAN);
-  s.x0 << 0, p.h0, 0, 0, p.m0, M_PI / 2, 0;
-  s.xf << NAN, 0, 0, 0, NAN, M_PI / 2, 0;
+  s.x0 << 0, p.h0, 0, 0, p.m0, lunarsite::units::kPi / 2, 0;
+  s.xf << NAN, 0, 0, 0, NAN, lunarsite::units::kPi / 2, 0;
   s.tf_lo = 1, s.tf_hi = 2000;
   s.final_weight = Eigen::VectorXd::Zero(7);
   s.final_weight[0] = -1;

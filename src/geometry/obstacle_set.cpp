@@ -1,5 +1,7 @@
 #include "geometry/obstacle_set.hpp"
 
+#include "lunarsite/units.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -7,7 +9,7 @@
 
 namespace lunarsite::geom {
 namespace {
-constexpr double kPi = 3.14159265358979323846;
+using units::kPi;
 
 Box circle_box(const Circle& c) {
   return {c.center.x - c.radius, c.center.y - c.radius, c.center.x + c.radius, c.center.y + c.radius};

@@ -11,10 +11,11 @@
 
 #include "geometry/predicates.hpp"
 #include "lunarsite/errors.hpp"
+#include "lunarsite/units.hpp"
 
 namespace lunarsite::graph {
 namespace {
-constexpr double kTwoPi = 6.28318530717958647692;
+using units::kTwoPi;
 double wrap(double a) {
   a = std::fmod(a, kTwoPi);
   if (a < 0) a += kTwoPi;

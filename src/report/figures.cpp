@@ -178,13 +178,13 @@ std::string map_svg(const Mission& m, const PlanResult& r, const MapFigureOption
     return out;
   };
   const bool show_refined = best && d->refined && d->refined->position != best->position;
-  if (show_refined)
-    o << "<path d=\"" << path_d(d->refined->path) << "\" fill=\"none\" stroke=\"" << kRefined
-      << "\" stroke-width=\"2\" stroke-dasharray=\"5,3\"><title>refined site's path, " << fmt(d->refined->path_length, 4)
-      << " km</title></path>\n";
   if (best)
     o << "<path d=\"" << path_d(d->best_path) << "\" fill=\"none\" stroke=\"" << kChosen
-      << "\" stroke-width=\"2.4\"><title>optimal rover path, " << fmt(d->best_path.length, 4) << " km</title></path>\n";
+      << "\" stroke-width=\"3\"><title>optimal rover path, " << fmt(d->best_path.length, 4) << " km</title></path>\n";
+  if (show_refined)  // dashed above the chosen one, so both show where they coincide
+    o << "<path d=\"" << path_d(d->refined->path) << "\" fill=\"none\" stroke=\"" << kRefined
+      << "\" stroke-width=\"1.6\" stroke-dasharray=\"6,4\"><title>refined site's path, " << fmt(d->refined->path_length, 4)
+      << " km</title></path>\n";
   // Candidates, then the reachable contour above them.
   bool drawn[3] = {false, false, false};
   if (d) {
@@ -230,9 +230,12 @@ std::string map_svg(const Mission& m, const PlanResult& r, const MapFigureOption
   marker(sc.lander, kContour, "lander", 3.5);
   marker(sc.target, "#ffd400", "target", 6);
   if (best) marker(best->position, kChosen, "chosen site " + std::to_string(best->index), 5.5);
-  if (show_refined)
-    o << "<circle cx=\"" << fmt(f.X(d->refined->position.x), 2) << "\" cy=\"" << fmt(f.Y(d->refined->position.y), 2)
-      << "\" r=\"4.5\" fill=\"none\" stroke=\"" << kRefined << "\" stroke-width=\"1.8\"><title>refined site</title></circle>\n";
+  if (show_refined) {
+    const Vec2 q = d->refined->position;
+    o << "<circle cx=\"" << fmt(f.X(q.x), 2) << "\" cy=\"" << fmt(f.Y(q.y), 2) << "\" r=\"7.5\" fill=\"none\" stroke=\""
+      << kRefined << "\" stroke-width=\"2\"><title>refined site</title></circle>\n"
+      << label(f.X(q.x) - 10, f.Y(q.y) + 20, "refined", "end");
+  }
   // Legend: only what is drawn.
   struct Item { std::string label; const char* kind; const char* color; };
   std::vector<Item> items;
@@ -243,7 +246,7 @@ std::string map_svg(const Mission& m, const PlanResult& r, const MapFigureOption
   if (drawn[1]) items.push_back({"candidate on obstacle", "dot", kBlocked});
   if (drawn[2]) items.push_back({"unreachable candidate", "dot", kUnreachable});
   if (best) items.push_back({"optimal path", "line", kChosen});
-  if (show_refined) items.push_back({"refined site and path", "ring", kRefined});
+  if (show_refined) items.push_back({"refined site and its path", "ring", kRefined});
   items.push_back({"lander", "big", kContour});
   items.push_back({"target", "big", "#ffd400"});
   if (best) items.push_back({"chosen site", "big", kChosen});

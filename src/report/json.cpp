@@ -107,14 +107,9 @@ std::string to_json(const Mission& m, const PlanResult& r) {
     }
   }
   const VehicleParams& vp = sc.vehicle;
-  json vehicle = {{"m0", vp.m0},         {"m_min", vp.m_min},
-                  {"h0", vp.h0},         {"td_min", vp.td_min},
-                  {"td_max", vp.td_max}, {"tatt_max", vp.tatt_max},
-                  {"izz", vp.izz},       {"arm", vp.arm},
-                  {"theta_min_deg", vp.theta_min / report::kDeg}, {"theta_max_deg", vp.theta_max / report::kDeg},
-                  {"q_max_deg_s", vp.q_max / report::kDeg},      {"g", vp.g},
-                  {"isp", vp.isp},       {"g0", vp.g0},
-                  {"attitude_fuel", vp.attitude_fuel == AttitudeFuel::kSigned ? "signed" : "absolute"}};
+  json vehicle = json::object();
+  for (const VehicleField& f : kVehicleFields) vehicle[f.key] = vp.*f.member / f.to_si;
+  vehicle["attitude_fuel"] = vp.attitude_fuel == AttitudeFuel::kSigned ? "signed" : "absolute";
   json input = {{"file", sc.source},
                 {"lander", {{"position", pt(sc.lander)}}},
                 {"target", pt(sc.target)},

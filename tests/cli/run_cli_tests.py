@@ -255,7 +255,8 @@ elif group == "trajectory":
         open(scen, "w").write(text)
         c, t, j = (os.path.join(tmp, n) for n in ("traj.csv", "traj.svg", "out.json"))
         code, out, err = run("--map", scen, "--trajectory-csv", c, "--trajectory-svg", t, "--json", j)
-        check("solves the reach when the radius is absent", code == 0 and "(solved: converged" in out, out + err)
+        check("solves the reach when the radius is absent", code == 0 and re.search(r"solved reach: [\d.]+ km \(converged", out)
+              and "radius used:  10.92" in out, out + err)
         doc = json.load(open(j))
         check("solved radius is about 10.92 km", abs(doc["radius"]["km"] - 10.9205) < 1.1e-3 and doc["radius"]["source"] == "solved",
               str(doc["radius"]))

@@ -1,0 +1,274 @@
+// The library's pipeline: Contour, plan(), the planner's contract (ties, offsets, sinks,
+// limits, cancellation, field names) and the reports' refusal of unfinished results.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <random>
+
+#include "lunarsite/errors.hpp"
+#include "lunarsite/plan.hpp"
+#include "lunarsite/report.hpp"
+#include "lunarsite/units.hpp"
+
+using namespace lunarsite;
+using units::kPi;
+
+namespace {
+SiteQuery paper_like(double dx = 0, double dy = 0) {
+  SiteQuery q;
+  const Vec2 o{dx, dy};
+  q.contour = Contour::circle(o + Vec2{0, 0}, 11.01);
+  q.target = o + Vec2{-68, 50};
+  q.candidates = 120;
+  q.obstacles = {Circle{o + Vec2{-24, 17}, 11}, Circle{o + Vec2{-36, 30}, 9}, Circle{o + Vec2{-14, 27}, 7.5},
+                 Polygon{{o + Vec2{-20, -5}, o + Vec2{-16, -8}, o + Vec2{-12, -3}, o + Vec2{-17, 1}}},
+                 Circle{o + Vec2{-47, 41}, 5.5}, Circle{o + Vec2{-5, 12}, 3}};
+  return q;
+}
+
+Mission mission_with_radius(double r) {
+  Mission m;
+  m.scenario.source = "test";
+  m.scenario.lander = {0, 0};
+  m.scenario.target = {-30, 0};
+  m.scenario.radius = r;
+  m.scenario.candidates = 36;
+  m.scenario.obstacles = {Circle{{-15, 0}, 3}};
+  return m;
+}
+}  // namespace
+
+TEST(Contour, CircleAndPolarPointsAreExactAtTheirDefinition) {
+  const Contour c = Contour::circle({1, 2}, 3);
+  EXPECT_TRUE(c.is_circle());
+  const Vec2 p = c.point_at(kPi / 2);
+  EXPECT_NEAR(p.x, 1.0, 1e-15);
+  EXPECT_NEAR(p.y, 5.0, 1e-15);
+  const Contour s = Contour::polar({0, 0}, {1, 2, 3, 4});
+  EXPECT_DOUBLE_EQ(s.radius_at(0), 1);
+  EXPECT_DOUBLE_EQ(s.radius_at(kPi / 2), 2);
+  EXPECT_DOUBLE_EQ(s.radius_at(kPi / 4), 1.5);           // linear in the bearing
+  EXPECT_DOUBLE_EQ(s.radius_at(7 * kPi / 4), 2.5);       // wraps from the last sample to the first
+  EXPECT_DOUBLE_EQ(s.radius_at(-kPi / 4), 2.5);          // periodic
+  EXPECT_DOUBLE_EQ(s.radius_at(2 * kPi + kPi / 2), 2);
+  EXPECT_EQ(s.min_radius(), 1);
+  EXPECT_EQ(s.max_radius(), 4);
+}
+
+TEST(Contour, InvalidContoursAreRefusedWithTheirField) {
+  try {
+    Contour::circle({0, 0}, 0);
+    FAIL();
+  } catch (const InvalidParameter& e) {
+    EXPECT_EQ(e.field(), "contour.radius");
+  }
+  EXPECT_THROW(Contour::circle({NAN, 0}, 1), InvalidParameter);
+  EXPECT_THROW(Contour::polar({0, 0}, {1, 2}), InvalidParameter);
+  EXPECT_THROW(Contour::polar({0, 0}, {1, -2, 3}), InvalidParameter);
+  EXPECT_FALSE(Contour{}.valid());
+}
+
+TEST(Planner, CandidatesSitOnAPolarContour) {
+  SiteQuery q;
+  q.contour = Contour::polar({5, 0}, {2, 4, 6, 8});
+  q.target = {40, 0};
+  q.candidates = 8;
+  q.options.refine_site = false;
+  const SiteDecision d = decide_site(q);
+  ASSERT_EQ(d.outcome, SiteOutcome::kChosen);
+  EXPECT_NEAR(d.candidates[2].position.x, 5.0, 1e-12);  // bearing 90 deg: r = 4
+  EXPECT_NEAR(d.candidates[2].position.y, 4.0, 1e-12);
+  EXPECT_NEAR(d.candidates[1].position.x, 5 + 3 * std::cos(kPi / 4), 1e-12);  // between samples: r = 3
+  // No obstacles: the chosen candidate is the one nearest the target, (8.54, -3.54) at 315 deg.
+  EXPECT_NEAR(d.candidates[7].position.x, 5 + 5 * std::cos(kPi / 4), 1e-12);
+  EXPECT_EQ(*d.best, 7);
+  for (const auto& c : d.candidates) EXPECT_NEAR(c.path_length, distance(c.position, q.target), 1e-12);
+}
+
+TEST(Planner, RefinementRunsAlongTheContour) {
+  // No obstacles: the contour point nearest the target. On a polar contour that is not on the
+  // lander-target line in general; brute force over a fine bearing grid is the reference.
+  SiteQuery q;
+  q.contour = Contour::polar({0, 0}, {5, 7, 4, 6, 5, 8});
+  q.target = {-20, 13};
+  q.candidates = 24;
+  const SiteDecision d = decide_site(q);
+  ASSERT_TRUE(d.refined);
+  double best = INFINITY;
+  for (int i = 0; i < 2000000; ++i) best = std::min(best, distance(q.contour.point_at(2 * kPi * i / 2000000), q.target));
+  EXPECT_NEAR(d.refined->path_length, best, 1e-9);
+  EXPECT_NEAR(distance(d.refined->position, q.contour.point_at(d.refined->bearing_deg * units::kDeg)), 0.0, 1e-12);
+}
+
+TEST(Planner, TiesGoToTheLowestIndexWithinTheTolerance) {
+  // Target at the centre: every candidate is R away analytically, but the rounded lengths
+  // differ in the last bits. Find a K where some candidate is shorter than candidate 0 in
+  // floating point, so that a plain "<" would choose it.
+  for (int K = 7; K < 400; ++K) {
+    SiteQuery q;
+    q.contour = Contour::circle({0.3, -0.7}, 10.0 / 3.0);
+    q.target = {0.3, -0.7};
+    q.candidates = K;
+    q.options.refine_site = false;
+    const SiteDecision d = decide_site(q);
+    double lowest = d.candidates[0].path_length;
+    for (const auto& c : d.candidates) lowest = std::min(lowest, c.path_length);
+    if (!(lowest < d.candidates[0].path_length)) continue;
+    EXPECT_EQ(*d.best, 0) << "K = " << K;
+    return;
+  }
+  FAIL() << "no K in 7..399 has a rounding-level tie: the test cannot discriminate";
+}
+
+TEST(Planner, AnswerDoesNotDependOnTheMapOffset) {
+  const SiteDecision base = decide_site(paper_like());
+  ASSERT_EQ(base.outcome, SiteOutcome::kChosen);
+  for (double off : {1e4, 1e6, 1e8}) {
+    // Offsets that are exact multiples of 2^k keep the shifted inputs exact.
+    const double dx = std::ldexp(std::round(off / 1024), 10), dy = -dx / 2;
+    const SiteDecision d = decide_site(paper_like(dx, dy));
+    ASSERT_EQ(d.outcome, SiteOutcome::kChosen) << off;
+    EXPECT_EQ(*d.best, *base.best) << off;
+    EXPECT_NEAR(d.best_path.length, base.best_path.length, 1e-9 * base.best_path.length) << off;
+    EXPECT_NEAR(d.candidates[0].position.x - dx, base.candidates[0].position.x, 1e-12 * std::abs(dx) + 1e-12);
+    EXPECT_NEAR(d.stats.tolerance_km, base.stats.tolerance_km, 1e-18);  // the local extent, not the offset
+  }
+  EXPECT_THROW(decide_site(paper_like(2e9, 0)), InvalidParameter);
+  SiteQuery q = paper_like();
+  q.obstacles.push_back(Circle{{3e9, 0}, 1});
+  EXPECT_THROW(decide_site(q), InvalidObstacle);
+}
+
+TEST(Planner, CandidatesAreSinks) {
+  // No obstacles: each candidate gets exactly one edge, from the target.
+  SiteQuery q;
+  q.contour = Contour::circle({0, 0}, 5);
+  q.target = {20, 3};
+  q.candidates = 5000;
+  q.options.refine_site = false;
+  const SiteDecision d = decide_site(q);
+  EXPECT_LE(d.stats.graph_edges, static_cast<std::size_t>(q.candidates) + 2);
+  // With obstacles, doubling K at most doubles the candidates' edges.
+  SiteQuery a = paper_like(), b = paper_like();
+  a.candidates = 2000, b.candidates = 4000;
+  a.options.refine_site = b.options.refine_site = false;
+  const auto ea = decide_site(a).stats.graph_edges, eb = decide_site(b).stats.graph_edges;
+  EXPECT_LT(static_cast<double>(eb), 2.05 * static_cast<double>(ea));
+}
+
+TEST(Planner, TheDocumentedMaximumOfCandidatesFinishesQuickly) {
+  SiteQuery q = paper_like();
+  q.candidates = kMaxCandidates;
+  const auto t0 = std::chrono::steady_clock::now();
+  const SiteDecision d = decide_site(q);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(d.outcome, SiteOutcome::kChosen);
+  EXPECT_LT(s, 30.0);
+  q.candidates = kMaxCandidates + 1;
+  EXPECT_THROW(decide_site(q), InvalidParameter);
+}
+
+TEST(Planner, SizeGuardRefusesWhileEdgesAreFound) {
+  SiteQuery q = paper_like();
+  q.candidates = kMaxCandidates;
+  q.options.max_graph_edges = 1000;
+  EXPECT_THROW(decide_site(q), LimitExceeded);
+}
+
+TEST(Planner, ErrorsNameLibraryFields) {
+  auto field_of = [](const SiteQuery& q) {
+    try {
+      decide_site(q);
+    } catch (const InvalidParameter& e) {
+      return e.field();
+    }
+    return std::string("(none)");
+  };
+  SiteQuery q = paper_like();
+  q.candidates = 0;
+  EXPECT_EQ(field_of(q), "candidates");
+  q = paper_like();
+  q.options.clearance = -1;
+  EXPECT_EQ(field_of(q), "options.clearance");
+  q = paper_like();
+  q.contour = Contour{};
+  EXPECT_EQ(field_of(q), "contour");
+  q = paper_like();
+  q.target = {NAN, 0};
+  EXPECT_EQ(field_of(q), "target");
+}
+
+TEST(Planner, CancellationStopsTheGraphBuildAndTheRefinement) {
+  SiteQuery q = paper_like();
+  q.candidates = 20000;
+  int polls = 0;
+  q.options.cancel = [&polls] { return ++polls > 3; };
+  EXPECT_THROW(decide_site(q), Cancelled);
+  q.options.threads = 2;
+  polls = 0;
+  EXPECT_THROW(decide_site(q), Cancelled);
+}
+
+TEST(Plan, GivenRadiusAndOverrides) {
+  Mission m = mission_with_radius(5);
+  PlanResult r = plan(m);
+  EXPECT_EQ(r.status, PlanStatus::kChosen);
+  EXPECT_EQ(r.radius_source, RadiusSource::kScenario);
+  EXPECT_EQ(r.radius_km, 5);
+  EXPECT_FALSE(r.reach);
+  ASSERT_NE(r.chosen(), nullptr);
+  EXPECT_EQ(r.decision->candidates.size(), 36u);
+  m.options.radius_km = 4, m.options.candidates = 12, m.options.clearance_km = 0.5;
+  r = plan(m);
+  EXPECT_EQ(r.radius_source, RadiusSource::kOverride);
+  EXPECT_EQ(r.radius_km, 4);
+  EXPECT_EQ(r.decision->candidates.size(), 12u);
+  EXPECT_EQ(r.clearance_km, 0.5);
+  EXPECT_EQ(r.contour->center(), m.scenario.lander);
+  m.options.radius_km = -1;
+  EXPECT_THROW(plan(m), InvalidParameter);
+}
+
+TEST(Plan, OutcomesAreValuesAndRender) {
+  Mission m = mission_with_radius(5);
+  m.scenario.obstacles = {Circle{{-30, 0}, 2}};  // the target inside a crater
+  const PlanResult r = plan(m);
+  EXPECT_EQ(r.status, PlanStatus::kNoSite);
+  EXPECT_EQ(r.chosen(), nullptr);
+  const std::string j = to_json(m, r);
+  EXPECT_NE(j.find("\"status\": \"no_site\""), std::string::npos);
+  EXPECT_NE(j.find("\"outcome\": \"target_inside_obstacle\""), std::string::npos);
+  EXPECT_NE(map_svg(m, r).find("no_site"), std::string::npos);
+  EXPECT_NE(to_geojson(m, r).find("\"status\":\"no_site\""), std::string::npos);
+}
+
+TEST(Plan, CancelledBeforeItStarts) {
+  Mission m = mission_with_radius(5);
+  m.options.cancel = [] { return true; };
+  EXPECT_EQ(plan(m).status, PlanStatus::kCancelled);
+  m.options.cancel = [n = 0]() mutable { return ++n > 1; };  // during the planner
+  EXPECT_EQ(plan(m).status, PlanStatus::kCancelled);
+}
+
+TEST(Reports, UnfinishedResultsAreTypedErrorsNotCrashes) {
+  const Mission m = mission_with_radius(5);
+  const PlanResult empty;
+  EXPECT_THROW(to_json(m, empty), InvalidParameter);
+  EXPECT_THROW(map_svg(m, empty), InvalidParameter);
+  EXPECT_THROW(to_geojson(m, empty), InvalidParameter);
+  EXPECT_THROW(trajectory_csv(ReachResult{}), InvalidParameter);
+  EXPECT_THROW(trajectory_svg(ReachResult{}), InvalidParameter);
+  PlanResult partial = plan(m);
+  partial.decision->best = 99;  // not a candidate
+  EXPECT_THROW(to_json(m, partial), InvalidParameter);
+  partial = plan(m);
+  partial.decision.reset();
+  EXPECT_THROW(map_svg(m, partial), InvalidParameter);
+  partial = plan(m);
+  partial.decision->candidates[0].obstacle = 7;  // the mission has one obstacle
+  EXPECT_THROW(to_geojson(m, partial), InvalidParameter);
+  partial = plan(m);
+  partial.status = PlanStatus::kReachFailed;  // without a reach
+  EXPECT_THROW(to_json(m, partial), InvalidParameter);
+}

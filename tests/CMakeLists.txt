@@ -29,6 +29,7 @@ lunarsite_test(test_reach slow test_reach.cpp)
 target_compile_definitions(test_reach PRIVATE LUNARSITE_KKT_LIBRARY="$<TARGET_FILE:lunarsite_kkt>")
 lunarsite_test(test_kkt unit test_kkt.cpp)
 lunarsite_test(test_plan unit test_plan.cpp)
+target_compile_definitions(test_plan PRIVATE LUNARSITE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # End-to-end tests of the CLI.
 if(TARGET site_decider)

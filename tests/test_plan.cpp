@@ -4,6 +4,8 @@
 
 #include <chrono>
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <random>
 
 #include "lunarsite/errors.hpp"
@@ -271,4 +273,20 @@ TEST(Reports, UnfinishedResultsAreTypedErrorsNotCrashes) {
   partial = plan(m);
   partial.status = PlanStatus::kReachFailed;  // without a reach
   EXPECT_THROW(to_json(m, partial), InvalidParameter);
+}
+
+TEST(Docs, TheVehicleTableMatchesTheLibrary) {
+  // docs/scenario-format.md documents every field of kVehicleFields with its unit and default.
+  std::ifstream in(std::string(LUNARSITE_SOURCE_DIR) + "/docs/scenario-format.md");
+  ASSERT_TRUE(in) << "docs/scenario-format.md";
+  const std::string doc((std::istreambuf_iterator<char>(in)), {});
+  const VehicleParams defaults;
+  for (const VehicleField& f : kVehicleFields) {
+    const std::string head = "| `" + std::string(f.key) + "` | " + f.unit + " | ";
+    const auto at = doc.find(head);
+    ASSERT_NE(at, std::string::npos) << f.key << " is not documented with unit " << f.unit;
+    if (std::string(f.key) == "g0") continue;  // "= g"
+    const double documented = std::stod(doc.substr(at + head.size()));
+    EXPECT_NEAR(documented, defaults.*f.member / f.to_si, 1e-9) << f.key;
+  }
 }

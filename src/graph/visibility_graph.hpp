@@ -1,6 +1,6 @@
 #pragma once
 // The tangent visibility graph of a set of circles and polygons (Section 3 of the
-// paper, made exact; see shared/spec/paper-errata.md).
+// paper, made exact: tangent points from angles, never from slope-intercept lines).
 //
 // Nodes: the query points, polygon vertices that are convex toward free space, and
 // the tangent points of point-circle, vertex-circle and circle-circle (outer and inner)

@@ -2,7 +2,7 @@
 /// @file geometry/types.hpp
 /// Map geometry: points, circles (craters) and simple polygons (rocks), in km.
 ///
-/// An obstacle is its *open* interior (see shared/spec/scenario-format.md): a
+/// An obstacle is its *open* interior (see docs/scenario-format.md): a
 /// path may touch a boundary but never enter an interior. Obstacles may overlap.
 #include <cmath>
 #include <cstddef>

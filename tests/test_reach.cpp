@@ -107,7 +107,7 @@ TEST(MinimumTimeDoubleIntegrator, FreeSwitchTimeLandsOnTheSwitchWithThreeInterva
   io.tol = 1e-10;
   const NlpResult nr = solve_with_ipopt(hs, io);
   ASSERT_EQ(nr.status, NlpStatus::kSolved) << nr.solver_message;
-  const CollocatedTrajectory tr = hs.trajectory(hs.solution());
+  const CollocatedTrajectory tr = hs.trajectory(nr.solution.z);
   EXPECT_NEAR(tr.final_time(), 2.0, 1e-8);
   EXPECT_NEAR(tr.node_times()[1], 1.0, 1e-7);  // the break, on the switch
   EXPECT_TRUE(tr.control_jumps_at(1));
@@ -171,11 +171,13 @@ std::vector<double> uniform_mesh(int n) {
   return m;
 }
 // Solved cold on a uniform mesh of n intervals.
-void solve_cold(HermiteSimpson& hs) {
+NlpSolution solve_cold(HermiteSimpson& hs) {
   hs.set_initial_point(straight_line_guess(hs));
   IpoptOptions io;
   io.tol = 1e-10;
-  ASSERT_EQ(solve_with_ipopt(hs, io).status, NlpStatus::kSolved);
+  const NlpResult r = solve_with_ipopt(hs, io);
+  EXPECT_EQ(r.status, NlpStatus::kSolved);
+  return r.solution;
 }
 struct Multipliers {
   std::vector<double> zl, zu, lambda;
@@ -199,36 +201,36 @@ TEST(PrimalDualWarmStart, MultipliersMapBackExactlyOnTheSameMesh) {
   const DoubleIntegrator m;
   const OcpSpec s = speed_limited_spec();
   HermiteSimpson a(m, s, uniform_mesh(9));
-  solve_cold(a);
-  ASSERT_NEAR(a.trajectory(a.solution()).final_time(), 2.05, 2e-2);
-  ASSERT_GT(max_abs(a.upper_bound_multipliers()), 1e-3);  // the speed limit and u <= 1 are active
+  const NlpSolution sa = solve_cold(a);
+  ASSERT_NEAR(a.trajectory(sa.z).final_time(), 2.05, 2e-2);
+  ASSERT_GT(max_abs(sa.z_u), 1e-3);  // the speed limit and u <= 1 are active
   HermiteSimpson b(m, s, uniform_mesh(9));
   EXPECT_FALSE(b.has_initial_multipliers());
-  b.set_initial_guess(a.trajectory(a.solution()), nullptr);
+  b.set_initial_guess(a.trajectory(sa.z), nullptr);
   EXPECT_FALSE(b.has_initial_multipliers());  // a primal guess carries none
-  const CollocationDuals d = a.duals();
-  b.set_initial_guess(a.trajectory(a.solution()), &d);
+  const CollocationDuals d = a.duals(sa);
+  b.set_initial_guess(a.trajectory(sa.z), &d);
   ASSERT_TRUE(b.has_initial_multipliers());
   const Multipliers mb = starting_multipliers(b);
   for (std::size_t r = 0; r < mb.lambda.size(); ++r)
-    EXPECT_NEAR(mb.lambda[r], a.multipliers()[r], 1e-9 * (1 + std::abs(a.multipliers()[r]))) << "row " << r;
+    EXPECT_NEAR(mb.lambda[r], sa.lambda[r], 1e-9 * (1 + std::abs(sa.lambda[r]))) << "row " << r;
   // Bound multipliers come back net (z_u - z_l) on every variable that is not fixed.
   std::vector<double> zl(mb.zl.size()), zu(mb.zl.size()), gl(mb.lambda.size()), gu(mb.lambda.size());
   a.bounds(zl.data(), zu.data(), gl.data(), gu.data());
   for (std::size_t v = 0; v + 1 < mb.zl.size(); ++v) {  // tf last: never at a bound here
     if (zl[v] == zu[v]) continue;
-    const double want = a.upper_bound_multipliers()[v] - a.lower_bound_multipliers()[v];
+    const double want = sa.z_u[v] - sa.z_l[v];
     EXPECT_NEAR(mb.zu[v] - mb.zl[v], want, 1e-9 * (1 + std::abs(want))) << "variable " << v;
     EXPECT_GE(std::min(mb.zl[v], mb.zu[v]), 0.0);
   }
   // Multipliers of another model or a damaged mesh are refused, not read out of range.
   CollocationDuals wrong = d;
   wrong.u_start.conservativeResize(2, Eigen::NoChange);
-  EXPECT_THROW(b.set_initial_guess(a.trajectory(a.solution()), &wrong), InvalidParameter);
+  EXPECT_THROW(b.set_initial_guess(a.trajectory(sa.z), &wrong), InvalidParameter);
   wrong = d;
   wrong.t[3] = wrong.t[2];
-  EXPECT_THROW(b.set_initial_guess(a.trajectory(a.solution()), &wrong), InvalidParameter);
-  b.set_initial_guess(a.trajectory(a.solution()), &d);
+  EXPECT_THROW(b.set_initial_guess(a.trajectory(sa.z), &wrong), InvalidParameter);
+  b.set_initial_guess(a.trajectory(sa.z), &d);
   // From its own primal-dual solution, Ipopt has nothing left to do.
   IpoptOptions io;
   io.tol = 1e-10;
@@ -246,16 +248,16 @@ TEST(PrimalDualWarmStart, MultipliersCarryOverToOtherScales) {
   OcpSpec s2 = s1;
   s2.x_scale = Eigen::Vector2d(2.0, 0.5), s2.u_scale[0] = 4.0, s2.t_scale = 2.5;  // objective scale 2.5 too
   HermiteSimpson a(m, s1, uniform_mesh(9)), b(m, s2, uniform_mesh(9));
-  solve_cold(a);
-  solve_cold(b);
-  const CollocationDuals d = a.duals();
+  const NlpSolution sa = solve_cold(a);
+  const NlpSolution sb = solve_cold(b);
+  const CollocationDuals d = a.duals(sa);
   HermiteSimpson c(m, s2, uniform_mesh(9));
-  c.set_initial_guess(a.trajectory(a.solution()), &d);
+  c.set_initial_guess(a.trajectory(sa.z), &d);
   const Multipliers mc = starting_multipliers(c);
-  const double lmax = max_abs(b.multipliers());
-  for (std::size_t r = 0; r < mc.lambda.size(); ++r) EXPECT_NEAR(mc.lambda[r], b.multipliers()[r], 1e-6 * lmax) << "row " << r;
+  const double lmax = max_abs(sb.lambda);
+  for (std::size_t r = 0; r < mc.lambda.size(); ++r) EXPECT_NEAR(mc.lambda[r], sb.lambda[r], 1e-6 * lmax) << "row " << r;
   std::vector<double> zb;
-  for (std::size_t v = 0; v < mc.zl.size(); ++v) zb.push_back(b.upper_bound_multipliers()[v] - b.lower_bound_multipliers()[v]);
+  for (std::size_t v = 0; v < mc.zl.size(); ++v) zb.push_back(sb.z_u[v] - sb.z_l[v]);
   for (int k = 0; k <= c.intervals(); ++k) {  // control bounds; the speed limit is not unique (see below)
     const auto v = static_cast<std::size_t>(c.iu(k));
     EXPECT_NEAR(mc.zu[v] - mc.zl[v], zb[v], 1e-6 * max_abs(zb)) << "control at node " << k;
@@ -270,10 +272,10 @@ TEST(PrimalDualWarmStart, MappedMultipliersApproximateTheFinerMeshSolution) {
   const DoubleIntegrator m;
   const OcpSpec s = speed_limited_spec();
   HermiteSimpson coarse(m, s, uniform_mesh(10));
-  solve_cold(coarse);
-  const CollocationDuals d = coarse.duals();
+  const NlpSolution sc = solve_cold(coarse);
+  const CollocationDuals d = coarse.duals(sc);
   HermiteSimpson fine(m, s, uniform_mesh(30));
-  fine.set_initial_guess(coarse.trajectory(coarse.solution()), &d);
+  fine.set_initial_guess(coarse.trajectory(sc.z), &d);
   const Multipliers start = starting_multipliers(fine);
   IpoptOptions io;
   io.tol = 1e-10;
@@ -282,15 +284,15 @@ TEST(PrimalDualWarmStart, MappedMultipliersApproximateTheFinerMeshSolution) {
   ASSERT_EQ(warm.status, NlpStatus::kSolved);
   // Simpson rows: the costate (lambda_x constant, lambda_v piecewise linear).
   std::vector<double> dl;
-  for (std::size_t r = 0; r < start.lambda.size(); ++r) dl.push_back(start.lambda[r] - fine.multipliers()[r]);
-  EXPECT_LT(max_abs(dl), 0.15 * max_abs(fine.multipliers()));
+  for (std::size_t r = 0; r < start.lambda.size(); ++r) dl.push_back(start.lambda[r] - warm.solution.lambda[r]);
+  EXPECT_LT(max_abs(dl), 0.15 * max_abs(warm.solution.lambda));
   // Control bounds (u = +-1 on the bang arcs): the switching function, closely.
   auto net = [](const std::vector<double>& zl, const std::vector<double>& zu, int v) {
     return zu[static_cast<std::size_t>(v)] - zl[static_cast<std::size_t>(v)];
   };
   std::vector<double> du, uwant;
   for (int k = 0; k <= fine.intervals(); ++k) {
-    uwant.push_back(net(fine.lower_bound_multipliers(), fine.upper_bound_multipliers(), fine.iu(k)));
+    uwant.push_back(net(warm.solution.z_l, warm.solution.z_u, fine.iu(k)));
     du.push_back(net(start.zl, start.zu, fine.iu(k)) - uwant.back());
   }
   EXPECT_GT(max_abs(uwant), 1e-2);
@@ -298,7 +300,7 @@ TEST(PrimalDualWarmStart, MappedMultipliersApproximateTheFinerMeshSolution) {
   // The speed limit: state-bound multipliers of a collocated state constraint are not unique
   // from mesh to mesh (they sit on alternate nodes), so only where they are is checked: on
   // the cruise arc [0.8, 1.25] s, give or take one coarse interval.
-  const CollocatedTrajectory tf = fine.trajectory(fine.solution());
+  const CollocatedTrajectory tf = fine.trajectory(warm.solution.z);
   const double hc = 2.05 / 10;
   for (int k = 0; k < fine.intervals(); ++k) {
     const double tk = tf.node_times()[static_cast<std::size_t>(k)];
@@ -314,11 +316,11 @@ TEST(PrimalDualWarmStart, MappedMultipliersApproximateTheFinerMeshSolution) {
   }
   // And the warm start pays: fewer iterations than from the states and controls alone.
   HermiteSimpson primal(m, s, uniform_mesh(30));
-  primal.set_initial_guess(coarse.trajectory(coarse.solution()), nullptr);
+  primal.set_initial_guess(coarse.trajectory(sc.z), nullptr);
   const NlpResult cold_duals = solve_with_ipopt(primal, io);
   ASSERT_EQ(cold_duals.status, NlpStatus::kSolved);
   EXPECT_LT(warm.iterations, cold_duals.iterations);
-  EXPECT_NEAR(fine.trajectory(fine.solution()).final_time(), primal.trajectory(primal.solution()).final_time(), 1e-8);
+  EXPECT_NEAR(fine.trajectory(warm.solution.z).final_time(), primal.trajectory(cold_duals.solution.z).final_time(), 1e-8);
 }
 
 // End to end in the refinement loop: re-solves close to convergence start from the mapped
@@ -632,7 +634,7 @@ TEST(StructuredKkt, PhaseBreaksAndInequalityRows) {
   EXPECT_EQ(nr.linear_solver, "structured") << nr.note;
   EXPECT_GT(nr.structured_factorizations, 0);
   EXPECT_EQ(nr.mumps_factorizations, 0) << nr.note;
-  EXPECT_NEAR(hs.trajectory(hs.solution()).final_time(), 2.0, 1e-8);
+  EXPECT_NEAR(hs.trajectory(nr.solution.z).final_time(), 2.0, 1e-8);
 }
 
 TEST(StructuredKkt, AMissingLibraryFallsBackToMumpsWithANote) {

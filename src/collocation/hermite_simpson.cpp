@@ -390,24 +390,20 @@ void HermiteSimpson::hessian_values(const double* z, double sigma, const double*
   hessian_impl(z, lambda, s);
 }
 
-void HermiteSimpson::set_solution(const double* z, const double* z_l, const double* z_u, const double* lambda) {
-  z_sol_.assign(z, z + n_);
-  zl_sol_.assign(z_l, z_l + n_);
-  zu_sol_.assign(z_u, z_u + n_);
-  lambda_sol_.assign(lambda, lambda + m_);
-}
-
 void HermiteSimpson::initial_multipliers(double* z_l, double* z_u, double* lambda) const {
   std::copy(zl0_.begin(), zl0_.end(), z_l);
   std::copy(zu0_.begin(), zu0_.end(), z_u);
   std::copy(lambda0_.begin(), lambda0_.end(), lambda);
 }
 
-CollocationDuals HermiteSimpson::duals() const {
+CollocationDuals HermiteSimpson::duals(const NlpSolution& sol) const {
   CollocationDuals d;
-  if (z_sol_.empty()) return d;
-  const double* z = z_sol_.data();
-  auto net = [&](int v) { return zu_sol_[static_cast<std::size_t>(v)] - zl_sol_[static_cast<std::size_t>(v)]; };
+  if (sol.empty()) return d;
+  const auto n = static_cast<std::size_t>(n_), m = static_cast<std::size_t>(m_);
+  if (sol.z.size() != n || sol.z_l.size() != n || sol.z_u.size() != n || sol.lambda.size() != m)
+    throw InvalidParameter("solution", "its sizes do not fit this transcription");
+  const double* z = sol.z.data();
+  auto net = [&](int v) { return sol.z_u[static_cast<std::size_t>(v)] - sol.z_l[static_cast<std::size_t>(v)]; };
   std::vector<double> h(static_cast<std::size_t>(N_)), wn(static_cast<std::size_t>(N_) + 1, 0.0);
   std::vector<double> wu(static_cast<std::size_t>(n_), 0.0);  // weight of each control block, at its first index
   d.t.assign(static_cast<std::size_t>(N_) + 1, 0.0);
@@ -427,8 +423,8 @@ CollocationDuals HermiteSimpson::duals() const {
     const auto kk = static_cast<std::size_t>(k);
     for (int i = 0; i < nx_; ++i) {
       const double c = obj_scale_ / spec_.x_scale[i];
-      d.simpson(i, k) = c * lambda_sol_[static_cast<std::size_t>(2 * nx_ * k + i)];
-      d.hermite(i, k) = c * lambda_sol_[static_cast<std::size_t>(2 * nx_ * k + nx_ + i)] / h[kk];
+      d.simpson(i, k) = c * sol.lambda[static_cast<std::size_t>(2 * nx_ * k + i)];
+      d.hermite(i, k) = c * sol.lambda[static_cast<std::size_t>(2 * nx_ * k + nx_ + i)] / h[kk];
       d.x_start(i, k) = c * net(ix(k) + i) / wn[kk];
       d.x_mid(i, k) = c * net(im(k) + i) / (4 * h[kk] / 6);
       d.x_end(i, k) = c * net(ix(k + 1) + i) / wn[kk + 1];

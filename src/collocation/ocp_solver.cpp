@@ -63,7 +63,7 @@ OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std:
     it.linear_solver = nr.linear_solver, it.kkt_note = nr.note;
     it.structured_factorizations = nr.structured_factorizations, it.mumps_factorizations = nr.mumps_factorizations;
     const bool ok = (nr.status == NlpStatus::kSolved || nr.status == NlpStatus::kSolvedAcceptable) &&
-                    !hs.solution().empty();
+                    !nr.solution.empty();
     if (!ok) {
       r.history.push_back(it);
       if (o.on_iteration) o.on_iteration(it);
@@ -76,8 +76,8 @@ OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std:
       }
       return r;
     }
-    r.trajectory = hs.trajectory(hs.solution());
-    r.duals = duals = hs.duals();
+    r.trajectory = hs.trajectory(nr.solution.z);
+    r.duals = duals = hs.duals(nr.solution);
     const std::vector<double> err = interval_errors(model, r.trajectory);
     const std::vector<double> jumps = control_jumps(r.trajectory, spec.u_lo, spec.u_hi);
     double emax = 0;  // global estimate: the sum of the local ones

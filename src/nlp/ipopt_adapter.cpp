@@ -18,7 +18,7 @@ using Ipopt::Number;
 
 class Adapter final : public Ipopt::TNLP {
  public:
-  Adapter(NlpProblem& p, const std::function<bool()>* cancel) : p_(p), cancel_(cancel) {}
+  Adapter(NlpProblem& p, const std::function<bool()>* cancel, NlpSolution* out) : p_(p), cancel_(cancel), out_(out) {}
   int iterations = 0;
   double objective = 0.0;
 
@@ -81,12 +81,15 @@ class Adapter final : public Ipopt::TNLP {
                          const Number*, const Number* lambda, Number obj, const Ipopt::IpoptData*,
                          Ipopt::IpoptCalculatedQuantities*) override {
     objective = obj;
-    p_.set_solution(x, z_l, z_u, lambda);
+    const auto n = static_cast<std::size_t>(p_.num_variables()), m = static_cast<std::size_t>(p_.num_constraints());
+    out_->z.assign(x, x + n), out_->z_l.assign(z_l, z_l + n), out_->z_u.assign(z_u, z_u + n);
+    out_->lambda.assign(lambda, lambda + m);
   }
 
  private:
   NlpProblem& p_;
   const std::function<bool()>* cancel_;
+  NlpSolution* out_;
 };
 
 const char* status_name(Ipopt::ApplicationReturnStatus s) {
@@ -183,7 +186,7 @@ NlpResult solve_with_ipopt(NlpProblem& problem, const IpoptOptions& o) {
     res.solver_message = "Ipopt initialization failed (invalid option?)";
     return res;
   }
-  Ipopt::SmartPtr<Adapter> tnlp = new Adapter(problem, &o.cancel);
+  Ipopt::SmartPtr<Adapter> tnlp = new Adapter(problem, &o.cancel, &res.solution);
   const Ipopt::ApplicationReturnStatus st = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(tnlp)));
   res.solver_message = status_name(st);
   res.iterations = tnlp->iterations;

@@ -95,13 +95,9 @@ class HermiteSimpson final : public NlpProblem {
   }
   /// Physical trajectory from a scaled point.
   CollocatedTrajectory trajectory(const std::vector<double>& z) const;
-  const std::vector<double>& solution() const { return z_sol_; }
-  const std::vector<double>& multipliers() const { return lambda_sol_; }
-  /// Bound multipliers of the solution (z_l, z_u >= 0), in the layout of z.
-  const std::vector<double>& lower_bound_multipliers() const { return zl_sol_; }
-  const std::vector<double>& upper_bound_multipliers() const { return zu_sol_; }
-  /// Multipliers of the solution as densities in time; empty before a solve.
-  CollocationDuals duals() const;
+  /// The multipliers of a solution of this NLP (NlpResult::solution) as densities in time;
+  /// empty for an empty solution. Throws InvalidParameter when its sizes do not fit.
+  CollocationDuals duals(const NlpSolution& solution) const;
 
   // NlpProblem
   int num_variables() const override { return n_; }
@@ -119,7 +115,6 @@ class HermiteSimpson final : public NlpProblem {
   void hessian_values(const double* z, double sigma, const double* lambda, double* values) const override;
   bool has_initial_multipliers() const override { return !lambda0_.empty(); }
   void initial_multipliers(double* z_l, double* z_u, double* lambda) const override;
-  void set_solution(const double* z, const double* z_l, const double* z_u, const double* lambda) override;
   /// Stage k: node k's state and start control, midpoint k's state, the end control V_b of an
   /// interval k that ends at a break, interval k's Hermite defect and interval k-1's Simpson
   /// defect (each defect with the state it defines); stage N: the final node and the last
@@ -152,7 +147,7 @@ class HermiteSimpson final : public NlpProblem {
   std::vector<int> jcols_;                             // columns of the model Jacobian pattern
   std::vector<int> jr_, jc_, hr_, hc_;
   std::vector<int> jslot_, hslot_;  // contribution -> unique entry
-  std::vector<double> z0_, z_sol_, zl_sol_, zu_sol_, lambda_sol_;
+  std::vector<double> z0_;
   std::vector<double> zl0_, zu0_, lambda0_;  // starting multipliers (primal-dual warm start)
 };
 

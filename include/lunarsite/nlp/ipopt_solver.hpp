@@ -76,9 +76,10 @@ struct NlpResult {
   std::string note;
   long structured_factorizations = 0;  ///< KKT factorisations by the stage LDL^T
   long mumps_factorizations = 0;       ///< by MUMPS (inside the structured solver, or Ipopt's own)
+  NlpSolution solution;  ///< Ipopt's final point (also of a failed solve, when Ipopt gives one)
 };
 
-/// Solves `problem` with Ipopt; the solution is handed to problem.set_solution().
+/// Solves `problem` with Ipopt; the final point is in the result's `solution`.
 /// Never throws for solver trouble: it is reported in the result. Safe to call from several
 /// threads: the Ipopt/MUMPS part of concurrent calls runs one at a time (sequential MUMPS is
 /// not thread-safe); everything else runs concurrently.

@@ -7,6 +7,15 @@
 
 namespace lunarsite {
 
+/// A solver's final point: primal z, bound multipliers z_l, z_u (size n, >= 0) and
+/// constraint multipliers lambda (size m). Empty when the solver returned none. The problem
+/// never holds it: results flow out of the solver call, and the problem's owner builds
+/// trajectories and duals from them (HermiteSimpson::trajectory, HermiteSimpson::duals).
+struct NlpSolution {
+  std::vector<double> z, z_l, z_u, lambda;
+  bool empty() const { return z.empty(); }
+};
+
 class NlpProblem {
  public:
   virtual ~NlpProblem() = default;
@@ -41,9 +50,6 @@ class NlpProblem {
     (void)var_stage, (void)con_stage;
     return false;
   }
-  /// Receives the solver's final point: primal z, bound multipliers z_l, z_u (size n) and
-  /// constraint multipliers lambda (size m).
-  virtual void set_solution(const double* z, const double* z_l, const double* z_u, const double* lambda) = 0;
 };
 
 }  // namespace lunarsite

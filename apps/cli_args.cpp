@@ -84,10 +84,10 @@ std::optional<int> parse_args(int argc, char** argv, Args& a) {
       ->check(whole("a whole number in 1.." + std::to_string(lunarsite::kMaxCandidates), 1, lunarsite::kMaxCandidates));
   app.add_option("--clearance", a.clearance, "rover clearance in km")->check(number("a number of km >= 0", 0, false));
   app.add_option("--mesh-tolerance", a.mesh_tolerance,
-                 "mesh-refinement tolerance of the reach solve (default " + g(reach_defaults.mesh.tolerance) + ")")
+                 "mesh-refinement tolerance of the reach solve (default " + g(reach_defaults.solve.mesh.tolerance) + ")")
       ->check(number("a number > 0", 0, true));
   app.add_option("--time-limit", a.time_limit,
-                 "wall-clock budget of the reach solve, s (default " + g(reach_defaults.time_limit) + ")")
+                 "wall-clock budget of the reach solve, s (default " + g(reach_defaults.solve.time_limit) + ")")
       ->check(number("a number of seconds > 0", 0, true));
   app.add_option("--threads", a.threads, "threads for the visibility-graph build; the answer is the same for any")
       ->check(whole("a whole number in 1..256", 1, 256))

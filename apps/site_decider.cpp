@@ -46,8 +46,8 @@ lunarsite::Mission mission_of(const Args& a) {
   auto& o = m.options;
   o.radius_km = a.radius, o.clearance_km = a.clearance, o.candidates = a.candidates.value_or(0);
   o.solve_reach = !a.csv.empty() || !a.tsvg.empty();
-  if (a.mesh_tolerance) o.reach.mesh.tolerance = *a.mesh_tolerance;
-  if (a.time_limit) o.reach.time_limit = *a.time_limit, o.reach.ipopt.max_cpu_time = *a.time_limit;
+  if (a.mesh_tolerance) o.reach.solve.mesh.tolerance = *a.mesh_tolerance;
+  if (a.time_limit) o.reach.solve.time_limit = *a.time_limit, o.reach.solve.ipopt.max_cpu_time = *a.time_limit;
   o.planner.threads = a.threads, o.planner.export_graph = a.show_graph;
   o.cancel = [] { return g_signal != 0; };
   const bool tty = isatty(STDERR_FILENO) && !a.quiet;

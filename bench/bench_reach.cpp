@@ -51,17 +51,17 @@ int main(int argc, char** argv) {
   for (const auto& run : runs) {
     ReachOptions o;
     o.simulate = false;
-    o.ipopt.tol = 1e-8;
-    o.ipopt.extra = extra;
-    o.ipopt.kkt_solver = kkt;
-    if (initial > 0) o.mesh.initial_intervals = initial;
-    if (jump_tol > 0) o.mesh.jump_tolerance = jump_tol;
-    if (warm_mu > 0) o.ipopt.warm_mu_init = warm_mu;
-    if (mesh_tol > 0) o.mesh.tolerance = mesh_tol;
-    if (warm_push > 0) o.ipopt.warm_bound_push = warm_push;
-    if (warm_duals_below >= 0) o.mesh.warm_duals_below = warm_duals_below;
-    if (warm_dual_mu > 0) o.ipopt.warm_dual_mu_init = warm_dual_mu;
-    if (jump_parts > 0) o.mesh.jump_parts = jump_parts;
+    o.solve.ipopt.tol = 1e-8;
+    o.solve.ipopt.extra = extra;
+    o.solve.ipopt.kkt_solver = kkt;
+    if (initial > 0) o.solve.mesh.initial_intervals = initial;
+    if (jump_tol > 0) o.solve.mesh.jump_tolerance = jump_tol;
+    if (warm_mu > 0) o.solve.ipopt.warm_mu_init = warm_mu;
+    if (mesh_tol > 0) o.solve.mesh.tolerance = mesh_tol;
+    if (warm_push > 0) o.solve.ipopt.warm_bound_push = warm_push;
+    if (warm_duals_below >= 0) o.solve.mesh.warm_duals_below = warm_duals_below;
+    if (warm_dual_mu > 0) o.solve.ipopt.warm_dual_mu_init = warm_dual_mu;
+    if (jump_parts > 0) o.solve.mesh.jump_parts = jump_parts;
     // Per mesh iteration: intervals, wall time since the solve began, x(tf) (time to accuracy).
     struct Round {
       int intervals;
@@ -69,7 +69,7 @@ int main(int argc, char** argv) {
     };
     std::vector<Round> rounds, best_rounds;
     std::chrono::steady_clock::time_point t0;
-    o.on_iteration = [&](const MeshIteration& it) {
+    o.solve.on_iteration = [&](const MeshIteration& it) {
       rounds.push_back({it.intervals, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
                         -it.objective / 1e3});
       if (verbose)
@@ -78,9 +78,9 @@ int main(int argc, char** argv) {
                      it.structured_factorizations, it.mumps_factorizations, it.kkt_note.c_str());
     };
     if (run != "refined") {
-      o.mesh.refine = false;
-      o.mesh.initial_intervals = std::atoi(run.c_str());
-      o.mesh.max_intervals = std::max(o.mesh.max_intervals, o.mesh.initial_intervals);
+      o.solve.mesh.refine = false;
+      o.solve.mesh.initial_intervals = std::atoi(run.c_str());
+      o.solve.mesh.max_intervals = std::max(o.solve.mesh.max_intervals, o.solve.mesh.initial_intervals);
     }
     double best = 1e300;
     ReachResult r;

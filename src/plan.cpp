@@ -29,10 +29,10 @@ bool settle_radius(const Mission& m, PlanResult& r) {
     return true;
   }
   ReachOptions ro = o.reach;
-  if (o.cancel) ro.ipopt.cancel = o.cancel;
+  if (o.cancel) ro.solve.ipopt.cancel = o.cancel;
   if (o.progress) {
     o.progress("reach", "solving the maximum-downrange trajectory (Hermite-Simpson collocation, Ipopt)");
-    ro.on_iteration = [&, user = o.reach.on_iteration](const MeshIteration& h) {
+    ro.solve.on_iteration = [&, user = o.reach.solve.on_iteration](const MeshIteration& h) {
       char b[200];
       std::snprintf(b, sizeof b, "mesh %d intervals: %d Ipopt iterations, x(tf) = %.3f m, error estimate %.3g",
                     h.intervals, h.iterations, -h.objective, h.max_error);

@@ -127,8 +127,7 @@ ReachResult solve_reach_impl(const VehicleParams& p, const ReachOptions& o, cons
   p.validate();
   if (previous && previous->trajectory.empty())
     throw InvalidParameter("previous", "carries no trajectory to start from");
-  OcpSolveOptions so;
-  so.ipopt = o.ipopt, so.mesh = o.mesh, so.time_limit = o.time_limit, so.on_iteration = o.on_iteration;
+  const OcpSolveOptions& so = o.solve;
   validate(so);  // before the fuel check below, so bad options are refused whatever the vehicle
   const auto t_start = Clock::now();
   ReachResult r;
@@ -159,12 +158,12 @@ ReachResult solve_reach_impl(const VehicleParams& p, const ReachOptions& o, cons
     case OcpSolveResult::Outcome::kConverged:
       r.status = ReachStatus::kConverged;
       r.reason = "converged: mesh error estimate " + std::to_string(sr.error_estimate) + " <= " +
-                 std::to_string(o.mesh.tolerance) + " and control switches resolved";
+                 std::to_string(so.mesh.tolerance) + " and control switches resolved";
       break;
     case OcpSolveResult::Outcome::kMeshBudget:
       r.status = ReachStatus::kMeshBudgetExhausted;
       r.reason = "mesh budget exhausted: " + sr.stop_reason + "; best error estimate " +
-                 std::to_string(sr.error_estimate) + " (tolerance " + std::to_string(o.mesh.tolerance) + ")";
+                 std::to_string(sr.error_estimate) + " (tolerance " + std::to_string(so.mesh.tolerance) + ")";
       break;
     case OcpSolveResult::Outcome::kSolverStopped:
       r.status = map_status(sr.last_status);

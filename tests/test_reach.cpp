@@ -37,8 +37,8 @@ class DoubleIntegrator final : public DynamicsModel {
 // figures below must not depend on the machine's speed.
 ReachOptions generous() {
   ReachOptions o;
-  o.time_limit = 1e4;
-  o.ipopt.max_cpu_time = 1e4;
+  o.solve.time_limit = 1e4;
+  o.solve.ipopt.max_cpu_time = 1e4;
   return o;
 }
 // One solve serves every check of the default problem (ctest runs each TEST in its own process).
@@ -420,7 +420,7 @@ void check_bang_off_bang(const ReachResult& r) {
 
 TEST(Reach, TighterToleranceChangesTheAnswerByLessThan1e5) {
   ReachOptions o = generous();
-  o.mesh.tolerance = 1e-7;
+  o.solve.mesh.tolerance = 1e-7;
   const ReachResult fine = solve_reach(VehicleParams{}, o);
   ASSERT_EQ(fine.status, ReachStatus::kConverged) << fine.reason;
   EXPECT_NEAR(fine.x_max / default_solution().x_max, 1.0, 1e-5);
@@ -449,8 +449,8 @@ TEST(Reach, FuelAboveTheImpulsiveBoundButStillTooLittle) {
   VehicleParams p;
   p.m_min = 180;  // 259 m/s of delta-v passes the impulsive bound of 255 m/s, gravity losses do not
   ReachOptions o;
-  o.mesh.refine = false;
-  o.mesh.initial_intervals = 20;
+  o.solve.mesh.refine = false;
+  o.solve.mesh.initial_intervals = 20;
   const ReachResult r = solve_reach(p, o);
   EXPECT_FALSE(has_solution(r.status)) << to_string(r.status);
   EXPECT_TRUE(r.status == ReachStatus::kCannotLand || r.status == ReachStatus::kSolverFailure) << to_string(r.status);
@@ -510,7 +510,7 @@ TEST(Reach, ReplanFromAnUnusableResultIsRefused) {
   VehicleParams signed_fuel;
   signed_fuel.attitude_fuel = AttitudeFuel::kSigned;  // two controls, not three
   ReachOptions quick = generous();
-  quick.mesh.refine = false, quick.mesh.initial_intervals = 10;
+  quick.solve.mesh.refine = false, quick.solve.mesh.initial_intervals = 10;
   const ReachResult other = solve_reach(signed_fuel, quick);
   ASSERT_TRUE(has_solution(other.status)) << other.reason;
   EXPECT_THROW(solve_reach(VehicleParams{}, quick, other), InvalidParameter);
@@ -518,8 +518,8 @@ TEST(Reach, ReplanFromAnUnusableResultIsRefused) {
 
 TEST(Reach, IdenticalRunToRun) {
   ReachOptions o = generous();
-  o.mesh.initial_intervals = 20;
-  o.mesh.max_refinements = 2;
+  o.solve.mesh.initial_intervals = 20;
+  o.solve.mesh.max_refinements = 2;
   const ReachResult a = solve_reach(VehicleParams{}, o), b = solve_reach(VehicleParams{}, o);
   EXPECT_EQ(a.x_max, b.x_max);
   EXPECT_EQ(a.iterations, b.iterations);
@@ -528,7 +528,7 @@ TEST(Reach, IdenticalRunToRun) {
 
 TEST(Reach, BudgetsAreTypedOutcomes) {
   ReachOptions o;
-  o.ipopt.max_iter = 3;
+  o.solve.ipopt.max_iter = 3;
   const ReachResult r = solve_reach(VehicleParams{}, o);
   EXPECT_EQ(r.status, ReachStatus::kIterationLimit);
   EXPECT_FALSE(has_solution(r.status));
@@ -564,7 +564,7 @@ TEST(VehicleParams, ValidationNamesTheField) {
   VehicleParams little_fuel;
   little_fuel.m_min = 390;
   ReachOptions bad;
-  bad.mesh.tolerance = -1;
+  bad.solve.mesh.tolerance = -1;
   EXPECT_THROW(solve_reach(little_fuel, bad), InvalidParameter);
 }
 
@@ -574,9 +574,9 @@ namespace {
 ReachOptions uniform_reach(int intervals, KktSolver kkt) {
   ReachOptions o;
   o.simulate = false;
-  o.mesh.refine = false;
-  o.mesh.initial_intervals = intervals;
-  o.ipopt.kkt_solver = kkt;
+  o.solve.mesh.refine = false;
+  o.solve.mesh.initial_intervals = intervals;
+  o.solve.ipopt.kkt_solver = kkt;
   return o;
 }
 }  // namespace
@@ -613,7 +613,7 @@ TEST(StructuredKkt, RefinedSolveUsesItInEveryRoundBitIdentically) {
   EXPECT_EQ(a.iterations, b.iterations);
   EXPECT_EQ(a.x_max, b.x_max);  // bit for bit
   ReachOptions mumps = o;
-  mumps.ipopt.kkt_solver = KktSolver::kMumps;
+  mumps.solve.ipopt.kkt_solver = KktSolver::kMumps;
   const ReachResult m = solve_reach(VehicleParams{}, mumps);
   EXPECT_EQ(m.iterations, a.iterations);
   EXPECT_NEAR(m.x_max, a.x_max, 1e-7 * a.x_max);
@@ -639,7 +639,7 @@ TEST(StructuredKkt, PhaseBreaksAndInequalityRows) {
 
 TEST(StructuredKkt, AMissingLibraryFallsBackToMumpsWithANote) {
   ReachOptions o = uniform_reach(20, KktSolver::kStructured);
-  o.ipopt.kkt_library = "/nonexistent/liblunarsite_pardiso.so";
+  o.solve.ipopt.kkt_library = "/nonexistent/liblunarsite_pardiso.so";
   const ReachResult r = solve_reach(VehicleParams{}, o);
   ASSERT_TRUE(has_solution(r.status)) << r.reason;
   EXPECT_EQ(r.history[0].linear_solver, "mumps");
@@ -648,7 +648,7 @@ TEST(StructuredKkt, AMissingLibraryFallsBackToMumpsWithANote) {
 
 TEST(StructuredKkt, ABrokenLibraryFallsBackToMumpsWithANote) {
   ReachOptions o = uniform_reach(20, KktSolver::kStructured);
-  o.ipopt.kkt_library = LUNARSITE_KKT_LIBRARY;  // the solver itself: it lacks the Pardiso names
+  o.solve.ipopt.kkt_library = LUNARSITE_KKT_LIBRARY;  // the solver itself: it lacks the Pardiso names
   const ReachResult r = solve_reach(VehicleParams{}, o);
   ASSERT_TRUE(has_solution(r.status)) << r.reason;
   EXPECT_EQ(r.history[0].linear_solver, "mumps");
@@ -696,7 +696,7 @@ TEST(PlanReach, AnUnconvergedReachIsFlagged) {
   Mission m;
   m.scenario.target = {-68, 50};
   m.scenario.candidates = 12;
-  m.options.reach.mesh.max_refinements = 0;  // one solve on the initial mesh: not converged
+  m.options.reach.solve.mesh.max_refinements = 0;  // one solve on the initial mesh: not converged
   const PlanResult r = plan(m);
   ASSERT_TRUE(r.reach);
   EXPECT_EQ(r.reach->status, ReachStatus::kMeshBudgetExhausted);
@@ -709,7 +709,7 @@ TEST(PlanReach, CancellingTheSolveEndsItWithinAnIteration) {
   ReachOptions o;
   int calls = 0;
   std::chrono::steady_clock::time_point asked;
-  o.ipopt.cancel = [&] {
+  o.solve.ipopt.cancel = [&] {
     if (++calls == 10) asked = std::chrono::steady_clock::now();
     return calls >= 10;
   };

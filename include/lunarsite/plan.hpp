@@ -27,7 +27,8 @@ struct MissionOptions {
   bool solve_reach = false;
   ReachOptions reach;
   PlannerOptions planner;  ///< its clearance is taken from the scenario (or clearance_km)
-  /// Polled by the reach solve (every Ipopt iteration) and the planner; true ends the plan
+  /// Polled by the reach solve (every Ipopt iteration; it replaces reach.solve.ipopt.cancel)
+  /// and the planner (it replaces planner.cancel); true ends the plan
   /// with PlanStatus::kCancelled. It may be called from worker threads.
   std::function<bool()> cancel;
   /// Stage messages for a progress display ("reach", "graph", ...), and each mesh round.

@@ -20,14 +20,12 @@
 namespace lunarsite {
 
 struct ReachOptions {
-  IpoptOptions ipopt;
-  MeshOptions mesh;
-  bool simulate = true;          ///< forward-simulate the controls and report the miss
-  /// Wall-clock budget for all solves, s. When it stops the mesh refinement early the answer
-  /// depends on the machine's speed (status kMeshBudgetExhausted or kTimeLimit says so).
-  double time_limit = 300.0;
-  /// Called after every mesh iteration, e.g. for progress output; objective there is -x(tf).
-  std::function<void(const MeshIteration&)> on_iteration;
+  /// Ipopt, the mesh, the wall-clock budget (solve.time_limit: when it stops the mesh
+  /// refinement early the answer depends on the machine's speed, and the status
+  /// kMeshBudgetExhausted or kTimeLimit says so), the progress callback (objective -x(tf))
+  /// and the cancellation callback (solve.ipopt.cancel).
+  OcpSolveOptions solve;
+  bool simulate = true;  ///< forward-simulate the controls and report the miss
 };
 
 enum class ReachStatus {

@@ -16,9 +16,9 @@ int main() {
   if (std::strcmp(lunarsite::version(), lunarsite::kVersion) != 0) return 1;
   lunarsite::ReachOptions o;
   o.simulate = false;
-  o.mesh.refine = false;
-  o.mesh.initial_intervals = 30;
-  o.ipopt.kkt_solver = lunarsite::KktSolver::kStructured;
+  o.solve.mesh.refine = false;
+  o.solve.mesh.initial_intervals = 30;
+  o.solve.ipopt.kkt_solver = lunarsite::KktSolver::kStructured;
   const lunarsite::ReachResult r = lunarsite::solve_reach(lunarsite::VehicleParams{}, o);
   if (!lunarsite::has_solution(r.status) || r.history.empty()) {
     std::cerr << "reach failed: " << r.reason << "\n";

@@ -63,7 +63,7 @@ endif()
 # ---- install + exported package --------------------------------------------
 include(CMakePackageConfigHelpers)
 install(DIRECTORY include/lunarsite DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(TARGETS lunarsite lunarsite_kkt EXPORT lunarsiteTargets
+install(TARGETS lunarsite lunarsite_geometry lunarsite_ocp lunarsite_io lunarsite_kkt EXPORT lunarsiteTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -25,44 +25,44 @@ target_link_options(lunarsite_pardiso PRIVATE "-Wl,-soname,libpardiso.so")
 target_link_libraries(lunarsite_pardiso PRIVATE lunarsite_kkt)
 lunarsite_warnings(lunarsite_pardiso)
 
-add_library(lunarsite STATIC
-  version.cpp
-  path.cpp
-  contour.cpp
-  decision.cpp
-  geometry/types.cpp
-  geometry/predicates.cpp
-  geometry/obstacle_set.cpp
-  graph/dijkstra.cpp
-  graph/visibility_graph.cpp
-  vehicle.cpp
-  dynamics.cpp
-  collocation/trajectory.cpp
-  collocation/hermite_simpson.cpp
-  nlp/ipopt_adapter.cpp
-  nlp/kkt_layout.cpp
-  nlp/kkt_select.cpp
-  collocation/mesh_refinement.cpp
-  collocation/ocp_solver.cpp
-  simulate.cpp
-  reach.cpp
-  plan.cpp
-  scenario.cpp
-  report/json.cpp
-  report/figures.cpp
-)
-add_library(lunarsite::lunarsite ALIAS lunarsite)
-add_dependencies(lunarsite lunarsite_pardiso)
-target_include_directories(lunarsite PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_include_directories(lunarsite PUBLIC
-  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
-  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_compile_features(lunarsite PUBLIC cxx_std_17)
-# Eigen appears in public headers; Ipopt, CGAL and yaml-cpp stay behind the .cpp files.
-target_link_libraries(lunarsite
-  PUBLIC Eigen3::Eigen
-  PRIVATE Ipopt::Ipopt CGAL::CGAL yaml-cpp nlohmann_json::nlohmann_json lunarsite_kkt ${CMAKE_DL_LIBS})
-lunarsite_warnings(lunarsite)
+# The library in components, each exporting only what it needs (docs/library.md):
+#   lunarsite::geometry  contour, obstacles, visibility graph, Dijkstra, decision   (CGAL)
+#   lunarsite::ocp       vehicle, dynamics, collocation, Ipopt adapter, reach        (Eigen, Ipopt, lunarsite::kkt)
+#   lunarsite::io        scenario files and reports                                   (yaml-cpp, nlohmann/json)
+#   lunarsite::lunarsite plan() and version(): all of the above
+# Eigen appears in public headers; Ipopt, CGAL, yaml-cpp and nlohmann stay behind the .cpp files
+# (static libraries still carry them as link-only dependencies).
+function(lunarsite_component target export_name)
+  add_library(${target} STATIC ${ARGN})
+  add_library(lunarsite::${export_name} ALIAS ${target})
+  set_target_properties(${target} PROPERTIES EXPORT_NAME ${export_name})
+  target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(${target} PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+    $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_compile_features(${target} PUBLIC cxx_std_17)
+  lunarsite_warnings(${target})
+endfunction()
+
+lunarsite_component(lunarsite_geometry geometry
+  contour.cpp path.cpp decision.cpp
+  geometry/types.cpp geometry/predicates.cpp geometry/obstacle_set.cpp
+  graph/dijkstra.cpp graph/visibility_graph.cpp)
+find_package(Threads REQUIRED)
+target_link_libraries(lunarsite_geometry PRIVATE CGAL::CGAL Threads::Threads)
+
+lunarsite_component(lunarsite_ocp ocp
+  vehicle.cpp dynamics.cpp simulate.cpp reach.cpp
+  collocation/trajectory.cpp collocation/hermite_simpson.cpp collocation/mesh_refinement.cpp collocation/ocp_solver.cpp
+  nlp/ipopt_adapter.cpp nlp/kkt_layout.cpp nlp/kkt_select.cpp)
+add_dependencies(lunarsite_ocp lunarsite_pardiso)
+target_link_libraries(lunarsite_ocp PUBLIC Eigen3::Eigen PRIVATE Ipopt::Ipopt lunarsite_kkt ${CMAKE_DL_LIBS})
+
+lunarsite_component(lunarsite_io io scenario.cpp report/json.cpp report/figures.cpp)
+target_link_libraries(lunarsite_io PUBLIC lunarsite_geometry lunarsite_ocp PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
+
+lunarsite_component(lunarsite lunarsite version.cpp plan.cpp)
+target_link_libraries(lunarsite PUBLIC lunarsite_geometry lunarsite_ocp lunarsite_io)
 install(FILES ${PROJECT_BINARY_DIR}/include/lunarsite/version.hpp
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/lunarsite)

@@ -99,35 +99,6 @@ void decide(const Mission& m, PlanResult& r) {
 }
 }  // namespace
 
-const char* to_string(PlanStatus s) {
-  switch (s) {
-    case PlanStatus::kChosen: return "chosen";
-    case PlanStatus::kChosenUnconverged: return "chosen_unconverged";
-    case PlanStatus::kNoSite: return "no_site";
-    case PlanStatus::kReachFailed: return "reach_failed";
-    case PlanStatus::kRadiusBeyondReach: return "radius_beyond_reach";
-    case PlanStatus::kCancelled: return "cancelled";
-  }
-  return "unknown";
-}
-
-const char* to_string(RadiusSource s) {
-  switch (s) {
-    case RadiusSource::kNone: return "none";
-    case RadiusSource::kScenario: return "scenario";
-    case RadiusSource::kOverride: return "override";
-    case RadiusSource::kSolved: return "solved";
-  }
-  return "unknown";
-}
-
-const Candidate* PlanResult::chosen() const {
-  if ((status != PlanStatus::kChosen && status != PlanStatus::kChosenUnconverged) || !decision || !decision->best)
-    return nullptr;
-  const auto i = static_cast<std::size_t>(*decision->best);
-  return i < decision->candidates.size() ? &decision->candidates[i] : nullptr;
-}
-
 PlanResult plan(const Mission& m) {
   const auto t0 = Clock::now();
   PlanResult r;

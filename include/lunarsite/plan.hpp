@@ -49,10 +49,28 @@ enum class PlanStatus {
   kRadiusBeyondReach,  ///< the given radius exceeds the solved reach
   kCancelled,          ///< options.cancel asked to stop
 };
-const char* to_string(PlanStatus s);
+inline const char* to_string(PlanStatus s) {
+  switch (s) {
+    case PlanStatus::kChosen: return "chosen";
+    case PlanStatus::kChosenUnconverged: return "chosen_unconverged";
+    case PlanStatus::kNoSite: return "no_site";
+    case PlanStatus::kReachFailed: return "reach_failed";
+    case PlanStatus::kRadiusBeyondReach: return "radius_beyond_reach";
+    case PlanStatus::kCancelled: return "cancelled";
+  }
+  return "unknown";
+}
 
 enum class RadiusSource { kNone, kScenario, kOverride, kSolved };
-const char* to_string(RadiusSource s);
+inline const char* to_string(RadiusSource s) {
+  switch (s) {
+    case RadiusSource::kNone: return "none";
+    case RadiusSource::kScenario: return "scenario";
+    case RadiusSource::kOverride: return "override";
+    case RadiusSource::kSolved: return "solved";
+  }
+  return "unknown";
+}
 
 struct PlanResult {
   PlanStatus status = PlanStatus::kCancelled;
@@ -68,7 +86,12 @@ struct PlanResult {
   std::optional<SiteDecision> decision;    ///< when candidates were placed
   double total_seconds = 0.0;
   /// The chosen candidate (status kChosen or kChosenUnconverged), else nullptr.
-  const Candidate* chosen() const;
+  const Candidate* chosen() const {
+    if ((status != PlanStatus::kChosen && status != PlanStatus::kChosenUnconverged) || !decision || !decision->best)
+      return nullptr;
+    const auto i = static_cast<std::size_t>(*decision->best);
+    return i < decision->candidates.size() ? &decision->candidates[i] : nullptr;
+  }
 };
 
 /// Plans the mission. Throws InvalidParameter / InvalidObstacle for invalid data (the

@@ -8,4 +8,4 @@ cmake --install "$build_dir" --prefix "$tmp/prefix" >/dev/null
 cmake -S "$src_dir/tests/consumer" -B "$tmp/build" -G Ninja -DCMAKE_PREFIX_PATH="$tmp/prefix" \
       -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="$flags" >/dev/null
 cmake --build "$tmp/build" >/dev/null
-"$tmp/build/consumer"
+"$tmp/build/consumer" && "$tmp/build/consumer_geometry" && "$tmp/build/consumer_ocp"

@@ -104,7 +104,7 @@ int run(int argc, char** argv) {
       continue;
     } else {
       o.text = o.flag == std::string("--trajectory-csv") ? lunarsite::trajectory_csv(*r.reach)
-                                                         : lunarsite::trajectory_svg(*r.reach);
+                                                         : lunarsite::trajectory_svg(*r.reach, m.scenario.vehicle);
     }
     to_stdout = to_stdout || o.kind == Output::kStdout;
     ready.push_back(o);

@@ -260,7 +260,7 @@ TEST(Reports, UnfinishedResultsAreTypedErrorsNotCrashes) {
   EXPECT_THROW(map_svg(m, empty), InvalidParameter);
   EXPECT_THROW(to_geojson(m, empty), InvalidParameter);
   EXPECT_THROW(trajectory_csv(ReachResult{}), InvalidParameter);
-  EXPECT_THROW(trajectory_svg(ReachResult{}), InvalidParameter);
+  EXPECT_THROW(trajectory_svg(ReachResult{}, VehicleParams{}), InvalidParameter);
   PlanResult partial = plan(m);
   partial.decision->best = 99;  // not a candidate
   EXPECT_THROW(to_json(m, partial), InvalidParameter);

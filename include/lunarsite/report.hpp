@@ -27,6 +27,7 @@ std::string to_geojson(const Mission& mission, const PlanResult& result);
 /// Columns t, x, h, Vx, Vh, m, theta, q, T_D, T_att (SI, angles in degrees), sampled on
 /// the collocation polynomials at every node and midpoint.
 std::string trajectory_csv(const ReachResult& reach);
-std::string trajectory_svg(const ReachResult& reach);
+/// The trajectory panels, with the vehicle's limits dashed (θ, |q|, thrust, m_min).
+std::string trajectory_svg(const ReachResult& reach, const VehicleParams& vehicle);
 
 }  // namespace lunarsite

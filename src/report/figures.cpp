@@ -429,70 +429,109 @@ std::string trajectory_csv(const ReachResult& r) {
   return o.str();
 }
 
-std::string trajectory_svg(const ReachResult& r) {
+std::string trajectory_svg(const ReachResult& r, const VehicleParams& vp) {
   report::require_trajectory(r);
   const Sampled s = sample_traj(r);
   struct Series { std::string name; std::vector<double> v; const char* color; };
-  struct Panel { std::string title; std::vector<Series> series; };
+  struct Bound { double v; std::string name; };
+  struct Panel { std::string title; std::vector<Series> series; std::vector<Bound> bounds; bool wide = false; };
   auto col = [&](auto fn) {
     std::vector<double> v;
     for (std::size_t i = 0; i < s.t.size(); ++i) v.push_back(fn(i));
     return v;
   };
+  const double dq = vp.q_max / report::kDeg;
+  const std::string sub_d = "T<tspan baseline-shift=\"sub\" font-size=\"9\">D</tspan>";
+  const std::string sub_att = "T<tspan baseline-shift=\"sub\" font-size=\"9\">att</tspan>";
   const std::vector<Panel> panels = {
       {"downrange x and altitude h [km]",
        {{"x", col([&](std::size_t i) { return s.x[i][0] / 1e3; }), "#1f4e9e"},
-        {"h", col([&](std::size_t i) { return s.x[i][1] / 1e3; }), "#d1008f"}}},
-      {"velocities Vx and Vh [m/s]",
-       {{"Vx", col([&](std::size_t i) { return s.x[i][2]; }), "#1f4e9e"},
-        {"Vh", col([&](std::size_t i) { return s.x[i][3]; }), "#d1008f"}}},
-      {"mass m [kg]", {{"m", col([&](std::size_t i) { return s.x[i][4]; }), "#2a7d2a"}}},
-      {"attitude theta [deg] and rate q [deg/s]",
-       {{"theta", col([&](std::size_t i) { return s.x[i][5] / report::kDeg; }), "#1f4e9e"},
-        {"q", col([&](std::size_t i) { return s.x[i][6] / report::kDeg; }), "#d1008f"}}},
-      {"main thrust T_D [N]", {{"T_D", col([&](std::size_t i) { return s.u[i][0]; }), "#e03c31"}}},
-      {"attitude thrust T_att [N]", {{"T_att", col([&](std::size_t i) { return tatt(s.u[i]); }), "#7a00cc"}}}};
-  const double pw = 420, ph = 210, gap = 70;
-  const double W = 2 * pw + 3 * gap, H = 3 * ph + 4 * gap;
+        {"h", col([&](std::size_t i) { return s.x[i][1] / 1e3; }), "#d1008f"}},
+       {}},
+      {"velocities V<tspan baseline-shift=\"sub\" font-size=\"9\">x</tspan>, V<tspan baseline-shift=\"sub\" "
+       "font-size=\"9\">h</tspan> [m/s]",
+       {{"V<tspan baseline-shift=\"sub\" font-size=\"9\">x</tspan>", col([&](std::size_t i) { return s.x[i][2]; }), "#1f4e9e"},
+        {"V<tspan baseline-shift=\"sub\" font-size=\"9\">h</tspan>", col([&](std::size_t i) { return s.x[i][3]; }), "#d1008f"}},
+       {}},
+      {"mass m [kg]", {{"m", col([&](std::size_t i) { return s.x[i][4]; }), "#2a7d2a"}}, {{vp.m_min, "m_min"}}},
+      {"pitch θ [deg]",
+       {{"θ", col([&](std::size_t i) { return s.x[i][5] / report::kDeg; }), "#1f4e9e"}},
+       {{vp.theta_min / report::kDeg, "θ_min"}, {vp.theta_max / report::kDeg, "θ_max"}}},
+      {"pitch rate q [deg/s]", {{"q", col([&](std::size_t i) { return s.x[i][6] / report::kDeg; }), "#d1008f"}},
+       {{-dq, "−q_max"}, {dq, "q_max"}}},
+      {"main thrust " + sub_d + " [N]", {{sub_d, col([&](std::size_t i) { return s.u[i][0]; }), "#e03c31"}},
+       {{vp.td_min, "min"}, {vp.td_max, "max"}}},
+      {"attitude thrust " + sub_att + " [N]", {{sub_att, col([&](std::size_t i) { return tatt(s.u[i]); }), "#7a00cc"}},
+       {{-vp.tatt_max, "−max"}, {vp.tatt_max, "max"}}, true}};
+  const double pw = 430, ph = 200, gap = 72;
+  const double W = 2 * pw + 3 * gap, H = 4 * ph + 5 * gap;
   std::ostringstream o;
   o << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W
     << "\" height=\"" << H << "\" viewBox=\"0 0 " << W << " " << H
-    << "\" font-family=\"sans-serif\" font-size=\"11\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
-    << "<text x=\"" << gap << "\" y=\"24\" font-size=\"14\">maximum-downrange trajectory: x_max = " << fmt(r.x_max / 1e3, 4)
-    << " km, tf = " << fmt(r.tf, 2) << " s, fuel " << fmt(r.fuel_used, 2) << " kg (" << to_string(r.status) << ")</text>\n";
+    << "\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
+    << "<text x=\"" << gap << "\" y=\"26\" font-size=\"15\">maximum-downrange trajectory: x_max = " << fmt(r.x_max / 1e3, 4)
+    << " km, t_f = " << fmt(r.tf, 2) << " s, fuel " << fmt(r.fuel_used, 2) << " kg (" << to_string(r.status) << ")</text>\n";
   const double tf = s.t.empty() ? 1.0 : s.t.back();
   for (std::size_t p = 0; p < panels.size(); ++p) {
+    const Panel& P = panels[p];
+    const double w = P.wide ? 2 * pw + gap : pw;
     const double ox = gap + static_cast<double>(p % 2) * (pw + gap), oy = gap + static_cast<double>(p / 2) * (ph + gap);
     double lo = 1e300, hi = -1e300;
-    for (const auto& se : panels[p].series)
+    for (const auto& se : P.series)
       for (double v : se.v) lo = std::min(lo, v), hi = std::max(hi, v);
+    for (const auto& b : P.bounds) lo = std::min(lo, b.v), hi = std::max(hi, b.v);
     if (!(hi > lo)) lo -= 1, hi += 1;
-    const double m = 0.05 * (hi - lo);
+    const double m = 0.06 * (hi - lo);
     lo -= m, hi += m;
-    auto X = [&](double t) { return ox + t / tf * pw; };
+    auto X = [&](double t) { return ox + t / tf * w; };
     auto Y = [&](double v) { return oy + (hi - v) / (hi - lo) * ph; };
-    o << "<rect x=\"" << ox << "\" y=\"" << oy << "\" width=\"" << pw << "\" height=\"" << ph
-      << "\" fill=\"none\" stroke=\"black\"/>\n<text x=\"" << ox << "\" y=\"" << oy - 8 << "\" font-size=\"12\">"
-      << panels[p].title << "</text>\n";
-    const double ts = report::nice_step(tf, 6);
+    const double ts = report::nice_step(tf, P.wide ? 12 : 6), vs = report::nice_step(hi - lo, 5);
+    o << "<g stroke=\"#e4e4e4\" stroke-width=\"0.7\">\n";  // grid
+    for (double t = 0; t <= tf + 1e-9; t += ts)
+      o << "<line x1=\"" << fmt(X(t), 1) << "\" y1=\"" << oy << "\" x2=\"" << fmt(X(t), 1) << "\" y2=\"" << oy + ph << "\"/>\n";
+    for (double v = std::ceil(lo / vs) * vs; v <= hi; v += vs)
+      o << "<line x1=\"" << ox << "\" y1=\"" << fmt(Y(v), 1) << "\" x2=\"" << ox + w << "\" y2=\"" << fmt(Y(v), 1) << "\"/>\n";
+    o << "</g>\n<rect x=\"" << ox << "\" y=\"" << oy << "\" width=\"" << w << "\" height=\"" << ph
+      << "\" fill=\"none\" stroke=\"black\"/>\n<text x=\"" << ox << "\" y=\"" << oy - 10 << "\" font-size=\"13\">" << P.title
+      << "</text>\n";
     for (double t = 0; t <= tf + 1e-9; t += ts)
       o << "<line x1=\"" << fmt(X(t), 1) << "\" y1=\"" << oy + ph << "\" x2=\"" << fmt(X(t), 1) << "\" y2=\"" << oy + ph + 4
-        << "\" stroke=\"black\"/><text x=\"" << fmt(X(t), 1) << "\" y=\"" << oy + ph + 16 << "\" text-anchor=\"middle\">"
+        << "\" stroke=\"black\"/><text x=\"" << fmt(X(t), 1) << "\" y=\"" << oy + ph + 17 << "\" text-anchor=\"middle\">"
         << fmtg(t) << "</text>\n";
-    o << "<text x=\"" << ox + pw / 2 << "\" y=\"" << oy + ph + 30 << "\" text-anchor=\"middle\">t [s]</text>\n";
-    const double vs = report::nice_step(hi - lo, 5);
+    o << "<text x=\"" << ox + w / 2 << "\" y=\"" << oy + ph + 33 << "\" text-anchor=\"middle\">t [s]</text>\n";
     for (double v = std::ceil(lo / vs) * vs; v <= hi; v += vs)
       o << "<line x1=\"" << ox - 4 << "\" y1=\"" << fmt(Y(v), 1) << "\" x2=\"" << ox << "\" y2=\"" << fmt(Y(v), 1)
         << "\" stroke=\"black\"/><text x=\"" << ox - 6 << "\" y=\"" << fmt(Y(v) + 4, 1) << "\" text-anchor=\"end\">"
         << fmtg(std::abs(v) < 1e-9 * vs ? 0.0 : v) << "</text>\n";
-    int li = 0;
-    for (const auto& se : panels[p].series) {
-      o << "<polyline fill=\"none\" stroke=\"" << se.color << "\" stroke-width=\"1.3\" points=\"";
+    for (const auto& b : P.bounds)  // limits, dashed
+      o << "<line x1=\"" << ox << "\" y1=\"" << fmt(Y(b.v), 1) << "\" x2=\"" << ox + w << "\" y2=\"" << fmt(Y(b.v), 1)
+        << "\" stroke=\"#555\" stroke-width=\"1\" stroke-dasharray=\"5,3\"/><text x=\"" << ox + 4 << "\" y=\""
+        << fmt(Y(b.v) + (b.v > 0.5 * (lo + hi) ? 12 : -4), 1) << "\" font-size=\"10\" fill=\"#555\">" << b.name << "</text>\n";
+    // Curves (attitude pulses: thin, with the area to zero shaded so short pulses show).
+    for (const auto& se : P.series) {
+      if (P.wide) {
+        o << "<polygon fill=\"" << se.color << "\" fill-opacity=\"0.25\" stroke=\"none\" points=\"" << fmt(X(0), 2) << ","
+          << fmt(Y(0), 2) << " ";
+        for (std::size_t i = 0; i < s.t.size(); ++i) o << fmt(X(s.t[i]), 2) << "," << fmt(Y(se.v[i]), 2) << " ";
+        o << fmt(X(tf), 2) << "," << fmt(Y(0), 2) << "\"/>\n";
+      }
+      o << "<polyline fill=\"none\" stroke=\"" << se.color << "\" stroke-width=\"" << (P.wide ? 0.9 : 1.5) << "\" points=\"";
       for (std::size_t i = 0; i < s.t.size(); ++i) o << fmt(X(s.t[i]), 2) << "," << fmt(Y(se.v[i]), 2) << " ";
-      // Series names above the panel's top-right corner, clear of the curves.
-      o << "\"/>\n<text x=\"" << ox + pw - 45 * (static_cast<double>(panels[p].series.size()) - li++) << "\" y=\""
-        << oy - 8 << "\" fill=\"" << se.color << "\" font-weight=\"bold\">" << se.name << "</text>\n";
+      o << "\"/>\n";
     }
+    // Legend with line samples, top right inside the panel.
+    const double lw = 70.0 * static_cast<double>(P.series.size() + (P.bounds.empty() ? 0 : 1)), lx = ox + w - lw - 6;
+    o << "<rect x=\"" << lx << "\" y=\"" << oy + 6 << "\" width=\"" << lw << "\" height=\"20\" fill=\"white\" "
+      << "fill-opacity=\"0.85\" stroke=\"#bbb\"/>\n";
+    double x = lx + 6;
+    for (const auto& se : P.series) {
+      o << "<line x1=\"" << x << "\" y1=\"" << oy + 16 << "\" x2=\"" << x + 18 << "\" y2=\"" << oy + 16 << "\" stroke=\""
+        << se.color << "\" stroke-width=\"2\"/><text x=\"" << x + 22 << "\" y=\"" << oy + 20 << "\">" << se.name << "</text>\n";
+      x += 70;
+    }
+    if (!P.bounds.empty())
+      o << "<line x1=\"" << x << "\" y1=\"" << oy + 16 << "\" x2=\"" << x + 18 << "\" y2=\"" << oy + 16
+        << "\" stroke=\"#555\" stroke-dasharray=\"5,3\"/><text x=\"" << x + 22 << "\" y=\"" << oy + 20 << "\">limit</text>\n";
   }
   o << "</svg>\n";
   return o.str();

@@ -73,11 +73,88 @@ void VisibilityGraph::check_limits() const {
     throw LimitExceeded("visibility graph exceeds max_edges = " + std::to_string(limits_.max_edges));
 }
 
+
+// The parallel part of a build step: the outer items are tested in parallel (each worker with
+// its own scratch), and the step then commits nodes and edges serially in the outer index's
+// order, so the graph is identical for any number of threads. Found edges are counted as they
+// are found, so the size guard refuses before they are stored; the cancellation callback is
+// polled once per outer item.
+struct VisibilityGraph::Work {
+  const geom::ObstacleSet& obs;
+  const BuildLimits& limits;
+  std::size_t stored_edges = 0;  // edges committed before this step
+  std::size_t& segment_tests;
+  std::atomic<std::size_t> pending{0};
+
+  void reserve(std::size_t k) {
+    if (stored_edges + (pending += k) > limits.max_edges)
+      throw LimitExceeded("visibility graph exceeds max_edges = " + std::to_string(limits.max_edges));
+  }
+
+  template <class Body>  // body(i, scratch, tests)
+  void parallel_for(std::size_t n, Body&& body) {
+    const unsigned nthreads = limits.threads == 0 ? std::max(1u, std::thread::hardware_concurrency()) : limits.threads;
+    std::atomic<std::size_t> next{0};
+    std::atomic<std::size_t> tests{0};
+    pending = 0;
+    auto work = [&] {
+      geom::QueryScratch sc = obs.make_scratch();
+      std::size_t local = 0;
+      for (std::size_t i; (i = next.fetch_add(1)) < n;) {
+        if (limits.cancel && *limits.cancel && (*limits.cancel)()) throw Cancelled();
+        body(i, sc, local);
+      }
+      tests += local;
+    };
+    const unsigned extra = static_cast<unsigned>(std::min<std::size_t>(nthreads, std::max<std::size_t>(n, 1)) - 1);
+    std::vector<std::thread> pool;
+    std::exception_ptr failure;
+    std::mutex failure_mutex;
+    auto guarded = [&] {
+      try {
+        work();
+      } catch (...) {
+        const std::lock_guard<std::mutex> lock(failure_mutex);
+        if (!failure) failure = std::current_exception();
+        next = n;
+      }
+    };
+    for (unsigned t = 0; t < extra; ++t) pool.emplace_back(guarded);
+    guarded();
+    for (auto& th : pool) th.join();
+    if (failure) std::rethrow_exception(failure);
+    segment_tests += tests;
+  }
+};
+
+// A segment that is tangent at a vertex of a convex polygon cannot enter that polygon (its
+// line supports it), so the polygon need not be tested.
+long VisibilityGraph::own_convex(const Node& u) const {
+  return u.kind == Node::kVertex && obs_.piece(static_cast<std::size_t>(u.piece)).convex ? u.piece : -1;
+}
+
 VisibilityGraph::VisibilityGraph(const geom::ObstacleSet& obs, const std::vector<Vec2>& points,
                                  const std::vector<PointRole>& roles, BuildLimits limits)
     : obs_(obs), limits_(limits) {
   geom::QueryScratch s = obs.make_scratch();
-  const double tol = obs.tolerance().abs;
+  const std::vector<std::size_t> circles = add_points_and_vertices(points, roles, s);
+  Work work{obs, limits_, 0, segment_tests_, {0}};
+  work.stored_edges = ef_.size();
+  add_point_pairs(work);
+  work.stored_edges = ef_.size();
+  add_point_circle_tangents(work, circles);
+  work.stored_edges = ef_.size();
+  add_bitangents(work, circles);
+  add_arcs(circles, s);
+  finish();
+}
+
+// Step 1: the query points, and the polygon vertices that are convex toward free space (not
+// inside another obstacle). Returns the circle pieces.
+std::vector<std::size_t> VisibilityGraph::add_points_and_vertices(const std::vector<Vec2>& points,
+                                                                  const std::vector<PointRole>& roles,
+                                                                  geom::QueryScratch& s) {
+  const geom::ObstacleSet& obs = obs_;
   rings_.resize(obs.size());
   for (std::size_t i = 0; i < points.size(); ++i) {
     nodes_.push_back(Node{points[i], Node::kPoint, -1, 0, 0.0, 0});
@@ -101,215 +178,174 @@ VisibilityGraph::VisibilityGraph(const geom::ObstacleSet& obs, const std::vector
     }
   }
   check_limits();
+  return circles;
+}
 
-  // A segment that is tangent at a vertex of a convex polygon cannot enter that polygon
-  // (its line supports it), so the polygon need not be tested.
-  auto own_convex = [&](const Node& u) -> long {
-    return u.kind == Node::kVertex && obs.piece(static_cast<std::size_t>(u.piece)).convex ? u.piece : -1;
-  };
+// Step 2, point/vertex pairs: free segments tangent at both ends. Hubs pair with later hubs
+// (edges both ways); each sink pairs with every hub (one edge, into the sink).
+void VisibilityGraph::add_point_pairs(Work& work) {
+  const geom::ObstacleSet& obs = obs_;
+  const std::size_t nh = pointlike_.size(), items = nh + sinks_.size();
+  std::vector<std::vector<std::uint32_t>> found(items);
+  work.parallel_for(items, [&](std::size_t i, geom::QueryScratch& sc, std::size_t& tests) {
+    const bool sink = i >= nh;
+    const Node& u = nodes_[sink ? sinks_[i - nh] : pointlike_[i]];
+    long hint = -1;
+    for (std::size_t j = sink ? 0 : i + 1; j < nh; ++j) {
+      const Node& w = nodes_[pointlike_[j]];
+      if (!tangent_at_vertex(u, w.p) || !tangent_at_vertex(w, u.p)) continue;
+      ++tests;
+      if (obs.segment_blocked(u.p, w.p, sc, own_convex(u), own_convex(w), &hint)) continue;
+      work.reserve(sink ? 1 : 2);
+      found[i].push_back(static_cast<std::uint32_t>(j));
+    }
+  });
+  for (std::size_t i = 0; i < items; ++i) {
+    const bool sink = i >= nh;
+    const std::uint32_t uid = sink ? sinks_[i - nh] : pointlike_[i];
+    for (std::uint32_t j : found[i]) {
+      const double len = distance(nodes_[uid].p, nodes_[pointlike_[j]].p);
+      add_edge(pointlike_[j], uid, len, kSeg);
+      if (!sink) add_edge(uid, pointlike_[j], len, kSeg);
+    }
+    check_limits();
+  }
+}
 
-  // The three candidate loops below test segments in parallel (each worker with its own
-  // scratch), then commit nodes and edges serially in the outer index's order, so the graph
-  // is identical for any number of threads.
-  // Found edges are counted as they are found, so the size guard refuses before the edges
-  // are stored; the cancellation callback is polled once per outer item.
-  const unsigned nthreads = limits_.threads == 0 ? std::max(1u, std::thread::hardware_concurrency()) : limits_.threads;
-  std::atomic<std::size_t> pending_edges{0};
-  auto reserve_edges = [&](std::size_t k) {
-    if (ef_.size() + (pending_edges += k) > limits_.max_edges)
-      throw LimitExceeded("visibility graph exceeds max_edges = " + std::to_string(limits_.max_edges));
+// Step 3, point/vertex to circle tangents.
+void VisibilityGraph::add_point_circle_tangents(Work& work, const std::vector<std::size_t>& circles) {
+  const geom::ObstacleSet& obs = obs_;
+  const double tol = obs.tolerance().abs;
+  struct Tangent {
+    std::uint32_t circle;  // index into `circles`
+    double angle;
+    bool on_circle;        // u lies on the circle: one tangent point, either sense
   };
-  auto parallel_for = [&](std::size_t n, auto&& body) {  // body(i, scratch, tests)
-    std::atomic<std::size_t> next{0};
-    std::atomic<std::size_t> tests{0};
-    pending_edges = 0;
-    auto work = [&] {
-      geom::QueryScratch sc = obs.make_scratch();
-      std::size_t local = 0;
-      for (std::size_t i; (i = next.fetch_add(1)) < n;) {
-        if (limits_.cancel && *limits_.cancel && (*limits_.cancel)()) throw Cancelled();
-        body(i, sc, local);
-      }
-      tests += local;
-    };
-    const unsigned extra = static_cast<unsigned>(std::min<std::size_t>(nthreads, std::max<std::size_t>(n, 1)) - 1);
-    std::vector<std::thread> pool;
-    std::exception_ptr failure;
-    std::mutex failure_mutex;
-    auto guarded = [&] {
-      try {
-        work();
-      } catch (...) {
-        const std::lock_guard<std::mutex> lock(failure_mutex);
-        if (!failure) failure = std::current_exception();
-        next = n;
-      }
-    };
-    for (unsigned t = 0; t < extra; ++t) pool.emplace_back(guarded);
-    guarded();
-    for (auto& th : pool) th.join();
-    if (failure) std::rethrow_exception(failure);
-    segment_tests_ += tests;
-  };
-
-  // Point/vertex pairs: free segments tangent at both ends. Hubs pair with later hubs (edges
-  // both ways); each sink pairs with every hub (one edge, into the sink).
-  {
-    const std::size_t nh = pointlike_.size(), items = nh + sinks_.size();
-    std::vector<std::vector<std::uint32_t>> found(items);
-    parallel_for(items, [&](std::size_t i, geom::QueryScratch& sc, std::size_t& tests) {
-      const bool sink = i >= nh;
-      const Node& u = nodes_[sink ? sinks_[i - nh] : pointlike_[i]];
-      long hint = -1;
-      for (std::size_t j = sink ? 0 : i + 1; j < nh; ++j) {
-        const Node& w = nodes_[pointlike_[j]];
-        if (!tangent_at_vertex(u, w.p) || !tangent_at_vertex(w, u.p)) continue;
+  const std::size_t nh = pointlike_.size(), items = nh + sinks_.size();
+  auto item_node = [&](std::size_t i) { return i < nh ? pointlike_[i] : sinks_[i - nh]; };
+  std::vector<std::vector<Tangent>> found(items);
+  work.parallel_for(items, [&](std::size_t i, geom::QueryScratch& sc, std::size_t& tests) {
+    const Node& u = nodes_[item_node(i)];
+    long hint = -1;
+    for (std::size_t c = 0; c < circles.size(); ++c) {
+      const std::size_t ci = circles[c];
+      const Circle& C = obs.piece(ci).circle;
+      const Vec2 dv = u.p - C.center;
+      const double d = norm(dv), r = C.radius;
+      if (d < r - tol) continue;
+      const double phi = std::atan2(dv.y, dv.x);
+      const double alpha = d > r ? std::acos(r / d) : 0.0;
+      for (int sgn_a : {+1, -1}) {
+        if (alpha == 0.0 && sgn_a < 0) break;
+        const double ang = phi + sgn_a * alpha;
+        const Vec2 T = C.center + r * unit(ang);
+        if (!tangent_at_vertex(u, T)) continue;
         ++tests;
-        if (obs.segment_blocked(u.p, w.p, sc, own_convex(u), own_convex(w), &hint)) continue;
-        reserve_edges(sink ? 1 : 2);
-        found[i].push_back(static_cast<std::uint32_t>(j));
+        if (obs.segment_blocked(u.p, T, sc, static_cast<long>(ci), own_convex(u), &hint)) continue;
+        if (obs.strictly_inside(T, sc, static_cast<long>(ci))) continue;
+        work.reserve(4);
+        found[i].push_back(Tangent{static_cast<std::uint32_t>(c), ang, alpha == 0.0});
       }
-    });
-    for (std::size_t i = 0; i < items; ++i) {
-      const bool sink = i >= nh;
-      const std::uint32_t uid = sink ? sinks_[i - nh] : pointlike_[i];
-      for (std::uint32_t j : found[i]) {
-        const double len = distance(nodes_[uid].p, nodes_[pointlike_[j]].p);
-        add_edge(pointlike_[j], uid, len, kSeg);
-        if (!sink) add_edge(uid, pointlike_[j], len, kSeg);
-      }
-      check_limits();
     }
-  }
-
-  // Point/vertex to circle tangents.
-  {
-    struct Tangent {
-      std::uint32_t circle;  // index into `circles`
-      double angle;
-      bool on_circle;        // u lies on the circle: one tangent point, either sense
-    };
-    const std::size_t nh = pointlike_.size(), items = nh + sinks_.size();
-    auto item_node = [&](std::size_t i) { return i < nh ? pointlike_[i] : sinks_[i - nh]; };
-    std::vector<std::vector<Tangent>> found(items);
-    parallel_for(items, [&](std::size_t i, geom::QueryScratch& sc, std::size_t& tests) {
-      const Node& u = nodes_[item_node(i)];
-      long hint = -1;
-      for (std::size_t c = 0; c < circles.size(); ++c) {
-        const std::size_t ci = circles[c];
-        const Circle& C = obs.piece(ci).circle;
-        const Vec2 dv = u.p - C.center;
-        const double d = norm(dv), r = C.radius;
-        if (d < r - tol) continue;
-        const double phi = std::atan2(dv.y, dv.x);
-        const double alpha = d > r ? std::acos(r / d) : 0.0;
-        for (int sgn_a : {+1, -1}) {
-          if (alpha == 0.0 && sgn_a < 0) break;
-          const double ang = phi + sgn_a * alpha;
-          const Vec2 T = C.center + r * unit(ang);
-          if (!tangent_at_vertex(u, T)) continue;
-          ++tests;
-          if (obs.segment_blocked(u.p, T, sc, static_cast<long>(ci), own_convex(u), &hint)) continue;
-          if (obs.strictly_inside(T, sc, static_cast<long>(ci))) continue;
-          reserve_edges(4);
-          found[i].push_back(Tangent{static_cast<std::uint32_t>(c), ang, alpha == 0.0});
-        }
+  });
+  for (std::size_t i = 0; i < items; ++i) {
+    const bool sink = i >= nh;
+    const std::uint32_t uid = item_node(i);
+    for (const Tangent& tg : found[i]) {
+      const std::size_t ci = circles[tg.circle];
+      const Circle& C = obs.piece(ci).circle;
+      const Vec2 up = nodes_[uid].p;
+      const Vec2 T = C.center + C.radius * unit(tg.angle);
+      const std::uint32_t t = add_circle_node(static_cast<long>(ci), tg.angle);
+      const double len = distance(up, T);
+      const int sense = sgn(cross(T - C.center, T - up));
+      if (tg.on_circle || sense == 0) {  // u on the circle: either sense
+        add_edge(t + 1, uid, len, kSeg), add_edge(t, uid, len, kSeg);
+        if (!sink) add_edge(uid, t, len, kSeg), add_edge(uid, t + 1, len, kSeg);
+      } else {
+        const std::uint32_t arrive = sense > 0 ? t : t + 1, leave = sense > 0 ? t + 1 : t;
+        add_edge(leave, uid, len, kSeg);
+        if (!sink) add_edge(uid, arrive, len, kSeg);
       }
-    });
-    for (std::size_t i = 0; i < items; ++i) {
-      const bool sink = i >= nh;
-      const std::uint32_t uid = item_node(i);
-      for (const Tangent& tg : found[i]) {
-        const std::size_t ci = circles[tg.circle];
-        const Circle& C = obs.piece(ci).circle;
-        const Vec2 up = nodes_[uid].p;
-        const Vec2 T = C.center + C.radius * unit(tg.angle);
-        const std::uint32_t t = add_circle_node(static_cast<long>(ci), tg.angle);
-        const double len = distance(up, T);
-        const int sense = sgn(cross(T - C.center, T - up));
-        if (tg.on_circle || sense == 0) {  // u on the circle: either sense
-          add_edge(t + 1, uid, len, kSeg), add_edge(t, uid, len, kSeg);
-          if (!sink) add_edge(uid, t, len, kSeg), add_edge(uid, t + 1, len, kSeg);
-        } else {
-          const std::uint32_t arrive = sense > 0 ? t : t + 1, leave = sense > 0 ? t + 1 : t;
-          add_edge(leave, uid, len, kSeg);
-          if (!sink) add_edge(uid, arrive, len, kSeg);
-        }
-      }
-      check_limits();
     }
+    check_limits();
   }
+}
 
-  // Circle-circle bitangents.
-  {
-    struct Bitangent {
-      std::uint32_t b;  // index into `circles`
-      double psi;       // angle of the tangent point on the first circle
-      bool inner;
-    };
-    std::vector<std::vector<Bitangent>> found(circles.size());
-    parallel_for(circles.size(), [&](std::size_t a, geom::QueryScratch& sc, std::size_t& tests) {
-      long hint = -1;
-      for (std::size_t b = a + 1; b < circles.size(); ++b) {
-        const std::size_t ia = circles[a], ib = circles[b];
-        const Circle& A = obs.piece(ia).circle;
-        const Circle& B = obs.piece(ib).circle;
-        const Vec2 dc = B.center - A.center;
-        const double d = norm(dc);
-        if (d == 0.0) continue;
-        const double phi = std::atan2(dc.y, dc.x);
-        Bitangent tans[4];
-        int nt = 0;
-        if (d > std::abs(A.radius - B.radius) + tol) {
-          const double g = std::acos(std::clamp((A.radius - B.radius) / d, -1.0, 1.0));
-          tans[nt++] = {static_cast<std::uint32_t>(b), phi + g, false};
-          tans[nt++] = {static_cast<std::uint32_t>(b), phi - g, false};
-        }
-        if (d >= A.radius + B.radius - tol) {
-          const double g = std::acos(std::min(1.0, (A.radius + B.radius) / d));
-          tans[nt++] = {static_cast<std::uint32_t>(b), phi + g, true};
-          if (g > 0.0) tans[nt++] = {static_cast<std::uint32_t>(b), phi - g, true};
-        }
-        for (int k = 0; k < nt; ++k) {
-          const Vec2 n = unit(tans[k].psi);
-          const Vec2 T1 = A.center + A.radius * n;
-          const Vec2 T2 = tans[k].inner ? B.center - B.radius * n : B.center + B.radius * n;
-          ++tests;
-          if (obs.segment_blocked(T1, T2, sc, static_cast<long>(ia), static_cast<long>(ib), &hint)) continue;
-          if (obs.strictly_inside(T1, sc, static_cast<long>(ia)) || obs.strictly_inside(T2, sc, static_cast<long>(ib)))
-            continue;
-          reserve_edges(4);
-          found[a].push_back(tans[k]);
-        }
+// Step 4, circle-circle bitangents (outer and inner).
+void VisibilityGraph::add_bitangents(Work& work, const std::vector<std::size_t>& circles) {
+  const geom::ObstacleSet& obs = obs_;
+  const double tol = obs.tolerance().abs;
+  struct Bitangent {
+    std::uint32_t b;  // index into `circles`
+    double psi;       // angle of the tangent point on the first circle
+    bool inner;
+  };
+  std::vector<std::vector<Bitangent>> found(circles.size());
+  work.parallel_for(circles.size(), [&](std::size_t a, geom::QueryScratch& sc, std::size_t& tests) {
+    long hint = -1;
+    for (std::size_t b = a + 1; b < circles.size(); ++b) {
+      const std::size_t ia = circles[a], ib = circles[b];
+      const Circle& A = obs.piece(ia).circle;
+      const Circle& B = obs.piece(ib).circle;
+      const Vec2 dc = B.center - A.center;
+      const double d = norm(dc);
+      if (d == 0.0) continue;
+      const double phi = std::atan2(dc.y, dc.x);
+      Bitangent tans[4];
+      int nt = 0;
+      if (d > std::abs(A.radius - B.radius) + tol) {
+        const double g = std::acos(std::clamp((A.radius - B.radius) / d, -1.0, 1.0));
+        tans[nt++] = {static_cast<std::uint32_t>(b), phi + g, false};
+        tans[nt++] = {static_cast<std::uint32_t>(b), phi - g, false};
       }
-    });
-    for (std::size_t a = 0; a < circles.size(); ++a) {
-      for (const Bitangent& tg : found[a]) {
-        const std::size_t ia = circles[a], ib = circles[tg.b];
-        const Circle& A = obs.piece(ia).circle;
-        const Circle& B = obs.piece(ib).circle;
-        const Vec2 n = unit(tg.psi);
+      if (d >= A.radius + B.radius - tol) {
+        const double g = std::acos(std::min(1.0, (A.radius + B.radius) / d));
+        tans[nt++] = {static_cast<std::uint32_t>(b), phi + g, true};
+        if (g > 0.0) tans[nt++] = {static_cast<std::uint32_t>(b), phi - g, true};
+      }
+      for (int k = 0; k < nt; ++k) {
+        const Vec2 n = unit(tans[k].psi);
         const Vec2 T1 = A.center + A.radius * n;
-        const Vec2 T2 = tg.inner ? B.center - B.radius * n : B.center + B.radius * n;
-        const double len = distance(T1, T2);
-        const double ang2 = tg.inner ? tg.psi + kTwoPi / 2 : tg.psi;
-        const std::uint32_t t1 = add_circle_node(static_cast<long>(ia), tg.psi);
-        const std::uint32_t t2 = add_circle_node(static_cast<long>(ib), ang2);
-        Vec2 dirs[2] = {T2 - T1, Vec2{-n.y, n.x}};
-        int ndir = 1;
-        if (len <= tol) dirs[0] = Vec2{-n.y, n.x}, dirs[1] = Vec2{n.y, -n.x}, ndir = 2;  // touching circles
-        for (int q = 0; q < ndir; ++q) {
-          const int s1 = sgn(cross(T1 - A.center, dirs[q])), s2 = sgn(cross(T2 - B.center, dirs[q]));
-          if (s1 == 0 || s2 == 0) continue;
-          add_edge(s1 > 0 ? t1 : t1 + 1, s2 > 0 ? t2 : t2 + 1, len, kSeg);
-          add_edge(s2 > 0 ? t2 + 1 : t2, s1 > 0 ? t1 + 1 : t1, len, kSeg);
-        }
+        const Vec2 T2 = tans[k].inner ? B.center - B.radius * n : B.center + B.radius * n;
+        ++tests;
+        if (obs.segment_blocked(T1, T2, sc, static_cast<long>(ia), static_cast<long>(ib), &hint)) continue;
+        if (obs.strictly_inside(T1, sc, static_cast<long>(ia)) || obs.strictly_inside(T2, sc, static_cast<long>(ib)))
+          continue;
+        work.reserve(4);
+        found[a].push_back(tans[k]);
       }
-      check_limits();
     }
+  });
+  for (std::size_t a = 0; a < circles.size(); ++a) {
+    for (const Bitangent& tg : found[a]) {
+      const std::size_t ia = circles[a], ib = circles[tg.b];
+      const Circle& A = obs.piece(ia).circle;
+      const Circle& B = obs.piece(ib).circle;
+      const Vec2 n = unit(tg.psi);
+      const Vec2 T1 = A.center + A.radius * n;
+      const Vec2 T2 = tg.inner ? B.center - B.radius * n : B.center + B.radius * n;
+      const double len = distance(T1, T2);
+      const double ang2 = tg.inner ? tg.psi + kTwoPi / 2 : tg.psi;
+      const std::uint32_t t1 = add_circle_node(static_cast<long>(ia), tg.psi);
+      const std::uint32_t t2 = add_circle_node(static_cast<long>(ib), ang2);
+      Vec2 dirs[2] = {T2 - T1, Vec2{-n.y, n.x}};
+      int ndir = 1;
+      if (len <= tol) dirs[0] = Vec2{-n.y, n.x}, dirs[1] = Vec2{n.y, -n.x}, ndir = 2;  // touching circles
+      for (int q = 0; q < ndir; ++q) {
+        const int s1 = sgn(cross(T1 - A.center, dirs[q])), s2 = sgn(cross(T2 - B.center, dirs[q]));
+        if (s1 == 0 || s2 == 0) continue;
+        add_edge(s1 > 0 ? t1 : t1 + 1, s2 > 0 ? t2 : t2 + 1, len, kSeg);
+        add_edge(s2 > 0 ? t2 + 1 : t2, s1 > 0 ? t1 + 1 : t1, len, kSeg);
+      }
+    }
+    check_limits();
   }
+}
 
-  // Arcs between consecutive nodes of each circle, where no other obstacle covers them.
+// Step 5, arcs between consecutive nodes of each circle, where no other obstacle covers them.
+void VisibilityGraph::add_arcs(const std::vector<std::size_t>& circles, geom::QueryScratch& s) {
+  const geom::ObstacleSet& obs = obs_;
   for (std::size_t ci : circles) {
     Ring& ring = rings_[ci];
     if (ring.angle.empty()) continue;
@@ -339,7 +375,10 @@ VisibilityGraph::VisibilityGraph(const geom::ObstacleSet& obs, const std::vector
     ring = std::move(sorted);
   }
   check_limits();
+}
 
+// Step 6: the CSR graph.
+void VisibilityGraph::finish() {
   std::vector<std::uint32_t> slot;
   csr_ = make_csr(nodes_.size(), ef_, et_, ew_, &slot);
   edge_kind_.assign(ek_.size(), kSeg);

@@ -75,6 +75,15 @@ class VisibilityGraph {
     std::vector<std::uint32_t> ccw_id;  // cw id = ccw id + 1
     std::vector<char> arc_free;         // arc from k to k+1 (cyclic) is uncovered
   };
+  struct Work;  // the parallel loop and the edge budget of one build step
+  std::vector<std::size_t> add_points_and_vertices(const std::vector<Vec2>& points, const std::vector<PointRole>& roles,
+                                                   geom::QueryScratch& s);
+  void add_point_pairs(Work& work);
+  void add_point_circle_tangents(Work& work, const std::vector<std::size_t>& circles);
+  void add_bitangents(Work& work, const std::vector<std::size_t>& circles);
+  void add_arcs(const std::vector<std::size_t>& circles, geom::QueryScratch& s);
+  void finish();
+  long own_convex(const Node& u) const;
   std::uint32_t add_circle_node(long piece, double angle);
   bool tangent_at_vertex(const Node& u, Vec2 q) const;
   void add_edge(std::uint32_t a, std::uint32_t b, double len, std::uint8_t kind);

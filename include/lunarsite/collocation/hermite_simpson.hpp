@@ -122,6 +122,7 @@ class HermiteSimpson final : public NlpProblem {
   bool stages(std::vector<int>& var_stage, std::vector<int>& con_stage) const override;
 
  private:
+  void build_patterns();  // the Jacobian's and Hessian's sparsity, once
   void map_duals(const CollocationDuals& duals);
   void eval_point(const double* xs, const double* us, double* F, Eigen::MatrixXd* J) const;
   void hess_point(const double* xs, const double* us, const double* w, Eigen::MatrixXd& H) const;

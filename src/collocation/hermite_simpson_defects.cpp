@@ -1,0 +1,225 @@
+// The Hermite-Simpson defects, their exact Jacobian and Hessian (one assembly code path for
+// the sparsity patterns and the values), for collocation/hermite_simpson.hpp.
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "lunarsite/collocation/hermite_simpson.hpp"
+
+namespace lunarsite {
+namespace {
+// Sinks for the single assembly code path: the pattern pass records positions, the value
+// pass adds each contribution into its (deduplicated) slot.
+struct PatternSink {
+  std::vector<std::pair<int, int>> rc;
+  void add(int r, int c, double) { rc.emplace_back(r, c); }
+};
+struct ValueSink {
+  double* out;
+  const std::vector<int>* slot;
+  std::size_t cursor = 0;
+  void add(int, int, double v) { out[(*slot)[cursor++]] += v; }
+};
+void dedupe(const std::vector<std::pair<int, int>>& rc, std::vector<int>& rows, std::vector<int>& cols,
+            std::vector<int>& slot) {
+  std::map<std::pair<int, int>, int> index;
+  for (const auto& p : rc) index.emplace(p, 0);
+  rows.clear(), cols.clear();
+  int k = 0;
+  for (auto& [p, i] : index) i = k++, rows.push_back(p.first), cols.push_back(p.second);
+  slot.clear();
+  for (const auto& p : rc) slot.push_back(index[p]);
+}
+}  // namespace
+
+void HermiteSimpson::build_patterns() {
+  PatternSink pj;
+  jacobian_impl(z0_.data(), pj);
+  dedupe(pj.rc, jr_, jc_, jslot_);
+  PatternSink ph;
+  std::vector<double> lam(static_cast<std::size_t>(m_), 1.0);
+  hessian_impl(z0_.data(), lam.data(), ph);
+  dedupe(ph.rc, hr_, hc_, hslot_);
+}
+
+void HermiteSimpson::eval_point(const double* xs, const double* us, double* F, Eigen::MatrixXd* J) const {
+  double x[32], u[32], f[32];
+  for (int i = 0; i < nx_; ++i) x[i] = xs[i] * spec_.x_scale[i];
+  for (int j = 0; j < nu_; ++j) u[j] = us[j] * spec_.u_scale[j];
+  model_.f(x, u, f);
+  for (int i = 0; i < nx_; ++i) F[i] = spec_.t_scale * f[i] / spec_.x_scale[i];
+  if (J) {
+    J->resize(nx_, nx_ + nu_);
+    model_.jacobian(x, u, *J);
+    for (int i = 0; i < nx_; ++i)
+      for (int j = 0; j < nx_ + nu_; ++j) {
+        const double d = j < nx_ ? spec_.x_scale[j] : spec_.u_scale[j - nx_];
+        (*J)(i, j) *= spec_.t_scale * d / spec_.x_scale[i];
+      }
+  }
+}
+
+// H = t_scale diag(Sx,Su) (sum_i w_i / Sx_i * d2 f_i) diag(Sx,Su): the Hessian of w . F(xs, us).
+void HermiteSimpson::hess_point(const double* xs, const double* us, const double* w, Eigen::MatrixXd& H) const {
+  double x[32], u[32], ws[32];
+  for (int i = 0; i < nx_; ++i) x[i] = xs[i] * spec_.x_scale[i], ws[i] = w[i] / spec_.x_scale[i];
+  for (int j = 0; j < nu_; ++j) u[j] = us[j] * spec_.u_scale[j];
+  H.resize(nx_ + nu_, nx_ + nu_);
+  model_.hessian(x, u, ws, H);
+  for (int a = 0; a < nx_ + nu_; ++a)
+    for (int b = 0; b < nx_ + nu_; ++b) {
+      const double da = a < nx_ ? spec_.x_scale[a] : spec_.u_scale[a - nx_];
+      const double db = b < nx_ ? spec_.x_scale[b] : spec_.u_scale[b - nx_];
+      H(a, b) *= spec_.t_scale * da * db;
+    }
+}
+
+void HermiteSimpson::constraints(const double* z, double* g) const {
+  const auto nxs = static_cast<std::size_t>(nx_);
+  std::vector<double> Fa(nxs), Fb(nxs), Fm(nxs), um(static_cast<std::size_t>(nu_));
+  for (int k = 0; k < N_; ++k) {
+    const double h = interval_length(z, k) / spec_.t_scale;
+    eval_point(z + ix(k), z + ia(k), Fa.data(), nullptr);
+    eval_point(z + ix(k + 1), z + ib(k), Fb.data(), nullptr);
+    for (int j = 0; j < nu_; ++j) um[static_cast<std::size_t>(j)] = 0.5 * (z[ia(k) + j] + z[ib(k) + j]);
+    eval_point(z + im(k), um.data(), Fm.data(), nullptr);
+    double* S = g + 2 * nx_ * k;
+    double* H = S + nx_;
+    for (int i = 0; i < nx_; ++i) {
+      const auto ii = static_cast<std::size_t>(i);
+      S[i] = z[ix(k + 1) + i] - z[ix(k) + i] - h / 6.0 * (Fa[ii] + 4 * Fm[ii] + Fb[ii]);
+      H[i] = z[im(k) + i] - 0.5 * (z[ix(k) + i] + z[ix(k + 1) + i]) - h / 8.0 * (Fa[ii] - Fb[ii]);
+    }
+  }
+  int r = 2 * nx_ * N_;
+  for (int k : gap_rows_) g[r++] = interval_length(z, k) / spec_.t_scale;
+}
+
+template <class Sink>
+void HermiteSimpson::jacobian_impl(const double* z, Sink& sink) const {
+  const auto nxs = static_cast<std::size_t>(nx_);
+  std::vector<double> Fa(nxs), Fb(nxs), Fm(nxs), um(static_cast<std::size_t>(nu_));
+  Eigen::MatrixXd Ja, Jb, Jm;
+  for (int k = 0; k < N_; ++k) {
+    const auto& hk = hlin_[static_cast<std::size_t>(k)];
+    const double h = interval_length(z, k) / spec_.t_scale;  // scaled length
+    const double cS = 1.0 / 6.0, cH = 1.0 / 8.0;
+    const int a = ia(k), b = ib(k);
+    eval_point(z + ix(k), z + a, Fa.data(), &Ja);
+    eval_point(z + ix(k + 1), z + b, Fb.data(), &Jb);
+    for (int j = 0; j < nu_; ++j) um[static_cast<std::size_t>(j)] = 0.5 * (z[a + j] + z[b + j]);
+    eval_point(z + im(k), um.data(), Fm.data(), &Jm);
+    const int rS = 2 * nx_ * k, rH = rS + nx_;
+    // Simpson rows
+    for (const auto& [i, j] : dx_) sink.add(rS + i, ix(k) + j, -(i == j) - cS * h * Ja(i, j));
+    for (const auto& [i, j] : ju_) sink.add(rS + i, a + j, -cS * h * (Ja(i, nx_ + j) + 2 * Jm(i, nx_ + j)));
+    for (const auto& [i, j] : jx_) sink.add(rS + i, im(k) + j, -4 * cS * h * Jm(i, j));
+    for (const auto& [i, j] : dx_) sink.add(rS + i, ix(k + 1) + j, (i == j) - cS * h * Jb(i, j));
+    for (const auto& [i, j] : ju_) sink.add(rS + i, b + j, -cS * h * (Jb(i, nx_ + j) + 2 * Jm(i, nx_ + j)));
+    for (int i = 0; i < nx_; ++i)
+      for (const Term& t : hk) {
+        const auto ii = static_cast<std::size_t>(i);
+        sink.add(rS + i, t.var, -cS * t.coef * (Fa[ii] + 4 * Fm[ii] + Fb[ii]));
+      }
+    // Hermite rows
+    for (const auto& [i, j] : dx_) sink.add(rH + i, ix(k) + j, -0.5 * (i == j) - cH * h * Ja(i, j));
+    for (const auto& [i, j] : ju_) sink.add(rH + i, a + j, -cH * h * Ja(i, nx_ + j));
+    for (int i = 0; i < nx_; ++i) sink.add(rH + i, im(k) + i, 1.0);
+    for (const auto& [i, j] : dx_) sink.add(rH + i, ix(k + 1) + j, -0.5 * (i == j) + cH * h * Jb(i, j));
+    for (const auto& [i, j] : ju_) sink.add(rH + i, b + j, cH * h * Jb(i, nx_ + j));
+    for (int i = 0; i < nx_; ++i)
+      for (const Term& t : hk) {
+        const auto ii = static_cast<std::size_t>(i);
+        sink.add(rH + i, t.var, -cH * t.coef * (Fa[ii] - Fb[ii]));
+      }
+  }
+  int r = 2 * nx_ * N_;
+  for (int k : gap_rows_) {
+    for (const Term& t : hlin_[static_cast<std::size_t>(k)]) sink.add(r, t.var, t.coef);
+    ++r;
+  }
+}
+
+void HermiteSimpson::jacobian_values(const double* z, double* values) const {
+  std::fill(values, values + jr_.size(), 0.0);
+  ValueSink s{values, &jslot_};
+  jacobian_impl(z, s);
+}
+
+// Per interval k, with multipliers lS (Simpson) and lH (Hermite) and the scaled length
+// h = sum_j c_j v_j (linear in tf and the break times), the Lagrangian holds
+// h (muA . Fa + muM . Fm + muB . Fb) plus linear terms, with muA = -(lS/6 + lH/8),
+// muB = -(lS/6 - lH/8), muM = -4 lS/6. So the (x, u) blocks get h times the weighted model
+// Hessians and the (v_j, (x, u)) entries c_j times the weighted model Jacobians.
+template <class Sink>
+void HermiteSimpson::hessian_impl(const double* z, const double* lambda, Sink& sink) const {
+  const auto nxs = static_cast<std::size_t>(nx_);
+  std::vector<double> mu(nxs), F(nxs), um(static_cast<std::size_t>(nu_));
+  Eigen::MatrixXd J, H;
+  auto lower = [&](int r, int c, double v) { sink.add(std::max(r, c), std::min(r, c), v); };
+  for (int k = 0; k < N_; ++k) {
+    const auto& hk = hlin_[static_cast<std::size_t>(k)];
+    const double h = interval_length(z, k) / spec_.t_scale;  // scaled length
+    const int a = ia(k), b = ib(k);
+    const double* lS = lambda + 2 * nx_ * k;
+    const double* lH = lS + nx_;
+    // An interval end: state block xi, control block ci, weights mu (times h).
+    auto end_point = [&](int xi, int ci) {
+      eval_point(z + xi, z + ci, F.data(), &J);
+      hess_point(z + xi, z + ci, mu.data(), H);
+      auto g = [&](int l) { return l < nx_ ? xi + l : ci + l - nx_; };
+      for (const auto& [p, q] : hp_) lower(g(p), g(q), h * H(p, q));
+      for (int c : jcols_) {
+        double v = 0;
+        for (int i = 0; i < nx_; ++i) v += mu[static_cast<std::size_t>(i)] * J(i, c);
+        for (const Term& t : hk) lower(t.var, g(c), t.coef * v);
+      }
+    };
+    for (std::size_t i = 0; i < nxs; ++i) mu[i] = -lS[i] / 6.0 - lH[i] / 8.0;
+    end_point(ix(k), a);
+    for (std::size_t i = 0; i < nxs; ++i) mu[i] = -lS[i] / 6.0 + lH[i] / 8.0;
+    end_point(ix(k + 1), b);
+    // Midpoint: weight -4/6 lS; its control is the mean of the interval's end controls.
+    for (std::size_t i = 0; i < nxs; ++i) mu[i] = -4.0 * lS[i] / 6.0;
+    for (int j = 0; j < nu_; ++j) um[static_cast<std::size_t>(j)] = 0.5 * (z[a + j] + z[b + j]);
+    eval_point(z + im(k), um.data(), F.data(), &J);
+    hess_point(z + im(k), um.data(), mu.data(), H);
+    for (const auto& [p, q] : hp_) {
+      const double v = h * H(p, q);
+      if (p < nx_) {  // state-state (q <= p < nx)
+        lower(im(k) + p, im(k) + q, v);
+      } else if (q < nx_) {  // control p, state q
+        const int cp = p - nx_;
+        lower(im(k) + q, a + cp, 0.5 * v);
+        lower(b + cp, im(k) + q, 0.5 * v);
+      } else {  // control-control
+        const int cp = p - nx_, cq = q - nx_;
+        lower(a + cp, a + cq, 0.25 * v);
+        lower(b + cp, b + cq, 0.25 * v);
+        lower(b + cp, a + cq, 0.25 * v);
+        if (cp != cq) lower(b + cq, a + cp, 0.25 * v);
+      }
+    }
+    for (int c : jcols_) {
+      double v = 0;
+      for (int i = 0; i < nx_; ++i) v += mu[static_cast<std::size_t>(i)] * J(i, c);
+      for (const Term& t : hk) {
+        if (c < nx_) {
+          lower(t.var, im(k) + c, t.coef * v);
+        } else {
+          lower(t.var, a + c - nx_, 0.5 * t.coef * v);
+          lower(t.var, b + c - nx_, 0.5 * t.coef * v);
+        }
+      }
+    }
+  }
+}
+
+void HermiteSimpson::hessian_values(const double* z, double sigma, const double* lambda, double* values) const {
+  (void)sigma;  // the objective is linear
+  std::fill(values, values + hr_.size(), 0.0);
+  ValueSink s{values, &hslot_};
+  hessian_impl(z, lambda, s);
+}
+
+}  // namespace lunarsite

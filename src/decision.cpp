@@ -229,6 +229,37 @@ Contour local_contour(const Contour& c, const LocalFrame& f) {
 }
 }  // namespace
 
+struct PreparedMap::Data {
+  std::vector<Obstacle> obstacles;  // as given
+  double clearance = 0.0;
+  LocalFrame frame;
+  double extent = 0.0;
+  geom::ObstacleSet set;            // in the local frame
+  Data(const std::vector<Obstacle>& obs, double c, LocalFrame f, double e, Tolerance tol)
+      : obstacles(obs), clearance(c), frame(f), extent(e), set(to_local(f, obs), c, tol) {}
+};
+
+PreparedMap::PreparedMap(const std::vector<Obstacle>& obstacles, double clearance_km, Vec2 origin, double extent_km) {
+  check_coordinate(origin, "origin");
+  if (!std::isfinite(clearance_km) || clearance_km < 0.0)
+    throw InvalidParameter("options.clearance", "must be a finite number >= 0");
+  if (!std::isfinite(extent_km) || extent_km < 0.0) throw InvalidParameter("extent", "must be a finite number >= 0");
+  check_obstacles(obstacles);
+  const LocalFrame f{origin};
+  const double extent = std::max(extent_km, local_extent(to_local(f, obstacles), {}, 0.0, clearance_km));
+  data_ = std::make_shared<const Data>(obstacles, clearance_km, f, extent, Tolerance::for_extent(extent));
+}
+const std::vector<Obstacle>& PreparedMap::obstacles() const { return data_->obstacles; }
+double PreparedMap::clearance_km() const { return data_->clearance; }
+Vec2 PreparedMap::origin() const { return data_->frame.origin; }
+double PreparedMap::extent_km() const { return data_->extent; }
+double PreparedMap::tolerance_km() const { return data_->set.tolerance().abs; }
+bool PreparedMap::covers(const Contour& contour, Vec2 target) const {
+  const Vec2 c = data_->frame.in(contour.center()), t = data_->frame.in(target);
+  const double reach = std::max(std::abs(c.x), std::abs(c.y)) + contour.max_radius();
+  return reach <= data_->extent && std::max(std::abs(t.x), std::abs(t.y)) <= data_->extent;
+}
+
 const char* to_string(SiteOutcome o) {
   switch (o) {
     case SiteOutcome::kChosen: return "chosen";
@@ -264,21 +295,40 @@ std::optional<Path> shortest_path(const std::vector<Obstacle>& obstacles, Vec2 f
   return f.out(reversed_path(g.path_to(sp, 1)));
 }
 
+namespace {
+SiteDecision decide_on(const PreparedMap& map, const SiteQuery& q);
+}  // namespace
+
 SiteDecision decide_site(const SiteQuery& q) {
   validate(q);
+  const LocalFrame f{q.contour.center()};
+  const double extent = local_extent(to_local(f, q.obstacles), {f.in(q.target)}, q.contour.max_radius(), q.options.clearance);
+  return decide_on(PreparedMap(q.obstacles, q.options.clearance, f.origin, extent), q);
+}
+
+SiteDecision decide_site(const PreparedMap& map, const SiteQuery& q) {
+  validate(q);
+  if (!q.obstacles.empty()) throw InvalidParameter("obstacles", "must be empty: the prepared map holds them");
+  if (q.options.clearance != map.clearance_km())
+    throw InvalidParameter("options.clearance", "differs from the prepared map's clearance");
+  if (!map.covers(q.contour, q.target))
+    throw InvalidParameter("contour", "the contour or the target lies beyond the prepared map's extent");
+  return decide_on(map, q);
+}
+
+namespace {
+// The decision on a prepared map, for a query already checked against it.
+SiteDecision decide_on(const PreparedMap& map, const SiteQuery& q) {
   SiteDecision out;
   auto t0 = Clock::now();
-  const LocalFrame f{q.contour.center()};
-  const std::vector<Obstacle> local_obstacles = to_local(f, q.obstacles);
+  const PreparedMap::Data& pm = map.data();
+  const LocalFrame& f = pm.frame;
   const Contour contour = local_contour(q.contour, f);
   const Vec2 target = f.in(q.target);
-  const Tolerance tol =
-      Tolerance::for_extent(local_extent(local_obstacles, {target}, contour.max_radius(), q.options.clearance));
-  const geom::ObstacleSet obs(local_obstacles, q.options.clearance, tol);
+  const geom::ObstacleSet& obs = pm.set;
   geom::QueryScratch s = obs.make_scratch();
   out.stats.obstacle_pieces = obs.size();
-  out.stats.tolerance_km = tol.abs;
-
+  out.stats.tolerance_km = obs.tolerance().abs;
   const Placement pl = place_candidates(q, contour, target, obs, s, out.candidates);
   if (const auto hit = obs.strictly_inside(target, s)) {
     out.outcome = SiteOutcome::kTargetInsideObstacle;
@@ -327,5 +377,7 @@ SiteDecision decide_site(const SiteQuery& q) {
   to_world(f, out);
   return out;
 }
+
+}  // namespace
 
 }  // namespace lunarsite

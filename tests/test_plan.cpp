@@ -290,3 +290,36 @@ TEST(Docs, TheVehicleTableMatchesTheLibrary) {
     EXPECT_NEAR(documented, defaults.*f.member / f.to_si, 1e-9) << f.key;
   }
 }
+
+TEST(PreparedMap, ManyQueriesOnOneMapGiveTheAnswersOfSeparateCalls) {
+  const SiteQuery base = paper_like();
+  const PreparedMap map(base.obstacles, 0.0, {0, 0}, 200.0);
+  EXPECT_EQ(map.obstacles().size(), base.obstacles.size());
+  for (double r : {8.0, 11.01, 14.0}) {
+    SiteQuery q = base;
+    q.contour = Contour::circle({1.5, -2}, r);
+    q.target = {-68, 50 + r};
+    SiteQuery on_map = q;
+    on_map.obstacles.clear();
+    const SiteDecision a = decide_site(map, on_map), b = decide_site(q);
+    ASSERT_EQ(a.outcome, b.outcome);
+    ASSERT_TRUE(a.best && b.best);
+    EXPECT_EQ(*a.best, *b.best) << r;
+    EXPECT_NEAR(a.best_path.length, b.best_path.length, 1e-9) << r;
+    for (std::size_t k = 0; k < a.candidates.size(); ++k) EXPECT_EQ(a.candidates[k].status, b.candidates[k].status);
+  }
+}
+
+TEST(PreparedMap, QueriesThatDoNotFitAreRefused) {
+  const SiteQuery base = paper_like();
+  const PreparedMap map(base.obstacles, 0.5, {0, 0}, 100.0);
+  SiteQuery q = base;
+  EXPECT_THROW(decide_site(map, q), InvalidParameter);  // obstacles given twice
+  q.obstacles.clear();
+  EXPECT_THROW(decide_site(map, q), InvalidParameter);  // clearance 0 != 0.5
+  q.options.clearance = 0.5;
+  EXPECT_NO_THROW(decide_site(map, q));
+  q.target = {5000, 0};
+  EXPECT_FALSE(map.covers(q.contour, q.target));
+  EXPECT_THROW(decide_site(map, q), InvalidParameter);  // beyond the prepared extent
+}

@@ -5,6 +5,7 @@
 /// and the candidate with the shortest rover path (ties go to the lowest index).
 #include <cstddef>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -101,6 +102,38 @@ struct SiteDecision {
   PlannerStats stats;
   std::vector<PathPrimitive> graph_edges;  ///< when options.export_graph
 };
+
+/// A map prepared once for many queries: the obstacles validated, inflated by the rover
+/// clearance and indexed, in a local frame centred on `origin` (recentring, tolerance.hpp),
+/// with the tolerance of a map that reaches `extent_km` from it (at least the obstacles'
+/// own extent). The footprint's bearings, dispersion cases and re-plans on one map reuse it.
+/// Cheap to copy (shared, immutable); safe to query from several threads.
+class PreparedMap {
+ public:
+  /// Throws InvalidObstacle / InvalidParameter as decide_site does.
+  PreparedMap(const std::vector<Obstacle>& obstacles, double clearance_km, Vec2 origin, double extent_km = 0.0);
+  const std::vector<Obstacle>& obstacles() const;
+  double clearance_km() const;
+  Vec2 origin() const;
+  /// How far from the origin queries may reach (km): the prepared tolerance fits them.
+  double extent_km() const;
+  double tolerance_km() const;
+  /// True when the contour and the target lie within extent_km() of the origin.
+  bool covers(const Contour& contour, Vec2 target) const;
+
+  struct Data;  ///< the prepared obstacle set (internal)
+  const Data& data() const { return *data_; }
+
+ private:
+  std::shared_ptr<const Data> data_;
+};
+
+/// The decision on a prepared map: as decide_site(query) with the map's obstacles and
+/// clearance; `query.obstacles` must be empty and `query.options.clearance` equal to the
+/// map's (else InvalidParameter "obstacles" / "options.clearance"), and the query must lie
+/// within the map's extent (else InvalidParameter "contour"). decide_site(query) is this
+/// call on PreparedMap(query.obstacles, query.options.clearance, contour centre, extent).
+SiteDecision decide_site(const PreparedMap& map, const SiteQuery& query);
 
 /// Bearing of candidate k of `count`, rad: 2 pi k / count.
 double candidate_bearing(int k, int count);

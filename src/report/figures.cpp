@@ -88,6 +88,93 @@ constexpr const char* kRefined = "#7a00cc";
 constexpr const char* kContour = "#1f4e9e";
 }  // namespace
 
+namespace {
+// Map-figure steps: the axes and grid, the obstacles, the legend.
+void svg_axes(std::ostringstream& o, const Frame& f) {
+  const double x0 = f.x0, y0 = f.y0, x1 = f.x1, y1 = f.y1, s = f.s;
+  const double step = report::nice_step(std::max(x1 - x0, y1 - y0), 8);
+  o << "<g stroke=\"#ddd\" stroke-width=\"0.5\">\n";
+  for (double t = std::ceil(x0 / step) * step; t <= x1; t += step)
+    o << "<line x1=\"" << fmt(f.X(t), 1) << "\" y1=\"" << fmt(f.Y(y0), 1) << "\" x2=\"" << fmt(f.X(t), 1) << "\" y2=\""
+      << fmt(f.Y(y1), 1) << "\"/>\n";
+  for (double t = std::ceil(y0 / step) * step; t <= y1; t += step)
+    o << "<line x1=\"" << fmt(f.X(x0), 1) << "\" y1=\"" << fmt(f.Y(t), 1) << "\" x2=\"" << fmt(f.X(x1), 1) << "\" y2=\""
+      << fmt(f.Y(t), 1) << "\"/>\n";
+  o << "</g>\n<rect x=\"" << fmt(f.X(x0), 1) << "\" y=\"" << fmt(f.Y(y1), 1) << "\" width=\"" << fmt((x1 - x0) * s, 1)
+    << "\" height=\"" << fmt((y1 - y0) * s, 1) << "\" fill=\"none\" stroke=\"black\"/>\n<g>\n";
+  for (double t = std::ceil(x0 / step) * step; t <= x1; t += step)
+    o << "<line x1=\"" << fmt(f.X(t), 1) << "\" y1=\"" << fmt(f.Y(y0), 1) << "\" x2=\"" << fmt(f.X(t), 1) << "\" y2=\""
+      << fmt(f.Y(y0) + 5, 1) << "\" stroke=\"black\"/><text x=\"" << fmt(f.X(t), 1) << "\" y=\"" << fmt(f.Y(y0) + 20, 1)
+      << "\" text-anchor=\"middle\">" << fmtg(std::abs(t) < 1e-9 * step ? 0.0 : t) << "</text>\n";
+  for (double t = std::ceil(y0 / step) * step; t <= y1; t += step)
+    o << "<line x1=\"" << fmt(f.X(x0) - 5, 1) << "\" y1=\"" << fmt(f.Y(t), 1) << "\" x2=\"" << fmt(f.X(x0), 1)
+      << "\" y2=\"" << fmt(f.Y(t), 1) << "\" stroke=\"black\"/><text x=\"" << fmt(f.X(x0) - 8, 1) << "\" y=\""
+      << fmt(f.Y(t) + 5, 1) << "\" text-anchor=\"end\">" << fmtg(std::abs(t) < 1e-9 * step ? 0.0 : t) << "</text>\n";
+  o << "<text x=\"" << fmt(f.X(0.5 * (x0 + x1)), 1) << "\" y=\"" << fmt(f.Y(y0) + 42, 1)
+    << "\" text-anchor=\"middle\">x [km]</text>\n<text transform=\"translate(18," << fmt(f.Y(0.5 * (y0 + y1)), 1)
+    << ") rotate(-90)\" text-anchor=\"middle\">y [km]</text>\n</g>\n";
+}
+
+void svg_obstacles(std::ostringstream& o, const Frame& f, const std::vector<Obstacle>& obstacles, double clearance) {
+  const double s = f.s;
+  // Obstacles; with a rover clearance c, a round-joined stroke of width 2c draws the
+  // inflated region (the Minkowski sum with a disk) that the path keeps out of. The fills
+  // are drawn first and the outlines above all of them, then the fills again without a
+  // stroke: overlapping obstacles show only their union's outline.
+  auto shapes = [&](const std::string& extra) {
+    for (std::size_t i = 0; i < obstacles.size(); ++i) {
+      const auto& ob = obstacles[i];
+      if (const auto* c = std::get_if<Circle>(&ob)) {
+        o << "<circle cx=\"" << fmt(f.X(c->center.x), 2) << "\" cy=\"" << fmt(f.Y(c->center.y), 2) << "\" r=\""
+          << fmt(c->radius * s, 2) << "\"" << extra << "><title>obstacle #" << i << " (crater)</title></circle>\n";
+      } else {
+        o << "<polygon points=\"";
+        for (Vec2 v : std::get<Polygon>(ob).vertices) o << fmt(f.X(v.x), 2) << "," << fmt(f.Y(v.y), 2) << " ";
+        o << "\"" << extra << "><title>obstacle #" << i << " (rock)</title></polygon>\n";
+      }
+    }
+  };
+  if (clearance > 0) {
+    o << "<g fill=\"#e8dfcc\" stroke=\"#e8dfcc\" stroke-linejoin=\"round\" stroke-width=\"" << fmt(2 * clearance * s, 2)
+      << "\">\n";
+    shapes("");
+    o << "</g>\n";
+  }
+  o << "<g fill=\"none\" stroke=\"#6b5a3a\" stroke-width=\"2\">\n";
+  shapes("");
+  o << "</g>\n<g fill=\"#c8b89a\" stroke=\"none\">\n";
+  shapes("");
+  o << "</g>\n";
+}
+
+struct LegendItem {
+  std::string label;
+  const char* kind;  // box, dash, line, ring, dot, big
+  const char* color;
+};
+void svg_legend(std::ostringstream& o, const std::vector<LegendItem>& items, double lx, double ly, double legend_w) {
+  o << "<g>\n<rect x=\"" << lx << "\" y=\"" << ly << "\" width=\"" << legend_w - 15 << "\" height=\""
+    << 22 * items.size() + 12 << "\" fill=\"white\" stroke=\"#999\"/>\n";
+  int row = 0;
+  for (const auto& it : items) {
+    const double y = ly + 18 + 22 * row++;
+    const std::string k = it.kind;
+    if (k == "box")
+      o << "<rect x=\"" << lx + 8 << "\" y=\"" << y - 7 << "\" width=\"18\" height=\"12\" fill=\"" << it.color << "\" stroke=\"#6b5a3a\"/>";
+    else if (k == "dash" || k == "line")
+      o << "<line x1=\"" << lx + 8 << "\" y1=\"" << y << "\" x2=\"" << lx + 26 << "\" y2=\"" << y << "\" stroke=\"" << it.color
+        << "\" stroke-width=\"2\"" << (k == "dash" ? " stroke-dasharray=\"4,2\"" : "") << "/>";
+    else if (k == "ring")
+      o << "<circle cx=\"" << lx + 17 << "\" cy=\"" << y << "\" r=\"4\" fill=\"none\" stroke=\"" << it.color << "\" stroke-width=\"1.5\"/>";
+    else
+      o << "<circle cx=\"" << lx + 17 << "\" cy=\"" << y << "\" r=\"" << (k == "big" ? 5 : 3) << "\" fill=\"" << it.color
+        << "\" stroke=\"" << (k == "big" ? "black" : "none") << "\"/>";
+    o << "<text x=\"" << lx + 34 << "\" y=\"" << y + 5 << "\">" << it.label << "</text>\n";
+  }
+  o << "</g>\n";
+}
+}  // namespace
+
 std::string map_svg(const Mission& m, const PlanResult& r, const MapFigureOptions& opt) {
   const report::View view = report::checked(m, r);
   const Scenario& sc = m.scenario;
@@ -113,59 +200,11 @@ std::string map_svg(const Mission& m, const PlanResult& r, const MapFigureOption
     << "\" viewBox=\"0 0 " << fmt(W + legend_w, 0) << " " << fmt(H, 0) << "\" font-family=\"sans-serif\" font-size=\"14\">\n"
     << "<title>lunarsite: landing-site decision for " << report::xml_escape(sc.source) << "</title>\n"
     << "<rect x=\"0\" y=\"0\" width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
-  // Axes with ticks (km).
-  const double step = report::nice_step(std::max(x1 - x0, y1 - y0), 8);
-  o << "<g stroke=\"#ddd\" stroke-width=\"0.5\">\n";
-  for (double t = std::ceil(x0 / step) * step; t <= x1; t += step)
-    o << "<line x1=\"" << fmt(f.X(t), 1) << "\" y1=\"" << fmt(f.Y(y0), 1) << "\" x2=\"" << fmt(f.X(t), 1) << "\" y2=\""
-      << fmt(f.Y(y1), 1) << "\"/>\n";
-  for (double t = std::ceil(y0 / step) * step; t <= y1; t += step)
-    o << "<line x1=\"" << fmt(f.X(x0), 1) << "\" y1=\"" << fmt(f.Y(t), 1) << "\" x2=\"" << fmt(f.X(x1), 1) << "\" y2=\""
-      << fmt(f.Y(t), 1) << "\"/>\n";
-  o << "</g>\n<rect x=\"" << fmt(f.X(x0), 1) << "\" y=\"" << fmt(f.Y(y1), 1) << "\" width=\"" << fmt((x1 - x0) * s, 1)
-    << "\" height=\"" << fmt((y1 - y0) * s, 1) << "\" fill=\"none\" stroke=\"black\"/>\n<g>\n";
-  for (double t = std::ceil(x0 / step) * step; t <= x1; t += step)
-    o << "<line x1=\"" << fmt(f.X(t), 1) << "\" y1=\"" << fmt(f.Y(y0), 1) << "\" x2=\"" << fmt(f.X(t), 1) << "\" y2=\""
-      << fmt(f.Y(y0) + 5, 1) << "\" stroke=\"black\"/><text x=\"" << fmt(f.X(t), 1) << "\" y=\"" << fmt(f.Y(y0) + 20, 1)
-      << "\" text-anchor=\"middle\">" << fmtg(std::abs(t) < 1e-9 * step ? 0.0 : t) << "</text>\n";
-  for (double t = std::ceil(y0 / step) * step; t <= y1; t += step)
-    o << "<line x1=\"" << fmt(f.X(x0) - 5, 1) << "\" y1=\"" << fmt(f.Y(t), 1) << "\" x2=\"" << fmt(f.X(x0), 1)
-      << "\" y2=\"" << fmt(f.Y(t), 1) << "\" stroke=\"black\"/><text x=\"" << fmt(f.X(x0) - 8, 1) << "\" y=\""
-      << fmt(f.Y(t) + 5, 1) << "\" text-anchor=\"end\">" << fmtg(std::abs(t) < 1e-9 * step ? 0.0 : t) << "</text>\n";
-  o << "<text x=\"" << fmt(f.X(0.5 * (x0 + x1)), 1) << "\" y=\"" << fmt(f.Y(y0) + 42, 1)
-    << "\" text-anchor=\"middle\">x [km]</text>\n<text transform=\"translate(18," << fmt(f.Y(0.5 * (y0 + y1)), 1)
-    << ") rotate(-90)\" text-anchor=\"middle\">y [km]</text>\n</g>\n";
+  svg_axes(o, f);
   // Everything inside the plot area is clipped to it.
   o << "<clipPath id=\"plot\"><rect x=\"" << fmt(f.X(x0), 1) << "\" y=\"" << fmt(f.Y(y1), 1) << "\" width=\""
     << fmt((x1 - x0) * s, 1) << "\" height=\"" << fmt((y1 - y0) * s, 1) << "\"/></clipPath>\n<g clip-path=\"url(#plot)\">\n";
-  // Obstacles; with a rover clearance c, a round-joined stroke of width 2c draws the
-  // inflated region (the Minkowski sum with a disk) that the path keeps out of. The fills
-  // are drawn first and the outlines above all of them, then the fills again without a
-  // stroke: overlapping obstacles show only their union's outline.
-  auto shapes = [&](const std::string& extra) {
-    for (std::size_t i = 0; i < sc.obstacles.size(); ++i) {
-      const auto& ob = sc.obstacles[i];
-      if (const auto* c = std::get_if<Circle>(&ob)) {
-        o << "<circle cx=\"" << fmt(f.X(c->center.x), 2) << "\" cy=\"" << fmt(f.Y(c->center.y), 2) << "\" r=\""
-          << fmt(c->radius * s, 2) << "\"" << extra << "><title>obstacle #" << i << " (crater)</title></circle>\n";
-      } else {
-        o << "<polygon points=\"";
-        for (Vec2 v : std::get<Polygon>(ob).vertices) o << fmt(f.X(v.x), 2) << "," << fmt(f.Y(v.y), 2) << " ";
-        o << "\"" << extra << "><title>obstacle #" << i << " (rock)</title></polygon>\n";
-      }
-    }
-  };
-  if (r.clearance_km > 0) {
-    o << "<g fill=\"#e8dfcc\" stroke=\"#e8dfcc\" stroke-linejoin=\"round\" stroke-width=\"" << fmt(2 * r.clearance_km * s, 2)
-      << "\">\n";
-    shapes("");
-    o << "</g>\n";
-  }
-  o << "<g fill=\"none\" stroke=\"#6b5a3a\" stroke-width=\"2\">\n";
-  shapes("");
-  o << "</g>\n<g fill=\"#c8b89a\" stroke=\"none\">\n";
-  shapes("");
-  o << "</g>\n";
+  svg_obstacles(o, f, sc.obstacles, r.clearance_km);
   if (show_graph) {
     o << "<g fill=\"none\" stroke=\"#2a9d2a\" stroke-width=\"0.4\" stroke-dasharray=\"2,2\" opacity=\"0.6\">\n";
     for (const auto& e : d->graph_edges) o << "<path d=\"" << primitive_path(f, e) << "\"/>\n";
@@ -237,8 +276,7 @@ std::string map_svg(const Mission& m, const PlanResult& r, const MapFigureOption
       << label(f.X(q.x) - 10, f.Y(q.y) + 20, "refined", "end");
   }
   // Legend: only what is drawn.
-  struct Item { std::string label; const char* kind; const char* color; };
-  std::vector<Item> items;
+  std::vector<LegendItem> items;
   if (!sc.obstacles.empty()) items.push_back({"crater / rock", "box", "#c8b89a"});
   if (r.clearance_km > 0 && !sc.obstacles.empty()) items.push_back({"rover clearance", "box", "#e8dfcc"});
   if (r.contour) items.push_back({"reachable contour", "dash", kContour});
@@ -251,26 +289,7 @@ std::string map_svg(const Mission& m, const PlanResult& r, const MapFigureOption
   items.push_back({"target", "big", "#ffd400"});
   if (best) items.push_back({"chosen site", "big", kChosen});
   if (show_graph) items.push_back({"graph edges", "dash", "#2a9d2a"});
-  const double lx = W + 5, ly = top + 10;
-  o << "<g>\n<rect x=\"" << lx << "\" y=\"" << ly << "\" width=\"" << legend_w - 15 << "\" height=\""
-    << 22 * items.size() + 12 << "\" fill=\"white\" stroke=\"#999\"/>\n";
-  int row = 0;
-  for (const auto& it : items) {
-    const double y = ly + 18 + 22 * row++;
-    const std::string k = it.kind;
-    if (k == "box")
-      o << "<rect x=\"" << lx + 8 << "\" y=\"" << y - 7 << "\" width=\"18\" height=\"12\" fill=\"" << it.color << "\" stroke=\"#6b5a3a\"/>";
-    else if (k == "dash" || k == "line")
-      o << "<line x1=\"" << lx + 8 << "\" y1=\"" << y << "\" x2=\"" << lx + 26 << "\" y2=\"" << y << "\" stroke=\"" << it.color
-        << "\" stroke-width=\"2\"" << (k == "dash" ? " stroke-dasharray=\"4,2\"" : "") << "/>";
-    else if (k == "ring")
-      o << "<circle cx=\"" << lx + 17 << "\" cy=\"" << y << "\" r=\"4\" fill=\"none\" stroke=\"" << it.color << "\" stroke-width=\"1.5\"/>";
-    else
-      o << "<circle cx=\"" << lx + 17 << "\" cy=\"" << y << "\" r=\"" << (k == "big" ? 5 : 3) << "\" fill=\"" << it.color
-        << "\" stroke=\"" << (k == "big" ? "black" : "none") << "\"/>";
-    o << "<text x=\"" << lx + 34 << "\" y=\"" << y + 5 << "\">" << it.label << "</text>\n";
-  }
-  o << "</g>\n";
+  svg_legend(o, items, W + 5, top + 10, legend_w);
   std::string cap;
   if (r.radius_km > 0) cap = "R = " + fmt(r.radius_km, 4) + " km (" + to_string(r.radius_source) + ")";
   if (r.solved_radius_km && r.radius_source != RadiusSource::kSolved) cap += ", solved reach " + fmt(*r.solved_radius_km, 4) + " km";

@@ -168,6 +168,20 @@ elif group == "outputs":
                 check(f"{scen} ogrinfo reads the local km frame, not WGS 84", "ENGCRS" in r.stdout and "kilometre" in r.stdout
                       and "WGS 84" not in r.stdout, r.stdout[-600:] + r.stderr)
         # JSON to stdout stays parseable: the summary goes to stderr.
+        # The map figure: what is drawn is what the legend lists, in an order that keeps it visible.
+        m = os.path.join(tmp, "fig.svg")
+        code, out, err = run(*FAST, "--svg", m)
+        svg = open(m).read()
+        legend = re.findall(r'<text x="[\d.]+" y="[\d.]+">([^<]+)</text>', svg.split('<g>\n<rect x="905"')[-1])
+        check("the legend lists only what is drawn", "unreachable candidate" not in legend and "graph edges" not in legend
+              and "rover clearance" not in legend and "refined site and its path" in legend and "chosen site" in legend, str(legend))
+        chosen_fill = re.search(r'fill="(#[0-9a-f]{6})" stroke="black"/>\n<text[^>]*>chosen site', svg)
+        blocked_fill = re.search(r'<circle [^>]*fill="(#[0-9a-f]{6})"><title>candidate 50</title>', svg)  # 50 is on a crater
+        check("chosen and blocked candidates do not share a colour", chosen_fill and blocked_fill
+              and chosen_fill.group(1) != blocked_fill.group(1), f"{chosen_fill and chosen_fill.group(1)} {blocked_fill and blocked_fill.group(1)}")
+        check("labels have a halo", 'paint-order="stroke" stroke="white"' in svg)
+        check("the contour is drawn above the candidate dots", svg.rfind("<title>candidate ") < svg.find('stroke-dasharray="6,3"'))
+        check("candidate indices are labelled", re.search(r'text-anchor="middle" font-size="11"[^>]*>60</text>', svg) is not None)
         code, out, err = run(*FAST, "--json", "-")
         try:
             json.loads(out)
@@ -268,6 +282,10 @@ elif group == "trajectory":
         check("trajectory CSV lands softly", abs(float(rows[-1]["h_m"])) < 1e-3 and abs(float(rows[-1]["vx_m_s"])) < 1e-3,
               str(rows[-1]))
         check_svg("trajectory SVG", t, tmp)
+        tsvg = open(t).read()
+        check("trajectory SVG: θ and q on separate axes, limits dashed, subscripts",
+              "pitch θ [deg]" in tsvg and "pitch rate q [deg/s]" in tsvg and tsvg.count('stroke-dasharray="5,3"') >= 9
+              and 'baseline-shift="sub"' in tsvg, "")
         # A given radius beyond the solved reach is refused (exit 7), with both numbers.
         code, out, err = run("--map", scen, "--radius", "11.01", "--trajectory-csv", c, "--json", j)
         doc = json.load(open(j))
@@ -291,6 +309,26 @@ elif group == "trajectory":
         check("too little fuel exits 4 with the reason", code == 4 and "fuel exhausted" in err, f"{code} {err}")
         check("cannot land writes the JSON and the map", doc["status"] == "reach_failed" and "fuel exhausted" in doc["reason"]
               and os.path.exists(os.path.join(tmp, "no_fuel.svg")), str(doc.get("status")))
+        # A terminal gets a progress line on stderr; a pipe stays quiet.
+        import pty
+        master, slave = pty.openpty()
+        p = subprocess.Popen([exe, "--map", scen], stdout=subprocess.PIPE, stderr=slave, text=True)
+        os.close(slave)
+        chunks = []
+        while True:
+            try:
+                data = os.read(master, 4096)
+            except OSError:
+                break
+            if not data:
+                break
+            chunks.append(data)
+        p.wait(timeout=60)
+        os.close(master)
+        tty_err = b"".join(chunks).decode(errors="replace")
+        check("a terminal gets progress lines on stderr", p.returncode == 0 and "reach: mesh" in tty_err, tty_err[-300:])
+        code, out, err = run("--map", scen)
+        check("without a terminal, no progress", code == 0 and err == "", err)
         # Interrupting a solve: exit 130 / 143 within a second, nothing written.
         for sig, want in ((signal.SIGINT, 130), (signal.SIGTERM, 143)):
             out_j = os.path.join(tmp, f"sig{want}.json")

@@ -32,9 +32,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   using namespace lunarsite;
   Reader r{data, size};
   SiteQuery q;
-  q.lander = {r.coord(), r.coord()};
+  const double lx = r.coord();
+  const double ly = r.coord();
   q.target = {r.coord(), r.coord()};
-  q.radius = 0.25 + (r.byte() % 64) * 0.25;
+  q.contour = Contour::circle({lx, ly}, 0.25 + (r.byte() % 64) * 0.25);
   q.candidates = 1 + r.byte() % 24;
   q.options.clearance = (r.byte() % 4) * 0.1;
   q.options.max_graph_nodes = 200000;

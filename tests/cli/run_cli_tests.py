@@ -163,6 +163,7 @@ elif group == "outputs":
             rings = [f["geometry"]["coordinates"][0] for f in gj["features"] if f["geometry"]["type"] == "Polygon"]
             rings += [p[0] for f in gj["features"] if f["geometry"]["type"] == "MultiPolygon" for p in f["geometry"]["coordinates"]]
             check(f"{scen} GeoJSON exterior rings are counter-clockwise (RFC 7946)", rings and all(area(r) > 0 for r in rings))
+            check("ogrinfo is installed (scripts/install-deps)", shutil.which("ogrinfo") is not None)
             if shutil.which("ogrinfo"):
                 r = subprocess.run(["ogrinfo", "-al", "-so", g], capture_output=True, text=True)
                 check(f"{scen} ogrinfo reads the local km frame, not WGS 84", "ENGCRS" in r.stdout and "kilometre" in r.stdout

@@ -75,12 +75,17 @@ mode_t new_file_mode() {
 
 int prepare_outputs(std::vector<Output>& outs, std::string& error) {
   std::vector<std::string> keys;  // destination identity, per output
+  struct stat out_st {};
+  const std::string stdout_key = fstat(STDOUT_FILENO, &out_st) == 0
+                                     ? "dev:" + std::to_string(out_st.st_dev) + ":" + std::to_string(out_st.st_ino)
+                                     : std::string("-");
   for (Output& o : outs) {
     std::string key;
     struct stat st {};
     if (o.path == "-") {
       o.kind = Output::kStdout;
-      key = "-";
+      o.is_stdout = true;
+      key = stdout_key;
     } else if (o.path.rfind("/dev/", 0) == 0 || o.path.rfind("/proc/", 0) == 0 ||
                (stat(o.path.c_str(), &st) == 0 && !S_ISREG(st.st_mode))) {
       o.kind = Output::kStream;
@@ -89,6 +94,7 @@ int prepare_outputs(std::vector<Output>& outs, std::string& error) {
         return 5;
       }
       key = "dev:" + std::to_string(st.st_dev) + ":" + std::to_string(st.st_ino);
+      o.is_stdout = key == stdout_key;
     } else {
       o.kind = Output::kFile;
       std::string why;

@@ -18,6 +18,7 @@ struct Output {
   std::string path;  // as given
   enum Kind { kStdout, kStream, kFile } kind = kFile;
   std::string real;  // kFile: the path the content goes to (symlinks resolved)
+  bool is_stdout = false;  // "-", or a stream that is this process's stdout (e.g. /dev/stdout)
   std::string text;  // the document, filled in after the plan
 };
 

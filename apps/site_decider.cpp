@@ -65,7 +65,7 @@ int run(int argc, char** argv) {
   std::vector<Output> outs;
   for (const auto& [flag, path] : {std::pair{"--json", a.json}, {"--svg", a.svg}, {"--geojson", a.geojson},
                                    {"--trajectory-csv", a.csv}, {"--trajectory-svg", a.tsvg}})
-    if (!path.empty()) outs.push_back(Output{flag, path, Output::kFile, "", ""});
+    if (!path.empty()) outs.push_back(Output{flag, path, Output::kFile, "", false, ""});
   std::string err;
   if (const int code = prepare_outputs(outs, err)) {
     std::cerr << "site_decider: " << err << "\n";
@@ -106,7 +106,7 @@ int run(int argc, char** argv) {
       o.text = o.flag == std::string("--trajectory-csv") ? lunarsite::trajectory_csv(*r.reach)
                                                          : lunarsite::trajectory_svg(*r.reach, m.scenario.vehicle);
     }
-    to_stdout = to_stdout || o.kind == Output::kStdout;
+    to_stdout = to_stdout || o.is_stdout;
     ready.push_back(o);
   }
   if (!write_outputs(ready, err)) {

@@ -76,9 +76,9 @@ void VisibilityGraph::check_limits() const {
 
 // The parallel part of a build step: the outer items are tested in parallel (each worker with
 // its own scratch), and the step then commits nodes and edges serially in the outer index's
-// order, so the graph is identical for any number of threads. Found edges are counted as they
-// are found, so the size guard refuses before they are stored; the cancellation callback is
-// polled once per outer item.
+// order, so the graph is identical for any number of threads. Each item's found edges are
+// counted when the item is done, so the size guard refuses before the edges are stored; the
+// cancellation callback is polled once per outer item.
 struct VisibilityGraph::Work {
   const geom::ObstacleSet& obs;
   const BuildLimits& limits;
@@ -196,9 +196,9 @@ void VisibilityGraph::add_point_pairs(Work& work) {
       if (!tangent_at_vertex(u, w.p) || !tangent_at_vertex(w, u.p)) continue;
       ++tests;
       if (obs.segment_blocked(u.p, w.p, sc, own_convex(u), own_convex(w), &hint)) continue;
-      work.reserve(sink ? 1 : 2);
       found[i].push_back(static_cast<std::uint32_t>(j));
     }
+    work.reserve(found[i].size() * (sink ? 1 : 2));
   });
   for (std::size_t i = 0; i < items; ++i) {
     const bool sink = i >= nh;
@@ -243,10 +243,10 @@ void VisibilityGraph::add_point_circle_tangents(Work& work, const std::vector<st
         ++tests;
         if (obs.segment_blocked(u.p, T, sc, static_cast<long>(ci), own_convex(u), &hint)) continue;
         if (obs.strictly_inside(T, sc, static_cast<long>(ci))) continue;
-        work.reserve(4);
         found[i].push_back(Tangent{static_cast<std::uint32_t>(c), ang, alpha == 0.0});
       }
     }
+    work.reserve(4 * found[i].size());
   });
   for (std::size_t i = 0; i < items; ++i) {
     const bool sink = i >= nh;
@@ -312,10 +312,10 @@ void VisibilityGraph::add_bitangents(Work& work, const std::vector<std::size_t>&
         if (obs.segment_blocked(T1, T2, sc, static_cast<long>(ia), static_cast<long>(ib), &hint)) continue;
         if (obs.strictly_inside(T1, sc, static_cast<long>(ia)) || obs.strictly_inside(T2, sc, static_cast<long>(ib)))
           continue;
-        work.reserve(4);
         found[a].push_back(tans[k]);
       }
     }
+    work.reserve(4 * found[a].size());
   });
   for (std::size_t a = 0; a < circles.size(); ++a) {
     for (const Bitangent& tg : found[a]) {

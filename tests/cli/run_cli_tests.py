@@ -247,9 +247,19 @@ elif group == "outputs":
         reader.join(timeout=30)
         check("/dev/fd/N (as from >(...)) is written straight", p.returncode == 0 and '"FeatureCollection"' in got.get("text", ""),
               f"{p.returncode} {err}")
+        before = os.lstat("/dev/stdout")
         code, out, err = run(*FAST, "--json", "/dev/stdout")
-        check("/dev/stdout stays a device and gets the JSON", code == 0 and out.lstrip().startswith("{")
-              and os.path.islink("/dev/stdout") or stat.S_ISCHR(os.stat("/dev/stdout").st_mode), f"{code} {err}")
+        try:
+            doc = json.loads(out)
+        except ValueError:
+            doc = {}
+        after = os.lstat("/dev/stdout")
+        check("/dev/stdout gets only the JSON (the summary goes to stderr) and is not replaced",
+              code == 0 and doc.get("status") == "chosen" and "chosen site" in err
+              and stat.S_IFMT(before.st_mode) == stat.S_IFMT(after.st_mode) and before.st_ino == after.st_ino,
+              f"{code} {out[:80]} {err}")
+        code, out, err = run(*FAST, "--json", "/dev/stdout", "--svg", "-")
+        check("'-' and /dev/stdout are the same destination", code == 1 and "same destination" in err, f"{code} {err}")
         code, out, err = run(*FAST, "--json", "/dev/null", "--svg", "/dev/null")
         check("/dev/null twice is the same destination", code == 1, f"{code} {err}")
         # Outcomes are answers: exit 3 writes the JSON and the map with the outcome.

@@ -1,0 +1,108 @@
+// Convergence off the paper's vehicle (issue 11, deliverable 5): the reach solved with default
+// options on a grid of 32 vehicles that vary m0, m_min, h0, td_max, tatt_max and Isp, both
+// attitude-fuel models and g = 1.62 / 1.625, including the m_min = 150 kg, h0 = 15 km stall.
+// One JSON line per vehicle, then a summary: how many converged with the forward-simulation
+// check passed, how many cannot land (by the delta-v bound), the median and the worst time as
+// ratios of the nominal vehicle's time in the same run.
+// usage: bench_grid [--time-limit S] [--kkt auto|structured|mumps]
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "lunarsite/reach.hpp"
+
+namespace {
+using namespace lunarsite;
+
+struct Point {
+  const char* name;
+  double m0, m_min, h0, td_max, tatt_max, isp, g;
+  bool signed_fuel;
+};
+
+// The nominal vehicle first; then one factor at a time, then combinations.
+const Point kGrid[] = {
+    {"nominal", 400, 100, 20e3, 1000, 50, 200, 1.62, false},
+    {"paper_setting", 400, 100, 20e3, 1000, 50, 200, 1.625, true},
+    {"m0_350", 350, 100, 20e3, 1000, 50, 200, 1.62, false},
+    {"m0_450", 450, 100, 20e3, 1000, 50, 200, 1.62, false},
+    {"m0_500", 500, 100, 20e3, 1000, 50, 200, 1.62, false},
+    {"mmin_120", 400, 120, 20e3, 1000, 50, 200, 1.62, false},
+    {"mmin_150", 400, 150, 20e3, 1000, 50, 200, 1.62, false},
+    {"mmin_200", 400, 200, 20e3, 1000, 50, 200, 1.62, false},
+    {"stall_mmin150_h15k", 400, 150, 15e3, 1000, 50, 200, 1.62, false},
+    {"h0_10k", 400, 100, 10e3, 1000, 50, 200, 1.62, false},
+    {"h0_15k", 400, 100, 15e3, 1000, 50, 200, 1.62, false},
+    {"h0_25k", 400, 100, 25e3, 1000, 50, 200, 1.62, false},
+    {"h0_30k", 400, 100, 30e3, 1000, 50, 200, 1.62, false},
+    {"tdmax_800", 400, 100, 20e3, 800, 50, 200, 1.62, false},
+    {"tdmax_1200", 400, 100, 20e3, 1200, 50, 200, 1.62, false},
+    {"tdmax_1500", 400, 100, 20e3, 1500, 50, 200, 1.62, false},
+    {"tatt_30", 400, 100, 20e3, 1000, 30, 200, 1.62, false},
+    {"tatt_80", 400, 100, 20e3, 1000, 80, 200, 1.62, false},
+    {"isp_180", 400, 100, 20e3, 1000, 50, 180, 1.62, false},
+    {"isp_250", 400, 100, 20e3, 1000, 50, 250, 1.62, false},
+    {"isp_300", 400, 100, 20e3, 1000, 50, 300, 1.62, false},
+    {"signed_g162", 400, 100, 20e3, 1000, 50, 200, 1.62, true},
+    {"abs_g1625", 400, 100, 20e3, 1000, 50, 200, 1.625, false},
+    {"heavy_strong", 500, 150, 20e3, 1500, 80, 250, 1.62, false},
+    {"light_weak", 350, 120, 15e3, 800, 30, 200, 1.62, false},
+    {"high_efficient", 400, 100, 30e3, 1200, 50, 300, 1.625, true},
+    {"low_short_fuel", 400, 200, 10e3, 1000, 50, 200, 1.62, false},
+    {"stall_signed", 400, 150, 15e3, 1000, 50, 200, 1.625, true},
+    {"stall_isp250", 400, 150, 15e3, 1000, 50, 250, 1.62, false},
+    {"mmin150_tdmax1200", 400, 150, 20e3, 1200, 50, 200, 1.62, false},
+    {"m0_450_h25k_signed", 450, 100, 25e3, 1000, 50, 200, 1.625, true},
+    {"tatt30_isp180_h25k", 400, 100, 25e3, 1000, 30, 180, 1.62, false},
+};
+
+VehicleParams vehicle(const Point& p) {
+  VehicleParams v;
+  v.m0 = p.m0, v.m_min = p.m_min, v.h0 = p.h0, v.td_max = p.td_max, v.tatt_max = p.tatt_max, v.isp = p.isp;
+  v.g = v.g0 = p.g;
+  v.attitude_fuel = p.signed_fuel ? AttitudeFuel::kSigned : AttitudeFuel::kAbsolute;
+  return v;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  ReachOptions o;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--time-limit" && i + 1 < argc) o.solve.time_limit = o.solve.ipopt.max_cpu_time = std::atof(argv[++i]);
+    else if (a == "--kkt" && i + 1 < argc) {
+      const std::string k = argv[++i];
+      o.solve.ipopt.kkt_solver = k == "mumps" ? KktSolver::kMumps : k == "structured" ? KktSolver::kStructured : KktSolver::kAuto;
+    }
+  }
+  std::vector<double> times;
+  double nominal = 0;
+  int converged = 0, cannot_land = 0, failed = 0;
+  for (const Point& p : kGrid) {
+    const VehicleParams v = vehicle(p);
+    const auto t0 = std::chrono::steady_clock::now();
+    const ReachResult r = solve_reach(v, o);
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const bool sim_ok = r.simulation && std::abs(r.simulation->h_final) < 1.0 && r.simulation->x_miss < 10.0;
+    const bool ok = r.status == ReachStatus::kConverged && sim_ok;
+    if (&p == &kGrid[0]) nominal = s;
+    if (r.status == ReachStatus::kCannotLand) ++cannot_land;
+    else if (ok) ++converged, times.push_back(s);
+    else ++failed, times.push_back(s);
+    std::printf("{\"vehicle\":\"%s\",\"status\":\"%s\",\"sim_ok\":%s,\"x_max_km\":%.6f,\"seconds\":%.3f,\"iterations\":%d,"
+                "\"intervals\":%d,\"error\":%.3g,\"reason\":\"%s\"}\n",
+                p.name, to_string(r.status), sim_ok ? "true" : "false", r.x_max / 1000, s, r.iterations, r.intervals,
+                r.error_estimate, r.status == ReachStatus::kConverged ? "" : r.reason.substr(0, 120).c_str());
+    std::fflush(stdout);
+  }
+  std::sort(times.begin(), times.end());
+  const double median = times.empty() ? 0 : times[times.size() / 2], worst = times.empty() ? 0 : times.back();
+  std::printf("{\"summary\":true,\"vehicles\":%zu,\"converged\":%d,\"cannot_land\":%d,\"not_converged\":%d,"
+              "\"nominal_s\":%.3f,\"median_ratio\":%.2f,\"worst_ratio\":%.2f}\n",
+              sizeof kGrid / sizeof kGrid[0], converged, cannot_land, failed, nominal, median / nominal, worst / nominal);
+  return failed == 0 ? 0 : 1;
+}

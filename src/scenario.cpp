@@ -3,6 +3,7 @@
 #include "lunarsite/decision.hpp"
 #include "lunarsite/units.hpp"
 
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <cerrno>
@@ -185,18 +186,36 @@ class Parser {
 
   std::string file_;
 };
+// Records where each document starts, and ignores the rest.
+struct DocumentStarts : YAML::EventHandler {
+  std::vector<YAML::Mark> marks;
+  void OnDocumentStart(const YAML::Mark& m) override { marks.push_back(m); }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
 }  // namespace
 
 Scenario parse_scenario(const std::string& text, const std::string& name) {
   YAML::Node root;
   try {
-    const std::vector<YAML::Node> docs = YAML::LoadAll(text);
-    if (docs.size() > 1) {
-      const YAML::Mark m = docs[1].Mark();
+    root = YAML::Load(text);
+    // A second document is an error. Debian's yaml-cpp 0.7 LoadAll can loop forever on some
+    // malformed input (fixed upstream in yaml-cpp PR #1319), so the documents are counted with
+    // the parser directly, two at most.
+    std::istringstream in(text);
+    YAML::Parser parser(in);
+    DocumentStarts starts;
+    if (parser.HandleNextDocument(starts) && parser.HandleNextDocument(starts) && starts.marks.size() > 1) {
+      const YAML::Mark m = starts.marks[1];
       throw ScenarioError(name, m.line >= 0 ? m.line + 1 : 1, m.column >= 0 ? m.column + 1 : 1, "",
-                          "a second YAML document: a scenario file holds exactly one");
+                          "a second YAML document, or text the first one does not take: a scenario file holds exactly one document");
     }
-    if (!docs.empty()) root = docs[0];
   } catch (const YAML::Exception& e) {
     throw ScenarioError(name, e.mark.line + 1, e.mark.column + 1, "", "YAML syntax error: " + e.msg);
   }

@@ -55,7 +55,7 @@ if group == "broken":
     files = sorted(glob.glob(os.path.join(src, "tests/cli/broken/*.yaml")))
     check("corpus has at least 30 broken scenarios", len(files) >= 30, str(len(files)))
     for f in files:
-        head = open(f).readline()
+        head = open(f, encoding="utf-8", errors="replace").readline()
         m = re.match(r"# expect: exit=(\d+) line=(\d+) key=(\S*)", head)
         want_exit, want_line, want_key = int(m.group(1)), int(m.group(2)), m.group(3)
         code, out, err = run("--map", f)

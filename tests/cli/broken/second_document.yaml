@@ -1,4 +1,4 @@
-# expect: exit=2 line=7 key=
+# expect: exit=2 line=6 key=
 lander:
   position: [0.0, 0.0]
 target: [-68.0, 50.0]

@@ -1,0 +1,3 @@
+# exobstacles:
+  - cκκκκκobstacles:
+  , -12.149], radius: 1.843}κκκκκκ 2]]

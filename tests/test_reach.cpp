@@ -724,3 +724,24 @@ TEST(PlanReach, CancellingTheSolveEndsItWithinAnIteration) {
   m.options.cancel = [n = 0]() mutable { return ++n > 5; };
   EXPECT_EQ(plan(m).status, PlanStatus::kCancelled);
 }
+
+// Issue 11's stall (m_min 150 kg, h0 15 km, the paper's fuel model): the error estimate is met
+// after a few rounds, and refining the control switches further moved x_max by less than 1e-5
+// relative over 15 more rounds before the mesh budget ran out. Refinement now ends once two
+// rounds in a row meet the estimate and agree on the objective to mesh.switch_settle.
+TEST(Reach, AVehicleWhoseSwitchesKeepRefiningConvergesOnceTheySettle) {
+  VehicleParams p = VehicleParams::paper_reproduction();
+  p.m_min = 150, p.h0 = 15e3;
+  const ReachResult r = solve_reach(p, ReachOptions{});
+  ASSERT_EQ(r.status, ReachStatus::kConverged) << r.reason;
+  ASSERT_GE(r.history.size(), 2u);
+  const MeshIteration& a = r.history[r.history.size() - 2];
+  const MeshIteration& b = r.history.back();
+  EXPECT_LE(a.max_error, ReachOptions{}.solve.mesh.tolerance);
+  EXPECT_LE(b.max_error, ReachOptions{}.solve.mesh.tolerance);
+  EXPECT_LE(std::abs(a.objective - b.objective), 1e-6 * std::abs(b.objective));
+  EXPECT_NEAR(r.x_max, 3184.65, 0.05);  // the last x(tf) of the old 21-round run was 3184.646 m
+  ASSERT_TRUE(r.simulation);
+  EXPECT_LT(std::abs(r.simulation->h_final), 1.0);
+  EXPECT_LT(r.simulation->x_miss, 10.0);
+}

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <limits>
 
 #include "lunarsite/collocation/mesh_refinement.hpp"
@@ -34,6 +35,8 @@ OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std:
   CollocationDuals duals, best_duals;  // of the last and of the best solve
   double best_err = std::numeric_limits<double>::infinity();
   int stalled = 0;
+  bool prev_met = false;  // the previous round met the error estimate
+  double prev_obj = 0.0;
   for (int round = 0;; ++round) {
     if (round > 0 && o.ipopt.cancel && o.ipopt.cancel()) {
       r.outcome = OcpSolveResult::Outcome::kSolverStopped;
@@ -91,10 +94,15 @@ OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std:
     r.history.push_back(it);
     if (o.on_iteration) o.on_iteration(it);
     r.error_estimate = emax;
-    if (emax <= o.mesh.tolerance && (jumps_resolved || !o.mesh.refine)) {
+    const bool met = emax <= o.mesh.tolerance;
+    const bool settled = met && prev_met && o.mesh.switch_settle > 0 &&
+                         std::abs(it.objective - prev_obj) <= o.mesh.switch_settle * std::abs(it.objective);
+    if (met && (jumps_resolved || !o.mesh.refine || settled)) {
       r.outcome = OcpSolveResult::Outcome::kConverged;
+      r.stop_reason = jumps_resolved || !o.mesh.refine ? "" : "control switches settled";
       return r;
     }
+    prev_met = met, prev_obj = it.objective;
     // Keep the solution with the lowest estimate; count rounds that fail to halve it while it
     // is above the tolerance (below it, refinement only sharpens control switches: that ends).
     stalled = (emax > o.mesh.tolerance && !(emax < 0.5 * best_err)) ? stalled + 1 : 0;

@@ -20,6 +20,11 @@ struct MeshOptions {
   int jump_parts = 4;            ///< ... splitting each into at most this many parts per round
   int max_refinements = 20;      ///< mesh budget: re-solves after the first
   int stall_rounds = 4;          ///< stop when this many re-solves in a row fail to halve the best estimate
+  /// Once the error estimate is met, refinement goes on only to sharpen control switches.
+  /// It ends, converged, when two such rounds in a row both meet the estimate and change the
+  /// objective by at most this fraction of it: the switches then no longer move the answer.
+  /// 0 keeps refining until every switch is resolved to min_interval.
+  double switch_settle = 1e-6;
   int max_intervals = 3000;      ///< mesh budget: intervals
   bool refine = true;            ///< false: solve on the uniform mesh only
   /// A re-solve starts from the previous multipliers too (primal-dual warm start, Ipopt

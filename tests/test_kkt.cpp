@@ -189,6 +189,29 @@ TEST(StageLdlt, SingularStagePivotIsReportedNotFactorised) {
   EXPECT_EQ(s.factor(c.val.data()), kkt::FactorStatus::kSingular);
 }
 
+// The reciprocal condition estimate of a stage pivot, against the exact 1-norm condition number
+// of the equilibrated block (dense inverse): a single 2x2 stage [[1 1] [1 1 + d]], whose
+// equilibrated condition number grows like 4 / d.
+TEST(StageLdlt, IllConditionedStagePivotIsReportedAtTheEstimatedCondition) {
+  for (double d : {1e-3, 1e-6, 1e-9}) {
+    const Csr c = to_csr(2, {{{0, 0}, 1.0}, {{0, 1}, 1.0}, {{1, 1}, 1.0 + d}});
+    const std::vector<int> st = {0, 0};
+    Eigen::Matrix2d a;
+    a << 1, 1, 1, 1 + d;
+    const Eigen::Vector2d sc(1.0, 1.0 / std::sqrt(1 + d));  // the solver's equilibration
+    const Eigen::Matrix2d e = sc.asDiagonal() * a * sc.asDiagonal();
+    const double cond = e.cwiseAbs().colwise().sum().maxCoeff() * e.inverse().cwiseAbs().colwise().sum().maxCoeff();
+    for (const double margin : {0.5, 2.0}) {  // rcond_min just above and just below 1 / cond
+      kkt::StageLdlt s;
+      kkt::StageLdltOptions o;
+      o.rcond_min = margin / cond;
+      ASSERT_EQ(s.analyse(2, c.ptr.data(), c.col.data(), st.data(), o), "");
+      const kkt::FactorStatus f = s.factor(c.val.data());
+      EXPECT_EQ(f, margin > 1 ? kkt::FactorStatus::kIllConditioned : kkt::FactorStatus::kOk) << "d = " << d;
+    }
+  }
+}
+
 namespace {
 // The Pardiso ABI as Ipopt's PardisoSolverInterface drives it: 1-based upper CSR, phases 11,
 // 22, 33, -1, IPARM[5] = 1 (solution over the right-hand side).

@@ -11,25 +11,112 @@ extern "C" {
 // LAPACK (Fortran ABI; gfortran passes the length of a character argument last).
 void dsytrf_(const char* uplo, const int* n, double* a, const int* lda, int* ipiv, double* work, const int* lwork,
              int* info, std::size_t uplo_len);
-void dsytrs_(const char* uplo, const int* n, const int* nrhs, const double* a, const int* lda, const int* ipiv,
-             double* b, const int* ldb, int* info, std::size_t uplo_len);
-void dsycon_(const char* uplo, const int* n, const double* a, const int* lda, const int* ipiv, const double* anorm,
-             double* rcond, double* work, int* iwork, int* info, std::size_t uplo_len);
 }
 
 namespace lunarsite::kkt {
 namespace {
+
+using BlockMap = Eigen::Map<Eigen::MatrixXd, 0, Eigen::OuterStride<>>;
+
+// B <- F^-1 B for F = L D L^T as dsytrf("L") leaves it in `f` and `ipiv` (1-based; ipiv(k) > 0:
+// a 1x1 pivot after swapping rows k and ipiv(k); ipiv(k) = ipiv(k+1) < 0: a 2x2 pivot on k, k+1
+// after swapping rows k+1 and -ipiv(k)). The same arithmetic as LAPACK's dsytrs, in Eigen
+// block operations: the reference BLAS's one-column dger/dgemv calls took half the solver's
+// time on these 20-60 row blocks. tests/test_kkt.cpp checks the solves (residuals, against MUMPS
+// and dense inverses) and the ill-conditioned fallback.
+void ldlt_solve_lower(const Eigen::MatrixXd& f, const std::vector<int>& ipiv, BlockMap& B) {
+  const Eigen::Index n = f.rows();
+  auto swap_rows = [&](Eigen::Index i, Eigen::Index j) {
+    if (i != j) B.row(i).swap(B.row(j));
+  };
+  // L D y = b, from the first pivot down.
+  for (Eigen::Index k = 0; k < n;) {
+    const int p = ipiv[static_cast<std::size_t>(k)];
+    if (p > 0) {
+      swap_rows(k, p - 1);
+      const Eigen::Index m = n - k - 1;
+      if (m > 0) B.bottomRows(m).noalias() -= f.col(k).tail(m) * B.row(k);
+      B.row(k) /= f(k, k);
+      k += 1;
+    } else {
+      swap_rows(k + 1, -p - 1);
+      const Eigen::Index m = n - k - 2;
+      if (m > 0) {
+        B.bottomRows(m).noalias() -= f.col(k).tail(m) * B.row(k);
+        B.bottomRows(m).noalias() -= f.col(k + 1).tail(m) * B.row(k + 1);
+      }
+      const double akm1k = f(k + 1, k), akm1 = f(k, k) / akm1k, ak = f(k + 1, k + 1) / akm1k;
+      const double denom = akm1 * ak - 1.0;
+      for (Eigen::Index j = 0; j < B.cols(); ++j) {
+        const double bkm1 = B(k, j) / akm1k, bk = B(k + 1, j) / akm1k;
+        B(k, j) = (ak * bkm1 - bk) / denom;
+        B(k + 1, j) = (akm1 * bk - bkm1) / denom;
+      }
+      k += 2;
+    }
+  }
+  // L^T x = y, from the last pivot up.
+  for (Eigen::Index k = n - 1; k >= 0;) {
+    const int p = ipiv[static_cast<std::size_t>(k)];
+    const Eigen::Index m = n - k - 1;
+    if (p > 0) {
+      if (m > 0) B.row(k).noalias() -= f.col(k).tail(m).transpose() * B.bottomRows(m);
+      swap_rows(k, p - 1);
+      k -= 1;
+    } else {
+      if (m > 0) {
+        B.row(k).noalias() -= f.col(k).tail(m).transpose() * B.bottomRows(m);
+        B.row(k - 1).noalias() -= f.col(k - 1).tail(m).transpose() * B.bottomRows(m);
+      }
+      swap_rows(k, -p - 1);
+      k -= 2;
+    }
+  }
+}
+
+// An estimate of ||F^-1||_1 (a lower bound, usually exact) from the factorisation: Hager's
+// method as refined by Higham (ACM TOMS 14, 1988), the estimator behind LAPACK's dsycon, here
+// with our own solve (dsycon's solves through the reference BLAS cost a tenth of the solver's
+// time). F is symmetric, so F^-T = F^-1.
+double inverse_norm1_estimate(const Eigen::MatrixXd& f, const std::vector<int>& ipiv) {
+  const Eigen::Index n = f.rows();
+  auto solve = [&](Eigen::VectorXd& v) {
+    BlockMap m(v.data(), n, 1, Eigen::OuterStride<>(std::max<Eigen::Index>(n, 1)));
+    ldlt_solve_lower(f, ipiv, m);
+  };
+  Eigen::VectorXd x = Eigen::VectorXd::Constant(n, 1.0 / static_cast<double>(n));
+  double est = 0.0;
+  Eigen::Index last = -1;
+  for (int it = 0; it < 5; ++it) {
+    solve(x);  // x <- F^-1 x
+    const double norm = x.lpNorm<1>();
+    if (it > 0 && norm <= est) break;
+    est = norm;
+    Eigen::VectorXd z = x.unaryExpr([](double v) { return v >= 0 ? 1.0 : -1.0; });
+    solve(z);
+    Eigen::Index j = 0;
+    z.cwiseAbs().maxCoeff(&j);
+    if (j == last) break;
+    last = j;
+    x.setZero();
+    x[j] = 1.0;
+  }
+  // Higham's extra test vector, which catches the cases the iteration misses.
+  Eigen::VectorXd alt(n);
+  for (Eigen::Index i = 0; i < n; ++i)
+    alt[i] = (i % 2 ? -1.0 : 1.0) * (1.0 + (n > 1 ? static_cast<double>(i) / static_cast<double>(n - 1) : 0.0));
+  solve(alt);
+  return std::max(est, 2.0 * alt.lpNorm<1>() / (3.0 * static_cast<double>(n)));
+}
 
 // b <- S^-1 b for S = P^-1 F P^-1, F the factorised equilibrated block: S^-1 = P F^-1 P.
 void sytrs(const Eigen::MatrixXd& f, const std::vector<int>& ipiv, const Eigen::VectorXd& scale, double* b, int nrhs,
            int ldb) {
   const int n = static_cast<int>(f.rows());
   if (n == 0 || nrhs == 0) return;
-  Eigen::Map<Eigen::MatrixXd, 0, Eigen::OuterStride<>> B(b, n, nrhs, Eigen::OuterStride<>(ldb));
+  BlockMap B(b, n, nrhs, Eigen::OuterStride<>(ldb));
   B = scale.asDiagonal() * B;
-  int info = 0;
-  const int lda = std::max(1, n);
-  dsytrs_("L", &n, &nrhs, f.data(), &lda, ipiv.data(), b, &ldb, &info, 1);
+  ldlt_solve_lower(f, ipiv, B);
   B = scale.asDiagonal() * B;
 }
 
@@ -161,9 +248,8 @@ FactorStatus StageLdlt::factor_block(Eigen::MatrixXd& a, std::vector<int>& ipiv,
     detail_ = std::string(what) + " " + std::to_string(index) + ": exactly singular pivot";
     return FactorStatus::kSingular;
   }
-  double rcond = 0;
-  std::vector<int> iwork(static_cast<std::size_t>(n));
-  dsycon_("L", &n, a.data(), &lda, ipiv.data(), &anorm, &rcond, work.data(), iwork.data(), &info, 1);
+  const double inv_norm = inverse_norm1_estimate(a, ipiv);
+  const double rcond = anorm > 0 && inv_norm > 0 ? 1.0 / (anorm * inv_norm) : 0.0;
   if (!(rcond >= options_.rcond_min)) {
     char buf[48];
     std::snprintf(buf, sizeof buf, "%.3g", rcond);

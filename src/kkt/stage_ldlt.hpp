@@ -25,7 +25,7 @@
 namespace lunarsite::kkt {
 
 struct StageLdltOptions {
-  /// A stage pivot whose reciprocal condition number (LAPACK dsycon's 1-norm estimate) is
+  /// A stage pivot whose reciprocal condition number (1-norm, Hager-Higham estimate as in dsycon) is
   /// below this is ill-conditioned: factor() then reports kIllConditioned.
   double rcond_min = 1e-14;
   int max_stage_rows = 1024;  ///< larger stages: not structured (dense cost)

@@ -101,7 +101,8 @@ graph::BuildLimits limits_of(const PlannerOptions& o) {
   return graph::BuildLimits{o.max_graph_nodes, o.max_graph_edges, o.threads, o.cancel ? &o.cancel : nullptr};
 }
 
-void validate(const SiteQuery& q) {
+// Everything of a query but its obstacles (PreparedMap checks those).
+void validate_request(const SiteQuery& q) {
   if (!q.contour.valid()) throw InvalidParameter("contour", "must be a circle or polar contour with finite radii > 0 km");
   check_coordinate(q.contour.center(), "contour.center");
   if (q.contour.max_radius() > Tolerance::kMaxCoordinateKm)
@@ -111,7 +112,6 @@ void validate(const SiteQuery& q) {
     throw InvalidParameter("candidates", "must be between 1 and " + std::to_string(kMaxCandidates));
   if (!std::isfinite(q.options.clearance) || q.options.clearance < 0.0)
     throw InvalidParameter("options.clearance", "must be a finite number >= 0");
-  check_obstacles(q.obstacles);
 }
 
 // Step 1, placement: candidate k at bearing 2 pi k / K on the contour; free unless inside or on
@@ -281,11 +281,10 @@ std::optional<Path> shortest_path(const std::vector<Obstacle>& obstacles, Vec2 f
   check_coordinate(to, "to");
   if (!std::isfinite(options.clearance) || options.clearance < 0.0)
     throw InvalidParameter("options.clearance", "must be a finite number >= 0");
-  check_obstacles(obstacles);
   const LocalFrame f{from};
-  const std::vector<Obstacle> local = to_local(f, obstacles);
   const Vec2 a{0.0, 0.0}, b = f.in(to);
-  const geom::ObstacleSet obs(local, options.clearance, Tolerance::for_extent(local_extent(local, {a, b}, 0.0, options.clearance)));
+  const PreparedMap map(obstacles, options.clearance, from, local_extent({}, {a, b}, 0.0, options.clearance));
+  const geom::ObstacleSet& obs = map.data().set;
   geom::QueryScratch s = obs.make_scratch();
   if (obs.strictly_inside(a, s) || obs.strictly_inside(b, s)) return std::nullopt;
   const graph::VisibilityGraph g(obs, {b, a}, {PointRole::kHub, PointRole::kSink}, limits_of(options));
@@ -300,14 +299,15 @@ SiteDecision decide_on(const PreparedMap& map, const SiteQuery& q);
 }  // namespace
 
 SiteDecision decide_site(const SiteQuery& q) {
-  validate(q);
+  validate_request(q);
+  // The map's extent: the obstacles' own (PreparedMap adds it), the target's and the contour's.
   const LocalFrame f{q.contour.center()};
-  const double extent = local_extent(to_local(f, q.obstacles), {f.in(q.target)}, q.contour.max_radius(), q.options.clearance);
+  const double extent = local_extent({}, {f.in(q.target)}, q.contour.max_radius(), q.options.clearance);
   return decide_on(PreparedMap(q.obstacles, q.options.clearance, f.origin, extent), q);
 }
 
 SiteDecision decide_site(const PreparedMap& map, const SiteQuery& q) {
-  validate(q);
+  validate_request(q);
   if (!q.obstacles.empty()) throw InvalidParameter("obstacles", "must be empty: the prepared map holds them");
   if (q.options.clearance != map.clearance_km())
     throw InvalidParameter("options.clearance", "differs from the prepared map's clearance");

@@ -745,3 +745,16 @@ TEST(Reach, AVehicleWhoseSwitchesKeepRefiningConvergesOnceTheySettle) {
   EXPECT_LT(std::abs(r.simulation->h_final), 1.0);
   EXPECT_LT(r.simulation->x_miss, 10.0);
 }
+
+// A vehicle of bench_grid whose estimate hovered just above the tolerance for four rounds
+// (1.57e-6 against 1e-6) and ended "refinement stalled"; with stall_rounds = 8 it converges.
+TEST(Reach, AHeavyStrongVehicleConvergesPastAPlateauOfTheEstimate) {
+  VehicleParams p;
+  p.m0 = 500, p.m_min = 150, p.td_max = 1500, p.tatt_max = 80, p.isp = 250;
+  const ReachResult r = solve_reach(p, ReachOptions{});
+  ASSERT_EQ(r.status, ReachStatus::kConverged) << r.reason;
+  EXPECT_LE(r.error_estimate, ReachOptions{}.solve.mesh.tolerance);
+  EXPECT_NEAR(r.x_max, 14301.2, 0.5);
+  ASSERT_TRUE(r.simulation);
+  EXPECT_LT(std::abs(r.simulation->h_final), 1.0);
+}

@@ -19,7 +19,7 @@ struct MeshOptions {
   double min_interval = 5e-5;    ///< ... until they are this short (normalised time)
   int jump_parts = 4;            ///< ... splitting each into at most this many parts per round
   int max_refinements = 20;      ///< mesh budget: re-solves after the first
-  int stall_rounds = 4;          ///< stop when this many re-solves in a row fail to halve the best estimate
+  int stall_rounds = 8;          ///< stop when this many re-solves in a row fail to halve the best estimate
   /// Once the error estimate is met, refinement goes on only to sharpen control switches.
   /// It ends, converged, when two such rounds in a row both meet the estimate and change the
   /// objective by at most this fraction of it: the switches then no longer move the answer.

@@ -34,7 +34,7 @@ void print_summary(std::ostream& out, const lunarsite::Mission& m, const lunarsi
   }
   if (r.given_radius_km)
     out << f("given radius: %.4f km (from the %s)\n", *r.given_radius_km,
-             r.radius_source == RadiusSource::kOverride || m.options.radius_km ? "--radius option" : "scenario");
+             m.options.radius_km ? "--radius option" : "scenario");
   if (r.radius_km > 0) out << f("radius used:  %.4f km (%s)\n", r.radius_km, to_string(r.radius_source));
   if (r.decision) {
     int feasible = 0;

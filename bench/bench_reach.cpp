@@ -4,6 +4,7 @@
 // usage: bench_reach [--repeat K] [--variant abs|signed] [--g G] [--ipopt NAME=VALUE]... N... [refined]
 //        tuning: --verbose --initial N --mesh-tol T --jump-tol J --jump-parts P --warm-mu M --warm-push P
 //                --warm-duals-below E --warm-dual-mu M --kkt auto|structured|mumps
+//                --form compressed|separated
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -22,6 +23,7 @@ int main(int argc, char** argv) {
   double jump_tol = 0, warm_mu = 0, mesh_tol = 0, warm_push = 0;
   bool verbose = false;
   KktSolver kkt = KktSolver::kAuto;
+  HermiteSimpsonForm form = HermiteSimpsonForm::kCompressed;
   double warm_duals_below = -1, warm_dual_mu = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -37,6 +39,8 @@ int main(int argc, char** argv) {
     else if (a == "--warm-duals-below" && i + 1 < argc) warm_duals_below = std::atof(argv[++i]);
     else if (a == "--warm-dual-mu" && i + 1 < argc) warm_dual_mu = std::atof(argv[++i]);
     else if (a == "--jump-parts" && i + 1 < argc) jump_parts = std::atoi(argv[++i]);
+    else if (a == "--form" && i + 1 < argc)
+      form = std::string(argv[++i]) == "separated" ? HermiteSimpsonForm::kSeparated : HermiteSimpsonForm::kCompressed;
     else if (a == "--kkt" && i + 1 < argc) {
       const std::string k = argv[++i];
       kkt = k == "mumps" ? KktSolver::kMumps : k == "structured" ? KktSolver::kStructured : KktSolver::kAuto;
@@ -54,6 +58,7 @@ int main(int argc, char** argv) {
     o.solve.ipopt.tol = 1e-8;
     o.solve.ipopt.extra = extra;
     o.solve.ipopt.kkt_solver = kkt;
+    o.solve.form = form;
     if (initial > 0) o.solve.mesh.initial_intervals = initial;
     if (jump_tol > 0) o.solve.mesh.jump_tolerance = jump_tol;
     if (warm_mu > 0) o.solve.ipopt.warm_mu_init = warm_mu;

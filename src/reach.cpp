@@ -66,7 +66,7 @@ std::vector<double> builtin_guess(const HermiteSimpson& hs, const OcpSpec& s, co
     z[static_cast<std::size_t>(hs.iu(k))] = 0.6 * p.td_max / s.u_scale[0];
     for (int j = 1; j < static_cast<int>(s.u_scale.size()); ++j)
       z[static_cast<std::size_t>(hs.iu(k) + j)] = (s.u_scale.size() == 3 ? 0.02 * p.tatt_max : 0.0) / s.u_scale[j];
-    if (k < hs.intervals())
+    if (k < hs.intervals() && hs.separated())
       fill(hs.im(k), 0.5 * (mesh[static_cast<std::size_t>(k)] + mesh[static_cast<std::size_t>(k) + 1]));
   }
   z.back() = tf / s.t_scale;

@@ -53,19 +53,23 @@ struct Kkt {
 };
 
 // Ipopt's KKT matrix of the reach transcription at a random point:
-//   [ W + D_x   J^T   ]
-//   [ J        -d_c I ]
-// over the free variables, with W the Lagrangian Hessian at random multipliers and D_x a
-// barrier-like diagonal spanning `decades` decades (0: none). Rows ordered as Ipopt orders
-// them; the stages from ipopt_kkt_stages.
-Kkt reach_kkt(int intervals, unsigned seed, double decades, double delta_c, double delta_w, AttitudeFuel fuel) {
+//   [ W + D_x   0      J_c^T   J_d^T ]   x  free variables
+//   [ 0         D_s    0       -I    ]   s  one slack per inequality row
+//   [ J_c       0     -d_c I   0     ]   c  equality rows
+//   [ J_d      -I      0      -d_c I ]   d  inequality rows
+// with W the Lagrangian Hessian at random multipliers and D_x, D_s barrier-like diagonals
+// spanning `decades` decades (0: none). Rows ordered as Ipopt orders them; the stages from
+// ipopt_kkt_stages. The separated form has no inequality rows; the compressed one has its
+// midpoint-bound rows.
+Kkt reach_kkt(int intervals, unsigned seed, double decades, double delta_c, double delta_w, AttitudeFuel fuel,
+              HermiteSimpsonForm form = HermiteSimpsonForm::kSeparated) {
   VehicleParams p;
   p.attitude_fuel = fuel;
   const LanderModel model(p);
   const OcpSpec spec = reach_ocp_spec(model);
   std::vector<double> mesh(static_cast<std::size_t>(intervals) + 1);
   for (int k = 0; k <= intervals; ++k) mesh[static_cast<std::size_t>(k)] = double(k) / intervals;
-  HermiteSimpson hs(model, spec, mesh);
+  HermiteSimpson hs(model, spec, mesh, {}, form);
   const int n = hs.num_variables(), m = hs.num_constraints();
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(-1, 1);
@@ -94,18 +98,38 @@ Kkt reach_kkt(int intervals, unsigned seed, double decades, double delta_c, doub
     const int c = free_index[static_cast<std::size_t>(hs.hessian_cols()[q])];
     if (r >= 0 && c >= 0) add(r, c, hv[q]);
   }
+  // Rows of the KKT matrix: each equality row after the slacks, each inequality row after them.
+  std::vector<int> ineq;
+  for (int r = 0; r < m; ++r)
+    if (gl[static_cast<std::size_t>(r)] != gu[static_cast<std::size_t>(r)]) ineq.push_back(r);
+  const int ns = static_cast<int>(ineq.size());
+  std::vector<int> row_of(static_cast<std::size_t>(m)), slack_of(static_cast<std::size_t>(m), -1);
+  {
+    int c = nf + ns, d = nf + ns + (m - ns), q = 0;
+    for (int r = 0; r < m; ++r) {
+      if (gl[static_cast<std::size_t>(r)] != gu[static_cast<std::size_t>(r)])
+        row_of[static_cast<std::size_t>(r)] = d++, slack_of[static_cast<std::size_t>(r)] = nf + q++;
+      else
+        row_of[static_cast<std::size_t>(r)] = c++;
+    }
+  }
   std::uniform_real_distribution<double> expo(0, decades);
-  for (int i = 0; i < nf; ++i) add(i, i, delta_w + (decades > 0 ? std::pow(10.0, expo(rng) - decades / 2) : 0.0));
+  auto barrier = [&] { return delta_w + (decades > 0 ? std::pow(10.0, expo(rng) - decades / 2) : 0.0); };
+  for (int i = 0; i < nf; ++i) add(i, i, barrier());
   hs.jacobian_values(z.data(), jv.data());
   for (std::size_t q = 0; q < jv.size(); ++q) {
     const int c = free_index[static_cast<std::size_t>(hs.jacobian_cols()[q])];
-    if (c >= 0) add(c, nf + hs.jacobian_rows()[q], jv[q]);
+    if (c >= 0) add(c, row_of[static_cast<std::size_t>(hs.jacobian_rows()[q])], jv[q]);
   }
-  for (int r = 0; r < m; ++r) add(nf + r, nf + r, -delta_c);
+  for (int r = 0; r < m; ++r) {
+    add(row_of[static_cast<std::size_t>(r)], row_of[static_cast<std::size_t>(r)], -delta_c);
+    const int sl = slack_of[static_cast<std::size_t>(r)];
+    if (sl >= 0) add(sl, sl, barrier()), add(sl, row_of[static_cast<std::size_t>(r)], -1.0);
+  }
   Kkt out;
-  out.a = to_csr(nf + m, e);
+  out.a = to_csr(nf + ns + m, e);
   out.stage = ipopt_kkt_stages(hs);
-  out.primal = nf, out.dual = m;
+  out.primal = nf + ns, out.dual = m;
   return out;
 }
 
@@ -134,7 +158,7 @@ int mumps_negative(const Csr& c) {
 
 TEST(KktLayout, IpoptOrderDropsFixedVariablesAndPutsEachDefectWithItsState) {
   const LanderModel model{VehicleParams{}};
-  HermiteSimpson hs(model, reach_ocp_spec(model), {0.0, 0.5, 1.0});
+  HermiteSimpson hs(model, reach_ocp_spec(model), {0.0, 0.5, 1.0}, {}, HermiteSimpsonForm::kSeparated);
   const std::vector<int> st = ipopt_kkt_stages(hs);
   std::vector<double> zl(static_cast<std::size_t>(hs.num_variables())), zu(zl.size());
   std::vector<double> gl(static_cast<std::size_t>(hs.num_constraints())), gu(gl.size());
@@ -152,10 +176,41 @@ TEST(KktLayout, IpoptOrderDropsFixedVariablesAndPutsEachDefectWithItsState) {
   EXPECT_EQ(st[c0 + 3 * nx], 1);
 }
 
+// Compressed: no midpoint states; each interval's Simpson rows and midpoint-bound rows (with
+// their slacks) go with the node they end at.
+TEST(KktLayout, CompressedFormPutsEachIntervalsRowsAndSlacksWithItsEndNode) {
+  const LanderModel model{VehicleParams{}};
+  HermiteSimpson hs(model, reach_ocp_spec(model), {0.0, 0.5, 1.0}, {}, HermiteSimpsonForm::kCompressed);
+  const std::vector<int> st = ipopt_kkt_stages(hs);
+  std::vector<double> zl(static_cast<std::size_t>(hs.num_variables())), zu(zl.size());
+  std::vector<double> gl(static_cast<std::size_t>(hs.num_constraints())), gu(gl.size());
+  hs.bounds(zl.data(), zu.data(), gl.data(), gu.data());
+  int fixed = 0, ineq = 0;
+  for (std::size_t i = 0; i < zl.size(); ++i) fixed += zl[i] == zu[i];
+  for (std::size_t r = 0; r < gl.size(); ++r) ineq += gl[r] != gu[r];
+  const int nbm = static_cast<int>(hs.midpoint_bounded_states().size());
+  ASSERT_EQ(nbm, 4);  // h, m, theta, q
+  ASSERT_EQ(ineq, 2 * nbm);
+  ASSERT_EQ(hs.num_variables(), 3 * (7 + model.nu()) + 1);
+  const int nfree = hs.num_variables() - fixed;
+  ASSERT_EQ(static_cast<int>(st.size()), nfree + ineq + hs.num_constraints());
+  // Slacks: interval 0's to stage 1, interval 1's to stage 2; then the equality rows (Simpson),
+  // then the inequality rows in the same order as their slacks.
+  for (int q = 0; q < ineq; ++q) {
+    EXPECT_EQ(st[static_cast<std::size_t>(nfree + q)], q < nbm ? 1 : 2);
+    EXPECT_EQ(st[static_cast<std::size_t>(nfree + ineq + 2 * 7 + q)], q < nbm ? 1 : 2);
+  }
+  for (int i = 0; i < 7; ++i) {
+    EXPECT_EQ(st[static_cast<std::size_t>(nfree + ineq + i)], 1);
+    EXPECT_EQ(st[static_cast<std::size_t>(nfree + ineq + 7 + i)], 2);
+  }
+}
+
 // Positive definite W + D_x and a full-rank J: the inertia is known, (n, m, 0).
 TEST(StageLdlt, KnownInertiaAndResidualOnReachKktSystems) {
-  for (unsigned seed = 1; seed <= 4; ++seed) {
-    const Kkt k = reach_kkt(12, seed, 0, 1e-9, 1e4, AttitudeFuel::kAbsolute);
+  for (unsigned seed = 1; seed <= 8; ++seed) {
+    const auto form = seed % 2 ? HermiteSimpsonForm::kSeparated : HermiteSimpsonForm::kCompressed;
+    const Kkt k = reach_kkt(12, seed, 0, 1e-9, 1e4, AttitudeFuel::kAbsolute, form);
     kkt::StageLdlt s;
     ASSERT_EQ(s.analyse(k.a.n, k.a.ptr.data(), k.a.col.data(), k.stage.data(), {}), "");
     EXPECT_GT(s.stages(), 12);
@@ -267,8 +322,9 @@ lunarsite_kkt_layout layout_for(const std::vector<int>& stage) {
 TEST(PardisoAbi, InertiaResidualAndSolutionOnRandomIndefiniteReachSystems) {
   int cases = 0, structured = 0;
   for (AttitudeFuel fuel : {AttitudeFuel::kAbsolute, AttitudeFuel::kSigned}) {
-    for (unsigned seed = 10; seed < 20; ++seed) {
-      const Kkt k = reach_kkt(6 + static_cast<int>(seed % 4) * 5, seed, 8, seed % 2 ? 1e-8 : 0.0, 0.0, fuel);
+    for (unsigned seed = 10; seed < 30; ++seed) {
+      const auto form = seed < 20 ? HermiteSimpsonForm::kSeparated : HermiteSimpsonForm::kCompressed;
+      const Kkt k = reach_kkt(6 + static_cast<int>(seed % 4) * 5, seed, 8, seed % 2 ? 1e-8 : 0.0, 0.0, fuel, form);
       const Eigen::MatrixXd a = k.a.dense();
       const Eigen::VectorXd ev = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(a, Eigen::EigenvaluesOnly).eigenvalues();
       const double emax = ev.cwiseAbs().maxCoeff(), emin = ev.cwiseAbs().minCoeff();
@@ -297,8 +353,8 @@ TEST(PardisoAbi, InertiaResidualAndSolutionOnRandomIndefiniteReachSystems) {
       EXPECT_LT((s.x - xm).lpNorm<Eigen::Infinity>() / xm.lpNorm<Eigen::Infinity>(), bound) << "seed " << seed;
     }
   }
-  EXPECT_GE(cases, 10);
-  EXPECT_GE(structured, cases - 2);  // the stage LDL^T itself, not its fallback, nearly always
+  EXPECT_GE(cases, 20);
+  EXPECT_GE(structured, cases - 4);  // the stage LDL^T itself, not its fallback, nearly always
 }
 
 TEST(PardisoAbi, StructuredWithALayoutMumpsWithoutOneSameAnswer) {

@@ -240,6 +240,71 @@ TEST(PrimalDualWarmStart, MultipliersMapBackExactlyOnTheSameMesh) {
   EXPECT_LE(nr.iterations, 3);
 }
 
+// The compressed form is the separated one with the midpoint states eliminated: the same
+// solution, the Simpson multipliers equal, the midpoint-bound rows' multipliers equal to the
+// separated form's midpoint bound multipliers, and duals that carry from either form to the other.
+TEST(CompressedForm, SameSolutionAndMultipliersAsTheSeparatedForm) {
+  const DoubleIntegrator m;
+  const OcpSpec s = speed_limited_spec();
+  HermiteSimpson sep(m, s, uniform_mesh(9), {}, HermiteSimpsonForm::kSeparated);
+  HermiteSimpson cmp(m, s, uniform_mesh(9), {}, HermiteSimpsonForm::kCompressed);
+  ASSERT_EQ(cmp.midpoint_bounded_states(), std::vector<int>({1}));  // the speed limit
+  EXPECT_EQ(cmp.num_variables(), sep.num_variables() - 9 * 2);
+  EXPECT_EQ(cmp.num_constraints(), sep.num_constraints() - 9 * 2 + 9);
+  const NlpSolution a = solve_cold(sep);
+  const NlpSolution c = solve_cold(cmp);
+  const CollocatedTrajectory ta = sep.trajectory(a.z), tc = cmp.trajectory(c.z);
+  EXPECT_NEAR(tc.final_time(), ta.final_time(), 1e-8);
+  EXPECT_LT((tc.node_states() - ta.node_states()).cwiseAbs().maxCoeff(), 1e-7);
+  EXPECT_LT((tc.midpoint_states() - ta.midpoint_states()).cwiseAbs().maxCoeff(), 1e-7);
+  const double lmax = max_abs(a.lambda);
+  for (int k = 0; k < 9; ++k) {
+    for (int i = 0; i < 2; ++i)
+      EXPECT_NEAR(c.lambda[static_cast<std::size_t>(cmp.row_simpson(k) + i)],
+                  a.lambda[static_cast<std::size_t>(sep.row_simpson(k) + i)], 1e-6 * lmax) << "interval " << k;
+    const auto v = static_cast<std::size_t>(sep.im(k) + 1);
+    EXPECT_NEAR(c.lambda[static_cast<std::size_t>(cmp.row_midpoint_bounds(k))], a.z_u[v] - a.z_l[v], 1e-6 * lmax)
+        << "interval " << k;
+  }
+  // Duals of the compressed solve rebuild the separated form's Hermite multipliers, and each
+  // form restarts from the other's primal-dual solution in a few iterations.
+  const CollocationDuals dc = cmp.duals(c), da = sep.duals(a);
+  EXPECT_LT((dc.hermite - da.hermite).cwiseAbs().maxCoeff(), 1e-5 * (1 + da.hermite.cwiseAbs().maxCoeff()));
+  EXPECT_LT((dc.x_mid - da.x_mid).cwiseAbs().maxCoeff(), 1e-5 * (1 + da.x_mid.cwiseAbs().maxCoeff()));
+  IpoptOptions io;
+  io.tol = 1e-10;
+  io.warm_start = true, io.warm_mu_init = 1e-10;
+  HermiteSimpson sep2(m, s, uniform_mesh(9), {}, HermiteSimpsonForm::kSeparated);
+  sep2.set_initial_guess(tc, &dc);
+  const NlpResult r1 = solve_with_ipopt(sep2, io);
+  ASSERT_EQ(r1.status, NlpStatus::kSolved);
+  EXPECT_LE(r1.iterations, 3);
+  HermiteSimpson cmp2(m, s, uniform_mesh(9), {}, HermiteSimpsonForm::kCompressed);
+  cmp2.set_initial_guess(ta, &da);
+  const NlpResult r2 = solve_with_ipopt(cmp2, io);
+  ASSERT_EQ(r2.status, NlpStatus::kSolved);
+  EXPECT_LE(r2.iterations, 3);
+}
+
+// End to end on the lander: the refined reach in the compressed form lands on the separated
+// form's answer, with the structured KKT solver in every round.
+TEST(CompressedForm, RefinedReachMatchesTheSeparatedForm) {
+  VehicleParams p;
+  ReachOptions o;
+  o.simulate = true;
+  const ReachResult a = solve_reach(p, o);
+  o.solve.form = HermiteSimpsonForm::kCompressed;
+  const ReachResult c = solve_reach(p, o);
+  ASSERT_EQ(a.status, ReachStatus::kConverged) << a.reason;
+  ASSERT_EQ(c.status, ReachStatus::kConverged) << c.reason;
+  EXPECT_NEAR(c.x_max, a.x_max, 1e-7 * a.x_max);
+  EXPECT_NEAR(c.x_max, 10920.5, 1e-4 * 10920.5);
+  for (const MeshIteration& it : c.history) {
+    EXPECT_EQ(it.linear_solver, "structured");
+    EXPECT_EQ(it.mumps_factorizations, 0) << it.kkt_note;
+  }
+}
+
 // Duals are stored unscaled, so they carry over to the same problem with other scales: the
 // mapped multipliers are what a cold solve of the rescaled NLP finds.
 TEST(PrimalDualWarmStart, MultipliersCarryOverToOtherScales) {

@@ -46,7 +46,7 @@ std::vector<double> random_point(const HermiteSimpson& hs, std::mt19937_64& rng)
   for (double& v : z) v = U(rng);
   for (int k = 0; k <= hs.intervals(); ++k) {  // keep mass positive (scaled 1e2 kg)
     z[static_cast<std::size_t>(hs.ix(k) + 4)] = 2.5 + U(rng);
-    if (k < hs.intervals()) z[static_cast<std::size_t>(hs.im(k) + 4)] = 2.5 + U(rng);
+    if (k < hs.intervals() && hs.separated()) z[static_cast<std::size_t>(hs.im(k) + 4)] = 2.5 + U(rng);
   }
   const double tf = 2.0 + U(rng);
   z[static_cast<std::size_t>(hs.itf())] = tf;
@@ -116,9 +116,11 @@ INSTANTIATE_TEST_SUITE_P(BothFuelModels, ModelDerivatives,
 struct NlpCase {
   AttitudeFuel fuel;
   std::vector<double> breaks;  // phase breaks (free switch times)
+  HermiteSimpsonForm form;
 };
 void PrintTo(const NlpCase& c, std::ostream* os) {
-  *os << (c.fuel == AttitudeFuel::kSigned ? "signed" : "absolute") << " fuel, " << c.breaks.size() << " breaks";
+  *os << (c.fuel == AttitudeFuel::kSigned ? "signed" : "absolute") << " fuel, " << c.breaks.size() << " breaks, "
+      << (c.form == HermiteSimpsonForm::kSeparated ? "separated" : "compressed");
 }
 class NlpDerivatives : public ::testing::TestWithParam<NlpCase> {};
 
@@ -127,7 +129,7 @@ TEST_P(NlpDerivatives, JacobianAndHessianOfLagrangianMatchFiniteDifferences) {
   p.attitude_fuel = GetParam().fuel;
   const LanderModel m(p);
   const OcpSpec spec = lander_spec(m);
-  const HermiteSimpson hs(m, spec, {0.0, 0.1, 0.35, 0.4, 0.8, 1.0}, GetParam().breaks);  // non-uniform mesh
+  const HermiteSimpson hs(m, spec, {0.0, 0.1, 0.35, 0.4, 0.8, 1.0}, GetParam().breaks, GetParam().form);  // non-uniform mesh
   ASSERT_EQ(hs.phases(), static_cast<int>(GetParam().breaks.size()) + 1);
   const int n = hs.num_variables(), mc = hs.num_constraints();
   std::mt19937_64 rng(2);
@@ -182,27 +184,39 @@ TEST_P(NlpDerivatives, JacobianAndHessianOfLagrangianMatchFiniteDifferences) {
   }
 }
 INSTANTIATE_TEST_SUITE_P(FuelModelsAndPhases, NlpDerivatives,
-                         ::testing::Values(NlpCase{AttitudeFuel::kAbsolute, {}}, NlpCase{AttitudeFuel::kSigned, {}},
-                                           NlpCase{AttitudeFuel::kAbsolute, {0.35, 0.8}},
-                                           NlpCase{AttitudeFuel::kSigned, {0.1}}),
+                         ::testing::Values(NlpCase{AttitudeFuel::kAbsolute, {}, HermiteSimpsonForm::kSeparated},
+                                           NlpCase{AttitudeFuel::kSigned, {}, HermiteSimpsonForm::kSeparated},
+                                           NlpCase{AttitudeFuel::kAbsolute, {0.35, 0.8}, HermiteSimpsonForm::kSeparated},
+                                           NlpCase{AttitudeFuel::kSigned, {0.1}, HermiteSimpsonForm::kSeparated},
+                                           NlpCase{AttitudeFuel::kAbsolute, {}, HermiteSimpsonForm::kCompressed},
+                                           NlpCase{AttitudeFuel::kSigned, {}, HermiteSimpsonForm::kCompressed},
+                                           NlpCase{AttitudeFuel::kAbsolute, {0.35, 0.8}, HermiteSimpsonForm::kCompressed},
+                                           NlpCase{AttitudeFuel::kSigned, {0.1}, HermiteSimpsonForm::kCompressed}),
                          [](const ::testing::TestParamInfo<NlpCase>& i) {
                            return std::string(i.param.fuel == AttitudeFuel::kSigned ? "Signed" : "Absolute") +
-                                  std::to_string(i.param.breaks.size()) + "Breaks";
+                                  std::to_string(i.param.breaks.size()) + "Breaks" +
+                                  (i.param.form == HermiteSimpsonForm::kSeparated ? "Separated" : "Compressed");
                          });
 
 namespace {
 // Independent: the physical states, controls and time steps are read from z by hand from the
 // documented layout (not through HermiteSimpson::trajectory), then the defects are formed in
 // physical units and divided by the scales.
-void check_defects(const std::vector<double>& mesh, const std::vector<double>& breaks) {
+void check_defects(const std::vector<double>& mesh, const std::vector<double>& breaks, HermiteSimpsonForm form) {
   const LanderModel m(VehicleParams{});
   const OcpSpec spec = lander_spec(m);
-  const HermiteSimpson hs(m, spec, mesh, breaks);
+  const HermiteSimpson hs(m, spec, mesh, breaks, form);
+  const bool separated = form == HermiteSimpsonForm::kSeparated;
   std::mt19937_64 rng(5);
   const std::vector<double> z = random_point(hs, rng);
   std::vector<double> g(static_cast<std::size_t>(hs.num_constraints()));
   hs.constraints(z.data(), g.data());
-  const int N = static_cast<int>(mesh.size()) - 1, P = static_cast<int>(breaks.size()) + 1, B = 17, nu = 3;
+  // Layout: per node [X (7), U (3), Xm (7, separated form only)], then the final node's X and
+  // U, the break controls, the break times and tf. Rows: per interval Simpson (7), then Hermite
+  // (7, separated) or the midpoint's bounded states (compressed: h, m, theta, q), then the gap rows.
+  const std::vector<int> bounded{1, 4, 5, 6};
+  const int N = static_cast<int>(mesh.size()) - 1, P = static_cast<int>(breaks.size()) + 1, nu = 3;
+  const int B = separated ? 17 : 10, R = separated ? 14 : 7 + static_cast<int>(bounded.size());
   ASSERT_EQ(hs.num_variables(), N * B + 7 + nu + (P - 1) * nu + (P - 1) + 1);
   auto vec = [&](int at, int n, const Eigen::VectorXd& sc) {
     Eigen::VectorXd v(n);
@@ -216,30 +230,39 @@ void check_defects(const std::vector<double>& mesh, const std::vector<double>& b
         return z[static_cast<std::size_t>(N * B + 7 + nu + nb * nu + q)] * spec.t_scale;
     return mesh[static_cast<std::size_t>(k)] * z[static_cast<std::size_t>(itf)] * spec.t_scale;
   };
-  int p = 0, gap_row = 14 * N;
+  int p = 0, gap_row = R * N;
   double t = 0;
   for (int k = 0; k < N; ++k) {
     const double h = node_time(k + 1) - node_time(k);
     const bool from_break = p > 0 && mesh[static_cast<std::size_t>(k)] == breaks[static_cast<std::size_t>(p) - 1];
     const bool at_break = p < P - 1 && mesh[static_cast<std::size_t>(k) + 1] == breaks[static_cast<std::size_t>(p)];
     const Eigen::VectorXd xk = vec(k * B, 7, spec.x_scale), xk1 = vec((k + 1) * B, 7, spec.x_scale);
-    const Eigen::VectorXd xm = vec(k * B + 7 + nu, 7, spec.x_scale);
     const Eigen::VectorXd ua = vec(k * B + 7, nu, spec.u_scale);
     const Eigen::VectorXd ub = at_break ? vec(N * B + 7 + nu + p * nu, nu, spec.u_scale) : vec((k + 1) * B + 7, nu, spec.u_scale);
     const Eigen::VectorXd um = 0.5 * (ua + ub);
     Eigen::VectorXd fa(7), fb(7), fm(7);
     m.f(xk.data(), ua.data(), fa.data());
     m.f(xk1.data(), ub.data(), fb.data());
+    // Compressed: the midpoint the Hermite defect defines, in physical units.
+    const Eigen::VectorXd xm = separated ? vec(k * B + 7 + nu, 7, spec.x_scale)
+                                         : Eigen::VectorXd(0.5 * (xk + xk1) + h / 8 * (fa - fb));
     m.f(xm.data(), um.data(), fm.data());
     const Eigen::VectorXd S = xk1 - xk - h / 6 * (fa + 4 * fm + fb);
     const Eigen::VectorXd H = xm - 0.5 * (xk + xk1) - h / 8 * (fa - fb);
     for (int i = 0; i < 7; ++i) {
-      EXPECT_NEAR(g[static_cast<std::size_t>(14 * k + i)], S[i] / spec.x_scale[i], 1e-9);
-      EXPECT_NEAR(g[static_cast<std::size_t>(14 * k + 7 + i)], H[i] / spec.x_scale[i], 1e-9);
+      EXPECT_NEAR(g[static_cast<std::size_t>(R * k + i)], S[i] / spec.x_scale[i], 1e-9);
+      if (separated) {
+        EXPECT_NEAR(g[static_cast<std::size_t>(R * k + 7 + i)], H[i] / spec.x_scale[i], 1e-9);
+      }
     }
-    // The trajectory reports the same times and end controls.
+    for (std::size_t j = 0; j < bounded.size() && !separated; ++j) {
+      const int i = bounded[j];
+      EXPECT_NEAR(g[static_cast<std::size_t>(R * k + 7) + j], xm[i] / spec.x_scale[i], 1e-12);
+    }
+    // The trajectory reports the same times, end controls and midpoint.
     const CollocatedTrajectory tr = hs.trajectory(z);
     EXPECT_NEAR(tr.node_times()[static_cast<std::size_t>(k)], t, 1e-9);
+    EXPECT_LT(((tr.midpoint_states().col(k) - xm).array() / spec.x_scale.array()).abs().maxCoeff(), 1e-12);
     EXPECT_LT((tr.start_controls().col(k) - ua).norm() + (tr.end_controls().col(k) - ub).norm(), 1e-12);
     if (at_break || from_break) {  // the row keeping the interval open
       EXPECT_NEAR(g[static_cast<std::size_t>(gap_row)], h / spec.t_scale, 1e-12);
@@ -252,11 +275,16 @@ void check_defects(const std::vector<double>& mesh, const std::vector<double>& b
 }
 }  // namespace
 
-TEST(Defects, RecomputedIndependentlyFromThePhysicalTrajectory) { check_defects({0.0, 0.2, 0.5, 1.0}, {}); }
+TEST(Defects, RecomputedIndependentlyFromThePhysicalTrajectory) {
+  for (auto form : {HermiteSimpsonForm::kSeparated, HermiteSimpsonForm::kCompressed})
+    check_defects({0.0, 0.2, 0.5, 1.0}, {}, form);
+}
 
 TEST(Defects, RecomputedIndependentlyWithPhaseBreaks) {
-  check_defects({0.0, 0.2, 0.5, 0.6, 0.9, 1.0}, {0.2, 0.6});
-  check_defects({0.0, 0.25, 0.5, 0.75, 1.0}, {0.25, 0.5, 0.75});  // one interval per phase
+  for (auto form : {HermiteSimpsonForm::kSeparated, HermiteSimpsonForm::kCompressed}) {
+    check_defects({0.0, 0.2, 0.5, 0.6, 0.9, 1.0}, {0.2, 0.6}, form);
+    check_defects({0.0, 0.25, 0.5, 0.75, 1.0}, {0.25, 0.5, 0.75}, form);  // one interval per phase
+  }
 }
 
 TEST(Transcription, BreaksThatAreNotMeshPointsAreRefused) {

@@ -35,8 +35,8 @@ void OcpSpec::validate(const DynamicsModel& model) const {
 }
 
 HermiteSimpson::HermiteSimpson(const DynamicsModel& model, const OcpSpec& spec, std::vector<double> mesh,
-                               std::vector<double> breaks)
-    : model_(model), spec_(spec), mesh_(std::move(mesh)), breaks_(std::move(breaks)) {
+                               std::vector<double> breaks, HermiteSimpsonForm form)
+    : model_(model), spec_(spec), mesh_(std::move(mesh)), breaks_(std::move(breaks)), form_(form) {
   spec_.validate(model);
   if (mesh_.size() < 2 || mesh_.front() != 0.0 || mesh_.back() != 1.0)
     throw InvalidParameter("mesh", "must run from 0 to 1 with at least one interval");
@@ -45,7 +45,11 @@ HermiteSimpson::HermiteSimpson(const DynamicsModel& model, const OcpSpec& spec, 
   nx_ = model.nx(), nu_ = model.nu();
   N_ = static_cast<int>(mesh_.size()) - 1;
   const int nb = static_cast<int>(breaks_.size());
-  B_ = 2 * nx_ + nu_;
+  B_ = separated() ? 2 * nx_ + nu_ : nx_ + nu_;
+  if (!separated())
+    for (int i = 0; i < nx_; ++i)
+      if (std::isfinite(spec_.x_lo[i]) || std::isfinite(spec_.x_hi[i])) mid_bounded_.push_back(i);
+  R_ = separated() ? 2 * nx_ : nx_ + static_cast<int>(mid_bounded_.size());
   n_ = N_ * B_ + nx_ + nu_ + nb * nu_ + nb + 1;
 
   // Breaks must be mesh points; node k's time is s_k tf, or t_b at break b.
@@ -71,7 +75,7 @@ HermiteSimpson::HermiteSimpson(const DynamicsModel& model, const OcpSpec& spec, 
     if (ba >= 0) h.push_back({ibreak(ba), -1.0});
     if (ba >= 0 || bb >= 0) gap_rows_.push_back(k);
   }
-  m_ = 2 * nx_ * N_ + static_cast<int>(gap_rows_.size());
+  m_ = R_ * N_ + static_cast<int>(gap_rows_.size());
   obj_scale_ = std::abs(spec_.tf_weight) * spec_.t_scale;
   for (int i = 0; i < nx_; ++i) obj_scale_ = std::max(obj_scale_, std::abs(spec_.final_weight[i]) * spec_.x_scale[i]);
   if (obj_scale_ == 0) obj_scale_ = 1;
@@ -102,6 +106,7 @@ HermiteSimpson::HermiteSimpson(const DynamicsModel& model, const OcpSpec& spec, 
     for (int b = 0; b < nb; ++b)
       z0_[static_cast<std::size_t>(ibreak(b))] = breaks_[static_cast<std::size_t>(b)] * z0_[static_cast<std::size_t>(itf())];
   }
+  if (!separated()) build_local_patterns();
   build_patterns();
 }
 
@@ -115,10 +120,10 @@ bool HermiteSimpson::stages(std::vector<int>& var_stage, std::vector<int>& con_s
     // Each defect goes with the variable it defines through an identity, so that every leading
     // group of stages is a truncated problem of full row rank (docs/kkt-solver.md): the
     // Simpson defect defines X_{k+1} (stage k + 1), the Hermite defect Xm_k (stage k).
-    for (int i = 0; i < nx_; ++i) {
-      con_stage[static_cast<std::size_t>(2 * nx_ * k + i)] = k + 1;
-      con_stage[static_cast<std::size_t>(2 * nx_ * k + nx_ + i)] = k;
-    }
+    // Compressed form: the midpoint-bound rows go with the Simpson defect (their slacks keep
+    // every leading group of full row rank).
+    for (int r = 0; r < R_; ++r)
+      con_stage[static_cast<std::size_t>(row_simpson(k) + r)] = separated() && r >= nx_ ? k : k + 1;
   }
   for (int i = ix(N_); i < ix(N_) + nx_ + nu_; ++i) var_stage[static_cast<std::size_t>(i)] = N_;
   return true;
@@ -146,7 +151,7 @@ void HermiteSimpson::bounds(double* zl, double* zu, double* gl, double* gu) cons
       if (k == N_ && std::isfinite(spec_.xf[i])) lo = hi = spec_.xf[i];
       zl[ix(k) + i] = clampinf(lo / spec_.x_scale[i]);
       zu[ix(k) + i] = clampinf(hi / spec_.x_scale[i]);
-      if (k < N_) {
+      if (k < N_ && separated()) {
         zl[im(k) + i] = clampinf(spec_.x_lo[i] / spec_.x_scale[i]);
         zu[im(k) + i] = clampinf(spec_.x_hi[i] / spec_.x_scale[i]);
       }
@@ -161,8 +166,14 @@ void HermiteSimpson::bounds(double* zl, double* zu, double* gl, double* gu) cons
   }
   zl[itf()] = spec_.tf_lo / spec_.t_scale;
   zu[itf()] = spec_.tf_hi / spec_.t_scale;
-  for (int r = 0; r < 2 * nx_ * N_; ++r) gl[r] = gu[r] = 0.0;
-  for (int r = 2 * nx_ * N_; r < m_; ++r) gl[r] = spec_.break_gap, gu[r] = inf;
+  for (int r = 0; r < R_ * N_; ++r) gl[r] = gu[r] = 0.0;
+  for (int k = 0; k < N_ && !separated(); ++k)
+    for (std::size_t j = 0; j < mid_bounded_.size(); ++j) {
+      const int i = mid_bounded_[j], r = row_midpoint_bounds(k) + static_cast<int>(j);
+      gl[r] = clampinf(spec_.x_lo[i] / spec_.x_scale[i]);
+      gu[r] = clampinf(spec_.x_hi[i] / spec_.x_scale[i]);
+    }
+  for (int r = R_ * N_; r < m_; ++r) gl[r] = spec_.break_gap, gu[r] = inf;
 }
 
 void HermiteSimpson::initial_point(double* z) const { std::copy(z0_.begin(), z0_.end(), z); }

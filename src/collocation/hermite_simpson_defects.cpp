@@ -5,40 +5,19 @@
 #include <map>
 
 #include "lunarsite/collocation/hermite_simpson.hpp"
+#include "assembly_sinks.hpp"
 
 namespace lunarsite {
-namespace {
-// Sinks for the single assembly code path: the pattern pass records positions, the value
-// pass adds each contribution into its (deduplicated) slot.
-struct PatternSink {
-  std::vector<std::pair<int, int>> rc;
-  void add(int r, int c, double) { rc.emplace_back(r, c); }
-};
-struct ValueSink {
-  double* out;
-  const std::vector<int>* slot;
-  std::size_t cursor = 0;
-  void add(int, int, double v) { out[(*slot)[cursor++]] += v; }
-};
-void dedupe(const std::vector<std::pair<int, int>>& rc, std::vector<int>& rows, std::vector<int>& cols,
-            std::vector<int>& slot) {
-  std::map<std::pair<int, int>, int> index;
-  for (const auto& p : rc) index.emplace(p, 0);
-  rows.clear(), cols.clear();
-  int k = 0;
-  for (auto& [p, i] : index) i = k++, rows.push_back(p.first), cols.push_back(p.second);
-  slot.clear();
-  for (const auto& p : rc) slot.push_back(index[p]);
-}
-}  // namespace
 
 void HermiteSimpson::build_patterns() {
   PatternSink pj;
-  jacobian_impl(z0_.data(), pj);
+  if (separated()) jacobian_impl(z0_.data(), pj);
+  else compressed_jacobian(z0_.data(), pj);
   dedupe(pj.rc, jr_, jc_, jslot_);
   PatternSink ph;
   std::vector<double> lam(static_cast<std::size_t>(m_), 1.0);
-  hessian_impl(z0_.data(), lam.data(), ph);
+  if (separated()) hessian_impl(z0_.data(), lam.data(), ph);
+  else compressed_hessian(z0_.data(), lam.data(), ph);
   dedupe(ph.rc, hr_, hc_, hslot_);
 }
 
@@ -75,6 +54,27 @@ void HermiteSimpson::hess_point(const double* xs, const double* us, const double
 }
 
 void HermiteSimpson::constraints(const double* z, double* g) const {
+  if (!separated()) {
+    std::vector<double> Fa(static_cast<std::size_t>(nx_)), Fb(Fa), Fm(Fa), um(static_cast<std::size_t>(nu_));
+    for (int k = 0; k < N_; ++k) {
+      const double h = interval_length(z, k) / spec_.t_scale;
+      eval_point(z + ix(k), z + ia(k), Fa.data(), nullptr);
+      eval_point(z + ix(k + 1), z + ib(k), Fb.data(), nullptr);
+      const Eigen::VectorXd xm = compressed_midpoint(z, k);
+      for (int j = 0; j < nu_; ++j) um[static_cast<std::size_t>(j)] = 0.5 * (z[ia(k) + j] + z[ib(k) + j]);
+      eval_point(xm.data(), um.data(), Fm.data(), nullptr);
+      double* S = g + row_simpson(k);
+      for (int i = 0; i < nx_; ++i) {
+        const auto ii = static_cast<std::size_t>(i);
+        S[i] = z[ix(k + 1) + i] - z[ix(k) + i] - h / 6.0 * (Fa[ii] + 4 * Fm[ii] + Fb[ii]);
+      }
+      double* P = g + row_midpoint_bounds(k);
+      for (std::size_t j = 0; j < mid_bounded_.size(); ++j) P[j] = xm[mid_bounded_[j]];
+    }
+    int r = R_ * N_;
+    for (int k : gap_rows_) g[r++] = interval_length(z, k) / spec_.t_scale;
+    return;
+  }
   const auto nxs = static_cast<std::size_t>(nx_);
   std::vector<double> Fa(nxs), Fb(nxs), Fm(nxs), um(static_cast<std::size_t>(nu_));
   for (int k = 0; k < N_; ++k) {
@@ -91,7 +91,7 @@ void HermiteSimpson::constraints(const double* z, double* g) const {
       H[i] = z[im(k) + i] - 0.5 * (z[ix(k) + i] + z[ix(k + 1) + i]) - h / 8.0 * (Fa[ii] - Fb[ii]);
     }
   }
-  int r = 2 * nx_ * N_;
+  int r = R_ * N_;
   for (int k : gap_rows_) g[r++] = interval_length(z, k) / spec_.t_scale;
 }
 
@@ -133,7 +133,7 @@ void HermiteSimpson::jacobian_impl(const double* z, Sink& sink) const {
         sink.add(rH + i, t.var, -cH * t.coef * (Fa[ii] - Fb[ii]));
       }
   }
-  int r = 2 * nx_ * N_;
+  int r = R_ * N_;
   for (int k : gap_rows_) {
     for (const Term& t : hlin_[static_cast<std::size_t>(k)]) sink.add(r, t.var, t.coef);
     ++r;
@@ -143,7 +143,8 @@ void HermiteSimpson::jacobian_impl(const double* z, Sink& sink) const {
 void HermiteSimpson::jacobian_values(const double* z, double* values) const {
   std::fill(values, values + jr_.size(), 0.0);
   ValueSink s{values, &jslot_};
-  jacobian_impl(z, s);
+  if (separated()) jacobian_impl(z, s);
+  else compressed_jacobian(z, s);
 }
 
 // Per interval k, with multipliers lS (Simpson) and lH (Hermite) and the scaled length
@@ -219,7 +220,8 @@ void HermiteSimpson::hessian_values(const double* z, double sigma, const double*
   (void)sigma;  // the objective is linear
   std::fill(values, values + hr_.size(), 0.0);
   ValueSink s{values, &hslot_};
-  hessian_impl(z, lambda, s);
+  if (separated()) hessian_impl(z, lambda, s);
+  else compressed_hessian(z, lambda, s);
 }
 
 }  // namespace lunarsite

@@ -42,11 +42,34 @@ CollocationDuals HermiteSimpson::duals(const NlpSolution& sol) const {
     const auto kk = static_cast<std::size_t>(k);
     for (int i = 0; i < nx_; ++i) {
       const double c = obj_scale_ / spec_.x_scale[i];
-      d.simpson(i, k) = c * sol.lambda[static_cast<std::size_t>(2 * nx_ * k + i)];
-      d.hermite(i, k) = c * sol.lambda[static_cast<std::size_t>(2 * nx_ * k + nx_ + i)] / h[kk];
+      d.simpson(i, k) = c * sol.lambda[static_cast<std::size_t>(row_simpson(k) + i)];
       d.x_start(i, k) = c * net(ix(k) + i) / wn[kk];
-      d.x_mid(i, k) = c * net(im(k) + i) / (4 * h[kk] / 6);
       d.x_end(i, k) = c * net(ix(k + 1) + i) / wn[kk + 1];
+      if (separated()) {
+        d.hermite(i, k) = c * sol.lambda[static_cast<std::size_t>(row_hermite(k) + i)] / h[kk];
+        d.x_mid(i, k) = c * net(im(k) + i) / (4 * h[kk] / 6);
+      }
+    }
+    if (!separated()) {
+      // No Hermite rows: their multipliers follow from stationarity in the eliminated midpoint
+      // state of the separated form, lH = (4 h/6) Jm_x^T lS - w (scaled), w the multipliers of
+      // the midpoint-bound rows (the separated form's midpoint bound multipliers), so that these
+      // duals warm-start either form.
+      Eigen::MatrixXd Jm;
+      std::vector<double> Fm(static_cast<std::size_t>(nx_)), um(static_cast<std::size_t>(nu_));
+      const Eigen::VectorXd xm = compressed_midpoint(z, k);
+      for (int j = 0; j < nu_; ++j) um[static_cast<std::size_t>(j)] = 0.5 * (z[ia(k) + j] + z[ib(k) + j]);
+      eval_point(xm.data(), um.data(), Fm.data(), &Jm);
+      const Eigen::Map<const Eigen::VectorXd> lS(sol.lambda.data() + row_simpson(k), nx_);
+      Eigen::VectorXd w = Eigen::VectorXd::Zero(nx_);
+      for (std::size_t j = 0; j < mid_bounded_.size(); ++j)
+        w[mid_bounded_[j]] = sol.lambda[static_cast<std::size_t>(row_midpoint_bounds(k)) + j];
+      const Eigen::VectorXd lH = (4 * h[kk] / spec_.t_scale / 6) * (Jm.leftCols(nx_).transpose() * lS) - w;
+      for (int i = 0; i < nx_; ++i) {
+        const double c = obj_scale_ / spec_.x_scale[i];
+        d.hermite(i, k) = c * lH[i] / h[kk];
+        d.x_mid(i, k) = c * w[i] / (4 * h[kk] / 6);
+      }
     }
     for (int j = 0; j < nu_; ++j) {
       const double c = obj_scale_ / spec_.u_scale[j];
@@ -71,7 +94,12 @@ CollocatedTrajectory HermiteSimpson::trajectory(const std::vector<double>& z) co
       Ua(j, k) = z[static_cast<std::size_t>(ia(k) + j)] * spec_.u_scale[j];
       Ub(j, k) = z[static_cast<std::size_t>(ib(k) + j)] * spec_.u_scale[j];
     }
-    for (int i = 0; i < nx_; ++i) Xm(i, k) = z[static_cast<std::size_t>(im(k) + i)] * spec_.x_scale[i];
+    if (separated()) {
+      for (int i = 0; i < nx_; ++i) Xm(i, k) = z[static_cast<std::size_t>(im(k) + i)] * spec_.x_scale[i];
+    } else {
+      const Eigen::VectorXd xm = compressed_midpoint(z.data(), k);
+      for (int i = 0; i < nx_; ++i) Xm(i, k) = xm[i] * spec_.x_scale[i];
+    }
   }
   return CollocatedTrajectory(model_, std::move(t), std::move(X), std::move(Ua), std::move(Ub), std::move(Xm));
 }
@@ -97,7 +125,7 @@ void HermiteSimpson::set_initial_guess(const CollocatedTrajectory& g, const Coll
     const double ta = mesh_[kk] * tf, tb = mesh_[kk + 1] * tf, tm = 0.5 * (ta + tb);
     put_u(ia(k), g.control_within(ta, tm));
     put_u(ib(k), g.control_within(tb, tm));
-    put_x(im(k), g.state(tm));
+    if (separated()) put_x(im(k), g.state(tm));
   }
   z0_[static_cast<std::size_t>(itf())] = tf / spec_.t_scale;
   for (std::size_t b = 0; b < breaks_.size(); ++b)
@@ -151,11 +179,18 @@ void HermiteSimpson::map_duals(const CollocationDuals& d) {
     const double tb = ta + h * stretch, tm = 0.5 * (ta + tb);
     for (int i = 0; i < nx_; ++i) {
       const double c = spec_.x_scale[i] / obj_scale_;  // back to this NLP's scaling
-      lambda0_[static_cast<std::size_t>(2 * nx_ * k + i)] = c * at_midpoints(t, d.simpson, i, tm);
-      lambda0_[static_cast<std::size_t>(2 * nx_ * k + nx_ + i)] = c * at_midpoints(t, d.hermite, i, tm) * h;
+      lambda0_[static_cast<std::size_t>(row_simpson(k) + i)] = c * at_midpoints(t, d.simpson, i, tm);
       net[static_cast<std::size_t>(ix(k) + i)] += c * state_density(i, ta, tm) * h / 6;
       net[static_cast<std::size_t>(ix(k + 1) + i)] += c * state_density(i, tb, tm) * h / 6;
-      net[static_cast<std::size_t>(im(k) + i)] = c * state_density(i, tm, tm) * 4 * h / 6;
+      if (separated()) {
+        lambda0_[static_cast<std::size_t>(row_hermite(k) + i)] = c * at_midpoints(t, d.hermite, i, tm) * h;
+        net[static_cast<std::size_t>(im(k) + i)] = c * state_density(i, tm, tm) * 4 * h / 6;
+      }
+    }
+    for (std::size_t j = 0; j < mid_bounded_.size(); ++j) {  // compressed: the midpoint-bound rows
+      const int i = mid_bounded_[j];
+      lambda0_[static_cast<std::size_t>(row_midpoint_bounds(k)) + j] =
+          spec_.x_scale[i] / obj_scale_ * state_density(i, tm, tm) * 4 * h / 6;
     }
     for (int j = 0; j < nu_; ++j) {
       const double c = spec_.u_scale[j] / obj_scale_;

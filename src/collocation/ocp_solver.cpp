@@ -44,7 +44,7 @@ OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std:
       r.solver_message = "User_Requested_Stop";
       return r;
     }
-    HermiteSimpson hs(model, spec, mesh);
+    HermiteSimpson hs(model, spec, mesh, {}, o.form);
     IpoptOptions io = o.ipopt;
     io.max_cpu_time = std::max(1e-3, std::min(io.max_cpu_time, o.time_limit - elapsed()));
     if (round == 0) {

@@ -25,7 +25,18 @@
 /// hold at nodes and midpoints, control bounds at interval ends (and so at midpoints).
 /// Everything is scaled: x/x_scale, u/u_scale, times/t_scale; the defects are divided by
 /// x_scale. Jacobian and Hessian of the Lagrangian are exact and sparse.
+///
+/// Two forms (Betts, Sec. 4.6.5). Separated: the midpoint states Xm_k are variables and the
+/// Hermite defect is a constraint row, as above. Compressed (the default): the Hermite defect
+/// is solved for the midpoint, Xm_k = (X_k + X_{k+1})/2 + h_k/8 (Fa_k - Fb_k), and substituted
+/// into the Simpson defect. The state bounds at the midpoint become rows
+/// x_lo_i <= Xm_k,i <= x_hi_i, one per state with a finite bound, after the Simpson defect of
+/// their interval. The two forms have the same solutions. The compressed one removes 2 nx
+/// variables and nx rows per interval and adds a row and its slack per bounded state. Its
+/// derivatives go through the chain rule of Xm_k (docs/transcription.md).
 #include <Eigen/Dense>
+#include <map>
+#include <random>
 #include <vector>
 
 #include "lunarsite/collocation/ocp.hpp"
@@ -54,12 +65,18 @@ struct CollocationDuals {
   bool empty() const { return t.empty(); }
 };
 
+/// Which Hermite-Simpson form the NLP uses (see above).
+enum class HermiteSimpsonForm { kCompressed, kSeparated };
+
 class HermiteSimpson final : public NlpProblem {
  public:
   /// `mesh`: strictly increasing normalised times from 0 to 1 (at least one interval).
   /// `breaks`: phase breaks, each a point of `mesh` strictly inside (0, 1), increasing.
   HermiteSimpson(const DynamicsModel& model, const OcpSpec& spec, std::vector<double> mesh,
-                 std::vector<double> breaks = {});
+                 std::vector<double> breaks = {}, HermiteSimpsonForm form = HermiteSimpsonForm::kSeparated);
+
+  HermiteSimpsonForm form() const { return form_; }
+  bool separated() const { return form_ == HermiteSimpsonForm::kSeparated; }
 
   int intervals() const { return N_; }
   int phases() const { return static_cast<int>(breaks_.size()) + 1; }
@@ -68,7 +85,15 @@ class HermiteSimpson final : public NlpProblem {
   // Variable layout (indices into the scaled vector z).
   int ix(int k) const { return k * B_; }
   int iu(int k) const { return k * B_ + nx_; }
-  int im(int k) const { return k * B_ + nx_ + nu_; }
+  /// Midpoint state of interval k; -1 in the compressed form, which has none.
+  int im(int k) const { return separated() ? k * B_ + nx_ + nu_ : -1; }
+  /// First constraint row of interval k's Simpson defect (nx rows), of its Hermite defect
+  /// (separated form, nx rows) and of its midpoint-bound rows (compressed form, one per
+  /// entry of midpoint_bounded_states()).
+  int row_simpson(int k) const { return k * R_; }
+  int row_hermite(int k) const { return k * R_ + nx_; }
+  int row_midpoint_bounds(int k) const { return k * R_ + nx_; }
+  const std::vector<int>& midpoint_bounded_states() const { return mid_bounded_; }
   /// Start / end control of interval k.
   int ia(int k) const { return iu(k); }
   int ib(int k) const { return ib_[static_cast<std::size_t>(k)]; }
@@ -115,10 +140,11 @@ class HermiteSimpson final : public NlpProblem {
   void hessian_values(const double* z, double sigma, const double* lambda, double* values) const override;
   bool has_initial_multipliers() const override { return !lambda0_.empty(); }
   void initial_multipliers(double* z_l, double* z_u, double* lambda) const override;
-  /// Stage k: node k's state and start control, midpoint k's state, the end control V_b of an
-  /// interval k that ends at a break, interval k's Hermite defect and interval k-1's Simpson
-  /// defect (each defect with the state it defines); stage N: the final node and the last
-  /// Simpson defect. Border: the break times, tf and the rows h_k >= break_gap.
+  /// Stage k: node k's state and start control, midpoint k's state (separated form), the end
+  /// control V_b of an interval k that ends at a break, interval k's Hermite defect (separated
+  /// form) and interval k-1's Simpson defect (each defect with the state it defines); stage N:
+  /// the final node and the last Simpson defect. Border: the break times, tf and the rows
+  /// h_k >= break_gap.
   bool stages(std::vector<int>& var_stage, std::vector<int>& con_stage) const override;
 
  private:
@@ -130,6 +156,25 @@ class HermiteSimpson final : public NlpProblem {
   void jacobian_impl(const double* z, Sink& sink) const;
   template <class Sink>
   void hessian_impl(const double* z, const double* lambda, Sink& sink) const;
+  // Compressed form (hermite_simpson_compressed.cpp). Interval k's local variables, in order:
+  // X_k, Ua_k, X_{k+1}, Ub_k, then the variables of h_k (hlin_[k]).
+  struct Local;
+  struct LocalPattern {
+    std::vector<std::pair<int, int>> jac;   // (defect row, local variable)
+    std::vector<std::pair<int, int>> hess;  // (p, q), local p >= q
+  };
+  std::vector<int> local_variables(int k) const;
+  // Interval k's rows (Simpson defect, midpoint bounds), their Jacobian (R_ x nL) and, with
+  // `lambda` (R_), the Hessian of lambda . rows (nL x nL) over the interval's local variables. With `random`, the model's values and
+  // derivatives are replaced by draws from it (nonzero on the model's patterns): the result's
+  // nonzeros are then the structural ones.
+  void compressed_local(const double* z, int k, const double* lambda, Local& out, std::mt19937_64* random) const;
+  Eigen::VectorXd compressed_midpoint(const double* z, int k) const;  // scaled Xm_k
+  void build_local_patterns();
+  template <class Sink>
+  void compressed_jacobian(const double* z, Sink& sink) const;
+  template <class Sink>
+  void compressed_hessian(const double* z, const double* lambda, Sink& sink) const;
 
   const DynamicsModel& model_;
   OcpSpec spec_;
@@ -139,7 +184,10 @@ class HermiteSimpson final : public NlpProblem {
     double coef;
   };
   std::vector<double> breaks_;
-  int nx_, nu_, N_, B_, n_, m_;
+  HermiteSimpsonForm form_;
+  int nx_, nu_, N_, B_, R_, n_, m_;  // B_: variables per node block, R_: defect rows per interval
+  std::map<int, LocalPattern> local_patterns_;
+  std::vector<int> mid_bounded_;  // compressed form: states with a finite bound  // compressed form: by the number of h_k's variables
   std::vector<int> ib_;                  // per interval: index of its end control
   std::vector<std::vector<Term>> hlin_;  // per interval: h_k / t_scale = sum coef * z[var]
   std::vector<int> gap_rows_;            // intervals with a row h_k >= break_gap t_scale

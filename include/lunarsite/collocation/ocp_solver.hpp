@@ -50,6 +50,8 @@ struct MeshIteration {
 struct OcpSolveOptions {
   IpoptOptions ipopt;
   MeshOptions mesh;
+  /// Transcription form of every solve (collocation/hermite_simpson.hpp).
+  HermiteSimpsonForm form = HermiteSimpsonForm::kSeparated;
   double time_limit = 300.0;  ///< wall-clock budget for all solves, s
   /// Called after every mesh iteration (progress reporting); may be empty.
   std::function<void(const MeshIteration&)> on_iteration;

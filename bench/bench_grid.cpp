@@ -4,7 +4,7 @@
 // One JSON line per vehicle, then a summary: how many converged with the forward-simulation
 // check passed, how many cannot land (by the delta-v bound), the median and the worst time as
 // ratios of the nominal vehicle's time in the same run.
-// usage: bench_grid [--time-limit S] [--kkt auto|structured|mumps]
+// usage: bench_grid [--time-limit S] [--kkt auto|structured|mumps] [--form separated|compressed]
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -77,6 +77,8 @@ int main(int argc, char** argv) {
     else if (a == "--kkt" && i + 1 < argc) {
       const std::string k = argv[++i];
       o.solve.ipopt.kkt_solver = k == "mumps" ? KktSolver::kMumps : k == "structured" ? KktSolver::kStructured : KktSolver::kAuto;
+    } else if (a == "--form" && i + 1 < argc) {
+      o.solve.form = std::string(argv[++i]) == "compressed" ? HermiteSimpsonForm::kCompressed : HermiteSimpsonForm::kSeparated;
     }
   }
   std::vector<double> times;

@@ -29,13 +29,18 @@ std::vector<int> HermiteSimpson::local_variables(int k) const {
   return v;
 }
 
+Eigen::VectorXd HermiteSimpson::compressed_midpoint(const double* xa, const double* xb, double h, const double* Fa,
+                                                    const double* Fb) const {
+  Eigen::VectorXd xm(nx_);
+  for (int i = 0; i < nx_; ++i) xm[i] = 0.5 * (xa[i] + xb[i]) + h / 8.0 * (Fa[i] - Fb[i]);
+  return xm;
+}
+
 Eigen::VectorXd HermiteSimpson::compressed_midpoint(const double* z, int k) const {
-  const double h = interval_length(z, k) / spec_.t_scale;
-  Eigen::VectorXd Fa(nx_), Fb(nx_), xm(nx_);
+  Eigen::VectorXd Fa(nx_), Fb(nx_);
   eval_point(z + ix(k), z + ia(k), Fa.data(), nullptr);
   eval_point(z + ix(k + 1), z + ib(k), Fb.data(), nullptr);
-  for (int i = 0; i < nx_; ++i) xm[i] = 0.5 * (z[ix(k) + i] + z[ix(k + 1) + i]) + h / 8.0 * (Fa[i] - Fb[i]);
-  return xm;
+  return compressed_midpoint(z + ix(k), z + ix(k + 1), interval_length(z, k) / spec_.t_scale, Fa.data(), Fb.data());
 }
 
 // With w = (Xa, Ua, Xb, Ub, v) the local variables (scaled), h = sum_j c_j v_j, and
@@ -94,8 +99,8 @@ void HermiteSimpson::compressed_local(const double* z, int k, const double* lamb
   Eigen::MatrixXd Ja, Jb, Jm;
   point(xa, ua, Fa, Ja);
   point(xb, ub, Fb, Jb);
-  Eigen::VectorXd xm(nx_), um(nu_);
-  for (int i = 0; i < nx_; ++i) xm[i] = 0.5 * (xa[i] + xb[i]) + h / 8.0 * (Fa[i] - Fb[i]);
+  const Eigen::VectorXd xm = compressed_midpoint(xa, xb, h, Fa.data(), Fb.data());
+  Eigen::VectorXd um(nu_);
   for (int j = 0; j < nu_; ++j) um[j] = 0.5 * (ua[j] + ub[j]);
   point(xm.data(), um.data(), Fm, Jm);
 

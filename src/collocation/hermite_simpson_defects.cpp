@@ -54,41 +54,31 @@ void HermiteSimpson::hess_point(const double* xs, const double* us, const double
 }
 
 void HermiteSimpson::constraints(const double* z, double* g) const {
-  if (!separated()) {
-    std::vector<double> Fa(static_cast<std::size_t>(nx_)), Fb(Fa), Fm(Fa), um(static_cast<std::size_t>(nu_));
-    for (int k = 0; k < N_; ++k) {
-      const double h = interval_length(z, k) / spec_.t_scale;
-      eval_point(z + ix(k), z + ia(k), Fa.data(), nullptr);
-      eval_point(z + ix(k + 1), z + ib(k), Fb.data(), nullptr);
-      const Eigen::VectorXd xm = compressed_midpoint(z, k);
-      for (int j = 0; j < nu_; ++j) um[static_cast<std::size_t>(j)] = 0.5 * (z[ia(k) + j] + z[ib(k) + j]);
-      eval_point(xm.data(), um.data(), Fm.data(), nullptr);
-      double* S = g + row_simpson(k);
-      for (int i = 0; i < nx_; ++i) {
-        const auto ii = static_cast<std::size_t>(i);
-        S[i] = z[ix(k + 1) + i] - z[ix(k) + i] - h / 6.0 * (Fa[ii] + 4 * Fm[ii] + Fb[ii]);
-      }
-      double* P = g + row_midpoint_bounds(k);
-      for (std::size_t j = 0; j < mid_bounded_.size(); ++j) P[j] = xm[mid_bounded_[j]];
-    }
-    int r = R_ * N_;
-    for (int k : gap_rows_) g[r++] = interval_length(z, k) / spec_.t_scale;
-    return;
-  }
   const auto nxs = static_cast<std::size_t>(nx_);
   std::vector<double> Fa(nxs), Fb(nxs), Fm(nxs), um(static_cast<std::size_t>(nu_));
+  Eigen::VectorXd xm(nx_);
   for (int k = 0; k < N_; ++k) {
     const double h = interval_length(z, k) / spec_.t_scale;
     eval_point(z + ix(k), z + ia(k), Fa.data(), nullptr);
     eval_point(z + ix(k + 1), z + ib(k), Fb.data(), nullptr);
+    if (separated()) xm = Eigen::Map<const Eigen::VectorXd>(z + im(k), nx_);
+    else xm = compressed_midpoint(z + ix(k), z + ix(k + 1), h, Fa.data(), Fb.data());
     for (int j = 0; j < nu_; ++j) um[static_cast<std::size_t>(j)] = 0.5 * (z[ia(k) + j] + z[ib(k) + j]);
-    eval_point(z + im(k), um.data(), Fm.data(), nullptr);
-    double* S = g + 2 * nx_ * k;
-    double* H = S + nx_;
+    eval_point(xm.data(), um.data(), Fm.data(), nullptr);
+    double* S = g + row_simpson(k);
     for (int i = 0; i < nx_; ++i) {
       const auto ii = static_cast<std::size_t>(i);
       S[i] = z[ix(k + 1) + i] - z[ix(k) + i] - h / 6.0 * (Fa[ii] + 4 * Fm[ii] + Fb[ii]);
-      H[i] = z[im(k) + i] - 0.5 * (z[ix(k) + i] + z[ix(k + 1) + i]) - h / 8.0 * (Fa[ii] - Fb[ii]);
+    }
+    if (separated()) {
+      double* H = g + row_hermite(k);
+      for (int i = 0; i < nx_; ++i) {
+        const auto ii = static_cast<std::size_t>(i);
+        H[i] = xm[i] - 0.5 * (z[ix(k) + i] + z[ix(k + 1) + i]) - h / 8.0 * (Fa[ii] - Fb[ii]);
+      }
+    } else {
+      double* P = g + row_midpoint_bounds(k);
+      for (std::size_t j = 0; j < mid_bounded_.size(); ++j) P[j] = xm[mid_bounded_[j]];
     }
   }
   int r = R_ * N_;

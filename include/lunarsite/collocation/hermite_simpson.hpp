@@ -26,8 +26,8 @@
 /// Everything is scaled: x/x_scale, u/u_scale, times/t_scale; the defects are divided by
 /// x_scale. Jacobian and Hessian of the Lagrangian are exact and sparse.
 ///
-/// Two forms (Betts, Sec. 4.6.5). Separated: the midpoint states Xm_k are variables and the
-/// Hermite defect is a constraint row, as above. Compressed (the default): the Hermite defect
+/// Two forms (Betts, Sec. 4.6). Separated: the midpoint states Xm_k are variables and the
+/// Hermite defect is a constraint row, as above. Compressed: the Hermite defect
 /// is solved for the midpoint, Xm_k = (X_k + X_{k+1})/2 + h_k/8 (Fa_k - Fb_k), and substituted
 /// into the Simpson defect. The state bounds at the midpoint become rows
 /// x_lo_i <= Xm_k,i <= x_hi_i, one per state with a finite bound, after the Simpson defect of
@@ -65,7 +65,8 @@ struct CollocationDuals {
   bool empty() const { return t.empty(); }
 };
 
-/// Which Hermite-Simpson form the NLP uses (see above).
+/// Which Hermite-Simpson form the NLP uses (see above). Separated is the default: with the
+/// structured KKT solver it is as fast or faster (docs/reach-performance.md).
 enum class HermiteSimpsonForm { kCompressed, kSeparated };
 
 class HermiteSimpson final : public NlpProblem {
@@ -142,9 +143,9 @@ class HermiteSimpson final : public NlpProblem {
   void initial_multipliers(double* z_l, double* z_u, double* lambda) const override;
   /// Stage k: node k's state and start control, midpoint k's state (separated form), the end
   /// control V_b of an interval k that ends at a break, interval k's Hermite defect (separated
-  /// form) and interval k-1's Simpson defect (each defect with the state it defines); stage N:
-  /// the final node and the last Simpson defect. Border: the break times, tf and the rows
-  /// h_k >= break_gap.
+  /// form) and interval k-1's Simpson defect (each defect with the state it defines) and, in the
+  /// compressed form, its midpoint-bound rows; stage N: the final node and the last interval's
+  /// rows. Border: the break times, tf and the rows h_k >= break_gap.
   bool stages(std::vector<int>& var_stage, std::vector<int>& con_stage) const override;
 
  private:
@@ -169,7 +170,10 @@ class HermiteSimpson final : public NlpProblem {
   // derivatives are replaced by draws from it (nonzero on the model's patterns): the result's
   // nonzeros are then the structural ones.
   void compressed_local(const double* z, int k, const double* lambda, Local& out, std::mt19937_64* random) const;
-  Eigen::VectorXd compressed_midpoint(const double* z, int k) const;  // scaled Xm_k
+  // Scaled Xm_k from its interval's end states, scaled length and scaled end derivatives; or at z.
+  Eigen::VectorXd compressed_midpoint(const double* xa, const double* xb, double h, const double* Fa,
+                                      const double* Fb) const;
+  Eigen::VectorXd compressed_midpoint(const double* z, int k) const;
   void build_local_patterns();
   template <class Sink>
   void compressed_jacobian(const double* z, Sink& sink) const;

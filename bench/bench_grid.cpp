@@ -5,6 +5,7 @@
 // check passed, how many cannot land (by the delta-v bound), the median and the worst time as
 // ratios of the nominal vehicle's time in the same run.
 // usage: bench_grid [--time-limit S] [--kkt auto|structured|mumps] [--form separated|compressed]
+//                   [--switch-settle F] [--only NAME] [--verbose]   (one vehicle; each mesh round on stderr)
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -71,9 +72,17 @@ VehicleParams vehicle(const Point& p) {
 
 int main(int argc, char** argv) {
   ReachOptions o;
+  std::string only;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--time-limit" && i + 1 < argc) o.solve.time_limit = o.solve.ipopt.max_cpu_time = std::atof(argv[++i]);
+    if (a == "--only" && i + 1 < argc) only = argv[++i];
+    else if (a == "--switch-settle" && i + 1 < argc) o.solve.mesh.switch_settle = std::atof(argv[++i]);
+    else if (a == "--verbose")
+      o.solve.on_iteration = [](const MeshIteration& it) {
+        std::fprintf(stderr, "  %4d intervals: %4d iterations %.3f s, objective %.6f, estimate %.2e\n", it.intervals,
+                     it.iterations, it.seconds, it.objective, it.max_error);
+      };
+    else if (a == "--time-limit" && i + 1 < argc) o.solve.time_limit = o.solve.ipopt.max_cpu_time = std::atof(argv[++i]);
     else if (a == "--kkt" && i + 1 < argc) {
       const std::string k = argv[++i];
       o.solve.ipopt.kkt_solver = k == "mumps" ? KktSolver::kMumps : k == "structured" ? KktSolver::kStructured : KktSolver::kAuto;
@@ -85,6 +94,7 @@ int main(int argc, char** argv) {
   double nominal = 0;
   int converged = 0, cannot_land = 0, failed = 0;
   for (const Point& p : kGrid) {
+    if (!only.empty() && only != p.name) continue;
     const VehicleParams v = vehicle(p);
     const auto t0 = std::chrono::steady_clock::now();
     const ReachResult r = solve_reach(v, o);
@@ -102,6 +112,7 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
   }
   std::sort(times.begin(), times.end());
+  if (!only.empty()) return failed == 0 ? 0 : 1;  // no nominal to compare with
   const double median = times.empty() ? 0 : times[times.size() / 2], worst = times.empty() ? 0 : times.back();
   std::printf("{\"summary\":true,\"vehicles\":%zu,\"converged\":%d,\"cannot_land\":%d,\"not_converged\":%d,"
               "\"nominal_s\":%.3f,\"median_ratio\":%.2f,\"worst_ratio\":%.2f}\n",

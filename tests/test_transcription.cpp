@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <map>
+#include <memory>
 #include <ostream>
 #include <random>
 
@@ -113,10 +114,113 @@ TEST_P(ModelDerivatives, JacobianAndHessianMatchFiniteDifferences) {
 INSTANTIATE_TEST_SUITE_P(BothFuelModels, ModelDerivatives,
                          ::testing::Values(AttitudeFuel::kAbsolute, AttitudeFuel::kSigned));
 
+// The 3-D lander (docs/lander-3d.md): exact first and second derivatives against central
+// differences, on the patterns it declares, for both fuel models; and its reduction to the
+// planar model when beta = 0 and there is no cross-track motion.
+TEST_P(ModelDerivatives, Lander3dJacobianAndHessianMatchFiniteDifferences) {
+  VehicleParams p;
+  p.attitude_fuel = GetParam();
+  const Lander3dModel m(p);
+  const int nx = m.nx(), nu = m.nu(), nz = nx + nu;
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> U(-1, 1);
+  for (int rep = 0; rep < 20; ++rep) {
+    Eigen::VectorXd z(nz);
+    z << 1e3 * U(rng), 1e3 * U(rng), 1e4 * (1 + U(rng)), 50 * U(rng), 20 * U(rng), 50 * U(rng), 250 + 100 * U(rng),
+        0.4 * U(rng), 0.4 * U(rng), 0.1 * U(rng), 0.1 * U(rng), 500 + 400 * U(rng),
+        Eigen::VectorXd::NullaryExpr(nu - 1, [&] { return 25 + 20 * U(rng); });
+    Eigen::MatrixXd J(nx, nz), H(nz, nz);
+    m.jacobian(z.data(), z.data() + nx, J);
+    Eigen::VectorXd w(nx);
+    for (int i = 0; i < nx; ++i) w[i] = U(rng);
+    m.hessian(z.data(), z.data() + nx, w.data(), H);
+    std::map<std::pair<int, int>, bool> jp, hp;
+    for (auto e : m.jacobian_pattern()) jp[e] = true;
+    for (auto e : m.hessian_pattern()) hp[e] = true, hp[{e.second, e.first}] = true;
+    for (int j = 0; j < nz; ++j) {
+      const double h = 1e-6 * std::max(1.0, std::abs(z[j]));
+      Eigen::VectorXd zp = z, zm = z;
+      zp[j] += h, zm[j] -= h;
+      Eigen::VectorXd fp(nx), fm(nx);
+      m.f(zp.data(), zp.data() + nx, fp.data());
+      m.f(zm.data(), zm.data() + nx, fm.data());
+      const Eigen::VectorXd fd = (fp - fm) / (2 * h);
+      Eigen::MatrixXd Jp(nx, nz), Jm(nx, nz);
+      m.jacobian(zp.data(), zp.data() + nx, Jp);
+      m.jacobian(zm.data(), zm.data() + nx, Jm);
+      const Eigen::VectorXd hd = ((Jp - Jm).transpose() * w) / (2 * h);
+      for (int i = 0; i < nx; ++i) {
+        EXPECT_NEAR(J(i, j), fd[i], 1e-6 * std::abs(fd[i]) + 1e-11) << "J(" << i << "," << j << ")";
+        if (!jp.count({i, j})) {
+          EXPECT_EQ(J(i, j), 0.0) << "outside pattern";
+        }
+      }
+      for (int i = 0; i < nz; ++i) {
+        EXPECT_NEAR(H(i, j), hd[i], 1e-6 * std::abs(hd[i]) + 1e-11) << "H(" << i << "," << j << ")";
+        if (!hp.count({i, j})) {
+          EXPECT_EQ(H(i, j), 0.0) << "outside pattern";
+        }
+      }
+    }
+    // beta = 0, vy' = 0: the planar model with theta = 90 deg - alpha (q = -q_alpha, T_att = -T_alpha).
+    const LanderModel planar(p);
+    Eigen::VectorXd x3 = z.head(nx), u3 = z.tail(nu);
+    x3[Lander3dModel::kBeta] = x3[Lander3dModel::kQb] = x3[Lander3dModel::kVy] = 0;
+    if (GetParam() == AttitudeFuel::kSigned) u3[2] = 0;
+    else u3[3] = u3[4] = 0;
+    Eigen::VectorXd x2(7), u2(planar.nu());
+    x2 << x3[0], x3[2], x3[3], x3[5], x3[6], units::kPi / 2 - x3[7], -x3[9];
+    if (GetParam() == AttitudeFuel::kSigned) u2 << u3[0], -u3[1];  // A = T_att = -T_alpha
+    else u2 << u3[0], u3[2], u3[1];  // T+ of the planar pitch is T- of alpha
+    Eigen::VectorXd f3(nx), f2(7);
+    m.f(x3.data(), u3.data(), f3.data());
+    planar.f(x2.data(), u2.data(), f2.data());
+    const double s = 1 + f2.cwiseAbs().maxCoeff();
+    EXPECT_NEAR(f3[Lander3dModel::kX], f2[LanderModel::kX], 1e-12 * s);
+    EXPECT_NEAR(f3[Lander3dModel::kH], f2[LanderModel::kH], 1e-12 * s);
+    EXPECT_NEAR(f3[Lander3dModel::kVx], f2[LanderModel::kVx], 1e-12 * s);
+    EXPECT_NEAR(f3[Lander3dModel::kVh], f2[LanderModel::kVh], 1e-12 * s);
+    EXPECT_NEAR(f3[Lander3dModel::kM], f2[LanderModel::kM], 1e-12 * s);
+    EXPECT_NEAR(f3[Lander3dModel::kAlpha], -f2[LanderModel::kTheta], 1e-12 * s);
+    EXPECT_NEAR(f3[Lander3dModel::kQa], -f2[LanderModel::kQ], 1e-12 * s);
+    EXPECT_EQ(f3[Lander3dModel::kY], 0.0);
+    EXPECT_EQ(f3[Lander3dModel::kVy], 0.0);
+    EXPECT_EQ(f3[Lander3dModel::kBeta], 0.0);
+    EXPECT_EQ(f3[Lander3dModel::kQb], 0.0);
+  }
+}
+
+// A synthetic pair of path constraints on the planar lander, nonlinear in four states:
+// c0 = sin(theta) h / 1e4, c1 = m Vx / 1e4.
+class TestPath final : public StateConstraint {
+ public:
+  int size() const override { return 2; }
+  Eigen::VectorXd lower() const override { return Eigen::Vector2d(-1.0, -INFINITY); }
+  Eigen::VectorXd upper() const override { return Eigen::Vector2d(INFINITY, 5.0); }
+  void eval(const double* x, double* c) const override {
+    c[0] = std::sin(x[5]) * x[1] / 1e4;
+    c[1] = x[4] * x[2] / 1e4;
+  }
+  void jacobian(const double* x, Eigen::Ref<Eigen::MatrixXd> J) const override {
+    J.setZero();
+    J(0, 5) = std::cos(x[5]) * x[1] / 1e4, J(0, 1) = std::sin(x[5]) / 1e4;
+    J(1, 4) = x[2] / 1e4, J(1, 2) = x[4] / 1e4;
+  }
+  void hessian(const double* x, const double* w, Eigen::Ref<Eigen::MatrixXd> H) const override {
+    H.setZero();
+    H(5, 5) = -w[0] * std::sin(x[5]) * x[1] / 1e4;
+    H(5, 1) = H(1, 5) = w[0] * std::cos(x[5]) / 1e4;
+    H(4, 2) = H(2, 4) = w[1] / 1e4;
+  }
+  std::vector<std::pair<int, int>> jacobian_pattern() const override { return {{0, 5}, {0, 1}, {1, 4}, {1, 2}}; }
+  std::vector<std::pair<int, int>> hessian_pattern() const override { return {{5, 5}, {5, 1}, {4, 2}}; }
+};
+
 struct NlpCase {
   AttitudeFuel fuel;
   std::vector<double> breaks;  // phase breaks (free switch times)
   HermiteSimpsonForm form;
+  bool path = false;  // with TestPath
 };
 void PrintTo(const NlpCase& c, std::ostream* os) {
   *os << (c.fuel == AttitudeFuel::kSigned ? "signed" : "absolute") << " fuel, " << c.breaks.size() << " breaks, "
@@ -128,7 +232,8 @@ TEST_P(NlpDerivatives, JacobianAndHessianOfLagrangianMatchFiniteDifferences) {
   VehicleParams p;
   p.attitude_fuel = GetParam().fuel;
   const LanderModel m(p);
-  const OcpSpec spec = lander_spec(m);
+  OcpSpec spec = lander_spec(m);
+  if (GetParam().path) spec.path = std::make_shared<TestPath>();
   const HermiteSimpson hs(m, spec, {0.0, 0.1, 0.35, 0.4, 0.8, 1.0}, GetParam().breaks, GetParam().form);  // non-uniform mesh
   ASSERT_EQ(hs.phases(), static_cast<int>(GetParam().breaks.size()) + 1);
   const int n = hs.num_variables(), mc = hs.num_constraints();
@@ -191,11 +296,14 @@ INSTANTIATE_TEST_SUITE_P(FuelModelsAndPhases, NlpDerivatives,
                                            NlpCase{AttitudeFuel::kAbsolute, {}, HermiteSimpsonForm::kCompressed},
                                            NlpCase{AttitudeFuel::kSigned, {}, HermiteSimpsonForm::kCompressed},
                                            NlpCase{AttitudeFuel::kAbsolute, {0.35, 0.8}, HermiteSimpsonForm::kCompressed},
-                                           NlpCase{AttitudeFuel::kSigned, {0.1}, HermiteSimpsonForm::kCompressed}),
+                                           NlpCase{AttitudeFuel::kSigned, {0.1}, HermiteSimpsonForm::kCompressed},
+                                           NlpCase{AttitudeFuel::kAbsolute, {}, HermiteSimpsonForm::kSeparated, true},
+                                           NlpCase{AttitudeFuel::kSigned, {0.35, 0.8}, HermiteSimpsonForm::kSeparated, true}),
                          [](const ::testing::TestParamInfo<NlpCase>& i) {
                            return std::string(i.param.fuel == AttitudeFuel::kSigned ? "Signed" : "Absolute") +
                                   std::to_string(i.param.breaks.size()) + "Breaks" +
-                                  (i.param.form == HermiteSimpsonForm::kSeparated ? "Separated" : "Compressed");
+                                  (i.param.form == HermiteSimpsonForm::kSeparated ? "Separated" : "Compressed") +
+                                  (i.param.path ? "Path" : "");
                          });
 
 namespace {
@@ -285,6 +393,40 @@ TEST(Defects, RecomputedIndependentlyWithPhaseBreaks) {
     check_defects({0.0, 0.2, 0.5, 0.6, 0.9, 1.0}, {0.2, 0.6}, form);
     check_defects({0.0, 0.25, 0.5, 0.75, 1.0}, {0.25, 0.5, 0.75}, form);  // one interval per phase
   }
+}
+
+// Path-constraint rows: c at every node whose constrained states are not all fixed (x0 fixes
+// every state at node 0; xf fixes h, Vx and theta but not m at node N) and at every midpoint,
+// with the constraint's bounds; the compressed form refuses them.
+TEST(Transcription, PathConstraintRowsHoldAtNodesAndMidpoints) {
+  const LanderModel m(VehicleParams{});
+  OcpSpec spec = lander_spec(m);
+  spec.path = std::make_shared<TestPath>();
+  const std::vector<double> mesh{0.0, 0.3, 1.0};
+  const HermiteSimpson hs(m, spec, mesh);
+  EXPECT_EQ(hs.row_path_node(0), -1);
+  ASSERT_GE(hs.row_path_node(1), 0);
+  ASSERT_GE(hs.row_path_node(2), 0);
+  EXPECT_EQ(hs.num_constraints(), 2 * 14 + 2 * 2 + 2 * 2);
+  std::mt19937_64 rng(9);
+  const std::vector<double> z = random_point(hs, rng);
+  std::vector<double> g(static_cast<std::size_t>(hs.num_constraints()));
+  hs.constraints(z.data(), g.data());
+  std::vector<double> zl(static_cast<std::size_t>(hs.num_variables())), zu(zl.size()), gl(g.size()), gu(g.size());
+  hs.bounds(zl.data(), zu.data(), gl.data(), gu.data());
+  auto check = [&](int row, int at) {
+    const double h = z[static_cast<std::size_t>(at + 1)] * spec.x_scale[1], vx = z[static_cast<std::size_t>(at + 2)] * spec.x_scale[2];
+    const double mass = z[static_cast<std::size_t>(at + 4)] * spec.x_scale[4], th = z[static_cast<std::size_t>(at + 5)] * spec.x_scale[5];
+    EXPECT_NEAR(g[static_cast<std::size_t>(row)], std::sin(th) * h / 1e4, 1e-12);
+    EXPECT_NEAR(g[static_cast<std::size_t>(row) + 1], mass * vx / 1e4, 1e-12);
+    EXPECT_EQ(gl[static_cast<std::size_t>(row)], -1.0);
+    EXPECT_EQ(gu[static_cast<std::size_t>(row) + 1], 5.0);
+  };
+  check(hs.row_path_node(1), hs.ix(1));
+  check(hs.row_path_node(2), hs.ix(2));
+  check(hs.row_path_mid(0), hs.im(0));
+  check(hs.row_path_mid(1), hs.im(1));
+  EXPECT_THROW(HermiteSimpson(m, spec, mesh, {}, HermiteSimpsonForm::kCompressed), InvalidParameter);
 }
 
 TEST(Transcription, BreaksThatAreNotMeshPointsAreRefused) {

@@ -55,4 +55,37 @@ class LanderModel final : public DynamicsModel {
   double c_;  // Isp * g0
 };
 
+/// The 3-D lander of docs/lander-3d.md for one bearing phi: x' along phi, y' 90 deg to its left,
+/// h up. State x = [x', y', h, vx', vy', vh, m, alpha, beta, q_alpha, q_beta]; the thrust axis is
+/// b = (sin alpha cos beta, sin beta, cos alpha cos beta), so
+///   v' = (T_D / m) b - g e_h,  mdot = -(T_D + A)/(Isp g0),
+///   alpha' = q_alpha, beta' = q_beta, q_alpha' = T_alpha L_T / Izz, q_beta' = T_beta L_T / Izz.
+/// The two attitude channels are decoupled small-rotation axes: gyroscopic coupling between
+/// them is neglected. Controls: absolute fuel u = [T_D, Ta+, Ta-, Tb+, Tb-] with
+/// T_alpha = Ta+ - Ta-, T_beta = Tb+ - Tb- and A = Ta+ + Ta- + Tb+ + Tb-; signed fuel
+/// u = [T_D, T_alpha, T_beta] with A = -(T_alpha + T_beta), the paper's signed variant with
+/// the sign that alpha = 90 deg - theta gives it. With beta = 0 and no cross-track motion it is
+/// LanderModel with alpha = 90 deg - theta, q_alpha = -q and T_alpha = -T_att (tested).
+class Lander3dModel final : public DynamicsModel {
+ public:
+  enum State { kX = 0, kY, kH, kVx, kVy, kVh, kM, kAlpha, kBeta, kQa, kQb };
+  explicit Lander3dModel(const VehicleParams& p);
+  int nx() const override { return 11; }
+  int nu() const override { return signed_ ? 3 : 5; }
+  void f(const double* x, const double* u, double* out) const override;
+  void jacobian(const double* x, const double* u, Eigen::Ref<Eigen::MatrixXd> J) const override;
+  void hessian(const double* x, const double* u, const double* w, Eigen::Ref<Eigen::MatrixXd> H) const override;
+  std::vector<std::pair<int, int>> jacobian_pattern() const override;
+  std::vector<std::pair<int, int>> hessian_pattern() const override;
+  /// Signed attitude thrusts (alpha, beta channels) from a control vector.
+  double alpha_thrust(const double* u) const { return signed_ ? u[1] : u[1] - u[2]; }
+  double beta_thrust(const double* u) const { return signed_ ? u[2] : u[3] - u[4]; }
+  const VehicleParams& params() const { return p_; }
+
+ private:
+  VehicleParams p_;
+  bool signed_;
+  double c_;  // Isp * g0
+};
+
 }  // namespace lunarsite

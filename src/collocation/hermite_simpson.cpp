@@ -30,6 +30,12 @@ void OcpSpec::validate(const DynamicsModel& model) const {
   }
   if (!(tf_lo > 0 && tf_lo <= tf_hi)) throw InvalidParameter("tf_lo", "need 0 < tf_lo <= tf_hi");
   if (!(t_scale > 0)) throw InvalidParameter("t_scale", "must be > 0");
+  if (path) {
+    if (path->size() < 1 || path->lower().size() != path->size() || path->upper().size() != path->size())
+      throw InvalidParameter("path", "needs at least one constraint and bounds of its size");
+    for (const auto& [i, j] : path->jacobian_pattern())
+      if (i < 0 || i >= path->size() || j < 0 || j >= nx) throw InvalidParameter("path", "Jacobian pattern out of range");
+  }
   if (!(break_gap >= 1e-7 && break_gap * t_scale < tf_hi))
     throw InvalidParameter("break_gap", "need 1e-7 <= break_gap and break_gap * t_scale < tf_hi");
 }
@@ -75,7 +81,29 @@ HermiteSimpson::HermiteSimpson(const DynamicsModel& model, const OcpSpec& spec, 
     if (ba >= 0) h.push_back({ibreak(ba), -1.0});
     if (ba >= 0 || bb >= 0) gap_rows_.push_back(k);
   }
-  m_ = R_ * N_ + static_cast<int>(gap_rows_.size());
+  int rows = R_ * N_;
+  if (spec_.path) {
+    if (!separated()) throw InvalidParameter("path", "path constraints need the separated form");
+    nc_ = spec_.path->size();
+    pjac_ = spec_.path->jacobian_pattern();
+    phess_ = spec_.path->hessian_pattern();
+    // A node gets rows unless every state its constraints depend on is fixed there.
+    std::vector<char> used(static_cast<std::size_t>(nx_), 0);
+    for (const auto& e : pjac_) used[static_cast<std::size_t>(e.second)] = 1;
+    auto fixed = [&](const Eigen::VectorXd& v, int i) { return std::isfinite(v[i]); };
+    path_node_row_.assign(static_cast<std::size_t>(N_) + 1, -1);
+    for (int k = 0; k <= N_; ++k) {
+      bool all_fixed = true;
+      for (int i = 0; i < nx_; ++i)
+        if (used[static_cast<std::size_t>(i)] && !((k == 0 && fixed(spec_.x0, i)) || (k == N_ && fixed(spec_.xf, i))))
+          all_fixed = false;
+      if (!all_fixed) path_node_row_[static_cast<std::size_t>(k)] = rows, rows += nc_;
+    }
+    path_mid_row0_ = rows;
+    rows += nc_ * N_;
+  }
+  gap_row0_ = rows;
+  m_ = rows + static_cast<int>(gap_rows_.size());
   obj_scale_ = std::abs(spec_.tf_weight) * spec_.t_scale;
   for (int i = 0; i < nx_; ++i) obj_scale_ = std::max(obj_scale_, std::abs(spec_.final_weight[i]) * spec_.x_scale[i]);
   if (obj_scale_ == 0) obj_scale_ = 1;
@@ -124,8 +152,14 @@ bool HermiteSimpson::stages(std::vector<int>& var_stage, std::vector<int>& con_s
     // every leading group of full row rank).
     for (int r = 0; r < R_; ++r)
       con_stage[static_cast<std::size_t>(row_simpson(k) + r)] = separated() && r >= nx_ ? k : k + 1;
+    // Path constraints go with the point they hold at.
+    for (int i = 0; i < nc_; ++i) {
+      if (row_path_node(k) >= 0) con_stage[static_cast<std::size_t>(row_path_node(k) + i)] = k;
+      con_stage[static_cast<std::size_t>(row_path_mid(k) + i)] = k;
+    }
   }
   for (int i = ix(N_); i < ix(N_) + nx_ + nu_; ++i) var_stage[static_cast<std::size_t>(i)] = N_;
+  for (int i = 0; i < nc_ && row_path_node(N_) >= 0; ++i) con_stage[static_cast<std::size_t>(row_path_node(N_) + i)] = N_;
   return true;
 }
 
@@ -173,7 +207,16 @@ void HermiteSimpson::bounds(double* zl, double* zu, double* gl, double* gu) cons
       gl[r] = clampinf(spec_.x_lo[i] / spec_.x_scale[i]);
       gu[r] = clampinf(spec_.x_hi[i] / spec_.x_scale[i]);
     }
-  for (int r = R_ * N_; r < m_; ++r) gl[r] = spec_.break_gap, gu[r] = inf;
+  if (nc_ > 0) {
+    const Eigen::VectorXd lo = spec_.path->lower(), hi = spec_.path->upper();
+    auto put = [&](int r0) {
+      for (int i = 0; i < nc_; ++i) gl[r0 + i] = clampinf(lo[i]), gu[r0 + i] = clampinf(hi[i]);
+    };
+    for (int k = 0; k <= N_; ++k)
+      if (row_path_node(k) >= 0) put(row_path_node(k));
+    for (int k = 0; k < N_; ++k) put(row_path_mid(k));
+  }
+  for (int r = gap_row0_; r < m_; ++r) gl[r] = spec_.break_gap, gu[r] = inf;
 }
 
 void HermiteSimpson::initial_point(double* z) const { std::copy(z0_.begin(), z0_.end(), z); }

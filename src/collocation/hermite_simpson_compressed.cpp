@@ -175,7 +175,7 @@ void HermiteSimpson::compressed_jacobian(const double* z, Sink& sink) const {
     for (const auto& [r, c] : local_patterns_.at(static_cast<int>(hlin_[static_cast<std::size_t>(k)].size())).jac)
       sink.add(r0 + r, vars[static_cast<std::size_t>(c)], l.JS(r, c));
   }
-  int r = R_ * N_;
+  int r = gap_row0_;
   for (int k : gap_rows_) {
     for (const Term& t : hlin_[static_cast<std::size_t>(k)]) sink.add(r, t.var, t.coef);
     ++r;

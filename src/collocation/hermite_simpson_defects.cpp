@@ -81,8 +81,33 @@ void HermiteSimpson::constraints(const double* z, double* g) const {
       for (std::size_t j = 0; j < mid_bounded_.size(); ++j) P[j] = xm[mid_bounded_[j]];
     }
   }
-  int r = R_ * N_;
+  for (int k = 0; k <= N_ && nc_ > 0; ++k) {
+    if (row_path_node(k) >= 0) path_point(z + ix(k), g + row_path_node(k), nullptr);
+    if (k < N_) path_point(z + im(k), g + row_path_mid(k), nullptr);
+  }
+  int r = gap_row0_;
   for (int k : gap_rows_) g[r++] = interval_length(z, k) / spec_.t_scale;
+}
+
+// Path constraints at a scaled state: c(Sx xs) and J = dc/dx diag(Sx).
+void HermiteSimpson::path_point(const double* xs, double* c, Eigen::MatrixXd* J) const {
+  double x[32];
+  for (int i = 0; i < nx_; ++i) x[i] = xs[i] * spec_.x_scale[i];
+  if (c) spec_.path->eval(x, c);
+  if (J) {
+    J->resize(nc_, nx_);
+    spec_.path->jacobian(x, *J);
+    *J = *J * spec_.x_scale.asDiagonal();
+  }
+}
+
+// H = diag(Sx) (sum_i w_i d2 c_i) diag(Sx).
+void HermiteSimpson::path_hessian(const double* xs, const double* w, Eigen::MatrixXd& H) const {
+  double x[32];
+  for (int i = 0; i < nx_; ++i) x[i] = xs[i] * spec_.x_scale[i];
+  H.resize(nx_, nx_);
+  spec_.path->hessian(x, w, H);
+  H = spec_.x_scale.asDiagonal() * H * spec_.x_scale.asDiagonal();
 }
 
 template <class Sink>
@@ -123,7 +148,16 @@ void HermiteSimpson::jacobian_impl(const double* z, Sink& sink) const {
         sink.add(rH + i, t.var, -cH * t.coef * (Fa[ii] - Fb[ii]));
       }
   }
-  int r = R_ * N_;
+  Eigen::MatrixXd Jc;
+  auto path_rows = [&](int row, int xi) {
+    path_point(z + xi, nullptr, &Jc);
+    for (const auto& [i, j] : pjac_) sink.add(row + i, xi + j, Jc(i, j));
+  };
+  for (int k = 0; k <= N_ && nc_ > 0; ++k) {
+    if (row_path_node(k) >= 0) path_rows(row_path_node(k), ix(k));
+    if (k < N_) path_rows(row_path_mid(k), im(k));
+  }
+  int r = gap_row0_;
   for (int k : gap_rows_) {
     for (const Term& t : hlin_[static_cast<std::size_t>(k)]) sink.add(r, t.var, t.coef);
     ++r;
@@ -203,6 +237,15 @@ void HermiteSimpson::hessian_impl(const double* z, const double* lambda, Sink& s
         }
       }
     }
+  }
+  Eigen::MatrixXd Hc;
+  auto path_block = [&](int row, int xi) {
+    path_hessian(z + xi, lambda + row, Hc);
+    for (const auto& [p, q] : phess_) lower(xi + p, xi + q, Hc(p, q));
+  };
+  for (int k = 0; k <= N_ && nc_ > 0; ++k) {
+    if (row_path_node(k) >= 0) path_block(row_path_node(k), ix(k));
+    if (k < N_) path_block(row_path_mid(k), im(k));
   }
 }
 

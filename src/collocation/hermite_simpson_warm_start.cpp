@@ -79,6 +79,18 @@ CollocationDuals HermiteSimpson::duals(const NlpSolution& sol) const {
   }
   d.x_final.resize(nx_);
   for (int i = 0; i < nx_; ++i) d.x_final[i] = obj_scale_ / spec_.x_scale[i] * net(ix(N_) + i);
+  if (nc_ > 0) {  // path rows are unscaled: only the objective scale
+    d.path_node = Eigen::MatrixXd::Zero(nc_, N_ + 1);
+    d.path_mid.resize(nc_, N_);
+    for (int k = 0; k <= N_; ++k)
+      for (int i = 0; i < nc_; ++i) {
+        const auto kk = static_cast<std::size_t>(k);
+        if (row_path_node(k) >= 0)
+          d.path_node(i, k) = obj_scale_ * sol.lambda[static_cast<std::size_t>(row_path_node(k) + i)] / wn[kk];
+        if (k < N_)
+          d.path_mid(i, k) = obj_scale_ * sol.lambda[static_cast<std::size_t>(row_path_mid(k) + i)] / (4 * h[kk] / 6);
+      }
+  }
   return d;
 }
 
@@ -200,6 +212,34 @@ void HermiteSimpson::map_duals(const CollocationDuals& d) {
     ta = tb;
   }
   for (int i = 0; i < nx_; ++i) net[static_cast<std::size_t>(ix(N_) + i)] = spec_.x_scale[i] / obj_scale_ * d.x_final[i];
+  // Path-constraint multipliers, when the duals have them for this many constraints: node values
+  // and midpoint values interpolated in time like the state densities, times this mesh's weights.
+  if (nc_ > 0 && d.path_node.rows() == nc_ && d.path_node.cols() == N + 1 && d.path_mid.rows() == nc_ &&
+      d.path_mid.cols() == N) {
+    auto density = [&](int i, double at, double inside) {
+      const auto [k, s] = locate_on_mesh(t, at, inside);
+      return s <= 0.5 ? (1 - 2 * s) * d.path_node(i, k) + 2 * s * d.path_mid(i, k)
+                      : (2 - 2 * s) * d.path_mid(i, k) + (2 * s - 1) * d.path_node(i, k + 1);
+    };
+    double tk = 0;
+    std::vector<double> wn(static_cast<std::size_t>(N_) + 1, 0.0);
+    for (int k = 0; k < N_; ++k) {
+      const double h = interval_length(z0_.data(), k);
+      wn[static_cast<std::size_t>(k)] += h / 6, wn[static_cast<std::size_t>(k) + 1] += h / 6;
+    }
+    for (int k = 0; k <= N_; ++k) {
+      const double h = k < N_ ? interval_length(z0_.data(), k) : 0.0;
+      const double ta_old = tk * stretch, tm_old = (tk + 0.5 * h) * stretch;
+      for (int i = 0; i < nc_; ++i) {
+        if (row_path_node(k) >= 0)
+          lambda0_[static_cast<std::size_t>(row_path_node(k) + i)] =
+              density(i, ta_old, k < N_ ? tm_old : ta_old) * wn[static_cast<std::size_t>(k)] / obj_scale_;
+        if (k < N_)
+          lambda0_[static_cast<std::size_t>(row_path_mid(k) + i)] = density(i, tm_old, tm_old) * 4 * h / 6 / obj_scale_;
+      }
+      tk += h;
+    }
+  }
   zl0_.resize(static_cast<std::size_t>(n_)), zu0_.resize(static_cast<std::size_t>(n_));
   for (std::size_t v = 0; v < net.size(); ++v) zl0_[v] = std::max(-net[v], 0.0), zu0_[v] = std::max(net[v], 0.0);
 }

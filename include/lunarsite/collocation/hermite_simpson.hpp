@@ -62,6 +62,10 @@ struct CollocationDuals {
   Eigen::MatrixXd x_start, x_mid, x_end;  ///< nx x N, per second of weight
   Eigen::MatrixXd u_start, u_end;         ///< nu x N, per second of weight
   Eigen::VectorXd x_final;                ///< nx, point values
+  /// Path-constraint multipliers (OcpSpec::path), per second of the Simpson weight of their
+  /// node (nc x N+1; zero at a node without rows) and of their midpoint (nc x N); empty
+  /// without path constraints.
+  Eigen::MatrixXd path_node, path_mid;
   bool empty() const { return t.empty(); }
 };
 
@@ -94,6 +98,10 @@ class HermiteSimpson final : public NlpProblem {
   int row_simpson(int k) const { return k * R_; }
   int row_hermite(int k) const { return k * R_ + nx_; }
   int row_midpoint_bounds(int k) const { return k * R_ + nx_; }
+  /// Path-constraint rows (OcpSpec::path, separated form): node k's first row, or -1 where all
+  /// the states they depend on are fixed (e.g. at a given initial state); midpoint k's first row.
+  int row_path_node(int k) const { return path_node_row_.empty() ? -1 : path_node_row_[static_cast<std::size_t>(k)]; }
+  int row_path_mid(int k) const { return path_mid_row0_ + k * nc_; }
   const std::vector<int>& midpoint_bounded_states() const { return mid_bounded_; }
   /// Start / end control of interval k.
   int ia(int k) const { return iu(k); }
@@ -191,7 +199,13 @@ class HermiteSimpson final : public NlpProblem {
   HermiteSimpsonForm form_;
   int nx_, nu_, N_, B_, R_, n_, m_;  // B_: variables per node block, R_: defect rows per interval
   std::map<int, LocalPattern> local_patterns_;
-  std::vector<int> mid_bounded_;  // compressed form: states with a finite bound  // compressed form: by the number of h_k's variables
+  std::vector<int> mid_bounded_;  // compressed form: states with a finite bound
+  int nc_ = 0;                    // path constraints per point
+  std::vector<int> path_node_row_;
+  int path_mid_row0_ = 0, gap_row0_ = 0;
+  std::vector<std::pair<int, int>> pjac_, phess_;  // path-constraint patterns
+  void path_point(const double* xs, double* c, Eigen::MatrixXd* J) const;      // scaled
+  void path_hessian(const double* xs, const double* w, Eigen::MatrixXd& H) const;  // compressed form: by the number of h_k's variables
   std::vector<int> ib_;                  // per interval: index of its end control
   std::vector<std::vector<Term>> hlin_;  // per interval: h_k / t_scale = sum coef * z[var]
   std::vector<int> gap_rows_;            // intervals with a row h_k >= break_gap t_scale

@@ -8,6 +8,7 @@
 #include "lunarsite/dynamics.hpp"
 #include "lunarsite/errors.hpp"
 #include "lunarsite/simulate.hpp"
+#include "reach_common.hpp"
 
 namespace lunarsite {
 namespace {
@@ -16,7 +17,11 @@ using Clock = std::chrono::steady_clock;
 
 }  // namespace
 
-OcpSpec reach_ocp_spec(const LanderModel& model) {
+double soft_landing_delta_v(const VehicleParams& p, double v_horizontal, double v_up) {
+  return std::sqrt(v_up * v_up + 2 * p.g * p.h0 + v_horizontal * v_horizontal);
+}
+
+OcpSpec reach_ocp_spec(const LanderModel& model, const PlanarStart& start) {
   const VehicleParams& p = model.params();
   const int nu = model.nu();
   const double inf = INFINITY;
@@ -29,7 +34,7 @@ OcpSpec reach_ocp_spec(const LanderModel& model) {
   s.u_lo[0] = p.td_min, s.u_hi[0] = p.td_max;
   if (nu == 2) s.u_lo[1] = -p.tatt_max;
   s.x0 = Eigen::VectorXd(7);
-  s.x0 << 0.0, p.h0, 0.0, 0.0, p.m0, kHalfPi, 0.0;
+  s.x0 << 0.0, p.h0, start.vx, start.vh, p.m0, start.theta, start.q;
   s.xf = Eigen::VectorXd::Constant(7, NAN);
   s.xf[LanderModel::kH] = 0, s.xf[LanderModel::kVx] = 0, s.xf[LanderModel::kVh] = 0;
   s.xf[LanderModel::kTheta] = kHalfPi, s.xf[LanderModel::kQ] = 0;
@@ -51,12 +56,16 @@ OcpSpec reach_ocp_spec(const LanderModel& model) {
 namespace {
 // Built-in initial guess: straight descent from h0 to 0 with a sine-shaped downrange
 // velocity, mass burnt linearly to the middle of the budget, upright attitude.
+// An initial downrange velocity v0 decays as v0 (1 - s)^2 over the flight, adding v0 tf (1 - (1 - s)^3) / 3
+// to the downrange distance.
 std::vector<double> builtin_guess(const HermiteSimpson& hs, const OcpSpec& s, const VehicleParams& p) {
   const double tf = 1.3 * std::sqrt(2 * p.h0 / p.g) * 1.2;
-  const double xg = 0.5 * p.h0;
+  const double xg = 0.5 * p.h0, v0 = s.x0[LanderModel::kVx];
   std::vector<double> z(static_cast<std::size_t>(hs.num_variables()), 0.0);
   auto fill = [&](int off, double sn) {
-    const double x[7] = {xg * sn, p.h0 * (1 - sn), 1.5 * xg / tf * std::sin(units::kPi * sn), -p.h0 / tf,
+    const double r = 1 - sn;
+    const double x[7] = {xg * sn + v0 * tf * (1 - r * r * r) / 3, p.h0 * (1 - sn),
+                         1.5 * xg / tf * std::sin(units::kPi * sn) + v0 * r * r, -p.h0 / tf,
                          p.m0 - 0.5 * (p.m0 - p.m_min) * sn, kHalfPi, 0.0};
     for (int i = 0; i < 7; ++i) z[static_cast<std::size_t>(off + i)] = x[i] / s.x_scale[i];
   };
@@ -122,33 +131,19 @@ const char* to_string(ReachStatus s) {
   return "unknown";
 }
 
-namespace {
-ReachResult solve_reach_impl(const VehicleParams& p, const ReachOptions& o, const ReachResult* previous) {
-  p.validate();
-  if (previous && previous->trajectory.empty())
-    throw InvalidParameter("previous", "carries no trajectory to start from");
-  const OcpSolveOptions& so = o.solve;
-  validate(so);  // before the fuel check below, so bad options are refused whatever the vehicle
-  const auto t_start = Clock::now();
-  ReachResult r;
+namespace detail {
 
-  // A soft landing needs at least sqrt(2 g h0) of delta-v: with theta in (0, pi) thrust never
-  // pushes down, so tf >= sqrt(2 h0 / g), and the vertical impulse g tf is all paid by thrust.
+bool fuel_too_short(const VehicleParams& p, double v_horizontal, double v_up, ReachResult& r) {
   const double dv_have = p.isp * p.g0 * std::log(p.m0 / p.m_min);
-  const double dv_need = std::sqrt(2 * p.g * p.h0);
-  if (dv_have < dv_need) {
-    r.status = ReachStatus::kCannotLand;
-    r.reason = "cannot land softly: fuel exhausted before touchdown (needs at least " + std::to_string(dv_need) +
-               " m/s of delta-v, the fuel gives " + std::to_string(dv_have) + " m/s)";
-    r.total_seconds = std::chrono::duration<double>(Clock::now() - t_start).count();
-    return r;
-  }
+  const double dv_need = soft_landing_delta_v(p, v_horizontal, v_up);
+  if (dv_have >= dv_need) return false;
+  r.status = ReachStatus::kCannotLand;
+  r.reason = "cannot land softly: fuel exhausted before touchdown (needs at least " + std::to_string(dv_need) +
+             " m/s of delta-v, the fuel gives " + std::to_string(dv_have) + " m/s)";
+  return true;
+}
 
-  const LanderModel model(p);
-  const OcpSpec spec = reach_ocp_spec(model);
-  const OcpSolveResult sr =
-      previous ? solve_ocp(model, spec, previous->trajectory, previous->duals, so)
-               : solve_ocp(model, spec, [&](const HermiteSimpson& hs) { return builtin_guess(hs, spec, p); }, so);
+void fill_reach_result(ReachResult& r, const OcpSolveResult& sr, const OcpSolveOptions& so) {
   r.iterations = sr.iterations;
   r.solve_seconds = sr.solve_seconds;
   r.solver_message = sr.solver_message;
@@ -179,15 +174,44 @@ ReachResult solve_reach_impl(const VehicleParams& p, const ReachOptions& o, cons
       break;
   }
   if (sr.has_solution() && r.status != ReachStatus::kCancelled) {
-    const CollocatedTrajectory& tr = sr.trajectory;
-    r.trajectory = tr;
+    r.trajectory = sr.trajectory;
     r.duals = sr.duals;
-    r.intervals = tr.intervals();
-    const auto& X = tr.node_states();
-    r.x_max = X(LanderModel::kX, tr.intervals());
-    r.tf = tr.final_time();
-    r.fuel_used = p.m0 - X(LanderModel::kM, tr.intervals());
-    if (o.simulate) r.simulation = check_by_simulation(model, spec, tr, r.x_max);
+    r.intervals = sr.trajectory.intervals();
+    r.tf = sr.trajectory.final_time();
+  }
+}
+
+}  // namespace detail
+
+namespace {
+ReachResult solve_reach_impl(const VehicleParams& p, const PlanarStart& start, const ReachOptions& o,
+                             const ReachResult* previous) {
+  p.validate();
+  if (!std::isfinite(start.vx) || !std::isfinite(start.vh) || !(start.theta >= p.theta_min && start.theta <= p.theta_max) ||
+      !(std::abs(start.q) <= p.q_max))
+    throw InvalidParameter("start", "velocity must be finite, theta within [theta_min, theta_max] and |q| <= q_max");
+  if (previous && previous->trajectory.empty())
+    throw InvalidParameter("previous", "carries no trajectory to start from");
+  const OcpSolveOptions& so = o.solve;
+  validate(so);  // before the fuel check below, so bad options are refused whatever the vehicle
+  const auto t_start = Clock::now();
+  ReachResult r;
+  if (detail::fuel_too_short(p, start.vx, start.vh, r)) {
+    r.total_seconds = std::chrono::duration<double>(Clock::now() - t_start).count();
+    return r;
+  }
+
+  const LanderModel model(p);
+  const OcpSpec spec = reach_ocp_spec(model, start);
+  const OcpSolveResult sr =
+      previous ? solve_ocp(model, spec, previous->trajectory, previous->duals, so)
+               : solve_ocp(model, spec, [&](const HermiteSimpson& hs) { return builtin_guess(hs, spec, p); }, so);
+  detail::fill_reach_result(r, sr, so);
+  if (!r.trajectory.empty()) {
+    const auto& X = r.trajectory.node_states();
+    r.x_max = X(LanderModel::kX, r.intervals);
+    r.fuel_used = p.m0 - X(LanderModel::kM, r.intervals);
+    if (o.simulate) r.simulation = check_by_simulation(model, spec, r.trajectory, r.x_max);
   }
   r.total_seconds = std::chrono::duration<double>(Clock::now() - t_start).count();
   return r;
@@ -196,11 +220,15 @@ ReachResult solve_reach_impl(const VehicleParams& p, const ReachOptions& o, cons
 }  // namespace
 
 ReachResult solve_reach(const VehicleParams& vehicle, const ReachOptions& options) {
-  return solve_reach_impl(vehicle, options, nullptr);
+  return solve_reach_impl(vehicle, {}, options, nullptr);
+}
+
+ReachResult solve_reach(const VehicleParams& vehicle, const PlanarStart& start, const ReachOptions& options) {
+  return solve_reach_impl(vehicle, start, options, nullptr);
 }
 
 ReachResult solve_reach(const VehicleParams& vehicle, const ReachOptions& options, const ReachResult& previous) {
-  return solve_reach_impl(vehicle, options, &previous);
+  return solve_reach_impl(vehicle, {}, options, &previous);
 }
 
 }  // namespace lunarsite

@@ -49,6 +49,8 @@ struct SimulationCheck {
   double vh_final = 0.0;         ///< m/s
   double x_final = 0.0;          ///< m
   double x_miss = 0.0;           ///< |x_final - x_max|, m
+  double y_final = 0.0;          ///< cross-track position, m (3-D model; 0 for the planar one)
+  double vy_final = 0.0;         ///< cross-track velocity, m/s (3-D model)
   double theta_final = 0.0;      ///< rad
   double q_final = 0.0;          ///< rad/s
   double m_final = 0.0;          ///< kg
@@ -77,13 +79,31 @@ struct ReachResult {
   std::optional<SimulationCheck> simulation;
 };
 
+/// The planar lander's state when the divert starts, beyond the vehicle's h0 and m0. The
+/// paper's assumption 4 is rest: the defaults.
+struct PlanarStart {
+  double vx = 0.0;                      ///< downrange velocity, m/s
+  double vh = 0.0;                      ///< vertical velocity, m/s (up positive)
+  double theta = 1.5707963267948966;    ///< pitch, rad (upright: 90 deg)
+  double q = 0.0;                       ///< pitch rate, rad/s
+};
+
+/// The delta-v a soft landing needs at least from altitude h0 with initial horizontal speed
+/// v_horizontal and vertical velocity v_up (up positive): sqrt(v_up^2 + 2 g h0 + v_horizontal^2).
+/// Thrust never pushes down, so touchdown comes no earlier than in free fall; the vertical
+/// impulse is then at least sqrt(v_up^2 + 2 g h0), and the horizontal one |v_horizontal|.
+double soft_landing_delta_v(const VehicleParams& vehicle, double v_horizontal, double v_up);
+
 /// The maximum-downrange problem as an optimal-control problem: bounds, end conditions,
 /// objective -x(tf) and the scales the transcription uses.
-OcpSpec reach_ocp_spec(const LanderModel& model);
+OcpSpec reach_ocp_spec(const LanderModel& model, const PlanarStart& start = {});
 
 /// Solves the maximum-downrange problem. Throws InvalidParameter for invalid parameters
 /// or options; every solver outcome is reported in the result.
 ReachResult solve_reach(const VehicleParams& vehicle, const ReachOptions& options = {});
+/// The same from a moving start (the planar model: motion in the plane of the bearing only).
+/// Throws InvalidParameter for a start state outside the vehicle's attitude or rate limits.
+ReachResult solve_reach(const VehicleParams& vehicle, const PlanarStart& start, const ReachOptions& options);
 
 /// Re-plan: the same problem for a vehicle whose data changed a little (e.g. mass after some
 /// hover), started from an earlier result's trajectory, mesh and multipliers instead of the

@@ -1,0 +1,55 @@
+#pragma once
+/// @file bearing_reach.hpp
+/// The reach of a moving lander along one bearing (docs/lander-3d.md): the 3-D model
+/// (Lander3dModel) in the bearing's frame, x' along the bearing and y' to its left, from the
+/// lander's velocity, maximising x'(tf) subject to landing softly on the ray (y'(tf) = 0),
+/// the attitude cone, the rate, thrust and fuel limits. Its maximum r(phi) is the reachable
+/// footprint's extent at that bearing. Same transcription, refinement and KKT solver as the
+/// planar reach (reach.hpp).
+#include <Eigen/Dense>
+#include <memory>
+
+#include "lunarsite/collocation/ocp.hpp"
+#include "lunarsite/dynamics.hpp"
+#include "lunarsite/reach.hpp"
+#include "lunarsite/vehicle.hpp"
+
+namespace lunarsite {
+
+/// The attitude limit of the 3-D model: the thrust axis within a cone about the vertical,
+/// cos(alpha) cos(beta) >= cos(c). Its half-angle c is the tighter of the planar pitch limits,
+/// 90 deg - theta_min and theta_max - 90 deg, so that with beta = 0 it is the planar limit
+/// when those are symmetric about the vertical (the default 70 and 110 deg give 20 deg).
+class TiltCone final : public StateConstraint {
+ public:
+  explicit TiltCone(double half_angle) : cos_c_(std::cos(half_angle)), half_angle_(half_angle) {}
+  static double half_angle(const VehicleParams& p);
+  double half_angle() const { return half_angle_; }
+  int size() const override { return 1; }
+  Eigen::VectorXd lower() const override { return Eigen::VectorXd::Constant(1, cos_c_); }
+  Eigen::VectorXd upper() const override { return Eigen::VectorXd::Constant(1, INFINITY); }
+  void eval(const double* x, double* c) const override;
+  void jacobian(const double* x, Eigen::Ref<Eigen::MatrixXd> J) const override;
+  void hessian(const double* x, const double* w, Eigen::Ref<Eigen::MatrixXd> H) const override;
+  std::vector<std::pair<int, int>> jacobian_pattern() const override;
+  std::vector<std::pair<int, int>> hessian_pattern() const override;
+
+ private:
+  double cos_c_, half_angle_;
+};
+
+/// The 3-D maximum-downrange problem at `bearing` (rad, counter-clockwise from east) for a
+/// lander moving at `velocity` = (east, north, up), m/s: start at x' = y' = 0, h = h0, the
+/// velocity rotated into the bearing's frame, m = m0, upright and at rest in attitude; end
+/// with h = 0, zero velocity, y' = 0, upright, no rate.
+OcpSpec bearing_ocp_spec(const Lander3dModel& model, double bearing, const Eigen::Vector3d& velocity);
+
+/// Solves it. x_max is r(bearing); the trajectory is in the bearing's frame. `previous` (a
+/// solve at a nearby bearing or velocity) warm-starts it, primal and dual, as in solve_reach.
+/// The simulation check is of the 3-D model; its theta fields hold the elevation of the thrust
+/// axis, asin(cos(alpha) cos(beta)), against the cone, and its q fields max(|q_alpha|, |q_beta|).
+/// Throws InvalidParameter for invalid parameters or a non-finite velocity or bearing.
+ReachResult solve_bearing_reach(const VehicleParams& vehicle, double bearing, const Eigen::Vector3d& velocity,
+                                const ReachOptions& options = {}, const ReachResult* previous = nullptr);
+
+}  // namespace lunarsite

@@ -1,0 +1,174 @@
+#include "lunarsite/bearing_reach.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "lunarsite/collocation/hermite_simpson.hpp"
+#include "lunarsite/errors.hpp"
+#include "lunarsite/simulate.hpp"
+#include "lunarsite/units.hpp"
+#include "reach_common.hpp"
+
+namespace lunarsite {
+
+using M3 = Lander3dModel;
+
+double TiltCone::half_angle(const VehicleParams& p) {
+  return std::min(units::kPi / 2 - p.theta_min, p.theta_max - units::kPi / 2);
+}
+
+void TiltCone::eval(const double* x, double* c) const { c[0] = std::cos(x[M3::kAlpha]) * std::cos(x[M3::kBeta]); }
+
+void TiltCone::jacobian(const double* x, Eigen::Ref<Eigen::MatrixXd> J) const {
+  J.setZero();
+  const double a = x[M3::kAlpha], b = x[M3::kBeta];
+  J(0, M3::kAlpha) = -std::sin(a) * std::cos(b);
+  J(0, M3::kBeta) = -std::cos(a) * std::sin(b);
+}
+
+void TiltCone::hessian(const double* x, const double* w, Eigen::Ref<Eigen::MatrixXd> H) const {
+  H.setZero();
+  const double a = x[M3::kAlpha], b = x[M3::kBeta];
+  H(M3::kAlpha, M3::kAlpha) = H(M3::kBeta, M3::kBeta) = -w[0] * std::cos(a) * std::cos(b);
+  H(M3::kAlpha, M3::kBeta) = H(M3::kBeta, M3::kAlpha) = w[0] * std::sin(a) * std::sin(b);
+}
+
+std::vector<std::pair<int, int>> TiltCone::jacobian_pattern() const { return {{0, M3::kAlpha}, {0, M3::kBeta}}; }
+
+std::vector<std::pair<int, int>> TiltCone::hessian_pattern() const {
+  return {{M3::kAlpha, M3::kAlpha}, {M3::kBeta, M3::kAlpha}, {M3::kBeta, M3::kBeta}};
+}
+
+OcpSpec bearing_ocp_spec(const Lander3dModel& model, double bearing, const Eigen::Vector3d& velocity) {
+  const VehicleParams& p = model.params();
+  const int nu = model.nu();
+  const double inf = INFINITY, c = TiltCone::half_angle(p);
+  OcpSpec s;
+  s.x_lo = Eigen::VectorXd::Constant(11, -inf), s.x_hi = Eigen::VectorXd::Constant(11, inf);
+  s.x_lo[M3::kH] = 0.0;
+  s.x_lo[M3::kM] = p.m_min, s.x_hi[M3::kM] = p.m0;
+  for (int i : {M3::kAlpha, M3::kBeta}) s.x_lo[i] = -c, s.x_hi[i] = c;  // implied by the cone; they help
+  for (int i : {M3::kQa, M3::kQb}) s.x_lo[i] = -p.q_max, s.x_hi[i] = p.q_max;
+  s.u_lo = Eigen::VectorXd::Zero(nu);
+  s.u_hi = Eigen::VectorXd::Constant(nu, p.tatt_max);
+  s.u_lo[0] = p.td_min, s.u_hi[0] = p.td_max;
+  if (nu == 3) s.u_lo[1] = s.u_lo[2] = -p.tatt_max;
+  const double ce = std::cos(bearing), se = std::sin(bearing);
+  s.x0 = Eigen::VectorXd::Zero(11);
+  s.x0[M3::kH] = p.h0, s.x0[M3::kM] = p.m0;
+  s.x0[M3::kVx] = ce * velocity[0] + se * velocity[1];
+  s.x0[M3::kVy] = -se * velocity[0] + ce * velocity[1];
+  s.x0[M3::kVh] = velocity[2];
+  s.xf = Eigen::VectorXd::Zero(11);
+  s.xf[M3::kX] = NAN, s.xf[M3::kM] = NAN;
+  const double v = velocity.norm();
+  s.tf_lo = 0.5 * std::sqrt(2 * p.h0 / p.g);
+  s.tf_hi = 100.0 * (std::sqrt(2 * p.h0 / p.g) + (p.m0 - p.m_min) * p.isp * p.g0 / std::max(p.td_max, 1.0) + 1.0);
+  s.final_weight = Eigen::VectorXd::Zero(11);
+  s.final_weight[M3::kX] = -1.0;
+  const double v_ref = std::max(std::sqrt(2 * p.g * p.h0), v);
+  s.x_scale = Eigen::VectorXd(11);
+  s.x_scale << p.h0 / 2, p.h0 / 2, p.h0 / 2, v_ref / 2.5, v_ref / 2.5, v_ref / 2.5, p.m0 / 4, 1.0, 1.0, p.q_max, p.q_max;
+  s.u_scale = Eigen::VectorXd::Constant(nu, p.tatt_max);
+  s.u_scale[0] = p.td_max;
+  s.t_scale = std::sqrt(2 * p.h0 / p.g);
+  s.path = std::make_shared<TiltCone>(c);
+  return s;
+}
+
+namespace {
+using Clock = std::chrono::steady_clock;
+
+// The planar built-in guess's shape (reach.cpp) on the bearing's ray: descent from h0, an
+// initial along-track velocity decaying as (1 - s)^2, the cross-track one too (so y' returns
+// to 0 as (1 - s)^2 s), upright, the main engine at 0.6 of its maximum.
+std::vector<double> bearing_guess(const HermiteSimpson& hs, const OcpSpec& s, const VehicleParams& p) {
+  const double tf = 1.3 * std::sqrt(2 * p.h0 / p.g) * 1.2;
+  const double xg = 0.5 * p.h0, vx0 = s.x0[M3::kVx], vy0 = s.x0[M3::kVy];
+  std::vector<double> z(static_cast<std::size_t>(hs.num_variables()), 0.0);
+  auto fill = [&](int off, double sn) {
+    const double r = 1 - sn;
+    double x[11] = {};
+    x[M3::kX] = xg * sn + vx0 * tf * (1 - r * r * r) / 3;
+    x[M3::kY] = vy0 * tf * sn * r * r;
+    x[M3::kH] = p.h0 * (1 - sn);
+    x[M3::kVx] = 1.5 * xg / tf * std::sin(units::kPi * sn) + vx0 * r * r;
+    x[M3::kVy] = vy0 * r * (1 - 3 * sn);  // d/dt of vy0 tf s (1 - s)^2
+    x[M3::kVh] = -p.h0 / tf;
+    x[M3::kM] = p.m0 - 0.5 * (p.m0 - p.m_min) * sn;
+    for (int i = 0; i < 11; ++i) z[static_cast<std::size_t>(off + i)] = x[i] / s.x_scale[i];
+  };
+  const auto& mesh = hs.mesh();
+  const int nu = static_cast<int>(s.u_scale.size());
+  for (int k = 0; k <= hs.intervals(); ++k) {
+    fill(hs.ix(k), mesh[static_cast<std::size_t>(k)]);
+    z[static_cast<std::size_t>(hs.iu(k))] = 0.6 * p.td_max / s.u_scale[0];
+    for (int j = 1; j < nu; ++j)
+      z[static_cast<std::size_t>(hs.iu(k) + j)] = (nu == 5 ? 0.02 * p.tatt_max : 0.0) / s.u_scale[j];
+    if (k < hs.intervals() && hs.separated())
+      fill(hs.im(k), 0.5 * (mesh[static_cast<std::size_t>(k)] + mesh[static_cast<std::size_t>(k) + 1]));
+  }
+  z.back() = tf / s.t_scale;
+  return z;
+}
+
+SimulationCheck check_3d(const Lander3dModel& model, const OcpSpec& spec, const CollocatedTrajectory& tr, double x_max) {
+  const VehicleParams& p = model.params();
+  const Simulation sim = simulate(model, spec.x0, tr);
+  SimulationCheck c;
+  const Eigen::VectorXd xf = sim.final_state();
+  auto elevation = [](const Eigen::VectorXd& x) {
+    return std::asin(std::clamp(std::cos(x[M3::kAlpha]) * std::cos(x[M3::kBeta]), -1.0, 1.0));
+  };
+  c.h_final = xf[M3::kH], c.vx_final = xf[M3::kVx], c.vh_final = xf[M3::kVh];
+  c.y_final = xf[M3::kY], c.vy_final = xf[M3::kVy];
+  c.x_final = xf[M3::kX], c.x_miss = std::abs(c.x_final - x_max);
+  c.theta_final = elevation(xf);
+  c.q_final = std::max(std::abs(xf[M3::kQa]), std::abs(xf[M3::kQb]));
+  c.m_final = xf[M3::kM];
+  c.steps = static_cast<int>(sim.t.size()) - 1;
+  c.min_altitude = p.h0;
+  const double theta_min = units::kPi / 2 - TiltCone::half_angle(p);
+  for (std::size_t i = 0; i + 1 < sim.x.size(); ++i) {
+    const Eigen::VectorXd& x = sim.x[i];
+    c.min_altitude = std::min(c.min_altitude, x[M3::kH]);
+    c.max_theta_violation = std::max(c.max_theta_violation, theta_min - elevation(x));
+    c.max_q_violation = std::max({c.max_q_violation, std::abs(x[M3::kQa]) - p.q_max, std::abs(x[M3::kQb]) - p.q_max});
+    c.max_mass_violation = std::max(c.max_mass_violation, p.m_min - x[M3::kM]);
+  }
+  return c;
+}
+}  // namespace
+
+ReachResult solve_bearing_reach(const VehicleParams& p, double bearing, const Eigen::Vector3d& velocity,
+                                const ReachOptions& o, const ReachResult* previous) {
+  p.validate();
+  if (!std::isfinite(bearing)) throw InvalidParameter("bearing", "must be finite");
+  if (!velocity.allFinite()) throw InvalidParameter("velocity", "must be finite");
+  if (previous && previous->trajectory.empty())
+    throw InvalidParameter("previous", "carries no trajectory to start from");
+  validate(o.solve);
+  const auto t_start = Clock::now();
+  ReachResult r;
+  if (detail::fuel_too_short(p, velocity.head<2>().norm(), velocity[2], r)) {
+    r.total_seconds = std::chrono::duration<double>(Clock::now() - t_start).count();
+    return r;
+  }
+  const Lander3dModel model(p);
+  const OcpSpec spec = bearing_ocp_spec(model, bearing, velocity);
+  const OcpSolveResult sr =
+      previous ? solve_ocp(model, spec, previous->trajectory, previous->duals, o.solve)
+               : solve_ocp(model, spec, [&](const HermiteSimpson& hs) { return bearing_guess(hs, spec, p); }, o.solve);
+  detail::fill_reach_result(r, sr, o.solve);
+  if (!r.trajectory.empty()) {
+    const auto& X = r.trajectory.node_states();
+    r.x_max = X(M3::kX, r.intervals);
+    r.fuel_used = p.m0 - X(M3::kM, r.intervals);
+    if (o.simulate) r.simulation = check_3d(model, spec, r.trajectory, r.x_max);
+  }
+  r.total_seconds = std::chrono::duration<double>(Clock::now() - t_start).count();
+  return r;
+}
+
+}  // namespace lunarsite

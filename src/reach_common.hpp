@@ -1,0 +1,20 @@
+#pragma once
+// Internal pieces shared by the planar reach (reach.cpp) and the 3-D reach at a bearing
+// (bearing_reach.cpp): the ReachResult of a finished solve_ocp, and the built-in guess's
+// common shape.
+#include <string>
+
+#include "lunarsite/collocation/ocp_solver.hpp"
+#include "lunarsite/reach.hpp"
+
+namespace lunarsite::detail {
+
+/// Status, reason, iteration counts, history and (when there is one) the trajectory and its
+/// multipliers of `sr`, a solve with options `so`.
+void fill_reach_result(ReachResult& r, const OcpSolveResult& sr, const OcpSolveOptions& so);
+
+/// When the fuel cannot give the delta-v a soft landing needs (soft_landing_delta_v), sets
+/// r to kCannotLand with both figures in the reason and returns true.
+bool fuel_too_short(const VehicleParams& p, double v_horizontal, double v_up, ReachResult& r);
+
+}  // namespace lunarsite::detail

@@ -1,0 +1,121 @@
+// The moving lander's reach along a bearing (bearing_reach.hpp, docs/lander-3d.md), checked
+// against the planar reach, which is independent code on another model: at rest, and with the
+// velocity along the bearing or against it; mirror symmetry about the velocity; the forward
+// simulation of the 3-D controls; the tilt cone's derivatives.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "lunarsite/bearing_reach.hpp"
+#include "lunarsite/errors.hpp"
+#include "lunarsite/reach.hpp"
+#include "lunarsite/units.hpp"
+
+using namespace lunarsite;
+
+namespace {
+void expect_lands(const ReachResult& r) {
+  ASSERT_TRUE(r.simulation.has_value());
+  EXPECT_LT(std::abs(r.simulation->h_final), 1.0);
+  EXPECT_LT(std::abs(r.simulation->vx_final), 0.1);
+  EXPECT_LT(std::abs(r.simulation->vy_final), 0.1);
+  EXPECT_LT(std::abs(r.simulation->vh_final), 0.1);
+  EXPECT_LT(std::abs(r.simulation->y_final), 1.0);
+  EXPECT_LT(r.simulation->x_miss, 1.0);
+  EXPECT_LT(r.simulation->max_theta_violation, 1e-3);
+  EXPECT_LT(r.simulation->max_mass_violation, 1e-3);
+}
+}  // namespace
+
+TEST(TiltCone, DerivativesMatchFiniteDifferences) {
+  const TiltCone cone(20 * units::kDeg);
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> U(-0.5, 0.5);
+  for (int rep = 0; rep < 10; ++rep) {
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(11);
+    x[Lander3dModel::kAlpha] = U(rng), x[Lander3dModel::kBeta] = U(rng);
+    Eigen::MatrixXd J(1, 11), H(11, 11);
+    cone.jacobian(x.data(), J);
+    const double w = 1.7;
+    cone.hessian(x.data(), &w, H);
+    for (int j = 0; j < 11; ++j) {
+      Eigen::VectorXd xp = x, xm = x;
+      xp[j] += 1e-6, xm[j] -= 1e-6;
+      double cp, cm;
+      cone.eval(xp.data(), &cp), cone.eval(xm.data(), &cm);
+      EXPECT_NEAR(J(0, j), (cp - cm) / 2e-6, 1e-8);
+      Eigen::MatrixXd Jp(1, 11), Jm(1, 11);
+      cone.jacobian(xp.data(), Jp), cone.jacobian(xm.data(), Jm);
+      for (int i = 0; i < 11; ++i) EXPECT_NEAR(H(i, j), w * (Jp(0, i) - Jm(0, i)) / 2e-6, 1e-7);
+    }
+  }
+}
+
+// At rest the problem does not depend on the bearing, and its optimum is planar (beta = 0):
+// the paper's circle, to 1e-5 of the planar reach.
+TEST(BearingReach, AtRestEveryBearingIsThePlanarReach) {
+  VehicleParams p;
+  const Lander3dModel model(p);
+  const OcpSpec s0 = bearing_ocp_spec(model, 0.0, Eigen::Vector3d::Zero());
+  for (int k = 1; k < 8; ++k) {
+    const OcpSpec s = bearing_ocp_spec(model, k * 45 * units::kDeg, Eigen::Vector3d::Zero());
+    EXPECT_EQ(s.x0, s0.x0) << "bearing " << k * 45;
+    EXPECT_EQ(s.xf.array().isNaN().count(), 2);
+  }
+  const ReachResult planar = solve_reach(p);
+  const ReachResult r = solve_bearing_reach(p, 135 * units::kDeg, Eigen::Vector3d::Zero());
+  ASSERT_EQ(r.status, ReachStatus::kConverged) << r.reason;
+  ASSERT_EQ(planar.status, ReachStatus::kConverged) << planar.reason;
+  EXPECT_NEAR(r.x_max, planar.x_max, 1e-5 * planar.x_max);
+  EXPECT_LT(r.trajectory.node_states().row(Lander3dModel::kBeta).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LT(r.trajectory.node_states().row(Lander3dModel::kY).cwiseAbs().maxCoeff(), 1e-6);
+  expect_lands(r);
+}
+
+// Moving along the bearing (or against it), the 3-D optimum is the planar one from Vx(0) = +v
+// (or -v). 30 m/s east, 20 km up: about 17.6 km ahead and 3.9 km behind (issue 14, CasADi).
+TEST(BearingReach, VelocityAlongTheBearingIsThePlanarReachFromThatVelocity) {
+  VehicleParams p;
+  const double v = 30.0, phi = 0.7;
+  const Eigen::Vector3d along(v * std::cos(phi), v * std::sin(phi), 0.0);
+  for (double sign : {1.0, -1.0}) {
+    PlanarStart start;
+    start.vx = sign * v;
+    const ReachResult planar = solve_reach(p, start, ReachOptions{});
+    const ReachResult r = solve_bearing_reach(p, phi, sign * along);
+    ASSERT_EQ(planar.status, ReachStatus::kConverged) << planar.reason;
+    ASSERT_EQ(r.status, ReachStatus::kConverged) << r.reason;
+    EXPECT_NEAR(r.x_max, planar.x_max, 1e-5 * planar.x_max) << "sign " << sign;
+    EXPECT_NEAR(r.x_max, sign > 0 ? 17.6e3 : 3.9e3, 0.05e3);
+    expect_lands(r);
+  }
+}
+
+// Mirror symmetry about the velocity's bearing, and a cross-track divert that lands on its ray.
+TEST(BearingReach, MirrorSymmetricAboutTheVelocity) {
+  VehicleParams p;
+  const double psi = 0.3, delta = 70 * units::kDeg;
+  const Eigen::Vector3d v(30 * std::cos(psi), 30 * std::sin(psi), 0.0);
+  const ReachResult a = solve_bearing_reach(p, psi + delta, v);
+  const ReachResult b = solve_bearing_reach(p, psi - delta, v);
+  ASSERT_EQ(a.status, ReachStatus::kConverged) << a.reason;
+  ASSERT_EQ(b.status, ReachStatus::kConverged) << b.reason;
+  EXPECT_NEAR(a.x_max, b.x_max, 1e-6 * a.x_max);
+  EXPECT_GT(a.trajectory.node_states().row(Lander3dModel::kBeta).cwiseAbs().maxCoeff(), 0.01);  // it steers
+  expect_lands(a);
+  expect_lands(b);
+}
+
+TEST(BearingReach, InvalidInputIsATypedError) {
+  VehicleParams p;
+  EXPECT_THROW(solve_bearing_reach(p, NAN, Eigen::Vector3d::Zero()), InvalidParameter);
+  EXPECT_THROW(solve_bearing_reach(p, 0.0, Eigen::Vector3d(INFINITY, 0, 0)), InvalidParameter);
+  PlanarStart bad;
+  bad.theta = 0.1;
+  EXPECT_THROW(solve_reach(p, bad, ReachOptions{}), InvalidParameter);
+  // Too fast to stop with this fuel: a typed outcome, not a solve.
+  const ReachResult r = solve_bearing_reach(p, 0.0, Eigen::Vector3d(3000, 0, 0));
+  EXPECT_EQ(r.status, ReachStatus::kCannotLand);
+  EXPECT_NE(r.reason.find("delta-v"), std::string::npos);
+}

@@ -142,7 +142,7 @@ SimulationCheck check_3d(const Lander3dModel& model, const OcpSpec& spec, const 
 }  // namespace
 
 ReachResult solve_bearing_reach(const VehicleParams& p, double bearing, const Eigen::Vector3d& velocity,
-                                const ReachOptions& o, const ReachResult* previous) {
+                                const ReachOptions& o, const ReachResult* previous, bool reuse_mesh) {
   p.validate();
   if (!std::isfinite(bearing)) throw InvalidParameter("bearing", "must be finite");
   if (!velocity.allFinite()) throw InvalidParameter("velocity", "must be finite");
@@ -157,9 +157,16 @@ ReachResult solve_bearing_reach(const VehicleParams& p, double bearing, const Ei
   }
   const Lander3dModel model(p);
   const OcpSpec spec = bearing_ocp_spec(model, bearing, velocity);
-  const OcpSolveResult sr =
-      previous ? solve_ocp(model, spec, previous->trajectory, previous->duals, o.solve)
-               : solve_ocp(model, spec, [&](const HermiteSimpson& hs) { return bearing_guess(hs, spec, p); }, o.solve);
+  auto first_point = [&](const HermiteSimpson& hs) {
+    if (!previous) return bearing_guess(hs, spec, p);
+    HermiteSimpson from(model, spec, hs.mesh(), hs.breaks(), hs.form());  // the previous solution on this mesh
+    from.set_initial_guess(previous->trajectory);
+    std::vector<double> z(static_cast<std::size_t>(from.num_variables()));
+    from.initial_point(z.data());
+    return z;
+  };
+  const OcpSolveResult sr = previous && reuse_mesh ? solve_ocp(model, spec, previous->trajectory, previous->duals, o.solve)
+                                                   : solve_ocp(model, spec, first_point, o.solve);
   detail::fill_reach_result(r, sr, o.solve);
   if (!r.trajectory.empty()) {
     const auto& X = r.trajectory.node_states();

@@ -30,8 +30,72 @@ Contour Contour::polar(Vec2 center, std::vector<double> radii_km) {
   return c;
 }
 
+Contour Contour::spline(Vec2 center, std::vector<double> bearings, std::vector<double> radii) {
+  if (!finite(center)) throw InvalidParameter("contour.center", "must be finite");
+  const std::size_t n = radii.size();
+  if (n < 3 || bearings.size() != n)
+    throw InvalidParameter("contour.bearings", "needs at least 3 samples, one bearing per radius");
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!std::isfinite(radii[i]) || radii[i] <= 0.0)
+      throw InvalidParameter("contour.radii", "every sample must be finite and > 0 km");
+    if (!(bearings[i] >= 0.0 && bearings[i] < units::kTwoPi) || (i > 0 && !(bearings[i] > bearings[i - 1])))
+      throw InvalidParameter("contour.bearings", "must increase strictly within [0, 2 pi)");
+  }
+  // Periodic cubic spline: for knot i with gaps a = h_{i-1}, b = h_i (cyclic),
+  //   a M_{i-1} + 2 (a + b) M_i + b M_{i+1} = 6 ((r_{i+1} - r_i) / b - (r_i - r_{i-1}) / a).
+  auto gap = [&](std::size_t i) {  // bearing i to i + 1, cyclically
+    return i + 1 < n ? bearings[i + 1] - bearings[i] : bearings[0] + units::kTwoPi - bearings[n - 1];
+  };
+  // Dense and strictly diagonally dominant (2 (a + b) > a + b): Gaussian elimination needs no
+  // pivoting. n is the number of solved bearings, tens.
+  std::vector<std::vector<double>> A(n, std::vector<double>(n + 1, 0.0));  // augmented
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t prev = (i + n - 1) % n, next = (i + 1) % n;
+    const double a = gap(prev), b = gap(i);
+    A[i][prev] += a, A[i][i] += 2 * (a + b), A[i][next] += b;
+    A[i][n] = 6 * ((radii[next] - radii[i]) / b - (radii[i] - radii[prev]) / a);
+  }
+  for (std::size_t k = 0; k < n; ++k)
+    for (std::size_t i = k + 1; i < n; ++i) {
+      const double f = A[i][k] / A[k][k];
+      if (f != 0.0)
+        for (std::size_t j = k; j <= n; ++j) A[i][j] -= f * A[k][j];
+    }
+  std::vector<double> M(n);
+  for (std::size_t k = n; k-- > 0;) {
+    double v = A[k][n];
+    for (std::size_t j = k + 1; j < n; ++j) v -= A[k][j] * M[j];
+    M[k] = v / A[k][k];
+  }
+  Contour c;
+  c.center_ = center, c.radii_ = std::move(radii), c.bearings_ = std::move(bearings);
+  c.second_ = std::move(M);
+  if (!(c.min_radius() > 0.0)) throw InvalidParameter("contour.radii", "the spline through them reaches r <= 0");
+  return c;
+}
+
+Contour Contour::with_center(Vec2 center) const {
+  if (!finite(center)) throw InvalidParameter("contour.center", "must be finite");
+  Contour c = *this;
+  c.center_ = center;
+  return c;
+}
+
 double Contour::radius_at(double bearing_rad) const {
   if (radii_.size() == 1) return radii_[0];
+  if (!bearings_.empty()) {
+    const std::size_t n = radii_.size();
+    double phi = bearing_rad - units::kTwoPi * std::floor(bearing_rad / units::kTwoPi);
+    // Interval [b_i, b_{i+1}) holding phi, cyclically (before b_0: the wrap-around interval).
+    std::size_t i = static_cast<std::size_t>(std::upper_bound(bearings_.begin(), bearings_.end(), phi) - bearings_.begin());
+    i = i == 0 ? n - 1 : i - 1;
+    const std::size_t j = (i + 1) % n;
+    const double h = j > i ? bearings_[j] - bearings_[i] : bearings_[0] + units::kTwoPi - bearings_[i];
+    double t = phi - bearings_[i];
+    if (t < 0) t += units::kTwoPi;
+    const double A = (h - t) / h, B = t / h;
+    return A * radii_[i] + B * radii_[j] + ((A * A * A - A) * second_[i] + (B * B * B - B) * second_[j]) * h * h / 6;
+  }
   const double n = static_cast<double>(radii_.size());
   double u = bearing_rad / units::kTwoPi;
   u -= std::floor(u);
@@ -43,8 +107,25 @@ double Contour::radius_at(double bearing_rad) const {
 
 Vec2 Contour::point_at(double bearing_rad) const { return center_ + radius_at(bearing_rad) * unit(bearing_rad); }
 
-double Contour::min_radius() const { return *std::min_element(radii_.begin(), radii_.end()); }
-double Contour::max_radius() const { return *std::max_element(radii_.begin(), radii_.end()); }
+namespace {
+template <class Pick>
+double extreme(const Contour& c, const std::vector<double>& radii, const std::vector<double>& bearings, Pick pick) {
+  double v = radii[0];
+  for (double r : radii) v = pick(v, r);
+  for (std::size_t i = 0; i < bearings.size(); ++i) {
+    const double a = bearings[i], b = i + 1 < bearings.size() ? bearings[i + 1] : bearings[0] + units::kTwoPi;
+    for (int k = 1; k < 32; ++k) v = pick(v, c.radius_at(a + (b - a) * k / 32.0));
+  }
+  return v;
+}
+}  // namespace
+
+double Contour::min_radius() const {
+  return extreme(*this, radii_, bearings_, [](double a, double b) { return std::min(a, b); });
+}
+double Contour::max_radius() const {
+  return extreme(*this, radii_, bearings_, [](double a, double b) { return std::max(a, b); });
+}
 
 bool Contour::valid() const {
   return finite(center_) && !radii_.empty() &&

@@ -225,7 +225,7 @@ void to_world(const LocalFrame& f, SiteDecision& out) {
 }
 
 Contour local_contour(const Contour& c, const LocalFrame& f) {
-  return c.is_circle() ? Contour::circle(f.in(c.center()), c.samples()[0]) : Contour::polar(f.in(c.center()), c.samples());
+  return c.with_center(f.in(c.center()));
 }
 }  // namespace
 

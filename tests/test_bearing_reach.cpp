@@ -9,6 +9,7 @@
 
 #include "lunarsite/bearing_reach.hpp"
 #include "lunarsite/errors.hpp"
+#include "lunarsite/footprint.hpp"
 #include "lunarsite/reach.hpp"
 #include "lunarsite/units.hpp"
 
@@ -118,4 +119,60 @@ TEST(BearingReach, InvalidInputIsATypedError) {
   const ReachResult r = solve_bearing_reach(p, 0.0, Eigen::Vector3d(3000, 0, 0));
   EXPECT_EQ(r.status, ReachStatus::kCannotLand);
   EXPECT_NE(r.reason.find("delta-v"), std::string::npos);
+}
+
+// The footprint (footprint.hpp): at rest, the planar circle from one solve.
+TEST(Footprint, AtRestIsThePlanarCircle) {
+  VehicleParams p;
+  const Footprint f = solve_footprint(p, {2.0, -1.0}, Eigen::Vector3d::Zero());
+  ASSERT_EQ(f.status, FootprintStatus::kAtRest) << f.reason;
+  ASSERT_TRUE(f.contour && f.contour->is_circle());
+  ASSERT_TRUE(f.planar.has_value());
+  EXPECT_DOUBLE_EQ(f.contour->radius_at(1.0), f.planar->x_max / 1000);
+  EXPECT_TRUE(f.solves.empty());
+}
+
+// Moving at 30 m/s: a coarse footprint (checks against a loose tolerance) passes through every
+// solved bearing, is mirror-symmetric about the velocity, and reports its extremes and checks.
+TEST(Footprint, MovingLanderSplineThroughSolvedBearingsMirroredAboutTheVelocity) {
+  VehicleParams p;
+  FootprintOptions o;
+  o.initial_bearings = 3, o.tolerance = 0.05, o.max_bearings = 7;
+  o.reach.solve.mesh.tolerance = 1e-4;  // r to about 1e-4: enough for these checks, 3 times faster
+  const double psi = 0.4;
+  const Footprint f = solve_footprint(p, {0, 0}, Eigen::Vector3d(30 * std::cos(psi), 30 * std::sin(psi), 0), o);
+  ASSERT_EQ(f.status, FootprintStatus::kSolved) << f.reason;
+  ASSERT_TRUE(f.contour.has_value());
+  EXPECT_NEAR(f.velocity_bearing, psi, 1e-12);
+  ASSERT_GE(f.solves.size(), 5u);
+  double worst_check = 0;
+  for (const BearingSolve& s : f.solves) {
+    EXPECT_EQ(s.status, ReachStatus::kConverged);
+    EXPECT_NEAR(f.contour->radius_at(psi + s.offset), s.r_m / 1000, 1e-9);
+    EXPECT_NEAR(f.contour->radius_at(psi - s.offset), s.r_m / 1000, 1e-9);
+    if (!std::isnan(s.check_error)) worst_check = std::max(worst_check, s.check_error);
+  }
+  EXPECT_LE(f.max_interpolation_error, o.tolerance);
+  EXPECT_LE(f.max_interpolation_error, worst_check);
+  EXPECT_NEAR(f.ahead_km, 17.56, 0.05);
+  EXPECT_NEAR(f.behind_km, 3.88, 0.05);
+  EXPECT_GT(f.across_km, f.behind_km);
+  EXPECT_LT(f.across_km, f.ahead_km);
+  for (double d : {0.3, 1.1, 2.0, 2.9}) EXPECT_NEAR(f.contour->radius_at(psi + d), f.contour->radius_at(psi - d), 1e-12);
+}
+
+// Too fast to turn back (80 m/s): the farthest landing behind is behind the ground point. A
+// coarse mesh tolerance is enough to see the sign.
+TEST(Footprint, AFastLanderLeavesItsGroundPointOutside) {
+  VehicleParams p;
+  FootprintOptions o;
+  o.initial_bearings = 3;
+  o.reach.solve.mesh.tolerance = 1e-3;
+  const Footprint f = solve_footprint(p, {0, 0}, Eigen::Vector3d(80, 0, 0), o);
+  EXPECT_EQ(f.status, FootprintStatus::kGroundPointOutside);
+  EXPECT_FALSE(f.contour.has_value());
+  EXPECT_NE(f.reason.find("outside the footprint"), std::string::npos);
+  EXPECT_THROW(solve_footprint(p, {0, 0}, Eigen::Vector3d(NAN, 0, 0)), InvalidParameter);
+  o.initial_bearings = 2;
+  EXPECT_THROW(solve_footprint(p, {0, 0}, Eigen::Vector3d(1, 0, 0), o), InvalidParameter);
 }

@@ -71,6 +71,41 @@ TEST(Contour, InvalidContoursAreRefusedWithTheirField) {
   EXPECT_FALSE(Contour{}.valid());
 }
 
+// The periodic cubic spline: exact at its knots, fourth-order accurate between them (a smooth
+// periodic r sampled at non-uniform bearings: the error falls about 16 times when the knots
+// double), periodic across 2 pi, and movable.
+TEST(Contour, SplineThroughNonUniformBearingsConvergesToASmoothCurve) {
+  auto r = [](double p) { return 10 + 3 * std::cos(p) + std::cos(2 * p - 0.3); };
+  auto max_error = [&](int n) {
+    std::vector<double> b, v;
+    for (int i = 0; i < n; ++i) {
+      const double t = units::kTwoPi * i / n;
+      b.push_back(t + 0.3 * units::kTwoPi / n * std::sin(3.0 * i));  // non-uniform, increasing
+      v.push_back(r(b.back()));
+    }
+    const Contour c = Contour::spline({1, -2}, b, v);
+    for (int i = 0; i < n; ++i) EXPECT_NEAR(c.radius_at(b[static_cast<std::size_t>(i)]), v[static_cast<std::size_t>(i)], 1e-12);
+    double e = 0;
+    for (int k = 0; k < 2000; ++k) {
+      const double p = units::kTwoPi * k / 2000;
+      e = std::max(e, std::abs(c.radius_at(p) - r(p)));
+    }
+    EXPECT_NEAR(c.radius_at(1.0 + units::kTwoPi), c.radius_at(1.0), 1e-12);
+    EXPECT_NEAR(c.radius_at(-1.0), c.radius_at(units::kTwoPi - 1.0), 1e-12);
+    const Contour m = c.with_center({5, 5});
+    EXPECT_NEAR(m.point_at(0.4).x - 5, c.point_at(0.4).x - 1, 1e-12);
+    EXPECT_GE(c.max_radius(), 13.9);
+    return e;
+  };
+  const double e16 = max_error(16), e32 = max_error(32);
+  EXPECT_LT(e16, 0.05);
+  EXPECT_LT(e32, e16 / 10);
+  EXPECT_THROW(Contour::spline({0, 0}, {0.0, 1.0}, {1, 2}), InvalidParameter);
+  EXPECT_THROW(Contour::spline({0, 0}, {0.0, 2.0, 1.0}, {1, 2, 3}), InvalidParameter);
+  EXPECT_THROW(Contour::spline({0, 0}, {0.0, 1.0, 7.0}, {1, 2, 3}), InvalidParameter);
+  EXPECT_THROW(Contour::spline({0, 0}, {0.0, 1.0, 2.0}, {1, 0, 3}), InvalidParameter);
+}
+
 TEST(Planner, CandidatesSitOnAPolarContour) {
   SiteQuery q;
   q.contour = Contour::polar({5, 0}, {2, 4, 6, 8});

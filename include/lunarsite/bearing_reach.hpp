@@ -45,11 +45,14 @@ class TiltCone final : public StateConstraint {
 OcpSpec bearing_ocp_spec(const Lander3dModel& model, double bearing, const Eigen::Vector3d& velocity);
 
 /// Solves it. x_max is r(bearing); the trajectory is in the bearing's frame. `previous` (a
-/// solve at a nearby bearing or velocity) warm-starts it, primal and dual, as in solve_reach.
+/// solve at a nearby bearing or velocity) warm-starts it: with `reuse_mesh`, on its mesh from
+/// its states, controls and multipliers, as in solve_reach; without, on the uniform first mesh
+/// from its states and controls (the built-in guess replaced), refining from there.
 /// The simulation check is of the 3-D model; its theta fields hold the elevation of the thrust
 /// axis, asin(cos(alpha) cos(beta)), against the cone, and its q fields max(|q_alpha|, |q_beta|).
 /// Throws InvalidParameter for invalid parameters or a non-finite velocity or bearing.
 ReachResult solve_bearing_reach(const VehicleParams& vehicle, double bearing, const Eigen::Vector3d& velocity,
-                                const ReachOptions& options = {}, const ReachResult* previous = nullptr);
+                                const ReachOptions& options = {}, const ReachResult* previous = nullptr,
+                                bool reuse_mesh = true);
 
 }  // namespace lunarsite

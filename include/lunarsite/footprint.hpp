@@ -1,0 +1,74 @@
+#pragma once
+/// @file footprint.hpp
+/// The reachable footprint of a moving lander (docs/lander-3d.md, docs/library.md): r(phi),
+/// the farthest soft landing along each bearing phi about the lander's ground point, solved
+/// with the 3-D model (bearing_reach.hpp) on half the bearings and mirrored about the
+/// horizontal velocity, and interpolated by a periodic cubic spline (Contour::spline) whose
+/// error is checked by direct solves between solved bearings. A lander at rest has the
+/// planar circle: one planar solve, no sweep.
+#include <Eigen/Dense>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "lunarsite/contour.hpp"
+#include "lunarsite/reach.hpp"
+#include "lunarsite/vehicle.hpp"
+
+namespace lunarsite {
+
+struct FootprintOptions {
+  ReachOptions reach;         ///< every solve (mesh, Ipopt, time limit of each, cancellation)
+  double tolerance = 1e-4;    ///< interpolation error allowed, relative to r, checked by direct solves
+  int initial_bearings = 5;   ///< equally spaced on the half-plane from ahead to behind, both included (>= 3)
+  int max_bearings = 33;      ///< budget of solves on the half-plane, checks included
+  /// Below this horizontal speed (m/s) the lander counts as at rest: the footprint is the circle.
+  double rest_speed = 1e-9;
+};
+
+enum class FootprintStatus {
+  kSolved,              ///< every check met the tolerance
+  kAtRest,              ///< horizontal speed below rest_speed: the planar circle
+  kToleranceNotMet,     ///< the bearing budget ran out before every check met the tolerance
+  kGroundPointOutside,  ///< some bearing's farthest landing is behind the ground point (r <= 0)
+  kCannotLand,          ///< no soft landing (fuel)
+  kFailed,              ///< a bearing's solve failed (reason says which and why)
+  kCancelled,
+};
+const char* to_string(FootprintStatus s);
+/// True when the footprint carries a contour.
+inline bool has_contour(FootprintStatus s) {
+  return s == FootprintStatus::kSolved || s == FootprintStatus::kAtRest || s == FootprintStatus::kToleranceNotMet;
+}
+
+struct BearingSolve {
+  double offset = 0.0;       ///< bearing minus the velocity's bearing, rad, in [0, pi]
+  double r_m = 0.0;          ///< farthest landing along the bearing, m
+  ReachStatus status = ReachStatus::kSolverFailure;
+  int iterations = 0;
+  double seconds = 0.0;
+  /// Relative error of the spline through the bearings solved before this one, at this
+  /// bearing (a check); NaN for the initial bearings.
+  double check_error = 0.0;
+};
+
+struct Footprint {
+  FootprintStatus status = FootprintStatus::kFailed;
+  std::string reason;
+  std::optional<Contour> contour;  ///< km, about the ground point
+  double velocity_bearing = 0.0;   ///< rad, counter-clockwise from east
+  double speed = 0.0;              ///< horizontal, m/s
+  std::vector<BearingSolve> solves;  ///< in solving order
+  /// The largest relative interpolation error of the last check in every final interval.
+  double max_interpolation_error = 0.0;
+  double ahead_km = 0.0, behind_km = 0.0, across_km = 0.0;  ///< r at the velocity, against it, at 90 deg
+  int iterations = 0;
+  double seconds = 0.0;
+  std::optional<ReachResult> planar;  ///< kAtRest: the planar reach
+};
+
+/// Throws InvalidParameter for invalid parameters, options or a non-finite velocity.
+Footprint solve_footprint(const VehicleParams& vehicle, Vec2 ground_point_km, const Eigen::Vector3d& velocity,
+                          const FootprintOptions& options = {});
+
+}  // namespace lunarsite

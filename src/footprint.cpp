@@ -1,0 +1,169 @@
+#include "lunarsite/footprint.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <map>
+
+#include "lunarsite/bearing_reach.hpp"
+#include "lunarsite/errors.hpp"
+#include "lunarsite/units.hpp"
+
+namespace lunarsite {
+
+const char* to_string(FootprintStatus s) {
+  switch (s) {
+    case FootprintStatus::kSolved: return "solved";
+    case FootprintStatus::kAtRest: return "at_rest";
+    case FootprintStatus::kToleranceNotMet: return "tolerance_not_met";
+    case FootprintStatus::kGroundPointOutside: return "ground_point_outside";
+    case FootprintStatus::kCannotLand: return "cannot_land";
+    case FootprintStatus::kFailed: return "failed";
+    case FootprintStatus::kCancelled: return "cancelled";
+  }
+  return "unknown";
+}
+
+namespace {
+using Clock = std::chrono::steady_clock;
+
+// The spline through the half-plane's solves, mirrored about the velocity's bearing psi.
+Contour mirrored_spline(Vec2 center, double psi, const std::map<double, double>& r_by_offset) {
+  std::vector<std::pair<double, double>> pts;
+  auto wrap = [](double a) { return a - units::kTwoPi * std::floor(a / units::kTwoPi); };
+  for (const auto& [d, r] : r_by_offset) {
+    pts.emplace_back(wrap(psi + d), r / 1000);
+    if (d > 0 && d < units::kPi) pts.emplace_back(wrap(psi - d), r / 1000);
+  }
+  std::sort(pts.begin(), pts.end());
+  std::vector<double> b, v;
+  for (const auto& [a, r] : pts) b.push_back(a), v.push_back(r);
+  return Contour::spline(center, b, v);
+}
+}  // namespace
+
+Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vector3d& velocity,
+                          const FootprintOptions& o) {
+  p.validate();
+  if (!velocity.allFinite()) throw InvalidParameter("velocity", "must be finite");
+  if (!std::isfinite(center.x) || !std::isfinite(center.y)) throw InvalidParameter("ground_point", "must be finite");
+  if (!(o.tolerance > 0)) throw InvalidParameter("footprint.tolerance", "must be > 0");
+  if (o.initial_bearings < 3) throw InvalidParameter("footprint.initial_bearings", "must be >= 3");
+  if (o.max_bearings < o.initial_bearings) throw InvalidParameter("footprint.max_bearings", "must be >= initial_bearings");
+  if (!(o.rest_speed >= 0)) throw InvalidParameter("footprint.rest_speed", "must be >= 0");
+  validate(o.reach.solve);
+  const auto t0 = Clock::now();
+  auto done = [&](Footprint& f) {
+    f.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    return f;
+  };
+  Footprint f;
+  f.speed = velocity.head<2>().norm();
+  f.velocity_bearing = f.speed > 0 ? std::atan2(velocity[1], velocity[0]) : 0.0;
+
+  if (f.speed <= o.rest_speed) {  // the paper's circle
+    PlanarStart start;
+    start.vh = velocity[2];
+    ReachResult r = solve_reach(p, start, o.reach);
+    f.iterations = r.iterations;
+    if (r.status == ReachStatus::kCancelled) f.status = FootprintStatus::kCancelled;
+    else if (r.status == ReachStatus::kCannotLand) f.status = FootprintStatus::kCannotLand;
+    else if (!has_solution(r.status)) f.status = FootprintStatus::kFailed;
+    else {
+      f.status = FootprintStatus::kAtRest;
+      f.contour = Contour::circle(center, r.x_max / 1000);
+      f.ahead_km = f.behind_km = f.across_km = r.x_max / 1000;
+    }
+    f.reason = r.reason;
+    f.planar = std::move(r);
+    return done(f);
+  }
+
+  const double psi = f.velocity_bearing;
+  std::map<double, double> r_by_offset;    // solved r, m
+  std::map<double, ReachResult> results;  // for warm starts
+  // Solves the bearing psi + d from the nearest solved offset's trajectory on the first mesh
+  // (its mesh and multipliers carried over cost more: 602 s against 319 s for the same
+  // footprint, docs/reach-performance.md); false on failure.
+  auto solve_at = [&](double d, double check_error) {
+    const ReachResult* from = nullptr;
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& [od, res] : results)
+      if (std::abs(od - d) < best && has_solution(res.status)) best = std::abs(od - d), from = &res;
+    ReachResult r = solve_bearing_reach(p, psi + d, velocity, o.reach, from, false);
+    BearingSolve s;
+    s.offset = d, s.r_m = r.x_max, s.status = r.status, s.iterations = r.iterations, s.seconds = r.total_seconds;
+    s.check_error = check_error;
+    f.iterations += r.iterations;
+    f.solves.push_back(s);
+    if (!has_solution(r.status)) {
+      const std::string at = "bearing " + std::to_string((psi + d) / units::kDeg) + " deg";
+      if (r.status == ReachStatus::kCannotLand && !results.empty()) {
+        // Another bearing lands: no landing on this ray means the region misses the ray.
+        f.status = FootprintStatus::kGroundPointOutside;
+        f.reason = "no soft landing on the ray at " + at + " (" + r.reason + "), while bearing " +
+                   std::to_string((psi + results.begin()->first) / units::kDeg) +
+                   " deg lands: the ground point lies outside the footprint, or the footprint is not star-shaped about it";
+      } else {
+        f.status = r.status == ReachStatus::kCancelled ? FootprintStatus::kCancelled
+                   : r.status == ReachStatus::kCannotLand ? FootprintStatus::kCannotLand
+                                                           : FootprintStatus::kFailed;
+        f.reason = at + ": " + r.reason;
+      }
+      return false;
+    }
+    if (r.x_max <= 0) {
+      f.status = FootprintStatus::kGroundPointOutside;
+      f.reason = "the farthest soft landing along bearing " + std::to_string((psi + d) / units::kDeg) +
+                 " deg is " + std::to_string(-r.x_max) + " m behind the ground point: it lies outside the footprint";
+      return false;
+    }
+    r_by_offset[d] = r.x_max;
+    results[d] = std::move(r);
+    return true;
+  };
+
+  const int n0 = o.initial_bearings;
+  for (int i = 0; i < n0; ++i)
+    if (!solve_at(units::kPi * i / (n0 - 1), std::numeric_limits<double>::quiet_NaN())) return done(f);
+
+  // Check every interval at its middle; split it while the check misses the tolerance.
+  std::vector<std::pair<double, double>> open;
+  for (int i = 0; i + 1 < n0; ++i) open.emplace_back(units::kPi * i / (n0 - 1), units::kPi * (i + 1) / (n0 - 1));
+  bool budget = false;
+  while (!open.empty()) {
+    if (static_cast<int>(f.solves.size()) >= o.max_bearings) {
+      budget = true;
+      break;
+    }
+    const auto [a, b] = open.front();
+    open.erase(open.begin());
+    const double m = 0.5 * (a + b);
+    const double predicted = mirrored_spline(center, psi, r_by_offset).radius_at(psi + m) * 1000;
+    if (!solve_at(m, 0.0)) return done(f);
+    const double err = std::abs(predicted - r_by_offset[m]) / r_by_offset[m];
+    f.solves.back().check_error = err;
+    if (err > o.tolerance) {
+      open.emplace_back(a, m), open.emplace_back(m, b);
+    } else {
+      f.max_interpolation_error = std::max(f.max_interpolation_error, err);
+    }
+  }
+  f.contour = mirrored_spline(center, psi, r_by_offset);
+  f.ahead_km = r_by_offset.begin()->second / 1000;
+  f.behind_km = r_by_offset.rbegin()->second / 1000;
+  f.across_km = f.contour->radius_at(psi + units::kPi / 2);
+  if (budget) {
+    f.status = FootprintStatus::kToleranceNotMet;
+    f.reason = "bearing budget (" + std::to_string(o.max_bearings) + " solves) spent with " +
+               std::to_string(open.size()) + " intervals unchecked or above the tolerance";
+  } else {
+    f.status = FootprintStatus::kSolved;
+    f.reason = "interpolation error at most " + std::to_string(f.max_interpolation_error) + " of r (tolerance " +
+               std::to_string(o.tolerance) + ")";
+  }
+  return done(f);
+}
+
+}  // namespace lunarsite

@@ -3,6 +3,8 @@
 // typed outcomes for bad parameters and for too little fuel.
 #include <gtest/gtest.h>
 
+#include <memory>
+
 #include <chrono>
 #include <cmath>
 
@@ -303,6 +305,49 @@ TEST(CompressedForm, RefinedReachMatchesTheSeparatedForm) {
     EXPECT_EQ(it.linear_solver, "structured");
     EXPECT_EQ(it.mumps_factorizations, 0) << it.kkt_note;
   }
+}
+
+// The speed limit as a nonlinear path constraint instead of a bound, v^2 <= 0.64: the same
+// minimum time, and its multipliers map back exactly on the same mesh and restart the solve.
+namespace {
+class SpeedSquared final : public StateConstraint {
+ public:
+  int size() const override { return 1; }
+  Eigen::VectorXd lower() const override { return Eigen::VectorXd::Constant(1, -INFINITY); }
+  Eigen::VectorXd upper() const override { return Eigen::VectorXd::Constant(1, 0.64); }
+  void eval(const double* x, double* c) const override { c[0] = x[1] * x[1]; }
+  void jacobian(const double* x, Eigen::Ref<Eigen::MatrixXd> J) const override { J.setZero(), J(0, 1) = 2 * x[1]; }
+  void hessian(const double*, const double* w, Eigen::Ref<Eigen::MatrixXd> H) const override { H.setZero(), H(1, 1) = 2 * w[0]; }
+  std::vector<std::pair<int, int>> jacobian_pattern() const override { return {{0, 1}}; }
+  std::vector<std::pair<int, int>> hessian_pattern() const override { return {{1, 1}}; }
+};
+}  // namespace
+
+TEST(PrimalDualWarmStart, PathConstraintMultipliersMapBackOnTheSameMesh) {
+  const DoubleIntegrator m;
+  OcpSpec s = double_integrator_spec();
+  s.path = std::make_shared<SpeedSquared>();
+  HermiteSimpson a(m, s, uniform_mesh(9));
+  const NlpSolution sa = solve_cold(a);
+  HermiteSimpson bounded(m, speed_limited_spec(), uniform_mesh(9));
+  const NlpSolution sb = solve_cold(bounded);
+  EXPECT_NEAR(a.trajectory(sa.z).final_time(), bounded.trajectory(sb.z).final_time(), 1e-7);
+  double active = 0;
+  for (int k = 0; k < 9; ++k) active = std::max(active, std::abs(sa.lambda[static_cast<std::size_t>(a.row_path_mid(k))]));
+  ASSERT_GT(active, 1e-3);  // the constraint binds
+  const CollocationDuals d = a.duals(sa);
+  ASSERT_EQ(d.path_node.cols(), 10);
+  HermiteSimpson b(m, s, uniform_mesh(9));
+  b.set_initial_guess(a.trajectory(sa.z), &d);
+  const Multipliers mb = starting_multipliers(b);
+  for (std::size_t r = 0; r < mb.lambda.size(); ++r)
+    EXPECT_NEAR(mb.lambda[r], sa.lambda[r], 1e-9 * (1 + std::abs(sa.lambda[r]))) << "row " << r;
+  IpoptOptions io;
+  io.tol = 1e-10;
+  io.warm_start = true, io.warm_mu_init = 1e-10;
+  const NlpResult nr = solve_with_ipopt(b, io);
+  ASSERT_EQ(nr.status, NlpStatus::kSolved);
+  EXPECT_LE(nr.iterations, 3);
 }
 
 // Duals are stored unscaled, so they carry over to the same problem with other scales: the

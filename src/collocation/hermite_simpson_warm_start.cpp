@@ -176,10 +176,20 @@ void HermiteSimpson::map_duals(const CollocationDuals& d) {
   const double stretch = t.back() / tf_new;  // evaluate the old duals at the same normalised time
   std::vector<double> net(static_cast<std::size_t>(n_), 0.0);
   lambda0_.assign(static_cast<std::size_t>(m_), 0.0);
-  auto state_density = [&](int i, double at, double inside) {  // through start, midpoint, end
+  // Linear from an interval's start through its midpoint to its end.
+  auto through = [](double s, double start, double mid, double end) {
+    return s <= 0.5 ? (1 - 2 * s) * start + 2 * s * mid : (2 - 2 * s) * mid + (2 * s - 1) * end;
+  };
+  auto state_density = [&](int i, double at, double inside) {
     const auto [k, s] = locate_on_mesh(t, at, inside);
-    return s <= 0.5 ? (1 - 2 * s) * d.x_start(i, k) + 2 * s * d.x_mid(i, k)
-                    : (2 - 2 * s) * d.x_mid(i, k) + (2 * s - 1) * d.x_end(i, k);
+    return through(s, d.x_start(i, k), d.x_mid(i, k), d.x_end(i, k));
+  };
+  // Path-constraint multipliers, when the duals have them for this many constraints.
+  const bool path = nc_ > 0 && d.path_node.rows() == nc_ && d.path_node.cols() == N + 1 && d.path_mid.rows() == nc_ &&
+                    d.path_mid.cols() == N;
+  auto path_density = [&](int i, double at, double inside) {
+    const auto [k, s] = locate_on_mesh(t, at, inside);
+    return through(s, d.path_node(i, k), d.path_mid(i, k), d.path_node(i, k + 1));
   };
   auto control_density = [&](int j, double at, double inside) {
     const auto [k, s] = locate_on_mesh(t, at, inside);
@@ -204,6 +214,12 @@ void HermiteSimpson::map_duals(const CollocationDuals& d) {
       lambda0_[static_cast<std::size_t>(row_midpoint_bounds(k)) + j] =
           spec_.x_scale[i] / obj_scale_ * state_density(i, tm, tm) * 4 * h / 6;
     }
+    for (int i = 0; i < nc_ && path; ++i) {  // weighted like the state bounds; path rows are unscaled
+      if (row_path_node(k) >= 0) lambda0_[static_cast<std::size_t>(row_path_node(k) + i)] += path_density(i, ta, tm) * h / 6 / obj_scale_;
+      if (row_path_node(k + 1) >= 0)
+        lambda0_[static_cast<std::size_t>(row_path_node(k + 1) + i)] += path_density(i, tb, tm) * h / 6 / obj_scale_;
+      lambda0_[static_cast<std::size_t>(row_path_mid(k) + i)] = path_density(i, tm, tm) * 4 * h / 6 / obj_scale_;
+    }
     for (int j = 0; j < nu_; ++j) {
       const double c = spec_.u_scale[j] / obj_scale_;
       net[static_cast<std::size_t>(ia(k) + j)] += c * control_density(j, ta, tm) * h / 2;
@@ -212,34 +228,6 @@ void HermiteSimpson::map_duals(const CollocationDuals& d) {
     ta = tb;
   }
   for (int i = 0; i < nx_; ++i) net[static_cast<std::size_t>(ix(N_) + i)] = spec_.x_scale[i] / obj_scale_ * d.x_final[i];
-  // Path-constraint multipliers, when the duals have them for this many constraints: node values
-  // and midpoint values interpolated in time like the state densities, times this mesh's weights.
-  if (nc_ > 0 && d.path_node.rows() == nc_ && d.path_node.cols() == N + 1 && d.path_mid.rows() == nc_ &&
-      d.path_mid.cols() == N) {
-    auto density = [&](int i, double at, double inside) {
-      const auto [k, s] = locate_on_mesh(t, at, inside);
-      return s <= 0.5 ? (1 - 2 * s) * d.path_node(i, k) + 2 * s * d.path_mid(i, k)
-                      : (2 - 2 * s) * d.path_mid(i, k) + (2 * s - 1) * d.path_node(i, k + 1);
-    };
-    double tk = 0;
-    std::vector<double> wn(static_cast<std::size_t>(N_) + 1, 0.0);
-    for (int k = 0; k < N_; ++k) {
-      const double h = interval_length(z0_.data(), k);
-      wn[static_cast<std::size_t>(k)] += h / 6, wn[static_cast<std::size_t>(k) + 1] += h / 6;
-    }
-    for (int k = 0; k <= N_; ++k) {
-      const double h = k < N_ ? interval_length(z0_.data(), k) : 0.0;
-      const double ta_old = tk * stretch, tm_old = (tk + 0.5 * h) * stretch;
-      for (int i = 0; i < nc_; ++i) {
-        if (row_path_node(k) >= 0)
-          lambda0_[static_cast<std::size_t>(row_path_node(k) + i)] =
-              density(i, ta_old, k < N_ ? tm_old : ta_old) * wn[static_cast<std::size_t>(k)] / obj_scale_;
-        if (k < N_)
-          lambda0_[static_cast<std::size_t>(row_path_mid(k) + i)] = density(i, tm_old, tm_old) * 4 * h / 6 / obj_scale_;
-      }
-      tk += h;
-    }
-  }
   zl0_.resize(static_cast<std::size_t>(n_)), zu0_.resize(static_cast<std::size_t>(n_));
   for (std::size_t v = 0; v < net.size(); ++v) zl0_[v] = std::max(-net[v], 0.0), zu0_[v] = std::max(net[v], 0.0);
 }

@@ -2,6 +2,7 @@
 // only (cli_args.hpp lists the codes); the work is in the library.
 #include <unistd.h>
 
+#include <array>
 #include <atomic>
 #include <csignal>
 #include <iostream>
@@ -77,6 +78,13 @@ int run(int argc, char** argv) {
   } catch (const lunarsite::ScenarioError& e) {
     std::cerr << e.what() << "\n";
     return kBadScenario;
+  }
+  if (m.scenario.lander_velocity != std::array<double, 3>{0.0, 0.0, 0.0} && (m.options.radius_km || m.options.solve_reach)) {
+    std::cerr << "site_decider: " << (m.options.radius_km ? "--radius" : "--trajectory-csv and --trajectory-svg")
+              << (m.options.radius_km ? ": a radius describes a lander at rest; a moving lander's footprint is solved\n"
+                                      : ": not available for a moving lander yet (its divert trajectory is 3-D; "
+                                        "docs/moving-lander.md)\n");
+    return kUsage;
   }
   std::signal(SIGINT, on_signal), std::signal(SIGTERM, on_signal), std::signal(SIGPIPE, SIG_IGN);
   lunarsite::PlanResult r;

@@ -29,6 +29,16 @@ void print_summary(std::ostream& out, const lunarsite::Mission& m, const lunarsi
                t.x_max / 1000.0, to_string(t.status), t.tf, t.fuel_used, t.intervals, t.iterations, t.total_seconds);
     else
       out << "solved reach: none (" << to_string(t.status) << ")\n";
+  } else if (r.footprint) {
+    const Footprint& fp = *r.footprint;
+    if (fp.contour)
+      out << f("footprint:    ahead %.4f km, across %.4f km, behind %.4f km (%s; %.1f m/s toward %.1f deg; %zu bearing "
+               "solves, %d Ipopt iterations, interpolation error %.2g, %.1f s)\n",
+               fp.ahead_km, fp.across_km, fp.behind_km, to_string(fp.status), fp.speed,
+               fp.velocity_bearing * 180 / 3.14159265358979323846, fp.solves.size(), fp.iterations,
+               fp.max_interpolation_error, fp.seconds);
+    else
+      out << "footprint:    none (" << to_string(fp.status) << ")\n";
   } else {
     out << "solved reach: not solved (a radius is given)\n";
   }
@@ -52,7 +62,7 @@ void print_summary(std::ostream& out, const lunarsite::Mission& m, const lunarsi
   if (r.decision) {
     const PlannerStats& s = r.decision->stats;
     out << f("timings: reach %.3f s, graph %.3f s (%zu nodes, %zu edges), search %.3f s, refine %.3f s\n",
-             r.reach ? r.reach->total_seconds : 0.0, s.build_seconds, s.graph_nodes, s.graph_edges, s.search_seconds,
+             r.reach ? r.reach->total_seconds : r.footprint ? r.footprint->seconds : 0.0, s.build_seconds, s.graph_nodes, s.graph_edges, s.search_seconds,
              s.refine_seconds);
   }
 }

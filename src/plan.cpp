@@ -17,6 +17,43 @@ std::string km(double v) {
   return b;
 }
 
+bool moving(const Scenario& sc) { return sc.lander_velocity != std::array<double, 3>{0.0, 0.0, 0.0}; }
+
+// Step 1 for a moving lander: its footprint is the contour. Returns false when the plan ends here.
+bool settle_footprint(const Mission& m, PlanResult& r) {
+  const MissionOptions& o = m.options;
+  if (o.radius_km)
+    throw InvalidParameter("options.radius_km",
+                           "a radius describes a lander at rest; a moving lander's footprint is solved");
+  FootprintOptions fo = o.footprint;
+  fo.reach = o.reach;
+  fo.tolerance = m.scenario.footprint_tolerance;
+  if (o.cancel) fo.reach.solve.ipopt.cancel = o.cancel;
+  if (o.progress) o.progress("reach", "solving the moving lander's footprint (3-D reach along bearings)");
+  const auto& v = m.scenario.lander_velocity;
+  r.footprint = solve_footprint(m.scenario.vehicle, m.scenario.lander, Eigen::Vector3d(v[0], v[1], v[2]), fo);
+  const Footprint& f = *r.footprint;
+  r.radius_source = RadiusSource::kFootprint;
+  if (f.status == FootprintStatus::kCancelled) {
+    r.status = PlanStatus::kCancelled, r.reason = "cancelled during the footprint solve";
+    return false;
+  }
+  if (!has_contour(f.status)) {
+    r.status = PlanStatus::kReachFailed;
+    r.reason = std::string("the footprint ended ") + to_string(f.status) + ": " + f.reason;
+    return false;
+  }
+  r.contour = f.contour;
+  if (f.status == FootprintStatus::kToleranceNotMet)
+    r.warnings.push_back("the footprint did not meet its interpolation tolerance (" + f.reason + ")");
+  int unconverged = 0;
+  for (const BearingSolve& s : f.solves) unconverged += s.status != ReachStatus::kConverged;
+  if (unconverged > 0)
+    r.warnings.push_back(std::to_string(unconverged) + " of the footprint's " + std::to_string(f.solves.size()) +
+                         " bearing solves did not converge (mesh budget): their r are best estimates");
+  return true;
+}
+
 // Step 1: the reach, solved or given. Returns false when the plan ends here.
 bool settle_radius(const Mission& m, PlanResult& r) {
   const MissionOptions& o = m.options;
@@ -72,7 +109,7 @@ void decide(const Mission& m, PlanResult& r) {
   const Scenario& sc = m.scenario;
   const MissionOptions& o = m.options;
   SiteQuery q;
-  r.contour = Contour::circle(sc.lander, r.radius_km);
+  if (!r.contour) r.contour = Contour::circle(sc.lander, r.radius_km);
   q.contour = *r.contour;
   q.target = sc.target;
   q.candidates = o.candidates > 0 ? o.candidates : sc.candidates;
@@ -93,7 +130,8 @@ void decide(const Mission& m, PlanResult& r) {
     r.reason = std::string("no landing site (") + to_string(d.outcome) + "): " + d.reason;
     return;
   }
-  const bool unconverged = r.reach && r.reach->status != ReachStatus::kConverged;
+  const bool unconverged = (r.reach && r.reach->status != ReachStatus::kConverged) ||
+                           (r.footprint && !r.warnings.empty());
   r.status = unconverged ? PlanStatus::kChosenUnconverged : PlanStatus::kChosen;
   r.reason = unconverged ? "a site on the unconverged reach: " + d.reason : d.reason;
 }
@@ -107,7 +145,7 @@ PlanResult plan(const Mission& m) {
     return r;
   }
   r.clearance_km = m.options.clearance_km ? *m.options.clearance_km : m.scenario.clearance;
-  if (settle_radius(m, r)) decide(m, r);
+  if (moving(m.scenario) ? settle_footprint(m, r) : settle_radius(m, r)) decide(m, r);
   r.total_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return r;
 }

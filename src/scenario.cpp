@@ -89,18 +89,35 @@ class Parser {
     only_keys(root, "", {"lander", "target", "reachable", "obstacles", "vehicle", "rover"});
     if (!root["lander"]) fail(root, "lander", "required key is missing");
     const YAML::Node lander = need_map(root["lander"], "lander");
-    only_keys(lander, "lander", {"position"});
+    only_keys(lander, "lander", {"position", "velocity"});
     if (!lander["position"]) fail(lander, "lander.position", "required key is missing");
     sc.lander = point(lander["position"], "lander.position");
+    if (const YAML::Node v = lander["velocity"]; v && !v.IsNull()) {
+      if (!v.IsSequence() || v.size() != 3) fail(v, "lander.velocity", "must be [east, north, up] in m/s");
+      for (std::size_t i = 0; i < 3; ++i) {
+        const std::string k = "lander.velocity[" + std::to_string(i) + "]";
+        sc.lander_velocity[i] = number(v[i], k);
+        if (std::abs(sc.lander_velocity[i]) > 1e4) fail(v[i], k, "must be within +-10000 m/s");
+      }
+    }
     if (!root["target"]) fail(root, "target", "required key is missing");
     sc.target = point(root["target"], "target");
     if (!root["reachable"]) fail(root, "reachable", "required key is missing");
     const YAML::Node reach = need_map(root["reachable"], "reachable");
-    only_keys(reach, "reachable", {"radius", "candidates"});
+    only_keys(reach, "reachable", {"radius", "candidates", "footprint_tolerance"});
     if (reach["radius"] && !reach["radius"].IsNull()) {
       const double r = number(reach["radius"], "reachable.radius");
       if (!(r > 0)) fail(reach["radius"], "reachable.radius", "must be > 0 km");
+      if (sc.lander_velocity != std::array<double, 3>{0.0, 0.0, 0.0})
+        fail(reach["radius"], "reachable.radius",
+             "a radius describes a lander at rest; a moving lander's footprint is solved (remove the radius or "
+             "lander.velocity)");
       sc.radius = r;
+    }
+    if (reach["footprint_tolerance"]) {
+      sc.footprint_tolerance = number(reach["footprint_tolerance"], "reachable.footprint_tolerance");
+      if (!(sc.footprint_tolerance >= 1e-6 && sc.footprint_tolerance <= 0.5))
+        fail(reach["footprint_tolerance"], "reachable.footprint_tolerance", "must be between 1e-6 and 0.5");
     }
     if (!reach["candidates"]) fail(reach, "reachable.candidates", "required key is missing");
     sc.candidates = integer(reach["candidates"], "reachable.candidates");

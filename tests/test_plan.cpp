@@ -106,6 +106,21 @@ TEST(Contour, SplineThroughNonUniformBearingsConvergesToASmoothCurve) {
   EXPECT_THROW(Contour::spline({0, 0}, {0.0, 1.0, 2.0}, {1, 0, 3}), InvalidParameter);
 }
 
+// A moving lander: a radius override contradicts its footprint and is refused before any solve.
+TEST(Plan, AMovingLanderRefusesARadius) {
+  Mission m;
+  m.scenario = parse_scenario("lander: {position: [0, 0], velocity: [30, 0, 0]}\ntarget: [5, 5]\nreachable: {candidates: 12}\n",
+                              "moving");
+  EXPECT_EQ(m.scenario.lander_velocity[0], 30.0);
+  m.options.radius_km = 5.0;
+  try {
+    (void)plan(m);
+    FAIL() << "a radius for a moving lander was accepted";
+  } catch (const InvalidParameter& e) {
+    EXPECT_EQ(e.field(), "options.radius_km");
+  }
+}
+
 TEST(Planner, CandidatesSitOnAPolarContour) {
   SiteQuery q;
   q.contour = Contour::polar({5, 0}, {2, 4, 6, 8});

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "lunarsite/contour.hpp"
+#include "lunarsite/footprint.hpp"
 #include "lunarsite/decision.hpp"
 #include "lunarsite/reach.hpp"
 #include "lunarsite/scenario.hpp"
@@ -26,6 +27,8 @@ struct MissionOptions {
   /// (by more than 1e-9 relative) is refused: PlanStatus::kRadiusBeyondReach.
   bool solve_reach = false;
   ReachOptions reach;
+  /// A moving lander's footprint (its reach options are `reach`'s, its tolerance the scenario's).
+  FootprintOptions footprint;
   PlannerOptions planner;  ///< its clearance is taken from the scenario (or clearance_km)
   /// Polled by the reach solve (every Ipopt iteration; it replaces reach.solve.ipopt.cancel)
   /// and the planner (it replaces planner.cancel); true ends the plan
@@ -61,13 +64,14 @@ inline const char* to_string(PlanStatus s) {
   return "unknown";
 }
 
-enum class RadiusSource { kNone, kScenario, kOverride, kSolved };
+enum class RadiusSource { kNone, kScenario, kOverride, kSolved, kFootprint };
 inline const char* to_string(RadiusSource s) {
   switch (s) {
     case RadiusSource::kNone: return "none";
     case RadiusSource::kScenario: return "scenario";
     case RadiusSource::kOverride: return "override";
     case RadiusSource::kSolved: return "solved";
+    case RadiusSource::kFootprint: return "footprint";
   }
   return "unknown";
 }
@@ -78,6 +82,9 @@ struct PlanResult {
   std::vector<std::string> warnings;  ///< things a user must see even when a site is chosen
   std::optional<double> given_radius_km;   ///< the scenario's or the override's
   std::optional<double> solved_radius_km;  ///< x_max of a solved reach
+  /// A moving lander (the scenario's lander.velocity is not zero): its footprint is the contour
+  /// and no radius is used (radius_km 0, source kFootprint).
+  std::optional<Footprint> footprint;
   double radius_km = 0.0;                  ///< the one used for the candidates (0: none)
   RadiusSource radius_source = RadiusSource::kNone;
   std::optional<Contour> contour;          ///< the reachable boundary used

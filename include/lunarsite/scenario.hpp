@@ -3,6 +3,7 @@
 /// Scenario files (docs/scenario-format.md). Every error names the file, line, column and
 /// key; duplicate keys, a second YAML document and quoted strings where numbers belong are
 /// errors too.
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
@@ -36,6 +37,10 @@ class ScenarioError : public Error {
 struct Scenario {
   std::string source;                 ///< file name, for messages
   Vec2 lander;                        ///< km
+  /// The lander's velocity when it decides: east, north, up, m/s (docs/moving-lander.md).
+  std::array<double, 3> lander_velocity{0.0, 0.0, 0.0};
+  /// Interpolation tolerance of a moving lander's footprint, relative to r (FootprintOptions).
+  double footprint_tolerance = 1e-4;
   Vec2 target;                        ///< km
   std::optional<double> radius;       ///< km; absent: solve the reach
   int candidates = 120;

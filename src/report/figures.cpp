@@ -293,7 +293,11 @@ std::string map_svg(const Mission& m, const PlanResult& r, const MapFigureOption
   std::string cap;
   if (r.radius_km > 0) cap = "R = " + fmt(r.radius_km, 4) + " km (" + to_string(r.radius_source) + ")";
   if (r.solved_radius_km && r.radius_source != RadiusSource::kSolved) cap += ", solved reach " + fmt(*r.solved_radius_km, 4) + " km";
-  if (best) cap += ", candidate " + std::to_string(best->index) + ", path " + fmt(d->best_path.length, 4) + " km";
+  if (r.footprint && r.footprint->contour)
+    cap = "footprint at " + fmt(r.footprint->speed, 1) + " m/s: ahead " + fmt(r.footprint->ahead_km, 3) + " km, behind " +
+          fmt(r.footprint->behind_km, 3) + " km";
+  if (best) cap += (cap.empty() ? "" : ", ") + std::string("candidate ") + std::to_string(best->index) + ", path " +
+                   fmt(d->best_path.length, 4) + " km";
   if (r.status != PlanStatus::kChosen) cap += (cap.empty() ? "" : "; ") + std::string(to_string(r.status)) + ": " + r.reason;
   o << "<text x=\"" << left << "\" y=\"22\" font-size=\"15\">" << report::xml_escape(cap) << "</text>\n</svg>\n";
   return o.str();

@@ -4,6 +4,7 @@
 
 #include "lunarsite/errors.hpp"
 #include "lunarsite/report.hpp"
+#include "lunarsite/units.hpp"
 #include "lunarsite/version.hpp"
 #include "report/common.hpp"
 
@@ -111,9 +112,11 @@ std::string to_json(const Mission& m, const PlanResult& r) {
   for (const VehicleField& f : kVehicleFields) vehicle[f.key] = vp.*f.member / f.to_si;
   vehicle["attitude_fuel"] = vp.attitude_fuel == AttitudeFuel::kSigned ? "signed" : "absolute";
   json input = {{"file", sc.source},
-                {"lander", {{"position", pt(sc.lander)}}},
+                {"lander", {{"position", pt(sc.lander)}, {"velocity", sc.lander_velocity}}},
                 {"target", pt(sc.target)},
-                {"reachable", {{"radius", sc.radius ? json(*sc.radius) : json(nullptr)}, {"candidates", m.options.candidates > 0 ? m.options.candidates : sc.candidates}}},
+                {"reachable", {{"radius", sc.radius ? json(*sc.radius) : json(nullptr)},
+                               {"candidates", m.options.candidates > 0 ? m.options.candidates : sc.candidates},
+                               {"footprint_tolerance", sc.footprint_tolerance}}},
                 {"obstacles", obstacles},
                 {"vehicle", vehicle},
                 {"rover", {{"clearance", r.clearance_km}}}};
@@ -186,13 +189,40 @@ std::string to_json(const Mission& m, const PlanResult& r) {
   } else {
     out["trajectory"] = nullptr;
   }
+  if (r.footprint) {
+    const Footprint& f = *r.footprint;
+    json solves = json::array();
+    for (const BearingSolve& s : f.solves)
+      solves.push_back({{"bearing_deg", (f.velocity_bearing + s.offset) / units::kDeg},
+                        {"mirrored_deg", (f.velocity_bearing - s.offset) / units::kDeg},
+                        {"r_km", has_solution(s.status) ? json(s.r_m / 1000) : json(nullptr)},
+                        {"status", to_string(s.status)},
+                        {"iterations", s.iterations},
+                        {"seconds", s.seconds},
+                        {"check_error", std::isnan(s.check_error) ? json(nullptr) : json(s.check_error)}});
+    const bool c = f.contour.has_value();
+    out["footprint"] = {{"status", to_string(f.status)},
+                        {"reason", f.reason},
+                        {"velocity_bearing_deg", f.velocity_bearing / units::kDeg},
+                        {"speed_m_s", f.speed},
+                        {"ahead_km", c ? json(f.ahead_km) : json(nullptr)},
+                        {"behind_km", c ? json(f.behind_km) : json(nullptr)},
+                        {"across_km", c ? json(f.across_km) : json(nullptr)},
+                        {"max_interpolation_error", f.max_interpolation_error},
+                        {"tolerance", sc.footprint_tolerance},
+                        {"solves", solves},
+                        {"iterations", f.iterations},
+                        {"seconds", f.seconds}};
+  } else {
+    out["footprint"] = nullptr;
+  }
   const PlannerStats st = d ? d->stats : PlannerStats{};
   out["stats"] = {{"obstacle_pieces", st.obstacle_pieces}, {"graph_nodes", st.graph_nodes},
                   {"graph_edges", st.graph_edges},         {"segment_tests", st.segment_tests},
                   {"tolerance_km", st.tolerance_km},       {"prepare_seconds", st.prepare_seconds},
                   {"build_seconds", st.build_seconds},     {"search_seconds", st.search_seconds},
                   {"refine_seconds", st.refine_seconds},
-                  {"reach_seconds", r.reach ? r.reach->total_seconds : 0.0},
+                  {"reach_seconds", r.reach ? r.reach->total_seconds : r.footprint ? r.footprint->seconds : 0.0},
                   {"total_seconds", r.total_seconds}};
   return out.dump(2) + "\n";
 }

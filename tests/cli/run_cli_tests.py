@@ -7,7 +7,7 @@ GeoJSON, CSV), exit codes, option values, output destinations (symlinks, FIFOs, 
 usage: run_cli_tests.py SITE_DECIDER SOURCE_DIR GROUP    (GROUP: broken | data | outputs | trajectory)
 Prints one line per case and closes with 'N passed, N failed'.
 """
-import csv, glob, io, json, os, re, shutil, signal, stat, subprocess, sys, tempfile, threading, time
+import csv, glob, io, json, math, os, re, shutil, signal, stat, subprocess, sys, tempfile, threading, time
 import xml.etree.ElementTree as ET
 
 exe, src, group = sys.argv[1], sys.argv[2], sys.argv[3]
@@ -96,6 +96,13 @@ if group == "broken":
     check("--show-graph without --svg is a usage error", code == 1 and "--svg" in err, f"{code} {err}")
     code, out, err = run("--map", "-", "--radius", "11.01", stdin=open(PAPER).read())
     check("--map - reads stdin", code == 0 and "candidate 61" in out and "<stdin>" in out, f"{code} {out} {err}")
+    # A moving lander: no radius and no (planar) trajectory on the command line; refused before any solve.
+    moving = "lander: {position: [0, 0], velocity: [30, 0, 0]}\ntarget: [5, 5]\nreachable: {candidates: 12}\n"
+    code, out, err = run("--map", "-", "--radius", "5", stdin=moving)
+    check("a moving lander with --radius is a usage error", code == 1 and "at rest" in err, f"{code} {err}")
+    code, out, err = run("--map", "-", "--trajectory-csv", "-", stdin=moving)
+    check("a moving lander with a trajectory output is a usage error", code == 1 and "moving lander" in err and out == "",
+          f"{code} {err}")
     code, out, err = run("--map", "-", stdin="lander: {position: [0, 0]}\ntarget: 5\n")
     check("errors in stdin name <stdin>:LINE", code == 2 and err.startswith("<stdin>:2:"), err)
 
@@ -274,6 +281,27 @@ elif group == "outputs":
 
 elif group == "trajectory":
     with tempfile.TemporaryDirectory() as tmp:
+        # A moving lander (the bundled data/moving_lander.yaml, with a loose footprint tolerance and a coarse
+        # mesh so that it takes seconds): the footprint is the contour; JSON, SVG and summary say so.
+        text = open(os.path.join(src, "data/moving_lander.yaml")).read().replace("footprint_tolerance: 1.0e-3",
+                                                                               "footprint_tolerance: 0.05")
+        j, s = os.path.join(tmp, "moving.json"), os.path.join(tmp, "moving.svg")
+        code, out, err = run("--map", "-", "--mesh-tolerance", "1e-4", "--json", j, "--svg", s, stdin=text)
+        check("a moving lander chooses a site on its footprint", code == 0 and "footprint:    ahead 17.5" in out
+              and "chosen site" in out, f"{code} {out} {err}")
+        doc = json.load(open(j)) if os.path.exists(j) else {}
+        validate_schema(doc, json.load(open(os.path.join(src, "docs/output.schema.json"))))
+        check("the moving lander's JSON matches the schema", True)
+        fp = doc.get("footprint") or {}
+        check("the JSON reports the footprint", doc["radius"]["source"] == "footprint" and doc["radius"]["km"] is None
+              and fp.get("status") == "solved" and abs(fp["ahead_km"] - 17.56) < 0.05 and abs(fp["behind_km"] - 3.88) < 0.05
+              and len(fp["solves"]) >= 5 and abs(fp["velocity_bearing_deg"] - 143.13) < 0.01, str(fp)[:400])
+        c = doc["chosen"]
+        dist = math.hypot(*c["position"])
+        check("the chosen site lies between the footprint's extremes", fp and fp["behind_km"] - 1e-9 <= dist <= fp["ahead_km"] + 1e-9,
+              f"{dist}")
+        check_svg("moving lander SVG", s, tmp)
+        check("the SVG caption names the footprint", "footprint at 30.0 m/s" in open(s).read())
         scen = os.path.join(tmp, "no_radius.yaml")
         # The default vehicle (absolute attitude fuel): a reach of about 10.92 km.
         text = open(PAPER).read().replace("vehicle:\n  attitude_fuel: signed\n  g: 1.625\n", "")

@@ -1,5 +1,6 @@
 #include "lunarsite/plan.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -19,6 +20,28 @@ std::string km(double v) {
 
 bool moving(const Scenario& sc) { return sc.lander_velocity != std::array<double, 3>{0.0, 0.0, 0.0}; }
 
+// The mission's reach options with its cancellation and, for a progress display, each mesh round.
+ReachOptions reach_options(const MissionOptions& o) {
+  ReachOptions ro = o.reach;
+  if (o.cancel) ro.solve.ipopt.cancel = o.cancel;
+  if (o.progress)
+    ro.solve.on_iteration = [&o, user = o.reach.solve.on_iteration](const MeshIteration& h) {
+      char b[200];
+      std::snprintf(b, sizeof b, "mesh %d intervals: %d Ipopt iterations, x(tf) = %.3f m, error estimate %.3g",
+                    h.intervals, h.iterations, -h.objective, h.max_error);
+      o.progress("reach", b);
+      if (user) user(h);
+    };
+  return ro;
+}
+
+// A footprint whose contour is not converged everywhere: its budget ran out, or some bearing's
+// solve ended on the mesh budget.
+bool unconverged(const Footprint& f) {
+  return f.status == FootprintStatus::kToleranceNotMet ||
+         std::any_of(f.solves.begin(), f.solves.end(), [](const BearingSolve& s) { return s.status != ReachStatus::kConverged; });
+}
+
 // Step 1 for a moving lander: its footprint is the contour. Returns false when the plan ends here.
 bool settle_footprint(const Mission& m, PlanResult& r) {
   const MissionOptions& o = m.options;
@@ -26,9 +49,8 @@ bool settle_footprint(const Mission& m, PlanResult& r) {
     throw InvalidParameter("options.radius_km",
                            "a radius describes a lander at rest; a moving lander's footprint is solved");
   FootprintOptions fo = o.footprint;
-  fo.reach = o.reach;
+  fo.reach = reach_options(o);
   fo.tolerance = m.scenario.footprint_tolerance;
-  if (o.cancel) fo.reach.solve.ipopt.cancel = o.cancel;
   if (o.progress) o.progress("reach", "solving the moving lander's footprint (3-D reach along bearings)");
   const auto& v = m.scenario.lander_velocity;
   r.footprint = solve_footprint(m.scenario.vehicle, m.scenario.lander, Eigen::Vector3d(v[0], v[1], v[2]), fo);
@@ -65,19 +87,8 @@ bool settle_radius(const Mission& m, PlanResult& r) {
     r.radius_km = *r.given_radius_km;
     return true;
   }
-  ReachOptions ro = o.reach;
-  if (o.cancel) ro.solve.ipopt.cancel = o.cancel;
-  if (o.progress) {
-    o.progress("reach", "solving the maximum-downrange trajectory (Hermite-Simpson collocation, Ipopt)");
-    ro.solve.on_iteration = [&, user = o.reach.solve.on_iteration](const MeshIteration& h) {
-      char b[200];
-      std::snprintf(b, sizeof b, "mesh %d intervals: %d Ipopt iterations, x(tf) = %.3f m, error estimate %.3g",
-                    h.intervals, h.iterations, -h.objective, h.max_error);
-      o.progress("reach", b);
-      if (user) user(h);
-    };
-  }
-  r.reach = solve_reach(m.scenario.vehicle, ro);
+  if (o.progress) o.progress("reach", "solving the maximum-downrange trajectory (Hermite-Simpson collocation, Ipopt)");
+  r.reach = solve_reach(m.scenario.vehicle, reach_options(o));
   const ReachResult& t = *r.reach;
   if (t.status == ReachStatus::kCancelled) {
     r.status = PlanStatus::kCancelled, r.reason = "cancelled during the reach solve";
@@ -130,10 +141,10 @@ void decide(const Mission& m, PlanResult& r) {
     r.reason = std::string("no landing site (") + to_string(d.outcome) + "): " + d.reason;
     return;
   }
-  const bool unconverged = (r.reach && r.reach->status != ReachStatus::kConverged) ||
-                           (r.footprint && !r.warnings.empty());
-  r.status = unconverged ? PlanStatus::kChosenUnconverged : PlanStatus::kChosen;
-  r.reason = unconverged ? "a site on the unconverged reach: " + d.reason : d.reason;
+  const bool not_converged = (r.reach && r.reach->status != ReachStatus::kConverged) ||
+                             (r.footprint && unconverged(*r.footprint));
+  r.status = not_converged ? PlanStatus::kChosenUnconverged : PlanStatus::kChosen;
+  r.reason = not_converged ? "a site on the unconverged reach: " + d.reason : d.reason;
 }
 }  // namespace
 

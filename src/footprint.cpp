@@ -91,7 +91,12 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
     double best = std::numeric_limits<double>::infinity();
     for (const auto& [od, res] : results)
       if (std::abs(od - d) < best && has_solution(res.status)) best = std::abs(od - d), from = &res;
-    ReachResult r = solve_bearing_reach(p, psi + d, velocity, o.reach, from, false);
+    // The reach options' time limit is the whole footprint's: each solve gets what is left.
+    ReachOptions ro = o.reach;
+    const double left = o.reach.solve.time_limit - std::chrono::duration<double>(Clock::now() - t0).count();
+    ro.solve.time_limit = std::max(1e-3, left);
+    ro.solve.ipopt.max_cpu_time = std::min(ro.solve.ipopt.max_cpu_time, ro.solve.time_limit);
+    ReachResult r = solve_bearing_reach(p, psi + d, velocity, ro, from, false);
     BearingSolve s;
     s.offset = d, s.r_m = r.x_max, s.status = r.status, s.iterations = r.iterations, s.seconds = r.total_seconds;
     s.check_error = check_error;

@@ -4,6 +4,7 @@
 // simulation of the 3-D controls; the tilt cone's derivatives.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <random>
 
@@ -16,6 +17,15 @@
 using namespace lunarsite;
 
 namespace {
+// Budgets that no test machine reaches (sanitizer builds are several times slower): the
+// figures below must not depend on the machine's speed.
+ReachOptions generous() {
+  ReachOptions o;
+  o.solve.time_limit = 1e4;
+  o.solve.ipopt.max_cpu_time = 1e4;
+  return o;
+}
+
 void expect_lands(const ReachResult& r) {
   ASSERT_TRUE(r.simulation.has_value());
   EXPECT_LT(std::abs(r.simulation->h_final), 1.0);
@@ -64,8 +74,8 @@ TEST(BearingReach, AtRestEveryBearingIsThePlanarReach) {
     EXPECT_EQ(s.x0, s0.x0) << "bearing " << k * 45;
     EXPECT_EQ(s.xf.array().isNaN().count(), 2);
   }
-  const ReachResult planar = solve_reach(p);
-  const ReachResult r = solve_bearing_reach(p, 135 * units::kDeg, Eigen::Vector3d::Zero());
+  const ReachResult planar = solve_reach(p, generous());
+  const ReachResult r = solve_bearing_reach(p, 135 * units::kDeg, Eigen::Vector3d::Zero(), generous());
   ASSERT_EQ(r.status, ReachStatus::kConverged) << r.reason;
   ASSERT_EQ(planar.status, ReachStatus::kConverged) << planar.reason;
   EXPECT_NEAR(r.x_max, planar.x_max, 1e-5 * planar.x_max);
@@ -83,8 +93,8 @@ TEST(BearingReach, VelocityAlongTheBearingIsThePlanarReachFromThatVelocity) {
   for (double sign : {1.0, -1.0}) {
     PlanarStart start;
     start.vx = sign * v;
-    const ReachResult planar = solve_reach(p, start, ReachOptions{});
-    const ReachResult r = solve_bearing_reach(p, phi, sign * along);
+    const ReachResult planar = solve_reach(p, start, generous());
+    const ReachResult r = solve_bearing_reach(p, phi, sign * along, generous());
     ASSERT_EQ(planar.status, ReachStatus::kConverged) << planar.reason;
     ASSERT_EQ(r.status, ReachStatus::kConverged) << r.reason;
     EXPECT_NEAR(r.x_max, planar.x_max, 1e-5 * planar.x_max) << "sign " << sign;
@@ -98,8 +108,8 @@ TEST(BearingReach, MirrorSymmetricAboutTheVelocity) {
   VehicleParams p;
   const double psi = 0.3, delta = 70 * units::kDeg;
   const Eigen::Vector3d v(30 * std::cos(psi), 30 * std::sin(psi), 0.0);
-  const ReachResult a = solve_bearing_reach(p, psi + delta, v);
-  const ReachResult b = solve_bearing_reach(p, psi - delta, v);
+  const ReachResult a = solve_bearing_reach(p, psi + delta, v, generous());
+  const ReachResult b = solve_bearing_reach(p, psi - delta, v, generous());
   ASSERT_EQ(a.status, ReachStatus::kConverged) << a.reason;
   ASSERT_EQ(b.status, ReachStatus::kConverged) << b.reason;
   EXPECT_NEAR(a.x_max, b.x_max, 1e-6 * a.x_max);
@@ -116,7 +126,7 @@ TEST(BearingReach, InvalidInputIsATypedError) {
   bad.theta = 0.1;
   EXPECT_THROW(solve_reach(p, bad, ReachOptions{}), InvalidParameter);
   // Too fast to stop with this fuel: a typed outcome, not a solve.
-  const ReachResult r = solve_bearing_reach(p, 0.0, Eigen::Vector3d(3000, 0, 0));
+  const ReachResult r = solve_bearing_reach(p, 0.0, Eigen::Vector3d(3000, 0, 0), generous());
   EXPECT_EQ(r.status, ReachStatus::kCannotLand);
   EXPECT_NE(r.reason.find("delta-v"), std::string::npos);
 }
@@ -124,7 +134,9 @@ TEST(BearingReach, InvalidInputIsATypedError) {
 // The footprint (footprint.hpp): at rest, the planar circle from one solve.
 TEST(Footprint, AtRestIsThePlanarCircle) {
   VehicleParams p;
-  const Footprint f = solve_footprint(p, {2.0, -1.0}, Eigen::Vector3d::Zero());
+  FootprintOptions o;
+  o.reach = generous();
+  const Footprint f = solve_footprint(p, {2.0, -1.0}, Eigen::Vector3d::Zero(), o);
   ASSERT_EQ(f.status, FootprintStatus::kAtRest) << f.reason;
   ASSERT_TRUE(f.contour && f.contour->is_circle());
   ASSERT_TRUE(f.planar.has_value());
@@ -137,6 +149,7 @@ TEST(Footprint, AtRestIsThePlanarCircle) {
 TEST(Footprint, MovingLanderSplineThroughSolvedBearingsMirroredAboutTheVelocity) {
   VehicleParams p;
   FootprintOptions o;
+  o.reach = generous();
   o.initial_bearings = 3, o.tolerance = 0.05, o.max_bearings = 7;
   o.reach.solve.mesh.tolerance = 1e-4;  // r to about 1e-4: enough for these checks, 3 times faster
   const double psi = 0.4;
@@ -166,6 +179,7 @@ TEST(Footprint, MovingLanderSplineThroughSolvedBearingsMirroredAboutTheVelocity)
 TEST(Footprint, AFastLanderLeavesItsGroundPointOutside) {
   VehicleParams p;
   FootprintOptions o;
+  o.reach = generous();
   o.initial_bearings = 3;
   o.reach.solve.mesh.tolerance = 1e-3;
   const Footprint f = solve_footprint(p, {0, 0}, Eigen::Vector3d(80, 0, 0), o);
@@ -175,4 +189,17 @@ TEST(Footprint, AFastLanderLeavesItsGroundPointOutside) {
   EXPECT_THROW(solve_footprint(p, {0, 0}, Eigen::Vector3d(NAN, 0, 0)), InvalidParameter);
   o.initial_bearings = 2;
   EXPECT_THROW(solve_footprint(p, {0, 0}, Eigen::Vector3d(1, 0, 0), o), InvalidParameter);
+}
+
+// The reach options' time limit bounds the whole footprint, not each bearing.
+TEST(Footprint, TheTimeLimitIsTheWholeFootprints) {
+  VehicleParams p;
+  FootprintOptions o;
+  o.reach.solve.time_limit = 0.5;
+  const auto t0 = std::chrono::steady_clock::now();
+  const Footprint f = solve_footprint(p, {0, 0}, Eigen::Vector3d(30, 0, 0), o);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(f.status, FootprintStatus::kFailed) << f.reason;
+  EXPECT_NE(f.reason.find("time"), std::string::npos) << f.reason;
+  EXPECT_LT(s, 30.0);  // a bound with room for sanitizer builds; unbounded it takes minutes
 }

@@ -18,7 +18,9 @@
 namespace lunarsite {
 
 struct FootprintOptions {
-  ReachOptions reach;         ///< every solve (mesh, Ipopt, time limit of each, cancellation)
+  /// Every solve's mesh, Ipopt and cancellation options; its time limit is the whole footprint's
+  /// (a bearing that runs out of it ends the footprint kFailed, with the reason).
+  ReachOptions reach;
   double tolerance = 1e-4;    ///< interpolation error allowed, relative to r, checked by direct solves
   int initial_bearings = 5;   ///< equally spaced on the half-plane from ahead to behind, both included (>= 3)
   int max_bearings = 33;      ///< budget of solves on the half-plane, checks included

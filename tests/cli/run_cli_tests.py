@@ -286,7 +286,8 @@ elif group == "trajectory":
         text = open(os.path.join(src, "data/moving_lander.yaml")).read().replace("footprint_tolerance: 1.0e-3",
                                                                                "footprint_tolerance: 0.05")
         j, s = os.path.join(tmp, "moving.json"), os.path.join(tmp, "moving.svg")
-        code, out, err = run("--map", "-", "--mesh-tolerance", "1e-4", "--json", j, "--svg", s, stdin=text)
+        code, out, err = run("--map", "-", "--mesh-tolerance", "1e-4", "--time-limit", "5000", "--json", j, "--svg", s,
+                             stdin=text)
         check("a moving lander chooses a site on its footprint", code == 0 and "footprint:    ahead 17.5" in out
               and "chosen site" in out, f"{code} {out} {err}")
         doc = json.load(open(j)) if os.path.exists(j) else {}

@@ -35,10 +35,11 @@ ReachOptions reach_options(const MissionOptions& o) {
   return ro;
 }
 
-// A footprint whose contour is not converged everywhere: its budget ran out, or some bearing's
-// solve ended on the mesh budget.
+// A footprint whose contour is not converged everywhere: its budget ran out, or a bearing's
+// solve (or, at rest, the planar one) ended on the mesh budget.
 bool unconverged(const Footprint& f) {
   return f.status == FootprintStatus::kToleranceNotMet ||
+         (f.planar && f.planar->status != ReachStatus::kConverged) ||
          std::any_of(f.solves.begin(), f.solves.end(), [](const BearingSolve& s) { return s.status != ReachStatus::kConverged; });
 }
 
@@ -68,11 +69,13 @@ bool settle_footprint(const Mission& m, PlanResult& r) {
   r.contour = f.contour;
   if (f.status == FootprintStatus::kToleranceNotMet)
     r.warnings.push_back("the footprint did not meet its interpolation tolerance (" + f.reason + ")");
-  int unconverged = 0;
-  for (const BearingSolve& s : f.solves) unconverged += s.status != ReachStatus::kConverged;
-  if (unconverged > 0)
-    r.warnings.push_back(std::to_string(unconverged) + " of the footprint's " + std::to_string(f.solves.size()) +
+  int bearings = 0;
+  for (const BearingSolve& s : f.solves) bearings += s.status != ReachStatus::kConverged;
+  if (bearings > 0)
+    r.warnings.push_back(std::to_string(bearings) + " of the footprint's " + std::to_string(f.solves.size()) +
                          " bearing solves did not converge (mesh budget): their r are best estimates");
+  if (f.planar && f.planar->status != ReachStatus::kConverged)
+    r.warnings.push_back("the reach did not converge (" + f.planar->reason + "): the footprint's radius is the best estimate found");
   return true;
 }
 

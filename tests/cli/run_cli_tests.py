@@ -303,6 +303,9 @@ elif group == "trajectory":
               str(c["position"]))
         check_svg("moving lander SVG", s, tmp)
         check("the SVG caption names the footprint", "footprint at 0.0 m/s" in open(s).read())
+        # Out of time: an unconverged footprint (or none) never exits 0.
+        code, out, err = run("--map", "-", "--time-limit", "0.4", stdin=text)
+        check("a moving lander out of time exits 4", code == 4 and ("warning:" in err or "reach_failed" in err), f"{code} {err}")
         scen = os.path.join(tmp, "no_radius.yaml")
         # The default vehicle (absolute attitude fuel): a reach of about 10.92 km.
         text = open(PAPER).read().replace("vehicle:\n  attitude_fuel: signed\n  g: 1.625\n", "")

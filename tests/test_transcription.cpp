@@ -61,6 +61,46 @@ std::vector<double> random_point(const HermiteSimpson& hs, std::mt19937_64& rng)
   return z;
 }
 
+// The model's Jacobian and weighted Hessian at (x, u) = z against central differences, and zero
+// outside the patterns it declares.
+void expect_model_derivatives(const DynamicsModel& m, const Eigen::VectorXd& z, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> U(-1, 1);
+  const int nx = m.nx(), nz = nx + m.nu();
+  Eigen::MatrixXd J(nx, nz), H(nz, nz);
+  m.jacobian(z.data(), z.data() + nx, J);
+  Eigen::VectorXd w(nx);
+  for (int i = 0; i < nx; ++i) w[i] = U(rng);
+  m.hessian(z.data(), z.data() + nx, w.data(), H);
+  std::map<std::pair<int, int>, bool> jp, hp;
+  for (auto e : m.jacobian_pattern()) jp[e] = true;
+  for (auto e : m.hessian_pattern()) hp[e] = true, hp[{e.second, e.first}] = true;
+  for (int j = 0; j < nz; ++j) {
+    const double h = 1e-6 * std::max(1.0, std::abs(z[j]));
+    Eigen::VectorXd zp = z, zm = z;
+    zp[j] += h, zm[j] -= h;
+    Eigen::VectorXd fp(nx), fm(nx);
+    m.f(zp.data(), zp.data() + nx, fp.data());
+    m.f(zm.data(), zm.data() + nx, fm.data());
+    const Eigen::VectorXd fd = (fp - fm) / (2 * h);
+    Eigen::MatrixXd Jp(nx, nz), Jm(nx, nz);
+    m.jacobian(zp.data(), zp.data() + nx, Jp);
+    m.jacobian(zm.data(), zm.data() + nx, Jm);
+    const Eigen::VectorXd hd = ((Jp - Jm).transpose() * w) / (2 * h);
+    for (int i = 0; i < nx; ++i) {
+      EXPECT_NEAR(J(i, j), fd[i], 1e-6 * std::abs(fd[i]) + 1e-11) << "J(" << i << "," << j << ")";
+      if (!jp.count({i, j})) {
+        EXPECT_EQ(J(i, j), 0.0) << "outside pattern";
+      }
+    }
+    for (int i = 0; i < nz; ++i) {
+      EXPECT_NEAR(H(i, j), hd[i], 1e-6 * std::abs(hd[i]) + 1e-11) << "H(" << i << "," << j << ")";
+      if (!hp.count({i, j})) {
+        EXPECT_EQ(H(i, j), 0.0) << "outside pattern";
+      }
+    }
+  }
+}
+
 class ModelDerivatives : public ::testing::TestWithParam<AttitudeFuel> {};
 }  // namespace
 
@@ -75,40 +115,7 @@ TEST_P(ModelDerivatives, JacobianAndHessianMatchFiniteDifferences) {
     Eigen::VectorXd z(nz);
     z << 1e3 * U(rng), 1e4 * (1 + U(rng)), 50 * U(rng), 50 * U(rng), 250 + 100 * U(rng), 1.5 + 0.3 * U(rng),
         0.1 * U(rng), 500 + 400 * U(rng), 25 + 20 * U(rng), Eigen::VectorXd::Constant(nu - 2, 10 + 5 * U(rng));
-    Eigen::MatrixXd J(nx, nz);
-    m.jacobian(z.data(), z.data() + nx, J);
-    Eigen::VectorXd w(nx);
-    for (int i = 0; i < nx; ++i) w[i] = U(rng);
-    Eigen::MatrixXd H(nz, nz);
-    m.hessian(z.data(), z.data() + nx, w.data(), H);
-    std::map<std::pair<int, int>, bool> jp, hp;
-    for (auto e : m.jacobian_pattern()) jp[e] = true;
-    for (auto e : m.hessian_pattern()) hp[e] = true, hp[{e.second, e.first}] = true;
-    for (int j = 0; j < nz; ++j) {
-      const double h = 1e-6 * std::max(1.0, std::abs(z[j]));
-      Eigen::VectorXd zp = z, zm = z;
-      zp[j] += h, zm[j] -= h;
-      Eigen::VectorXd fp(nx), fm(nx);
-      m.f(zp.data(), zp.data() + nx, fp.data());
-      m.f(zm.data(), zm.data() + nx, fm.data());
-      const Eigen::VectorXd fd = (fp - fm) / (2 * h);
-      Eigen::MatrixXd Jp(nx, nz), Jm(nx, nz);
-      m.jacobian(zp.data(), zp.data() + nx, Jp);
-      m.jacobian(zm.data(), zm.data() + nx, Jm);
-      const Eigen::VectorXd hd = ((Jp - Jm).transpose() * w) / (2 * h);
-      for (int i = 0; i < nx; ++i) {
-        EXPECT_NEAR(J(i, j), fd[i], 1e-6 * std::abs(fd[i]) + 1e-11) << "J(" << i << "," << j << ")";
-        if (!jp.count({i, j})) {
-          EXPECT_EQ(J(i, j), 0.0) << "outside pattern";
-        }
-      }
-      for (int i = 0; i < nz; ++i) {
-        EXPECT_NEAR(H(i, j), hd[i], 1e-6 * std::abs(hd[i]) + 1e-11) << "H(" << i << "," << j << ")";
-        if (!hp.count({i, j})) {
-          EXPECT_EQ(H(i, j), 0.0) << "outside pattern";
-        }
-      }
-    }
+    expect_model_derivatives(m, z, rng);
   }
 }
 INSTANTIATE_TEST_SUITE_P(BothFuelModels, ModelDerivatives,
@@ -129,39 +136,7 @@ TEST_P(ModelDerivatives, Lander3dJacobianAndHessianMatchFiniteDifferences) {
     z << 1e3 * U(rng), 1e3 * U(rng), 1e4 * (1 + U(rng)), 50 * U(rng), 20 * U(rng), 50 * U(rng), 250 + 100 * U(rng),
         0.4 * U(rng), 0.4 * U(rng), 0.1 * U(rng), 0.1 * U(rng), 500 + 400 * U(rng),
         Eigen::VectorXd::NullaryExpr(nu - 1, [&] { return 25 + 20 * U(rng); });
-    Eigen::MatrixXd J(nx, nz), H(nz, nz);
-    m.jacobian(z.data(), z.data() + nx, J);
-    Eigen::VectorXd w(nx);
-    for (int i = 0; i < nx; ++i) w[i] = U(rng);
-    m.hessian(z.data(), z.data() + nx, w.data(), H);
-    std::map<std::pair<int, int>, bool> jp, hp;
-    for (auto e : m.jacobian_pattern()) jp[e] = true;
-    for (auto e : m.hessian_pattern()) hp[e] = true, hp[{e.second, e.first}] = true;
-    for (int j = 0; j < nz; ++j) {
-      const double h = 1e-6 * std::max(1.0, std::abs(z[j]));
-      Eigen::VectorXd zp = z, zm = z;
-      zp[j] += h, zm[j] -= h;
-      Eigen::VectorXd fp(nx), fm(nx);
-      m.f(zp.data(), zp.data() + nx, fp.data());
-      m.f(zm.data(), zm.data() + nx, fm.data());
-      const Eigen::VectorXd fd = (fp - fm) / (2 * h);
-      Eigen::MatrixXd Jp(nx, nz), Jm(nx, nz);
-      m.jacobian(zp.data(), zp.data() + nx, Jp);
-      m.jacobian(zm.data(), zm.data() + nx, Jm);
-      const Eigen::VectorXd hd = ((Jp - Jm).transpose() * w) / (2 * h);
-      for (int i = 0; i < nx; ++i) {
-        EXPECT_NEAR(J(i, j), fd[i], 1e-6 * std::abs(fd[i]) + 1e-11) << "J(" << i << "," << j << ")";
-        if (!jp.count({i, j})) {
-          EXPECT_EQ(J(i, j), 0.0) << "outside pattern";
-        }
-      }
-      for (int i = 0; i < nz; ++i) {
-        EXPECT_NEAR(H(i, j), hd[i], 1e-6 * std::abs(hd[i]) + 1e-11) << "H(" << i << "," << j << ")";
-        if (!hp.count({i, j})) {
-          EXPECT_EQ(H(i, j), 0.0) << "outside pattern";
-        }
-      }
-    }
+    expect_model_derivatives(m, z, rng);
     // beta = 0, vy' = 0: the planar model with theta = 90 deg - alpha (q = -q_alpha, T_att = -T_alpha).
     const LanderModel planar(p);
     Eigen::VectorXd x3 = z.head(nx), u3 = z.tail(nu);

@@ -167,13 +167,8 @@ ReachResult solve_bearing_reach(const VehicleParams& p, double bearing, const Ei
   };
   const OcpSolveResult sr = previous && reuse_mesh ? solve_ocp(model, spec, previous->trajectory, previous->duals, o.solve)
                                                    : solve_ocp(model, spec, first_point, o.solve);
-  detail::fill_reach_result(r, sr, o.solve);
-  if (!r.trajectory.empty()) {
-    const auto& X = r.trajectory.node_states();
-    r.x_max = X(M3::kX, r.intervals);
-    r.fuel_used = p.m0 - X(M3::kM, r.intervals);
-    if (o.simulate) r.simulation = check_3d(model, spec, r.trajectory, r.x_max);
-  }
+  detail::fill_reach_result(r, sr, o.solve, M3::kX, M3::kM, p.m0);
+  if (!r.trajectory.empty() && o.simulate) r.simulation = check_3d(model, spec, r.trajectory, r.x_max);
   r.total_seconds = std::chrono::duration<double>(Clock::now() - t_start).count();
   return r;
 }

@@ -143,7 +143,8 @@ bool fuel_too_short(const VehicleParams& p, double v_horizontal, double v_up, Re
   return true;
 }
 
-void fill_reach_result(ReachResult& r, const OcpSolveResult& sr, const OcpSolveOptions& so) {
+void fill_reach_result(ReachResult& r, const OcpSolveResult& sr, const OcpSolveOptions& so, int x_index, int m_index,
+                       double m0) {
   r.iterations = sr.iterations;
   r.solve_seconds = sr.solve_seconds;
   r.solver_message = sr.solver_message;
@@ -178,6 +179,9 @@ void fill_reach_result(ReachResult& r, const OcpSolveResult& sr, const OcpSolveO
     r.duals = sr.duals;
     r.intervals = sr.trajectory.intervals();
     r.tf = sr.trajectory.final_time();
+    const auto& X = r.trajectory.node_states();
+    r.x_max = X(x_index, r.intervals);
+    r.fuel_used = m0 - X(m_index, r.intervals);
   }
 }
 
@@ -206,13 +210,8 @@ ReachResult solve_reach_impl(const VehicleParams& p, const PlanarStart& start, c
   const OcpSolveResult sr =
       previous ? solve_ocp(model, spec, previous->trajectory, previous->duals, so)
                : solve_ocp(model, spec, [&](const HermiteSimpson& hs) { return builtin_guess(hs, spec, p); }, so);
-  detail::fill_reach_result(r, sr, so);
-  if (!r.trajectory.empty()) {
-    const auto& X = r.trajectory.node_states();
-    r.x_max = X(LanderModel::kX, r.intervals);
-    r.fuel_used = p.m0 - X(LanderModel::kM, r.intervals);
-    if (o.simulate) r.simulation = check_by_simulation(model, spec, r.trajectory, r.x_max);
-  }
+  detail::fill_reach_result(r, sr, so, LanderModel::kX, LanderModel::kM, p.m0);
+  if (!r.trajectory.empty() && o.simulate) r.simulation = check_by_simulation(model, spec, r.trajectory, r.x_max);
   r.total_seconds = std::chrono::duration<double>(Clock::now() - t_start).count();
   return r;
 }

@@ -9,9 +9,11 @@
 
 namespace lunarsite::detail {
 
-/// Status, reason, iteration counts, history and (when there is one) the trajectory and its
-/// multipliers of `sr`, a solve with options `so`.
-void fill_reach_result(ReachResult& r, const OcpSolveResult& sr, const OcpSolveOptions& so);
+/// Status, reason, iteration counts, history and (when there is one) the trajectory, its
+/// multipliers, x_max and the fuel used (from the states at indices x_index and m_index, and the
+/// initial mass m0) of `sr`, a solve with options `so`.
+void fill_reach_result(ReachResult& r, const OcpSolveResult& sr, const OcpSolveOptions& so, int x_index, int m_index,
+                       double m0);
 
 /// When the fuel cannot give the delta-v a soft landing needs (soft_landing_delta_v), sets
 /// r to kCannotLand with both figures in the reason and returns true.

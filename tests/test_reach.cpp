@@ -192,6 +192,16 @@ Multipliers starting_multipliers(const HermiteSimpson& hs) {
   hs.initial_multipliers(m.zl.data(), m.zu.data(), m.lambda.data());
   return m;
 }
+// From its own primal-dual solution (already set as the starting point), Ipopt has nothing
+// left to do: solved in at most 3 iterations.
+void expect_restarts_solved(HermiteSimpson& hs) {
+  IpoptOptions io;
+  io.tol = 1e-10;
+  io.warm_start = true, io.warm_mu_init = 1e-10;
+  const NlpResult nr = solve_with_ipopt(hs, io);
+  ASSERT_EQ(nr.status, NlpStatus::kSolved);
+  EXPECT_LE(nr.iterations, 3);
+}
 double max_abs(const std::vector<double>& v) {
   double a = 0;
   for (double x : v) a = std::max(a, std::abs(x));
@@ -234,12 +244,7 @@ TEST(PrimalDualWarmStart, MultipliersMapBackExactlyOnTheSameMesh) {
   EXPECT_THROW(b.set_initial_guess(a.trajectory(sa.z), &wrong), InvalidParameter);
   b.set_initial_guess(a.trajectory(sa.z), &d);
   // From its own primal-dual solution, Ipopt has nothing left to do.
-  IpoptOptions io;
-  io.tol = 1e-10;
-  io.warm_start = true, io.warm_mu_init = 1e-10;
-  const NlpResult nr = solve_with_ipopt(b, io);
-  ASSERT_EQ(nr.status, NlpStatus::kSolved);
-  EXPECT_LE(nr.iterations, 3);
+  expect_restarts_solved(b);
 }
 
 // The compressed form is the separated one with the midpoint states eliminated: the same
@@ -273,19 +278,12 @@ TEST(CompressedForm, SameSolutionAndMultipliersAsTheSeparatedForm) {
   const CollocationDuals dc = cmp.duals(c), da = sep.duals(a);
   EXPECT_LT((dc.hermite - da.hermite).cwiseAbs().maxCoeff(), 1e-5 * (1 + da.hermite.cwiseAbs().maxCoeff()));
   EXPECT_LT((dc.x_mid - da.x_mid).cwiseAbs().maxCoeff(), 1e-5 * (1 + da.x_mid.cwiseAbs().maxCoeff()));
-  IpoptOptions io;
-  io.tol = 1e-10;
-  io.warm_start = true, io.warm_mu_init = 1e-10;
   HermiteSimpson sep2(m, s, uniform_mesh(9), {}, HermiteSimpsonForm::kSeparated);
   sep2.set_initial_guess(tc, &dc);
-  const NlpResult r1 = solve_with_ipopt(sep2, io);
-  ASSERT_EQ(r1.status, NlpStatus::kSolved);
-  EXPECT_LE(r1.iterations, 3);
+  expect_restarts_solved(sep2);
   HermiteSimpson cmp2(m, s, uniform_mesh(9), {}, HermiteSimpsonForm::kCompressed);
   cmp2.set_initial_guess(ta, &da);
-  const NlpResult r2 = solve_with_ipopt(cmp2, io);
-  ASSERT_EQ(r2.status, NlpStatus::kSolved);
-  EXPECT_LE(r2.iterations, 3);
+  expect_restarts_solved(cmp2);
 }
 
 // End to end on the lander: the refined reach in the compressed form lands on the separated
@@ -342,12 +340,7 @@ TEST(PrimalDualWarmStart, PathConstraintMultipliersMapBackOnTheSameMesh) {
   const Multipliers mb = starting_multipliers(b);
   for (std::size_t r = 0; r < mb.lambda.size(); ++r)
     EXPECT_NEAR(mb.lambda[r], sa.lambda[r], 1e-9 * (1 + std::abs(sa.lambda[r]))) << "row " << r;
-  IpoptOptions io;
-  io.tol = 1e-10;
-  io.warm_start = true, io.warm_mu_init = 1e-10;
-  const NlpResult nr = solve_with_ipopt(b, io);
-  ASSERT_EQ(nr.status, NlpStatus::kSolved);
-  EXPECT_LE(nr.iterations, 3);
+  expect_restarts_solved(b);
 }
 
 // Duals are stored unscaled, so they carry over to the same problem with other scales: the

@@ -14,6 +14,7 @@ option(LUNARSITE_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(LUNARSITE_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(LUNARSITE_SANITIZE_THREAD "Build with ThreadSanitizer" OFF)
 option(LUNARSITE_FUZZ "Build the libFuzzer targets in tests/fuzz (clang)" OFF)
+option(LUNARSITE_TERRAIN "Build lunarsite::terrain (GDAL, PROJ) where they are found" ON)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -68,6 +69,12 @@ install(TARGETS lunarsite lunarsite_geometry lunarsite_ocp lunarsite_io lunarsit
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS lunarsite_pardiso LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+if(LUNARSITE_HAVE_TERRAIN)  # its own export set: only its consumers need GDAL and PROJ
+  install(TARGETS lunarsite_terrain EXPORT lunarsiteTerrainTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(EXPORT lunarsiteTerrainTargets NAMESPACE lunarsite::
+          DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lunarsite)
+endif()
 install(EXPORT lunarsiteTargets NAMESPACE lunarsite::
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lunarsite)
 configure_package_config_file(cmake/lunarsiteConfig.cmake.in

@@ -3,3 +3,6 @@ add_executable(site_decider site_decider.cpp cli_args.cpp output_files.cpp summa
 target_link_libraries(site_decider PRIVATE lunarsite::lunarsite CLI11::CLI11)
 lunarsite_warnings(site_decider)
 install(TARGETS site_decider RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(TARGET lunarsite_terrain)  # lunar coordinates, catalogs, DEMs, --gpkg (docs/terrain.md)
+  target_link_libraries(site_decider PRIVATE lunarsite::terrain)
+endif()

@@ -76,7 +76,9 @@ std::optional<int> parse_args(int argc, char** argv, Args& a) {
   app.add_flag("--show-graph", a.show_graph, "draw the visibility graph's edges in the map figure")->needs(svg);
   app.add_option("--trajectory-csv", a.csv, "write the trajectory samples (CSV; solves the reach) to FILE");
   app.add_option("--trajectory-svg", a.tsvg, "write the trajectory panels (SVG; solves the reach) to FILE");
-  app.add_option("--geojson", a.geojson, "write obstacles, contour, candidates and path as GeoJSON (local km frame)");
+  app.add_option("--geojson", a.geojson, "write obstacles, contour, candidates and path as GeoJSON (the map's km frame)");
+  app.add_option("--gpkg", a.gpkg, "write the same layers as a GeoPackage in the scenario's lunar frame "
+                                   "(needs 'frame' and the terrain component; docs/terrain.md)");
   app.add_option("--radius", a.radius, "reachable radius in km; replaces the scenario's and skips the reach solve "
                                        "unless a trajectory output is asked for")
       ->check(number("a number of km > 0", 0, true));

@@ -22,7 +22,7 @@ enum Exit {
 
 struct Args {
   std::string map;  // "-": stdin
-  std::string json, svg, csv, tsvg, geojson;
+  std::string json, svg, csv, tsvg, geojson, gpkg;
   std::optional<double> radius, clearance, mesh_tolerance, time_limit;
   std::optional<int> candidates;
   unsigned threads = 0;  // set to the hardware concurrency by parse_args

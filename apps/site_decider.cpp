@@ -4,6 +4,7 @@
 
 #include <array>
 #include <atomic>
+#include <cstdio>
 #include <csignal>
 #include <iostream>
 #include <iterator>
@@ -13,6 +14,9 @@
 #include "cli_args.hpp"
 #include "lunarsite/plan.hpp"
 #include "lunarsite/report.hpp"
+#ifdef LUNARSITE_HAVE_TERRAIN
+#include "lunarsite/terrain.hpp"
+#endif
 #include "output_files.hpp"
 #include "summary.hpp"
 
@@ -37,13 +41,47 @@ int exit_code(lunarsite::PlanStatus s) {
   return kInternal;
 }
 
-lunarsite::Mission mission_of(const Args& a) {
-  lunarsite::Mission m;
-  if (a.map == "-") {
-    m.scenario = lunarsite::parse_scenario(std::string(std::istreambuf_iterator<char>(std::cin), {}), "<stdin>");
-  } else {
-    m.scenario = lunarsite::load_scenario(a.map);
+#ifdef LUNARSITE_HAVE_TERRAIN
+std::vector<std::string> terrain_summary(const lunarsite::terrain::TerrainReport& t) {
+  std::vector<std::string> lines;
+  char b[512];
+  for (const auto& c : t.catalogs) {
+    std::snprintf(b, sizeof b, "terrain: catalog %s: %zu rows, %zu craters kept (%zu below the minimum diameter, %zu too far), %.2f s",
+                  c.file.c_str(), c.rows, c.kept, c.below_min_diameter, c.beyond_distance, c.seconds);
+    lines.emplace_back(b);
   }
+  if (const auto& d = t.dem) {
+    std::snprintf(b, sizeof b,
+                  "terrain: DEM %s (%dx%d, %.3g m/px, CRS %s%s%s): %zu of %zu cells hazardous (%zu steep, %zu rough, %zu "
+                  "without data) -> %zu polygons, %zu vertices, within %.3g m, %zu safe islands filled, %.2f s",
+                  d->file.c_str(), d->width, d->height, d->pixel_m, d->crs.c_str(), d->crs_id.empty() ? "" : " = ",
+                  d->crs_id.c_str(), d->hazard_cells, d->cells, d->steep_cells, d->rough_cells, d->nodata_cells,
+                  d->polygons, d->vertices, d->tolerance_m, d->holes_filled, d->seconds);
+    lines.emplace_back(b);
+  }
+  return lines;
+}
+#endif
+
+// The scenario, with its terrain read into obstacles where the terrain component is built.
+lunarsite::Mission mission_of(const Args& a, std::vector<std::string>& summary_lines, std::vector<std::string>& origins) {
+  lunarsite::Mission m;
+  lunarsite::ScenarioReadOptions read;
+#ifdef LUNARSITE_HAVE_TERRAIN
+  read = lunarsite::terrain::read_options();
+#endif
+  if (a.map == "-") {
+    m.scenario = lunarsite::parse_scenario(std::string(std::istreambuf_iterator<char>(std::cin), {}), "<stdin>", read);
+  } else {
+    m.scenario = lunarsite::load_scenario(a.map, read);
+  }
+#ifdef LUNARSITE_HAVE_TERRAIN
+  const lunarsite::terrain::TerrainReport t = lunarsite::terrain::load_terrain(m.scenario);
+  summary_lines = terrain_summary(t);
+  origins = t.origins;
+#else
+  (void)summary_lines, (void)origins;
+#endif
   auto& o = m.options;
   o.radius_km = a.radius, o.clearance_km = a.clearance, o.candidates = a.candidates.value_or(0);
   o.solve_reach = !a.csv.empty() || !a.tsvg.empty();
@@ -64,8 +102,15 @@ int run(int argc, char** argv) {
   Args a;
   if (const auto code = parse_args(argc, argv, a)) return *code;
   std::vector<Output> outs;
+#ifndef LUNARSITE_HAVE_TERRAIN
+  if (!a.gpkg.empty()) {
+    std::cerr << "site_decider: --gpkg: this build of lunarsite has no terrain component (GDAL and PROJ were not "
+                 "found when it was built)\n";
+    return kUsage;
+  }
+#endif
   for (const auto& [flag, path] : {std::pair{"--json", a.json}, {"--svg", a.svg}, {"--geojson", a.geojson},
-                                   {"--trajectory-csv", a.csv}, {"--trajectory-svg", a.tsvg}})
+                                   {"--gpkg", a.gpkg}, {"--trajectory-csv", a.csv}, {"--trajectory-svg", a.tsvg}})
     if (!path.empty()) outs.push_back(Output{flag, path, Output::kFile, "", false, ""});
   std::string err;
   if (const int code = prepare_outputs(outs, err)) {
@@ -73,11 +118,17 @@ int run(int argc, char** argv) {
     return code == 1 ? kUsage : kOutput;
   }
   lunarsite::Mission m;
+  std::vector<std::string> terrain_lines, origins;
   try {
-    m = mission_of(a);
+    m = mission_of(a, terrain_lines, origins);
   } catch (const lunarsite::ScenarioError& e) {
     std::cerr << e.what() << "\n";
     return kBadScenario;
+  }
+  if (!a.gpkg.empty() && !m.scenario.projection) {
+    std::cerr << "site_decider: --gpkg: the scenario has no 'frame': a GeoPackage is written in lunar coordinates "
+                 "(docs/terrain.md)\n";
+    return kUsage;
   }
   if (m.scenario.lander_velocity != std::array<double, 3>{0.0, 0.0, 0.0} && (m.options.radius_km || m.options.solve_reach)) {
     std::cerr << "site_decider: " << (m.options.radius_km ? "--radius" : "--trajectory-csv and --trajectory-svg")
@@ -107,6 +158,9 @@ int run(int argc, char** argv) {
     if (o.flag == std::string("--json")) o.text = lunarsite::to_json(m, r);
     else if (o.flag == std::string("--svg")) o.text = lunarsite::map_svg(m, r, {a.show_graph});
     else if (o.flag == std::string("--geojson")) o.text = lunarsite::to_geojson(m, r);
+#ifdef LUNARSITE_HAVE_TERRAIN
+    else if (o.flag == std::string("--gpkg")) o.text = lunarsite::terrain::to_geopackage(m, r, origins);
+#endif
     else if (!has_traj) {
       std::cerr << "site_decider: " << o.flag << " not written: the reach has no trajectory\n";
       continue;
@@ -121,7 +175,11 @@ int run(int argc, char** argv) {
     std::cerr << "site_decider: " << err << "\n";
     return kOutput;
   }
-  if (!a.quiet) print_summary(to_stdout ? std::cerr : std::cout, m, r);
+  if (!a.quiet) {
+    std::ostream& out = to_stdout ? std::cerr : std::cout;
+    for (const auto& l : terrain_lines) out << l << "\n";
+    print_summary(out, m, r);
+  }
   for (const auto& w : r.warnings) std::cerr << "site_decider: warning: " << w << "\n";
   if (r.status != lunarsite::PlanStatus::kChosen)
     std::cerr << "site_decider: " << lunarsite::to_string(r.status) << ": " << r.reason << "\n";

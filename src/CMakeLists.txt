@@ -68,3 +68,23 @@ lunarsite_component(lunarsite lunarsite version.cpp plan.cpp footprint.cpp)
 target_link_libraries(lunarsite PUBLIC lunarsite_geometry lunarsite_ocp lunarsite_io)
 install(FILES ${PROJECT_BINARY_DIR}/include/lunarsite/version.hpp
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/lunarsite)
+
+# lunarsite::terrain: lunar coordinates, crater catalogs, DEM hazards and GeoPackage output
+# (docs/terrain.md). Optional: it builds only where GDAL and PROJ are found, and then defines
+# LUNARSITE_HAVE_TERRAIN for its consumers. The rest of lunarsite never needs it.
+set(LUNARSITE_HAVE_TERRAIN OFF PARENT_SCOPE)
+if(LUNARSITE_TERRAIN)
+  find_package(GDAL CONFIG QUIET)
+  find_package(PROJ CONFIG QUIET)
+  if(GDAL_FOUND AND PROJ_FOUND)
+    lunarsite_component(lunarsite_terrain terrain
+      terrain/projection.cpp terrain/craters.cpp terrain/dem.cpp terrain/geopackage.cpp
+      terrain/gdal_common.cpp terrain/terrain.cpp)
+    target_link_libraries(lunarsite_terrain PUBLIC lunarsite PRIVATE GDAL::GDAL PROJ::proj Threads::Threads)
+    target_compile_definitions(lunarsite_terrain PUBLIC LUNARSITE_HAVE_TERRAIN)
+    set(LUNARSITE_HAVE_TERRAIN ON PARENT_SCOPE)
+    message(STATUS "lunarsite: terrain component on (GDAL ${GDAL_VERSION}, PROJ ${PROJ_VERSION})")
+  else()
+    message(STATUS "lunarsite: terrain component off: GDAL and PROJ (libgdal-dev, libproj-dev) not found")
+  endif()
+endif()

@@ -20,7 +20,8 @@ namespace {
 
 class Parser {
  public:
-  explicit Parser(std::string file) : file_(std::move(file)) {}
+  Parser(std::string file, const ScenarioReadOptions& options, std::string base_dir)
+      : file_(std::move(file)), options_(options), base_dir_(std::move(base_dir)) {}
 
   [[noreturn]] void fail(const YAML::Node& n, const std::string& key, const std::string& msg) const {
     const YAML::Mark m = n.Mark();
@@ -74,9 +75,116 @@ class Parser {
     return static_cast<int>(v);
   }
 
+  // [x, y] in km, or {lat: .., lon: ..} in degrees on the frame's Moon.
   Vec2 point(const YAML::Node& n, const std::string& key) const {
-    if (!n.IsSequence() || n.size() != 2) fail(n, key, "must be a point [x, y] in km");
+    if (n.IsMap()) {
+      only_keys(n, key, {"lat", "lon"});
+      if (!n["lat"]) fail(n, key + ".lat", "required key is missing");
+      if (!n["lon"]) fail(n, key + ".lon", "required key is missing");
+      const GeoPoint g{number(n["lat"], key + ".lat"), number(n["lon"], key + ".lon")};
+      if (std::abs(g.lat_deg) > 90) fail(n["lat"], key + ".lat", "must be between -90 and 90 degrees");
+      if (std::abs(g.lon_deg) > 360) fail(n["lon"], key + ".lon", "must be between -360 and 360 degrees");
+      if (!projection_) fail(n, key, "a {lat, lon} point needs the scenario's 'frame'");
+      try {
+        return projection_->to_map(g);
+      } catch (const Error& e) {
+        fail(n, key, e.what());
+      }
+    }
+    if (!n.IsSequence() || n.size() != 2) fail(n, key, "must be a point [x, y] in km, or {lat, lon} in degrees");
     return Vec2{number(n[0], key + "[0]"), number(n[1], key + "[1]")};
+  }
+
+  SourceRef ref(const YAML::Node& n, const std::string& key) const {
+    const YAML::Mark m = n.Mark();
+    return {file_, m.line >= 0 ? m.line + 1 : 1, m.column >= 0 ? m.column + 1 : 1, key};
+  }
+
+  double positive(const YAML::Node& map, const std::string& where, const char* name, bool required,
+                  double fallback) const {
+    const std::string key = where + "." + name;
+    if (!map[name]) {
+      if (required) fail(map, key, "required key is missing");
+      return fallback;
+    }
+    const double v = number(map[name], key);
+    if (!(v > 0)) fail(map[name], key, "must be > 0");
+    return v;
+  }
+
+  std::string file_name(const YAML::Node& n, const std::string& key) const {
+    if (!n || !n.IsScalar() || n.Scalar().empty()) fail(n ? n : YAML::Node(), key, "must be a file name");
+    const std::filesystem::path p(n.Scalar());
+    return p.is_absolute() || base_dir_.empty() ? p.string() : (std::filesystem::path(base_dir_) / p).string();
+  }
+
+  void frame(const YAML::Node& f, Scenario& sc) {
+    need_map(f, "frame");
+    only_keys(f, "frame", {"lat", "lon"});
+    if (!f["lat"]) fail(f, "frame.lat", "required key is missing");
+    if (!f["lon"]) fail(f, "frame.lon", "required key is missing");
+    MapFrame fr{number(f["lat"], "frame.lat"), number(f["lon"], "frame.lon")};
+    if (std::abs(fr.lat_deg) > 90) fail(f["lat"], "frame.lat", "must be between -90 and 90 degrees");
+    if (std::abs(fr.lon_deg) > 360) fail(f["lon"], "frame.lon", "must be between -360 and 360 degrees");
+    fr.lon_deg = std::remainder(fr.lon_deg, 360.0);  // (-180, 180]
+    if (fr.lon_deg == -180.0) fr.lon_deg = 180.0;
+    if (!options_.projection)
+      fail(f, "frame",
+           "lunar coordinates need the terrain component (lunarsite::terrain, built with GDAL and PROJ); this build "
+           "of lunarsite has none");
+    sc.frame = fr;
+    sc.projection = options_.projection(fr);
+    projection_ = sc.projection.get();
+  }
+
+  void terrain(const YAML::Node& t, Scenario& sc) {
+    need_map(t, "terrain");
+    if (!options_.projection)
+      fail(t, "terrain",
+           "crater catalogs and DEMs need the terrain component (lunarsite::terrain, built with GDAL and PROJ); this "
+           "build of lunarsite has none");
+    if (!sc.frame) fail(t, "terrain", "needs the scenario's 'frame' (the map's centre in lat/lon)");
+    only_keys(t, "terrain", {"craters", "dem"});
+    if (const YAML::Node cs = t["craters"]; cs && !cs.IsNull()) {
+      if (!cs.IsSequence()) fail(cs, "terrain.craters", "must be a list of catalogs");
+      for (std::size_t i = 0; i < cs.size(); ++i) {
+        const std::string key = "terrain.craters[" + std::to_string(i) + "]";
+        const YAML::Node c = need_map(cs[i], key);
+        only_keys(c, key, {"file", "format", "min_diameter_km", "within_km"});
+        CraterCatalogSource src;
+        src.at = ref(c, key);
+        if (!c["file"]) fail(c, key + ".file", "required key is missing");
+        src.file = file_name(c["file"], key + ".file");
+        if (!c["format"]) fail(c, key + ".format", "required key is missing");
+        const std::string fmt = c["format"].IsScalar() ? c["format"].Scalar() : "";
+        if (fmt == "robbins") src.format = CraterCatalogSource::Format::kRobbins;
+        else if (fmt == "table") src.format = CraterCatalogSource::Format::kTable;
+        else fail(c["format"], key + ".format", "must be 'robbins' or 'table'");
+        if (c["min_diameter_km"]) {
+          src.min_diameter_km = number(c["min_diameter_km"], key + ".min_diameter_km");
+          if (src.min_diameter_km < 0) fail(c["min_diameter_km"], key + ".min_diameter_km", "must be >= 0 km");
+        }
+        src.within_km = positive(c, key, "within_km", true, 0.0);
+        if (src.within_km > 0.5 * units::kPi * kMoonRadiusKm)
+          fail(c["within_km"], key + ".within_km", "must be at most a quarter of the Moon's circumference (2729 km)");
+        sc.terrain.craters.push_back(src);
+      }
+    }
+    if (const YAML::Node d = t["dem"]; d && !d.IsNull()) {
+      const std::string key = "terrain.dem";
+      need_map(d, key);
+      only_keys(d, key, {"file", "max_slope_deg", "max_roughness_m", "baseline_m", "tolerance_m"});
+      DemSource src;
+      src.at = ref(d, key);
+      if (!d["file"]) fail(d, key + ".file", "required key is missing");
+      src.file = file_name(d["file"], key + ".file");
+      src.max_slope_deg = positive(d, key, "max_slope_deg", true, 0.0);
+      if (src.max_slope_deg >= 90) fail(d["max_slope_deg"], key + ".max_slope_deg", "must be below 90 degrees");
+      src.max_roughness_m = positive(d, key, "max_roughness_m", true, 0.0);
+      src.baseline_m = positive(d, key, "baseline_m", true, 0.0);
+      if (d["tolerance_m"]) src.tolerance_m = positive(d, key, "tolerance_m", true, 0.0);
+      sc.terrain.dem = src;
+    }
   }
 
   Scenario parse(const YAML::Node& root) {
@@ -86,7 +194,8 @@ class Parser {
       throw ScenarioError(file_, 1, 1, "", "empty scenario: 'lander', 'target' and 'reachable' are required");
     }
     need_map(root, "(document)");
-    only_keys(root, "", {"lander", "target", "reachable", "obstacles", "vehicle", "rover"});
+    only_keys(root, "", {"lander", "target", "reachable", "obstacles", "vehicle", "rover", "frame", "terrain"});
+    if (const YAML::Node f = root["frame"]; f && !f.IsNull()) frame(f, sc);
     if (!root["lander"]) fail(root, "lander", "required key is missing");
     const YAML::Node lander = need_map(root["lander"], "lander");
     only_keys(lander, "lander", {"position", "velocity"});
@@ -136,6 +245,7 @@ class Parser {
         if (sc.clearance < 0) fail(r["clearance"], "rover.clearance", "must be >= 0 km");
       }
     }
+    if (const YAML::Node t = root["terrain"]; t && !t.IsNull()) terrain(t, sc);
     return sc;
   }
 
@@ -202,6 +312,9 @@ class Parser {
   }
 
   std::string file_;
+  const ScenarioReadOptions& options_;
+  std::string base_dir_;
+  const MapProjection* projection_ = nullptr;
 };
 // Records where each document starts, and ignores the rest.
 struct DocumentStarts : YAML::EventHandler {
@@ -218,7 +331,8 @@ struct DocumentStarts : YAML::EventHandler {
 };
 }  // namespace
 
-Scenario parse_scenario(const std::string& text, const std::string& name) {
+static Scenario parse_text(const std::string& text, const std::string& name, const ScenarioReadOptions& options,
+                    const std::string& base_dir) {
   YAML::Node root;
   try {
     root = YAML::Load(text);
@@ -237,13 +351,17 @@ Scenario parse_scenario(const std::string& text, const std::string& name) {
     throw ScenarioError(name, e.mark.line + 1, e.mark.column + 1, "", "YAML syntax error: " + e.msg);
   }
   try {
-    return Parser(name).parse(root);
+    return Parser(name, options, base_dir).parse(root);
   } catch (const YAML::Exception& e) {  // e.g. a key that is not a scalar
     throw ScenarioError(name, e.mark.line + 1, e.mark.column + 1, "", "malformed scenario: " + e.msg);
   }
 }
 
-Scenario load_scenario(const std::string& path) {
+Scenario parse_scenario(const std::string& text, const std::string& name, const ScenarioReadOptions& options) {
+  return parse_text(text, name, options, "");
+}
+
+Scenario load_scenario(const std::string& path, const ScenarioReadOptions& options) {
   errno = 0;
   std::ifstream in(path, std::ios::binary);
   if (!in) {
@@ -256,7 +374,7 @@ Scenario load_scenario(const std::string& path) {
   std::ostringstream ss;
   ss << in.rdbuf();
   if (in.bad()) throw ScenarioError(path, 0, 0, "", "cannot read the file: " + std::string(std::strerror(errno ? errno : EIO)));
-  return parse_scenario(ss.str(), path);
+  return parse_text(ss.str(), path, options, std::filesystem::path(path).parent_path().string());
 }
 
 }  // namespace lunarsite

@@ -410,9 +410,13 @@ std::string to_geojson(const Mission& m, const PlanResult& r) {
                       fmtg(d->refined->path_length) + "},\"geometry\":{\"type\":\"Point\",\"coordinates\":" +
                       xy(d->refined->position) + "}}");
   }
+  // With a map frame the CRS is the frame's projection on the Moon (docs/terrain.md), in km.
+  const std::string crs = sc.projection ? sc.projection->crs_wkt() : std::string(kLocalCrsWkt);
+  const std::string frame = sc.projection ? "aeqd on the Moon sphere: " + sc.projection->proj_string()
+                                          : std::string("local Cartesian, x east, y north");
   o << "{\"type\":\"FeatureCollection\",\"crs\":{\"type\":\"name\",\"properties\":{\"name\":\""
-    << report::json_escape(kLocalCrsWkt) << "\"}},\"properties\":{\"units\":\"km\",\"frame\":\"local Cartesian, x east, y north\",\"status\":\""
-    << to_string(r.status) << "\"},\"features\":[\n";
+    << report::json_escape(crs) << "\"}},\"properties\":{\"units\":\"km\",\"frame\":\"" << report::json_escape(frame)
+    << "\",\"status\":\"" << to_string(r.status) << "\"},\"features\":[\n";
   for (std::size_t k = 0; k < feats.size(); ++k) o << feats[k] << (k + 1 < feats.size() ? ",\n" : "\n");
   o << "]}\n";
   return o.str();

@@ -216,6 +216,31 @@ std::string to_json(const Mission& m, const PlanResult& r) {
   } else {
     out["footprint"] = nullptr;
   }
+  if (sc.projection) {  // lunar coordinates (docs/terrain.md)
+    const MapProjection& pr = *sc.projection;
+    auto geo = [&pr](Vec2 p) {
+      const GeoPoint g = pr.to_geo(p);
+      return json{{"lat", g.lat_deg}, {"lon", g.lon_deg}};
+    };
+    auto vertices = [&](const Path& p) {
+      json v = json::array();
+      if (!p.pieces.empty()) v.push_back(geo(start_point(p.pieces.front())));
+      for (const auto& q : p.pieces) v.push_back(geo(end_point(q)));
+      return v;
+    };
+    json g = {{"frame", {{"lat", pr.frame().lat_deg}, {"lon", pr.frame().lon_deg}}},
+              {"proj", pr.proj_string()},
+              {"lander", geo(sc.lander)},
+              {"target", geo(sc.target)},
+              {"chosen", nullptr},
+              {"refined", nullptr}};
+    if (view.chosen) g["chosen"] = {{"position", geo(view.chosen->position)}, {"path_vertices", vertices(d->best_path)}};
+    if (view.chosen && d->refined)
+      g["refined"] = {{"position", geo(d->refined->position)}, {"path_vertices", vertices(d->refined->path)}};
+    out["geographic"] = g;
+  } else {
+    out["geographic"] = nullptr;
+  }
   const PlannerStats st = d ? d->stats : PlannerStats{};
   out["stats"] = {{"obstacle_pieces", st.obstacle_pieces}, {"graph_nodes", st.graph_nodes},
                   {"graph_edges", st.graph_edges},         {"segment_tests", st.segment_tests},

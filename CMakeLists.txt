@@ -28,6 +28,10 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ipopt REQUIRED)            # cmake/FindIpopt.cmake, through pkg-config
 find_package(CGAL REQUIRED)
 find_package(yaml-cpp REQUIRED)
+if(LUNARSITE_TERRAIN)  # optional: lunarsite::terrain builds only with both
+  find_package(GDAL CONFIG QUIET)
+  find_package(PROJ CONFIG QUIET)
+endif()
 
 if(LUNARSITE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)

@@ -52,9 +52,9 @@ std::vector<std::string> terrain_summary(const lunarsite::terrain::TerrainReport
   }
   if (const auto& d = t.dem) {
     std::snprintf(b, sizeof b,
-                  "terrain: DEM %s (%dx%d, %.3g m/px, CRS %s%s%s): %zu of %zu cells hazardous (%zu steep, %zu rough, %zu "
+                  "terrain: DEM %s (%dx%d, %.3g m/px, %d-cell window, CRS %s%s%s): %zu of %zu cells hazardous (%zu steep, %zu rough, %zu "
                   "without data) -> %zu polygons, %zu vertices, within %.3g m, %zu safe islands filled, %.2f s",
-                  d->file.c_str(), d->width, d->height, d->pixel_m, d->crs.c_str(), d->crs_id.empty() ? "" : " = ",
+                  d->file.c_str(), d->width, d->height, d->pixel_m, d->window, d->crs.c_str(), d->crs_id.empty() ? "" : " = ",
                   d->crs_id.c_str(), d->hazard_cells, d->cells, d->steep_cells, d->rough_cells, d->nodata_cells,
                   d->polygons, d->vertices, d->tolerance_m, d->holes_filled, d->seconds);
     lines.emplace_back(b);

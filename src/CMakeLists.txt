@@ -72,10 +72,9 @@ install(FILES ${PROJECT_BINARY_DIR}/include/lunarsite/version.hpp
 # lunarsite::terrain: lunar coordinates, crater catalogs, DEM hazards and GeoPackage output
 # (docs/terrain.md). Optional: it builds only where GDAL and PROJ are found, and then defines
 # LUNARSITE_HAVE_TERRAIN for its consumers. The rest of lunarsite never needs it.
+# (GDAL and PROJ are looked for in the top-level CMakeLists.txt, so their targets are seen everywhere.)
 set(LUNARSITE_HAVE_TERRAIN OFF PARENT_SCOPE)
 if(LUNARSITE_TERRAIN)
-  find_package(GDAL CONFIG QUIET)
-  find_package(PROJ CONFIG QUIET)
   if(GDAL_FOUND AND PROJ_FOUND)
     lunarsite_component(lunarsite_terrain terrain
       terrain/projection.cpp terrain/craters.cpp terrain/dem.cpp terrain/geopackage.cpp

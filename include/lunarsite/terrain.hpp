@@ -42,6 +42,7 @@ struct DemReport {
   std::string file;
   std::string crs;           ///< the DEM's CRS name, as read
   std::string crs_id;        ///< its identification ("IAU_2015:30135"), or "" when none matched
+  int crs_confidence = 0;    ///< PROJ's confidence in crs_id, percent
   int width = 0, height = 0;
   double pixel_m = 0.0;      ///< pixel size (square pixels)
   int window = 0;            ///< plane-fit window side, pixels (odd)

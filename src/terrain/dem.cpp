@@ -103,7 +103,7 @@ HazardGrid hazard_grid(const DemSource& src, DemReport& report) {
                    "cells have a size in metres");
   const double to_m = srs->GetLinearUnits();
   report.crs = srs->GetName() ? srs->GetName() : "";
-  report.crs_id = identify_crs(*srs);
+  report.crs_id = identify_crs(*srs, report.crs_confidence);
   char* wkt = nullptr;
   const char* const wkt_options[] = {"FORMAT=WKT2_2019", nullptr};
   srs->exportToWkt(&wkt, wkt_options);
@@ -129,7 +129,8 @@ HazardGrid hazard_grid(const DemSource& src, DemReport& report) {
   const double dx = gt[1] * to_m, dy = gt[5] * to_m;
   report.width = g.width, report.height = g.height;
   report.pixel_m = std::max(std::abs(dx), std::abs(dy));
-  const int half = std::max(1, static_cast<int>(std::lround(src.baseline_m / (2.0 * report.pixel_m))));
+  // The odd window side nearest the baseline, three cells at least.
+  const int half = std::max(1, static_cast<int>(std::lround((src.baseline_m / report.pixel_m - 1.0) / 2.0)));
   report.window = 2 * half + 1;
   const Classifier cls{z, valid, g.width, g.height, half, dx, dy,
                        std::tan(src.max_slope_deg * units::kDeg), src.max_roughness_m};

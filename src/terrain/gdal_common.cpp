@@ -21,12 +21,14 @@ void CPL_STDCALL CplErrorCapture::handler(CPLErr level, CPLErrorNum, const char*
 
 std::string CplErrorCapture::message(const std::string& fallback) const { return last_.empty() ? fallback : last_; }
 
-std::string identify_crs(const OGRSpatialReference& srs) {
+std::string identify_crs(const OGRSpatialReference& srs, int& percent) {
   int n = 0;
   int* confidence = nullptr;
+  percent = 0;
   OGRSpatialReferenceH* matches = srs.FindMatches(nullptr, &n, &confidence);
   std::string id;
-  if (matches && n > 0 && confidence && confidence[0] >= 70) {
+  if (matches && n > 0 && confidence && confidence[0] >= 50) {
+    percent = confidence[0];
     const auto* best = OGRSpatialReference::FromHandle(matches[0]);
     const char* auth = best->GetAuthorityName(nullptr);
     const char* code = best->GetAuthorityCode(nullptr);

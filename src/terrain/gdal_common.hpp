@@ -26,7 +26,9 @@ class CplErrorCapture {
   std::string last_;
 };
 
-/// "AUTHORITY:CODE" of the best match (confidence 70% or more) in PROJ's database, or "".
-std::string identify_crs(const OGRSpatialReference& srs);
+/// "AUTHORITY:CODE" of the best match in PROJ's database with a confidence of 50% or more (a
+/// GeoTIFF's round trip of an IAU CRS comes back at 50%: same parameters, other axis names),
+/// or "". `confidence` gets its percentage (0 without a match).
+std::string identify_crs(const OGRSpatialReference& srs, int& confidence);
 
 }  // namespace lunarsite::terrain

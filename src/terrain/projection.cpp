@@ -38,6 +38,9 @@ class ProjMapProjection final : public MapProjection {
     if (!c) throw Error("PROJ: cannot create a context");
     Pj geog(proj_create_from_database(c, "IAU_2015", "30100", PJ_CATEGORY_CRS, 0, nullptr));
     if (!geog) proj_failure(c, "the IAU_2015:30100 Moon CRS is not in PROJ's database");
+    // PROJ 9.1 writes +proj=aeqd as EPSG method 9832, "Modified Azimuthal Equidistant", whose
+    // formulas on a sphere are the exact azimuthal equidistant projection (EPSG's 1125, which
+    // PROJ 9.1 cannot yet run); tests/test_terrain.cpp checks the numbers against cs2cs.
     Pj conv(proj_create_conversion_azimuthal_equidistant(c, f.lat_deg, f.lon_deg, 0.0, 0.0, "degree",
                                                          units::kDeg, "kilometre", units::kMetresPerKm));
     if (!conv) proj_failure(c, "cannot make the azimuthal equidistant conversion");

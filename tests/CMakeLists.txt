@@ -42,6 +42,12 @@ if(TARGET site_decider)
     set_tests_properties(cli_${group} PROPERTIES LABELS integration)
   endforeach()
   set_tests_properties(cli_trajectory PROPERTIES LABELS "integration;slow")
+  if(TARGET lunarsite_terrain)
+    add_test(NAME cli_terrain
+             COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_cli_tests.py
+                     $<TARGET_FILE:site_decider> ${PROJECT_SOURCE_DIR} terrain)
+    set_tests_properties(cli_terrain PROPERTIES LABELS integration)
+  endif()
 endif()
 lunarsite_test(test_adversarial unit test_adversarial.cpp)
 find_package(Threads REQUIRED)

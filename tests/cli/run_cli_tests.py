@@ -4,7 +4,7 @@ every output format (JSON against its schema, SVG parsed as XML and rendered to 
 GeoJSON, CSV), exit codes, option values, output destinations (symlinks, FIFOs, /dev/fd,
 '-'), all-or-nothing writing, outcomes that are answers, and interrupting a solve.
 
-usage: run_cli_tests.py SITE_DECIDER SOURCE_DIR GROUP    (GROUP: broken | data | outputs | trajectory)
+usage: run_cli_tests.py SITE_DECIDER SOURCE_DIR GROUP    (GROUP: broken | data | outputs | trajectory | terrain)
 Prints one line per case and closes with 'N passed, N failed'.
 """
 import csv, glob, io, json, math, os, re, shutil, signal, stat, subprocess, sys, tempfile, threading, time
@@ -383,6 +383,61 @@ elif group == "trajectory":
             dt = time.time() - t0
             check(f"{signal.Signals(sig).name} during the solve exits {want} within 1 s, writing nothing",
                   p.returncode == want and dt < 1.0 and not os.path.exists(out_j), f"{p.returncode} {dt:.2f} s {err}")
+
+elif group == "terrain":
+    # Lunar coordinates, a catalog and a DEM (docs/terrain.md); built only with the terrain component.
+    SOUTH = os.path.join(src, "data/south_pole_terrain.yaml")
+    with tempfile.TemporaryDirectory() as tmp:
+        gpkg, js, gj = (os.path.join(tmp, n) for n in ("sp.gpkg", "sp.json", "sp.geojson"))
+        code, out, err = run("--map", SOUTH, "--gpkg", gpkg, "--json", js, "--geojson", gj)
+        check("south_pole_terrain.yaml exit 0", code == 0, f"{code} {err}")
+        check("the summary counts the catalog's rows", re.search(r"terrain: catalog \S+synthetic_craters.csv: 400 rows, "
+              r"11 craters kept \(343 below the minimum diameter, 46 too far\)", out), out)
+        check("the summary identifies the DEM's CRS", "IAU_2015:30135" in out and "1000x1000, 20 m/px" in out, out)
+        r = subprocess.run(["ogrinfo", "-so", gpkg, "sites"], capture_output=True, text=True)
+        check("ogrinfo reads the GeoPackage with the Moon CRS", r.returncode == 0 and "Moon (2015) - Sphere" in r.stdout
+              and "1737400" in r.stdout, r.stdout + r.stderr)
+        r = subprocess.run(["ogrinfo", "-q", gpkg], capture_output=True, text=True)
+        layers = re.findall(r"^\d+: (\w+)", r.stdout, re.M)
+        check("the GeoPackage has its layers", sorted(layers) == ["candidates", "clearance", "contour", "obstacles", "path",
+                                                              "sites"], r.stdout)
+        r = subprocess.run(["ogrinfo", "-q", gpkg, "obstacles", "-where", "origin = 'dem'"], capture_output=True, text=True)
+        check("DEM obstacles are marked by origin", r.stdout.count("OGRFeature") > 10, r.stdout[:400])
+        doc = json.load(open(js))
+        validate_schema(doc, json.load(open(os.path.join(src, "docs/output.schema.json"))))
+        g = doc["geographic"]
+        check("the JSON gives the lander at the frame centre in lat/lon", abs(g["lander"]["lat"] + 88.5) < 1e-9
+              and abs(g["lander"]["lon"] - 45.0) < 1e-9, g["lander"])
+        check("the JSON gives the target's lat/lon back", abs(g["target"]["lat"] + 88.1) < 1e-9
+              and abs(g["target"]["lon"] - 25.0) < 1e-9, g["target"])
+        check("the JSON gives the path's vertices in lat/lon", g["chosen"] and len(g["chosen"]["path_vertices"]) >= 2, g)
+        r = subprocess.run(["ogrinfo", "-so", gj, "-al"], capture_output=True, text=True)
+        check("the GeoJSON carries the frame's Moon CRS", "Moon (2015) - Sphere" in r.stdout, r.stdout[:500] + r.stderr)
+        p = subprocess.run([exe, "--map", SOUTH, "--gpkg", "-", "--quiet"], capture_output=True, timeout=300)
+        check("--gpkg - writes the GeoPackage to stdout", p.returncode == 0 and p.stdout.startswith(b"SQLite format 3\0"),
+              f"{p.returncode} {p.stderr[:300]}")
+        # Errors: the data files' own lines, the scenario's keys, and usage.
+        code, out, err = run(*FAST, "--gpkg", gpkg + "2")
+        check("--gpkg without a frame is a usage error", code == 1 and "'frame'" in err and not os.path.exists(gpkg + "2"),
+              f"{code} {err}")
+        cat = os.path.join(tmp, "bad.csv")
+        with open(cat, "w") as f:
+            f.write("CRATER_ID,LAT_CIRC_IMG,LON_CIRC_IMG,DIAM_CIRC_IMG\nA,1,2,3\nB,1,east,3\n")
+        base = "frame: {lat: -88.5, lon: 45}\nlander: {position: [0, 0]}\ntarget: [5, 5]\nreachable: {radius: 2, candidates: 8}\n"
+        sc = os.path.join(tmp, "bad_catalog.yaml")
+        with open(sc, "w") as f:
+            f.write(base + "terrain:\n  craters:\n    - {file: bad.csv, format: robbins, within_km: 50}\n")
+        code, out, err = run("--map", sc)
+        check("a malformed catalog row: exit 2, CATALOG:LINE:COLUMN and the column", code == 2 and
+              err.startswith(cat + ":3:5: 'LON_CIRC_IMG': must be a number, got 'east'"), f"{code} {err}")
+        with open(sc, "w") as f:
+            f.write(base + "terrain:\n  dem: {file: none.tif, max_slope_deg: 10, max_roughness_m: 1, baseline_m: 20}\n")
+        code, out, err = run("--map", sc)
+        check("a DEM that cannot be read: exit 2, the scenario's line and key", code == 2 and
+              err.startswith(sc + ":6:8: 'terrain.dem.file': the DEM") and "none.tif" in err, f"{code} {err}")
+        code, out, err = run("--map", "-", stdin=base.replace("lat: -88.5", "lat: -98.5"))
+        check("a frame off the Moon: exit 2 at its line", code == 2 and err.startswith("<stdin>:1:") and "frame.lat" in err,
+              f"{code} {err}")
 
 print(f"{passed} passed, {failed} failed")
 sys.exit(1 if failed else 0)

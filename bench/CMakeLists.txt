@@ -5,3 +5,8 @@ foreach(b bench_paths bench_reach bench_paths_scenario bench_grid)
   target_link_libraries(${b} PRIVATE lunarsite::lunarsite)
   lunarsite_warnings(${b})
 endforeach()
+if(TARGET lunarsite_terrain)  # DEM and catalog throughput against GDAL's own tools
+  add_executable(bench_terrain bench_terrain.cpp)
+  target_link_libraries(bench_terrain PRIVATE lunarsite::terrain GDAL::GDAL)
+  lunarsite_warnings(bench_terrain)
+endif()

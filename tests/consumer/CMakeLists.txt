@@ -9,3 +9,8 @@ add_executable(consumer_geometry geometry_only.cpp)
 target_link_libraries(consumer_geometry PRIVATE lunarsite::geometry)
 add_executable(consumer_ocp ocp_only.cpp)
 target_link_libraries(consumer_ocp PRIVATE lunarsite::ocp)
+if(LUNARSITE_CONSUMER_TERRAIN)  # set by run.sh when the install has the terrain component
+  find_package(lunarsite REQUIRED COMPONENTS terrain)
+  add_executable(consumer_terrain terrain_only.cpp)
+  target_link_libraries(consumer_terrain PRIVATE lunarsite::terrain)
+endif()

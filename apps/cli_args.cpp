@@ -94,6 +94,14 @@ std::optional<int> parse_args(int argc, char** argv, Args& a) {
   app.add_option("--threads", a.threads, "threads for the visibility-graph build; the answer is the same for any")
       ->check(whole("a whole number in 1..256", 1, 256))
       ->capture_default_str();
+  app.add_flag("--reproducible", a.reproducible,
+               "write the JSON without timings (null), so that the same run gives the same bytes");
+  auto* disp = app.add_option("--dispersions", a.dispersions,
+                              "run a dispersion campaign over the map (docs/campaigns.md): one JSON line per case");
+  app.add_option("--cases", a.cases, "the campaign's cases to run, A-B (inclusive) or A; default all the spec's")
+      ->needs(disp);
+  auto* jsonl = app.add_option("--jsonl", a.jsonl, "write the campaign's JSON lines to FILE")->needs(disp);
+  disp->needs(jsonl);
   auto* q = app.add_flag("-q,--quiet", a.quiet, "print nothing but errors and warnings");
   app.add_flag("-v,--verbose", a.verbose, "report every stage and mesh round on stderr")->excludes(q);
   try {

@@ -23,10 +23,11 @@ enum Exit {
 struct Args {
   std::string map;  // "-": stdin
   std::string json, svg, csv, tsvg, geojson, gpkg;
+  std::string dispersions, cases, jsonl;  // a dispersion campaign (docs/campaigns.md)
   std::optional<double> radius, clearance, mesh_tolerance, time_limit;
   std::optional<int> candidates;
   unsigned threads = 0;  // set to the hardware concurrency by parse_args
-  bool show_graph = false, quiet = false, verbose = false;
+  bool show_graph = false, quiet = false, verbose = false, reproducible = false;
 };
 
 /// Parses argv. Returns an exit code when the program should end now (help, version, a

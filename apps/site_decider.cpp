@@ -4,7 +4,9 @@
 
 #include <array>
 #include <atomic>
+#include <chrono>
 #include <cstdio>
+#include <map>
 #include <csignal>
 #include <iostream>
 #include <iterator>
@@ -12,6 +14,7 @@
 #include <vector>
 
 #include "cli_args.hpp"
+#include "lunarsite/dispersion.hpp"
 #include "lunarsite/plan.hpp"
 #include "lunarsite/report.hpp"
 #ifdef LUNARSITE_HAVE_TERRAIN
@@ -98,9 +101,107 @@ lunarsite::Mission mission_of(const Args& a, std::vector<std::string>& summary_l
   return m;
 }
 
+// "A-B" (inclusive) or "A" into [first, last]; false when malformed.
+bool parse_cases(const std::string& s, long& first, long& last) {
+  const auto dash = s.find('-');
+  auto whole = [](const std::string& t, long& v) {
+    if (t.empty() || t.find_first_not_of("0123456789") != std::string::npos || t.size() > 10) return false;
+    v = std::stol(t);
+    return true;
+  };
+  if (dash == std::string::npos) return whole(s, first) && (last = first, true);
+  return whole(s.substr(0, dash), first) && whole(s.substr(dash + 1), last) && first <= last;
+}
+
+// A dispersion campaign: each case planned in turn, its JSON line kept, all written at the end.
+int run_campaign(const Args& a) {
+  for (const auto& [flag, path] : {std::pair{"--json", a.json}, {"--svg", a.svg}, {"--geojson", a.geojson},
+                                   {"--gpkg", a.gpkg}, {"--trajectory-csv", a.csv}, {"--trajectory-svg", a.tsvg}})
+    if (!path.empty()) {
+      std::cerr << "site_decider: " << flag << ": a campaign writes one JSON line per case (--jsonl), not per-plan files\n";
+      return kUsage;
+    }
+  if (a.radius) {
+    std::cerr << "site_decider: --radius: a campaign solves each case's reach for its dispersed vehicle\n";
+    return kUsage;
+  }
+  std::vector<Output> outs{Output{"--jsonl", a.jsonl, Output::kFile, "", false, ""}};
+  std::string err;
+  if (const int code = prepare_outputs(outs, err)) {
+    std::cerr << "site_decider: " << err << "\n";
+    return code == 1 ? kUsage : kOutput;
+  }
+  lunarsite::Mission m;
+  lunarsite::DispersionSpec spec;
+  std::vector<std::string> terrain_lines, origins;
+  try {
+    m = mission_of(a, terrain_lines, origins);
+    spec = lunarsite::load_dispersions(a.dispersions);
+  } catch (const lunarsite::ScenarioError& e) {
+    std::cerr << e.what() << "\n";
+    return kBadScenario;
+  }
+  try {
+    lunarsite::check_campaign(m, spec);
+  } catch (const lunarsite::InvalidParameter& e) {
+    std::cerr << "site_decider: " << m.scenario.source << ": " << e.what() << "\n";
+    return kBadScenario;
+  }
+  long first = 0, last = spec.cases - 1;
+  if (!a.cases.empty() && (!parse_cases(a.cases, first, last) || last >= spec.cases)) {
+    std::cerr << "site_decider: --cases " << a.cases << ": must be A-B or A, within the spec's 0-" << spec.cases - 1
+              << "\n";
+    return kUsage;
+  }
+  std::signal(SIGINT, on_signal), std::signal(SIGTERM, on_signal), std::signal(SIGPIPE, SIG_IGN);
+  const auto progress = m.options.progress;
+  m.options.progress = nullptr;
+  std::map<std::string, long> counts;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (long k = first; k <= last; ++k) {
+    if (progress) progress("campaign", "case " + std::to_string(k) + " (" + std::to_string(k - first + 1) + " of " +
+                                           std::to_string(last - first + 1) + ")");
+    lunarsite::CaseResult c;
+    try {
+      c = lunarsite::run_case(m, spec, k);
+    } catch (const lunarsite::LimitExceeded& e) {
+      std::cerr << "site_decider: case " << k << ": " << e.what() << "\n";
+      return kBudget;
+    }
+    if (g_signal != 0) {
+      if (progress && !a.verbose) std::cerr << "\r\033[K" << std::flush;
+      std::cerr << "site_decider: interrupted (" << (g_signal == SIGTERM ? "SIGTERM" : "SIGINT") << ") at case " << k
+                << ": nothing written\n";
+      return g_signal == SIGTERM ? kSigterm : kSigint;
+    }
+    ++counts[c.status];
+    outs[0].text += c.line;
+  }
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (progress && !a.verbose) std::cerr << "\r\033[K" << std::flush;
+  if (!write_outputs(outs, err)) {
+    std::cerr << "site_decider: " << err << "\n";
+    return kOutput;
+  }
+  if (!a.quiet) {
+    std::ostream& out = outs[0].is_stdout ? std::cerr : std::cout;
+    for (const auto& l : terrain_lines) out << l << "\n";
+    const long n = last - first + 1;
+    out << "campaign: " << m.scenario.source << " x " << spec.source << ": cases " << first << "-" << last << " of "
+        << spec.cases << " (master seed " << spec.seed << ")\n";
+    out << "outcomes:";
+    for (const auto& [status, count] : counts) out << " " << status << " " << count;
+    char b[128];
+    std::snprintf(b, sizeof b, "\ntime: %.2f s, %.3f cases/s\n", secs, n / std::max(secs, 1e-9));
+    out << b;
+  }
+  return kOk;
+}
+
 int run(int argc, char** argv) {
   Args a;
   if (const auto code = parse_args(argc, argv, a)) return *code;
+  if (!a.dispersions.empty()) return run_campaign(a);
   std::vector<Output> outs;
 #ifndef LUNARSITE_HAVE_TERRAIN
   if (!a.gpkg.empty()) {
@@ -155,7 +256,7 @@ int run(int argc, char** argv) {
   std::vector<Output> ready;
   bool to_stdout = false;
   for (Output& o : outs) {
-    if (o.flag == std::string("--json")) o.text = lunarsite::to_json(m, r);
+    if (o.flag == std::string("--json")) o.text = lunarsite::to_json(m, r, {!a.reproducible});
     else if (o.flag == std::string("--svg")) o.text = lunarsite::map_svg(m, r, {a.show_graph});
     else if (o.flag == std::string("--geojson")) o.text = lunarsite::to_geojson(m, r);
 #ifdef LUNARSITE_HAVE_TERRAIN

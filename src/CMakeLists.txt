@@ -64,8 +64,9 @@ target_link_libraries(lunarsite_ocp PUBLIC Eigen3::Eigen PRIVATE Ipopt::Ipopt lu
 lunarsite_component(lunarsite_io io scenario.cpp report/json.cpp report/figures.cpp)
 target_link_libraries(lunarsite_io PUBLIC lunarsite_geometry lunarsite_ocp PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
 
-lunarsite_component(lunarsite lunarsite version.cpp plan.cpp footprint.cpp)
-target_link_libraries(lunarsite PUBLIC lunarsite_geometry lunarsite_ocp lunarsite_io)
+lunarsite_component(lunarsite lunarsite version.cpp plan.cpp footprint.cpp dispersion.cpp)
+target_link_libraries(lunarsite PUBLIC lunarsite_geometry lunarsite_ocp lunarsite_io
+                      PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
 install(FILES ${PROJECT_BINARY_DIR}/include/lunarsite/version.hpp
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/lunarsite)
 

@@ -361,7 +361,7 @@ Scenario parse_scenario(const std::string& text, const std::string& name, const 
   return parse_text(text, name, options, "");
 }
 
-Scenario load_scenario(const std::string& path, const ScenarioReadOptions& options) {
+std::string read_input_file(const std::string& path) {
   errno = 0;
   std::ifstream in(path, std::ios::binary);
   if (!in) {
@@ -374,7 +374,11 @@ Scenario load_scenario(const std::string& path, const ScenarioReadOptions& optio
   std::ostringstream ss;
   ss << in.rdbuf();
   if (in.bad()) throw ScenarioError(path, 0, 0, "", "cannot read the file: " + std::string(std::strerror(errno ? errno : EIO)));
-  return parse_text(ss.str(), path, options, std::filesystem::path(path).parent_path().string());
+  return ss.str();
+}
+
+Scenario load_scenario(const std::string& path, const ScenarioReadOptions& options) {
+  return parse_text(read_input_file(path), path, options, std::filesystem::path(path).parent_path().string());
 }
 
 }  // namespace lunarsite

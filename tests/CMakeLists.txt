@@ -35,7 +35,7 @@ target_compile_definitions(test_plan PRIVATE LUNARSITE_SOURCE_DIR="${PROJECT_SOU
 # End-to-end tests of the CLI.
 if(TARGET site_decider)
   find_package(Python3 REQUIRED COMPONENTS Interpreter)
-  foreach(group broken data outputs trajectory)
+  foreach(group broken data outputs trajectory campaign)
     add_test(NAME cli_${group}
              COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_cli_tests.py
                      $<TARGET_FILE:site_decider> ${PROJECT_SOURCE_DIR} ${group})

@@ -20,7 +20,12 @@ struct MapFigureOptions {
   bool show_graph = false;  ///< draw the visibility graph's edges (needs PlannerOptions::export_graph)
 };
 
-std::string to_json(const Mission& mission, const PlanResult& result);
+struct JsonOptions {
+  /// Write the timings (every *_seconds field). Without them (null) the same plan gives the same
+  /// bytes on any run: site_decider --reproducible, lunarsite.PlanResult.to_json(timings=False).
+  bool timings = true;
+};
+std::string to_json(const Mission& mission, const PlanResult& result, const JsonOptions& options = {});
 std::string map_svg(const Mission& mission, const PlanResult& result, const MapFigureOptions& options = {});
 /// RFC 7946 GeoJSON in the map's local frame (km): see docs/output.md for loading it in GIS.
 std::string to_geojson(const Mission& mission, const PlanResult& result);

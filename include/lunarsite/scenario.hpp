@@ -101,6 +101,8 @@ struct ScenarioReadOptions {
 /// Parses YAML text; `name` is used in messages. Throws ScenarioError.
 /// Terrain files are resolved against the current directory.
 Scenario parse_scenario(const std::string& text, const std::string& name, const ScenarioReadOptions& options = {});
+/// A whole input file's text. Throws ScenarioError "FILE: reason" when it cannot be read.
+std::string read_input_file(const std::string& path);
 /// Reads and parses a file. Throws ScenarioError (also when it cannot be read). Terrain files
 /// are resolved against the file's directory.
 Scenario load_scenario(const std::string& path, const ScenarioReadOptions& options = {});

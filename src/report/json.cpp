@@ -94,7 +94,8 @@ View checked(const Mission& m, const PlanResult& r) {
 }
 }  // namespace report
 
-std::string to_json(const Mission& m, const PlanResult& r) {
+std::string to_json(const Mission& m, const PlanResult& r, const JsonOptions& jo) {
+  auto secs = [&jo](double s) { return jo.timings ? json(s) : json(nullptr); };
   const report::View view = report::checked(m, r);
   const Scenario& sc = m.scenario;
   json obstacles = json::array();
@@ -169,7 +170,7 @@ std::string to_json(const Mission& m, const PlanResult& r) {
     const ReachResult& t = *r.reach;
     json hist = json::array();
     for (const auto& h : t.history)
-      hist.push_back({{"intervals", h.intervals}, {"iterations", h.iterations}, {"seconds", h.seconds},
+      hist.push_back({{"intervals", h.intervals}, {"iterations", h.iterations}, {"seconds", secs(h.seconds)},
                       {"x_max_m", -h.objective}, {"error_estimate", h.max_error}, {"solver", h.solver_message}});
     const bool solved = has_solution(t.status);
     json traj = {{"status", to_string(t.status)},   {"reason", t.reason},
@@ -177,7 +178,7 @@ std::string to_json(const Mission& m, const PlanResult& r) {
                  {"tf_s", solved ? json(t.tf) : json(nullptr)},
                  {"fuel_used_kg", solved ? json(t.fuel_used) : json(nullptr)}, {"iterations", t.iterations},
                  {"intervals", t.intervals},        {"error_estimate", t.error_estimate},
-                 {"solve_seconds", t.solve_seconds}, {"mesh_history", hist}};
+                 {"solve_seconds", secs(t.solve_seconds)}, {"mesh_history", hist}};
     if (t.simulation) {
       const auto& s = *t.simulation;
       traj["simulation"] = {{"h_final_m", s.h_final},         {"vx_final_m_s", s.vx_final},
@@ -198,7 +199,7 @@ std::string to_json(const Mission& m, const PlanResult& r) {
                         {"r_km", has_solution(s.status) ? json(s.r_m / 1000) : json(nullptr)},
                         {"status", to_string(s.status)},
                         {"iterations", s.iterations},
-                        {"seconds", s.seconds},
+                        {"seconds", secs(s.seconds)},
                         {"check_error", std::isnan(s.check_error) ? json(nullptr) : json(s.check_error)}});
     const bool c = f.contour.has_value();
     out["footprint"] = {{"status", to_string(f.status)},
@@ -212,7 +213,7 @@ std::string to_json(const Mission& m, const PlanResult& r) {
                         {"tolerance", sc.footprint_tolerance},
                         {"solves", solves},
                         {"iterations", f.iterations},
-                        {"seconds", f.seconds}};
+                        {"seconds", secs(f.seconds)}};
   } else {
     out["footprint"] = nullptr;
   }
@@ -244,11 +245,11 @@ std::string to_json(const Mission& m, const PlanResult& r) {
   const PlannerStats st = d ? d->stats : PlannerStats{};
   out["stats"] = {{"obstacle_pieces", st.obstacle_pieces}, {"graph_nodes", st.graph_nodes},
                   {"graph_edges", st.graph_edges},         {"segment_tests", st.segment_tests},
-                  {"tolerance_km", st.tolerance_km},       {"prepare_seconds", st.prepare_seconds},
-                  {"build_seconds", st.build_seconds},     {"search_seconds", st.search_seconds},
-                  {"refine_seconds", st.refine_seconds},
-                  {"reach_seconds", r.reach ? r.reach->total_seconds : r.footprint ? r.footprint->seconds : 0.0},
-                  {"total_seconds", r.total_seconds}};
+                  {"tolerance_km", st.tolerance_km},       {"prepare_seconds", secs(st.prepare_seconds)},
+                  {"build_seconds", secs(st.build_seconds)}, {"search_seconds", secs(st.search_seconds)},
+                  {"refine_seconds", secs(st.refine_seconds)},
+                  {"reach_seconds", secs(r.reach ? r.reach->total_seconds : r.footprint ? r.footprint->seconds : 0.0)},
+                  {"total_seconds", secs(r.total_seconds)}};
   return out.dump(2) + "\n";
 }
 

@@ -4,7 +4,7 @@ every output format (JSON against its schema, SVG parsed as XML and rendered to 
 GeoJSON, CSV), exit codes, option values, output destinations (symlinks, FIFOs, /dev/fd,
 '-'), all-or-nothing writing, outcomes that are answers, and interrupting a solve.
 
-usage: run_cli_tests.py SITE_DECIDER SOURCE_DIR GROUP    (GROUP: broken | data | outputs | trajectory | terrain)
+usage: run_cli_tests.py SITE_DECIDER SOURCE_DIR GROUP    (GROUP: broken | data | outputs | trajectory | terrain | campaign)
 Prints one line per case and closes with 'N passed, N failed'.
 """
 import csv, glob, io, json, math, os, re, shutil, signal, stat, subprocess, sys, tempfile, threading, time
@@ -438,6 +438,49 @@ elif group == "terrain":
         code, out, err = run("--map", "-", stdin=base.replace("lat: -88.5", "lat: -98.5"))
         check("a frame off the Moon: exit 2 at its line", code == 2 and err.startswith("<stdin>:1:") and "frame.lat" in err,
               f"{code} {err}")
+
+elif group == "campaign":
+    # Dispersion campaigns on the command line (docs/campaigns.md); the lines themselves are
+    # checked against Python's in tests/python/test_campaign.py.
+    FIELD = os.path.join(src, "data/campaign_crater_field.yaml")
+    SPEC = os.path.join(src, "data/dispersions.yaml")
+    with tempfile.TemporaryDirectory() as tmp:
+        out = os.path.join(tmp, "c.jsonl")
+        code, o, err = run("--map", FIELD, "--dispersions", SPEC, "--cases", "3-5", "--jsonl", out, "--mesh-tolerance", "1e-4")
+        lines = open(out).read().splitlines() if os.path.exists(out) else []
+        check("a 3-case shard: exit 0, three lines", code == 0 and len(lines) == 3, f"{code} {err}")
+        recs = [json.loads(l) for l in lines]
+        check("lines are in case order with seeds and draws", [r["case"] for r in recs] == [3, 4, 5]
+              and all(r["seed"].isdigit() and "m0" in r["inputs"] for r in recs), lines[:1])
+        check("the summary counts outcomes and cases per second", "cases 3-5 of 200" in o and "cases/s" in o, o)
+        code, o, err = run("--map", FIELD, "--dispersions", SPEC, "--cases", "4", "--jsonl", "-", "--quiet",
+                           "--mesh-tolerance", "1e-4")
+        check("--cases 4 alone to stdout: the same line", code == 0 and o == lines[1] + "\n", f"{code} {err}")
+        bad = os.path.join(tmp, "bad.yaml")
+        with open(bad, "w") as f:
+            f.write("seed: 1\ncases: 10\nvariables:\n  isp: {uniform: {low: 210, high: 190}}\n")
+        code, o, err = run("--map", FIELD, "--dispersions", bad, "--jsonl", out)
+        check("a bad spec: exit 2, SPEC:LINE:COLUMN and the key", code == 2 and
+              err.startswith(bad + ":4:") and "'variables.isp.uniform.high'" in err, f"{code} {err}")
+        for args, words in [(["--cases", "7-3"], "--cases"), (["--cases", "0-200"], "--cases"),
+                            (["--cases", "x"], "--cases"), (["--json", os.path.join(tmp, "j.json")], "--json"),
+                            (["--radius", "5"], "--radius")]:
+            code, o, err = run("--map", FIELD, "--dispersions", SPEC, "--jsonl", os.path.join(tmp, "u.jsonl"), *args)
+            check(f"campaign with {' '.join(args)}: usage error", code == 1 and words in err
+                  and not os.path.exists(os.path.join(tmp, "u.jsonl")), f"{code} {err}")
+        code, o, err = run("--map", FIELD, "--dispersions", SPEC)
+        check("--dispersions without --jsonl: usage error", code == 1, f"{code} {err}")
+        code, o, err = run("--map", os.path.join(src, "data/dense_craters.yaml"), "--dispersions", SPEC, "--jsonl", out + "2")
+        check("a mission with a given radius: exit 2, says why", code == 2 and "reachable.radius" in err
+              and not os.path.exists(out + "2"), f"{code} {err}")
+        p = subprocess.Popen([exe, "--map", FIELD, "--dispersions", SPEC, "--cases", "0-50", "--jsonl", out + "3"],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        time.sleep(2.0)
+        t0 = time.time()
+        p.send_signal(signal.SIGINT)
+        o, err = p.communicate(timeout=30)
+        check("SIGINT during a campaign: exit 130 within a second, nothing written",
+              p.returncode == 130 and time.time() - t0 < 1.0 and not os.path.exists(out + "3"), f"{p.returncode} {err}")
 
 print(f"{passed} passed, {failed} failed")
 sys.exit(1 if failed else 0)

@@ -1,0 +1,264 @@
+// lunarsite._lunarsite: the pybind11 layer under the Python package (python/lunarsite). It only
+// delegates: scenarios are parsed and planned by the library, and results leave as the same
+// documents the CLI writes (JSON, CSV, SVG, GeoJSON, GeoPackage), which the Python side reads.
+// The GIL is released during every solve; Ctrl-C in the interpreter cancels it.
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <Python.h>
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include "lunarsite/dispersion.hpp"
+#include "lunarsite/plan.hpp"
+#include "lunarsite/reach.hpp"
+#include "lunarsite/report.hpp"
+#include "lunarsite/scenario.hpp"
+#include "lunarsite/version.hpp"
+#ifdef LUNARSITE_HAVE_TERRAIN
+#include "lunarsite/terrain.hpp"
+#endif
+
+namespace py = pybind11;
+using namespace lunarsite;
+
+namespace {
+
+// Polled by the solvers; true once the interpreter has a pending signal (Ctrl-C). Only the
+// main thread sees signals; other threads return false.
+bool python_interrupted() {
+  py::gil_scoped_acquire gil;
+  if (PyErr_CheckSignals() != 0) {
+    PyErr_Clear();  // re-raised as KeyboardInterrupt once the solve has returned
+    return true;
+  }
+  return false;
+}
+
+struct Options {
+  std::optional<double> radius_km, clearance_km, time_limit, mesh_tolerance;
+  int candidates = 0;
+  bool solve_reach = false;
+  unsigned threads = 0;
+};
+
+Options options_from(const py::dict& d) {
+  Options o;
+  for (auto item : d) {
+    const std::string k = py::cast<std::string>(item.first);
+    const py::handle v = item.second;
+    if (v.is_none()) continue;
+    if (k == "radius_km") o.radius_km = py::cast<double>(v);
+    else if (k == "clearance_km") o.clearance_km = py::cast<double>(v);
+    else if (k == "time_limit") o.time_limit = py::cast<double>(v);
+    else if (k == "mesh_tolerance") o.mesh_tolerance = py::cast<double>(v);
+    else if (k == "candidates") o.candidates = py::cast<int>(v);
+    else if (k == "solve_reach") o.solve_reach = py::cast<bool>(v);
+    else if (k == "threads") o.threads = py::cast<unsigned>(v);
+    else throw InvalidParameter(k, "is not an option of plan()");
+  }
+  return o;
+}
+
+// The mission the CLI would make from the same scenario and options (apps/site_decider.cpp).
+struct Loaded {
+  Mission mission;
+  std::vector<std::string> origins;
+};
+// `source` is a file (is_path) or a scenario's text named `name`.
+Loaded load(const std::string& source, bool is_path, const std::string& name, const Options& o) {
+  ScenarioReadOptions read;
+#ifdef LUNARSITE_HAVE_TERRAIN
+  read = terrain::read_options();
+#endif
+  Loaded l;
+  l.mission.scenario = is_path ? load_scenario(source, read) : parse_scenario(source, name, read);
+#ifdef LUNARSITE_HAVE_TERRAIN
+  l.origins = terrain::load_terrain(l.mission.scenario).origins;
+#endif
+  MissionOptions& m = l.mission.options;
+  m.radius_km = o.radius_km, m.clearance_km = o.clearance_km, m.candidates = o.candidates;
+  m.solve_reach = o.solve_reach;
+  if (o.mesh_tolerance) m.reach.solve.mesh.tolerance = *o.mesh_tolerance;
+  if (o.time_limit) m.reach.solve.time_limit = *o.time_limit, m.reach.solve.ipopt.max_cpu_time = *o.time_limit;
+  m.planner.threads = o.threads ? o.threads : std::max(1u, std::thread::hardware_concurrency());
+  m.cancel = python_interrupted;
+  return l;
+}
+
+class PyPlan {
+ public:
+  PyPlan(Loaded l, PlanResult r) : loaded_(std::move(l)), result_(std::move(r)) {}
+  std::string status() const { return to_string(result_.status); }
+  std::string to_json(bool timings) const { return lunarsite::to_json(loaded_.mission, result_, {timings}); }
+  std::string map_svg(bool show_graph) const { return lunarsite::map_svg(loaded_.mission, result_, {show_graph}); }
+  std::string to_geojson() const { return lunarsite::to_geojson(loaded_.mission, result_); }
+  std::optional<std::string> trajectory_csv() const {
+    if (!result_.reach || result_.reach->trajectory.empty()) return std::nullopt;
+    return lunarsite::trajectory_csv(*result_.reach);
+  }
+  py::bytes to_geopackage() const {
+#ifdef LUNARSITE_HAVE_TERRAIN
+    return py::bytes(terrain::to_geopackage(loaded_.mission, result_, loaded_.origins));
+#else
+    throw Error("to_geopackage: this build of lunarsite has no terrain component (GDAL and PROJ)");
+#endif
+  }
+  const std::vector<std::string>& origins() const { return loaded_.origins; }
+
+ private:
+  Loaded loaded_;
+  PlanResult result_;
+};
+
+std::shared_ptr<PyPlan> plan_py(const std::string& source, bool is_path, const std::string& name,
+                                const py::dict& options) {
+  const Options o = options_from(options);
+  Loaded l = load(source, is_path, name, o);
+  PlanResult r;
+  {
+    py::gil_scoped_release release;
+    r = plan(l.mission);
+  }
+  if (r.status == PlanStatus::kCancelled) {
+    PyErr_SetNone(PyExc_KeyboardInterrupt);
+    throw py::error_already_set();
+  }
+  return std::make_shared<PyPlan>(std::move(l), std::move(r));
+}
+
+class PyReach {
+ public:
+  explicit PyReach(ReachResult r) : r_(std::move(r)) {}
+  const ReachResult& result() const { return r_; }
+  std::string status() const { return to_string(r_.status); }
+  std::optional<std::string> trajectory_csv() const {
+    if (r_.trajectory.empty()) return std::nullopt;
+    return lunarsite::trajectory_csv(r_);
+  }
+
+ private:
+  ReachResult r_;
+};
+
+// The vehicle as the scenario's vehicle section (same keys, units and checks), parsed as one.
+VehicleParams vehicle_from(const std::string& vehicle_json) {
+  const std::string text =
+      "{\"lander\": {\"position\": [0, 0]}, \"target\": [0, 0], \"reachable\": {\"candidates\": 1}, \"vehicle\": " +
+      vehicle_json + "}";
+  return parse_scenario(text, "<vehicle>").vehicle;
+}
+
+std::shared_ptr<PyReach> solve_reach_py(const std::string& vehicle_json, const std::shared_ptr<PyReach>& previous,
+                                        const py::dict& options) {
+  const Options o = options_from(options);
+  const VehicleParams v = vehicle_from(vehicle_json);
+  ReachOptions ro;
+  if (o.mesh_tolerance) ro.solve.mesh.tolerance = *o.mesh_tolerance;
+  if (o.time_limit) ro.solve.time_limit = *o.time_limit, ro.solve.ipopt.max_cpu_time = *o.time_limit;
+  ro.solve.ipopt.cancel = python_interrupted;
+  ReachResult r;
+  {
+    py::gil_scoped_release release;
+    r = previous ? solve_reach(v, ro, previous->result()) : solve_reach(v, ro);
+  }
+  if (r.status == ReachStatus::kCancelled) {
+    PyErr_SetNone(PyExc_KeyboardInterrupt);
+    throw py::error_already_set();
+  }
+  return std::make_shared<PyReach>(std::move(r));
+}
+
+py::tuple run_case_py(const std::string& source, bool is_path, const std::string& name, const std::string& spec_text,
+                      const std::string& spec_name, long index, const py::dict& options) {
+  const Options o = options_from(options);
+  Loaded l = load(source, is_path, name, o);
+  l.mission.options.cancel = nullptr;  // worker processes have no interpreter signals to poll
+  const DispersionSpec spec = parse_dispersions(spec_text, spec_name);
+  CaseResult c;
+  {
+    py::gil_scoped_release release;
+    c = run_case(l.mission, spec, index);
+  }
+  return py::make_tuple(c.status, c.line);
+}
+
+py::dict draws_py(const std::string& spec_text, const std::string& spec_name, long index) {
+  py::dict d;
+  for (const auto& [name, x] : draw(parse_dispersions(spec_text, spec_name), index)) d[py::str(name)] = x;
+  return d;
+}
+
+py::dict spec_info(const std::string& spec_text, const std::string& spec_name) {
+  const DispersionSpec s = parse_dispersions(spec_text, spec_name);
+  py::dict d;
+  d["seed"] = s.seed;
+  d["cases"] = s.cases;
+  py::list vars;
+  for (const auto& v : s.variables) vars.append(v.first);
+  d["variables"] = vars;
+  return d;
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_lunarsite, m) {
+  m.doc() = "lunarsite's C++ core; use the lunarsite package, not this module";
+  m.attr("__version__") = lunarsite::version();
+#ifdef LUNARSITE_HAVE_TERRAIN
+  m.attr("has_terrain") = true;
+#else
+  m.attr("has_terrain") = false;
+#endif
+  // Library errors become the package's exception classes (lunarsite/errors.py), with the
+  // same fields.
+  py::register_exception_translator([](std::exception_ptr p) {
+    if (!p) return;
+    const py::module_ errors = py::module_::import("lunarsite.errors");
+    auto raise = [&](const char* cls, py::object instance) {
+      PyErr_SetObject(errors.attr(cls).ptr(), instance.ptr());
+    };
+    try {
+      std::rethrow_exception(p);
+    } catch (const ScenarioError& e) {
+      raise("ScenarioError", errors.attr("ScenarioError")(e.what(), e.file(), e.line(), e.column(), e.key()));
+    } catch (const InvalidParameter& e) {
+      raise("InvalidParameter", errors.attr("InvalidParameter")(e.what(), e.field()));
+    } catch (const InvalidObstacle& e) {
+      raise("InvalidObstacle", errors.attr("InvalidObstacle")(e.what(), e.index()));
+    } catch (const LimitExceeded& e) {
+      raise("LimitExceeded", errors.attr("LimitExceeded")(e.what()));
+    } catch (const Cancelled& e) {
+      raise("Cancelled", errors.attr("Cancelled")(e.what()));
+    } catch (const Error& e) {
+      raise("Error", errors.attr("Error")(e.what()));
+    }
+  });
+  py::class_<PyPlan, std::shared_ptr<PyPlan>>(m, "Plan")
+      .def_property_readonly("status", &PyPlan::status)
+      .def("to_json", &PyPlan::to_json, py::arg("timings") = true)
+      .def("map_svg", &PyPlan::map_svg, py::arg("show_graph") = false)
+      .def("to_geojson", &PyPlan::to_geojson)
+      .def("to_geopackage", &PyPlan::to_geopackage)
+      .def("trajectory_csv", &PyPlan::trajectory_csv)
+      .def_property_readonly("origins", &PyPlan::origins);
+  py::class_<PyReach, std::shared_ptr<PyReach>>(m, "Reach")
+      .def_property_readonly("status", &PyReach::status)
+      .def_property_readonly("reason", [](const PyReach& r) { return r.result().reason; })
+      .def_property_readonly("x_max_m", [](const PyReach& r) { return r.result().x_max; })
+      .def_property_readonly("tf_s", [](const PyReach& r) { return r.result().tf; })
+      .def_property_readonly("fuel_used_kg", [](const PyReach& r) { return r.result().fuel_used; })
+      .def_property_readonly("iterations", [](const PyReach& r) { return r.result().iterations; })
+      .def_property_readonly("intervals", [](const PyReach& r) { return r.result().intervals; })
+      .def_property_readonly("error_estimate", [](const PyReach& r) { return r.result().error_estimate; })
+      .def("trajectory_csv", &PyReach::trajectory_csv);
+  m.def("plan", &plan_py, py::arg("source"), py::arg("is_path"), py::arg("name"), py::arg("options"));
+  m.def("solve_reach", &solve_reach_py, py::arg("vehicle_json"), py::arg("previous"), py::arg("options"));
+  m.def("run_case", &run_case_py, py::arg("source"), py::arg("is_path"), py::arg("name"), py::arg("spec_text"),
+        py::arg("spec_name"), py::arg("index"), py::arg("options"));
+  m.def("spec_info", &spec_info, py::arg("spec_text"), py::arg("spec_name"));
+  m.def("draws", &draws_py, py::arg("spec_text"), py::arg("spec_name"), py::arg("index"));
+}

@@ -1,0 +1,143 @@
+"""The Python package against the CLI: the same JSON bytes, the same errors, the same numbers."""
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import lunarsite
+
+
+def cli_json(site_decider, *args):
+    p = subprocess.run([site_decider, *args, "--reproducible", "--json", "-", "--quiet"], capture_output=True, text=True,
+                       timeout=600)
+    assert p.returncode in (0, 3), p.stderr
+    return p.stdout
+
+
+@pytest.mark.parametrize("name,args,kw", [
+    ("paper_scenario.yaml", ["--radius", "11.01"], {"radius_km": 11.01}),
+    ("overlapping_rocks.yaml", [], {}),
+    ("enclosed_target.yaml", [], {}),
+    ("dense_craters.yaml", ["--candidates", "36", "--clearance", "0.1"], {"candidates": 36, "clearance_km": 0.1}),
+])
+def test_json_is_the_clis_byte_for_byte(root, site_decider, name, args, kw):
+    path = str(root / "data" / name)
+    want = cli_json(site_decider, "--map", path, *args)
+    got = lunarsite.plan(path, **kw).to_json(timings=False)
+    assert got == want
+
+
+def test_solved_reach_json_and_trajectory_match_the_cli(root, site_decider, tmp_path):
+    path = str(root / "data/paper_scenario.yaml")
+    csv = tmp_path / "t.csv"
+    p = subprocess.run([site_decider, "--map", path, "--reproducible", "--json", "-", "--quiet",
+                        "--trajectory-csv", str(csv)], capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr
+    r = lunarsite.plan(path, solve_reach=True)
+    assert r.to_json(timings=False) == p.stdout
+    assert r.chosen.index == 61 and abs(r.radius_km - 11.014) < 1e-3 and r.radius_source == "solved"
+    t = r.trajectory
+    cols = open(csv).readline().strip().split(",")
+    assert list(t) == cols
+    table = np.genfromtxt(csv, delimiter=",", skip_header=1)
+    for k, c in enumerate(cols):
+        assert np.array_equal(t[c], table[:, k]), c
+    assert abs(t["x_m"][-1] - r.report["trajectory"]["x_max_m"]) < 1e-3 * 11014
+
+
+def test_result_fields(root):
+    r = lunarsite.plan(str(root / "data/paper_scenario.yaml"), radius_km=11.01)
+    assert r.status == "chosen" and r.chosen.index == 61
+    assert r.chosen.position == pytest.approx([-10.9949, -0.5762], abs=1e-4)
+    assert len(r.candidates) == 120 and r.candidates.status[61] == "reachable"
+    assert r.candidates.path_length_km[61] == pytest.approx(r.chosen.path.length_km, rel=1e-15)
+    assert np.all(np.isnan(r.candidates.path_length_km[r.candidates.status != "reachable"]))
+    # The path as arrays: it starts at the site and ends at the target, and its polyline is
+    # no longer than the exact length (chords of arcs).
+    x, y = r.path.x, r.path.y
+    assert (x[0], y[0]) == pytest.approx(tuple(r.chosen.position), abs=1e-9)
+    assert (x[-1], y[-1]) == pytest.approx(tuple(r.report["input"]["target"]), abs=1e-9)
+    poly = float(np.sum(np.hypot(np.diff(x), np.diff(y))))
+    assert poly <= r.path.length_km + 1e-9 and poly > r.path.length_km * (1 - 1e-3)
+    assert r.trajectory is None and r.footprint is None and r.geographic is None
+    assert r.refined.path.length_km <= r.chosen.path.length_km
+    assert "<svg" in r.map_svg() and json.loads(r.to_geojson())["type"] == "FeatureCollection"
+
+
+def test_dict_scenarios_plan_like_files(root):
+    d = {"lander": {"position": [0.0, 0.0]}, "target": [-68.0, 50.0], "reachable": {"radius": 11.01, "candidates": 120},
+         "obstacles": [{"circle": {"center": [-30.0, 20.0], "radius": 8.0}}]}
+    r = lunarsite.plan(d)
+    assert r.status == "chosen" and r.report["input"]["file"] == "<dict>"
+    assert r.report["input"]["obstacles"][0]["circle"]["radius"] == 8.0
+
+
+def test_errors_are_typed_with_the_fields(root):
+    with pytest.raises(lunarsite.ScenarioError) as e:
+        lunarsite.plan(str(root / "tests/cli/broken/circle_radius_negative.yaml"))
+    first = open(root / "tests/cli/broken/circle_radius_negative.yaml").readline()
+    assert f"line={e.value.line} " in first and e.value.key in first and e.value.file.endswith("circle_radius_negative.yaml")
+    assert isinstance(e.value, lunarsite.Error)
+    with pytest.raises(lunarsite.ScenarioError) as e:
+        lunarsite.plan({"lander": {"position": [0, 0]}, "target": [1, 1], "reachable": {"candidates": "many"}})
+    assert e.value.file == "<dict>" and e.value.key == "reachable.candidates" and e.value.line > 0
+    with pytest.raises(lunarsite.ScenarioError) as e:
+        lunarsite.plan(str(root / "no/such/file.yaml"))
+    assert "No such file" in str(e.value) and e.value.line == 0
+    with pytest.raises(lunarsite.InvalidParameter) as e:
+        lunarsite.plan(str(root / "data/paper_scenario.yaml"), radius_km=11.0, clearance_km=-1.0)
+    assert "clearance" in e.value.field
+    with pytest.raises(lunarsite.ScenarioError) as e:
+        lunarsite.solve_reach({"m_min": 500})
+    assert e.value.key == "vehicle.m_min" and e.value.file == "<vehicle>"
+    with pytest.raises(TypeError):
+        lunarsite.plan(42)
+
+
+def test_solve_reach_and_replan():
+    r = lunarsite.solve_reach({"attitude_fuel": "signed", "g": 1.625})
+    assert r.status == "converged" and abs(r.radius_km - 11.014) < 1e-3
+    heavier = lunarsite.solve_reach({"attitude_fuel": "signed", "g": 1.625, "m0": 405}, previous=r)
+    cold = lunarsite.solve_reach({"attitude_fuel": "signed", "g": 1.625, "m0": 405})
+    assert heavier.status == "converged" and heavier.x_max_m == pytest.approx(cold.x_max_m, rel=1e-5)
+    assert heavier.trajectory["t_s"][-1] == pytest.approx(heavier.tf_s)
+
+
+def test_the_gil_is_released_during_a_solve():
+    ticks = []
+    stop = threading.Event()
+
+    def tick():
+        while not stop.is_set():
+            ticks.append(time.perf_counter())
+            time.sleep(0.01)
+
+    t = threading.Thread(target=tick)
+    t.start()
+    t0 = time.perf_counter()
+    lunarsite.solve_reach({})
+    t1 = time.perf_counter()
+    stop.set()
+    t.join()
+    during = [x for x in ticks if t0 < x < t1]
+    assert len(during) >= 0.25 * (t1 - t0) / 0.01, (len(during), t1 - t0)  # the other thread ran throughout
+
+
+def test_ctrl_c_cancels_a_solve(root):
+    code = ("import lunarsite, sys\n"
+            "try:\n lunarsite.plan(sys.argv[1])\nexcept KeyboardInterrupt:\n print('interrupted'); sys.exit(9)\n")
+    p = subprocess.Popen([sys.executable, "-c", code, str(root / "data/paper_scenario.yaml")], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True)
+    time.sleep(1.5)
+    t0 = time.time()
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=30)
+    assert p.returncode == 9 and "interrupted" in out, (p.returncode, out, err)
+    assert time.time() - t0 < 2.0

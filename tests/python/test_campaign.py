@@ -1,0 +1,122 @@
+"""Dispersion campaigns: reproducible seeds, shards, the CLI's lines, a local Dask cluster, aggregation."""
+import json
+import os
+import subprocess
+
+import pytest
+
+import lunarsite
+from lunarsite import campaign
+
+SPEC = {"seed": 42, "cases": 40,
+        "variables": {"m0": {"normal": {"mean": 400.0, "sd": 4.0}},
+                      "m_min": {"uniform": {"low": 97.0, "high": 103.0}},
+                      "isp": {"truncated_normal": {"mean": 200.0, "sd": 3.0, "low": 193.0, "high": 207.0}},
+                      "thrust_scale": {"normal": {"mean": 1.0, "sd": 0.01}},
+                      "h0": {"normal": {"mean": 20000.0, "sd": 150.0}}}}
+# The bundled map with a coarse mesh tolerance: each case's reach in well under a second.
+OPTS = {"mesh_tolerance": 1e-4}
+
+
+@pytest.fixture(scope="module")
+def mission(root):
+    return str(root / "data/campaign_crater_field.yaml")
+
+
+@pytest.fixture(scope="module")
+def spec_file(tmp_path_factory):
+    p = tmp_path_factory.mktemp("spec") / "spec.yaml"
+    p.write_text(json.dumps(SPEC))
+    return str(p)
+
+
+@pytest.fixture(scope="module")
+def serial(mission, spec_file):
+    return campaign.run_serial(mission, spec_file, range(20), **OPTS)
+
+
+def cli_lines(site_decider, mission, spec_file, cases, tmp_path):
+    out = tmp_path / f"cases_{cases}.jsonl"
+    p = subprocess.run([site_decider, "--map", mission, "--dispersions", spec_file, "--cases", cases, "--jsonl",
+                        str(out), "--mesh-tolerance", "1e-4", "--quiet"], capture_output=True, text=True, timeout=900)
+    assert p.returncode == 0, p.stderr
+    return out.read_text()
+
+
+def test_a_case_alone_gives_the_same_bytes(mission, spec_file, serial):
+    again = campaign.run_serial(mission, spec_file, [7, 3], **OPTS)
+    assert again.lines == [serial.lines[7], serial.lines[3]]
+    rec = serial.records[7]
+    assert rec["case"] == 7 and set(rec["inputs"]) == set(SPEC["variables"])
+    assert rec["inputs"] != serial.records[8]["inputs"]
+    # Another master seed draws other values.
+    other = campaign.run_serial(mission, dict(SPEC, seed=43), [7], **OPTS)
+    assert other.records[0]["inputs"] != rec["inputs"]
+
+
+def test_the_cli_writes_the_same_lines_and_shards_make_the_whole(site_decider, mission, spec_file, serial, tmp_path):
+    whole = cli_lines(site_decider, mission, spec_file, "0-19", tmp_path)
+    assert whole == "".join(serial.lines)
+    a = cli_lines(site_decider, mission, spec_file, "0-6", tmp_path)
+    b = cli_lines(site_decider, mission, spec_file, "7-19", tmp_path)
+    assert a + b == whole
+    assert cli_lines(site_decider, mission, spec_file, "12", tmp_path) == serial.lines[12]
+
+
+def test_twenty_cases_on_a_local_dask_cluster_equal_the_serial_run(mission, spec_file, serial):
+    dask = campaign.run(mission, spec_file, range(20), **OPTS)
+    assert dask.workers == (os.cpu_count() or 1)
+    assert dask.lines == serial.lines
+
+
+def test_the_draws_follow_their_distributions(mission, serial):
+    d = campaign.draws(SPEC | {"cases": 2000})
+    assert d[7] == serial.records[7]["inputs"]  # the draws alone are the cases' inputs
+    m_min = [r["m_min"] for r in d]
+    m0 = [r["m0"] for r in d]
+    isp = [r["isp"] for r in d]
+    assert all(97.0 <= v < 103.0 for v in m_min) and abs(sum(m_min) / 2000 - 100.0) < 0.2
+    mean = sum(m0) / 2000
+    sd = (sum((v - mean) ** 2 for v in m0) / 1999) ** 0.5
+    assert abs(mean - 400.0) < 0.4 and 3.7 < sd < 4.3
+    assert all(193.0 <= v <= 207.0 for v in isp) and abs(sum(isp) / 2000 - 200.0) < 0.3
+
+
+def test_a_mission_with_a_given_radius_is_refused(root):
+    with pytest.raises(lunarsite.InvalidParameter) as e:
+        campaign.run_serial(str(root / "data/dense_craters.yaml"), SPEC, [0])
+    assert e.value.field == "reachable.radius"
+
+
+def test_aggregation_and_figures(serial, tmp_path):
+    prob = serial.site_probability()
+    assert sum(prob.values()) == pytest.approx(sum(r["chosen"] is not None for r in serial.records) / 20)
+    pct = serial.percentiles()
+    assert pct["reach_km"][5] <= pct["reach_km"][50] <= pct["reach_km"][95]
+    assert 9.0 < pct["reach_km"][50] < 13.0
+    assert all(r["reach"]["fuel_margin_kg"] is not None for r in serial.records)
+    assert serial.cannot_land() == []
+    assert sum(serial.outcomes().values()) == 20
+    for ext in ("png", "svg"):
+        serial.site_map(tmp_path / f"sites.{ext}")
+        serial.histograms(tmp_path / f"hist.{ext}")
+        assert (tmp_path / f"sites.{ext}").stat().st_size > 1000
+
+
+def test_cases_that_cannot_land_and_invalid_draws_are_outcomes(mission):
+    spec = {"seed": 1, "cases": 3, "variables": {"m_min": {"uniform": {"low": 399.0, "high": 399.9}},
+                                                 "m0": {"uniform": {"low": 400.0, "high": 400.0}}}}
+    c = campaign.run_serial(mission, spec, time_limit=60, **OPTS)
+    assert c.cannot_land() == [0, 1, 2] and set(c.outcomes()) == {"reach_failed"}
+    bad = campaign.run_serial(mission, {"seed": 1, "cases": 1, "variables": {"m_min": {"uniform": {"low": 500.0, "high": 500.0}}}})
+    assert bad.records[0]["status"] == "invalid_case" and "m_min" in bad.records[0]["reason"]
+
+
+def test_spec_errors_name_the_line_and_key(tmp_path, mission):
+    p = tmp_path / "bad.yaml"
+    p.write_text("seed: 1\ncases: 10\nvariables:\n  m0: {normal: {mean: 400, sd: -1}}\n")
+    with pytest.raises(lunarsite.ScenarioError) as e:
+        campaign.spec_info(str(p))
+    assert e.value.line == 4 and e.value.key == "variables.m0.normal.sd"
+    with pytest.raises(ValueError):
+        campaign.run_serial(mission, SPEC, [40])  # outside the campaign's 0-39

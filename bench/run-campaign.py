@@ -10,7 +10,7 @@ import sys
 import time
 
 root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-n = int(sys.argv[1]) if len(sys.argv) > 1 else 40
+n = int(sys.argv[1]) if len(sys.argv) > 1 else 60
 mission = sys.argv[2] if len(sys.argv) > 2 else os.path.join(root, "data/campaign_crater_field.yaml")
 spec = sys.argv[3] if len(sys.argv) > 3 else os.path.join(root, "data/dispersions.yaml")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # before numpy and the solver load: one core per case
@@ -19,14 +19,19 @@ from dask.distributed import Client, LocalCluster  # noqa: E402
 
 from lunarsite import campaign  # noqa: E402
 
-serial = campaign.run_serial(mission, spec, range(n), threads=1)
-print(f"serial: {n} cases in {serial.seconds:.1f} s: {serial.cases_per_second:.3f} cases/s; {serial.outcomes()}")
-with LocalCluster(n_workers=os.cpu_count(), threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
-        Client(cluster) as client:
-    client.run(lambda: None)  # the workers are up: time the cases, not the start
-    t0 = time.perf_counter()
-    dask = campaign.run(mission, spec, range(n), client=client)
-print(f"dask, {dask.workers} worker processes: {n} cases in {dask.seconds:.1f} s: {dask.cases_per_second:.3f} cases/s")
-print(f"throughput ratio dask/serial: {dask.cases_per_second / serial.cases_per_second:.2f} "
-      f"(target >= 1.8 with 2 workers); lines identical: {dask.lines == serial.lines}")
-sys.exit(0 if dask.lines == serial.lines else 1)
+
+def main():  # Dask's worker processes are spawned: they import this file, which must not run it
+    serial = campaign.run_serial(mission, spec, range(n), threads=1)
+    print(f"serial: {n} cases in {serial.seconds:.1f} s: {serial.cases_per_second:.3f} cases/s; {serial.outcomes()}")
+    with LocalCluster(n_workers=os.cpu_count(), threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
+            Client(cluster) as client:
+        client.run(lambda: __import__("lunarsite.campaign"))  # the workers are up and have loaded lunarsite
+        dask = campaign.run(mission, spec, range(n), client=client)
+    print(f"dask, {dask.workers} worker processes: {n} cases in {dask.seconds:.1f} s: {dask.cases_per_second:.3f} cases/s")
+    print(f"throughput ratio dask/serial: {dask.cases_per_second / serial.cases_per_second:.2f} "
+          f"(target >= 1.8 with 2 workers); lines identical: {dask.lines == serial.lines}")
+    return 0 if dask.lines == serial.lines else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

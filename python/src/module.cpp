@@ -207,7 +207,7 @@ py::dict spec_info(const std::string& spec_text, const std::string& spec_name) {
 
 PYBIND11_MODULE(_lunarsite, m) {
   m.doc() = "lunarsite's C++ core; use the lunarsite package, not this module";
-  m.attr("__version__") = lunarsite::version();
+  m.attr("__version__") = lunarsite::kVersion;
 #ifdef LUNARSITE_HAVE_TERRAIN
   m.attr("has_terrain") = true;
 #else

@@ -127,30 +127,38 @@ class Campaign:
         return dict(sorted(res.items()))
 
     def site_map(self, path: Union[str, "os.PathLike[str]"]) -> None:
-        """A map of chosen-site frequencies (PNG or SVG by the file's extension): each chosen
-        site a disc whose area is its share, over the lander's ground point."""
+        """A map of chosen-site frequencies (PNG or SVG by the file's extension): each candidate that
+        was chosen is a disc at its mean position whose area is its share of the cases, over every
+        case's chosen site (grey) and the 5th, 50th and 95th percentile reach about the lander
+        (dashed; a moving lander's footprint is not a circle: its cases' sites show its shape)."""
         import matplotlib
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
-        pos: Dict[int, Tuple[float, float]] = {}
+        sites: Dict[int, List[Tuple[float, float]]] = {}
         for r in self.records:
             if r["chosen"] is not None:
-                pos[r["chosen"]["index"]] = tuple(r["chosen"]["position"])
+                sites.setdefault(r["chosen"]["index"], []).append(tuple(r["chosen"]["position"]))
         prob = self.site_probability()
         fig, ax = plt.subplots(figsize=(6.4, 6.0))
-        for r in self.records:
-            if r["chosen"] is not None:
-                ax.plot(*r["chosen"]["position"], ".", color="0.75", ms=3)
+        pct = self.percentiles((5, 50, 95))["reach_km"]
+        t = np.linspace(0, 2 * np.pi, 361)
+        for q, style in ((5, ":"), (50, "--"), (95, ":")):
+            if not np.isnan(pct[q]):
+                ax.plot(pct[q] * np.cos(t), pct[q] * np.sin(t), style, color="#1f77b4", lw=0.8,
+                        label=f"reach, {q}th percentile ({pct[q]:.2f} km)")
+        for pts in sites.values():
+            xy = np.array(pts)
+            ax.plot(xy[:, 0], xy[:, 1], ".", color="0.6", ms=3)
         for k, p in prob.items():
-            x, y = pos[k]
-            ax.scatter([x], [y], s=2000 * p, alpha=0.6, color="#d6006f")
-            ax.annotate(f"{k}: {100 * p:.0f}%", (x, y), textcoords="offset points", xytext=(6, 6), fontsize=8)
+            x, y = np.mean(np.array(sites[k]), axis=0)
+            ax.scatter([x], [y], s=600 * p, alpha=0.55, color="#d6006f", edgecolors="none")
+            ax.annotate(f"{k}: {100 * p:.0f}%", (x, y), textcoords="offset points", xytext=(7, 7), fontsize=8)
         ax.plot([0], [0], "o", color="#1f3d7a", label="lander's ground point")
         ax.set_aspect("equal")
         ax.set_xlabel("x [km] (east)")
         ax.set_ylabel("y [km] (north)")
-        ax.set_title(f"chosen sites over {len(self.records)} cases")
-        ax.legend(loc="best", fontsize=8)
+        ax.set_title(f"chosen sites over {len(self.records)} cases (disc area: share of cases)")
+        ax.legend(loc="best", fontsize=7)
         fig.savefig(path, bbox_inches="tight")
         plt.close(fig)
 

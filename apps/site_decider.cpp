@@ -231,13 +231,15 @@ int run(int argc, char** argv) {
                  "(docs/terrain.md)\n";
     return kUsage;
   }
-  if (m.scenario.lander_velocity != std::array<double, 3>{0.0, 0.0, 0.0} && (m.options.radius_km || m.options.solve_reach)) {
-    std::cerr << "site_decider: " << (m.options.radius_km ? "--radius" : "--trajectory-csv and --trajectory-svg")
-              << (m.options.radius_km ? ": a radius describes a lander at rest; a moving lander's footprint is solved\n"
-                                      : ": not available for a moving lander yet (its divert trajectory is 3-D; "
-                                        "docs/moving-lander.md)\n");
+  const bool moving = m.scenario.lander_velocity != std::array<double, 3>{0.0, 0.0, 0.0};
+  if (moving && (m.options.radius_km || !a.tsvg.empty())) {
+    std::cerr << "site_decider: "
+              << (m.options.radius_km ? "--radius: a radius describes a lander at rest; a moving lander's footprint is solved\n"
+                                      : "--trajectory-svg: not available for a moving lander yet (its divert is 3-D: "
+                                        "--trajectory-csv writes it; docs/moving-lander.md)\n");
     return kUsage;
   }
+  if (moving) m.options.solve_reach = false;  // its trajectory is the divert, solved with the site
   std::signal(SIGINT, on_signal), std::signal(SIGTERM, on_signal), std::signal(SIGPIPE, SIG_IGN);
   lunarsite::PlanResult r;
   try {
@@ -251,8 +253,10 @@ int run(int argc, char** argv) {
     std::cerr << "site_decider: interrupted (" << (g_signal == SIGTERM ? "SIGTERM" : "SIGINT") << "): nothing written\n";
     return g_signal == SIGTERM ? kSigterm : kSigint;
   }
-  // Every outcome renders the map and the JSON; the trajectory needs a solved reach.
-  const bool has_traj = r.reach && !r.reach->trajectory.empty();
+  // Every outcome renders the map and the JSON; the trajectory needs a solved reach, or a moving
+  // lander's solved divert.
+  const bool has_divert = r.divert && !r.divert->reach.trajectory.empty();
+  const bool has_traj = (r.reach && !r.reach->trajectory.empty()) || has_divert;
   std::vector<Output> ready;
   bool to_stdout = false;
   for (Output& o : outs) {
@@ -266,8 +270,9 @@ int run(int argc, char** argv) {
       std::cerr << "site_decider: " << o.flag << " not written: the reach has no trajectory\n";
       continue;
     } else {
-      o.text = o.flag == std::string("--trajectory-csv") ? lunarsite::trajectory_csv(*r.reach)
-                                                         : lunarsite::trajectory_svg(*r.reach, m.scenario.vehicle);
+      o.text = o.flag != std::string("--trajectory-csv") ? lunarsite::trajectory_svg(*r.reach, m.scenario.vehicle)
+               : has_divert                             ? lunarsite::divert_csv(*r.divert)
+                                                        : lunarsite::trajectory_csv(*r.reach);
     }
     to_stdout = to_stdout || o.is_stdout;
     ready.push_back(o);

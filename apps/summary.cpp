@@ -59,6 +59,16 @@ void print_summary(std::ostream& out, const lunarsite::Mission& m, const lunarsi
       out << f("refined site:  (%.4f, %.4f) km, bearing %.4f deg; rover path %.4f km\n", d.refined->position.x,
                d.refined->position.y, d.refined->bearing_deg, d.refined->path_length);
   }
+  if (r.divert) {
+    const Divert& dv = *r.divert;
+    if (has_solution(dv.reach.status))
+      out << f("divert:       along %.2f deg, lands %.1f m from the site (tf %.2f s, fuel %.2f kg, %d intervals, %d "
+               "Ipopt iterations, %.2f s)\n",
+               dv.bearing / units::kDeg, dv.miss_km * 1000, dv.reach.tf, dv.reach.fuel_used, dv.reach.intervals,
+               dv.reach.iterations, dv.reach.total_seconds);
+    else
+      out << "divert:       not solved (" << to_string(dv.reach.status) << ": " << dv.reach.reason << ")\n";
+  }
   if (r.decision) {
     const PlannerStats& s = r.decision->stats;
     out << f("timings: reach %.3f s, graph %.3f s (%zu nodes, %zu edges), search %.3f s, refine %.3f s\n",

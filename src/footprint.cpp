@@ -54,7 +54,9 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
   if (!(o.rest_speed >= 0)) throw InvalidParameter("footprint.rest_speed", "must be >= 0");
   validate(o.reach.solve);
   const auto t0 = Clock::now();
+  std::map<double, ReachResult> results;  // the solved bearings, for warm starts
   auto done = [&](Footprint& f) {
+    f.results = std::move(results);
     f.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
     return f;
   };
@@ -82,7 +84,6 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
 
   const double psi = f.velocity_bearing;
   std::map<double, double> r_by_offset;    // solved r, m
-  std::map<double, ReachResult> results;  // for warm starts
   // Solves the bearing psi + d from the nearest solved offset's trajectory on the first mesh
   // (its mesh and multipliers carried over cost more: 602 s against 319 s for the same
   // footprint, docs/reach-performance.md); false on failure.
@@ -169,6 +170,40 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
                std::to_string(o.tolerance) + ")";
   }
   return done(f);
+}
+
+}  // namespace lunarsite
+
+namespace lunarsite {
+
+Divert solve_divert(const VehicleParams& p, Vec2 ground_point_km, const Eigen::Vector3d& velocity,
+                    const Footprint& f, double bearing, Vec2 site_km, const ReachOptions& options) {
+  Divert d;
+  d.bearing = bearing;
+  // The nearest solved bearing on the same side of the velocity (offsets are in [0, pi]; the
+  // mirrored half has no solves of its own): its trajectory is the warm start.
+  const double off = std::remainder(bearing - f.velocity_bearing, units::kTwoPi);
+  const ReachResult* from = nullptr;
+  if (off >= 0) {
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& [od, res] : f.results)
+      if (std::abs(od - off) < best && has_solution(res.status)) best = std::abs(od - off), from = &res;
+  }
+  d.reach = solve_bearing_reach(p, bearing, velocity, options, from, false);
+  const Vec2 u = unit(bearing), n{-u.y, u.x};  // along the bearing, and to its left
+  auto on_map = [&](const Eigen::VectorXd& x) { return ground_point_km + (x[0] / 1000) * u + (x[1] / 1000) * n; };
+  if (!d.reach.trajectory.empty()) {
+    const auto& tn = d.reach.trajectory.node_times();
+    for (std::size_t k = 0; k < tn.size(); ++k)
+      for (int half = 0; half < 2 && !(half == 1 && k + 1 == tn.size()); ++half) {
+        const double t = half == 0 ? tn[k] : 0.5 * (tn[k] + tn[k + 1]);
+        d.t.push_back(t);
+        d.ground_track_km.push_back(on_map(d.reach.trajectory.state(t)));
+      }
+    d.landing_km = d.ground_track_km.back();
+    d.miss_km = distance(d.landing_km, site_km);
+  }
+  return d;
 }
 
 }  // namespace lunarsite

@@ -149,6 +149,26 @@ void decide(const Mission& m, PlanResult& r) {
   r.status = not_converged ? PlanStatus::kChosenUnconverged : PlanStatus::kChosen;
   r.reason = not_converged ? "a site on the unconverged reach: " + d.reason : d.reason;
 }
+// Step 4 for a moving lander with a site: the divert trajectory to it, along its bearing.
+void settle_divert(const Mission& m, PlanResult& r) {
+  const Candidate* c = r.chosen();
+  if (!c) return;
+  if (m.options.progress) m.options.progress("divert", "the 3-D trajectory to the chosen site");
+  const auto& v = m.scenario.lander_velocity;
+  Divert d = solve_divert(m.scenario.vehicle, m.scenario.lander, Eigen::Vector3d(v[0], v[1], v[2]), *r.footprint,
+                          c->bearing_deg * units::kDeg, c->position, reach_options(m.options));
+  if (d.reach.status == ReachStatus::kCancelled) {
+    r.status = PlanStatus::kCancelled, r.reason = "cancelled during the divert trajectory's solve";
+  } else if (!has_solution(d.reach.status)) {
+    r.warnings.push_back("the divert trajectory to the chosen site did not solve (" + std::string(to_string(d.reach.status)) +
+                         ": " + d.reach.reason + "): the site stands on the footprint, without its trajectory");
+  } else if (d.miss_km > 2 * m.scenario.footprint_tolerance * distance(m.scenario.lander, c->position)) {
+    // The site is on the interpolated footprint, within its tolerance of the direct solve.
+    r.warnings.push_back("the divert trajectory lands " + std::to_string(d.miss_km * 1000) +
+                         " m from the chosen site: more than twice the footprint's interpolation tolerance");
+  }
+  r.divert = std::move(d);
+}
 }  // namespace
 
 PlanResult plan(const Mission& m) {
@@ -160,6 +180,7 @@ PlanResult plan(const Mission& m) {
   }
   r.clearance_km = m.options.clearance_km ? *m.options.clearance_km : m.scenario.clearance;
   if (moving(m.scenario) ? settle_footprint(m, r) : settle_radius(m, r)) decide(m, r);
+  if (r.footprint && m.options.divert) settle_divert(m, r);
   r.total_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return r;
 }

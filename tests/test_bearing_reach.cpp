@@ -172,6 +172,26 @@ TEST(Footprint, MovingLanderSplineThroughSolvedBearingsMirroredAboutTheVelocity)
   EXPECT_GT(f.across_km, f.behind_km);
   EXPECT_LT(f.across_km, f.ahead_km);
   for (double d : {0.3, 1.1, 2.0, 2.9}) EXPECT_NEAR(f.contour->radius_at(psi + d), f.contour->radius_at(psi - d), 1e-12);
+
+  // The divert to a site on the footprint between solved bearings, warm-started from the
+  // nearest: it lands on the footprint (within its interpolation tolerance), on the ray, softly,
+  // and the forward simulation of its controls lands within 1 m and 0.1 m/s.
+  const double phi = psi + 0.7;
+  const Vec2 site = f.contour->point_at(phi);
+  const Divert dv = solve_divert(p, {0, 0}, Eigen::Vector3d(30 * std::cos(psi), 30 * std::sin(psi), 0), f, phi, site,
+                                 o.reach);
+  ASSERT_TRUE(has_solution(dv.reach.status)) << dv.reach.reason;
+  EXPECT_LT(dv.miss_km, o.tolerance * norm(site));
+  EXPECT_NEAR(distance(dv.landing_km, {0, 0}), dv.reach.x_max / 1000, 1e-9);
+  EXPECT_NEAR(std::atan2(dv.landing_km.y, dv.landing_km.x), phi, 1e-9);
+  ASSERT_EQ(dv.t.size(), dv.ground_track_km.size());
+  EXPECT_EQ(dv.ground_track_km.front(), (Vec2{0, 0}));
+  ASSERT_TRUE(dv.reach.simulation.has_value());
+  const SimulationCheck& sim = *dv.reach.simulation;
+  EXPECT_LT(std::abs(sim.h_final), 1.0);
+  EXPECT_LT(sim.x_miss, 1.0);
+  EXPECT_LT(std::abs(sim.y_final), 1.0);
+  EXPECT_LT(std::sqrt(sim.vx_final * sim.vx_final + sim.vy_final * sim.vy_final + sim.vh_final * sim.vh_final), 0.1);
 }
 
 // Too fast to turn back (80 m/s): the farthest landing behind is behind the ground point. A

@@ -7,6 +7,7 @@
 /// error is checked by direct solves between solved bearings. A lander at rest has the
 /// planar circle: one planar solve, no sweep.
 #include <Eigen/Dense>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -67,7 +68,27 @@ struct Footprint {
   int iterations = 0;
   double seconds = 0.0;
   std::optional<ReachResult> planar;  ///< kAtRest: the planar reach
+  /// The solved bearings' 3-D reach results by offset from the velocity's bearing (rad, in
+  /// [0, pi]): the divert's warm starts.
+  std::map<double, ReachResult> results;
 };
+
+/// The divert to a chosen site: the 3-D reach along its bearing (docs/moving-lander.md), whose
+/// landing point is the footprint's extent there, and its ground track on the map.
+struct Divert {
+  double bearing = 0.0;           ///< rad, counter-clockwise from east
+  ReachResult reach;              ///< in the bearing's frame: x' along it, y' to its left
+  Vec2 landing_km;                ///< where the trajectory lands, on the map
+  double miss_km = 0.0;           ///< from the landing point to the site it was solved for
+  std::vector<double> t;          ///< at every collocation node and midpoint, s
+  std::vector<Vec2> ground_track_km;  ///< the surface point below the lander at each t, on the map
+};
+
+/// Solves the divert along `bearing` to `site_km` (a candidate on the footprint), warm-started
+/// from the footprint's nearest solved bearing on the same side of the velocity. Throws
+/// InvalidParameter as solve_bearing_reach does.
+Divert solve_divert(const VehicleParams& vehicle, Vec2 ground_point_km, const Eigen::Vector3d& velocity,
+                    const Footprint& footprint, double bearing, Vec2 site_km, const ReachOptions& options);
 
 /// Throws InvalidParameter for invalid parameters, options or a non-finite velocity.
 Footprint solve_footprint(const VehicleParams& vehicle, Vec2 ground_point_km, const Eigen::Vector3d& velocity,

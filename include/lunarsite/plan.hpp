@@ -29,6 +29,9 @@ struct MissionOptions {
   ReachOptions reach;
   /// A moving lander's footprint (its reach options are `reach`'s, its tolerance the scenario's).
   FootprintOptions footprint;
+  /// A moving lander with a chosen site: solve the 3-D divert trajectory to it (one more bearing
+  /// solve, warm-started from the footprint's nearest), PlanResult::divert.
+  bool divert = true;
   PlannerOptions planner;  ///< its clearance is taken from the scenario (or clearance_km)
   /// Polled by the reach solve (every Ipopt iteration; it replaces reach.solve.ipopt.cancel)
   /// and the planner (it replaces planner.cancel); true ends the plan
@@ -85,6 +88,8 @@ struct PlanResult {
   /// A moving lander (the scenario's lander.velocity is not zero): its footprint is the contour
   /// and no radius is used (radius_km 0, source kFootprint).
   std::optional<Footprint> footprint;
+  /// A moving lander's trajectory to the chosen site (MissionOptions::divert).
+  std::optional<Divert> divert;
   double radius_km = 0.0;                  ///< the one used for the candidates (0: none)
   RadiusSource radius_source = RadiusSource::kNone;
   std::optional<Contour> contour;          ///< the reachable boundary used

@@ -32,6 +32,11 @@ std::string to_geojson(const Mission& mission, const PlanResult& result);
 /// Columns t, x, h, Vx, Vh, m, theta, q, T_D, T_att (SI, angles in degrees), sampled on
 /// the collocation polynomials at every node and midpoint.
 std::string trajectory_csv(const ReachResult& reach);
+/// A moving lander's divert trajectory (PlanResult::divert) at every node and midpoint: t, the
+/// ground track on the map (km), the 11 states of the 3-D model in the bearing's frame (along,
+/// cross, h, their velocities, m, alpha, beta and their rates; SI, degrees), and the main and
+/// net attitude thrusts.
+std::string divert_csv(const Divert& divert);
 /// The trajectory panels, with the vehicle's limits dashed (θ, |q|, thrust, m_min).
 std::string trajectory_svg(const ReachResult& reach, const VehicleParams& vehicle);
 

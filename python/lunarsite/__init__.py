@@ -127,6 +127,7 @@ class PlanResult:
         self.radius_km: Optional[float] = d["radius"]["km"]
         self.radius_source: str = d["radius"]["source"]
         self.footprint: Optional[Dict[str, Any]] = d["footprint"]
+        self.divert: Optional[Dict[str, Any]] = d["divert"]  # a moving lander's trajectory to the site
         self.geographic: Optional[Dict[str, Any]] = d["geographic"]
         c = d["candidates"]
         self.candidates = Candidates(
@@ -150,8 +151,9 @@ class PlanResult:
 
     @property
     def trajectory(self) -> Optional[Dict[str, np.ndarray]]:
-        """The reach trajectory at every node and midpoint: t_s, x_m, h_m, vx_m_s, vh_m_s, m_kg,
-        theta_deg, q_deg_s, td_n, tatt_n (None when the reach was not solved)."""
+        """The CLI's --trajectory-csv as arrays, at every node and midpoint: the reach's t_s, x_m,
+        h_m, vx_m_s, vh_m_s, m_kg, theta_deg, q_deg_s, td_n, tatt_n, or for a moving lander its divert's
+        t_s, x_km, y_km, along_m, cross_m, h_m, ... (docs/output.md); None when neither was solved."""
         return _trajectory(self._impl.trajectory_csv())
 
     def to_json(self, timings: bool = True) -> str:

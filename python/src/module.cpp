@@ -96,7 +96,9 @@ class PyPlan {
   std::string to_json(bool timings) const { return lunarsite::to_json(loaded_.mission, result_, {timings}); }
   std::string map_svg(bool show_graph) const { return lunarsite::map_svg(loaded_.mission, result_, {show_graph}); }
   std::string to_geojson() const { return lunarsite::to_geojson(loaded_.mission, result_); }
+  // As the CLI's --trajectory-csv: a moving lander's divert, else the planar reach's trajectory.
   std::optional<std::string> trajectory_csv() const {
+    if (result_.divert && !result_.divert->reach.trajectory.empty()) return lunarsite::divert_csv(*result_.divert);
     if (!result_.reach || result_.reach->trajectory.empty()) return std::nullopt;
     return lunarsite::trajectory_csv(*result_.reach);
   }

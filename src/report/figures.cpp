@@ -86,6 +86,7 @@ constexpr const char* kUnreachable = "#f29e1f";
 constexpr const char* kChosen = "#e6007e";
 constexpr const char* kRefined = "#7a00cc";
 constexpr const char* kContour = "#1f4e9e";
+constexpr const char* kTrack = "#2ca02c";  // a moving lander's divert ground track
 }  // namespace
 
 namespace {
@@ -250,6 +251,13 @@ std::string map_svg(const Mission& m, const PlanResult& r, const MapFigureOption
     }
     o << " fill=\"none\" stroke=\"" << kContour << "\" stroke-width=\"1.4\" stroke-dasharray=\"6,3\"/>\n";
   }
+  // A moving lander's divert: the ground track from its ground point to the chosen site.
+  const bool track = r.divert && r.divert->ground_track_km.size() > 1;
+  if (track) {
+    o << "<polyline fill=\"none\" stroke=\"" << kTrack << "\" stroke-width=\"2\" points=\"";
+    for (Vec2 p : r.divert->ground_track_km) o << fmt(f.X(p.x), 2) << "," << fmt(f.Y(p.y), 2) << " ";
+    o << "\"/>\n";
+  }
   o << "</g>\n";
   // Candidate indices, about every 30 degrees, outside the contour.
   if (d && r.contour && !d->candidates.empty()) {
@@ -279,7 +287,8 @@ std::string map_svg(const Mission& m, const PlanResult& r, const MapFigureOption
   std::vector<LegendItem> items;
   if (!sc.obstacles.empty()) items.push_back({"crater / rock", "box", "#c8b89a"});
   if (r.clearance_km > 0 && !sc.obstacles.empty()) items.push_back({"rover clearance", "box", "#e8dfcc"});
-  if (r.contour) items.push_back({"reachable contour", "dash", kContour});
+  if (r.contour) items.push_back({r.footprint && !r.contour->is_circle() ? "reachable footprint" : "reachable contour", "dash", kContour});
+  if (track) items.push_back({"divert ground track", "line", kTrack});
   if (drawn[0]) items.push_back({"feasible candidate", "dot", kFeasible});
   if (drawn[1]) items.push_back({"candidate on obstacle", "dot", kBlocked});
   if (drawn[2]) items.push_back({"unreachable candidate", "dot", kUnreachable});
@@ -387,6 +396,18 @@ std::string to_geojson(const Mission& m, const PlanResult& r) {
                     fmtg(r.contour->max_radius()) + "},\"geometry\":{\"type\":\"LineString\",\"coordinates\":" +
                     ring_text(ccw_ring(pts)) + "}}");
   }
+  if (r.footprint && r.contour) {  // a moving lander: the footprint as the region it bounds
+    std::vector<Vec2> pts;
+    for (int k = 0; k < 360; ++k) pts.push_back(r.contour->point_at(2 * report::kPi * k / 360));
+    feats.push_back("{\"type\":\"Feature\",\"properties\":{\"kind\":\"reachable_footprint\",\"ahead_km\":" +
+                    fmtg(r.footprint->ahead_km) + ",\"behind_km\":" + fmtg(r.footprint->behind_km) + ",\"across_km\":" +
+                    fmtg(r.footprint->across_km) + ",\"speed_m_s\":" + fmtg(r.footprint->speed) +
+                    "},\"geometry\":{\"type\":\"Polygon\",\"coordinates\":[" + ring_text(ccw_ring(pts)) + "]}}");
+  }
+  if (r.divert && r.divert->ground_track_km.size() > 1)
+    feats.push_back("{\"type\":\"Feature\",\"properties\":{\"kind\":\"divert_ground_track\",\"tf_s\":" +
+                    fmtg(r.divert->reach.tf) + "},\"geometry\":{\"type\":\"LineString\",\"coordinates\":" +
+                    ring_text(r.divert->ground_track_km) + "}}");
   if (d)
     for (const auto& c : d->candidates) {
       const std::string st = c.status == CandidateStatus::kReachable ? "reachable"
@@ -452,6 +473,23 @@ std::string trajectory_csv(const ReachResult& r) {
     o << fmtg(s.t[i]) << "," << fmtg(x[0]) << "," << fmtg(x[1]) << "," << fmtg(x[2]) << "," << fmtg(x[3]) << ","
       << fmtg(x[4]) << "," << fmtg(x[5] / report::kDeg) << "," << fmtg(x[6] / report::kDeg) << "," << fmtg(s.u[i][0])
       << "," << fmtg(tatt(s.u[i])) << "\n";
+  }
+  return o.str();
+}
+
+std::string divert_csv(const Divert& d) {
+  report::require_trajectory(d.reach);
+  std::ostringstream o;
+  o << "t_s,x_km,y_km,along_m,cross_m,h_m,v_along_m_s,v_cross_m_s,vh_m_s,m_kg,alpha_deg,beta_deg,q_alpha_deg_s,"
+       "q_beta_deg_s,td_n,t_alpha_n,t_beta_n\n";
+  for (std::size_t i = 0; i < d.t.size(); ++i) {
+    const Eigen::VectorXd x = d.reach.trajectory.state(d.t[i]), u = d.reach.trajectory.control(d.t[i]);
+    const bool absolute = u.size() == 5;  // [T_D, Ta+, Ta-, Tb+, Tb-] or signed [T_D, T_alpha, T_beta]
+    const double ta = absolute ? u[1] - u[2] : u[1], tb = absolute ? u[3] - u[4] : u[2];
+    o << fmtg(d.t[i]) << "," << fmtg(d.ground_track_km[i].x) << "," << fmtg(d.ground_track_km[i].y);
+    for (int k = 0; k < 7; ++k) o << "," << fmtg(x[k]);
+    for (int k = 7; k < 11; ++k) o << "," << fmtg(x[k] / report::kDeg);
+    o << "," << fmtg(u[0]) << "," << fmtg(ta) << "," << fmtg(tb) << "\n";
   }
   return o.str();
 }

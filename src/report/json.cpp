@@ -217,6 +217,36 @@ std::string to_json(const Mission& m, const PlanResult& r, const JsonOptions& jo
   } else {
     out["footprint"] = nullptr;
   }
+  if (r.divert) {  // a moving lander's trajectory to the chosen site (docs/moving-lander.md)
+    const Divert& dv = *r.divert;
+    const ReachResult& t = dv.reach;
+    const bool ok = has_solution(t.status);
+    json track = json::array();
+    for (Vec2 p : dv.ground_track_km) track.push_back(pt(p));
+    json div = {{"bearing_deg", dv.bearing / units::kDeg},
+                {"status", to_string(t.status)},
+                {"reason", t.reason},
+                {"r_km", ok ? json(t.x_max / 1000) : json(nullptr)},
+                {"tf_s", ok ? json(t.tf) : json(nullptr)},
+                {"fuel_used_kg", ok ? json(t.fuel_used) : json(nullptr)},
+                {"iterations", t.iterations},
+                {"intervals", t.intervals},
+                {"landing", ok ? pt(dv.landing_km) : json(nullptr)},
+                {"miss_km", ok ? json(dv.miss_km) : json(nullptr)},
+                {"ground_track", track},
+                {"solve_seconds", secs(t.solve_seconds)}};
+    if (t.simulation)
+      div["simulation"] = {{"h_final_m", t.simulation->h_final},
+                           {"x_miss_m", t.simulation->x_miss},
+                           {"y_final_m", t.simulation->y_final},
+                           {"v_final_m_s", std::sqrt(std::pow(t.simulation->vx_final, 2) + std::pow(t.simulation->vy_final, 2) +
+                                                     std::pow(t.simulation->vh_final, 2))}};
+    else
+      div["simulation"] = nullptr;
+    out["divert"] = div;
+  } else {
+    out["divert"] = nullptr;
+  }
   if (sc.projection) {  // lunar coordinates (docs/terrain.md)
     const MapProjection& pr = *sc.projection;
     auto geo = [&pr](Vec2 p) {

@@ -36,6 +36,8 @@ const char* layer_of(const std::string& kind) {
   if (kind == "reachable_contour") return "contour";
   if (kind == "candidate") return "candidates";
   if (kind == "path") return "path";
+  if (kind == "reachable_footprint") return "footprint";
+  if (kind == "divert_ground_track") return "divert";
   return "sites";  // lander, target, chosen_site, refined_site
 }
 
@@ -70,11 +72,14 @@ std::string to_geopackage(const Mission& m, const PlanResult& r, const std::vect
       OGRwkbGeometryType type;
     };
     const Spec specs[] = {{"obstacles", wkbPolygon},  {"clearance", wkbMultiPolygon}, {"contour", wkbLineString},
-                          {"candidates", wkbPoint},   {"path", wkbLineString},        {"sites", wkbPoint}};
+                          {"candidates", wkbPoint},   {"path", wkbLineString},        {"sites", wkbPoint},
+                          {"footprint", wkbPolygon},  {"divert", wkbLineString}};
     std::map<std::string, OGRLayer*> layers;
     const OGRFeatureDefn* in_defn = features->GetLayerDefn();
     for (const Spec& s : specs) {
       if (std::string(s.name) == "clearance" && !(r.clearance_km > 0)) continue;
+      if (std::string(s.name) == "footprint" && !(r.footprint && r.contour)) continue;
+      if (std::string(s.name) == "divert" && !(r.divert && r.divert->ground_track_km.size() > 1)) continue;
       OGRLayer* l = dst->CreateLayer(s.name, &srs, s.type, nullptr);
       if (!l) throw Error(std::string("GDAL cannot create the layer ") + s.name + ": " + capture.message("?"));
       for (int i = 0; i < in_defn->GetFieldCount(); ++i) {

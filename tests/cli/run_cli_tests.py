@@ -100,8 +100,8 @@ if group == "broken":
     moving = "lander: {position: [0, 0], velocity: [30, 0, 0]}\ntarget: [5, 5]\nreachable: {candidates: 12}\n"
     code, out, err = run("--map", "-", "--radius", "5", stdin=moving)
     check("a moving lander with --radius is a usage error", code == 1 and "at rest" in err, f"{code} {err}")
-    code, out, err = run("--map", "-", "--trajectory-csv", "-", stdin=moving)
-    check("a moving lander with a trajectory output is a usage error", code == 1 and "moving lander" in err and out == "",
+    code, out, err = run("--map", "-", "--trajectory-svg", "-", stdin=moving)
+    check("a moving lander with --trajectory-svg is a usage error", code == 1 and "moving lander" in err and out == "",
           f"{code} {err}")
     code, out, err = run("--map", "-", stdin="lander: {position: [0, 0]}\ntarget: 5\n")
     check("errors in stdin name <stdin>:LINE", code == 2 and err.startswith("<stdin>:2:"), err)
@@ -287,8 +287,8 @@ elif group == "trajectory":
         # are tested in tests/test_bearing_reach.cpp.
         text = open(os.path.join(src, "data/moving_lander.yaml")).read().replace("velocity: [-24.0, 18.0, 0.0]",
                                                                                "velocity: [0.0, 0.0, -5.0]")
-        j, s = os.path.join(tmp, "moving.json"), os.path.join(tmp, "moving.svg")
-        code, out, err = run("--map", "-", "--json", j, "--svg", s, stdin=text)
+        j, s, tc = (os.path.join(tmp, n) for n in ("moving.json", "moving.svg", "moving.csv"))
+        code, out, err = run("--map", "-", "--json", j, "--svg", s, "--trajectory-csv", tc, stdin=text)
         check("a vertically moving lander chooses a site on its footprint", code == 0 and "footprint:    ahead 1" in out
               and "at_rest" in out and "chosen site" in out, f"{code} {out} {err}")
         doc = json.load(open(j)) if os.path.exists(j) else {}
@@ -301,7 +301,22 @@ elif group == "trajectory":
         c = doc["chosen"]
         check("the chosen site lies on the footprint", abs(math.hypot(*c["position"]) - fp["ahead_km"]) < 1e-9,
               str(c["position"]))
+        dv = doc.get("divert") or {}
+        check("the divert trajectory lands at the chosen site", dv.get("status") == "converged"
+              and dv["miss_km"] < 1e-3 and dv["ground_track"][0] == [0.0, 0.0]
+              and math.dist(dv["ground_track"][-1], c["position"]) < 1e-3 and abs(dv["bearing_deg"] - c["bearing_deg"]) < 1e-9,
+              str({k: v for k, v in dv.items() if k != "ground_track"})[:500])
+        check("the divert's forward simulation lands within 1 m and 0.1 m/s", dv.get("simulation")
+              and abs(dv["simulation"]["h_final_m"]) < 1 and dv["simulation"]["x_miss_m"] < 1
+              and dv["simulation"]["v_final_m_s"] < 0.1, str(dv.get("simulation")))
+        rows = list(csv.DictReader(open(tc))) if os.path.exists(tc) else []
+        check("--trajectory-csv writes the divert's 11 states and controls, beta = 0 at rest", len(rows) == len(dv["ground_track"])
+              and {"along_m", "cross_m", "alpha_deg", "beta_deg", "q_beta_deg_s", "t_beta_n", "x_km", "y_km"} <= set(rows[0])
+              and max(abs(float(r["beta_deg"])) for r in rows) < 1e-9 and abs(float(rows[-1]["h_m"])) < 1e-6,
+              rows[:1])
+        check("the summary states the divert", "divert:       along 1" in out, out)
         check_svg("moving lander SVG", s, tmp)
+        check("the SVG draws the divert ground track", "divert ground track" in open(s).read())
         check("the SVG caption names the footprint", "footprint at 0.0 m/s" in open(s).read())
         # Out of time: an unconverged footprint (or none) never exits 0.
         code, out, err = run("--map", "-", "--time-limit", "0.4", stdin=text)

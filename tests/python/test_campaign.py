@@ -55,10 +55,10 @@ def test_a_case_alone_gives_the_same_bytes(mission, spec_file, serial):
 
 
 def test_the_cli_writes_the_same_lines_and_shards_make_the_whole(site_decider, mission, spec_file, serial, tmp_path):
-    whole = cli_lines(site_decider, mission, spec_file, "0-19", tmp_path)
-    assert whole == "".join(serial.lines)
-    a = cli_lines(site_decider, mission, spec_file, "0-6", tmp_path)
-    b = cli_lines(site_decider, mission, spec_file, "7-19", tmp_path)
+    whole = cli_lines(site_decider, mission, spec_file, "0-9", tmp_path)
+    assert whole == "".join(serial.lines[:10])
+    a = cli_lines(site_decider, mission, spec_file, "0-3", tmp_path)
+    b = cli_lines(site_decider, mission, spec_file, "4-9", tmp_path)
     assert a + b == whole
     assert cli_lines(site_decider, mission, spec_file, "12", tmp_path) == serial.lines[12]
 

@@ -248,6 +248,7 @@ CaseResult run_case(const Mission& base, const DispersionSpec& spec, long index)
   }
   Mission m = c.mission;
   m.options.progress = nullptr;  // a campaign's cases report through their lines
+  m.options.divert = false;      // nor do they carry a moving lander's divert trajectory: one solve less each
   const PlanResult r = plan(m);
   line["status"] = to_string(r.status);
   line["reason"] = r.reason;

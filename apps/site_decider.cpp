@@ -232,11 +232,8 @@ int run(int argc, char** argv) {
     return kUsage;
   }
   const bool moving = m.scenario.lander_velocity != std::array<double, 3>{0.0, 0.0, 0.0};
-  if (moving && (m.options.radius_km || !a.tsvg.empty())) {
-    std::cerr << "site_decider: "
-              << (m.options.radius_km ? "--radius: a radius describes a lander at rest; a moving lander's footprint is solved\n"
-                                      : "--trajectory-svg: not available for a moving lander yet (its divert is 3-D: "
-                                        "--trajectory-csv writes it; docs/moving-lander.md)\n");
+  if (moving && m.options.radius_km) {
+    std::cerr << "site_decider: --radius: a radius describes a lander at rest; a moving lander's footprint is solved\n";
     return kUsage;
   }
   if (moving) m.options.solve_reach = false;  // its trajectory is the divert, solved with the site
@@ -270,9 +267,9 @@ int run(int argc, char** argv) {
       std::cerr << "site_decider: " << o.flag << " not written: the reach has no trajectory\n";
       continue;
     } else {
-      o.text = o.flag != std::string("--trajectory-csv") ? lunarsite::trajectory_svg(*r.reach, m.scenario.vehicle)
-               : has_divert                             ? lunarsite::divert_csv(*r.divert)
-                                                        : lunarsite::trajectory_csv(*r.reach);
+      const bool csv = o.flag == std::string("--trajectory-csv");
+      o.text = has_divert ? (csv ? lunarsite::divert_csv(*r.divert) : lunarsite::divert_svg(*r.divert, m.scenario.vehicle))
+                          : (csv ? lunarsite::trajectory_csv(*r.reach) : lunarsite::trajectory_svg(*r.reach, m.scenario.vehicle));
     }
     to_stdout = to_stdout || o.is_stdout;
     ready.push_back(o);

@@ -37,6 +37,9 @@ std::string trajectory_csv(const ReachResult& reach);
 /// cross, h, their velocities, m, alpha, beta and their rates; SI, degrees), and the main and
 /// net attitude thrusts.
 std::string divert_csv(const Divert& divert);
+/// Its panels: along-track and altitude, the cross-track channel, velocities, mass, the attitude
+/// angles against the tilt cone, their rates, the main and attitude thrusts, limits dashed.
+std::string divert_svg(const Divert& divert, const VehicleParams& vehicle);
 /// The trajectory panels, with the vehicle's limits dashed (θ, |q|, thrust, m_min).
 std::string trajectory_svg(const ReachResult& reach, const VehicleParams& vehicle);
 

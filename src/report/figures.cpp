@@ -4,6 +4,7 @@
 #include <sstream>
 #include <vector>
 
+#include "lunarsite/bearing_reach.hpp"
 #include "lunarsite/dynamics.hpp"
 #include "lunarsite/report.hpp"
 #include "report/common.hpp"
@@ -494,58 +495,40 @@ std::string divert_csv(const Divert& d) {
   return o.str();
 }
 
-std::string trajectory_svg(const ReachResult& r, const VehicleParams& vp) {
-  report::require_trajectory(r);
-  const Sampled s = sample_traj(r);
-  struct Series { std::string name; std::vector<double> v; const char* color; };
-  struct Bound { double v; std::string name; };
-  struct Panel { std::string title; std::vector<Series> series; std::vector<Bound> bounds; bool wide = false; };
-  auto col = [&](auto fn) {
-    std::vector<double> v;
-    for (std::size_t i = 0; i < s.t.size(); ++i) v.push_back(fn(i));
-    return v;
-  };
-  const double dq = vp.q_max / report::kDeg;
-  const std::string sub_d = "T<tspan baseline-shift=\"sub\" font-size=\"9\">D</tspan>";
-  const std::string sub_att = "T<tspan baseline-shift=\"sub\" font-size=\"9\">att</tspan>";
-  const std::vector<Panel> panels = {
-      {"downrange x and altitude h [km]",
-       {{"x", col([&](std::size_t i) { return s.x[i][0] / 1e3; }), "#1f4e9e"},
-        {"h", col([&](std::size_t i) { return s.x[i][1] / 1e3; }), "#d1008f"}},
-       {}},
-      {"velocities V<tspan baseline-shift=\"sub\" font-size=\"9\">x</tspan>, V<tspan baseline-shift=\"sub\" "
-       "font-size=\"9\">h</tspan> [m/s]",
-       {{"V<tspan baseline-shift=\"sub\" font-size=\"9\">x</tspan>", col([&](std::size_t i) { return s.x[i][2]; }), "#1f4e9e"},
-        {"V<tspan baseline-shift=\"sub\" font-size=\"9\">h</tspan>", col([&](std::size_t i) { return s.x[i][3]; }), "#d1008f"}},
-       {}},
-      {"mass m [kg]", {{"m", col([&](std::size_t i) { return s.x[i][4]; }), "#2a7d2a"}}, {{vp.m_min, "m_min"}}},
-      {"pitch θ [deg]",
-       {{"θ", col([&](std::size_t i) { return s.x[i][5] / report::kDeg; }), "#1f4e9e"}},
-       {{vp.theta_min / report::kDeg, "θ_min"}, {vp.theta_max / report::kDeg, "θ_max"}}},
-      {"pitch rate q [deg/s]", {{"q", col([&](std::size_t i) { return s.x[i][6] / report::kDeg; }), "#d1008f"}},
-       {{-dq, "−q_max"}, {dq, "q_max"}}},
-      {"main thrust " + sub_d + " [N]", {{sub_d, col([&](std::size_t i) { return s.u[i][0]; }), "#e03c31"}},
-       {{vp.td_min, "min"}, {vp.td_max, "max"}}},
-      {"attitude thrust " + sub_att + " [N]", {{sub_att, col([&](std::size_t i) { return tatt(s.u[i]); }), "#7a00cc"}},
-       {{-vp.tatt_max, "−max"}, {vp.tatt_max, "max"}}, true}};
+namespace {
+struct Series { std::string name; std::vector<double> v; const char* color; };
+struct Bound { double v; std::string name; };
+struct Panel { std::string title; std::vector<Series> series; std::vector<Bound> bounds; bool wide = false; };
+
+// Time-series panels, two a row (a wide one takes a row), under a heading line.
+std::string panels_svg(const std::string& heading, const std::vector<double>& t_samples, const std::vector<Panel>& panels) {
   const double pw = 430, ph = 200, gap = 72;
-  const double W = 2 * pw + 3 * gap, H = 4 * ph + 5 * gap;
+  std::size_t slots = 0;
+  for (const Panel& P : panels) slots += P.wide ? 2 : 1;
+  const double rows = static_cast<double>((slots + 1) / 2);
+  const double W = 2 * pw + 3 * gap, H = rows * ph + (rows + 1) * gap;
   std::ostringstream o;
   o << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W
     << "\" height=\"" << H << "\" viewBox=\"0 0 " << W << " " << H
     << "\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
-    << "<text x=\"" << gap << "\" y=\"26\" font-size=\"15\">maximum-downrange trajectory: x_max = " << fmt(r.x_max / 1e3, 4)
-    << " km, t_f = " << fmt(r.tf, 2) << " s, fuel " << fmt(r.fuel_used, 2) << " kg (" << to_string(r.status) << ")</text>\n";
-  const double tf = s.t.empty() ? 1.0 : s.t.back();
+    << "<text x=\"" << gap << "\" y=\"26\" font-size=\"15\">" << heading << "</text>\n";
+  std::size_t slot = 0;
+  const double tf = t_samples.empty() ? 1.0 : t_samples.back();
   for (std::size_t p = 0; p < panels.size(); ++p) {
     const Panel& P = panels[p];
+    if (P.wide && slot % 2 == 1) ++slot;  // a wide panel starts a row
     const double w = P.wide ? 2 * pw + gap : pw;
-    const double ox = gap + static_cast<double>(p % 2) * (pw + gap), oy = gap + static_cast<double>(p / 2) * (ph + gap);
+    const double ox = gap + static_cast<double>(slot % 2) * (pw + gap), oy = gap + static_cast<double>(slot / 2) * (ph + gap);
+    slot += P.wide ? 2 : 1;
     double lo = 1e300, hi = -1e300;
     for (const auto& se : P.series)
       for (double v : se.v) lo = std::min(lo, v), hi = std::max(hi, v);
     for (const auto& b : P.bounds) lo = std::min(lo, b.v), hi = std::max(hi, b.v);
-    if (!(hi > lo)) lo -= 1, hi += 1;
+    // A flat series (or one flat to rounding, like a cross-track channel of 1e-19 m) gets a unit span.
+    if (!(hi - lo > 1e-9 * std::max({1.0, std::abs(hi), std::abs(lo)}))) {
+      const double mid = 0.5 * (lo + hi);
+      lo = mid - 1, hi = mid + 1;
+    }
     const double m = 0.06 * (hi - lo);
     lo -= m, hi += m;
     auto X = [&](double t) { return ox + t / tf * w; };
@@ -577,11 +560,11 @@ std::string trajectory_svg(const ReachResult& r, const VehicleParams& vp) {
       if (P.wide) {
         o << "<polygon fill=\"" << se.color << "\" fill-opacity=\"0.25\" stroke=\"none\" points=\"" << fmt(X(0), 2) << ","
           << fmt(Y(0), 2) << " ";
-        for (std::size_t i = 0; i < s.t.size(); ++i) o << fmt(X(s.t[i]), 2) << "," << fmt(Y(se.v[i]), 2) << " ";
+        for (std::size_t i = 0; i < t_samples.size(); ++i) o << fmt(X(t_samples[i]), 2) << "," << fmt(Y(se.v[i]), 2) << " ";
         o << fmt(X(tf), 2) << "," << fmt(Y(0), 2) << "\"/>\n";
       }
       o << "<polyline fill=\"none\" stroke=\"" << se.color << "\" stroke-width=\"" << (P.wide ? 0.9 : 1.5) << "\" points=\"";
-      for (std::size_t i = 0; i < s.t.size(); ++i) o << fmt(X(s.t[i]), 2) << "," << fmt(Y(se.v[i]), 2) << " ";
+      for (std::size_t i = 0; i < t_samples.size(); ++i) o << fmt(X(t_samples[i]), 2) << "," << fmt(Y(se.v[i]), 2) << " ";
       o << "\"/>\n";
     }
     // Legend with line samples, top right inside the panel.
@@ -600,6 +583,88 @@ std::string trajectory_svg(const ReachResult& r, const VehicleParams& vp) {
   }
   o << "</svg>\n";
   return o.str();
+}
+}  // namespace
+
+std::string trajectory_svg(const ReachResult& r, const VehicleParams& vp) {
+  report::require_trajectory(r);
+  const Sampled s = sample_traj(r);
+  auto col = [&](auto fn) {
+    std::vector<double> v;
+    for (std::size_t i = 0; i < s.t.size(); ++i) v.push_back(fn(i));
+    return v;
+  };
+  const double dq = vp.q_max / report::kDeg;
+  const std::string sub_d = "T<tspan baseline-shift=\"sub\" font-size=\"9\">D</tspan>";
+  const std::string sub_att = "T<tspan baseline-shift=\"sub\" font-size=\"9\">att</tspan>";
+  const std::vector<Panel> panels = {
+      {"downrange x and altitude h [km]",
+       {{"x", col([&](std::size_t i) { return s.x[i][0] / 1e3; }), "#1f4e9e"},
+        {"h", col([&](std::size_t i) { return s.x[i][1] / 1e3; }), "#d1008f"}},
+       {}},
+      {"velocities V<tspan baseline-shift=\"sub\" font-size=\"9\">x</tspan>, V<tspan baseline-shift=\"sub\" "
+       "font-size=\"9\">h</tspan> [m/s]",
+       {{"V<tspan baseline-shift=\"sub\" font-size=\"9\">x</tspan>", col([&](std::size_t i) { return s.x[i][2]; }), "#1f4e9e"},
+        {"V<tspan baseline-shift=\"sub\" font-size=\"9\">h</tspan>", col([&](std::size_t i) { return s.x[i][3]; }), "#d1008f"}},
+       {}},
+      {"mass m [kg]", {{"m", col([&](std::size_t i) { return s.x[i][4]; }), "#2a7d2a"}}, {{vp.m_min, "m_min"}}},
+      {"pitch θ [deg]",
+       {{"θ", col([&](std::size_t i) { return s.x[i][5] / report::kDeg; }), "#1f4e9e"}},
+       {{vp.theta_min / report::kDeg, "θ_min"}, {vp.theta_max / report::kDeg, "θ_max"}}},
+      {"pitch rate q [deg/s]", {{"q", col([&](std::size_t i) { return s.x[i][6] / report::kDeg; }), "#d1008f"}},
+       {{-dq, "−q_max"}, {dq, "q_max"}}},
+      {"main thrust " + sub_d + " [N]", {{sub_d, col([&](std::size_t i) { return s.u[i][0]; }), "#e03c31"}},
+       {{vp.td_min, "min"}, {vp.td_max, "max"}}},
+      {"attitude thrust " + sub_att + " [N]", {{sub_att, col([&](std::size_t i) { return tatt(s.u[i]); }), "#7a00cc"}},
+       {{-vp.tatt_max, "−max"}, {vp.tatt_max, "max"}}, true}};
+  const std::string heading = "maximum-downrange trajectory: x_max = " + fmt(r.x_max / 1e3, 4) + " km, t_f = " +
+                              fmt(r.tf, 2) + " s, fuel " + fmt(r.fuel_used, 2) + " kg (" + to_string(r.status) + ")";
+  return panels_svg(heading, s.t, panels);
+}
+
+std::string divert_svg(const Divert& d, const VehicleParams& vp) {
+  report::require_trajectory(d.reach);
+  std::vector<Eigen::VectorXd> x, u;
+  for (double t : d.t) x.push_back(d.reach.trajectory.state(t)), u.push_back(d.reach.trajectory.control(t));
+  auto col = [&](auto fn) {
+    std::vector<double> v;
+    for (std::size_t i = 0; i < d.t.size(); ++i) v.push_back(fn(i));
+    return v;
+  };
+  auto sub = [](const char* s) { return std::string("<tspan baseline-shift=\"sub\" font-size=\"9\">") + s + "</tspan>"; };
+  const bool absolute = !u.empty() && u[0].size() == 5;  // [T_D, Ta+, Ta-, Tb+, Tb-] or [T_D, T_alpha, T_beta]
+  auto ta = [&](std::size_t i) { return absolute ? u[i][1] - u[i][2] : u[i][1]; };
+  auto tb = [&](std::size_t i) { return absolute ? u[i][3] - u[i][4] : u[i][2]; };
+  const double c = TiltCone::half_angle(vp) / report::kDeg, dq = vp.q_max / report::kDeg;
+  const std::vector<Panel> panels = {
+      {"along-track x′ and altitude h [km]",
+       {{"x′", col([&](std::size_t i) { return x[i][0] / 1e3; }), "#1f4e9e"},
+        {"h", col([&](std::size_t i) { return x[i][2] / 1e3; }), "#d1008f"}},
+       {}},
+      {"cross-track y′ [m] (left of the bearing)", {{"y′", col([&](std::size_t i) { return x[i][1]; }), "#2a7d2a"}}, {}},
+      {"velocities [m/s]",
+       {{"V" + sub("x′"), col([&](std::size_t i) { return x[i][3]; }), "#1f4e9e"},
+        {"V" + sub("y′"), col([&](std::size_t i) { return x[i][4]; }), "#2a7d2a"},
+        {"V" + sub("h"), col([&](std::size_t i) { return x[i][5]; }), "#d1008f"}},
+       {}},
+      {"mass m [kg]", {{"m", col([&](std::size_t i) { return x[i][6]; }), "#2a7d2a"}}, {{vp.m_min, "m_min"}}},
+      {"attitude α, β [deg] (the tilt cone: cos α cos β ≥ cos c)",
+       {{"α", col([&](std::size_t i) { return x[i][7] / report::kDeg; }), "#1f4e9e"},
+        {"β", col([&](std::size_t i) { return x[i][8] / report::kDeg; }), "#2a7d2a"}},
+       {{-c, "−c"}, {c, "c"}}},
+      {"attitude rates [deg/s]",
+       {{"q" + sub("α"), col([&](std::size_t i) { return x[i][9] / report::kDeg; }), "#1f4e9e"},
+        {"q" + sub("β"), col([&](std::size_t i) { return x[i][10] / report::kDeg; }), "#2a7d2a"}},
+       {{-dq, "−q_max"}, {dq, "q_max"}}},
+      {"main thrust T" + sub("D") + " [N]", {{"T" + sub("D"), col([&](std::size_t i) { return u[i][0]; }), "#e03c31"}},
+       {{vp.td_min, "min"}, {vp.td_max, "max"}}},
+      {"attitude thrusts T" + sub("α") + ", T" + sub("β") + " [N]",
+       {{"T" + sub("α"), col(ta), "#7a00cc"}, {"T" + sub("β"), col(tb), "#2a7d2a"}},
+       {{-vp.tatt_max, "−max"}, {vp.tatt_max, "max"}}, true}};
+  const std::string heading = "divert along " + fmt(d.bearing / report::kDeg, 2) + " deg: r = " +
+                              fmt(d.reach.x_max / 1e3, 4) + " km, t_f = " + fmt(d.reach.tf, 2) + " s, fuel " +
+                              fmt(d.reach.fuel_used, 2) + " kg (" + to_string(d.reach.status) + ")";
+  return panels_svg(heading, d.t, panels);
 }
 
 }  // namespace lunarsite

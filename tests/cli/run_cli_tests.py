@@ -100,9 +100,6 @@ if group == "broken":
     moving = "lander: {position: [0, 0], velocity: [30, 0, 0]}\ntarget: [5, 5]\nreachable: {candidates: 12}\n"
     code, out, err = run("--map", "-", "--radius", "5", stdin=moving)
     check("a moving lander with --radius is a usage error", code == 1 and "at rest" in err, f"{code} {err}")
-    code, out, err = run("--map", "-", "--trajectory-svg", "-", stdin=moving)
-    check("a moving lander with --trajectory-svg is a usage error", code == 1 and "moving lander" in err and out == "",
-          f"{code} {err}")
     code, out, err = run("--map", "-", stdin="lander: {position: [0, 0]}\ntarget: 5\n")
     check("errors in stdin name <stdin>:LINE", code == 2 and err.startswith("<stdin>:2:"), err)
 
@@ -287,8 +284,9 @@ elif group == "trajectory":
         # are tested in tests/test_bearing_reach.cpp.
         text = open(os.path.join(src, "data/moving_lander.yaml")).read().replace("velocity: [-24.0, 18.0, 0.0]",
                                                                                "velocity: [0.0, 0.0, -5.0]")
-        j, s, tc = (os.path.join(tmp, n) for n in ("moving.json", "moving.svg", "moving.csv"))
-        code, out, err = run("--map", "-", "--json", j, "--svg", s, "--trajectory-csv", tc, stdin=text)
+        j, s, tc, ts = (os.path.join(tmp, n) for n in ("moving.json", "moving.svg", "moving.csv", "moving_traj.svg"))
+        code, out, err = run("--map", "-", "--json", j, "--svg", s, "--trajectory-csv", tc, "--trajectory-svg", ts,
+                             stdin=text)
         check("a vertically moving lander chooses a site on its footprint", code == 0 and "footprint:    ahead 1" in out
               and "at_rest" in out and "chosen site" in out, f"{code} {out} {err}")
         doc = json.load(open(j)) if os.path.exists(j) else {}
@@ -317,6 +315,9 @@ elif group == "trajectory":
         check("the summary states the divert", "divert:       along 1" in out, out)
         check_svg("moving lander SVG", s, tmp)
         check("the SVG draws the divert ground track", "divert ground track" in open(s).read())
+        check_svg("the divert's trajectory panels", ts, tmp)
+        check("the divert's panels have the cross-track channel", "cross-track" in open(ts).read()
+              and "divert along" in open(ts).read())
         check("the SVG caption names the footprint", "footprint at 0.0 m/s" in open(s).read())
         # Out of time: an unconverged footprint (or none) never exits 0.
         code, out, err = run("--map", "-", "--time-limit", "0.4", stdin=text)

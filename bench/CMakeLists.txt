@@ -1,6 +1,6 @@
 # Benchmarks: executables here, run side by side with the Python peers of
 # shared/anchors by bench/run-reach.sh and bench/run-paths.sh.
-foreach(b bench_paths bench_reach bench_paths_scenario bench_grid)
+foreach(b bench_paths bench_reach bench_paths_scenario bench_grid bench_bearing)
   add_executable(${b} ${b}.cpp)
   target_link_libraries(${b} PRIVATE lunarsite::lunarsite)
   lunarsite_warnings(${b})

@@ -285,8 +285,9 @@ elif group == "trajectory":
         text = open(os.path.join(src, "data/moving_lander.yaml")).read().replace("velocity: [-24.0, 18.0, 0.0]",
                                                                                "velocity: [0.0, 0.0, -5.0]")
         j, s, tc, ts = (os.path.join(tmp, n) for n in ("moving.json", "moving.svg", "moving.csv", "moving_traj.svg"))
+        # Mesh tolerance 1e-4: the divert's 3-D solve in about a minute under ASan, and its checks still hold.
         code, out, err = run("--map", "-", "--json", j, "--svg", s, "--trajectory-csv", tc, "--trajectory-svg", ts,
-                             stdin=text)
+                             "--mesh-tolerance", "1e-4", stdin=text)
         check("a vertically moving lander chooses a site on its footprint", code == 0 and "footprint:    ahead 1" in out
               and "at_rest" in out and "chosen site" in out, f"{code} {out} {err}")
         doc = json.load(open(j)) if os.path.exists(j) else {}
@@ -462,15 +463,16 @@ elif group == "campaign":
     SPEC = os.path.join(src, "data/dispersions.yaml")
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "c.jsonl")
-        code, o, err = run("--map", FIELD, "--dispersions", SPEC, "--cases", "3-5", "--jsonl", out, "--mesh-tolerance", "1e-4")
+        # A coarse mesh tolerance: these check the command line, not the reach (seconds also under ASan).
+        code, o, err = run("--map", FIELD, "--dispersions", SPEC, "--cases", "3-4", "--jsonl", out, "--mesh-tolerance", "1e-3")
         lines = open(out).read().splitlines() if os.path.exists(out) else []
-        check("a 3-case shard: exit 0, three lines", code == 0 and len(lines) == 3, f"{code} {err}")
+        check("a 2-case shard: exit 0, two lines", code == 0 and len(lines) == 2, f"{code} {err}")
         recs = [json.loads(l) for l in lines]
-        check("lines are in case order with seeds and draws", [r["case"] for r in recs] == [3, 4, 5]
+        check("lines are in case order with seeds and draws", [r["case"] for r in recs] == [3, 4]
               and all(r["seed"].isdigit() and "m0" in r["inputs"] for r in recs), lines[:1])
-        check("the summary counts outcomes and cases per second", "cases 3-5 of 200" in o and "cases/s" in o, o)
+        check("the summary counts outcomes and cases per second", "cases 3-4 of 200" in o and "cases/s" in o, o)
         code, o, err = run("--map", FIELD, "--dispersions", SPEC, "--cases", "4", "--jsonl", "-", "--quiet",
-                           "--mesh-tolerance", "1e-4")
+                           "--mesh-tolerance", "1e-3")
         check("--cases 4 alone to stdout: the same line", code == 0 and o == lines[1] + "\n", f"{code} {err}")
         bad = os.path.join(tmp, "bad.yaml")
         with open(bad, "w") as f:

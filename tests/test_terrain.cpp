@@ -229,15 +229,22 @@ TEST(CraterCatalog, TableFormatWithQuotedNames) {
   const std::string path = write_file("table.csv",
                                       "Name,Diameter (km),Latitude,Longitude\n"
                                       "\"Shackleton, the rim\",21.0,-89.67,129.78\n"
-                                      "\"de Gerlache\",32.0,-88.5,-87.1\n");
+                                      "\"de Gerlache\",32.0,-88.5,-87.1\n"
+                                      // every field quoted: the quoted fields' storage grows within one row
+                                      "\"Sverdrup\",\"12.5\",\"-89.6\",\"131.0\"\n");
   const auto proj = lt::make_map_projection({-89.5, 130.0});
   lt::CatalogReport rep;
   std::vector<std::string> ids;
   const auto c = lt::read_crater_catalog(catalog(path, lunarsite::CraterCatalogSource::Format::kTable, 0, 20.0), *proj,
                                          rep, &ids);
-  EXPECT_EQ(rep.rows, 2u);
-  ASSERT_EQ(c.size(), 1u);
+  EXPECT_EQ(rep.rows, 3u);
+  ASSERT_EQ(c.size(), 2u);
   EXPECT_EQ(ids[0], "Shackleton, the rim");
+  EXPECT_EQ(ids[1], "Sverdrup");
+  const Vec2 sv = proj->to_map({-89.6, 131.0});
+  EXPECT_NEAR(c[1].center.x, sv.x, 1e-9);
+  EXPECT_NEAR(c[1].center.y, sv.y, 1e-9);
+  EXPECT_GE(c[1].radius, 6.25);
   EXPECT_GE(c[0].radius, 10.5);
   EXPECT_LT(c[0].radius, 10.5 * (1 + 1e-4));  // the aeqd's scale 20 km out: 1 + 5e-5
 }

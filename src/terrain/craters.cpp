@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <deque>
 #include <fstream>
 #include <string>
 #include <string_view>
@@ -19,8 +20,9 @@ namespace lunarsite::terrain {
 namespace {
 
 // One CSV record's fields (RFC 4180 quoting: "a, b" and "" inside quotes), as views into
-// `line` or into `scratch` for the quoted ones. Returns false for an unterminated quote.
-bool split_csv(std::string_view line, std::vector<std::string_view>& fields, std::vector<std::string>& scratch,
+// `line` or into `scratch` for the quoted ones (a deque: growing it keeps the earlier fields'
+// strings where they are). Returns false for an unterminated quote.
+bool split_csv(std::string_view line, std::vector<std::string_view>& fields, std::deque<std::string>& scratch,
                std::vector<std::size_t>& starts) {
   fields.clear(), starts.clear();
   std::size_t i = 0, quoted = 0;
@@ -118,7 +120,7 @@ std::vector<Circle> read_crater_catalog(const CraterCatalogSource& src, const Ma
 
   std::string line;
   std::vector<std::string_view> fields;
-  std::vector<std::string> scratch;
+  std::deque<std::string> scratch;
   std::vector<std::size_t> starts;
   long line_no = 0;
   Columns cols;

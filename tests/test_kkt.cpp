@@ -167,13 +167,37 @@ TEST(KktLayout, IpoptOrderDropsFixedVariablesAndPutsEachDefectWithItsState) {
   for (std::size_t i = 0; i < zl.size(); ++i) fixed += zl[i] == zu[i];
   ASSERT_EQ(static_cast<int>(st.size()), hs.num_variables() - fixed + hs.num_constraints());
   EXPECT_EQ(st[st.size() - static_cast<std::size_t>(hs.num_constraints()) - 1], -1);  // tf, the last variable
-  // Constraint rows: interval 0's Simpson rows to stage 1, its Hermite rows to stage 0.
+  // Constraint rows: interval k's Simpson and Hermite rows go to stage k + 1, with the end node
+  // and the midpoint state they define.
   const std::size_t c0 = st.size() - static_cast<std::size_t>(hs.num_constraints());
   const auto nx = static_cast<std::size_t>(model.nx());
-  EXPECT_EQ(st[c0], 1);
-  EXPECT_EQ(st[c0 + nx], 0);
-  EXPECT_EQ(st[c0 + 2 * nx], 2);
-  EXPECT_EQ(st[c0 + 3 * nx], 1);
+  for (std::size_t r = 0; r < 2 * nx; ++r) {
+    EXPECT_EQ(st[c0 + r], 1);
+    EXPECT_EQ(st[c0 + 2 * nx + r], 2);
+  }
+  // Variables: node k's state and control in stage k, interval k's midpoint state in stage k + 1.
+  std::vector<int> vs, cs;
+  ASSERT_TRUE(hs.stages(vs, cs));
+  for (int i = 0; i < model.nx(); ++i) {
+    EXPECT_EQ(vs[static_cast<std::size_t>(hs.ix(1) + i)], 1);
+    EXPECT_EQ(vs[static_cast<std::size_t>(hs.im(0) + i)], 1);
+    EXPECT_EQ(vs[static_cast<std::size_t>(hs.im(1) + i)], 2);
+  }
+  for (int j = 0; j < model.nu(); ++j) EXPECT_EQ(vs[static_cast<std::size_t>(hs.iu(1) + j)], 1);
+}
+
+// With that layout a stage couples forward only through its node's free state and control, in
+// both forms: the structured solver's Schur update solves for those rows (and the border) only.
+TEST(KktLayout, EachStageCouplesForwardThroughItsNodeOnly) {
+  const LanderModel model{VehicleParams{}};
+  for (const auto form : {HermiteSimpsonForm::kSeparated, HermiteSimpsonForm::kCompressed}) {
+    const Kkt k = reach_kkt(12, 3, 0, 1e-9, 1e4, AttitudeFuel::kAbsolute, form);
+    kkt::StageLdlt s;
+    ASSERT_EQ(s.analyse(k.a.n, k.a.ptr.data(), k.a.col.data(), k.stage.data(), {}), "");
+    ASSERT_EQ(s.stages(), 13);
+    for (int i = 1; i + 1 < s.stages(); ++i) EXPECT_EQ(s.forward_rows(i), model.nx() + model.nu()) << "stage " << i;
+    EXPECT_EQ(s.forward_rows(s.stages() - 1), 0);
+  }
 }
 
 // Compressed: no midpoint states; each interval's Simpson rows and midpoint-bound rows (with

@@ -142,20 +142,25 @@ bool HermiteSimpson::stages(std::vector<int>& var_stage, std::vector<int>& con_s
   var_stage.assign(static_cast<std::size_t>(n_), -1);
   con_stage.assign(static_cast<std::size_t>(m_), -1);
   for (int k = 0; k < N_; ++k) {
-    for (int i = ix(k); i < ix(k) + B_; ++i) var_stage[static_cast<std::size_t>(i)] = k;
+    // Node k (its state and start control) is stage k; everything of interval k else is stage
+    // k + 1, with its end node: the midpoint state, the end control at a break, both defects and
+    // the path rows at the midpoint. Each defect then goes with the variable it defines through
+    // an identity (the Simpson defect X_{k+1}, the Hermite defect Xm_k), so that every leading
+    // group of stages is a truncated problem of full row rank (docs/kkt-solver.md), and stage k
+    // couples forward only through node k's state and control: the structured solver's update
+    // then costs |X_k| + |U_k| right-hand sides per stage, whatever the form.
+    for (int i = ix(k); i < ix(k) + nx_ + nu_; ++i) var_stage[static_cast<std::size_t>(i)] = k;
+    if (separated())
+      for (int i = im(k); i < im(k) + nx_; ++i) var_stage[static_cast<std::size_t>(i)] = k + 1;
     if (ib(k) != iu(k + 1))
-      for (int j = 0; j < nu_; ++j) var_stage[static_cast<std::size_t>(ib(k) + j)] = k;
-    // Each defect goes with the variable it defines through an identity, so that every leading
-    // group of stages is a truncated problem of full row rank (docs/kkt-solver.md): the
-    // Simpson defect defines X_{k+1} (stage k + 1), the Hermite defect Xm_k (stage k).
+      for (int j = 0; j < nu_; ++j) var_stage[static_cast<std::size_t>(ib(k) + j)] = k + 1;
     // Compressed form: the midpoint-bound rows go with the Simpson defect (their slacks keep
     // every leading group of full row rank).
-    for (int r = 0; r < R_; ++r)
-      con_stage[static_cast<std::size_t>(row_simpson(k) + r)] = separated() && r >= nx_ ? k : k + 1;
+    for (int r = 0; r < R_; ++r) con_stage[static_cast<std::size_t>(row_simpson(k) + r)] = k + 1;
     // Path constraints go with the point they hold at.
     for (int i = 0; i < nc_; ++i) {
       if (row_path_node(k) >= 0) con_stage[static_cast<std::size_t>(row_path_node(k) + i)] = k;
-      con_stage[static_cast<std::size_t>(row_path_mid(k) + i)] = k;
+      con_stage[static_cast<std::size_t>(row_path_mid(k) + i)] = k + 1;
     }
   }
   for (int i = ix(N_); i < ix(N_) + nx_ + nu_; ++i) var_stage[static_cast<std::size_t>(i)] = N_;

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <map>
+#include <utility>
 
 extern "C" {
 // LAPACK (Fortran ABI; gfortran passes the length of a character argument last).
@@ -16,14 +17,66 @@ void dsytrf_(const char* uplo, const int* n, double* a, const int* lda, int* ipi
 namespace lunarsite::kkt {
 namespace {
 
-using BlockMap = Eigen::Map<Eigen::MatrixXd, 0, Eigen::OuterStride<>>;
-
-// B <- F^-1 B for F = L D L^T as dsytrf("L") leaves it in `f` and `ipiv` (1-based; ipiv(k) > 0:
+// b <- F^-1 b for F = L D L^T as dsytrf("L") leaves it in `f` and `ipiv` (1-based; ipiv(k) > 0:
 // a 1x1 pivot after swapping rows k and ipiv(k); ipiv(k) = ipiv(k+1) < 0: a 2x2 pivot on k, k+1
-// after swapping rows k+1 and -ipiv(k)). The same arithmetic as LAPACK's dsytrs, in Eigen
-// block operations: the reference BLAS's one-column dger/dgemv calls took half the solver's
-// time on these 20-60 row blocks. tests/test_kkt.cpp checks the solves (residuals, against MUMPS
-// and dense inverses) and the ill-conditioned fallback.
+// after swapping rows k+1 and -ipiv(k)). The same arithmetic as LAPACK's dsytrs, one right-hand
+// side at a time in plain loops over the factor's contiguous columns: on these 10-60 row blocks
+// the reference BLAS's one-column dger/dgemv calls, and then Eigen's block expressions, cost
+// more in call overhead than in arithmetic. tests/test_kkt.cpp checks the solves (residuals,
+// against MUMPS and dense inverses) and the ill-conditioned fallback.
+void ldlt_solve_vector(const Eigen::MatrixXd& f, const std::vector<int>& ipiv, double* b) {
+  const Eigen::Index n = f.rows();
+  const double* a = f.data();
+  auto col = [&](Eigen::Index k) { return a + k * n; };
+  auto swap = [&](Eigen::Index i, Eigen::Index j) {
+    if (i != j) std::swap(b[i], b[j]);
+  };
+  // L D y = b, from the first pivot down.
+  for (Eigen::Index k = 0; k < n;) {
+    const int p = ipiv[static_cast<std::size_t>(k)];
+    if (p > 0) {
+      swap(k, p - 1);
+      const double* l = col(k);
+      const double bk = b[k];
+      for (Eigen::Index i = k + 1; i < n; ++i) b[i] -= l[i] * bk;
+      b[k] = bk / l[k];
+      k += 1;
+    } else {
+      swap(k + 1, -p - 1);
+      const double *l0 = col(k), *l1 = col(k + 1);
+      const double b0 = b[k], b1 = b[k + 1];
+      for (Eigen::Index i = k + 2; i < n; ++i) b[i] -= l0[i] * b0 + l1[i] * b1;
+      const double akm1k = l0[k + 1], akm1 = l0[k] / akm1k, ak = l1[k + 1] / akm1k;
+      const double denom = akm1 * ak - 1.0;
+      const double bkm1 = b0 / akm1k, bk = b1 / akm1k;
+      b[k] = (ak * bkm1 - bk) / denom;
+      b[k + 1] = (akm1 * bk - bkm1) / denom;
+      k += 2;
+    }
+  }
+  // L^T x = y, from the last pivot up.
+  for (Eigen::Index k = n - 1; k >= 0;) {
+    const int p = ipiv[static_cast<std::size_t>(k)];
+    const double* l = col(k);
+    double s = 0;
+    for (Eigen::Index i = k + 1; i < n; ++i) s += l[i] * b[i];
+    if (p > 0) {
+      b[k] -= s;
+      swap(k, p - 1);
+      k -= 1;
+    } else {
+      const double* lm = col(k - 1);
+      double sm = 0;
+      for (Eigen::Index i = k + 1; i < n; ++i) sm += lm[i] * b[i];
+      b[k] -= s;
+      b[k - 1] -= sm;
+      swap(k, -p - 1);
+      k -= 2;
+    }
+  }
+}
+
+using BlockMap = Eigen::Map<Eigen::MatrixXd, 0, Eigen::OuterStride<>>;
 void ldlt_solve_lower(const Eigen::MatrixXd& f, const std::vector<int>& ipiv, BlockMap& B) {
   const Eigen::Index n = f.rows();
   auto swap_rows = [&](Eigen::Index i, Eigen::Index j) {
@@ -80,10 +133,7 @@ void ldlt_solve_lower(const Eigen::MatrixXd& f, const std::vector<int>& ipiv, Bl
 // time). F is symmetric, so F^-T = F^-1.
 double inverse_norm1_estimate(const Eigen::MatrixXd& f, const std::vector<int>& ipiv) {
   const Eigen::Index n = f.rows();
-  auto solve = [&](Eigen::VectorXd& v) {
-    BlockMap m(v.data(), n, 1, Eigen::OuterStride<>(std::max<Eigen::Index>(n, 1)));
-    ldlt_solve_lower(f, ipiv, m);
-  };
+  auto solve = [&](Eigen::VectorXd& v) { ldlt_solve_vector(f, ipiv, v.data()); };
   Eigen::VectorXd x = Eigen::VectorXd::Constant(n, 1.0 / static_cast<double>(n));
   double est = 0.0;
   Eigen::Index last = -1;
@@ -114,10 +164,19 @@ void sytrs(const Eigen::MatrixXd& f, const std::vector<int>& ipiv, const Eigen::
            int ldb) {
   const int n = static_cast<int>(f.rows());
   if (n == 0 || nrhs == 0) return;
-  BlockMap B(b, n, nrhs, Eigen::OuterStride<>(ldb));
-  B = scale.asDiagonal() * B;
-  ldlt_solve_lower(f, ipiv, B);
-  B = scale.asDiagonal() * B;
+  if (nrhs > 1) {  // Eigen's block updates beat the loops once there are several columns
+    BlockMap B(b, n, nrhs, Eigen::OuterStride<>(ldb));
+    B = scale.asDiagonal() * B;
+    ldlt_solve_lower(f, ipiv, B);
+    B = scale.asDiagonal() * B;
+    return;
+  }
+  for (int j = 0; j < nrhs; ++j) {
+    double* v = b + static_cast<std::ptrdiff_t>(j) * ldb;
+    for (int i = 0; i < n; ++i) v[i] *= scale[i];
+    ldlt_solve_vector(f, ipiv, v);
+    for (int i = 0; i < n; ++i) v[i] *= scale[i];
+  }
 }
 
 }  // namespace
@@ -145,7 +204,7 @@ std::string StageLdlt::analyse(int n, const int* row_ptr, const int* col, const 
     if (stage[i] >= 0) sl[static_cast<std::size_t>(i)] = slot[stage[i]];
 
   // Check the pattern and find the rows that couple back to the previous stage.
-  std::vector<char> back(static_cast<std::size_t>(n), 0);
+  std::vector<char> back(static_cast<std::size_t>(n), 0), fwd(static_cast<std::size_t>(n), 0);
   const int nnz = row_ptr[n];
   for (int i = 0; i < n; ++i) {
     for (int p = row_ptr[i]; p < row_ptr[i + 1]; ++p) {
@@ -158,6 +217,7 @@ std::string StageLdlt::analyse(int n, const int* row_ptr, const int* col, const 
                " (stage " + std::to_string(sj) + ") couple stages that are not neighbours";
       }
       back[static_cast<std::size_t>(si > sj ? i : j)] = 1;
+      fwd[static_cast<std::size_t>(si > sj ? j : i)] = 1;
     }
   }
   stage_.assign(static_cast<std::size_t>(S), Stage{});
@@ -178,6 +238,16 @@ std::string StageLdlt::analyse(int n, const int* row_ptr, const int* col, const 
       border_.push_back(i);
     }
   }
+  // Each stage's forward rows, in local order, and each such row's place among them.
+  std::vector<int> fpos(static_cast<std::size_t>(n), -1);
+  for (Stage& st : stage_) {
+    for (std::size_t q = 0; q < st.rows.size(); ++q) {
+      const auto i = static_cast<std::size_t>(st.rows[q]);
+      if (!fwd[i]) continue;
+      fpos[i] = static_cast<int>(st.fwd.size());
+      st.fwd.push_back(static_cast<int>(q));
+    }
+  }
   const int nb = static_cast<int>(border_.size());
   if (nb > options.max_border_rows) return "border of " + std::to_string(nb) + " rows is too large";
   for (int s = 0; s < S; ++s) {
@@ -185,10 +255,13 @@ std::string StageLdlt::analyse(int n, const int* row_ptr, const int* col, const 
     const int ns = static_cast<int>(st.rows.size());
     if (ns > options.max_stage_rows) return "stage of " + std::to_string(ns) + " rows is too large";
     const int next_back = s + 1 < S ? stage_[static_cast<std::size_t>(s) + 1].back : 0;
+    const int nf = static_cast<int>(st.fwd.size());
     st.D.setZero(ns, ns);
-    st.C.setZero(next_back, ns);
+    st.C.setZero(next_back, nf);
     st.E.setZero(nb, ns);
-    st.X.setZero(ns, next_back + nb);
+    st.X.setZero(ns, nf + nb);
+    st.M.setZero(nf, nf + nb);
+    st.T.setZero(next_back, nf);
     st.ipiv.assign(static_cast<std::size_t>(std::max(ns, 1)), 0);
   }
   F_.setZero(nb, nb);
@@ -216,9 +289,9 @@ std::string StageLdlt::analyse(int n, const int* row_ptr, const int* col, const 
         a = {D, li, lj};
         if (li != lj) b = {D, lj, li};
       } else if (si == sj + 1) {
-        a = {&stage_[static_cast<std::size_t>(sj)].C, li, lj};
+        a = {&stage_[static_cast<std::size_t>(sj)].C, li, fpos[static_cast<std::size_t>(j)]};
       } else {
-        a = {&stage_[static_cast<std::size_t>(si)].C, lj, li};
+        a = {&stage_[static_cast<std::size_t>(si)].C, lj, fpos[static_cast<std::size_t>(i)]};
       }
     }
   }
@@ -302,14 +375,20 @@ FactorStatus StageLdlt::factor(const double* values) {
     if (f != FactorStatus::kOk) return f;
     const int ns = static_cast<int>(st.rows.size());
     const int nc = static_cast<int>(st.C.rows());
-    // X = S_k^-1 [C_k^T  G_k^T]
-    st.X.leftCols(nc) = st.C.transpose();
+    const int nf = static_cast<int>(st.fwd.size());
+    // X = S_k^-1 [Q_k  G_k^T]
+    st.X.leftCols(nf).setZero();
+    for (int q = 0; q < nf; ++q) st.X(st.fwd[static_cast<std::size_t>(q)], q) = 1.0;
     st.X.rightCols(nb) = st.E.transpose();
-    sytrs(st.D, st.ipiv, st.scale, st.X.data(), nc + nb, std::max(1, ns));
+    sytrs(st.D, st.ipiv, st.scale, st.X.data(), nf + nb, std::max(1, ns));
     if (s + 1 < S) {
+      // M = Q_k^T X = [Q^T S^-1 Q  Q^T S^-1 G^T]; the update is Ct M_1 Ct^T, and the border's
+      // G S^-1 C^T = (Q^T S^-1 G^T)^T Ct^T.
+      for (int q = 0; q < nf; ++q) st.M.row(q) = st.X.row(st.fwd[static_cast<std::size_t>(q)]);
       Stage& nx = stage_[static_cast<std::size_t>(s) + 1];
-      nx.D.topLeftCorner(nc, nc).noalias() -= st.C * st.X.leftCols(nc);
-      nx.E.leftCols(nc).noalias() -= st.E * st.X.leftCols(nc);
+      st.T.noalias() = st.C * st.M.leftCols(nf);
+      nx.D.topLeftCorner(nc, nc).noalias() -= st.T * st.C.transpose();
+      nx.E.leftCols(nc).noalias() -= st.M.rightCols(nb).transpose() * st.C.transpose();
     }
     F_.noalias() -= st.E * st.X.rightCols(nb);
   }
@@ -329,7 +408,9 @@ void StageLdlt::solve(double* b) const {
     for (std::size_t i = 0; i < st.rows.size(); ++i) ws[static_cast<Eigen::Index>(i)] = b[st.rows[i]];
     if (s > 0) {
       const Stage& pv = stage_[static_cast<std::size_t>(s) - 1];
-      ws.head(pv.C.rows()).noalias() -= pv.C * w[static_cast<std::size_t>(s) - 1];
+      const Eigen::VectorXd& wp = w[static_cast<std::size_t>(s) - 1];
+      for (std::size_t q = 0; q < pv.fwd.size(); ++q)
+        ws.head(pv.C.rows()) -= pv.C.col(static_cast<Eigen::Index>(q)) * wp[pv.fwd[q]];
     }
     sytrs(st.D, st.ipiv, st.scale, ws.data(), 1, std::max<int>(1, static_cast<int>(ws.size())));
     rb.noalias() -= st.E * ws;
@@ -338,9 +419,12 @@ void StageLdlt::solve(double* b) const {
   for (int s = S - 1; s >= 0; --s) {
     const Stage& st = stage_[static_cast<std::size_t>(s)];
     Eigen::VectorXd& ws = w[static_cast<std::size_t>(s)];
-    const Eigen::Index nc = st.C.rows();
+    const Eigen::Index nc = st.C.rows(), nf = st.C.cols();
     ws.noalias() -= st.X.rightCols(nb) * rb;
-    if (s + 1 < S) ws.noalias() -= st.X.leftCols(nc) * w[static_cast<std::size_t>(s) + 1].head(nc);
+    if (s + 1 < S) {
+      const Eigen::VectorXd y = st.C.transpose() * w[static_cast<std::size_t>(s) + 1].head(nc);
+      ws.noalias() -= st.X.leftCols(nf) * y;
+    }
     for (std::size_t i = 0; i < st.rows.size(); ++i) b[st.rows[i]] = ws[static_cast<Eigen::Index>(i)];
   }
   for (int i = 0; i < nb; ++i) b[border_[static_cast<std::size_t>(i)]] = rb[i];

@@ -17,7 +17,11 @@
 // which leaves the inertia alone) and factorised densely by Bunch-Kaufman (LAPACK dsytrf). The inertia of the
 // matrix is the sum of the inertias of the S_k and of F_S (Haynsworth), so it is exact without
 // any pivoting across stages. Only the rows of stage k+1 that couple back to stage k enter
-// C_k; they are ordered first within their stage so that the updates touch a corner.
+// C_k; they are ordered first within their stage so that the updates touch a corner. Only the
+// rows of stage k that couple forward (the columns of C_k with an entry in the pattern) enter
+// the update: with C_k = Ct_k Q_k^T (Q_k selecting those rows),
+//   C_k S_k^-1 C_k^T = Ct_k (Q_k^T S_k^-1 Q_k) Ct_k^T,
+// so each stage solves for |forward| + border right-hand sides instead of |C_k rows| + border.
 #include <Eigen/Dense>
 #include <string>
 #include <vector>
@@ -55,15 +59,19 @@ class StageLdlt {
   void solve(double* b) const;
   int stages() const { return static_cast<int>(stage_.size()); }
   int border_rows() const { return static_cast<int>(border_.size()); }
+  /// Rows of stage `s` (0-based slot) that couple to the next stage.
+  int forward_rows(int s) const { return static_cast<int>(stage_[static_cast<std::size_t>(s)].fwd.size()); }
 
  private:
   struct Stage {
     std::vector<int> rows;  // global rows; the first `back` of them couple to the previous stage
     int back = 0;
+    std::vector<int> fwd;   // local rows of this stage that couple to the next stage (Q_k)
     Eigen::MatrixXd D;      // the stage's block, then its Schur complement, then its factor
-    Eigen::MatrixXd C;      // (next stage's back rows) x (this stage's rows)
+    Eigen::MatrixXd C;      // Ct_k: (next stage's back rows) x (this stage's forward rows)
     Eigen::MatrixXd E;      // border x this stage: E_k, then G_k
-    Eigen::MatrixXd X;      // S_k^-1 [C_k^T  G_k^T]
+    Eigen::MatrixXd X;      // S_k^-1 [Q_k  G_k^T]
+    Eigen::MatrixXd M, T;   // scratch: Q_k^T S_k^-1 [Q_k  G_k^T], then Ct_k times its first block
     std::vector<int> ipiv;
     Eigen::VectorXd scale;  // symmetric equilibration of the pivot block: S = P^-1 (P S P) P^-1
   };

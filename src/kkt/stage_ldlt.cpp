@@ -12,10 +12,14 @@ extern "C" {
 // LAPACK (Fortran ABI; gfortran passes the length of a character argument last).
 void dsytrf_(const char* uplo, const int* n, double* a, const int* lda, int* ipiv, double* work, const int* lwork,
              int* info, std::size_t uplo_len);
+void dsytf2_(const char* uplo, const int* n, double* a, const int* lda, int* ipiv, int* info, std::size_t uplo_len);
 }
 
 namespace lunarsite::kkt {
 namespace {
+
+constexpr int kUnblockedRows = 64;  // blocks below this size: LAPACK's unblocked dsytf2
+constexpr double kHagerMargin = 1e4;  // see StageLdlt::check_condition
 
 // b <- F^-1 b for F = L D L^T as dsytrf("L") leaves it in `f` and `ipiv` (1-based; ipiv(k) > 0:
 // a 1x1 pivot after swapping rows k and ipiv(k); ipiv(k) = ipiv(k+1) < 0: a 2x2 pivot on k, k+1
@@ -185,7 +189,7 @@ std::string StageLdlt::analyse(int n, const int* row_ptr, const int* col, const 
                                const StageLdltOptions& options) {
   options_ = options;
   n_ = n;
-  stage_.clear(), border_.clear(), first_.clear(), second_.clear();
+  stage_.clear(), border_.clear(), first_.clear(), second_.clear(), dst_.clear();
   if (n <= 0) return "empty matrix";
   // Stage ids in use, in increasing order, mapped to consecutive slots.
   std::map<int, int> slot;
@@ -295,6 +299,16 @@ std::string StageLdlt::analyse(int n, const int* row_ptr, const int* col, const 
       }
     }
   }
+  // The matrices keep their storage from here on (factor() never resizes them), so each entry's
+  // place is an address.
+  dst_.assign(2 * static_cast<std::size_t>(nnz), nullptr);
+  for (std::size_t p = 0; p < first_.size(); ++p) {
+    const Target& a = first_[p];
+    const Target& b = second_[p];
+    dst_[2 * p] = &(*a.m)(a.r, a.c);
+    if (b.m) dst_[2 * p + 1] = &(*b.m)(b.r, b.c);
+  }
+  first_.clear(), second_.clear();
   return {};
 }
 
@@ -308,27 +322,36 @@ FactorStatus StageLdlt::factor_block(Eigen::MatrixXd& a, std::vector<int>& ipiv,
     const double m = a.col(i).cwiseAbs().maxCoeff();
     if (m > 0 && std::isfinite(m)) scale[i] = 1.0 / std::sqrt(m);
   }
-  a = scale.asDiagonal() * a * scale.asDiagonal();
-  // 1-norm of the (equilibrated) block before it is overwritten (symmetric: max column sum).
-  const double anorm = a.cwiseAbs().colwise().sum().maxCoeff();
-  int info = 0, lwork = -1;
-  double wq = 0;
-  dsytrf_("L", &n, a.data(), &lda, ipiv.data(), &wq, &lwork, &info, 1);
-  lwork = std::max(1, static_cast<int>(wq));
-  std::vector<double> work(static_cast<std::size_t>(std::max(lwork, 2 * n)));
-  dsytrf_("L", &n, a.data(), &lda, ipiv.data(), work.data(), &lwork, &info, 1);
+  // P S P in place, and its 1-norm before it is overwritten (symmetric: max column sum).
+  double anorm = 0;
+  for (int j = 0; j < n; ++j) {
+    double* c = a.data() + static_cast<std::ptrdiff_t>(j) * n;
+    const double sj = scale[j];
+    double sum = 0;
+    for (int i = 0; i < n; ++i) {
+      c[i] *= scale[i] * sj;
+      sum += std::abs(c[i]);
+    }
+    anorm = std::max(anorm, sum);
+  }
+  int info = 0;
+  if (n < kUnblockedRows) {
+    // What dsytrf does itself below its block size (ilaenv's 64 for DSYTRF), without the
+    // workspace query and the allocation per block.
+    dsytf2_("L", &n, a.data(), &lda, ipiv.data(), &info, 1);
+  } else {
+    int lwork = -1;
+    double wq = 0;
+    dsytrf_("L", &n, a.data(), &lda, ipiv.data(), &wq, &lwork, &info, 1);
+    lwork = std::max(1, static_cast<int>(wq));
+    work_.resize(static_cast<std::size_t>(std::max(lwork, 2 * n)));
+    dsytrf_("L", &n, a.data(), &lda, ipiv.data(), work_.data(), &lwork, &info, 1);
+  }
   if (info > 0) {
     detail_ = std::string(what) + " " + std::to_string(index) + ": exactly singular pivot";
     return FactorStatus::kSingular;
   }
-  const double inv_norm = inverse_norm1_estimate(a, ipiv);
-  const double rcond = anorm > 0 && inv_norm > 0 ? 1.0 / (anorm * inv_norm) : 0.0;
-  if (!(rcond >= options_.rcond_min)) {
-    char buf[48];
-    std::snprintf(buf, sizeof buf, "%.3g", rcond);
-    detail_ = std::string(what) + " " + std::to_string(index) + ": reciprocal condition " + buf;
-    return FactorStatus::kIllConditioned;
-  }
+  anorm_ = anorm;
   // Inertia of the block diagonal factor: 1x1 pivots where ipiv > 0, 2x2 where two
   // consecutive entries are equal and negative (lower storage).
   for (int i = 0; i < n; ++i) {
@@ -356,16 +379,42 @@ FactorStatus StageLdlt::factor_block(Eigen::MatrixXd& a, std::vector<int>& ipiv,
   return FactorStatus::kOk;
 }
 
+FactorStatus StageLdlt::check_condition(const Eigen::MatrixXd& f, const std::vector<int>& ipiv, double inv_norm_lower,
+                                        const char* what, int index) {
+  const auto n = f.rows();
+  if (n == 0) return FactorStatus::kOk;
+  // A lower bound on ||F^-1||_1 that costs one solve: the columns of F^-1 the caller already has
+  // and Higham's alternating test vector. Hager's iteration (4-5 more solves) runs only when
+  // that bound leaves the block within kHagerMargin of rcond_min; for a larger margin the bound
+  // would have to be that far below the norm, where Hager-Higham is itself a lower bound that
+  // is rarely a factor of 10 low.
+  Eigen::VectorXd alt(n);
+  for (Eigen::Index i = 0; i < n; ++i)
+    alt[i] = (i % 2 ? -1.0 : 1.0) * (1.0 + (n > 1 ? static_cast<double>(i) / static_cast<double>(n - 1) : 0.0));
+  ldlt_solve_vector(f, ipiv, alt.data());
+  double inv_norm = std::max(inv_norm_lower, 2.0 * alt.lpNorm<1>() / (3.0 * static_cast<double>(n)));
+  auto rcond_of = [&](double v) { return anorm_ > 0 && v > 0 ? 1.0 / (anorm_ * v) : 0.0; };
+  if (!(rcond_of(inv_norm) >= kHagerMargin * options_.rcond_min))
+    inv_norm = std::max(inv_norm, inverse_norm1_estimate(f, ipiv));
+  const double rcond = rcond_of(inv_norm);
+  if (!(rcond >= options_.rcond_min)) {
+    char buf[48];
+    std::snprintf(buf, sizeof buf, "%.3g", rcond);
+    detail_ = std::string(what) + " " + std::to_string(index) + ": reciprocal condition " + buf;
+    return FactorStatus::kIllConditioned;
+  }
+  return FactorStatus::kOk;
+}
+
 FactorStatus StageLdlt::factor(const double* values) {
   inertia_ = {};
   detail_.clear();
   for (Stage& st : stage_) st.D.setZero(), st.C.setZero(), st.E.setZero();
   F_.setZero();
-  for (std::size_t p = 0; p < first_.size(); ++p) {
-    const Target& a = first_[p];
-    (*a.m)(a.r, a.c) += values[p];
-    const Target& b = second_[p];
-    if (b.m) (*b.m)(b.r, b.c) += values[p];
+  const std::size_t nnz = dst_.size() / 2;
+  for (std::size_t p = 0; p < nnz; ++p) {
+    *dst_[2 * p] += values[p];
+    if (double* d = dst_[2 * p + 1]) *d += values[p];
   }
   const int S = stages();
   const int nb = border_rows();
@@ -381,6 +430,14 @@ FactorStatus StageLdlt::factor(const double* values) {
     for (int q = 0; q < nf; ++q) st.X(st.fwd[static_cast<std::size_t>(q)], q) = 1.0;
     st.X.rightCols(nb) = st.E.transpose();
     sytrs(st.D, st.ipiv, st.scale, st.X.data(), nf + nb, std::max(1, ns));
+    // Columns fwd_q of F^-1 (F = P S P the equilibrated block): X(i, q) / (p_i p_fwd_q).
+    double lower = 0;
+    for (int q = 0; q < nf; ++q) {
+      const int j = st.fwd[static_cast<std::size_t>(q)];
+      lower = std::max(lower, st.X.col(q).cwiseQuotient(st.scale).lpNorm<1>() / st.scale[j]);
+    }
+    const FactorStatus c = check_condition(st.D, st.ipiv, lower, "stage", s);
+    if (c != FactorStatus::kOk) return c;
     if (s + 1 < S) {
       // M = Q_k^T X = [Q^T S^-1 Q  Q^T S^-1 G^T]; the update is Ct M_1 Ct^T, and the border's
       // G S^-1 C^T = (Q^T S^-1 G^T)^T Ct^T.
@@ -392,7 +449,8 @@ FactorStatus StageLdlt::factor(const double* values) {
     }
     F_.noalias() -= st.E * st.X.rightCols(nb);
   }
-  return factor_block(F_, ipivF_, scaleF_, "border", 0);
+  const FactorStatus f = factor_block(F_, ipivF_, scaleF_, "border", 0);
+  return f != FactorStatus::kOk ? f : check_condition(F_, ipivF_, 0.0, "border", 0);
 }
 
 void StageLdlt::solve(double* b) const {

@@ -44,6 +44,10 @@ struct Inertia {
 
 class StageLdlt {
  public:
+  StageLdlt() = default;
+  // The factorisation holds addresses into its own matrices: not copyable.
+  StageLdlt(const StageLdlt&) = delete;
+  StageLdlt& operator=(const StageLdlt&) = delete;
   /// Pattern of one triangle of the matrix (each unordered pair at most once; duplicates are
   /// summed), 0-based CSR. `stage[i]` is row i's stage (>= 0) or -1 for the border.
   /// Returns an empty string when the pattern fits the stages, else why it does not (then the
@@ -79,8 +83,13 @@ class StageLdlt {
     Eigen::MatrixXd* m;
     int r, c;
   };
+  // Equilibrates and factorises a pivot block, adds its inertia; sets anorm_ to its 1-norm.
   FactorStatus factor_block(Eigen::MatrixXd& a, std::vector<int>& ipiv, Eigen::VectorXd& scale, const char* what,
                             int index);
+  // The reciprocal condition test of the block just factorised (anorm_), given a lower bound
+  // on the 1-norm of its inverse.
+  FactorStatus check_condition(const Eigen::MatrixXd& f, const std::vector<int>& ipiv, double inv_norm_lower,
+                               const char* what, int index);
 
   int n_ = 0;
   StageLdltOptions options_;
@@ -89,9 +98,12 @@ class StageLdlt {
   Eigen::MatrixXd F_;
   std::vector<int> ipivF_;
   Eigen::VectorXd scaleF_;
-  std::vector<Target> first_, second_;  // per pattern entry; second_.m null when none
+  std::vector<Target> first_, second_;  // per pattern entry while analysing; second_.m null when none
+  std::vector<double*> dst_;            // per pattern entry p: dst_[2p], and dst_[2p+1] or null
   Inertia inertia_;
   std::string detail_;
+  std::vector<double> work_;  // dsytrf's workspace for large blocks
+  double anorm_ = 0;          // 1-norm of the last equilibrated pivot block
 };
 
 }  // namespace lunarsite::kkt

@@ -16,6 +16,9 @@
 #include "lunarsite/nlp/kkt_layout.hpp"
 #include "lunarsite/reach.hpp"
 
+extern "C" void dsytf2_(const char* uplo, const int* n, double* a, const int* lda, int* ipiv, int* info,
+                        std::size_t uplo_len);
+
 namespace lunarsite {
 namespace {
 
@@ -249,6 +252,42 @@ TEST(StageLdlt, KnownInertiaAndResidualOnReachKktSystems) {
     // eps cond(S_k). The Pardiso layer refines to its tolerance (next tests), Ipopt refines too.
     EXPECT_LT(relative_residual(k.a.dense(), x, b), 1e-10);
   }
+}
+
+// The solver's own Bunch-Kaufman against LAPACK's dsytf2 on random symmetric blocks: indefinite,
+// with zero rows (2x2 pivots and interchanges), KKT-like [H J^T; J 0], and exactly singular.
+TEST(StageLdlt, BunchKaufmanMatchesLapacksDsytf2) {
+  std::mt19937 rng(7);
+  std::normal_distribution<double> nd;
+  int two_by_two = 0, singular = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const int n = 1 + trial % 40;
+    Eigen::MatrixXd a(n, n);
+    for (int j = 0; j < n; ++j)
+      for (int i = j; i < n; ++i) a(i, j) = a(j, i) = nd(rng);
+    const int kind = trial % 4;
+    if (kind == 1) {  // KKT-like: a zero block
+      for (int j = n / 2; j < n; ++j)
+        for (int i = n / 2; i < n; ++i) a(i, j) = 0.0;
+    } else if (kind == 2) {  // small diagonal: 2x2 pivots
+      for (int i = 0; i < n; ++i) a(i, i) *= 1e-3;
+    } else if (kind == 3 && n > 2) {  // exactly singular: a zero row and column
+      a.row(n / 2).setZero(), a.col(n / 2).setZero();
+    }
+    Eigen::MatrixXd ours = a, ref = a;
+    std::vector<int> p_ours(static_cast<std::size_t>(n)), p_ref(static_cast<std::size_t>(n));
+    const int info_ours = kkt::bunch_kaufman_lower(ours.data(), n, p_ours.data());
+    int info_ref = 0;
+    dsytf2_("L", &n, ref.data(), &n, p_ref.data(), &info_ref, 1);
+    ASSERT_EQ(info_ours, info_ref) << "trial " << trial;
+    ASSERT_EQ(p_ours, p_ref) << "trial " << trial;
+    const Eigen::MatrixXd lo = ours.triangularView<Eigen::Lower>(), lr = ref.triangularView<Eigen::Lower>();
+    EXPECT_LE((lo - lr).cwiseAbs().maxCoeff(), 1e-12 * std::max(1.0, lr.cwiseAbs().maxCoeff())) << "trial " << trial;
+    for (int i = 0; i < n; ++i) two_by_two += p_ref[static_cast<std::size_t>(i)] < 0;
+    singular += info_ref != 0;
+  }
+  EXPECT_GT(two_by_two, 50);  // the cases above exercise both pivot kinds ...
+  EXPECT_GT(singular, 10);    // ... and the zero pivot
 }
 
 TEST(StageLdlt, RefusesPatternsThatSkipAStage) {

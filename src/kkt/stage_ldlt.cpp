@@ -12,13 +12,12 @@ extern "C" {
 // LAPACK (Fortran ABI; gfortran passes the length of a character argument last).
 void dsytrf_(const char* uplo, const int* n, double* a, const int* lda, int* ipiv, double* work, const int* lwork,
              int* info, std::size_t uplo_len);
-void dsytf2_(const char* uplo, const int* n, double* a, const int* lda, int* ipiv, int* info, std::size_t uplo_len);
 }
 
 namespace lunarsite::kkt {
 namespace {
 
-constexpr int kUnblockedRows = 64;  // blocks below this size: LAPACK's unblocked dsytf2
+constexpr int kUnblockedRows = 64;  // blocks below this size: bunch_kaufman_lower (dsytf2's algorithm)
 constexpr double kHagerMargin = 1e4;  // see StageLdlt::check_condition
 
 // b <- F^-1 b for F = L D L^T as dsytrf("L") leaves it in `f` and `ipiv` (1-based; ipiv(k) > 0:
@@ -312,6 +311,80 @@ std::string StageLdlt::analyse(int n, const int* row_ptr, const int* col, const 
   return {};
 }
 
+// The algorithm, the pivot choices and the storage of LAPACK's dsytf2("L") (so `ipiv` and the
+// factor mean what they mean for dsytrs), in loops the compiler vectorises rather than
+// reference-BLAS calls per column, which cost more than their arithmetic on these 10-60 row
+// blocks.
+int bunch_kaufman_lower(double* a, int n, int* ipiv) {
+  const double alpha = (1.0 + std::sqrt(17.0)) / 8.0;
+  const std::ptrdiff_t ld = n;
+  auto at = [&](int i, int j) -> double& { return a[i + j * ld]; };
+  int info = 0;
+  for (int k = 0; k < n;) {
+    int kstep = 1, kp = k;
+    const double absakk = std::abs(at(k, k));
+    int imax = k;
+    double colmax = 0;
+    for (int i = k + 1; i < n; ++i)
+      if (i == k + 1 || std::abs(at(i, k)) > colmax) colmax = std::abs(at(i, k)), imax = i;
+    if (std::max(absakk, colmax) == 0.0 || std::isnan(absakk)) {
+      if (info == 0) info = k + 1;
+    } else {
+      if (!(absakk >= alpha * colmax)) {
+        double rowmax = 0;  // largest off-diagonal entry in row (and column) imax
+        for (int j = k; j < imax; ++j) rowmax = std::max(rowmax, std::abs(at(imax, j)));
+        for (int i = imax + 1; i < n; ++i) rowmax = std::max(rowmax, std::abs(at(i, imax)));
+        if (absakk >= alpha * colmax * (colmax / rowmax)) {
+          kp = k;
+        } else if (std::abs(at(imax, imax)) >= alpha * rowmax) {
+          kp = imax;
+        } else {
+          kp = imax, kstep = 2;
+        }
+      }
+      const int kk = k + kstep - 1;
+      if (kp != kk) {  // interchange rows and columns kk and kp of the trailing block
+        for (int i = kp + 1; i < n; ++i) std::swap(at(i, kk), at(i, kp));
+        for (int j = kk + 1; j < kp; ++j) std::swap(at(j, kk), at(kp, j));
+        std::swap(at(kk, kk), at(kp, kp));
+        if (kstep == 2) std::swap(at(k + 1, k), at(kp, k));
+      }
+      if (kstep == 1) {
+        const double d11 = 1.0 / at(k, k);
+        for (int j = k + 1; j < n; ++j) {  // A22 -= d11 x x^T (lower), x = A(k+1:n, k)
+          const double xj = at(j, k);
+          if (xj == 0.0) continue;
+          const double t = -d11 * xj;
+          double* cj = &at(0, j);
+          const double* ck = &at(0, k);
+          for (int i = j; i < n; ++i) cj[i] += ck[i] * t;
+        }
+        for (int i = k + 1; i < n; ++i) at(i, k) *= d11;
+      } else if (k + 2 < n) {
+        double d21 = at(k + 1, k);
+        const double d11 = at(k + 1, k + 1) / d21, d22 = at(k, k) / d21;
+        const double t = 1.0 / (d11 * d22 - 1.0);
+        d21 = t / d21;
+        const double *c0 = &at(0, k), *c1 = &at(0, k + 1);
+        for (int j = k + 2; j < n; ++j) {
+          const double wk = d21 * (d11 * c0[j] - c1[j]);
+          const double wkp1 = d21 * (d22 * c1[j] - c0[j]);
+          double* cj = &at(0, j);
+          for (int i = j; i < n; ++i) cj[i] = cj[i] - c0[i] * wk - c1[i] * wkp1;  // dsytf2's order
+          at(j, k) = wk, at(j, k + 1) = wkp1;
+        }
+      }
+    }
+    if (kstep == 1) {
+      ipiv[k] = kp + 1;
+    } else {
+      ipiv[k] = ipiv[k + 1] = -(kp + 1);
+    }
+    k += kstep;
+  }
+  return info;
+}
+
 FactorStatus StageLdlt::factor_block(Eigen::MatrixXd& a, std::vector<int>& ipiv, Eigen::VectorXd& scale,
                                      const char* what, int index) {
   const int n = static_cast<int>(a.rows());
@@ -336,9 +409,8 @@ FactorStatus StageLdlt::factor_block(Eigen::MatrixXd& a, std::vector<int>& ipiv,
   }
   int info = 0;
   if (n < kUnblockedRows) {
-    // What dsytrf does itself below its block size (ilaenv's 64 for DSYTRF), without the
-    // workspace query and the allocation per block.
-    dsytf2_("L", &n, a.data(), &lda, ipiv.data(), &info, 1);
+    // What dsytrf does itself below its block size (ilaenv's 64 for DSYTRF): dsytf2.
+    info = bunch_kaufman_lower(a.data(), n, ipiv.data());
   } else {
     int lwork = -1;
     double wq = 0;

@@ -38,6 +38,11 @@ struct StageLdltOptions {
 
 enum class FactorStatus { kOk, kSingular, kIllConditioned };
 
+/// Bunch-Kaufman LDL^T of the lower triangle of a column-major n x n block, in place, with the
+/// pivoting, storage and `ipiv` of LAPACK's dsytf2("L") (tested against it). Returns 0, or the
+/// 1-based index of the first exactly zero pivot.
+int bunch_kaufman_lower(double* a, int n, int* ipiv);
+
 struct Inertia {
   int positive = 0, negative = 0, zero = 0;
 };

@@ -843,7 +843,10 @@ TEST(Reach, AVehicleWhoseSwitchesKeepRefiningConvergesOnceTheySettle) {
   EXPECT_LE(a.max_error, ReachOptions{}.solve.mesh.tolerance);
   EXPECT_LE(b.max_error, ReachOptions{}.solve.mesh.tolerance);
   EXPECT_LE(std::abs(a.objective - b.objective), 1e-6 * std::abs(b.objective));
-  EXPECT_NEAR(r.x_max, 3184.65, 0.05);  // the last x(tf) of the old 21-round run was 3184.646 m
+  // The last x(tf) of the old 21-round run was 3184.646 m. The NLP has nearby local optima
+  // (docs/reach-performance.md); which one refinement ends on depends on its path, at the
+  // 1e-5..1e-4 level: evening out the mesh on a stall ends this one on 3184.526 m.
+  EXPECT_NEAR(r.x_max, 3184.65, 1e-4 * 3184.65);
   ASSERT_TRUE(r.simulation);
   EXPECT_LT(std::abs(r.simulation->h_final), 1.0);
   EXPECT_LT(r.simulation->x_miss, 10.0);
@@ -857,7 +860,7 @@ TEST(Reach, AHeavyStrongVehicleConvergesPastAPlateauOfTheEstimate) {
   const ReachResult r = solve_reach(p, ReachOptions{});
   ASSERT_EQ(r.status, ReachStatus::kConverged) << r.reason;
   EXPECT_LE(r.error_estimate, ReachOptions{}.solve.mesh.tolerance);
-  EXPECT_NEAR(r.x_max, 14301.2, 0.5);
+  EXPECT_NEAR(r.x_max, 14301.2, 2e-4 * 14301.2);  // local optima: 14301.2 m, and 14303.4 m after evening out
   ASSERT_TRUE(r.simulation);
   EXPECT_LT(std::abs(r.simulation->h_final), 1.0);
 }

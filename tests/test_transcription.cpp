@@ -464,6 +464,31 @@ TEST(Trajectory, ControlJumpAtANodeHasBothLimitsAndAContinuousState) {
     }
 }
 
+// Evening out (the remedy for a stalling estimate): intervals longer than the ratio times the
+// median are cut into equal parts no longer than that; within the budget; on top of the error pass.
+TEST(MeshRefinement, EvensOutIntervalsLongerThanARatioOfTheMedian) {
+  const std::vector<double> mesh{0.0, 0.1, 0.2, 0.3, 1.0};  // median length 0.1
+  const std::vector<double> none(4, 0.0);
+  EXPECT_EQ(refine_mesh(mesh, none, 1e-6, none, 0.05, 1e-3, 100, 4, 0.0), mesh);
+  EXPECT_EQ(refine_mesh(mesh, none, 1e-6, none, 0.05, 1e-3, 100, 4, 8.0), mesh);  // 0.7 < 0.8
+  auto near = [](const std::vector<double>& a, const std::vector<double>& b) {
+    if (a.size() != b.size()) return false;
+    for (std::size_t i = 0; i < a.size(); ++i)
+      if (std::abs(a[i] - b[i]) > 1e-15) return false;
+    return true;
+  };
+  // 0.7 / 0.4 -> 2 parts; 0.7 / 0.2 -> 4 parts.
+  EXPECT_TRUE(near(refine_mesh(mesh, none, 1e-6, none, 0.05, 1e-3, 100, 4, 4.0), {0.0, 0.1, 0.2, 0.3, 0.65, 1.0}));
+  const auto four = refine_mesh(mesh, none, 1e-6, none, 0.05, 1e-3, 100, 4, 2.0);
+  ASSERT_EQ(four.size(), 8u);
+  EXPECT_DOUBLE_EQ(four[4], 0.475);
+  EXPECT_EQ(refine_mesh(mesh, none, 1e-6, none, 0.05, 1e-3, 5, 4, 2.0).size(), 6u);  // budget: 5 intervals
+  // With an error split of the first interval too.
+  EXPECT_TRUE(near(refine_mesh(mesh, {16 * 0.1e-6, 0.0, 0.0, 0.0}, 1e-6, none, 0.05, 1e-3, 100, 4, 4.0),
+                   {0.0, 0.05, 0.1, 0.2, 0.3, 0.65, 1.0}));
+  EXPECT_THROW(refine_mesh(mesh, none, 1e-6, none, 0.05, 1e-3, 100, 4, 0.5), InvalidParameter);
+}
+
 // refine_mesh against hand-worked meshes.
 TEST(MeshRefinement, SplitsByErrorRatioAndControlJumpWithinTheBudget) {
   const std::vector<double> mesh{0.0, 0.25, 0.5, 1.0};

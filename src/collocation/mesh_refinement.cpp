@@ -53,11 +53,12 @@ std::vector<double> control_jumps(const CollocatedTrajectory& tr, const Eigen::V
 
 std::vector<double> refine_mesh(const std::vector<double>& mesh, const std::vector<double>& errors, double tol,
                                 const std::vector<double>& jumps, double jump_tol, double min_length,
-                                int max_intervals, int jump_parts) {
+                                int max_intervals, int jump_parts, double max_length_ratio) {
   const std::size_t N = errors.size();
   if (mesh.size() != N + 1 || jumps.size() != N)
     throw InvalidParameter("mesh", "needs one error and one jump per interval");
   if (jump_parts < 2) throw InvalidParameter("jump_parts", "must be >= 2");
+  if (max_length_ratio != 0 && !(max_length_ratio > 1)) throw InvalidParameter("max_length_ratio", "must be 0 or > 1");
   std::vector<int> parts(N, 1);
   int total = static_cast<int>(N);
   for (std::size_t k = 0; k < N && total < max_intervals; ++k)
@@ -76,6 +77,16 @@ std::vector<double> refine_mesh(const std::vector<double>& mesh, const std::vect
     if (extra <= 0) break;  // budget spent, or reached an interval already split at a jump
     parts[k] += extra;
     total += extra;
+  }
+  if (max_length_ratio > 0) {  // even out the coarse part of the mesh
+    std::vector<double> len(N);
+    for (std::size_t k = 0; k < N; ++k) len[k] = mesh[k + 1] - mesh[k];
+    std::nth_element(len.begin(), len.begin() + static_cast<std::ptrdiff_t>(N / 2), len.end());
+    const double cap = max_length_ratio * len[N / 2];
+    for (std::size_t k = 0; k < N && total < max_intervals; ++k) {
+      const int need = std::min(static_cast<int>(std::ceil((mesh[k + 1] - mesh[k]) / cap)), parts[k] + max_intervals - total);
+      if (need > parts[k]) total += need - parts[k], parts[k] = need;
+    }
   }
   std::vector<double> out{0.0};
   for (std::size_t k = 0; k < N; ++k) {

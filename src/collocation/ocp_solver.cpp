@@ -16,6 +16,8 @@ void validate(const OcpSolveOptions& o) {
   if (!(o.mesh.min_interval > 0 && o.mesh.min_interval < 1)) throw InvalidParameter("mesh.min_interval", "must be in (0, 1)");
   if (!(o.mesh.warm_duals_below >= 0)) throw InvalidParameter("mesh.warm_duals_below", "must be >= 0");
   if (o.mesh.jump_parts < 2) throw InvalidParameter("mesh.jump_parts", "must be >= 2");
+  if (o.mesh.even_out_after < 0) throw InvalidParameter("mesh.even_out_after", "must be >= 0 (0: off)");
+  if (!(o.mesh.even_out_length > 1)) throw InvalidParameter("mesh.even_out_length", "must be > 1");
   if (o.mesh.max_intervals < o.mesh.initial_intervals)
     throw InvalidParameter("mesh.max_intervals", "must be >= mesh.initial_intervals");
   if (!(o.time_limit > 0)) throw InvalidParameter("time_limit", "must be > 0");
@@ -119,8 +121,9 @@ OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std:
       r.trajectory = best, r.duals = best_duals, r.error_estimate = best_err;
       return r;
     }
+    const bool even_out = o.mesh.even_out_after > 0 && stalled >= o.mesh.even_out_after;
     mesh = refine_mesh(mesh, err, o.mesh.tolerance, jumps, o.mesh.jump_tolerance, o.mesh.min_interval,
-                       o.mesh.max_intervals, o.mesh.jump_parts);
+                       o.mesh.max_intervals, o.mesh.jump_parts, even_out ? o.mesh.even_out_length : 0.0);
   }
 }
 }  // namespace

@@ -31,9 +31,11 @@ std::vector<double> control_jumps(const CollocatedTrajectory& traj, const Eigen:
 /// that already has as many parts as it wants, which is one split at a jump: while switches
 /// are being resolved, only intervals worse than the worst one at a switch are refined for
 /// error. (Letting the pass go on cost 2-10x the solve time on the reach problem for the
-/// same answer; README, Benchmarks.) The result never exceeds `max_intervals`.
+/// same answer; README, Benchmarks.) With `max_length_ratio` > 0, every interval longer than
+/// that many times the median interval is also split into equal parts no longer than that.
+/// The result never exceeds `max_intervals`.
 std::vector<double> refine_mesh(const std::vector<double>& mesh, const std::vector<double>& errors, double tol,
                                 const std::vector<double>& jumps, double jump_tol, double min_length,
-                                int max_intervals, int jump_parts = 4);
+                                int max_intervals, int jump_parts = 4, double max_length_ratio = 0);
 
 }  // namespace lunarsite

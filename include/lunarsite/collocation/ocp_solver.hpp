@@ -20,6 +20,13 @@ struct MeshOptions {
   int jump_parts = 4;            ///< ... splitting each into at most this many parts per round
   int max_refinements = 20;      ///< mesh budget: re-solves after the first
   int stall_rounds = 8;          ///< stop when this many re-solves in a row fail to halve the best estimate
+  /// Once `even_out_after` re-solves in a row have failed to halve the best estimate, each
+  /// refinement also splits every interval longer than `even_out_length` times the median one.
+  /// A stalling estimate is the optimiser moving control activity into the coarse part of the
+  /// mesh, where the collocation error lets it gain (docs/reach-performance.md); a mesh without
+  /// a coarse part leaves it nowhere to go. 0 turns this off.
+  int even_out_after = 2;
+  double even_out_length = 4.0;
   /// Once the error estimate is met, refinement goes on only to sharpen control switches.
   /// It ends, converged, when two such rounds in a row both meet the estimate and change the
   /// objective by at most this fraction of it: the switches then no longer move the answer.

@@ -23,7 +23,7 @@ int main(int argc, char** argv) {
   double jump_tol = 0, warm_mu = 0, mesh_tol = 0, warm_push = 0;
   bool verbose = false;
   KktSolver kkt = KktSolver::kAuto;
-  HermiteSimpsonForm form = HermiteSimpsonForm::kCompressed;
+  HermiteSimpsonForm form = OcpSolveOptions{}.form;  // the library default unless --form
   double warm_duals_below = -1, warm_dual_mu = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];

@@ -8,8 +8,13 @@
 #     converged optimum (errata: 10.9205 km). lunarsite: the first refinement round within
 #     1e-4. CasADi: the first uniform N in 25..400 (or 1600 with FULL=1) within 1e-4; when
 #     none is, its N = 400 time is a lower bound (time grows with N).
+#  3. Issue 11's targets as ratios, all from this run: the refined solve against the MUMPS
+#     path (structured KKT solver off), N = 100 against CasADi, time to 1e-4 against CasADi,
+#     the two reference answers (default vehicle, the paper's setting), and with GRID=1 the
+#     vehicle grid (bench_grid: converged, median and worst time over nominal; ~5 minutes).
 # usage: bench/run-reach.sh [BUILD_DIR]   (default build/release)
 #        FULL=1 bench/run-reach.sh        also runs CasADi at N = 1600 (minutes)
+#        GRID=1 bench/run-reach.sh        also runs the vehicle grid
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$root/build/release}
@@ -24,6 +29,9 @@ for N in $Ns; do
   "$py" "$anchors/casadi_ref.py" --N "$N" --variant abs --g 1.62 --isp 200 --repeat $([ "$N" = 1600 ] && echo 1 || echo 3) >"$tmp/c$N"
 done
 "$build/bench/bench_reach" --repeat 3 refined >"$tmp/refined"
+"$build/bench/bench_reach" --repeat 3 --kkt mumps refined >"$tmp/refined_mumps"
+"$build/bench/bench_reach" --repeat 1 --variant signed --g 1.625 refined >"$tmp/paper"
+if [ "${GRID:-0}" = 1 ]; then "$build/bench/bench_grid" >"$tmp/grid"; fi
 "$py" - "$tmp" $Ns <<'PY'
 import json, os, sys
 d, Ns = sys.argv[1], sys.argv[2:]
@@ -52,10 +60,33 @@ hit = next((N for N in Ns if abs(load("c" + N)["x_tf_km"] - ref) / ref <= acc), 
 if hit:
     c = load("c" + hit)
     print(f"CasADi:    {c['t_wall_min_s']:.3f} s (uniform N = {hit}, {c['x_tf_km']:.6f} km)")
-    print(f"time to accuracy, CasADi / lunarsite = {c['t_wall_min_s'] / lt[0]:.1f}")
+    tta, tta_op = c['t_wall_min_s'] / lt[0], "="
+    print(f"time to accuracy, CasADi / lunarsite = {tta:.1f}")
 else:
     c = load("c" + Ns[-1])
     print(f"CasADi:    more than {c['t_wall_min_s']:.3f} s (uniform N <= {Ns[-1]} is not within 1e-4; "
           f"N = {Ns[-1]} gives {c['x_tf_km']:.6f} km; FULL=1 runs N = 1600)")
-    print(f"time to accuracy, CasADi / lunarsite > {c['t_wall_min_s'] / lt[0]:.1f}")
+    tta, tta_op = c['t_wall_min_s'] / lt[0], ">"
+    print(f"time to accuracy, CasADi / lunarsite > {tta:.1f}")
+
+print("\n3. issue 11's targets (ratios in this run)")
+def row(name, value, target, ok):
+    print(f"  {name:<52} {value:<28} target {target:<14} {'met' if ok else 'NOT MET'}")
+m = load("refined_mumps")
+rr = m["t_wall_min_s"] / r["t_wall_min_s"]
+row("refined, MUMPS path / default", f"{rr:.2f} ({m['t_wall_min_s']:.3f} / {r['t_wall_min_s']:.3f} s)", ">= 5", rr >= 5)
+if "100" in Ns:
+    c100, l100 = load("c100"), load("l100")
+    q = c100["t_wall_min_s"] / l100["t_wall_min_s"]
+    row("uniform N = 100, CasADi / lunarsite", f"{q:.2f} ({c100['t_wall_min_s']:.3f} / {l100['t_wall_min_s']:.3f} s)", ">= 3", q >= 3)
+row("time to 1e-4, CasADi / lunarsite", f"{tta_op} {tta:.0f}", ">= 300", tta >= 300)
+for name, f, want in (("default vehicle x_max (km)", "refined", 10.9205), ("the paper's setting x_max (km)", "paper", 11.014)):
+    x = load(f)["x_tf_km"]
+    row(name, f"{x:.6f} (rel. {abs(x - want) / want:.1e} from {want})", "<= 1e-4 rel.", abs(x - want) / want <= 1e-4)
+if os.path.exists(os.path.join(d, "grid")):
+    lines = [json.loads(l) for l in open(os.path.join(d, "grid")) if l.startswith("{")]
+    s = next(l for l in lines if l.get("summary"))
+    can = s["vehicles"] - s["cannot_land"]
+    row("grid: converged of those that can land", f"{s['converged']} of {can}", "all", s["converged"] == can)
+    row("grid: median / worst time over nominal", f"{s['median_ratio']:.2f} / {s['worst_ratio']:.1f}", "worst <= 10", s["worst_ratio"] <= 10)
 PY

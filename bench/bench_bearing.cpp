@@ -1,9 +1,16 @@
 // bench_bearing: lunarsite's 3-D reach along one bearing (solve_bearing_reach, converged mesh),
 // for bench/run-crossrange.sh to set against the CasADi reference (bench/casadi_3d_ref.py).
-//   bench_bearing [--velocity E N U] [--bearing DEG]    -> one JSON line
+//   bench_bearing [--velocity E N U] [--bearing DEG] [--csv FILE [--samples M]] [--mesh FILE]  -> one JSON line
+// --csv writes the solution in the bearing's frame at the mesh's nodes and midpoints (or, with
+// --samples M, at M + 1 equal steps of time): t, the 11 states, the 5 controls;
+// casadi_3d_ref.py --guess starts from it. --mesh
+// writes the converged mesh, one node time per line as a fraction of tf (casadi_3d_ref.py --mesh).
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <vector>
+
+#include <Eigen/Dense>
 
 #include "lunarsite/bearing_reach.hpp"
 #include "lunarsite/units.hpp"
@@ -11,14 +18,46 @@
 int main(int argc, char** argv) {
   Eigen::Vector3d v(30, 0, 0);
   double bearing_deg = 90;
+  std::string csv, mesh;
+  int samples = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--velocity" && i + 3 < argc) v = {std::atof(argv[i + 1]), std::atof(argv[i + 2]), std::atof(argv[i + 3])}, i += 3;
     else if (a == "--bearing" && i + 1 < argc) bearing_deg = std::atof(argv[++i]);
-    else return std::fprintf(stderr, "usage: bench_bearing [--velocity E N U] [--bearing DEG]\n"), 2;
+    else if (a == "--csv" && i + 1 < argc) csv = argv[++i];
+    else if (a == "--mesh" && i + 1 < argc) mesh = argv[++i];
+    else if (a == "--samples" && i + 1 < argc) samples = std::atoi(argv[++i]);
+    else return std::fprintf(stderr, "usage: bench_bearing [--velocity E N U] [--bearing DEG] [--csv FILE [--samples M]] [--mesh FILE]\n"), 2;
   }
   const lunarsite::VehicleParams p;
   const lunarsite::ReachResult r = lunarsite::solve_bearing_reach(p, bearing_deg * lunarsite::units::kDeg, v);
+  if (!csv.empty()) {
+    std::FILE* f = std::fopen(csv.c_str(), "w");
+    if (!f) return std::fprintf(stderr, "bench_bearing: cannot write %s\n", csv.c_str()), 1;
+    const auto& tr = r.trajectory;
+    std::vector<double> ts;
+    const std::vector<double>& tn = tr.node_times();
+    if (samples > 0) {
+      for (int j = 0; j <= samples; ++j) ts.push_back(tr.final_time() * j / samples);
+    } else {
+      for (std::size_t j = 0; j < 2 * tn.size() - 1; ++j)  // the nodes and the midpoints
+        ts.push_back(j % 2 ? 0.5 * (tn[j / 2] + tn[j / 2 + 1]) : tn[j / 2]);
+    }
+    for (const double t : ts) {
+      const Eigen::VectorXd x = tr.state(t), u = tr.control(t);
+      std::fprintf(f, "%.17g", t);
+      for (Eigen::Index i = 0; i < x.size(); ++i) std::fprintf(f, ",%.17g", x[i]);
+      for (Eigen::Index i = 0; i < u.size(); ++i) std::fprintf(f, ",%.17g", u[i]);
+      std::fprintf(f, "\n");
+    }
+    std::fclose(f);
+  }
+  if (!mesh.empty()) {
+    std::FILE* f = std::fopen(mesh.c_str(), "w");
+    if (!f) return std::fprintf(stderr, "bench_bearing: cannot write %s\n", mesh.c_str()), 1;
+    for (double t : r.trajectory.node_times()) std::fprintf(f, "%.17g\n", t / r.trajectory.final_time());
+    std::fclose(f);
+  }
   std::printf("{\"r_km\": %.10g, \"tf_s\": %.10g, \"status\": \"%s\", \"intervals\": %d, \"iterations\": %d, "
               "\"seconds\": %.4g, \"error_estimate\": %.3g}\n",
               r.x_max / 1000, r.tf, lunarsite::to_string(r.status), r.intervals, r.iterations, r.total_seconds,

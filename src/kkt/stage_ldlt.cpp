@@ -133,8 +133,8 @@ void ldlt_solve_lower(const Eigen::MatrixXd& f, const std::vector<int>& ipiv, Bl
 // An estimate of ||F^-1||_1 (a lower bound, usually exact) from the factorisation: Hager's
 // method as refined by Higham (ACM TOMS 14, 1988), the estimator behind LAPACK's dsycon, here
 // with our own solve (dsycon's solves through the reference BLAS cost a tenth of the solver's
-// time). F is symmetric, so F^-T = F^-1.
-double inverse_norm1_estimate(const Eigen::MatrixXd& f, const std::vector<int>& ipiv) {
+// time), and Higham's alternating vector below. F is symmetric, so F^-T = F^-1.
+double hager_norm1_estimate(const Eigen::MatrixXd& f, const std::vector<int>& ipiv) {
   const Eigen::Index n = f.rows();
   auto solve = [&](Eigen::VectorXd& v) { ldlt_solve_vector(f, ipiv, v.data()); };
   Eigen::VectorXd x = Eigen::VectorXd::Constant(n, 1.0 / static_cast<double>(n));
@@ -154,12 +154,18 @@ double inverse_norm1_estimate(const Eigen::MatrixXd& f, const std::vector<int>& 
     x.setZero();
     x[j] = 1.0;
   }
-  // Higham's extra test vector, which catches the cases the iteration misses.
+  return est;
+}
+
+// Higham's extra test vector, which catches the cases Hager's iteration misses: a lower bound on
+// ||F^-1||_1 from one solve.
+double alternating_norm1_bound(const Eigen::MatrixXd& f, const std::vector<int>& ipiv) {
+  const Eigen::Index n = f.rows();
   Eigen::VectorXd alt(n);
   for (Eigen::Index i = 0; i < n; ++i)
     alt[i] = (i % 2 ? -1.0 : 1.0) * (1.0 + (n > 1 ? static_cast<double>(i) / static_cast<double>(n - 1) : 0.0));
-  solve(alt);
-  return std::max(est, 2.0 * alt.lpNorm<1>() / (3.0 * static_cast<double>(n)));
+  ldlt_solve_vector(f, ipiv, alt.data());
+  return 2.0 * alt.lpNorm<1>() / (3.0 * static_cast<double>(n));
 }
 
 // b <- S^-1 b for S = P^-1 F P^-1, F the factorised equilibrated block: S^-1 = P F^-1 P.
@@ -174,12 +180,9 @@ void sytrs(const Eigen::MatrixXd& f, const std::vector<int>& ipiv, const Eigen::
     B = scale.asDiagonal() * B;
     return;
   }
-  for (int j = 0; j < nrhs; ++j) {
-    double* v = b + static_cast<std::ptrdiff_t>(j) * ldb;
-    for (int i = 0; i < n; ++i) v[i] *= scale[i];
-    ldlt_solve_vector(f, ipiv, v);
-    for (int i = 0; i < n; ++i) v[i] *= scale[i];
-  }
+  for (int i = 0; i < n; ++i) b[i] *= scale[i];
+  ldlt_solve_vector(f, ipiv, b);
+  for (int i = 0; i < n; ++i) b[i] *= scale[i];
 }
 
 }  // namespace
@@ -188,7 +191,7 @@ std::string StageLdlt::analyse(int n, const int* row_ptr, const int* col, const 
                                const StageLdltOptions& options) {
   options_ = options;
   n_ = n;
-  stage_.clear(), border_.clear(), first_.clear(), second_.clear(), dst_.clear();
+  stage_.clear(), border_.clear(), dst_.clear();
   if (n <= 0) return "empty matrix";
   // Stage ids in use, in increasing order, mapped to consecutive slots.
   std::map<int, int> slot;
@@ -271,15 +274,18 @@ std::string StageLdlt::analyse(int n, const int* row_ptr, const int* col, const 
   ipivF_.assign(static_cast<std::size_t>(std::max(nb, 1)), 0);
 
   // Where each pattern entry goes.
-  first_.assign(static_cast<std::size_t>(nnz), Target{nullptr, 0, 0});
-  second_.assign(static_cast<std::size_t>(nnz), Target{nullptr, 0, 0});
+  struct Target {
+    Eigen::MatrixXd* m;
+    int r, c;
+  };
+  std::vector<Target> first(static_cast<std::size_t>(nnz), Target{nullptr, 0, 0}), second(first);  // second: mirror
   for (int i = 0; i < n; ++i) {
     for (int p = row_ptr[i]; p < row_ptr[i + 1]; ++p) {
       const int j = col[p];
       const int si = sl[static_cast<std::size_t>(i)], sj = sl[static_cast<std::size_t>(j)];
       const int li = local[static_cast<std::size_t>(i)], lj = local[static_cast<std::size_t>(j)];
-      auto& a = first_[static_cast<std::size_t>(p)];
-      auto& b = second_[static_cast<std::size_t>(p)];
+      auto& a = first[static_cast<std::size_t>(p)];
+      auto& b = second[static_cast<std::size_t>(p)];
       if (si < 0 && sj < 0) {
         a = {&F_, li, lj};
         if (li != lj) b = {&F_, lj, li};
@@ -301,13 +307,12 @@ std::string StageLdlt::analyse(int n, const int* row_ptr, const int* col, const 
   // The matrices keep their storage from here on (factor() never resizes them), so each entry's
   // place is an address.
   dst_.assign(2 * static_cast<std::size_t>(nnz), nullptr);
-  for (std::size_t p = 0; p < first_.size(); ++p) {
-    const Target& a = first_[p];
-    const Target& b = second_[p];
+  for (std::size_t p = 0; p < first.size(); ++p) {
+    const Target& a = first[p];
+    const Target& b = second[p];
     dst_[2 * p] = &(*a.m)(a.r, a.c);
     if (b.m) dst_[2 * p + 1] = &(*b.m)(b.r, b.c);
   }
-  first_.clear(), second_.clear();
   return {};
 }
 
@@ -460,14 +465,10 @@ FactorStatus StageLdlt::check_condition(const Eigen::MatrixXd& f, const std::vec
   // that bound leaves the block within kHagerMargin of rcond_min; for a larger margin the bound
   // would have to be that far below the norm, where Hager-Higham is itself a lower bound that
   // is rarely a factor of 10 low.
-  Eigen::VectorXd alt(n);
-  for (Eigen::Index i = 0; i < n; ++i)
-    alt[i] = (i % 2 ? -1.0 : 1.0) * (1.0 + (n > 1 ? static_cast<double>(i) / static_cast<double>(n - 1) : 0.0));
-  ldlt_solve_vector(f, ipiv, alt.data());
-  double inv_norm = std::max(inv_norm_lower, 2.0 * alt.lpNorm<1>() / (3.0 * static_cast<double>(n)));
+  double inv_norm = std::max(inv_norm_lower, alternating_norm1_bound(f, ipiv));
   auto rcond_of = [&](double v) { return anorm_ > 0 && v > 0 ? 1.0 / (anorm_ * v) : 0.0; };
   if (!(rcond_of(inv_norm) >= kHagerMargin * options_.rcond_min))
-    inv_norm = std::max(inv_norm, inverse_norm1_estimate(f, ipiv));
+    inv_norm = std::max(inv_norm, hager_norm1_estimate(f, ipiv));
   const double rcond = rcond_of(inv_norm);
   if (!(rcond >= options_.rcond_min)) {
     char buf[48];

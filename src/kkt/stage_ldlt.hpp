@@ -84,10 +84,6 @@ class StageLdlt {
     std::vector<int> ipiv;
     Eigen::VectorXd scale;  // symmetric equilibration of the pivot block: S = P^-1 (P S P) P^-1
   };
-  struct Target {
-    Eigen::MatrixXd* m;
-    int r, c;
-  };
   // Equilibrates and factorises a pivot block, adds its inertia; sets anorm_ to its 1-norm.
   FactorStatus factor_block(Eigen::MatrixXd& a, std::vector<int>& ipiv, Eigen::VectorXd& scale, const char* what,
                             int index);
@@ -103,7 +99,6 @@ class StageLdlt {
   Eigen::MatrixXd F_;
   std::vector<int> ipivF_;
   Eigen::VectorXd scaleF_;
-  std::vector<Target> first_, second_;  // per pattern entry while analysing; second_.m null when none
   std::vector<double*> dst_;            // per pattern entry p: dst_[2p], and dst_[2p+1] or null
   Inertia inertia_;
   std::string detail_;

@@ -149,11 +149,12 @@ class HermiteSimpson final : public NlpProblem {
   void hessian_values(const double* z, double sigma, const double* lambda, double* values) const override;
   bool has_initial_multipliers() const override { return !lambda0_.empty(); }
   void initial_multipliers(double* z_l, double* z_u, double* lambda) const override;
-  /// Stage k: node k's state and start control, midpoint k's state (separated form), the end
-  /// control V_b of an interval k that ends at a break, interval k's Hermite defect (separated
-  /// form) and interval k-1's Simpson defect (each defect with the state it defines) and, in the
-  /// compressed form, its midpoint-bound rows; stage N: the final node and the last interval's
-  /// rows. Border: the break times, tf and the rows h_k >= break_gap.
+  /// Stage k: node k's state and start control and, for k > 0, everything else of interval
+  /// k-1: its midpoint state (separated form), its end control V_b when it ends at a break, its
+  /// Hermite (separated form) and Simpson defects (each defect with the state it defines), its
+  /// midpoint path rows and, in the compressed form, its midpoint-bound rows. A stage then
+  /// couples to the next only through its node's state and control. Border: the break times, tf
+  /// and the rows h_k >= break_gap.
   bool stages(std::vector<int>& var_stage, std::vector<int>& con_stage) const override;
 
  private:

@@ -5,7 +5,7 @@
 // check passed, how many cannot land (by the delta-v bound), the median and the worst time as
 // ratios of the nominal vehicle's time in the same run.
 // usage: bench_grid [--time-limit S] [--kkt auto|structured|mumps] [--form separated|compressed]
-//                   [--switch-settle F] [--warm-duals-below E] [--warm-mu M] [--only NAME] [--verbose]   (one vehicle; each mesh round on stderr)
+//                   [--switch-settle F] [--warm-duals-below E] [--warm-mu M] [--ipopt NAME=VALUE]... [--only NAME] [--verbose]   (one vehicle; each mesh round on stderr)
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -79,6 +79,11 @@ int main(int argc, char** argv) {
     else if (a == "--switch-settle" && i + 1 < argc) o.solve.mesh.switch_settle = std::atof(argv[++i]);
     else if (a == "--warm-duals-below" && i + 1 < argc) o.solve.mesh.warm_duals_below = std::atof(argv[++i]);
     else if (a == "--warm-mu" && i + 1 < argc) o.solve.ipopt.warm_mu_init = std::atof(argv[++i]);
+    else if (a == "--ipopt" && i + 1 < argc) {  // NAME=VALUE, any Ipopt option
+      const std::string kv = argv[++i];
+      const auto eq = kv.find('=');
+      o.solve.ipopt.extra.emplace_back(kv.substr(0, eq), eq == std::string::npos ? "" : kv.substr(eq + 1));
+    }
     else if (a == "--verbose")
       o.solve.on_iteration = [](const MeshIteration& it) {
         std::fprintf(stderr, "  %4d intervals: %4d iterations %.3f s, objective %.6f, estimate %.2e\n", it.intervals,

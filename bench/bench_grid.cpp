@@ -5,7 +5,9 @@
 // check passed, how many cannot land (by the delta-v bound), the median and the worst time as
 // ratios of the nominal vehicle's time in the same run.
 // usage: bench_grid [--time-limit S] [--kkt auto|structured|mumps] [--form separated|compressed]
-//                   [--switch-settle F] [--warm-duals-below E] [--warm-mu M] [--ipopt NAME=VALUE]... [--only NAME] [--verbose]   (one vehicle; each mesh round on stderr)
+//                   [--switch-settle F] [--warm-duals-below E] [--warm-mu M] [--ipopt NAME=VALUE]...
+//                   [--even-out-after K] [--even-out-length L] [--initial N] [--jump-tol J] [--jump-parts P]
+//                   [--only NAME] [--verbose]   (one vehicle; each mesh round on stderr)
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -79,6 +81,11 @@ int main(int argc, char** argv) {
     else if (a == "--switch-settle" && i + 1 < argc) o.solve.mesh.switch_settle = std::atof(argv[++i]);
     else if (a == "--warm-duals-below" && i + 1 < argc) o.solve.mesh.warm_duals_below = std::atof(argv[++i]);
     else if (a == "--warm-mu" && i + 1 < argc) o.solve.ipopt.warm_mu_init = std::atof(argv[++i]);
+    else if (a == "--even-out-after" && i + 1 < argc) o.solve.mesh.even_out_after = std::atoi(argv[++i]);
+    else if (a == "--even-out-length" && i + 1 < argc) o.solve.mesh.even_out_length = std::atof(argv[++i]);
+    else if (a == "--initial" && i + 1 < argc) o.solve.mesh.initial_intervals = std::atoi(argv[++i]);
+    else if (a == "--jump-tol" && i + 1 < argc) o.solve.mesh.jump_tolerance = std::atof(argv[++i]);
+    else if (a == "--jump-parts" && i + 1 < argc) o.solve.mesh.jump_parts = std::atoi(argv[++i]);
     else if (a == "--ipopt" && i + 1 < argc) {  // NAME=VALUE, any Ipopt option
       const std::string kv = argv[++i];
       const auto eq = kv.find('=');

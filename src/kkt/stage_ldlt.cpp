@@ -20,123 +20,119 @@ namespace {
 constexpr int kUnblockedRows = 64;  // blocks below this size: bunch_kaufman_lower (dsytf2's algorithm)
 constexpr double kHagerMargin = 1e4;  // see StageLdlt::check_condition
 
-// b <- F^-1 b for F = L D L^T as dsytrf("L") leaves it in `f` and `ipiv` (1-based; ipiv(k) > 0:
-// a 1x1 pivot after swapping rows k and ipiv(k); ipiv(k) = ipiv(k+1) < 0: a 2x2 pivot on k, k+1
-// after swapping rows k+1 and -ipiv(k)). The same arithmetic as LAPACK's dsytrs, one right-hand
+// The three parts of LAPACK's dsytrs("L") for F = L D L^T as dsytrf("L") leaves it in `f` and
+// `ipiv` (1-based; ipiv(k) > 0: a 1x1 pivot after swapping rows k and ipiv(k); ipiv(k) =
+// ipiv(k+1) < 0: a 2x2 pivot on k, k+1 after swapping rows k+1 and -ipiv(k)), one right-hand
 // side at a time in plain loops over the factor's contiguous columns: on these 10-60 row blocks
 // the reference BLAS's one-column dger/dgemv calls, and then Eigen's block expressions, cost
-// more in call overhead than in arithmetic. tests/test_kkt.cpp checks the solves (residuals,
-// against MUMPS and dense inverses) and the ill-conditioned fallback.
-void ldlt_solve_vector(const Eigen::MatrixXd& f, const std::vector<int>& ipiv, double* b) {
+// more in call overhead than in arithmetic. dsytrs divides by D inside its first loop; an entry
+// is final once its step is past, so doing it after the loop gives the same numbers.
+// tests/test_kkt.cpp checks the solves (residuals, against MUMPS and dense inverses) and the
+// ill-conditioned fallback.
+//
+// b <- L^-1 b (the interchanges and the unit lower multipliers, not D), from the first pivot
+// down. A step whose pivot entries are zero changes nothing and is skipped: a unit vector at
+// one of the last rows costs only the steps from where it is.
+void ldl_lower(const Eigen::MatrixXd& f, const std::vector<int>& ipiv, double* b) {
   const Eigen::Index n = f.rows();
   const double* a = f.data();
-  auto col = [&](Eigen::Index k) { return a + k * n; };
-  auto swap = [&](Eigen::Index i, Eigen::Index j) {
-    if (i != j) std::swap(b[i], b[j]);
-  };
-  // L D y = b, from the first pivot down.
   for (Eigen::Index k = 0; k < n;) {
     const int p = ipiv[static_cast<std::size_t>(k)];
     if (p > 0) {
-      swap(k, p - 1);
-      const double* l = col(k);
+      if (k != p - 1) std::swap(b[k], b[p - 1]);
       const double bk = b[k];
-      for (Eigen::Index i = k + 1; i < n; ++i) b[i] -= l[i] * bk;
-      b[k] = bk / l[k];
+      if (bk != 0.0) {
+        const double* l = a + k * n;
+        for (Eigen::Index i = k + 1; i < n; ++i) b[i] -= l[i] * bk;
+      }
       k += 1;
     } else {
-      swap(k + 1, -p - 1);
-      const double *l0 = col(k), *l1 = col(k + 1);
+      if (k + 1 != -p - 1) std::swap(b[k + 1], b[-p - 1]);
       const double b0 = b[k], b1 = b[k + 1];
-      for (Eigen::Index i = k + 2; i < n; ++i) b[i] -= l0[i] * b0 + l1[i] * b1;
-      const double akm1k = l0[k + 1], akm1 = l0[k] / akm1k, ak = l1[k + 1] / akm1k;
-      const double denom = akm1 * ak - 1.0;
-      const double bkm1 = b0 / akm1k, bk = b1 / akm1k;
-      b[k] = (ak * bkm1 - bk) / denom;
-      b[k + 1] = (akm1 * bk - bkm1) / denom;
+      if (b0 != 0.0 || b1 != 0.0) {
+        const double *l0 = a + k * n, *l1 = a + (k + 1) * n;
+        for (Eigen::Index i = k + 2; i < n; ++i) b[i] -= l0[i] * b0 + l1[i] * b1;
+      }
       k += 2;
     }
   }
-  // L^T x = y, from the last pivot up.
+}
+
+// The inverse of D, three entries per pivot row k: a 1x1 pivot's 1/d at 3k; a 2x2 pivot's
+// inverse (i00, i10, i11) at 3k (dsytrs's formula with the divisions done once).
+void diag_inverse(const Eigen::MatrixXd& f, const std::vector<int>& ipiv, std::vector<double>& dinv) {
+  const Eigen::Index n = f.rows();
+  dinv.assign(3 * static_cast<std::size_t>(std::max<Eigen::Index>(n, 1)), 0.0);
+  for (Eigen::Index k = 0; k < n;) {
+    double* d = dinv.data() + 3 * k;
+    if (ipiv[static_cast<std::size_t>(k)] > 0) {
+      d[0] = 1.0 / f(k, k);
+      k += 1;
+    } else {
+      const double akm1k = f(k + 1, k), akm1 = f(k, k) / akm1k, ak = f(k + 1, k + 1) / akm1k;
+      const double t = 1.0 / (akm1k * (akm1 * ak - 1.0));
+      d[0] = ak * t, d[1] = -t, d[2] = akm1 * t;
+      k += 2;
+    }
+  }
+}
+
+// b <- D^-1 b.
+void ldl_diag(const std::vector<int>& ipiv, const std::vector<double>& dinv, double* b, Eigen::Index n) {
+  for (Eigen::Index k = 0; k < n;) {
+    const double* d = dinv.data() + 3 * k;
+    if (ipiv[static_cast<std::size_t>(k)] > 0) {
+      b[k] *= d[0];
+      k += 1;
+    } else {
+      const double b0 = b[k], b1 = b[k + 1];
+      b[k] = d[0] * b0 + d[1] * b1;
+      b[k + 1] = d[1] * b0 + d[2] * b1;
+      k += 2;
+    }
+  }
+}
+
+// b <- L^-T b (with the interchanges undone), from the last pivot up.
+void ldl_upper(const Eigen::MatrixXd& f, const std::vector<int>& ipiv, double* b) {
+  const Eigen::Index n = f.rows();
+  const double* a = f.data();
   for (Eigen::Index k = n - 1; k >= 0;) {
     const int p = ipiv[static_cast<std::size_t>(k)];
-    const double* l = col(k);
+    const double* l = a + k * n;
     double s = 0;
     for (Eigen::Index i = k + 1; i < n; ++i) s += l[i] * b[i];
     if (p > 0) {
       b[k] -= s;
-      swap(k, p - 1);
+      if (k != p - 1) std::swap(b[k], b[p - 1]);
       k -= 1;
     } else {
-      const double* lm = col(k - 1);
+      const double* lm = a + (k - 1) * n;
       double sm = 0;
       for (Eigen::Index i = k + 1; i < n; ++i) sm += lm[i] * b[i];
       b[k] -= s;
       b[k - 1] -= sm;
-      swap(k, -p - 1);
+      if (k != -p - 1) std::swap(b[k], b[-p - 1]);
       k -= 2;
     }
   }
 }
 
-using BlockMap = Eigen::Map<Eigen::MatrixXd, 0, Eigen::OuterStride<>>;
-void ldlt_solve_lower(const Eigen::MatrixXd& f, const std::vector<int>& ipiv, BlockMap& B) {
-  const Eigen::Index n = f.rows();
-  auto swap_rows = [&](Eigen::Index i, Eigen::Index j) {
-    if (i != j) B.row(i).swap(B.row(j));
-  };
-  // L D y = b, from the first pivot down.
-  for (Eigen::Index k = 0; k < n;) {
-    const int p = ipiv[static_cast<std::size_t>(k)];
-    if (p > 0) {
-      swap_rows(k, p - 1);
-      const Eigen::Index m = n - k - 1;
-      if (m > 0) B.bottomRows(m).noalias() -= f.col(k).tail(m) * B.row(k);
-      B.row(k) /= f(k, k);
-      k += 1;
-    } else {
-      swap_rows(k + 1, -p - 1);
-      const Eigen::Index m = n - k - 2;
-      if (m > 0) {
-        B.bottomRows(m).noalias() -= f.col(k).tail(m) * B.row(k);
-        B.bottomRows(m).noalias() -= f.col(k + 1).tail(m) * B.row(k + 1);
-      }
-      const double akm1k = f(k + 1, k), akm1 = f(k, k) / akm1k, ak = f(k + 1, k + 1) / akm1k;
-      const double denom = akm1 * ak - 1.0;
-      for (Eigen::Index j = 0; j < B.cols(); ++j) {
-        const double bkm1 = B(k, j) / akm1k, bk = B(k + 1, j) / akm1k;
-        B(k, j) = (ak * bkm1 - bk) / denom;
-        B(k + 1, j) = (akm1 * bk - bkm1) / denom;
-      }
-      k += 2;
-    }
-  }
-  // L^T x = y, from the last pivot up.
-  for (Eigen::Index k = n - 1; k >= 0;) {
-    const int p = ipiv[static_cast<std::size_t>(k)];
-    const Eigen::Index m = n - k - 1;
-    if (p > 0) {
-      if (m > 0) B.row(k).noalias() -= f.col(k).tail(m).transpose() * B.bottomRows(m);
-      swap_rows(k, p - 1);
-      k -= 1;
-    } else {
-      if (m > 0) {
-        B.row(k).noalias() -= f.col(k).tail(m).transpose() * B.bottomRows(m);
-        B.row(k - 1).noalias() -= f.col(k - 1).tail(m).transpose() * B.bottomRows(m);
-      }
-      swap_rows(k, -p - 1);
-      k -= 2;
-    }
-  }
+// b <- F^-1 b.
+void ldlt_solve_vector(const Eigen::MatrixXd& f, const std::vector<int>& ipiv, const std::vector<double>& dinv,
+                       double* b) {
+  ldl_lower(f, ipiv, b);
+  ldl_diag(ipiv, dinv, b, f.rows());
+  ldl_upper(f, ipiv, b);
 }
 
 // An estimate of ||F^-1||_1 (a lower bound, usually exact) from the factorisation: Hager's
 // method as refined by Higham (ACM TOMS 14, 1988), the estimator behind LAPACK's dsycon, here
 // with our own solve (dsycon's solves through the reference BLAS cost a tenth of the solver's
 // time), and Higham's alternating vector below. F is symmetric, so F^-T = F^-1.
-double hager_norm1_estimate(const Eigen::MatrixXd& f, const std::vector<int>& ipiv) {
+double hager_norm1_estimate(const Eigen::MatrixXd& f, const std::vector<int>& ipiv, const std::vector<double>& dinv) {
   const Eigen::Index n = f.rows();
-  auto solve = [&](Eigen::VectorXd& v) { ldlt_solve_vector(f, ipiv, v.data()); };
+  auto solve = [&](Eigen::VectorXd& v) { ldlt_solve_vector(f, ipiv, dinv, v.data()); };
   Eigen::VectorXd x = Eigen::VectorXd::Constant(n, 1.0 / static_cast<double>(n));
   double est = 0.0;
   Eigen::Index last = -1;
@@ -159,30 +155,22 @@ double hager_norm1_estimate(const Eigen::MatrixXd& f, const std::vector<int>& ip
 
 // Higham's extra test vector, which catches the cases Hager's iteration misses: a lower bound on
 // ||F^-1||_1 from one solve.
-double alternating_norm1_bound(const Eigen::MatrixXd& f, const std::vector<int>& ipiv) {
+double alternating_norm1_bound(const Eigen::MatrixXd& f, const std::vector<int>& ipiv, const std::vector<double>& dinv) {
   const Eigen::Index n = f.rows();
   Eigen::VectorXd alt(n);
   for (Eigen::Index i = 0; i < n; ++i)
     alt[i] = (i % 2 ? -1.0 : 1.0) * (1.0 + (n > 1 ? static_cast<double>(i) / static_cast<double>(n - 1) : 0.0));
-  ldlt_solve_vector(f, ipiv, alt.data());
+  ldlt_solve_vector(f, ipiv, dinv, alt.data());
   return 2.0 * alt.lpNorm<1>() / (3.0 * static_cast<double>(n));
 }
 
 // b <- S^-1 b for S = P^-1 F P^-1, F the factorised equilibrated block: S^-1 = P F^-1 P.
-void sytrs(const Eigen::MatrixXd& f, const std::vector<int>& ipiv, const Eigen::VectorXd& scale, double* b, int nrhs,
-           int ldb) {
-  const int n = static_cast<int>(f.rows());
-  if (n == 0 || nrhs == 0) return;
-  if (nrhs > 1) {  // Eigen's block updates beat the loops once there are several columns
-    BlockMap B(b, n, nrhs, Eigen::OuterStride<>(ldb));
-    B = scale.asDiagonal() * B;
-    ldlt_solve_lower(f, ipiv, B);
-    B = scale.asDiagonal() * B;
-    return;
-  }
-  for (int i = 0; i < n; ++i) b[i] *= scale[i];
-  ldlt_solve_vector(f, ipiv, b);
-  for (int i = 0; i < n; ++i) b[i] *= scale[i];
+void sytrs(const Eigen::MatrixXd& f, const std::vector<int>& ipiv, const std::vector<double>& dinv,
+           const Eigen::VectorXd& scale, double* b) {
+  const Eigen::Index n = f.rows();
+  for (Eigen::Index i = 0; i < n; ++i) b[i] *= scale[i];
+  ldlt_solve_vector(f, ipiv, dinv, b);
+  for (Eigen::Index i = 0; i < n; ++i) b[i] *= scale[i];
 }
 
 }  // namespace
@@ -226,16 +214,18 @@ std::string StageLdlt::analyse(int n, const int* row_ptr, const int* col, const 
       fwd[static_cast<std::size_t>(si > sj ? j : i)] = 1;
     }
   }
+  // Within a stage, the rows that do not couple forward come first and those that do (Q_k) last:
+  // the unit columns of Q_k then start near the end of the elimination, and the forward
+  // substitution that turns them into L^-1 P Q_k skips the steps before them (ldl_lower).
   stage_.assign(static_cast<std::size_t>(S), Stage{});
   std::vector<int> local(static_cast<std::size_t>(n), -1);
-  for (int pass = 0; pass < 2; ++pass) {  // back-coupled rows first, then the rest
+  for (int pass = 0; pass < 2; ++pass) {
     for (int i = 0; i < n; ++i) {
       const int s = sl[static_cast<std::size_t>(i)];
-      if (s < 0 || (pass == 0) != (back[static_cast<std::size_t>(i)] != 0)) continue;
+      if (s < 0 || (pass == 1) != (fwd[static_cast<std::size_t>(i)] != 0)) continue;
       Stage& st = stage_[static_cast<std::size_t>(s)];
       local[static_cast<std::size_t>(i)] = static_cast<int>(st.rows.size());
       st.rows.push_back(i);
-      if (pass == 0) ++st.back;
     }
   }
   for (int i = 0; i < n; ++i) {
@@ -244,14 +234,14 @@ std::string StageLdlt::analyse(int n, const int* row_ptr, const int* col, const 
       border_.push_back(i);
     }
   }
-  // Each stage's forward rows, in local order, and each such row's place among them.
-  std::vector<int> fpos(static_cast<std::size_t>(n), -1);
+  // Each stage's forward rows and back-coupled rows, in local order, and each such row's place
+  // among them (the columns and the rows of Ct).
+  std::vector<int> fpos(static_cast<std::size_t>(n), -1), bpos(static_cast<std::size_t>(n), -1);
   for (Stage& st : stage_) {
     for (std::size_t q = 0; q < st.rows.size(); ++q) {
       const auto i = static_cast<std::size_t>(st.rows[q]);
-      if (!fwd[i]) continue;
-      fpos[i] = static_cast<int>(st.fwd.size());
-      st.fwd.push_back(static_cast<int>(q));
+      if (fwd[i]) fpos[i] = static_cast<int>(st.fwd.size()), st.fwd.push_back(static_cast<int>(q));
+      if (back[i]) bpos[i] = static_cast<int>(st.back.size()), st.back.push_back(static_cast<int>(q));
     }
   }
   const int nb = static_cast<int>(border_.size());
@@ -260,14 +250,16 @@ std::string StageLdlt::analyse(int n, const int* row_ptr, const int* col, const 
     Stage& st = stage_[static_cast<std::size_t>(s)];
     const int ns = static_cast<int>(st.rows.size());
     if (ns > options.max_stage_rows) return "stage of " + std::to_string(ns) + " rows is too large";
-    const int next_back = s + 1 < S ? stage_[static_cast<std::size_t>(s) + 1].back : 0;
+    const int next_back = s + 1 < S ? static_cast<int>(stage_[static_cast<std::size_t>(s) + 1].back.size()) : 0;
     const int nf = static_cast<int>(st.fwd.size());
     st.D.setZero(ns, ns);
     st.C.setZero(next_back, nf);
     st.E.setZero(nb, ns);
-    st.X.setZero(ns, nf + nb);
-    st.M.setZero(nf, nf + nb);
+    st.W.setZero(ns, nf + nb);
+    st.V.setZero(ns, nf + nb);
+    st.M.setZero(nf + nb, nf + nb);
     st.T.setZero(next_back, nf);
+    st.U.setZero(next_back, next_back + nb);
     st.ipiv.assign(static_cast<std::size_t>(std::max(ns, 1)), 0);
   }
   F_.setZero(nb, nb);
@@ -298,9 +290,9 @@ std::string StageLdlt::analyse(int n, const int* row_ptr, const int* col, const 
         a = {D, li, lj};
         if (li != lj) b = {D, lj, li};
       } else if (si == sj + 1) {
-        a = {&stage_[static_cast<std::size_t>(sj)].C, li, fpos[static_cast<std::size_t>(j)]};
+        a = {&stage_[static_cast<std::size_t>(sj)].C, bpos[static_cast<std::size_t>(i)], fpos[static_cast<std::size_t>(j)]};
       } else {
-        a = {&stage_[static_cast<std::size_t>(si)].C, lj, fpos[static_cast<std::size_t>(i)]};
+        a = {&stage_[static_cast<std::size_t>(si)].C, bpos[static_cast<std::size_t>(j)], fpos[static_cast<std::size_t>(i)]};
       }
     }
   }
@@ -390,8 +382,8 @@ int bunch_kaufman_lower(double* a, int n, int* ipiv) {
   return info;
 }
 
-FactorStatus StageLdlt::factor_block(Eigen::MatrixXd& a, std::vector<int>& ipiv, Eigen::VectorXd& scale,
-                                     const char* what, int index) {
+FactorStatus StageLdlt::factor_block(Eigen::MatrixXd& a, std::vector<int>& ipiv, std::vector<double>& dinv,
+                                     Eigen::VectorXd& scale, const char* what, int index) {
   const int n = static_cast<int>(a.rows());
   scale.setOnes(n);
   if (n == 0) return FactorStatus::kOk;
@@ -429,6 +421,7 @@ FactorStatus StageLdlt::factor_block(Eigen::MatrixXd& a, std::vector<int>& ipiv,
     return FactorStatus::kSingular;
   }
   anorm_ = anorm;
+  diag_inverse(a, ipiv, dinv);
   // Inertia of the block diagonal factor: 1x1 pivots where ipiv > 0, 2x2 where two
   // consecutive entries are equal and negative (lower storage).
   for (int i = 0; i < n; ++i) {
@@ -456,8 +449,9 @@ FactorStatus StageLdlt::factor_block(Eigen::MatrixXd& a, std::vector<int>& ipiv,
   return FactorStatus::kOk;
 }
 
-FactorStatus StageLdlt::check_condition(const Eigen::MatrixXd& f, const std::vector<int>& ipiv, double inv_norm_lower,
-                                        const char* what, int index) {
+FactorStatus StageLdlt::check_condition(const Eigen::MatrixXd& f, const std::vector<int>& ipiv,
+                                        const std::vector<double>& dinv, double inv_norm_lower, const char* what,
+                                        int index) {
   const auto n = f.rows();
   if (n == 0) return FactorStatus::kOk;
   // A lower bound on ||F^-1||_1 that costs one solve: the columns of F^-1 the caller already has
@@ -465,10 +459,10 @@ FactorStatus StageLdlt::check_condition(const Eigen::MatrixXd& f, const std::vec
   // that bound leaves the block within kHagerMargin of rcond_min; for a larger margin the bound
   // would have to be that far below the norm, where Hager-Higham is itself a lower bound that
   // is rarely a factor of 10 low.
-  double inv_norm = std::max(inv_norm_lower, alternating_norm1_bound(f, ipiv));
+  double inv_norm = std::max(inv_norm_lower, alternating_norm1_bound(f, ipiv, dinv));
   auto rcond_of = [&](double v) { return anorm_ > 0 && v > 0 ? 1.0 / (anorm_ * v) : 0.0; };
   if (!(rcond_of(inv_norm) >= kHagerMargin * options_.rcond_min))
-    inv_norm = std::max(inv_norm, hager_norm1_estimate(f, ipiv));
+    inv_norm = std::max(inv_norm, hager_norm1_estimate(f, ipiv, dinv));
   const double rcond = rcond_of(inv_norm);
   if (!(rcond >= options_.rcond_min)) {
     char buf[48];
@@ -493,70 +487,109 @@ FactorStatus StageLdlt::factor(const double* values) {
   const int nb = border_rows();
   for (int s = 0; s < S; ++s) {
     Stage& st = stage_[static_cast<std::size_t>(s)];
-    const FactorStatus f = factor_block(st.D, st.ipiv, st.scale, "stage", s);
+    const FactorStatus f = factor_block(st.D, st.ipiv, st.dinv, st.scale, "stage", s);
     if (f != FactorStatus::kOk) return f;
-    const int ns = static_cast<int>(st.rows.size());
-    const int nc = static_cast<int>(st.C.rows());
     const int nf = static_cast<int>(st.fwd.size());
-    // X = S_k^-1 [Q_k  G_k^T]
-    st.X.leftCols(nf).setZero();
-    for (int q = 0; q < nf; ++q) st.X(st.fwd[static_cast<std::size_t>(q)], q) = 1.0;
-    st.X.rightCols(nb) = st.E.transpose();
-    sytrs(st.D, st.ipiv, st.scale, st.X.data(), nf + nb, std::max(1, ns));
-    // Columns fwd_q of F^-1 (F = P S P the equilibrated block): X(i, q) / (p_i p_fwd_q).
+    const Eigen::Index nw = nf + nb;
+    // With S_k = P^-1 F P^-1 and F = L D L^T: W = L^-1 P [Q_k  G_k^T], V = D^-1 W, and
+    // M = W^T V = [Q_k  G_k^T]^T S_k^-1 [Q_k  G_k^T]. No back substitution: the update needs
+    // only M, and solve() applies L^-T once per stage to a combination of V's columns.
+    st.W.setZero();
+    for (int q = 0; q < nf; ++q) {
+      const int j = st.fwd[static_cast<std::size_t>(q)];
+      st.W(j, q) = st.scale[j];
+    }
+    st.W.rightCols(nb) = st.scale.asDiagonal() * st.E.transpose();
+    gnorm_.resize(nb);
+    for (int c = 0; c < nb; ++c) gnorm_[c] = st.W.col(nf + c).lpNorm<1>();
+    for (Eigen::Index c = 0; c < nw; ++c) ldl_lower(st.D, st.ipiv, st.W.col(c).data());
+    st.V = st.W;
+    for (Eigen::Index c = 0; c < nw; ++c) ldl_diag(st.ipiv, st.dinv, st.V.col(c).data(), st.D.rows());
+    st.M.noalias() = st.W.transpose() * st.V;
+    // A lower bound on ||F^-1||_1 from what is at hand: the entries of F^-1 among the forward
+    // rows, (F^-1)_ij = M_ij / (p_i p_j), and F^-1 P g for each border row g (one L^-T each).
     double lower = 0;
     for (int q = 0; q < nf; ++q) {
       const int j = st.fwd[static_cast<std::size_t>(q)];
-      lower = std::max(lower, st.X.col(q).cwiseQuotient(st.scale).lpNorm<1>() / st.scale[j]);
+      double sum = 0;
+      for (int r = 0; r < nf; ++r) sum += std::abs(st.M(r, q)) / st.scale[st.fwd[static_cast<std::size_t>(r)]];
+      lower = std::max(lower, sum / st.scale[j]);
     }
-    const FactorStatus c = check_condition(st.D, st.ipiv, lower, "stage", s);
+    for (int c = 0; c < nb; ++c) {
+      if (!(gnorm_[c] > 0)) continue;
+      work_v_ = st.V.col(nf + c);
+      ldl_upper(st.D, st.ipiv, work_v_.data());
+      lower = std::max(lower, work_v_.lpNorm<1>() / gnorm_[c]);
+    }
+    const FactorStatus c = check_condition(st.D, st.ipiv, st.dinv, lower, "stage", s);
     if (c != FactorStatus::kOk) return c;
     if (s + 1 < S) {
-      // M = Q_k^T X = [Q^T S^-1 Q  Q^T S^-1 G^T]; the update is Ct M_1 Ct^T, and the border's
-      // G S^-1 C^T = (Q^T S^-1 G^T)^T Ct^T.
-      for (int q = 0; q < nf; ++q) st.M.row(q) = st.X.row(st.fwd[static_cast<std::size_t>(q)]);
+      // The update Ct M_11 Ct^T into the next stage's back-coupled rows, and the border's
+      // G S^-1 C^T = M_21 Ct^T into its border block.
       Stage& nx = stage_[static_cast<std::size_t>(s) + 1];
-      st.T.noalias() = st.C * st.M.leftCols(nf);
-      nx.D.topLeftCorner(nc, nc).noalias() -= st.T * st.C.transpose();
-      nx.E.leftCols(nc).noalias() -= st.M.rightCols(nb).transpose() * st.C.transpose();
+      const Eigen::Index nc = st.C.rows();
+      st.T.noalias() = st.C * st.M.topLeftCorner(nf, nf);
+      st.U.leftCols(nc).noalias() = st.T * st.C.transpose();
+      st.U.rightCols(nb).noalias() = st.C * st.M.topRightCorner(nf, nb);
+      for (Eigen::Index b = 0; b < nc; ++b) {
+        const int jb = nx.back[static_cast<std::size_t>(b)];
+        for (Eigen::Index a = 0; a < nc; ++a) nx.D(nx.back[static_cast<std::size_t>(a)], jb) -= st.U(a, b);
+        for (int r = 0; r < nb; ++r) nx.E(r, jb) -= st.U(b, nc + r);
+      }
     }
-    F_.noalias() -= st.E * st.X.rightCols(nb);
+    F_.noalias() -= st.M.bottomRightCorner(nb, nb);
   }
-  const FactorStatus f = factor_block(F_, ipivF_, scaleF_, "border", 0);
-  return f != FactorStatus::kOk ? f : check_condition(F_, ipivF_, 0.0, "border", 0);
+  const FactorStatus f = factor_block(F_, ipivF_, dinvF_, scaleF_, "border", 0);
+  return f != FactorStatus::kOk ? f : check_condition(F_, ipivF_, dinvF_, 0.0, "border", 0);
 }
 
 void StageLdlt::solve(double* b) const {
   const int S = stages();
   const int nb = border_rows();
-  std::vector<Eigen::VectorXd> w(static_cast<std::size_t>(S));
-  Eigen::VectorXd rb(nb);
+  // Forward: y_k = D^-1 L^-1 P b'_k with b'_k = b_k - C_{k-1} z_{k-1}, where Q^T z_{k-1} and
+  // G_{k-1} z_{k-1} are W_{k-1}^T y_{k-1}. Backward: x_k = S_k^-1 (b'_k - C_k^T x_{k+1} - G_k^T x_b)
+  // = P L^-T (y_k - V_k [Ct_k^T x_{k+1}; x_b]).
+  std::vector<Eigen::VectorXd>& y = solve_y_;
+  y.resize(static_cast<std::size_t>(S));
+  Eigen::VectorXd &rb = solve_rb_, &cz = solve_cz_, &wz = solve_wz_, &c = solve_c_, &xb = solve_xb_;
+  rb.resize(nb);
   for (int i = 0; i < nb; ++i) rb[i] = b[border_[static_cast<std::size_t>(i)]];
   for (int s = 0; s < S; ++s) {
     const Stage& st = stage_[static_cast<std::size_t>(s)];
-    Eigen::VectorXd& ws = w[static_cast<std::size_t>(s)];
-    ws.resize(static_cast<Eigen::Index>(st.rows.size()));
-    for (std::size_t i = 0; i < st.rows.size(); ++i) ws[static_cast<Eigen::Index>(i)] = b[st.rows[i]];
-    if (s > 0) {
-      const Stage& pv = stage_[static_cast<std::size_t>(s) - 1];
-      const Eigen::VectorXd& wp = w[static_cast<std::size_t>(s) - 1];
-      for (std::size_t q = 0; q < pv.fwd.size(); ++q)
-        ws.head(pv.C.rows()) -= pv.C.col(static_cast<Eigen::Index>(q)) * wp[pv.fwd[q]];
-    }
-    sytrs(st.D, st.ipiv, st.scale, ws.data(), 1, std::max<int>(1, static_cast<int>(ws.size())));
-    rb.noalias() -= st.E * ws;
+    Eigen::VectorXd& ys = y[static_cast<std::size_t>(s)];
+    const auto ns = static_cast<Eigen::Index>(st.rows.size());
+    ys.resize(ns);
+    for (Eigen::Index i = 0; i < ns; ++i) ys[i] = b[st.rows[static_cast<std::size_t>(i)]];
+    if (s > 0)
+      for (std::size_t a = 0; a < st.back.size(); ++a) ys[st.back[a]] -= cz[static_cast<Eigen::Index>(a)];
+    ys.array() *= st.scale.array();
+    ldl_lower(st.D, st.ipiv, ys.data());
+    ldl_diag(st.ipiv, st.dinv, ys.data(), st.D.rows());
+    const int nf = static_cast<int>(st.fwd.size());
+    wz.noalias() = st.W.transpose() * ys;
+    rb -= wz.tail(nb);
+    if (s + 1 < S) cz.noalias() = st.C * wz.head(nf);
   }
-  sytrs(F_, ipivF_, scaleF_, rb.data(), 1, std::max(1, nb));
+  sytrs(F_, ipivF_, dinvF_, scaleF_, rb.data());
   for (int s = S - 1; s >= 0; --s) {
     const Stage& st = stage_[static_cast<std::size_t>(s)];
-    Eigen::VectorXd& ws = w[static_cast<std::size_t>(s)];
-    const Eigen::Index nc = st.C.rows(), nf = st.C.cols();
-    ws.noalias() -= st.X.rightCols(nb) * rb;
+    Eigen::VectorXd& ys = y[static_cast<std::size_t>(s)];
+    const int nf = static_cast<int>(st.fwd.size());
+    c.resize(nf + nb);
     if (s + 1 < S) {
-      const Eigen::VectorXd y = st.C.transpose() * w[static_cast<std::size_t>(s) + 1].head(nc);
-      ws.noalias() -= st.X.leftCols(nf) * y;
+      const Stage& nx = stage_[static_cast<std::size_t>(s) + 1];
+      const Eigen::VectorXd& xn = y[static_cast<std::size_t>(s) + 1];  // holds x_{k+1} by now
+      xb.resize(static_cast<Eigen::Index>(nx.back.size()));
+      for (std::size_t a = 0; a < nx.back.size(); ++a) xb[static_cast<Eigen::Index>(a)] = xn[nx.back[a]];
+      c.head(nf).noalias() = st.C.transpose() * xb;
+    } else {
+      c.head(nf).setZero();
     }
-    for (std::size_t i = 0; i < st.rows.size(); ++i) b[st.rows[i]] = ws[static_cast<Eigen::Index>(i)];
+    c.tail(nb) = rb;
+    ys.noalias() -= st.V * c;
+    ldl_upper(st.D, st.ipiv, ys.data());
+    ys.array() *= st.scale.array();
+    for (std::size_t i = 0; i < st.rows.size(); ++i) b[st.rows[i]] = ys[static_cast<Eigen::Index>(i)];
   }
   for (int i = 0; i < nb; ++i) b[border_[static_cast<std::size_t>(i)]] = rb[i];
 }

@@ -17,11 +17,12 @@
 // which leaves the inertia alone) and factorised densely by Bunch-Kaufman (LAPACK dsytrf). The inertia of the
 // matrix is the sum of the inertias of the S_k and of F_S (Haynsworth), so it is exact without
 // any pivoting across stages. Only the rows of stage k+1 that couple back to stage k enter
-// C_k; they are ordered first within their stage so that the updates touch a corner. Only the
-// rows of stage k that couple forward (the columns of C_k with an entry in the pattern) enter
-// the update: with C_k = Ct_k Q_k^T (Q_k selecting those rows),
+// C_k, and only the rows of stage k that couple forward (the columns of C_k with an entry in
+// the pattern) enter the update: with C_k = Ct_k Q_k^T (Q_k selecting those rows),
 //   C_k S_k^-1 C_k^T = Ct_k (Q_k^T S_k^-1 Q_k) Ct_k^T,
-// so each stage solves for |forward| + border right-hand sides instead of |C_k rows| + border.
+// and with S_k = P^-1 L D L^T P^-1, Q_k^T S_k^-1 Q_k = W^T D^-1 W for W = L^-1 P Q_k: a forward
+// substitution of |forward| + border columns and no back substitution. The forward rows are
+// ordered last within their stage, so that substitution starts near the end of the block.
 #include <Eigen/Dense>
 #include <string>
 #include <vector>
@@ -64,7 +65,8 @@ class StageLdlt {
   const Inertia& inertia() const { return inertia_; }
   /// After kSingular / kIllConditioned: which pivot block, in words.
   const std::string& detail() const { return detail_; }
-  /// Solves A x = b in place (original row order). Valid after factor() returned kOk.
+  /// Solves A x = b in place (original row order). Valid after factor() returned kOk. Uses the
+  /// object's scratch space: not to be called concurrently on one object.
   void solve(double* b) const;
   int stages() const { return static_cast<int>(stage_.size()); }
   int border_rows() const { return static_cast<int>(border_.size()); }
@@ -73,24 +75,26 @@ class StageLdlt {
 
  private:
   struct Stage {
-    std::vector<int> rows;  // global rows; the first `back` of them couple to the previous stage
-    int back = 0;
-    std::vector<int> fwd;   // local rows of this stage that couple to the next stage (Q_k)
+    std::vector<int> rows;  // global rows in local order: those that couple forward last
+    std::vector<int> back;  // local rows that couple to the previous stage (the rows of its Ct)
+    std::vector<int> fwd;   // local rows that couple to the next stage (Q_k; the columns of Ct_k)
     Eigen::MatrixXd D;      // the stage's block, then its Schur complement, then its factor
     Eigen::MatrixXd C;      // Ct_k: (next stage's back rows) x (this stage's forward rows)
     Eigen::MatrixXd E;      // border x this stage: E_k, then G_k
-    Eigen::MatrixXd X;      // S_k^-1 [Q_k  G_k^T]
-    Eigen::MatrixXd M, T;   // scratch: Q_k^T S_k^-1 [Q_k  G_k^T], then Ct_k times its first block
+    Eigen::MatrixXd W, V;   // L^-1 P [Q_k  G_k^T] and D^-1 times it (S_k = P^-1 L D L^T P^-1)
+    Eigen::MatrixXd M;      // [Q_k  G_k^T]^T S_k^-1 [Q_k  G_k^T] = W^T V
+    Eigen::MatrixXd T, U;   // scratch: Ct_k M_11, then [Ct_k M_11 Ct_k^T  Ct_k M_12]
     std::vector<int> ipiv;
+    std::vector<double> dinv;  // D^-1, three entries per pivot row (diag_inverse in the .cpp)
     Eigen::VectorXd scale;  // symmetric equilibration of the pivot block: S = P^-1 (P S P) P^-1
   };
   // Equilibrates and factorises a pivot block, adds its inertia; sets anorm_ to its 1-norm.
-  FactorStatus factor_block(Eigen::MatrixXd& a, std::vector<int>& ipiv, Eigen::VectorXd& scale, const char* what,
-                            int index);
+  FactorStatus factor_block(Eigen::MatrixXd& a, std::vector<int>& ipiv, std::vector<double>& dinv,
+                            Eigen::VectorXd& scale, const char* what, int index);
   // The reciprocal condition test of the block just factorised (anorm_), given a lower bound
   // on the 1-norm of its inverse.
-  FactorStatus check_condition(const Eigen::MatrixXd& f, const std::vector<int>& ipiv, double inv_norm_lower,
-                               const char* what, int index);
+  FactorStatus check_condition(const Eigen::MatrixXd& f, const std::vector<int>& ipiv,
+                               const std::vector<double>& dinv, double inv_norm_lower, const char* what, int index);
 
   int n_ = 0;
   StageLdltOptions options_;
@@ -98,12 +102,17 @@ class StageLdlt {
   std::vector<int> border_;
   Eigen::MatrixXd F_;
   std::vector<int> ipivF_;
+  std::vector<double> dinvF_;
   Eigen::VectorXd scaleF_;
   std::vector<double*> dst_;            // per pattern entry p: dst_[2p], and dst_[2p+1] or null
   Inertia inertia_;
   std::string detail_;
   std::vector<double> work_;  // dsytrf's workspace for large blocks
   double anorm_ = 0;          // 1-norm of the last equilibrated pivot block
+  Eigen::VectorXd work_v_, gnorm_;  // scratch of factor()
+  // Scratch of solve(), kept to spare the allocations: one object, one solve at a time.
+  mutable std::vector<Eigen::VectorXd> solve_y_;
+  mutable Eigen::VectorXd solve_rb_, solve_cz_, solve_wz_, solve_c_, solve_xb_;
 };
 
 }  // namespace lunarsite::kkt

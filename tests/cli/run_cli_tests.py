@@ -389,10 +389,15 @@ elif group == "trajectory":
         check("a terminal gets progress lines on stderr", p.returncode == 0 and "reach: mesh" in tty_err, tty_err[-300:])
         code, out, err = run("--map", scen)
         check("without a terminal, no progress", code == 0 and err == "", err)
-        # Interrupting a solve: exit 130 / 143 within a second, nothing written.
+        # Interrupting a solve: exit 130 / 143 within a second, nothing written. The vehicle is the
+        # grid's slowest (m_min 150 kg from 15 km: tens of seconds), so the signal always lands
+        # during the solve however fast the engine gets.
+        slow = os.path.join(tmp, "slow_reach.yaml")
+        open(slow, "w").write(open(PAPER).read().replace(
+            "vehicle:\n  attitude_fuel: signed\n  g: 1.625\n", "vehicle:\n  m_min: 150\n  h0: 15000\n"))
         for sig, want in ((signal.SIGINT, 130), (signal.SIGTERM, 143)):
             out_j = os.path.join(tmp, f"sig{want}.json")
-            p = subprocess.Popen([exe, "--map", PAPER, "--json", out_j], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+            p = subprocess.Popen([exe, "--map", slow, "--json", out_j], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
             time.sleep(1.5)
             t0 = time.time()
             p.send_signal(sig)

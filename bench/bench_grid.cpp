@@ -7,6 +7,7 @@
 // usage: bench_grid [--time-limit S] [--kkt auto|structured|mumps] [--form separated|compressed]
 //                   [--switch-settle F] [--warm-duals-below E] [--warm-mu M] [--ipopt NAME=VALUE]...
 //                   [--even-out-after K] [--even-out-length L] [--initial N] [--jump-tol J] [--jump-parts P]
+//                   [--smoothing W]
 //                   [--only NAME] [--verbose]   (one vehicle; each mesh round on stderr)
 #include <algorithm>
 #include <chrono>
@@ -84,6 +85,7 @@ int main(int argc, char** argv) {
     else if (a == "--even-out-after" && i + 1 < argc) o.solve.mesh.even_out_after = std::atoi(argv[++i]);
     else if (a == "--even-out-length" && i + 1 < argc) o.solve.mesh.even_out_length = std::atof(argv[++i]);
     else if (a == "--initial" && i + 1 < argc) o.solve.mesh.initial_intervals = std::atoi(argv[++i]);
+    else if (a == "--smoothing" && i + 1 < argc) o.solve.mesh.control_smoothing = std::atof(argv[++i]);
     else if (a == "--jump-tol" && i + 1 < argc) o.solve.mesh.jump_tolerance = std::atof(argv[++i]);
     else if (a == "--jump-parts" && i + 1 < argc) o.solve.mesh.jump_parts = std::atoi(argv[++i]);
     else if (a == "--ipopt" && i + 1 < argc) {  // NAME=VALUE, any Ipopt option

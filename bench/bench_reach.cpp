@@ -4,7 +4,7 @@
 // usage: bench_reach [--repeat K] [--variant abs|signed] [--g G] [--ipopt NAME=VALUE]... N... [refined]
 //        tuning: --verbose --initial N --mesh-tol T --jump-tol J --jump-parts P --warm-mu M --warm-push P
 //                --warm-duals-below E --warm-dual-mu M --kkt auto|structured|mumps
-//                --form compressed|separated
+//                --form compressed|separated --smoothing W
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -20,7 +20,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> runs;
   std::vector<std::pair<std::string, std::string>> extra;
   int initial = 0, jump_parts = 0;
-  double jump_tol = 0, warm_mu = 0, mesh_tol = 0, warm_push = 0;
+  double jump_tol = 0, warm_mu = 0, mesh_tol = 0, warm_push = 0, smoothing = 0;
   bool verbose = false;
   KktSolver kkt = KktSolver::kAuto;
   HermiteSimpsonForm form = OcpSolveOptions{}.form;  // the library default unless --form
@@ -36,6 +36,7 @@ int main(int argc, char** argv) {
     else if (a == "--warm-push" && i + 1 < argc) warm_push = std::atof(argv[++i]);
     else if (a == "--mesh-tol" && i + 1 < argc) mesh_tol = std::atof(argv[++i]);
     else if (a == "--verbose") verbose = true;
+    else if (a == "--smoothing" && i + 1 < argc) smoothing = std::atof(argv[++i]);
     else if (a == "--warm-duals-below" && i + 1 < argc) warm_duals_below = std::atof(argv[++i]);
     else if (a == "--warm-dual-mu" && i + 1 < argc) warm_dual_mu = std::atof(argv[++i]);
     else if (a == "--jump-parts" && i + 1 < argc) jump_parts = std::atoi(argv[++i]);
@@ -65,6 +66,7 @@ int main(int argc, char** argv) {
     if (mesh_tol > 0) o.solve.mesh.tolerance = mesh_tol;
     if (warm_push > 0) o.solve.ipopt.warm_bound_push = warm_push;
     if (warm_duals_below >= 0) o.solve.mesh.warm_duals_below = warm_duals_below;
+    o.solve.mesh.control_smoothing = smoothing;
     if (warm_dual_mu > 0) o.solve.ipopt.warm_dual_mu_init = warm_dual_mu;
     if (jump_parts > 0) o.solve.mesh.jump_parts = jump_parts;
     // Per mesh iteration: intervals, wall time since the solve began, x(tf) (time to accuracy).

@@ -195,7 +195,8 @@ struct NlpCase {
   AttitudeFuel fuel;
   std::vector<double> breaks;  // phase breaks (free switch times)
   HermiteSimpsonForm form;
-  bool path = false;  // with TestPath
+  bool path = false;        // with TestPath
+  double smoothing = 0.0;   // control_smoothing weight
 };
 void PrintTo(const NlpCase& c, std::ostream* os) {
   *os << (c.fuel == AttitudeFuel::kSigned ? "signed" : "absolute") << " fuel, " << c.breaks.size() << " breaks, "
@@ -209,7 +210,8 @@ TEST_P(NlpDerivatives, JacobianAndHessianOfLagrangianMatchFiniteDifferences) {
   const LanderModel m(p);
   OcpSpec spec = lander_spec(m);
   if (GetParam().path) spec.path = std::make_shared<TestPath>();
-  const HermiteSimpson hs(m, spec, {0.0, 0.1, 0.35, 0.4, 0.8, 1.0}, GetParam().breaks, GetParam().form);  // non-uniform mesh
+  const HermiteSimpson hs(m, spec, {0.0, 0.1, 0.35, 0.4, 0.8, 1.0}, GetParam().breaks, GetParam().form,
+                          GetParam().smoothing);  // non-uniform mesh
   ASSERT_EQ(hs.phases(), static_cast<int>(GetParam().breaks.size()) + 1);
   const int n = hs.num_variables(), mc = hs.num_constraints();
   std::mt19937_64 rng(2);
@@ -223,7 +225,8 @@ TEST_P(NlpDerivatives, JacobianAndHessianOfLagrangianMatchFiniteDifferences) {
     Eigen::MatrixXd J = Eigen::MatrixXd::Zero(mc, n);
     for (std::size_t e = 0; e < jv.size(); ++e) J(hs.jacobian_rows()[e], hs.jacobian_cols()[e]) += jv[e];
     std::vector<double> hv(hs.hessian_rows().size());
-    hs.hessian_values(z.data(), 1.0, lam.data(), hv.data());
+    const double sigma = 0.7;  // the objective's factor in the Lagrangian
+    hs.hessian_values(z.data(), sigma, lam.data(), hv.data());
     Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
     for (std::size_t e = 0; e < hv.size(); ++e) {
       const int r = hs.hessian_rows()[e], c = hs.hessian_cols()[e];
@@ -241,11 +244,14 @@ TEST_P(NlpDerivatives, JacobianAndHessianOfLagrangianMatchFiniteDifferences) {
       hs.constraints(zm.data(), gm.data());
       const Eigen::VectorXd fd = (gp - gm) / (2 * h);
       ASSERT_LT((J.col(j) - fd).lpNorm<Eigen::Infinity>(), 1e-6 * (1 + fd.lpNorm<Eigen::Infinity>())) << "column " << j;
-      // Hessian column: d/dz_j of J^T lambda.
+      // Hessian column: d/dz_j of sigma grad f + J^T lambda.
       std::vector<double> jp(jv.size()), jm(jv.size());
       hs.jacobian_values(zp.data(), jp.data());
       hs.jacobian_values(zm.data(), jm.data());
-      Eigen::VectorXd gradp = Eigen::VectorXd::Zero(n), gradm = Eigen::VectorXd::Zero(n);
+      Eigen::VectorXd gradp(n), gradm(n);
+      hs.objective_gradient(zp.data(), gradp.data());
+      hs.objective_gradient(zm.data(), gradm.data());
+      gradp *= sigma, gradm *= sigma;
       for (std::size_t e = 0; e < jv.size(); ++e) {
         gradp[hs.jacobian_cols()[e]] += jp[e] * L[hs.jacobian_rows()[e]];
         gradm[hs.jacobian_cols()[e]] += jm[e] * L[hs.jacobian_rows()[e]];
@@ -273,13 +279,40 @@ INSTANTIATE_TEST_SUITE_P(FuelModelsAndPhases, NlpDerivatives,
                                            NlpCase{AttitudeFuel::kAbsolute, {0.35, 0.8}, HermiteSimpsonForm::kCompressed},
                                            NlpCase{AttitudeFuel::kSigned, {0.1}, HermiteSimpsonForm::kCompressed},
                                            NlpCase{AttitudeFuel::kAbsolute, {}, HermiteSimpsonForm::kSeparated, true},
-                                           NlpCase{AttitudeFuel::kSigned, {0.35, 0.8}, HermiteSimpsonForm::kSeparated, true}),
+                                           NlpCase{AttitudeFuel::kSigned, {0.35, 0.8}, HermiteSimpsonForm::kSeparated, true},
+                                           NlpCase{AttitudeFuel::kAbsolute, {0.35}, HermiteSimpsonForm::kSeparated, false, 0.3},
+                                           NlpCase{AttitudeFuel::kSigned, {0.1}, HermiteSimpsonForm::kCompressed, false, 0.3}),
                          [](const ::testing::TestParamInfo<NlpCase>& i) {
                            return std::string(i.param.fuel == AttitudeFuel::kSigned ? "Signed" : "Absolute") +
                                   std::to_string(i.param.breaks.size()) + "Breaks" +
                                   (i.param.form == HermiteSimpsonForm::kSeparated ? "Separated" : "Compressed") +
-                                  (i.param.path ? "Path" : "");
+                                  (i.param.path ? "Path" : "") + (i.param.smoothing > 0 ? "Smoothing" : "");
                          });
+
+// The control-smoothing term, recomputed from the documented layout: the objective is the plain
+// one plus w sum_k sum_j (Ub_k,j - Ua_k,j)^2 in scaled controls, Ua_k = U_k and Ub_k = U_{k+1},
+// or the extra control V_b of the interval that ends at a break (its Ua/Ub indices read from
+// the trajectory, not from ia()/ib()).
+TEST(ControlSmoothing, AddsTheSquaredControlChangeAcrossEachInterval) {
+  const LanderModel m(VehicleParams{});
+  const OcpSpec spec = lander_spec(m);
+  const std::vector<double> mesh{0.0, 0.2, 0.5, 0.7, 1.0};
+  for (const auto form : {HermiteSimpsonForm::kSeparated, HermiteSimpsonForm::kCompressed}) {
+    const HermiteSimpson plain(m, spec, mesh, {0.5}, form), smooth(m, spec, mesh, {0.5}, form, 0.25);
+    std::mt19937_64 rng(5);
+    const std::vector<double> z = random_point(plain, rng);
+    const CollocatedTrajectory tr = plain.trajectory(z);
+    double P = 0;
+    for (int k = 0; k < tr.intervals(); ++k)
+      for (int j = 0; j < m.nu(); ++j) {
+        const double d = (tr.end_controls()(j, k) - tr.start_controls()(j, k)) / spec.u_scale[j];
+        P += d * d;
+      }
+    EXPECT_GT(P, 0.0);
+    EXPECT_NEAR(smooth.objective(z.data()), plain.objective(z.data()) + 0.25 * P, 1e-12 * (1 + P));
+    EXPECT_THROW(HermiteSimpson(m, spec, mesh, {}, form, -1e-9), InvalidParameter);
+  }
+}
 
 namespace {
 // Independent: the physical states, controls and time steps are read from z by hand from the

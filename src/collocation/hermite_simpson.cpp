@@ -41,9 +41,11 @@ void OcpSpec::validate(const DynamicsModel& model) const {
 }
 
 HermiteSimpson::HermiteSimpson(const DynamicsModel& model, const OcpSpec& spec, std::vector<double> mesh,
-                               std::vector<double> breaks, HermiteSimpsonForm form)
-    : model_(model), spec_(spec), mesh_(std::move(mesh)), breaks_(std::move(breaks)), form_(form) {
+                               std::vector<double> breaks, HermiteSimpsonForm form, double control_smoothing)
+    : model_(model), spec_(spec), mesh_(std::move(mesh)), breaks_(std::move(breaks)), form_(form),
+      smoothing_(control_smoothing) {
   spec_.validate(model);
+  if (!(smoothing_ >= 0 && std::isfinite(smoothing_))) throw InvalidParameter("control_smoothing", "must be >= 0");
   if (mesh_.size() < 2 || mesh_.front() != 0.0 || mesh_.back() != 1.0)
     throw InvalidParameter("mesh", "must run from 0 to 1 with at least one interval");
   for (std::size_t k = 0; k + 1 < mesh_.size(); ++k)
@@ -229,14 +231,26 @@ void HermiteSimpson::initial_point(double* z) const { std::copy(z0_.begin(), z0_
 double HermiteSimpson::objective(const double* z) const {
   double J = spec_.tf_weight * spec_.t_scale * z[itf()];
   for (int i = 0; i < nx_; ++i) J += spec_.final_weight[i] * spec_.x_scale[i] * z[ix(N_) + i];
-  return J / obj_scale_;
+  double P = 0;  // the control-smoothing term (constructor)
+  if (smoothing_ > 0)
+    for (int k = 0; k < N_; ++k)
+      for (int j = 0; j < nu_; ++j) {
+        const double d = z[ib(k) + j] - z[ia(k) + j];
+        P += d * d;
+      }
+  return J / obj_scale_ + smoothing_ * P;
 }
 
 void HermiteSimpson::objective_gradient(const double* z, double* g) const {
-  (void)z;
   std::fill(g, g + n_, 0.0);
   g[itf()] = spec_.tf_weight * spec_.t_scale / obj_scale_;
   for (int i = 0; i < nx_; ++i) g[ix(N_) + i] = spec_.final_weight[i] * spec_.x_scale[i] / obj_scale_;
+  if (smoothing_ > 0)
+    for (int k = 0; k < N_; ++k)
+      for (int j = 0; j < nu_; ++j) {
+        const double d = 2 * smoothing_ * (z[ib(k) + j] - z[ia(k) + j]);
+        g[ib(k) + j] += d, g[ia(k) + j] -= d;
+      }
 }
 
 // Scaled dynamics at a scaled point: F = t_scale f(Sx xs, Su us) / Sx and its Jacobian

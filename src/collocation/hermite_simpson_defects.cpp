@@ -18,6 +18,7 @@ void HermiteSimpson::build_patterns() {
   std::vector<double> lam(static_cast<std::size_t>(m_), 1.0);
   if (separated()) hessian_impl(z0_.data(), lam.data(), ph);
   else compressed_hessian(z0_.data(), lam.data(), ph);
+  smoothing_hessian(1.0, ph);
   dedupe(ph.rc, hr_, hc_, hslot_);
 }
 
@@ -249,12 +250,27 @@ void HermiteSimpson::hessian_impl(const double* z, const double* lambda, Sink& s
   }
 }
 
+// sigma times the smoothing term's Hessian: 2 w per control at both ends of each interval,
+// -2 w between them. Nothing without smoothing (the objective is then linear).
+template <class Sink>
+void HermiteSimpson::smoothing_hessian(double sigma, Sink& sink) const {
+  if (!(smoothing_ > 0)) return;
+  const double w = 2 * smoothing_ * sigma;
+  for (int k = 0; k < N_; ++k)
+    for (int j = 0; j < nu_; ++j) {
+      const int a = ia(k) + j, b = ib(k) + j;
+      sink.add(a, a, w);
+      sink.add(b, b, w);
+      sink.add(std::max(a, b), std::min(a, b), -w);
+    }
+}
+
 void HermiteSimpson::hessian_values(const double* z, double sigma, const double* lambda, double* values) const {
-  (void)sigma;  // the objective is linear
   std::fill(values, values + hr_.size(), 0.0);
   ValueSink s{values, &hslot_};
   if (separated()) hessian_impl(z, lambda, s);
   else compressed_hessian(z, lambda, s);
+  smoothing_hessian(sigma, s);
 }
 
 }  // namespace lunarsite

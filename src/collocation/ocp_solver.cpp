@@ -15,6 +15,8 @@ void validate(const OcpSolveOptions& o) {
   if (!(o.mesh.tolerance > 0)) throw InvalidParameter("mesh.tolerance", "must be > 0");
   if (!(o.mesh.min_interval > 0 && o.mesh.min_interval < 1)) throw InvalidParameter("mesh.min_interval", "must be in (0, 1)");
   if (!(o.mesh.warm_duals_below >= 0)) throw InvalidParameter("mesh.warm_duals_below", "must be >= 0");
+  if (!(o.mesh.control_smoothing >= 0 && std::isfinite(o.mesh.control_smoothing)))
+    throw InvalidParameter("mesh.control_smoothing", "must be >= 0");
   if (o.mesh.jump_parts < 2) throw InvalidParameter("mesh.jump_parts", "must be >= 2");
   if (o.mesh.even_out_after < 0) throw InvalidParameter("mesh.even_out_after", "must be >= 0 (0: off)");
   if (!(o.mesh.even_out_length > 1)) throw InvalidParameter("mesh.even_out_length", "must be > 1");
@@ -46,7 +48,7 @@ OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std:
       r.solver_message = "User_Requested_Stop";
       return r;
     }
-    HermiteSimpson hs(model, spec, mesh, {}, o.form);
+    HermiteSimpson hs(model, spec, mesh, {}, o.form, o.mesh.control_smoothing);
     IpoptOptions io = o.ipopt;
     io.max_cpu_time = std::max(1e-3, std::min(io.max_cpu_time, o.time_limit - elapsed()));
     if (round == 0) {

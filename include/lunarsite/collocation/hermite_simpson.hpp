@@ -77,10 +77,17 @@ class HermiteSimpson final : public NlpProblem {
  public:
   /// `mesh`: strictly increasing normalised times from 0 to 1 (at least one interval).
   /// `breaks`: phase breaks, each a point of `mesh` strictly inside (0, 1), increasing.
+  /// `control_smoothing` (>= 0): weight w of a term added to the NLP's (scaled) objective,
+  ///   w * sum_k sum_j (Ub_k,j - Ua_k,j)^2 / u_scale_j^2,
+  /// the squared change of each scaled control across each interval (MeshOptions::control_smoothing
+  /// says what it is for). 0, the default, is the plain transcription. The physical objective
+  /// that solve_ocp reports leaves it out.
   HermiteSimpson(const DynamicsModel& model, const OcpSpec& spec, std::vector<double> mesh,
-                 std::vector<double> breaks = {}, HermiteSimpsonForm form = HermiteSimpsonForm::kSeparated);
+                 std::vector<double> breaks = {}, HermiteSimpsonForm form = HermiteSimpsonForm::kSeparated,
+                 double control_smoothing = 0.0);
 
   HermiteSimpsonForm form() const { return form_; }
+  double control_smoothing() const { return smoothing_; }
   bool separated() const { return form_ == HermiteSimpsonForm::kSeparated; }
 
   int intervals() const { return N_; }
@@ -198,6 +205,10 @@ class HermiteSimpson final : public NlpProblem {
   };
   std::vector<double> breaks_;
   HermiteSimpsonForm form_;
+  double smoothing_ = 0.0;
+  // The smoothing term's Hessian entries (sigma times), after the constraints' in one sink.
+  template <class Sink>
+  void smoothing_hessian(double sigma, Sink& sink) const;
   int nx_, nu_, N_, B_, R_, n_, m_;  // B_: variables per node block, R_: defect rows per interval
   std::map<int, LocalPattern> local_patterns_;
   std::vector<int> mid_bounded_;  // compressed form: states with a finite bound

@@ -39,6 +39,17 @@ struct MeshOptions {
   /// before, from its states and controls only. 0: never. Early on the mesh changes too much
   /// for the multipliers to help (docs/reach-performance.md).
   double warm_duals_below = 1e-3;
+  /// Weight of the control-smoothing term of every solve (HermiteSimpson's constructor): w times
+  /// the summed squared change of each scaled control across each interval, added to the scaled
+  /// objective. 0 (the default): the plain transcription. On vehicles whose optimum has singular
+  /// arcs (intermediate thrust over long stretches, as for m_min = 150 kg from 15 km) the plain
+  /// transcription lets the controls ring from node to node, and refinement chases the ringing
+  /// for hundreds of iterations a round; w = 1e-5 cut the slowest of the benchmark grid's
+  /// vehicles 5-15x. It is a change of the problem, not only of the method: it moved answers by
+  /// up to a few 1e-5 relative and can lead to another local optimum (1.6e-4 lower on one grid
+  /// vehicle), and one vehicle no longer met the mesh tolerance within the budget with it
+  /// (docs/reach-performance.md, "Control smoothing"). Hence opt-in.
+  double control_smoothing = 0.0;
 };
 
 struct MeshIteration {

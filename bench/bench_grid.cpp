@@ -7,7 +7,7 @@
 // usage: bench_grid [--time-limit S] [--kkt auto|structured|mumps] [--form separated|compressed]
 //                   [--switch-settle F] [--warm-duals-below E] [--warm-mu M] [--ipopt NAME=VALUE]...
 //                   [--even-out-after K] [--even-out-length L] [--initial N] [--jump-tol J] [--jump-parts P]
-//                   [--smoothing W]
+//                   [--smoothing W] [--smoothing-trigger K]
 //                   [--only NAME] [--verbose]   (one vehicle; each mesh round on stderr)
 #include <algorithm>
 #include <chrono>
@@ -86,6 +86,7 @@ int main(int argc, char** argv) {
     else if (a == "--even-out-length" && i + 1 < argc) o.solve.mesh.even_out_length = std::atof(argv[++i]);
     else if (a == "--initial" && i + 1 < argc) o.solve.mesh.initial_intervals = std::atoi(argv[++i]);
     else if (a == "--smoothing" && i + 1 < argc) o.solve.mesh.control_smoothing = std::atof(argv[++i]);
+    else if (a == "--smoothing-trigger" && i + 1 < argc) o.solve.mesh.smoothing_trigger = std::atoi(argv[++i]);
     else if (a == "--jump-tol" && i + 1 < argc) o.solve.mesh.jump_tolerance = std::atof(argv[++i]);
     else if (a == "--jump-parts" && i + 1 < argc) o.solve.mesh.jump_parts = std::atoi(argv[++i]);
     else if (a == "--ipopt" && i + 1 < argc) {  // NAME=VALUE, any Ipopt option
@@ -95,8 +96,8 @@ int main(int argc, char** argv) {
     }
     else if (a == "--verbose")
       o.solve.on_iteration = [](const MeshIteration& it) {
-        std::fprintf(stderr, "  %4d intervals: %4d iterations %.3f s, objective %.6f, estimate %.2e\n", it.intervals,
-                     it.iterations, it.seconds, it.objective, it.max_error);
+        std::fprintf(stderr, "  %4d intervals: %4d iterations %.3f s, objective %.6f, estimate %.2e, smoothing %g\n",
+                     it.intervals, it.iterations, it.seconds, it.objective, it.max_error, it.control_smoothing);
       };
     else if (a == "--time-limit" && i + 1 < argc) o.solve.time_limit = o.solve.ipopt.max_cpu_time = std::atof(argv[++i]);
     else if (a == "--kkt" && i + 1 < argc) {

@@ -20,7 +20,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> runs;
   std::vector<std::pair<std::string, std::string>> extra;
   int initial = 0, jump_parts = 0;
-  double jump_tol = 0, warm_mu = 0, mesh_tol = 0, warm_push = 0, smoothing = 0;
+  double jump_tol = 0, warm_mu = 0, mesh_tol = 0, warm_push = 0, smoothing = -1;
   bool verbose = false;
   KktSolver kkt = KktSolver::kAuto;
   HermiteSimpsonForm form = OcpSolveOptions{}.form;  // the library default unless --form
@@ -66,7 +66,7 @@ int main(int argc, char** argv) {
     if (mesh_tol > 0) o.solve.mesh.tolerance = mesh_tol;
     if (warm_push > 0) o.solve.ipopt.warm_bound_push = warm_push;
     if (warm_duals_below >= 0) o.solve.mesh.warm_duals_below = warm_duals_below;
-    o.solve.mesh.control_smoothing = smoothing;
+    if (smoothing >= 0) o.solve.mesh.control_smoothing = smoothing;
     if (warm_dual_mu > 0) o.solve.ipopt.warm_dual_mu_init = warm_dual_mu;
     if (jump_parts > 0) o.solve.mesh.jump_parts = jump_parts;
     // Per mesh iteration: intervals, wall time since the solve began, x(tf) (time to accuracy).

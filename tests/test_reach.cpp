@@ -864,3 +864,37 @@ TEST(Reach, AHeavyStrongVehicleConvergesPastAPlateauOfTheEstimate) {
   ASSERT_TRUE(r.simulation);
   EXPECT_LT(std::abs(r.simulation->h_final), 1.0);
 }
+
+// Control smoothing (MeshOptions::control_smoothing, smoothing_trigger): the grid's slowest
+// vehicle (singular arcs: m_min 150 kg from 15 km) needs far more than 80 iterations on the
+// first mesh, so its re-solves carry the term, and it converges in a few seconds (about 45 s
+// and 1300 iterations without it); the default vehicle's first solve takes 41 and it is
+// solved without the term, exactly as before.
+TEST(Reach, ControlSmoothingComesInOnlyAfterAHardFirstSolve) {
+  VehicleParams p;
+  p.m_min = 150, p.h0 = 15e3;
+  const ReachResult r = solve_reach(p, ReachOptions{});
+  ASSERT_EQ(r.status, ReachStatus::kConverged) << r.reason;
+  ASSERT_GE(r.history.size(), 2u);
+  EXPECT_GT(r.history.front().iterations, ReachOptions{}.solve.mesh.smoothing_trigger);
+  EXPECT_EQ(r.history.front().control_smoothing, 0.0);
+  for (std::size_t i = 1; i < r.history.size(); ++i)
+    EXPECT_EQ(r.history[i].control_smoothing, ReachOptions{}.solve.mesh.control_smoothing) << "round " << i;
+  EXPECT_LT(r.iterations, 1100);
+  // Without the term refinement ended between 3143.16 and 3143.28 m depending on its path
+  // (nearby local optima, docs/reach-performance.md); with it 3143.42-3143.45 m.
+  EXPECT_NEAR(r.x_max, 3143.3, 1e-4 * 3143.3);
+  ASSERT_TRUE(r.simulation);
+  EXPECT_LT(std::abs(r.simulation->h_final), 1.0);
+  EXPECT_LT(r.simulation->x_miss, 10.0);
+
+  const ReachResult nominal = solve_reach(VehicleParams{}, ReachOptions{});
+  ASSERT_EQ(nominal.status, ReachStatus::kConverged);
+  for (const MeshIteration& it : nominal.history) EXPECT_EQ(it.control_smoothing, 0.0);
+  ReachOptions never;
+  never.solve.mesh.control_smoothing = 0;
+  EXPECT_EQ(solve_reach(VehicleParams{}, never).x_max, nominal.x_max);  // bit for bit
+  ReachOptions bad;
+  bad.solve.mesh.smoothing_trigger = -1;
+  EXPECT_THROW(solve_reach(VehicleParams{}, bad), InvalidParameter);
+}

@@ -17,6 +17,7 @@ void validate(const OcpSolveOptions& o) {
   if (!(o.mesh.warm_duals_below >= 0)) throw InvalidParameter("mesh.warm_duals_below", "must be >= 0");
   if (!(o.mesh.control_smoothing >= 0 && std::isfinite(o.mesh.control_smoothing)))
     throw InvalidParameter("mesh.control_smoothing", "must be >= 0");
+  if (o.mesh.smoothing_trigger < 0) throw InvalidParameter("mesh.smoothing_trigger", "must be >= 0");
   if (o.mesh.jump_parts < 2) throw InvalidParameter("mesh.jump_parts", "must be >= 2");
   if (o.mesh.even_out_after < 0) throw InvalidParameter("mesh.even_out_after", "must be >= 0 (0: off)");
   if (!(o.mesh.even_out_length > 1)) throw InvalidParameter("mesh.even_out_length", "must be > 1");
@@ -48,7 +49,11 @@ OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std:
       r.solver_message = "User_Requested_Stop";
       return r;
     }
-    HermiteSimpson hs(model, spec, mesh, {}, o.form, o.mesh.control_smoothing);
+    // Control smoothing once the first solve has shown a hard problem (MeshOptions).
+    const bool smooth = o.mesh.smoothing_trigger == 0 ||
+                        (round > 0 && !r.history.empty() && r.history.front().iterations > o.mesh.smoothing_trigger);
+    const double w = smooth ? o.mesh.control_smoothing : 0.0;
+    HermiteSimpson hs(model, spec, mesh, {}, o.form, w);
     IpoptOptions io = o.ipopt;
     io.max_cpu_time = std::max(1e-3, std::min(io.max_cpu_time, o.time_limit - elapsed()));
     if (round == 0) {
@@ -69,6 +74,7 @@ OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std:
     it.solver_message = nr.solver_message;
     it.linear_solver = nr.linear_solver, it.kkt_note = nr.note;
     it.structured_factorizations = nr.structured_factorizations, it.mumps_factorizations = nr.mumps_factorizations;
+    it.control_smoothing = w;
     const bool ok = (nr.status == NlpStatus::kSolved || nr.status == NlpStatus::kSolvedAcceptable) &&
                     !nr.solution.empty();
     if (!ok) {

@@ -39,17 +39,21 @@ struct MeshOptions {
   /// before, from its states and controls only. 0: never. Early on the mesh changes too much
   /// for the multipliers to help (docs/reach-performance.md).
   double warm_duals_below = 1e-3;
-  /// Weight of the control-smoothing term of every solve (HermiteSimpson's constructor): w times
-  /// the summed squared change of each scaled control across each interval, added to the scaled
-  /// objective. 0 (the default): the plain transcription. On vehicles whose optimum has singular
-  /// arcs (intermediate thrust over long stretches, as for m_min = 150 kg from 15 km) the plain
-  /// transcription lets the controls ring from node to node, and refinement chases the ringing
-  /// for hundreds of iterations a round; w = 1e-5 cut the slowest of the benchmark grid's
-  /// vehicles 5-15x. It is a change of the problem, not only of the method: it moved answers by
-  /// up to a few 1e-5 relative and can lead to another local optimum (1.6e-4 lower on one grid
-  /// vehicle), and one vehicle no longer met the mesh tolerance within the budget with it
-  /// (docs/reach-performance.md, "Control smoothing"). Hence opt-in.
-  double control_smoothing = 0.0;
+  /// Control smoothing: re-solves add w = `control_smoothing` times the summed squared change
+  /// of each scaled control across each interval to the scaled objective (HermiteSimpson's
+  /// constructor) once the first solve has taken more than `smoothing_trigger` Ipopt
+  /// iterations (0: every solve, the first included; control_smoothing = 0: never). On vehicles
+  /// whose optimum has singular arcs (intermediate thrust over long stretches, as for m_min =
+  /// 150 kg from 15 km) the plain transcription lets the controls ring from node to node and
+  /// refinement chases the ringing, hundreds of iterations a round; those vehicles already need
+  /// 2-7 times the default vehicle's iterations on the first, coarse mesh (41 there). With the
+  /// term their solves took 4-14x less time on the benchmark grid. It changes the problem
+  /// slightly: their answers moved by up to 1e-4 relative (within the spread of their local
+  /// optima), and on every solve it applies to the result says so (MeshIteration). Vehicles
+  /// whose first solve stays under the trigger, the default and the paper's setting among
+  /// them, are solved exactly as without it (docs/reach-performance.md, "Control smoothing").
+  double control_smoothing = 1e-5;
+  int smoothing_trigger = 80;
 };
 
 struct MeshIteration {
@@ -63,6 +67,7 @@ struct MeshIteration {
   std::string kkt_note;                ///< NlpResult::note: why not structured, or its fallbacks
   long structured_factorizations = 0;  ///< KKT factorisations by the stage LDL^T
   long mumps_factorizations = 0;       ///< by the structured solver's MUMPS fallback
+  double control_smoothing = 0.0;      ///< the smoothing weight of this solve (MeshOptions)
 };
 
 struct OcpSolveOptions {

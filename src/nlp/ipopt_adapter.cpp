@@ -146,6 +146,13 @@ NlpResult solve_with_ipopt(NlpProblem& problem, const IpoptOptions& o) {
     res.solver_message = "Ipopt rejected option mumps_pivot_order = " + std::to_string(o.mumps_pivot_order);
     return res;
   }
+  if (o.min_refinement_steps < -1) {
+    res.status = NlpStatus::kFailed;
+    res.solver_message = "min_refinement_steps must be >= -1, not " + std::to_string(o.min_refinement_steps);
+    return res;
+  }
+  const int min_refine = o.min_refinement_steps >= 0 ? o.min_refinement_steps : structured ? 0 : 1;
+  opts->SetIntegerValue("min_refinement_steps", min_refine);
   opts->SetStringValue("mu_strategy", o.mu_strategy);
   if (o.warm_start) {
     // The adaptive strategy ignores mu_init: a warm start uses the monotone one.

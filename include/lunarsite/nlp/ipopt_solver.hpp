@@ -32,6 +32,11 @@ struct IpoptOptions {
   double kkt_rcond_min = 1e-14;     ///< stage pivots less well conditioned fall back to MUMPS
   double kkt_residual_tol = 1e-12;  ///< normwise backward error above which a solve is refined, then falls back
   int kkt_refine_steps = 3;         ///< iterative refinement steps before that fallback
+  /// Ipopt "min_refinement_steps" on its full primal-dual system. -1: 0 when the structured
+  /// solver factorises (each of its solves is already refined to kkt_residual_tol; Ipopt still
+  /// refines whenever its own residual test, residual_ratio_max, fails: same iterations and
+  /// answers on the reach, 7-10 % less time), Ipopt's default 1 with MUMPS.
+  int min_refinement_steps = -1;
   /// MUMPS fill-reducing ordering (Ipopt "mumps_pivot_order": 0 AMD, 2 AMF, 3 SCOTCH,
   /// 4 PORD, 5 METIS, 6 QAMD, 7 automatic). SCOTCH factorises the reach NLP about 30 % faster,
   /// but two identical solves in one process then differ in the last digits (also with

@@ -70,7 +70,8 @@ class Solver {
     std::copy(a, a + values_.size(), values_.begin());
     a_norm_ = 0;
     {
-      std::vector<double> rows(static_cast<std::size_t>(n_), 0.0);
+      std::vector<double>& rows = row_sum_;
+      rows.assign(static_cast<std::size_t>(n_), 0.0);
       for (int i = 0; i < n_; ++i) {
         for (int p = row_ptr_[static_cast<std::size_t>(i)]; p < row_ptr_[static_cast<std::size_t>(i) + 1]; ++p) {
           const double v = std::abs(values_[static_cast<std::size_t>(p)]);
@@ -99,17 +100,20 @@ class Solver {
     for (int r = 0; r < nrhs; ++r) {
       double* br = b + static_cast<std::ptrdiff_t>(r) * n_;
       double* out = overwrite ? br : x + static_cast<std::ptrdiff_t>(r) * n_;
-      const std::vector<double> rhs(br, br + n_);
-      std::vector<double> z = rhs;
+      std::vector<double>& rhs = rhs_;
+      std::vector<double>& z = z_;
+      std::vector<double>& res = res_;
+      rhs.assign(br, br + n_);
+      z = rhs;
       ++t_stats.solves;
       if (!on_mumps_) {
         ldlt_.solve(z.data());
         int steps = 0;
-        std::vector<double> res = residual(rhs, z);
+        residual(rhs, z, res);
         while (!accurate(rhs, z, res) && steps < layout_.refine_steps) {
           ldlt_.solve(res.data());
           for (int i = 0; i < n_; ++i) z[static_cast<std::size_t>(i)] += res[static_cast<std::size_t>(i)];
-          res = residual(rhs, z);
+          residual(rhs, z, res);
           ++steps, ++t_stats.refinement_steps, ++iparm[6];
         }
         if (!accurate(rhs, z, res)) {
@@ -153,8 +157,9 @@ class Solver {
     iparm[22] = layout_.expected_negative >= 0 && negative < layout_.expected_negative ? layout_.expected_negative + 1
                                                                                        : negative;
   }
-  std::vector<double> residual(const std::vector<double>& b, const std::vector<double>& z) const {
-    std::vector<double> r = b;
+  // r = b - A z.
+  void residual(const std::vector<double>& b, const std::vector<double>& z, std::vector<double>& r) const {
+    r = b;
     for (int i = 0; i < n_; ++i) {
       for (int p = row_ptr_[static_cast<std::size_t>(i)]; p < row_ptr_[static_cast<std::size_t>(i) + 1]; ++p) {
         const auto j = static_cast<std::size_t>(col_[static_cast<std::size_t>(p)]);
@@ -163,7 +168,6 @@ class Solver {
         if (j != static_cast<std::size_t>(i)) r[j] -= v * z[static_cast<std::size_t>(i)];
       }
     }
-    return r;
   }
   // r = b - A z, as residual() gives it.
   bool accurate(const std::vector<double>& b, const std::vector<double>& z, const std::vector<double>& r) const {
@@ -178,6 +182,7 @@ class Solver {
   int n_ = 0;
   std::vector<int> row_ptr_, col_;
   std::vector<double> values_;
+  std::vector<double> row_sum_, rhs_, z_, res_;  // scratch of factor() and solve()
   double a_norm_ = 0;
   Layout layout_;
   bool structured_ = false, mumps_ready_ = false, on_mumps_ = false;

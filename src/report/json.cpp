@@ -171,7 +171,8 @@ std::string to_json(const Mission& m, const PlanResult& r, const JsonOptions& jo
     json hist = json::array();
     for (const auto& h : t.history)
       hist.push_back({{"intervals", h.intervals}, {"iterations", h.iterations}, {"seconds", secs(h.seconds)},
-                      {"x_max_m", -h.objective}, {"error_estimate", h.max_error}, {"solver", h.solver_message}});
+                      {"x_max_m", -h.objective}, {"error_estimate", h.max_error}, {"solver", h.solver_message},
+                      {"control_smoothing", h.control_smoothing}});
     const bool solved = has_solution(t.status);
     json traj = {{"status", to_string(t.status)},   {"reason", t.reason},
                  {"x_max_m", solved ? json(t.x_max) : json(nullptr)},

@@ -130,10 +130,17 @@ def test_the_gil_is_released_during_a_solve():
     assert len(during) >= 0.25 * (t1 - t0) / 0.01, (len(during), t1 - t0)  # the other thread ran throughout
 
 
-def test_ctrl_c_cancels_a_solve(root):
+def test_ctrl_c_cancels_a_solve(root, tmp_path):
+    # The grid's slowest vehicle (m_min 150 kg from 15 km: seconds even with control smoothing), so that the
+    # signal lands during the solve however fast the engine gets; the paper's reach now ends within 1.5 s.
+    slow = tmp_path / "slow_reach.yaml"
+    text = (root / "data/paper_scenario.yaml").read_text()
+    assert "vehicle:\n  attitude_fuel: signed\n  g: 1.625\n" in text
+    slow.write_text(text.replace("vehicle:\n  attitude_fuel: signed\n  g: 1.625\n",
+                                 "vehicle:\n  m_min: 150\n  h0: 15000\n"))
     code = ("import lunarsite, sys\n"
             "try:\n lunarsite.plan(sys.argv[1])\nexcept KeyboardInterrupt:\n print('interrupted'); sys.exit(9)\n")
-    p = subprocess.Popen([sys.executable, "-c", code, str(root / "data/paper_scenario.yaml")], stdout=subprocess.PIPE,
+    p = subprocess.Popen([sys.executable, "-c", code, str(slow)], stdout=subprocess.PIPE,
                          stderr=subprocess.PIPE, text=True)
     time.sleep(1.5)
     t0 = time.time()

@@ -1,5 +1,6 @@
 #include "summary.hpp"
 
+#include <algorithm>
 #include <cstdarg>
 #include <cstdio>
 #include <string>
@@ -27,7 +28,13 @@ void print_summary(std::ostream& out, const lunarsite::Mission& m, const lunarsi
     if (has_solution(t.status))
       out << f("solved reach: %.4f km (%s; tf %.2f s, fuel %.2f kg, %d intervals, %d Ipopt iterations, %.2f s)\n",
                t.x_max / 1000.0, to_string(t.status), t.tf, t.fuel_used, t.intervals, t.iterations, t.total_seconds);
-    else
+    double smoothing = 0;  // MeshOptions::control_smoothing, when a hard first solve brought it in
+    for (const MeshIteration& h : t.history) smoothing = std::max(smoothing, h.control_smoothing);
+    if (has_solution(t.status) && smoothing > 0)
+      out << f("              with control smoothing %g on the re-solves (the first took %d Ipopt iterations; "
+               "docs/reach-performance.md)\n",
+               smoothing, t.history.front().iterations);
+    if (!has_solution(t.status))
       out << "solved reach: none (" << to_string(t.status) << ")\n";
   } else if (r.footprint) {
     const Footprint& fp = *r.footprint;

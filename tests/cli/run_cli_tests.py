@@ -330,7 +330,7 @@ elif group == "trajectory":
         c, t, j = (os.path.join(tmp, n) for n in ("traj.csv", "traj.svg", "out.json"))
         code, out, err = run("--map", scen, "--trajectory-csv", c, "--trajectory-svg", t, "--json", j)
         check("solves the reach when the radius is absent", code == 0 and re.search(r"solved reach: [\d.]+ km \(converged", out)
-              and "radius used:  10.92" in out, out + err)
+              and "radius used:  10.92" in out and "control smoothing" not in out, out + err)
         doc = json.load(open(j))
         check("solved radius is about 10.92 km", abs(doc["radius"]["km"] - 10.9205) < 1.1e-3 and doc["radius"]["source"] == "solved",
               str(doc["radius"]))
@@ -395,6 +395,15 @@ elif group == "trajectory":
         slow = os.path.join(tmp, "slow_reach.yaml")
         open(slow, "w").write(open(PAPER).read().replace(
             "vehicle:\n  attitude_fuel: signed\n  g: 1.625\n", "vehicle:\n  m_min: 150\n  h0: 15000\n"))
+        # That vehicle's first solve is hard: its re-solves carry control smoothing, and the summary and the
+        # JSON say so; the default vehicle's do not (its run above).
+        sj = os.path.join(tmp, "slow.json")
+        code, out, err = run("--map", slow, "--json", sj)
+        hist = json.load(open(sj))["trajectory"]["mesh_history"] if code == 0 else []
+        check("a hard first solve: the summary and the JSON name the control smoothing",
+              code == 0 and "with control smoothing 1e-05 on the re-solves" in out and len(hist) > 1
+              and hist[0]["control_smoothing"] == 0 and all(h["control_smoothing"] == 1e-5 for h in hist[1:]),
+              f"{code} {out} {err}")
         for sig, want in ((signal.SIGINT, 130), (signal.SIGTERM, 143)):
             out_j = os.path.join(tmp, f"sig{want}.json")
             p = subprocess.Popen([exe, "--map", slow, "--json", out_j], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)

@@ -26,7 +26,9 @@ constexpr double kHagerMargin = 1e4;  // see StageLdlt::check_condition
 // side at a time in plain loops over the factor's contiguous columns: on these 10-60 row blocks
 // the reference BLAS's one-column dger/dgemv calls, and then Eigen's block expressions, cost
 // more in call overhead than in arithmetic. dsytrs divides by D inside its first loop; an entry
-// is final once its step is past, so doing it after the loop gives the same numbers.
+// is final once its step is past, so D can be applied after the loop. Here it is applied as its
+// inverse, formed once per factorisation (diag_inverse): products instead of dsytrs's divisions,
+// equal to them to rounding.
 // tests/test_kkt.cpp checks the solves (residuals, against MUMPS and dense inverses) and the
 // ill-conditioned fallback.
 //

@@ -2,7 +2,7 @@
 // Sinks for the transcription's single assembly code path (hermite_simpson_defects.cpp,
 // hermite_simpson_compressed.cpp): the pattern pass records positions, the value pass adds
 // each contribution into its deduplicated slot, in the same order.
-#include <map>
+#include <algorithm>
 #include <utility>
 #include <vector>
 
@@ -20,16 +20,19 @@ struct ValueSink {
   void add(int, int, double v) { out[(*slot)[cursor++]] += v; }
 };
 
-// Unique (row, column) entries of `rc` in order, and for each contribution its entry.
+// Unique (row, column) entries of `rc` in increasing order, and for each contribution its entry.
+// Sorted vectors and binary search, not a std::map: this runs for every transcription built (each
+// mesh round), and the map's node allocations had cost 3 % of a refined reach solve.
 inline void dedupe(const std::vector<std::pair<int, int>>& rc, std::vector<int>& rows, std::vector<int>& cols,
                    std::vector<int>& slot) {
-  std::map<std::pair<int, int>, int> index;
-  for (const auto& p : rc) index.emplace(p, 0);
-  rows.clear(), cols.clear();
-  int k = 0;
-  for (auto& [p, i] : index) i = k++, rows.push_back(p.first), cols.push_back(p.second);
-  slot.clear();
-  for (const auto& p : rc) slot.push_back(index[p]);
+  std::vector<std::pair<int, int>> u(rc);
+  std::sort(u.begin(), u.end());
+  u.erase(std::unique(u.begin(), u.end()), u.end());
+  rows.resize(u.size()), cols.resize(u.size());
+  for (std::size_t k = 0; k < u.size(); ++k) rows[k] = u[k].first, cols[k] = u[k].second;
+  slot.resize(rc.size());
+  for (std::size_t i = 0; i < rc.size(); ++i)
+    slot[i] = static_cast<int>(std::lower_bound(u.begin(), u.end(), rc[i]) - u.begin());
 }
 
 }  // namespace lunarsite

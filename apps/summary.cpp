@@ -25,17 +25,18 @@ void print_summary(std::ostream& out, const lunarsite::Mission& m, const lunarsi
   out << "site_decider " << version() << " — " << m.scenario.source << "\n";
   if (r.reach) {
     const ReachResult& t = *r.reach;
-    if (has_solution(t.status))
+    if (has_solution(t.status)) {
       out << f("solved reach: %.4f km (%s; tf %.2f s, fuel %.2f kg, %d intervals, %d Ipopt iterations, %.2f s)\n",
                t.x_max / 1000.0, to_string(t.status), t.tf, t.fuel_used, t.intervals, t.iterations, t.total_seconds);
-    double smoothing = 0;  // MeshOptions::control_smoothing, when a hard first solve brought it in
-    for (const MeshIteration& h : t.history) smoothing = std::max(smoothing, h.control_smoothing);
-    if (has_solution(t.status) && smoothing > 0)
-      out << f("              with control smoothing %g on the re-solves (the first took %d Ipopt iterations; "
-               "docs/reach-performance.md)\n",
-               smoothing, t.history.front().iterations);
-    if (!has_solution(t.status))
+      double smoothing = 0;  // MeshOptions::control_smoothing, when a hard first solve brought it in
+      for (const MeshIteration& h : t.history) smoothing = std::max(smoothing, h.control_smoothing);
+      if (smoothing > 0)
+        out << f("              with control smoothing %g on the re-solves (the first took %d Ipopt iterations; "
+                 "docs/reach-performance.md)\n",
+                 smoothing, t.history.front().iterations);
+    } else {
       out << "solved reach: none (" << to_string(t.status) << ")\n";
+    }
   } else if (r.footprint) {
     const Footprint& fp = *r.footprint;
     if (fp.contour)

@@ -17,6 +17,15 @@ void dsytrf_(const char* uplo, const int* n, double* a, const int* lda, int* ipi
 namespace lunarsite::kkt {
 namespace {
 
+// The dense kernels below are compiled twice, for x86-64's baseline SSE2 and for AVX2, and
+// the loader picks one for the machine (GCC/Clang function multiversioning). AVX2 without FMA:
+// the same operations in the same order, so the same results to the bit on either path.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(LUNARSITE_NO_MULTIVERSION)
+#define LUNARSITE_KERNEL __attribute__((target_clones("avx2", "default")))
+#else
+#define LUNARSITE_KERNEL
+#endif
+
 constexpr int kUnblockedRows = 64;  // blocks below this size: bunch_kaufman_lower (dsytf2's algorithm)
 constexpr double kHagerMargin = 1e4;  // see StageLdlt::check_condition
 
@@ -35,15 +44,20 @@ constexpr double kHagerMargin = 1e4;  // see StageLdlt::check_condition
 // b <- L^-1 b (the interchanges and the unit lower multipliers, not D), from the first pivot
 // down. A step whose pivot entries are zero changes nothing and is skipped: a unit vector at
 // one of the last rows costs only the steps from where it is.
-void ldl_lower(const Eigen::MatrixXd& f, const std::vector<int>& ipiv, double* b) {
+//
+// Returns the first pivot row whose step found b non-zero (n if none): the result is zero
+// above it, and so is D^-1 times it (that row starts a pivot block).
+LUNARSITE_KERNEL Eigen::Index ldl_lower(const Eigen::MatrixXd& f, const std::vector<int>& ipiv, double* b) {
   const Eigen::Index n = f.rows();
   const double* a = f.data();
+  Eigen::Index first = n;
   for (Eigen::Index k = 0; k < n;) {
     const int p = ipiv[static_cast<std::size_t>(k)];
     if (p > 0) {
       if (k != p - 1) std::swap(b[k], b[p - 1]);
       const double bk = b[k];
       if (bk != 0.0) {
+        first = std::min(first, k);
         const double* l = a + k * n;
         for (Eigen::Index i = k + 1; i < n; ++i) b[i] -= l[i] * bk;
       }
@@ -52,12 +66,14 @@ void ldl_lower(const Eigen::MatrixXd& f, const std::vector<int>& ipiv, double* b
       if (k + 1 != -p - 1) std::swap(b[k + 1], b[-p - 1]);
       const double b0 = b[k], b1 = b[k + 1];
       if (b0 != 0.0 || b1 != 0.0) {
+        first = std::min(first, k);
         const double *l0 = a + k * n, *l1 = a + (k + 1) * n;
         for (Eigen::Index i = k + 2; i < n; ++i) b[i] -= l0[i] * b0 + l1[i] * b1;
       }
       k += 2;
     }
   }
+  return first;
 }
 
 // The inverse of D, three entries per pivot row k: a 1x1 pivot's 1/d at 3k; a 2x2 pivot's
@@ -80,7 +96,7 @@ void diag_inverse(const Eigen::MatrixXd& f, const std::vector<int>& ipiv, std::v
 }
 
 // b <- D^-1 b.
-void ldl_diag(const std::vector<int>& ipiv, const std::vector<double>& dinv, double* b, Eigen::Index n) {
+LUNARSITE_KERNEL void ldl_diag(const std::vector<int>& ipiv, const std::vector<double>& dinv, double* b, Eigen::Index n) {
   for (Eigen::Index k = 0; k < n;) {
     const double* d = dinv.data() + 3 * k;
     if (ipiv[static_cast<std::size_t>(k)] > 0) {
@@ -96,7 +112,7 @@ void ldl_diag(const std::vector<int>& ipiv, const std::vector<double>& dinv, dou
 }
 
 // b <- L^-T b (with the interchanges undone), from the last pivot up.
-void ldl_upper(const Eigen::MatrixXd& f, const std::vector<int>& ipiv, double* b) {
+LUNARSITE_KERNEL void ldl_upper(const Eigen::MatrixXd& f, const std::vector<int>& ipiv, double* b) {
   const Eigen::Index n = f.rows();
   const double* a = f.data();
   for (Eigen::Index k = n - 1; k >= 0;) {
@@ -314,7 +330,7 @@ std::string StageLdlt::analyse(int n, const int* row_ptr, const int* col, const 
 // factor mean what they mean for dsytrs), in loops the compiler vectorises rather than
 // reference-BLAS calls per column, which cost more than their arithmetic on these 10-60 row
 // blocks.
-int bunch_kaufman_lower(double* a, int n, int* ipiv) {
+LUNARSITE_KERNEL int bunch_kaufman_lower(double* a, int n, int* ipiv) {
   const double alpha = (1.0 + std::sqrt(17.0)) / 8.0;
   const std::ptrdiff_t ld = n;
   auto at = [&](int i, int j) -> double& { return a[i + j * ld]; };
@@ -504,10 +520,18 @@ FactorStatus StageLdlt::factor(const double* values) {
     st.W.rightCols(nb) = st.scale.asDiagonal() * st.E.transpose();
     gnorm_.resize(nb);
     for (int c = 0; c < nb; ++c) gnorm_[c] = st.W.col(nf + c).lpNorm<1>();
-    for (Eigen::Index c = 0; c < nw; ++c) ldl_lower(st.D, st.ipiv, st.W.col(c).data());
+    // Each column's first non-zero row: the unit columns start late, and M's entries need
+    // only the rows where both of their columns can be non-zero.
+    const Eigen::Index ns = st.D.rows();
+    first_.resize(nw);
+    for (Eigen::Index c = 0; c < nw; ++c) first_[c] = ldl_lower(st.D, st.ipiv, st.W.col(c).data());
     st.V = st.W;
-    for (Eigen::Index c = 0; c < nw; ++c) ldl_diag(st.ipiv, st.dinv, st.V.col(c).data(), st.D.rows());
-    st.M.noalias() = st.W.transpose() * st.V;
+    for (Eigen::Index c = 0; c < nw; ++c) ldl_diag(st.ipiv, st.dinv, st.V.col(c).data(), ns);
+    for (Eigen::Index b = 0; b < nw; ++b)
+      for (Eigen::Index a = b; a < nw; ++a) {
+        const Eigen::Index r = std::max(first_[a], first_[b]);
+        st.M(a, b) = st.M(b, a) = st.W.col(a).tail(ns - r).dot(st.V.col(b).tail(ns - r));
+      }
     // A lower bound on ||F^-1||_1 from what is at hand: the entries of F^-1 among the forward
     // rows, (F^-1)_ij = M_ij / (p_i p_j), and F^-1 P g for each border row g (one L^-T each).
     double lower = 0;

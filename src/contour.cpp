@@ -30,19 +30,31 @@ Contour Contour::polar(Vec2 center, std::vector<double> radii_km) {
   return c;
 }
 
-Contour Contour::spline(Vec2 center, std::vector<double> bearings, std::vector<double> radii) {
-  if (!finite(center)) throw InvalidParameter("contour.center", "must be finite");
-  const std::size_t n = radii.size();
-  if (n < 3 || bearings.size() != n)
-    throw InvalidParameter("contour.bearings", "needs at least 3 samples, one bearing per radius");
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!std::isfinite(radii[i]) || radii[i] <= 0.0)
-      throw InvalidParameter("contour.radii", "every sample must be finite and > 0 km");
-    if (!(bearings[i] >= 0.0 && bearings[i] < units::kTwoPi) || (i > 0 && !(bearings[i] > bearings[i - 1])))
-      throw InvalidParameter("contour.bearings", "must increase strictly within [0, 2 pi)");
-  }
-  // Periodic cubic spline: for knot i with gaps a = h_{i-1}, b = h_i (cyclic),
-  //   a M_{i-1} + 2 (a + b) M_i + b M_{i+1} = 6 ((r_{i+1} - r_i) / b - (r_i - r_{i-1}) / a).
+void Ellipse::validate() const {
+  if (!std::isfinite(axis) || !std::isfinite(offset) || !std::isfinite(along) || !std::isfinite(across))
+    throw InvalidParameter("contour.ellipse", "must be finite");
+  if (!(along > 0 && across > 0)) throw InvalidParameter("contour.ellipse", "semi-axes must be > 0 km");
+  if (!(std::abs(offset) < along))
+    throw InvalidParameter("contour.ellipse", "the contour's centre must lie inside it (|offset| < along)");
+}
+
+double Ellipse::radius_at(double bearing_rad) const {
+  // The ray r (cos t, sin t) from the point, in the ellipse's axes with its centre at (offset, 0):
+  // ((r cos t - offset) / along)^2 + (r sin t / across)^2 = 1, i.e. A r^2 + B r + C = 0 with C < 0
+  // (the point is inside), so exactly one root is positive. Written to avoid cancellation.
+  const double t = bearing_rad - axis, ct = std::cos(t), st = std::sin(t);
+  const double ia = 1 / (along * along), ib = 1 / (across * across);
+  const double A = ct * ct * ia + st * st * ib, B = -2 * offset * ct * ia, C = offset * offset * ia - 1;
+  const double q = std::sqrt(B * B - 4 * A * C);
+  return B <= 0 ? (q - B) / (2 * A) : -2 * C / (q + B);
+}
+
+namespace {
+// Second derivatives of the periodic cubic spline through (bearings[i], values[i]): for knot i
+// with gaps a = h_{i-1}, b = h_i (cyclic),
+//   a M_{i-1} + 2 (a + b) M_i + b M_{i+1} = 6 ((v_{i+1} - v_i) / b - (v_i - v_{i-1}) / a).
+std::vector<double> periodic_spline(const std::vector<double>& bearings, const std::vector<double>& values) {
+  const std::size_t n = values.size();
   auto gap = [&](std::size_t i) {  // bearing i to i + 1, cyclically
     return i + 1 < n ? bearings[i + 1] - bearings[i] : bearings[0] + units::kTwoPi - bearings[n - 1];
   };
@@ -53,7 +65,7 @@ Contour Contour::spline(Vec2 center, std::vector<double> bearings, std::vector<d
     const std::size_t prev = (i + n - 1) % n, next = (i + 1) % n;
     const double a = gap(prev), b = gap(i);
     A[i][prev] += a, A[i][i] += 2 * (a + b), A[i][next] += b;
-    A[i][n] = 6 * ((radii[next] - radii[i]) / b - (radii[i] - radii[prev]) / a);
+    A[i][n] = 6 * ((values[next] - values[i]) / b - (values[i] - values[prev]) / a);
   }
   for (std::size_t k = 0; k < n; ++k)
     for (std::size_t i = k + 1; i < n; ++i) {
@@ -67,9 +79,41 @@ Contour Contour::spline(Vec2 center, std::vector<double> bearings, std::vector<d
     for (std::size_t j = k + 1; j < n; ++j) v -= A[k][j] * M[j];
     M[k] = v / A[k][k];
   }
+  return M;
+}
+
+void check_samples(Vec2 center, const std::vector<double>& bearings, const std::vector<double>& radii) {
+  if (!finite(center)) throw InvalidParameter("contour.center", "must be finite");
+  const std::size_t n = radii.size();
+  if (n < 3 || bearings.size() != n)
+    throw InvalidParameter("contour.bearings", "needs at least 3 samples, one bearing per radius");
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!std::isfinite(radii[i]) || radii[i] <= 0.0)
+      throw InvalidParameter("contour.radii", "every sample must be finite and > 0 km");
+    if (!(bearings[i] >= 0.0 && bearings[i] < units::kTwoPi) || (i > 0 && !(bearings[i] > bearings[i - 1])))
+      throw InvalidParameter("contour.bearings", "must increase strictly within [0, 2 pi)");
+  }
+}
+}  // namespace
+
+Contour Contour::spline(Vec2 center, std::vector<double> bearings, std::vector<double> radii) {
+  check_samples(center, bearings, radii);
   Contour c;
-  c.center_ = center, c.radii_ = std::move(radii), c.bearings_ = std::move(bearings);
-  c.second_ = std::move(M);
+  c.center_ = center, c.knots_ = radii, c.radii_ = std::move(radii), c.bearings_ = std::move(bearings);
+  c.second_ = periodic_spline(c.bearings_, c.knots_);
+  if (!(c.min_radius() > 0.0)) throw InvalidParameter("contour.radii", "the spline through them reaches r <= 0");
+  return c;
+}
+
+Contour Contour::spline(Vec2 center, std::vector<double> bearings, std::vector<double> radii, const Ellipse& base) {
+  check_samples(center, bearings, radii);
+  base.validate();
+  Contour c;
+  c.center_ = center, c.has_base_ = true, c.base_ = base;
+  c.knots_.resize(radii.size());
+  for (std::size_t i = 0; i < radii.size(); ++i) c.knots_[i] = radii[i] - base.radius_at(bearings[i]);
+  c.radii_ = std::move(radii), c.bearings_ = std::move(bearings);
+  c.second_ = periodic_spline(c.bearings_, c.knots_);
   if (!(c.min_radius() > 0.0)) throw InvalidParameter("contour.radii", "the spline through them reaches r <= 0");
   return c;
 }
@@ -94,7 +138,8 @@ double Contour::radius_at(double bearing_rad) const {
     double t = phi - bearings_[i];
     if (t < 0) t += units::kTwoPi;
     const double A = (h - t) / h, B = t / h;
-    return A * radii_[i] + B * radii_[j] + ((A * A * A - A) * second_[i] + (B * B * B - B) * second_[j]) * h * h / 6;
+    const double v = A * knots_[i] + B * knots_[j] + ((A * A * A - A) * second_[i] + (B * B * B - B) * second_[j]) * h * h / 6;
+    return has_base_ ? v + base_.radius_at(phi) : v;
   }
   const double n = static_cast<double>(radii_.size());
   double u = bearing_rad / units::kTwoPi;

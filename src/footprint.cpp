@@ -28,7 +28,25 @@ const char* to_string(FootprintStatus s) {
 namespace {
 using Clock = std::chrono::steady_clock;
 
-// The spline through the half-plane's solves, mirrored about the velocity's bearing psi.
+// The base of the footprint's spline: the ellipse through the solves ahead (offset 0) and behind
+// (pi) with its axis on the velocity, and across (pi / 2) when that bearing is solved (else a
+// circle about the ellipse's centre). A lander's footprint is close to its reach at rest carried
+// along by its velocity; the spline then interpolates only the difference, which is small and
+// smooth: on the bundled moving lander 13 bearing solves reach 1e-4 instead of 27
+// (docs/moving-lander.md).
+Ellipse footprint_base(double psi, const std::map<double, double>& r_by_offset) {
+  // The first solves are at offsets pi i / (n - 1): 0 and pi (to rounding) first and last.
+  const double ahead = r_by_offset.begin()->second / 1000, behind = r_by_offset.rbegin()->second / 1000;
+  Ellipse e;
+  e.axis = psi, e.offset = (ahead - behind) / 2, e.along = (ahead + behind) / 2;
+  e.across = e.along;
+  for (const auto& [d, r] : r_by_offset)
+    if (std::abs(d - units::kPi / 2) < 1e-12) e.across = r / 1000 / std::sqrt(1 - (e.offset / e.along) * (e.offset / e.along));
+  return e;
+}
+
+// The spline through the half-plane's solves, mirrored about the velocity's bearing psi, about
+// the base ellipse.
 Contour mirrored_spline(Vec2 center, double psi, const std::map<double, double>& r_by_offset) {
   std::vector<std::pair<double, double>> pts;
   auto wrap = [](double a) { return a - units::kTwoPi * std::floor(a / units::kTwoPi); };
@@ -39,7 +57,7 @@ Contour mirrored_spline(Vec2 center, double psi, const std::map<double, double>&
   std::sort(pts.begin(), pts.end());
   std::vector<double> b, v;
   for (const auto& [a, r] : pts) b.push_back(a), v.push_back(r);
-  return Contour::spline(center, b, v);
+  return Contour::spline(center, b, v, footprint_base(psi, r_by_offset));
 }
 }  // namespace
 

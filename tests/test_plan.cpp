@@ -106,6 +106,47 @@ TEST(Contour, SplineThroughNonUniformBearingsConvergesToASmoothCurve) {
   EXPECT_THROW(Contour::spline({0, 0}, {0.0, 1.0, 2.0}, {1, 0, 3}), InvalidParameter);
 }
 
+// The base ellipse by hand: an ellipse of semi-axes a (along the bearing 0.5) and b, centred c
+// ahead of the point, reaches a + c ahead, a - c behind and b sqrt(1 - c^2 / a^2) across; every
+// point it gives lies on the ellipse. A spline about it through samples of it is the ellipse; through
+// samples of another smooth curve it passes through them and is periodic.
+TEST(Contour, SplineAboutAnEllipseIsExactOnTheEllipse) {
+  const Ellipse e{0.5, 3.0, 10.0, 7.0};
+  EXPECT_NEAR(e.radius_at(0.5), 13.0, 1e-12);
+  EXPECT_NEAR(e.radius_at(0.5 + kPi), 7.0, 1e-12);
+  EXPECT_NEAR(e.radius_at(0.5 + kPi / 2), 7.0 * std::sqrt(1 - 0.09), 1e-12);
+  EXPECT_NEAR(e.radius_at(0.5 - kPi / 2), 7.0 * std::sqrt(1 - 0.09), 1e-12);
+  for (int k = 0; k < 360; ++k) {
+    const double phi = kPi * k / 180, r = e.radius_at(phi);
+    const double x = r * std::cos(phi - 0.5) - 3.0, y = r * std::sin(phi - 0.5);
+    EXPECT_NEAR(x * x / 100 + y * y / 49, 1.0, 1e-12) << k;
+  }
+  // Near the edge (the point almost on the ellipse): no cancellation behind.
+  const Ellipse edge{0.0, 10.0 - 1e-9, 10.0, 4.0};
+  EXPECT_NEAR(edge.radius_at(kPi), 1e-9, 1e-15);
+  std::vector<double> b, v, w;
+  for (int i = 0; i < 9; ++i) {
+    b.push_back(units::kTwoPi * i / 9 + 0.1);
+    v.push_back(e.radius_at(b.back()));
+    w.push_back(v.back() + 0.2 * std::cos(2 * b.back()));
+  }
+  const Contour on = Contour::spline({1, 2}, b, v, e);
+  for (int k = 0; k < 100; ++k) EXPECT_NEAR(on.radius_at(0.0628 * k), e.radius_at(0.0628 * k), 1e-12);
+  EXPECT_EQ(on.samples(), v);
+  const Contour off = Contour::spline({1, 2}, b, w, e);
+  for (std::size_t i = 0; i < b.size(); ++i) EXPECT_NEAR(off.radius_at(b[i]), w[i], 1e-12);
+  EXPECT_NEAR(off.radius_at(1.0 + units::kTwoPi), off.radius_at(1.0), 1e-12);
+  EXPECT_NEAR(off.point_at(0.3).x - 1, off.radius_at(0.3) * std::cos(0.3), 1e-12);
+  try {
+    Contour::spline({0, 0}, b, v, Ellipse{0.0, 10.0, 10.0, 4.0});  // the point on the ellipse
+    FAIL();
+  } catch (const InvalidParameter& ex) {
+    EXPECT_EQ(ex.field(), "contour.ellipse");
+  }
+  EXPECT_THROW(Contour::spline({0, 0}, b, v, Ellipse{0.0, 0.0, -1.0, 4.0}), InvalidParameter);
+  EXPECT_THROW(Contour::spline({0, 0}, b, v, Ellipse{0.0, 0.0, 1.0, NAN}), InvalidParameter);
+}
+
 // A moving lander: a radius override contradicts its footprint and is refused before any solve.
 TEST(Plan, AMovingLanderRefusesARadius) {
   Mission m;

@@ -10,12 +10,29 @@
 ///  - a polar contour, r sampled at n equal bearings 2 pi i / n and interpolated linearly
 ///    in phi, periodically;
 ///  - a spline contour, r sampled at n increasing bearings and interpolated by the periodic
-///    cubic spline through them (a moving lander's footprint, footprint.hpp).
+///    cubic spline through them (a moving lander's footprint, footprint.hpp), optionally about
+///    a base ellipse: the spline then interpolates r minus the ellipse's r and adds it back.
 #include <vector>
 
 #include "lunarsite/geometry/types.hpp"
 
 namespace lunarsite {
+
+/// An ellipse about a point inside it, as r(phi) from that point: semi-axes `along` (on the
+/// bearing `axis`) and `across`, its own centre `offset` km from the point along `axis`.
+/// A moving lander's footprint is close to one: its reach at rest, carried along by its
+/// velocity (docs/moving-lander.md).
+struct Ellipse {
+  double axis = 0.0;    ///< bearing of the `along` semi-axis, rad
+  double offset = 0.0;  ///< km, |offset| < along
+  double along = 1.0;   ///< km
+  double across = 1.0;  ///< km
+  /// Throws InvalidParameter ("contour.ellipse") unless finite, the semi-axes > 0 and the
+  /// point inside (|offset| < along).
+  void validate() const;
+  /// The distance from the point to the ellipse along the bearing, km (> 0).
+  double radius_at(double bearing_rad) const;
+};
 
 class Contour {
  public:
@@ -29,6 +46,11 @@ class Contour {
   /// increasing within [0, 2 pi), at least 3. Throws InvalidParameter unless every sample is
   /// finite and > 0 and the spline stays > 0 between them.
   static Contour spline(Vec2 center, std::vector<double> bearings_rad, std::vector<double> radii_km);
+  /// The same about a base ellipse (validated): the spline interpolates r - base.radius_at
+  /// through the samples, and r(phi) = base.radius_at(phi) + that spline. On samples of the
+  /// ellipse itself it is the ellipse.
+  static Contour spline(Vec2 center, std::vector<double> bearings_rad, std::vector<double> radii_km,
+                        const Ellipse& base);
   /// The same contour about another centre.
   Contour with_center(Vec2 center) const;
 
@@ -51,7 +73,10 @@ class Contour {
  private:
   Vec2 center_;
   std::vector<double> radii_{0.0};
-  std::vector<double> bearings_, second_;  // spline: knots and r'' at them
+  // spline: bearings, the interpolated values there (r, or r - base) and their second derivatives
+  std::vector<double> bearings_, knots_, second_;
+  bool has_base_ = false;
+  Ellipse base_;
 };
 
 }  // namespace lunarsite

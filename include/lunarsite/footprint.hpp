@@ -3,8 +3,9 @@
 /// The reachable footprint of a moving lander (docs/lander-3d.md, docs/library.md): r(phi),
 /// the farthest soft landing along each bearing phi about the lander's ground point, solved
 /// with the 3-D model (bearing_reach.hpp) on half the bearings and mirrored about the
-/// horizontal velocity, and interpolated by a periodic cubic spline (Contour::spline) whose
-/// error is checked by direct solves between solved bearings. A lander at rest has the
+/// horizontal velocity, and interpolated by a periodic cubic spline (Contour::spline) about the
+/// ellipse through the solves ahead, across and behind, whose error is checked by direct solves
+/// between solved bearings. A lander at rest has the
 /// planar circle: one planar solve, no sweep.
 #include <Eigen/Dense>
 #include <map>

@@ -1,10 +1,13 @@
 // bench_bearing: lunarsite's 3-D reach along one bearing (solve_bearing_reach, converged mesh),
 // for bench/run-crossrange.sh to set against the CasADi reference (bench/casadi_3d_ref.py).
 //   bench_bearing [--velocity E N U] [--bearing DEG] [--csv FILE [--samples M]] [--mesh FILE]  -> one JSON line
+//   --from DEG [--reuse-mesh]: first solves DEG, then the bearing warm-started from it (as the
+//   footprint does; --reuse-mesh: on its mesh with its multipliers), and prints both.
 // --csv writes the solution in the bearing's frame at the mesh's nodes and midpoints (or, with
 // --samples M, at M + 1 equal steps of time): t, the 11 states, the 5 controls;
 // casadi_3d_ref.py --guess starts from it. --mesh
 // writes the converged mesh, one node time per line as a fraction of tf (casadi_3d_ref.py --mesh).
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -20,6 +23,8 @@ int main(int argc, char** argv) {
   double bearing_deg = 90;
   std::string csv, mesh;
   int samples = 0;
+  double from_deg = NAN;
+  bool reuse_mesh = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--velocity" && i + 3 < argc) v = {std::atof(argv[i + 1]), std::atof(argv[i + 2]), std::atof(argv[i + 3])}, i += 3;
@@ -27,10 +32,24 @@ int main(int argc, char** argv) {
     else if (a == "--csv" && i + 1 < argc) csv = argv[++i];
     else if (a == "--mesh" && i + 1 < argc) mesh = argv[++i];
     else if (a == "--samples" && i + 1 < argc) samples = std::atoi(argv[++i]);
-    else return std::fprintf(stderr, "usage: bench_bearing [--velocity E N U] [--bearing DEG] [--csv FILE [--samples M]] [--mesh FILE]\n"), 2;
+    else if (a == "--from" && i + 1 < argc) from_deg = std::atof(argv[++i]);
+    else if (a == "--reuse-mesh") reuse_mesh = true;
+    else return std::fprintf(stderr, "usage: bench_bearing [--velocity E N U] [--bearing DEG] [--from DEG [--reuse-mesh]] [--csv FILE [--samples M]] [--mesh FILE]\n"), 2;
   }
   const lunarsite::VehicleParams p;
-  const lunarsite::ReachResult r = lunarsite::solve_bearing_reach(p, bearing_deg * lunarsite::units::kDeg, v);
+  auto print = [](const lunarsite::ReachResult& r) {
+    std::printf("{\"r_km\": %.10g, \"tf_s\": %.10g, \"status\": \"%s\", \"intervals\": %d, \"iterations\": %d, "
+                "\"seconds\": %.4g, \"error_estimate\": %.3g, \"rounds\": %zu}\n",
+                r.x_max / 1000, r.tf, lunarsite::to_string(r.status), r.intervals, r.iterations, r.total_seconds,
+                r.error_estimate, r.history.size());
+  };
+  lunarsite::ReachResult from;
+  if (!std::isnan(from_deg)) {
+    from = lunarsite::solve_bearing_reach(p, from_deg * lunarsite::units::kDeg, v);
+    print(from);
+  }
+  const lunarsite::ReachResult r = lunarsite::solve_bearing_reach(p, bearing_deg * lunarsite::units::kDeg, v, {},
+                                                                  std::isnan(from_deg) ? nullptr : &from, reuse_mesh);
   if (!csv.empty()) {
     std::FILE* f = std::fopen(csv.c_str(), "w");
     if (!f) return std::fprintf(stderr, "bench_bearing: cannot write %s\n", csv.c_str()), 1;
@@ -58,9 +77,6 @@ int main(int argc, char** argv) {
     for (double t : r.trajectory.node_times()) std::fprintf(f, "%.17g\n", t / r.trajectory.final_time());
     std::fclose(f);
   }
-  std::printf("{\"r_km\": %.10g, \"tf_s\": %.10g, \"status\": \"%s\", \"intervals\": %d, \"iterations\": %d, "
-              "\"seconds\": %.4g, \"error_estimate\": %.3g}\n",
-              r.x_max / 1000, r.tf, lunarsite::to_string(r.status), r.intervals, r.iterations, r.total_seconds,
-              r.error_estimate);
+  print(r);
   return 0;
 }

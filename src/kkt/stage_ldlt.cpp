@@ -44,20 +44,15 @@ constexpr double kHagerMargin = 1e4;  // see StageLdlt::check_condition
 // b <- L^-1 b (the interchanges and the unit lower multipliers, not D), from the first pivot
 // down. A step whose pivot entries are zero changes nothing and is skipped: a unit vector at
 // one of the last rows costs only the steps from where it is.
-//
-// Returns the first pivot row whose step found b non-zero (n if none): the result is zero
-// above it, and so is D^-1 times it (that row starts a pivot block).
-LUNARSITE_KERNEL Eigen::Index ldl_lower(const Eigen::MatrixXd& f, const std::vector<int>& ipiv, double* b) {
+LUNARSITE_KERNEL void ldl_lower(const Eigen::MatrixXd& f, const std::vector<int>& ipiv, double* b) {
   const Eigen::Index n = f.rows();
   const double* a = f.data();
-  Eigen::Index first = n;
   for (Eigen::Index k = 0; k < n;) {
     const int p = ipiv[static_cast<std::size_t>(k)];
     if (p > 0) {
       if (k != p - 1) std::swap(b[k], b[p - 1]);
       const double bk = b[k];
       if (bk != 0.0) {
-        first = std::min(first, k);
         const double* l = a + k * n;
         for (Eigen::Index i = k + 1; i < n; ++i) b[i] -= l[i] * bk;
       }
@@ -66,14 +61,12 @@ LUNARSITE_KERNEL Eigen::Index ldl_lower(const Eigen::MatrixXd& f, const std::vec
       if (k + 1 != -p - 1) std::swap(b[k + 1], b[-p - 1]);
       const double b0 = b[k], b1 = b[k + 1];
       if (b0 != 0.0 || b1 != 0.0) {
-        first = std::min(first, k);
         const double *l0 = a + k * n, *l1 = a + (k + 1) * n;
         for (Eigen::Index i = k + 2; i < n; ++i) b[i] -= l0[i] * b0 + l1[i] * b1;
       }
       k += 2;
     }
   }
-  return first;
 }
 
 // The inverse of D, three entries per pivot row k: a 1x1 pivot's 1/d at 3k; a 2x2 pivot's
@@ -520,18 +513,10 @@ FactorStatus StageLdlt::factor(const double* values) {
     st.W.rightCols(nb) = st.scale.asDiagonal() * st.E.transpose();
     gnorm_.resize(nb);
     for (int c = 0; c < nb; ++c) gnorm_[c] = st.W.col(nf + c).lpNorm<1>();
-    // Each column's first non-zero row: the unit columns start late, and M's entries need
-    // only the rows where both of their columns can be non-zero.
-    const Eigen::Index ns = st.D.rows();
-    first_.resize(nw);
-    for (Eigen::Index c = 0; c < nw; ++c) first_[c] = ldl_lower(st.D, st.ipiv, st.W.col(c).data());
+    for (Eigen::Index c = 0; c < nw; ++c) ldl_lower(st.D, st.ipiv, st.W.col(c).data());
     st.V = st.W;
-    for (Eigen::Index c = 0; c < nw; ++c) ldl_diag(st.ipiv, st.dinv, st.V.col(c).data(), ns);
-    for (Eigen::Index b = 0; b < nw; ++b)
-      for (Eigen::Index a = b; a < nw; ++a) {
-        const Eigen::Index r = std::max(first_[a], first_[b]);
-        st.M(a, b) = st.M(b, a) = st.W.col(a).tail(ns - r).dot(st.V.col(b).tail(ns - r));
-      }
+    for (Eigen::Index c = 0; c < nw; ++c) ldl_diag(st.ipiv, st.dinv, st.V.col(c).data(), st.D.rows());
+    st.M.noalias() = st.W.transpose() * st.V;
     // A lower bound on ||F^-1||_1 from what is at hand: the entries of F^-1 among the forward
     // rows, (F^-1)_ij = M_ij / (p_i p_j), and F^-1 P g for each border row g (one L^-T each).
     double lower = 0;

@@ -110,7 +110,6 @@ class StageLdlt {
   std::vector<double> work_;  // dsytrf's workspace for large blocks
   double anorm_ = 0;          // 1-norm of the last equilibrated pivot block
   Eigen::VectorXd work_v_, gnorm_;  // scratch of factor()
-  std::vector<Eigen::Index> first_;  // scratch of factor(): first non-zero row of each column of W
   // Scratch of solve(), kept to spare the allocations: one object, one solve at a time.
   mutable std::vector<Eigen::VectorXd> solve_y_;
   mutable Eigen::VectorXd solve_rb_, solve_cz_, solve_wz_, solve_c_, solve_xb_;

@@ -24,7 +24,9 @@ struct FootprintOptions {
   /// (a bearing that runs out of it ends the footprint kFailed, with the reason).
   ReachOptions reach;
   double tolerance = 1e-4;    ///< interpolation error allowed, relative to r, checked by direct solves
-  int initial_bearings = 5;   ///< equally spaced on the half-plane from ahead to behind, both included (>= 3)
+  /// Equally spaced on the half-plane from ahead to behind, both included (>= 3). With 3 (ahead,
+  /// across, behind) they fix the spline's base ellipse, and the first checks are against it.
+  int initial_bearings = 3;
   int max_bearings = 33;      ///< budget of solves on the half-plane, checks included
   /// Below this horizontal speed (m/s) the lander counts as at rest: the footprint is the circle.
   double rest_speed = 1e-9;

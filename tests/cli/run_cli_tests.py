@@ -280,7 +280,7 @@ elif group == "trajectory":
     with tempfile.TemporaryDirectory() as tmp:
         # A lander that is moving, but only vertically (5 m/s down): the pipeline takes the footprint path, which is
         # then the planar circle from one solve, so that this runs in seconds also under the sanitizers. The bundled
-        # data/moving_lander.yaml (30 m/s, 9 bearing solves, about 40 s) is run by hand; the footprint's bearings
+        # data/moving_lander.yaml (30 m/s, 7 bearing solves, about 30 s) is run by hand; the footprint's bearings
         # are tested in tests/test_bearing_reach.cpp.
         text = open(os.path.join(src, "data/moving_lander.yaml")).read().replace("velocity: [-24.0, 18.0, 0.0]",
                                                                                "velocity: [0.0, 0.0, -5.0]")

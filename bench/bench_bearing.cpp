@@ -3,6 +3,7 @@
 //   bench_bearing [--velocity E N U] [--bearing DEG] [--csv FILE [--samples M]] [--mesh FILE]  -> one JSON line
 //   --from DEG [--reuse-mesh]: first solves DEG, then the bearing warm-started from it (as the
 //   footprint does; --reuse-mesh: on its mesh with its multipliers), and prints both.
+//   --smoothing W, --smoothing-trigger K: MeshOptions' control smoothing; --verbose: one line per mesh round.
 // --csv writes the solution in the bearing's frame at the mesh's nodes and midpoints (or, with
 // --samples M, at M + 1 equal steps of time): t, the 11 states, the 5 controls;
 // casadi_3d_ref.py --guess starts from it. --mesh
@@ -24,7 +25,9 @@ int main(int argc, char** argv) {
   std::string csv, mesh;
   int samples = 0;
   double from_deg = NAN;
+  bool verbose = false;
   bool reuse_mesh = false;
+  lunarsite::ReachOptions o;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--velocity" && i + 3 < argc) v = {std::atof(argv[i + 1]), std::atof(argv[i + 2]), std::atof(argv[i + 3])}, i += 3;
@@ -34,7 +37,10 @@ int main(int argc, char** argv) {
     else if (a == "--samples" && i + 1 < argc) samples = std::atoi(argv[++i]);
     else if (a == "--from" && i + 1 < argc) from_deg = std::atof(argv[++i]);
     else if (a == "--reuse-mesh") reuse_mesh = true;
-    else return std::fprintf(stderr, "usage: bench_bearing [--velocity E N U] [--bearing DEG] [--from DEG [--reuse-mesh]] [--csv FILE [--samples M]] [--mesh FILE]\n"), 2;
+    else if (a == "--smoothing" && i + 1 < argc) o.solve.mesh.control_smoothing = std::atof(argv[++i]);
+    else if (a == "--smoothing-trigger" && i + 1 < argc) o.solve.mesh.smoothing_trigger = std::atoi(argv[++i]);
+    else if (a == "--verbose") verbose = true;
+    else return std::fprintf(stderr, "usage: bench_bearing [--velocity E N U] [--bearing DEG] [--from DEG [--reuse-mesh]] [--smoothing W] [--smoothing-trigger K] [--verbose] [--csv FILE [--samples M]] [--mesh FILE]\n"), 2;
   }
   const lunarsite::VehicleParams p;
   auto print = [](const lunarsite::ReachResult& r) {
@@ -45,10 +51,10 @@ int main(int argc, char** argv) {
   };
   lunarsite::ReachResult from;
   if (!std::isnan(from_deg)) {
-    from = lunarsite::solve_bearing_reach(p, from_deg * lunarsite::units::kDeg, v);
+    from = lunarsite::solve_bearing_reach(p, from_deg * lunarsite::units::kDeg, v, o);
     print(from);
   }
-  const lunarsite::ReachResult r = lunarsite::solve_bearing_reach(p, bearing_deg * lunarsite::units::kDeg, v, {},
+  const lunarsite::ReachResult r = lunarsite::solve_bearing_reach(p, bearing_deg * lunarsite::units::kDeg, v, o,
                                                                   std::isnan(from_deg) ? nullptr : &from, reuse_mesh);
   if (!csv.empty()) {
     std::FILE* f = std::fopen(csv.c_str(), "w");
@@ -78,5 +84,9 @@ int main(int argc, char** argv) {
     std::fclose(f);
   }
   print(r);
+  if (verbose)
+    for (const lunarsite::MeshIteration& h : r.history)
+      std::printf("  %5d intervals %4d iterations %.3f s, estimate %.2e, objective %.6f, smoothing %g\n", h.intervals,
+                  h.iterations, h.seconds, h.max_error, h.objective, h.control_smoothing);
   return 0;
 }

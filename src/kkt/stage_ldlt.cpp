@@ -20,7 +20,16 @@ namespace {
 // The dense kernels below are compiled twice, for x86-64's baseline SSE2 and for AVX2, and
 // the loader picks one for the machine (GCC/Clang function multiversioning). AVX2 without FMA:
 // the same operations in the same order, so the same results to the bit on either path.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(LUNARSITE_NO_MULTIVERSION)
+// Not in sanitizer builds: the loader runs the clones' resolver before the sanitizer's runtime
+// is up, and under ThreadSanitizer the instrumented resolver crashes the program at start.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define LUNARSITE_SANITIZED 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || __has_feature(memory_sanitizer)
+#define LUNARSITE_SANITIZED 1
+#endif
+#endif
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(LUNARSITE_NO_MULTIVERSION) && !defined(LUNARSITE_SANITIZED)
 #define LUNARSITE_KERNEL __attribute__((target_clones("avx2", "default")))
 #else
 #define LUNARSITE_KERNEL

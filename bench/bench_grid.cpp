@@ -3,7 +3,7 @@
 // attitude-fuel models and g = 1.62 / 1.625, including the m_min = 150 kg, h0 = 15 km stall.
 // One JSON line per vehicle, then a summary: how many converged with the forward-simulation
 // check passed, how many cannot land (by the delta-v bound), the median and the worst time as
-// ratios of the nominal vehicle's time in the same run.
+// ratios of the nominal vehicle's time in the same run (the fastest of three solves of it).
 // usage: bench_grid [--time-limit S] [--kkt auto|structured|mumps] [--form separated|compressed]
 //                   [--switch-settle F] [--warm-duals-below E] [--warm-mu M] [--ipopt NAME=VALUE]...
 //                   [--even-out-after K] [--even-out-length L] [--initial N] [--jump-tol J] [--jump-parts P]
@@ -113,9 +113,16 @@ int main(int argc, char** argv) {
   for (const Point& p : kGrid) {
     if (!only.empty() && only != p.name) continue;
     const VehicleParams v = vehicle(p);
-    const auto t0 = std::chrono::steady_clock::now();
-    const ReachResult r = solve_reach(v, o);
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    // The nominal vehicle, the ratios' denominator, is solved three times and timed by the fastest:
+    // a single solve, and the first in the process above all, carries the start-up and the
+    // machine's noise (0.52-0.72 s in four runs of the same code), which made every ratio smaller.
+    ReachResult r;
+    double s = INFINITY;
+    for (int k = 0; k < (&p == &kGrid[0] ? 3 : 1); ++k) {
+      const auto t0 = std::chrono::steady_clock::now();
+      r = solve_reach(v, o);
+      s = std::min(s, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    }
     const bool sim_ok = r.simulation && std::abs(r.simulation->h_final) < 1.0 && r.simulation->x_miss < 10.0;
     const bool ok = r.status == ReachStatus::kConverged && sim_ok;
     if (&p == &kGrid[0]) nominal = s;

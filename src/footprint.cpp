@@ -70,6 +70,7 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
   if (o.initial_bearings < 3) throw InvalidParameter("footprint.initial_bearings", "must be >= 3");
   if (o.max_bearings < o.initial_bearings) throw InvalidParameter("footprint.max_bearings", "must be >= initial_bearings");
   if (!(o.rest_speed >= 0)) throw InvalidParameter("footprint.rest_speed", "must be >= 0");
+  if (!(o.min_spacing > 0 && o.min_spacing < units::kPi)) throw InvalidParameter("footprint.min_spacing", "must be in (0, pi)");
   validate(o.reach.solve);
   const auto t0 = Clock::now();
   std::map<double, ReachResult> results;  // the solved bearings, for warm starts
@@ -156,6 +157,7 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
   std::vector<std::pair<double, double>> open;
   for (int i = 0; i + 1 < n0; ++i) open.emplace_back(units::kPi * i / (n0 - 1), units::kPi * (i + 1) / (n0 - 1));
   bool budget = false;
+  std::vector<double> unresolved;  // offsets of checks that missed at the minimum spacing
   while (!open.empty()) {
     if (static_cast<int>(f.solves.size()) >= o.max_bearings) {
       budget = true;
@@ -168,9 +170,10 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
     if (!solve_at(m, 0.0)) return done(f);
     const double err = std::abs(predicted - r_by_offset[m]) / r_by_offset[m];
     f.solves.back().check_error = err;
-    if (err > o.tolerance) {
+    if (err > o.tolerance && 0.5 * (b - a) >= o.min_spacing) {
       open.emplace_back(a, m), open.emplace_back(m, b);
     } else {
+      if (err > o.tolerance) unresolved.push_back(m);
       f.max_interpolation_error = std::max(f.max_interpolation_error, err);
     }
   }
@@ -182,6 +185,14 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
     f.status = FootprintStatus::kToleranceNotMet;
     f.reason = "bearing budget (" + std::to_string(o.max_bearings) + " solves) spent with " +
                std::to_string(open.size()) + " intervals unchecked or above the tolerance";
+  } else if (!unresolved.empty()) {
+    f.status = FootprintStatus::kToleranceNotMet;
+    std::string at;
+    for (double d : unresolved) at += (at.empty() ? "" : ", ") + std::to_string((psi + d) / units::kDeg);
+    f.reason = "the check at bearing(s) " + at + " deg still misses the tolerance " + std::to_string(o.tolerance) +
+               " between solved bearings " + std::to_string(o.min_spacing / units::kDeg) +
+               " deg apart (interpolation error up to " + std::to_string(f.max_interpolation_error) +
+               "): r is not smooth there (nearby local optima of the bearing solves)";
   } else {
     f.status = FootprintStatus::kSolved;
     f.reason = "interpolation error at most " + std::to_string(f.max_interpolation_error) + " of r (tolerance " +

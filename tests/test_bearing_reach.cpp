@@ -211,6 +211,28 @@ TEST(Footprint, AFastLanderLeavesItsGroundPointOutside) {
   EXPECT_THROW(solve_footprint(p, {0, 0}, Eigen::Vector3d(1, 0, 0), o), InvalidParameter);
 }
 
+// A check that misses the tolerance where the solved bearings are already min_spacing apart is
+// not split again: the footprint ends kToleranceNotMet, names the bearing, and keeps its contour.
+// (An unreachable tolerance and a spacing just above the first checks' make that happen at once.)
+TEST(Footprint, AMissAtTheMinimumSpacingEndsTheSweepThere) {
+  VehicleParams p;
+  FootprintOptions o;
+  o.reach = generous();
+  o.reach.solve.mesh.tolerance = 1e-3;
+  o.initial_bearings = 3, o.tolerance = 1e-12, o.min_spacing = 0.8;  // the first checks' halves: pi / 4 < 0.8
+  const Footprint f = solve_footprint(p, {0, 0}, Eigen::Vector3d(30, 0, 0), o);
+  ASSERT_EQ(f.status, FootprintStatus::kToleranceNotMet) << f.reason;
+  EXPECT_EQ(f.solves.size(), 5u);  // 3 bearings and the 2 checks, no more
+  EXPECT_NE(f.reason.find("45.0"), std::string::npos) << f.reason;
+  EXPECT_NE(f.reason.find("135.0"), std::string::npos) << f.reason;
+  EXPECT_NE(f.reason.find("not smooth"), std::string::npos) << f.reason;
+  EXPECT_GT(f.max_interpolation_error, o.tolerance);
+  ASSERT_TRUE(f.contour.has_value());
+  for (const BearingSolve& s : f.solves) EXPECT_NEAR(f.contour->radius_at(s.offset), s.r_m / 1000, 1e-9);
+  o.min_spacing = 0;
+  EXPECT_THROW(solve_footprint(p, {0, 0}, Eigen::Vector3d(30, 0, 0), o), InvalidParameter);
+}
+
 // The reach options' time limit bounds the whole footprint, not each bearing.
 TEST(Footprint, TheTimeLimitIsTheWholeFootprints) {
   VehicleParams p;

@@ -28,6 +28,11 @@ struct FootprintOptions {
   /// across, behind) they fix the spline's base ellipse, and the first checks are against it.
   int initial_bearings = 3;
   int max_bearings = 33;      ///< budget of solves on the half-plane, checks included
+  /// An interval between solved bearings is split only while its halves are at least this wide
+  /// (rad; pi / 64, 2.8 deg). Where a check still misses the tolerance that close, r itself is not
+  /// smooth (a jump between nearby local optima of the bearing solves) and more bearings would only
+  /// spend the budget there: the footprint ends kToleranceNotMet and names those bearings.
+  double min_spacing = 0.04908738521234052;
   /// Below this horizontal speed (m/s) the lander counts as at rest: the footprint is the circle.
   double rest_speed = 1e-9;
 };
@@ -35,7 +40,7 @@ struct FootprintOptions {
 enum class FootprintStatus {
   kSolved,              ///< every check met the tolerance
   kAtRest,              ///< horizontal speed below rest_speed: the planar circle
-  kToleranceNotMet,     ///< the bearing budget ran out before every check met the tolerance
+  kToleranceNotMet,     ///< the bearing budget ran out, or a check at the minimum spacing missed the tolerance
   kGroundPointOutside,  ///< some bearing's farthest landing is behind the ground point (r <= 0)
   kCannotLand,          ///< no soft landing (fuel)
   kFailed,              ///< a bearing's solve failed (reason says which and why)

@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <map>
+#include <string>
 
 #include "lunarsite/bearing_reach.hpp"
 #include "lunarsite/errors.hpp"
@@ -27,6 +29,13 @@ const char* to_string(FootprintStatus s) {
 
 namespace {
 using Clock = std::chrono::steady_clock;
+
+// A relative error or tolerance in a reason: 3 significant digits (std::to_string prints 1e-7 as 0.000000).
+std::string g3(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g", v);
+  return b;
+}
 
 // The base of the footprint's spline: the ellipse through the solves ahead (offset 0) and behind
 // (pi) with its axis on the velocity, and across (pi / 2) when that bearing is solved (else a
@@ -189,14 +198,14 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
     f.status = FootprintStatus::kToleranceNotMet;
     std::string at;
     for (double d : unresolved) at += (at.empty() ? "" : ", ") + std::to_string((psi + d) / units::kDeg);
-    f.reason = "the check at bearing(s) " + at + " deg still misses the tolerance " + std::to_string(o.tolerance) +
-               " between solved bearings " + std::to_string(o.min_spacing / units::kDeg) +
-               " deg apart (interpolation error up to " + std::to_string(f.max_interpolation_error) +
-               "): r is not smooth there (nearby local optima of the bearing solves)";
+    f.reason = "the check at bearing(s) " + at + " deg misses the tolerance " + g3(o.tolerance) +
+               " (interpolation error up to " + g3(f.max_interpolation_error) + ") where a further split would put " +
+               "solved bearings closer than min_spacing (" + g3(o.min_spacing / units::kDeg) +
+               " deg): r is not smooth there (nearby local optima of the bearing solves)";
   } else {
     f.status = FootprintStatus::kSolved;
-    f.reason = "interpolation error at most " + std::to_string(f.max_interpolation_error) + " of r (tolerance " +
-               std::to_string(o.tolerance) + ")";
+    f.reason = "interpolation error at most " + g3(f.max_interpolation_error) + " of r (tolerance " +
+               g3(o.tolerance) + ")";
   }
   return done(f);
 }

@@ -91,6 +91,7 @@ lunarsite::Mission mission_of(const Args& a, std::vector<std::string>& summary_l
   if (a.mesh_tolerance) o.reach.solve.mesh.tolerance = *a.mesh_tolerance;
   if (a.time_limit) o.reach.solve.time_limit = *a.time_limit, o.reach.solve.ipopt.max_cpu_time = *a.time_limit;
   o.planner.threads = a.threads, o.planner.export_graph = a.show_graph;
+  o.footprint.threads = a.threads;
   o.cancel = [] { return g_signal != 0; };
   const bool tty = isatty(STDERR_FILENO) && !a.quiet;
   if (a.verbose || tty)

@@ -27,6 +27,8 @@ int main(int argc, char** argv) {
   double from_deg = NAN;
   bool verbose = false;
   bool reuse_mesh = false;
+  double sweep_deg = 0;
+  bool planar = false;
   lunarsite::ReachOptions o;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -37,6 +39,8 @@ int main(int argc, char** argv) {
     else if (a == "--samples" && i + 1 < argc) samples = std::atoi(argv[++i]);
     else if (a == "--from" && i + 1 < argc) from_deg = std::atof(argv[++i]);
     else if (a == "--reuse-mesh") reuse_mesh = true;
+    else if (a == "--planar") planar = true;
+    else if (a == "--sweep" && i + 1 < argc) sweep_deg = std::atof(argv[++i]);
     else if (a == "--smoothing" && i + 1 < argc) o.solve.mesh.control_smoothing = std::atof(argv[++i]);
     else if (a == "--smoothing-trigger" && i + 1 < argc) o.solve.mesh.smoothing_trigger = std::atoi(argv[++i]);
     else if (a == "--verbose") verbose = true;
@@ -49,6 +53,30 @@ int main(int argc, char** argv) {
                 r.x_max / 1000, r.tf, lunarsite::to_string(r.status), r.intervals, r.iterations, r.total_seconds,
                 r.error_estimate, r.history.size());
   };
+  if (planar) {
+    // The planar reach from the velocity's component along the bearing (exact when the
+    // velocity lies along it or against it).
+    lunarsite::PlanarStart st;
+    const double b = bearing_deg * lunarsite::units::kDeg;
+    st.vx = std::cos(b) * v[0] + std::sin(b) * v[1], st.vh = v[2];
+    print(lunarsite::solve_reach(p, st, o));
+    return 0;
+  }
+  if (sweep_deg > 0) {
+    // From --bearing to 180 deg in steps, each solve warm-started from the one before.
+    lunarsite::ReachResult prev;
+    double total = 0;
+    for (double b = bearing_deg; b <= 180 + 1e-9; b += sweep_deg) {
+      prev = lunarsite::solve_bearing_reach(p, b * lunarsite::units::kDeg, v, o, prev.trajectory.empty() ? nullptr : &prev,
+                                            reuse_mesh);
+      total += prev.total_seconds;
+      std::printf("%6.1f ", b);
+      print(prev);
+      std::fflush(stdout);
+    }
+    std::printf("total %.3f s\n", total);
+    return 0;
+  }
   lunarsite::ReachResult from;
   if (!std::isnan(from_deg)) {
     from = lunarsite::solve_bearing_reach(p, from_deg * lunarsite::units::kDeg, v, o);

@@ -5,10 +5,12 @@
 //        tuning: --verbose --initial N --mesh-tol T --jump-tol J --jump-parts P --warm-mu M --warm-push P
 //                --warm-duals-below E --warm-dual-mu M --kkt auto|structured|mumps
 //                --form compressed|separated --smoothing W
+//                --concurrent K: K copies of each solve on K threads at once (wall time of all)
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "lunarsite/reach.hpp"
@@ -19,7 +21,7 @@ int main(int argc, char** argv) {
   VehicleParams p;
   std::vector<std::string> runs;
   std::vector<std::pair<std::string, std::string>> extra;
-  int initial = 0, jump_parts = 0;
+  int initial = 0, jump_parts = 0, concurrent = 1;
   double jump_tol = 0, warm_mu = 0, mesh_tol = 0, warm_push = 0, smoothing = -1;
   bool verbose = false;
   KktSolver kkt = KktSolver::kAuto;
@@ -36,6 +38,7 @@ int main(int argc, char** argv) {
     else if (a == "--warm-push" && i + 1 < argc) warm_push = std::atof(argv[++i]);
     else if (a == "--mesh-tol" && i + 1 < argc) mesh_tol = std::atof(argv[++i]);
     else if (a == "--verbose") verbose = true;
+    else if (a == "--concurrent" && i + 1 < argc) concurrent = std::atoi(argv[++i]);
     else if (a == "--smoothing" && i + 1 < argc) smoothing = std::atof(argv[++i]);
     else if (a == "--warm-duals-below" && i + 1 < argc) warm_duals_below = std::atof(argv[++i]);
     else if (a == "--warm-dual-mu" && i + 1 < argc) warm_dual_mu = std::atof(argv[++i]);
@@ -94,7 +97,20 @@ int main(int argc, char** argv) {
     for (int k = 0; k < repeat; ++k) {
       rounds.clear();
       t0 = std::chrono::steady_clock::now();
-      r = solve_reach(p, o);
+      if (concurrent > 1) {
+        // The same solve on `concurrent` threads at once (the time is the last one's end).
+        std::vector<std::thread> pool;
+        std::vector<ReachResult> out(static_cast<std::size_t>(concurrent));
+        ReachOptions oc = o;
+        oc.solve.on_iteration = nullptr;
+        for (int c = 0; c < concurrent; ++c) pool.emplace_back([&, c] { out[static_cast<std::size_t>(c)] = solve_reach(p, oc); });
+        for (auto& t : pool) t.join();
+        for (const ReachResult& x : out)
+          if (x.x_max != out[0].x_max || x.iterations != out[0].iterations) std::fprintf(stderr, "concurrent solves differ\n");
+        r = out[0];
+      } else {
+        r = solve_reach(p, o);
+      }
       const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       if (t < best) best = t, best_rounds = rounds;
     }

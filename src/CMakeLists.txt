@@ -66,7 +66,7 @@ target_link_libraries(lunarsite_io PUBLIC lunarsite_geometry lunarsite_ocp PRIVA
 
 lunarsite_component(lunarsite lunarsite version.cpp plan.cpp footprint.cpp dispersion.cpp)
 target_link_libraries(lunarsite PUBLIC lunarsite_geometry lunarsite_ocp lunarsite_io
-                      PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
+                      PRIVATE yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)
 install(FILES ${PROJECT_BINARY_DIR}/include/lunarsite/version.hpp
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/lunarsite)
 

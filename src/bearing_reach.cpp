@@ -79,6 +79,7 @@ OcpSpec bearing_ocp_spec(const Lander3dModel& model, double bearing, const Eigen
 
 namespace {
 using Clock = std::chrono::steady_clock;
+constexpr double kOnAxisSpeed = 1e-9;  // m/s: a cross-track velocity this small is none (ReachOptions::planar_on_axis)
 
 // The planar built-in guess's shape (reach.cpp) on the bearing's ray: descent from h0, an
 // initial along-track velocity decaying as (1 - s)^2, the cross-track one too (so y' returns
@@ -111,6 +112,34 @@ std::vector<double> bearing_guess(const HermiteSimpson& hs, const OcpSpec& s, co
   }
   z.back() = tf / s.t_scale;
   return z;
+}
+
+// The planar lander's trajectory as the 3-D one along its bearing (docs/lander-3d.md): beta = 0,
+// no cross-track motion, alpha = 90 deg - theta, q_alpha = -q, T_alpha = -T_att (absolute fuel:
+// Ta+ = T-, Ta- = T+; no beta thrust).
+CollocatedTrajectory lift_planar(const Lander3dModel& m3, const CollocatedTrajectory& tr) {
+  using M2 = LanderModel;
+  auto states = [](const Eigen::MatrixXd& X) {
+    Eigen::MatrixXd Y = Eigen::MatrixXd::Zero(11, X.cols());
+    for (const auto& [to, from] : {std::pair{M3::kX, M2::kX}, {M3::kH, M2::kH}, {M3::kVx, M2::kVx}, {M3::kVh, M2::kVh},
+                                   {M3::kM, M2::kM}})
+      Y.row(to) = X.row(from);
+    Y.row(M3::kAlpha) = (units::kPi / 2 - X.row(M2::kTheta).array()).matrix();
+    Y.row(M3::kQa) = -X.row(M2::kQ);
+    return Y;
+  };
+  auto controls = [&](const Eigen::MatrixXd& U) {
+    Eigen::MatrixXd V = Eigen::MatrixXd::Zero(m3.nu(), U.cols());
+    V.row(0) = U.row(0);
+    if (m3.nu() == 3) {
+      V.row(1) = -U.row(1);
+    } else {
+      V.row(1) = U.row(2), V.row(2) = U.row(1);
+    }
+    return V;
+  };
+  return CollocatedTrajectory(m3, tr.node_times(), states(tr.node_states()), controls(tr.start_controls()),
+                              controls(tr.end_controls()), states(tr.midpoint_states()));
 }
 
 SimulationCheck check_3d(const Lander3dModel& model, const OcpSpec& spec, const CollocatedTrajectory& tr, double x_max) {
@@ -157,6 +186,21 @@ ReachResult solve_bearing_reach(const VehicleParams& p, double bearing, const Ei
   }
   const Lander3dModel model(p);
   const OcpSpec spec = bearing_ocp_spec(model, bearing, velocity);
+  if (o.planar_on_axis && std::abs(spec.x0[M3::kVy]) <= kOnAxisSpeed) {
+    // No cross-track velocity: the 3-D problem is the planar one from the along-track velocity.
+    PlanarStart start;
+    start.vx = spec.x0[M3::kVx], start.vh = spec.x0[M3::kVh];
+    ReachOptions po = o;
+    po.simulate = false;
+    r = solve_reach(p, start, po);
+    r.duals = {};  // the planar multipliers do not fit the 3-D transcription
+    if (!r.trajectory.empty()) {
+      r.trajectory = lift_planar(model, r.trajectory);
+      if (o.simulate) r.simulation = check_3d(model, spec, r.trajectory, r.x_max);
+    }
+    r.total_seconds = std::chrono::duration<double>(Clock::now() - t_start).count();
+    return r;
+  }
   auto first_point = [&](const HermiteSimpson& hs) {
     if (!previous) return bearing_guess(hs, spec, p);
     HermiteSimpson from(model, spec, hs.mesh(), hs.breaks(), hs.form());  // the previous solution on this mesh

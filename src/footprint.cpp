@@ -1,12 +1,16 @@
 #include "lunarsite/footprint.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <map>
+#include <exception>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "lunarsite/bearing_reach.hpp"
 #include "lunarsite/errors.hpp"
@@ -112,23 +116,63 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
 
   const double psi = f.velocity_bearing;
   std::map<double, double> r_by_offset;    // solved r, m
-  // Solves the bearing psi + d from the nearest solved offset's trajectory on the first mesh
-  // (its mesh and multipliers carried over cost more: 602 s against 319 s for the same
-  // footprint, docs/reach-performance.md); false on failure.
-  auto solve_at = [&](double d, double check_error) {
+  // The bearings are solved in batches: the initial ones, then the middles of every interval
+  // still open. A batch's solves depend only on what earlier batches solved (each starts from
+  // the trajectory of the nearest bearing solved before the batch, on the first mesh; its mesh
+  // and multipliers carried over cost more, docs/moving-lander.md; the initial bearings from
+  // the built-in guess), so they run on `threads` threads at once, and their results are taken
+  // in the batch's order: the footprint is the same for any number of threads.
+  struct Job {
+    double offset, predicted;  // predicted r (m) by the spline before the batch; NaN: an initial bearing
+    const ReachResult* from;
+    ReachResult result;
+  };
+  const unsigned threads = o.threads == 0 ? std::max(1u, std::thread::hardware_concurrency()) : o.threads;
+  auto solve_batch = [&](std::vector<Job>& jobs) {
+    auto solve_one = [&](Job& jb) {
+      // The reach options' time limit is the whole footprint's: each solve gets what is left.
+      ReachOptions ro = o.reach;
+      const double left = o.reach.solve.time_limit - std::chrono::duration<double>(Clock::now() - t0).count();
+      ro.solve.time_limit = std::max(1e-3, left);
+      ro.solve.ipopt.max_cpu_time = std::min(ro.solve.ipopt.max_cpu_time, ro.solve.time_limit);
+      jb.result = solve_bearing_reach(p, psi + jb.offset, velocity, ro, jb.from, false);
+    };
+    const std::size_t workers = std::min<std::size_t>(threads, jobs.size());
+    if (workers <= 1) {
+      for (Job& jb : jobs) solve_one(jb);
+      return;
+    }
+    std::atomic<std::size_t> next{0};
+    std::vector<std::exception_ptr> errors(workers);
+    auto work = [&](std::size_t w) {
+      try {
+        for (std::size_t k; (k = next.fetch_add(1)) < jobs.size();) solve_one(jobs[k]);
+      } catch (...) {
+        errors[w] = std::current_exception();
+        next = jobs.size();
+      }
+    };
+    std::vector<std::thread> pool;
+    for (std::size_t w = 1; w < workers; ++w) pool.emplace_back(work, w);
+    work(0);
+    for (std::thread& t : pool) t.join();
+    for (const std::exception_ptr& e : errors)
+      if (e) std::rethrow_exception(e);
+  };
+  auto nearest = [&](double d) {
     const ReachResult* from = nullptr;
     double best = std::numeric_limits<double>::infinity();
     for (const auto& [od, res] : results)
       if (std::abs(od - d) < best && has_solution(res.status)) best = std::abs(od - d), from = &res;
-    // The reach options' time limit is the whole footprint's: each solve gets what is left.
-    ReachOptions ro = o.reach;
-    const double left = o.reach.solve.time_limit - std::chrono::duration<double>(Clock::now() - t0).count();
-    ro.solve.time_limit = std::max(1e-3, left);
-    ro.solve.ipopt.max_cpu_time = std::min(ro.solve.ipopt.max_cpu_time, ro.solve.time_limit);
-    ReachResult r = solve_bearing_reach(p, psi + d, velocity, ro, from, false);
+    return from;
+  };
+  // Takes a solved job into the footprint; false (with the status set) when the footprint ends.
+  auto take = [&](Job& jb) {
+    const double d = jb.offset;
+    ReachResult& r = jb.result;
     BearingSolve s;
     s.offset = d, s.r_m = r.x_max, s.status = r.status, s.iterations = r.iterations, s.seconds = r.total_seconds;
-    s.check_error = check_error;
+    s.check_error = std::isnan(jb.predicted) ? jb.predicted : std::abs(jb.predicted - r.x_max) / r.x_max;
     f.iterations += r.iterations;
     f.solves.push_back(s);
     if (!has_solution(r.status)) {
@@ -159,8 +203,14 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
   };
 
   const int n0 = o.initial_bearings;
-  for (int i = 0; i < n0; ++i)
-    if (!solve_at(units::kPi * i / (n0 - 1), std::numeric_limits<double>::quiet_NaN())) return done(f);
+  {
+    std::vector<Job> first;
+    for (int i = 0; i < n0; ++i)
+      first.push_back({units::kPi * i / (n0 - 1), std::numeric_limits<double>::quiet_NaN(), nullptr, {}});
+    solve_batch(first);
+    for (Job& jb : first)
+      if (!take(jb)) return done(f);
+  }
 
   // Check every interval at its middle; split it while the check misses the tolerance.
   std::vector<std::pair<double, double>> open;
@@ -168,23 +218,32 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
   bool budget = false;
   std::vector<double> unresolved;  // offsets of checks that missed at the minimum spacing
   while (!open.empty()) {
-    if (static_cast<int>(f.solves.size()) >= o.max_bearings) {
+    const int room = o.max_bearings - static_cast<int>(f.solves.size());
+    if (room <= 0) {
       budget = true;
       break;
     }
-    const auto [a, b] = open.front();
-    open.erase(open.begin());
-    const double m = 0.5 * (a + b);
-    const double predicted = mirrored_spline(center, psi, r_by_offset).radius_at(psi + m) * 1000;
-    if (!solve_at(m, 0.0)) return done(f);
-    const double err = std::abs(predicted - r_by_offset[m]) / r_by_offset[m];
-    f.solves.back().check_error = err;
-    if (err > o.tolerance && 0.5 * (b - a) >= o.min_spacing) {
-      open.emplace_back(a, m), open.emplace_back(m, b);
-    } else {
-      if (err > o.tolerance) unresolved.push_back(m);
-      f.max_interpolation_error = std::max(f.max_interpolation_error, err);
+    const std::size_t take_n = std::min(open.size(), static_cast<std::size_t>(room));
+    std::vector<Job> batch;
+    const Contour spline = mirrored_spline(center, psi, r_by_offset);
+    for (std::size_t k = 0; k < take_n; ++k) {
+      const double m = 0.5 * (open[k].first + open[k].second);
+      batch.push_back({m, spline.radius_at(psi + m) * 1000, nearest(m), {}});
     }
+    solve_batch(batch);
+    std::vector<std::pair<double, double>> next(open.begin() + static_cast<std::ptrdiff_t>(take_n), open.end());
+    for (std::size_t k = 0; k < take_n; ++k) {
+      if (!take(batch[k])) return done(f);
+      const auto [a, b] = open[k];
+      const double m = batch[k].offset, err = f.solves.back().check_error;
+      if (err > o.tolerance && 0.5 * (b - a) >= o.min_spacing) {
+        next.emplace_back(a, m), next.emplace_back(m, b);
+      } else {
+        if (err > o.tolerance) unresolved.push_back(m);
+        f.max_interpolation_error = std::max(f.max_interpolation_error, err);
+      }
+    }
+    open.swap(next);
   }
   f.contour = mirrored_spline(center, psi, r_by_offset);
   f.ahead_km = r_by_offset.begin()->second / 1000;

@@ -1,11 +1,14 @@
 // Adversarial geometry: each case asserts the right answer or the right typed refusal.
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <thread>
 
 #include "lunarsite/decision.hpp"
+#include "lunarsite/reach.hpp"
 #include "lunarsite/units.hpp"
 #include "lunarsite/errors.hpp"
 #include "path_check.hpp"
@@ -177,4 +180,58 @@ TEST(Reentrancy, ParallelGraphBuildGivesTheIdenticalAnswer) {
     for (std::size_t k = 0; k < one.candidates.size(); ++k)
       EXPECT_EQ(d->candidates[k].path_length, one.candidates[k].path_length) << k;  // bit for bit
   }
+}
+
+// Two reach solves on the structured KKT solver are inside their Ipopt iterations at the same
+// time (each one's per-iteration callback waits, up to a minute, until the other has started
+// iterating: a process-wide lock around the solves would make the first wait out the
+// minute), a third on Ipopt's own MUMPS runs beside them, and each gives the answer it gives
+// alone, bit for bit.
+TEST(Reentrancy, ReachSolvesOnTheStructuredSolverRunAtOnce) {
+  ReachOptions o;
+  o.simulate = false;
+  o.solve.mesh.refine = false;
+  o.solve.mesh.initial_intervals = 24;
+  ReachOptions om = o;
+  om.solve.ipopt.kkt_solver = KktSolver::kMumps;
+  const VehicleParams p;
+  const ReachResult alone = solve_reach(p, o), alone_mumps = solve_reach(p, om);
+  ASSERT_EQ(alone.status, ReachStatus::kMeshBudgetExhausted) << alone.reason;
+  std::atomic<int> iterating{0};
+  std::atomic<bool> waited_out{false};
+  auto meet = [&] {
+    bool first = true;
+    return [&iterating, &waited_out, first]() mutable {
+      if (first) {
+        first = false;
+        ++iterating;
+        const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+        while (iterating.load() < 2) {
+          if (std::chrono::steady_clock::now() > until) {
+            waited_out = true;
+            break;
+          }
+          std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        }
+      }
+      return false;
+    };
+  };
+  ReachOptions oa = o, ob = o;
+  oa.solve.ipopt.cancel = meet();
+  ob.solve.ipopt.cancel = meet();
+  ReachResult ra, rb, rm;
+  std::thread ta([&] { ra = solve_reach(p, oa); });
+  std::thread tb([&] { rb = solve_reach(p, ob); });
+  std::thread tm([&] { rm = solve_reach(p, om); });
+  ta.join(), tb.join(), tm.join();
+  EXPECT_FALSE(waited_out.load()) << "the two structured solves did not run at the same time";
+  for (const ReachResult* r : {&ra, &rb}) {
+    EXPECT_EQ(r->x_max, alone.x_max);
+    EXPECT_EQ(r->iterations, alone.iterations);
+    ASSERT_EQ(r->history.size(), 1u);
+    EXPECT_EQ(r->history[0].linear_solver, "structured");
+  }
+  EXPECT_EQ(rm.x_max, alone_mumps.x_max);
+  EXPECT_EQ(rm.iterations, alone_mumps.iterations);
 }

@@ -75,13 +75,26 @@ TEST(BearingReach, AtRestEveryBearingIsThePlanarReach) {
     EXPECT_EQ(s.xf.array().isNaN().count(), 2);
   }
   const ReachResult planar = solve_reach(p, generous());
-  const ReachResult r = solve_bearing_reach(p, 135 * units::kDeg, Eigen::Vector3d::Zero(), generous());
+  ReachOptions o3 = generous();
+  o3.planar_on_axis = false;  // the 3-D solve itself
+  const ReachResult r = solve_bearing_reach(p, 135 * units::kDeg, Eigen::Vector3d::Zero(), o3);
   ASSERT_EQ(r.status, ReachStatus::kConverged) << r.reason;
   ASSERT_EQ(planar.status, ReachStatus::kConverged) << planar.reason;
   EXPECT_NEAR(r.x_max, planar.x_max, 1e-5 * planar.x_max);
   EXPECT_LT(r.trajectory.node_states().row(Lander3dModel::kBeta).cwiseAbs().maxCoeff(), 1e-9);
   EXPECT_LT(r.trajectory.node_states().row(Lander3dModel::kY).cwiseAbs().maxCoeff(), 1e-6);
   expect_lands(r);
+  // By default that bearing is solved as the planar problem and lifted to the 3-D states and
+  // controls: the planar answer, and the 3-D forward simulation of the lifted controls lands.
+  const ReachResult lifted = solve_bearing_reach(p, 135 * units::kDeg, Eigen::Vector3d::Zero(), generous());
+  ASSERT_EQ(lifted.status, ReachStatus::kConverged) << lifted.reason;
+  EXPECT_EQ(lifted.x_max, planar.x_max);
+  EXPECT_EQ(lifted.iterations, planar.iterations);
+  EXPECT_EQ(lifted.trajectory.node_states().rows(), 11);
+  EXPECT_EQ(lifted.trajectory.intervals(), planar.trajectory.intervals());
+  EXPECT_EQ(lifted.trajectory.node_states().row(Lander3dModel::kBeta).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_TRUE(lifted.duals.empty());
+  expect_lands(lifted);
 }
 
 // Moving along the bearing (or against it), the 3-D optimum is the planar one from Vx(0) = +v
@@ -94,12 +107,19 @@ TEST(BearingReach, VelocityAlongTheBearingIsThePlanarReachFromThatVelocity) {
     PlanarStart start;
     start.vx = sign * v;
     const ReachResult planar = solve_reach(p, start, generous());
-    const ReachResult r = solve_bearing_reach(p, phi, sign * along, generous());
+    ReachOptions o3 = generous();
+    o3.planar_on_axis = false;  // the 3-D solve itself
+    const ReachResult r = solve_bearing_reach(p, phi, sign * along, o3);
     ASSERT_EQ(planar.status, ReachStatus::kConverged) << planar.reason;
     ASSERT_EQ(r.status, ReachStatus::kConverged) << r.reason;
     EXPECT_NEAR(r.x_max, planar.x_max, 1e-5 * planar.x_max) << "sign " << sign;
     EXPECT_NEAR(r.x_max, sign > 0 ? 17.6e3 : 3.9e3, 0.05e3);
     expect_lands(r);
+    // By default: the planar solve from the along-track velocity, lifted; its 3-D simulation lands.
+    const ReachResult lifted = solve_bearing_reach(p, phi, sign * along, generous());
+    ASSERT_EQ(lifted.status, ReachStatus::kConverged) << lifted.reason;
+    EXPECT_NEAR(lifted.x_max, planar.x_max, 1e-9 * planar.x_max) << "sign " << sign;
+    expect_lands(lifted);
   }
 }
 
@@ -213,6 +233,7 @@ TEST(Footprint, AFastLanderLeavesItsGroundPointOutside) {
 
 // A check that misses the tolerance where the solved bearings are already min_spacing apart is
 // not split again: the footprint ends kToleranceNotMet, names the bearing, and keeps its contour.
+// On two threads it is the same footprint.
 // (An unreachable tolerance and a spacing just above the first checks' make that happen at once.)
 TEST(Footprint, AMissAtTheMinimumSpacingEndsTheSweepThere) {
   VehicleParams p;
@@ -229,6 +250,25 @@ TEST(Footprint, AMissAtTheMinimumSpacingEndsTheSweepThere) {
   EXPECT_GT(f.max_interpolation_error, o.tolerance);
   ASSERT_TRUE(f.contour.has_value());
   for (const BearingSolve& s : f.solves) EXPECT_NEAR(f.contour->radius_at(s.offset), s.r_m / 1000, 1e-9);
+
+  // The bearings are solved in batches whose solves depend only on earlier batches: on two
+  // threads the footprint is the one on one thread, solve for solve and bit for bit.
+  o.threads = 2;
+  const Footprint two = solve_footprint(p, {0, 0}, Eigen::Vector3d(30, 0, 0), o);
+  EXPECT_EQ(two.status, f.status);
+  EXPECT_EQ(two.reason, f.reason);
+  ASSERT_EQ(two.solves.size(), f.solves.size());
+  for (std::size_t k = 0; k < f.solves.size(); ++k) {
+    EXPECT_EQ(two.solves[k].offset, f.solves[k].offset) << k;
+    EXPECT_EQ(two.solves[k].r_m, f.solves[k].r_m) << k;
+    EXPECT_EQ(two.solves[k].iterations, f.solves[k].iterations) << k;
+    if (!std::isnan(f.solves[k].check_error)) {
+      EXPECT_EQ(two.solves[k].check_error, f.solves[k].check_error) << k;
+    }
+  }
+  ASSERT_TRUE(two.contour.has_value());
+  for (double b = 0; b < 6.28; b += 0.1) EXPECT_EQ(two.contour->radius_at(b), f.contour->radius_at(b));
+  o.threads = 1;
   o.min_spacing = 0;
   EXPECT_THROW(solve_footprint(p, {0, 0}, Eigen::Vector3d(30, 0, 0), o), InvalidParameter);
 }
@@ -245,3 +285,4 @@ TEST(Footprint, TheTimeLimitIsTheWholeFootprints) {
   EXPECT_NE(f.reason.find("time"), std::string::npos) << f.reason;
   EXPECT_LT(s, 30.0);  // a bound with room for sanitizer builds; unbounded it takes minutes
 }
+

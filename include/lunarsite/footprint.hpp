@@ -35,6 +35,10 @@ struct FootprintOptions {
   double min_spacing = 0.04908738521234052;
   /// Below this horizontal speed (m/s) the lander counts as at rest: the footprint is the circle.
   double rest_speed = 1e-9;
+  /// Threads for the bearing solves (1: none are started; 0: one per hardware thread). The
+  /// bearings are solved in batches whose solves depend only on earlier batches, so the
+  /// footprint is identical for any number.
+  unsigned threads = 1;
 };
 
 enum class FootprintStatus {

@@ -26,6 +26,12 @@ struct ReachOptions {
   /// and the cancellation callback (solve.ipopt.cancel).
   OcpSolveOptions solve;
   bool simulate = true;  ///< forward-simulate the controls and report the miss
+  /// solve_bearing_reach: along a bearing with no cross-track velocity (the horizontal velocity
+  /// along the bearing or against it, or none; below 1e-9 m/s) the 3-D problem is the planar
+  /// one (beta = 0, no cross-track motion; docs/moving-lander.md, tested to 1e-5): solve that,
+  /// 2-3 times faster, and lift its trajectory to the 3-D states and controls, which the 3-D
+  /// forward simulation then checks. The result carries no multipliers.
+  bool planar_on_axis = true;
 };
 
 enum class ReachStatus {

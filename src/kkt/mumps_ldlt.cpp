@@ -3,11 +3,25 @@
 #include <dmumps_c.h>
 
 #include <algorithm>
+#include <mutex>
+
+#include "lunarsite/kkt/structured_kkt.h"
 
 namespace lunarsite::kkt {
 namespace {
 constexpr int kUseCommWorld = -987654;  // MUMPS: the Fortran MPI_COMM_WORLD (the MPI stub's)
+
+std::recursive_mutex& mumps_mutex() {
+  static std::recursive_mutex m;
+  return m;
 }
+}  // namespace
+}  // namespace lunarsite::kkt
+
+extern "C" void lunarsite_kkt_mumps_lock(void) { lunarsite::kkt::mumps_mutex().lock(); }
+extern "C" void lunarsite_kkt_mumps_unlock(void) { lunarsite::kkt::mumps_mutex().unlock(); }
+
+namespace lunarsite::kkt {
 
 struct MumpsLdlt::Impl {
   DMUMPS_STRUC_C id{};
@@ -15,6 +29,10 @@ struct MumpsLdlt::Impl {
   std::vector<int> irn, jcn;
   std::vector<double> a;
   void call(int job) {
+    // Each call holds the process-wide MUMPS lock (structured_kkt.h): Debian's sequential
+    // MUMPS keeps global state in its MPI stub. Calls of two instances may interleave; they
+    // must not overlap.
+    const std::lock_guard<std::recursive_mutex> lock(mumps_mutex());
     id.job = job;
     dmumps_c(&id);
   }

@@ -18,11 +18,14 @@ using Ipopt::Number;
 
 class Adapter final : public Ipopt::TNLP {
  public:
-  Adapter(NlpProblem& p, const std::function<bool()>* cancel, NlpSolution* out) : p_(p), cancel_(cancel), out_(out) {}
+  Adapter(NlpProblem& p, const std::function<bool()>* cancel, NlpSolution* out, std::unique_lock<std::mutex>* build)
+      : p_(p), cancel_(cancel), out_(out), build_(build) {}
   int iterations = 0;
   double objective = 0.0;
 
   bool get_nlp_info(Index& n, Index& m, Index& nnz_jac, Index& nnz_h, IndexStyleEnum& style) override {
+    // Ipopt asks for this once its algorithm is built: the build's global state is behind us.
+    if (build_ && build_->owns_lock()) build_->unlock();
     n = p_.num_variables();
     m = p_.num_constraints();
     nnz_jac = static_cast<Index>(p_.jacobian_rows().size());
@@ -90,6 +93,7 @@ class Adapter final : public Ipopt::TNLP {
   NlpProblem& p_;
   const std::function<bool()>* cancel_;
   NlpSolution* out_;
+  std::unique_lock<std::mutex>* build_;
 };
 
 const char* status_name(Ipopt::ApplicationReturnStatus s) {
@@ -118,11 +122,29 @@ const char* status_name(Ipopt::ApplicationReturnStatus s) {
 }
 }  // namespace
 
+// Concurrent solves. Debian's Ipopt 3.11 links the sequential MUMPS, whose MPI stub keeps
+// global state: no two calls into it may overlap (Ipopt itself serialises this only from 3.14
+// on). So a solve on Ipopt's own MUMPS holds the process-wide MUMPS lock throughout
+// (lunarsite_kkt_mumps_lock; the structured solver's own MUMPS fallback takes it per call). A
+// solve on the structured solver runs concurrently with others, except while Ipopt builds its
+// algorithm: that loads the Pardiso library into Ipopt's static function pointers
+// (PardisoLoader.c, each time) and the module choice (kkt_select) is process-wide, so the
+// build holds `build_mutex` until Ipopt's first call back (get_nlp_info). Once built, Ipopt
+// only reads those pointers.
+namespace {
+std::mutex build_mutex;
+struct MumpsLock {
+  bool held = false;
+  void lock() { lunarsite_kkt_mumps_lock(), held = true; }
+  ~MumpsLock() {
+    if (held) lunarsite_kkt_mumps_unlock();
+  }
+};
+}  // namespace
+
 NlpResult solve_with_ipopt(NlpProblem& problem, const IpoptOptions& o) {
-  // Debian's Ipopt 3.11 links the sequential MUMPS, whose MPI stub keeps global state and is
-  // not safe to enter from two threads; Ipopt itself only serialises this from 3.14 on.
-  static std::mutex mumps_mutex;
-  const std::lock_guard<std::mutex> lock(mumps_mutex);
+  std::unique_lock<std::mutex> build(build_mutex);
+  MumpsLock mumps;
   const auto t0 = std::chrono::steady_clock::now();
   NlpResult res;
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
@@ -135,6 +157,7 @@ NlpResult solve_with_ipopt(NlpProblem& problem, const IpoptOptions& o) {
   opts->SetIntegerValue("print_level", o.print_level);
   opts->SetStringValue("sb", "yes");
   const bool structured = detail::use_structured(problem, o, res.note);
+  if (!structured) mumps.lock();
   // Cleared on every return below: no layout outlives this call on this thread.
   struct LayoutGuard {
     ~LayoutGuard() { lunarsite_kkt_clear_layout(); }
@@ -193,7 +216,7 @@ NlpResult solve_with_ipopt(NlpProblem& problem, const IpoptOptions& o) {
     res.solver_message = "Ipopt initialization failed (invalid option?)";
     return res;
   }
-  Ipopt::SmartPtr<Adapter> tnlp = new Adapter(problem, &o.cancel, &res.solution);
+  Ipopt::SmartPtr<Adapter> tnlp = new Adapter(problem, &o.cancel, &res.solution, &build);
   const Ipopt::ApplicationReturnStatus st = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(tnlp)));
   res.solver_message = status_name(st);
   res.iterations = tnlp->iterations;

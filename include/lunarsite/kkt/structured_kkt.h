@@ -20,7 +20,7 @@
 extern "C" {
 #endif
 
-#define LUNARSITE_KKT_ABI_VERSION 1
+#define LUNARSITE_KKT_ABI_VERSION 2
 
 typedef struct lunarsite_kkt_layout {
   int n;              /* KKT dimension the layout is for */
@@ -47,6 +47,11 @@ typedef struct lunarsite_kkt_stats {
 /* Copies the layout for this thread's next symbolic phases. 0 on success, -1 if invalid. */
 int lunarsite_kkt_set_layout(const lunarsite_kkt_layout* layout);
 void lunarsite_kkt_clear_layout(void);
+/* The process-wide lock around Debian's sequential MUMPS, whose MPI stub keeps global state:
+ * no two calls into it may overlap. This library's MUMPS fallback takes it for each call; a
+ * caller that runs Ipopt with Ipopt's own MUMPS holds it for the whole solve. Recursive. */
+void lunarsite_kkt_mumps_lock(void);
+void lunarsite_kkt_mumps_unlock(void);
 /* This thread's counters since the last reset. */
 void lunarsite_kkt_get_stats(lunarsite_kkt_stats* stats);
 void lunarsite_kkt_reset_stats(void);

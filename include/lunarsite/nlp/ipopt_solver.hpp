@@ -86,8 +86,9 @@ struct NlpResult {
 
 /// Solves `problem` with Ipopt; the final point is in the result's `solution`.
 /// Never throws for solver trouble: it is reported in the result. Safe to call from several
-/// threads: the Ipopt/MUMPS part of concurrent calls runs one at a time (sequential MUMPS is
-/// not thread-safe); everything else runs concurrently.
+/// threads. Solves on the structured KKT solver run concurrently, apart from Ipopt's
+/// algorithm build at their start; solves on Ipopt's own MUMPS run one at a time (Debian's
+/// sequential MUMPS is not thread-safe), as do the structured solver's MUMPS fallbacks.
 NlpResult solve_with_ipopt(NlpProblem& problem, const IpoptOptions& options);
 
 }  // namespace lunarsite

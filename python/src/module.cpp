@@ -85,6 +85,7 @@ Loaded load(const std::string& source, bool is_path, const std::string& name, co
   if (o.mesh_tolerance) m.reach.solve.mesh.tolerance = *o.mesh_tolerance;
   if (o.time_limit) m.reach.solve.time_limit = *o.time_limit, m.reach.solve.ipopt.max_cpu_time = *o.time_limit;
   m.planner.threads = o.threads ? o.threads : std::max(1u, std::thread::hardware_concurrency());
+  m.footprint.threads = m.planner.threads;
   m.cancel = python_interrupted;
   return l;
 }

@@ -1,8 +1,9 @@
 # Benchmarks: executables here, run side by side with the Python peers of
 # shared/anchors by bench/run-reach.sh and bench/run-paths.sh.
+find_package(CLI11 REQUIRED)
 foreach(b bench_paths bench_reach bench_paths_scenario bench_grid bench_bearing)
   add_executable(${b} ${b}.cpp)
-  target_link_libraries(${b} PRIVATE lunarsite::lunarsite)
+  target_link_libraries(${b} PRIVATE lunarsite::lunarsite CLI11::CLI11)
   lunarsite_warnings(${b})
 endforeach()
 if(TARGET lunarsite_terrain)  # DEM and catalog throughput against GDAL's own tools

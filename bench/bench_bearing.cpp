@@ -4,10 +4,13 @@
 //   --from DEG [--reuse-mesh]: first solves DEG, then the bearing warm-started from it (as the
 //   footprint does; --reuse-mesh: on its mesh with its multipliers), and prints both.
 //   --smoothing W, --smoothing-trigger K: MeshOptions' control smoothing; --verbose: one line per mesh round.
+//   --sweep STEP: from --bearing to 180 deg in steps, each from the one before; --planar: the planar
+//   reach from the velocity's along-track part. --help lists the options.
 // --csv writes the solution in the bearing's frame at the mesh's nodes and midpoints (or, with
 // --samples M, at M + 1 equal steps of time): t, the 11 states, the 5 controls;
 // casadi_3d_ref.py --guess starts from it. --mesh
 // writes the converged mesh, one node time per line as a fraction of tf (casadi_3d_ref.py --mesh).
+#include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -30,22 +33,24 @@ int main(int argc, char** argv) {
   double sweep_deg = 0;
   bool planar = false;
   lunarsite::ReachOptions o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--velocity" && i + 3 < argc) v = {std::atof(argv[i + 1]), std::atof(argv[i + 2]), std::atof(argv[i + 3])}, i += 3;
-    else if (a == "--bearing" && i + 1 < argc) bearing_deg = std::atof(argv[++i]);
-    else if (a == "--csv" && i + 1 < argc) csv = argv[++i];
-    else if (a == "--mesh" && i + 1 < argc) mesh = argv[++i];
-    else if (a == "--samples" && i + 1 < argc) samples = std::atoi(argv[++i]);
-    else if (a == "--from" && i + 1 < argc) from_deg = std::atof(argv[++i]);
-    else if (a == "--reuse-mesh") reuse_mesh = true;
-    else if (a == "--planar") planar = true;
-    else if (a == "--sweep" && i + 1 < argc) sweep_deg = std::atof(argv[++i]);
-    else if (a == "--smoothing" && i + 1 < argc) o.solve.mesh.control_smoothing = std::atof(argv[++i]);
-    else if (a == "--smoothing-trigger" && i + 1 < argc) o.solve.mesh.smoothing_trigger = std::atoi(argv[++i]);
-    else if (a == "--verbose") verbose = true;
-    else return std::fprintf(stderr, "usage: bench_bearing [--velocity E N U] [--bearing DEG] [--from DEG [--reuse-mesh]] [--smoothing W] [--smoothing-trigger K] [--verbose] [--csv FILE [--samples M]] [--mesh FILE]\n"), 2;
-  }
+  std::vector<double> vel;
+  CLI::App app{"bench_bearing: lunarsite's 3-D reach along one bearing; one JSON line per solve"};
+  app.add_option("--velocity", vel, "the lander's velocity east, north, up, m/s (default 30 0 0)")->expected(3);
+  app.add_option("--bearing", bearing_deg, "bearing, degrees counter-clockwise from east (default 90)");
+  app.add_option("--csv", csv, "write the solution in the bearing's frame");
+  app.add_option("--samples", samples, "with --csv: M + 1 equal steps of time instead of the nodes")->check(CLI::PositiveNumber);
+  app.add_option("--mesh", mesh, "write the converged mesh (node times over tf)");
+  app.add_option("--from", from_deg, "first solve this bearing, then the bearing warm-started from it");
+  app.add_flag("--reuse-mesh", reuse_mesh, "with --from or --sweep: on its mesh with its multipliers");
+  app.add_option("--sweep", sweep_deg, "from --bearing to 180 in these steps, each from the one before")
+      ->check(CLI::PositiveNumber);
+  app.add_flag("--planar", planar, "the planar reach from the velocity's along-track part instead");
+  app.add_option("--smoothing", o.solve.mesh.control_smoothing, "control smoothing weight")->check(CLI::NonNegativeNumber);
+  app.add_option("--smoothing-trigger", o.solve.mesh.smoothing_trigger, "MeshOptions::smoothing_trigger")
+      ->check(CLI::NonNegativeNumber);
+  app.add_flag("--verbose", verbose, "one line per mesh round");
+  CLI11_PARSE(app, argc, argv);
+  if (!vel.empty()) v = {vel[0], vel[1], vel[2]};
   const lunarsite::VehicleParams p;
   auto print = [](const lunarsite::ReachResult& r) {
     std::printf("{\"r_km\": %.10g, \"tf_s\": %.10g, \"status\": \"%s\", \"intervals\": %d, \"iterations\": %d, "

@@ -4,13 +4,14 @@
 // One JSON line per vehicle, then a summary: how many converged with the forward-simulation
 // check passed, how many cannot land (by the delta-v bound), the median and the worst time as
 // ratios of the nominal vehicle's time in the same run (the fastest of three solves of it).
-// usage: bench_grid [--time-limit S] [--kkt auto|structured|mumps] [--form separated|compressed]
+// usage: bench_grid [--time-limit S] [--kkt auto|structured|mumps] [--form separated|compressed] (--help: all options)
 //                   [--switch-settle F] [--warm-duals-below E] [--warm-mu M] [--ipopt NAME=VALUE]...
 //                   [--even-out-after K] [--even-out-length L] [--initial N] [--jump-tol J] [--jump-parts P]
 //                   [--smoothing W] [--smoothing-trigger K]
 //                   [--only NAME] [--verbose]   (one vehicle; each mesh round on stderr)
 #include <algorithm>
 #include <chrono>
+#include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -76,37 +77,43 @@ VehicleParams vehicle(const Point& p) {
 int main(int argc, char** argv) {
   ReachOptions o;
   std::string only;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--only" && i + 1 < argc) only = argv[++i];
-    else if (a == "--switch-settle" && i + 1 < argc) o.solve.mesh.switch_settle = std::atof(argv[++i]);
-    else if (a == "--warm-duals-below" && i + 1 < argc) o.solve.mesh.warm_duals_below = std::atof(argv[++i]);
-    else if (a == "--warm-mu" && i + 1 < argc) o.solve.ipopt.warm_mu_init = std::atof(argv[++i]);
-    else if (a == "--even-out-after" && i + 1 < argc) o.solve.mesh.even_out_after = std::atoi(argv[++i]);
-    else if (a == "--even-out-length" && i + 1 < argc) o.solve.mesh.even_out_length = std::atof(argv[++i]);
-    else if (a == "--initial" && i + 1 < argc) o.solve.mesh.initial_intervals = std::atoi(argv[++i]);
-    else if (a == "--smoothing" && i + 1 < argc) o.solve.mesh.control_smoothing = std::atof(argv[++i]);
-    else if (a == "--smoothing-trigger" && i + 1 < argc) o.solve.mesh.smoothing_trigger = std::atoi(argv[++i]);
-    else if (a == "--jump-tol" && i + 1 < argc) o.solve.mesh.jump_tolerance = std::atof(argv[++i]);
-    else if (a == "--jump-parts" && i + 1 < argc) o.solve.mesh.jump_parts = std::atoi(argv[++i]);
-    else if (a == "--ipopt" && i + 1 < argc) {  // NAME=VALUE, any Ipopt option
-      const std::string kv = argv[++i];
-      const auto eq = kv.find('=');
-      o.solve.ipopt.extra.emplace_back(kv.substr(0, eq), eq == std::string::npos ? "" : kv.substr(eq + 1));
-    }
-    else if (a == "--verbose")
-      o.solve.on_iteration = [](const MeshIteration& it) {
-        std::fprintf(stderr, "  %4d intervals: %4d iterations %.3f s, objective %.6f, estimate %.2e, smoothing %g\n",
-                     it.intervals, it.iterations, it.seconds, it.objective, it.max_error, it.control_smoothing);
-      };
-    else if (a == "--time-limit" && i + 1 < argc) o.solve.time_limit = o.solve.ipopt.max_cpu_time = std::atof(argv[++i]);
-    else if (a == "--kkt" && i + 1 < argc) {
-      const std::string k = argv[++i];
-      o.solve.ipopt.kkt_solver = k == "mumps" ? KktSolver::kMumps : k == "structured" ? KktSolver::kStructured : KktSolver::kAuto;
-    } else if (a == "--form" && i + 1 < argc) {
-      o.solve.form = std::string(argv[++i]) == "compressed" ? HermiteSimpsonForm::kCompressed : HermiteSimpsonForm::kSeparated;
-    }
+  std::vector<std::string> ipopt;
+  bool verbose = false;
+  CLI::App app{"bench_grid: the reach solve over the vehicle grid; time over the nominal vehicle's"};
+  app.add_option("--only", only, "one grid point by name");
+  app.add_option("--switch-settle", o.solve.mesh.switch_settle, "MeshOptions::switch_settle")->check(CLI::PositiveNumber);
+  app.add_option("--warm-duals-below", o.solve.mesh.warm_duals_below, "MeshOptions::warm_duals_below")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--warm-mu", o.solve.ipopt.warm_mu_init, "IpoptOptions::warm_mu_init")->check(CLI::PositiveNumber);
+  app.add_option("--even-out-after", o.solve.mesh.even_out_after, "MeshOptions::even_out_after")->check(CLI::NonNegativeNumber);
+  app.add_option("--even-out-length", o.solve.mesh.even_out_length, "MeshOptions::even_out_length")->check(CLI::PositiveNumber);
+  app.add_option("--initial", o.solve.mesh.initial_intervals, "first mesh's intervals")->check(CLI::PositiveNumber);
+  app.add_option("--smoothing", o.solve.mesh.control_smoothing, "control smoothing weight")->check(CLI::NonNegativeNumber);
+  app.add_option("--smoothing-trigger", o.solve.mesh.smoothing_trigger, "MeshOptions::smoothing_trigger")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--jump-tol", o.solve.mesh.jump_tolerance, "control-jump tolerance")->check(CLI::PositiveNumber);
+  app.add_option("--jump-parts", o.solve.mesh.jump_parts, "parts a jump interval is split into")->check(CLI::PositiveNumber);
+  app.add_option("--ipopt", ipopt, "an Ipopt option NAME=VALUE (repeatable)")->allow_extra_args(false);
+  app.add_flag("--verbose", verbose, "one line per mesh round on stderr");
+  app.add_option_function<double>("--time-limit", [&](double t) { o.solve.time_limit = o.solve.ipopt.max_cpu_time = t; },
+                                  "each vehicle's time limit, s")->check(CLI::PositiveNumber);
+  app.add_option_function<std::string>("--kkt", [&](const std::string& k) {
+        o.solve.ipopt.kkt_solver = k == "mumps" ? KktSolver::kMumps : k == "structured" ? KktSolver::kStructured : KktSolver::kAuto;
+      }, "KKT solver")->check(CLI::IsMember({"auto", "structured", "mumps"}));
+  app.add_option_function<std::string>("--form", [&](const std::string& f) {
+        o.solve.form = f == "compressed" ? HermiteSimpsonForm::kCompressed : HermiteSimpsonForm::kSeparated;
+      }, "Hermite-Simpson form")->check(CLI::IsMember({"compressed", "separated"}));
+  CLI11_PARSE(app, argc, argv);
+  for (const std::string& kv : ipopt) {
+    const auto eq = kv.find('=');
+    if (eq == std::string::npos || eq == 0) return std::fprintf(stderr, "bench_grid: --ipopt takes NAME=VALUE, not %s\n", kv.c_str()), 2;
+    o.solve.ipopt.extra.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
   }
+  if (verbose)
+    o.solve.on_iteration = [](const MeshIteration& it) {
+      std::fprintf(stderr, "  %4d intervals: %4d iterations %.3f s, objective %.6f, estimate %.2e, smoothing %g\n",
+                   it.intervals, it.iterations, it.seconds, it.objective, it.max_error, it.control_smoothing);
+    };
   std::vector<double> times;
   double nominal = 0;
   int converged = 0, cannot_land = 0, failed = 0;

@@ -6,6 +6,7 @@
 //                --warm-duals-below E --warm-dual-mu M --kkt auto|structured|mumps
 //                --form compressed|separated --smoothing W
 //                --concurrent K: K copies of each solve on K threads at once (wall time of all)
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -27,33 +28,46 @@ int main(int argc, char** argv) {
   KktSolver kkt = KktSolver::kAuto;
   HermiteSimpsonForm form = OcpSolveOptions{}.form;  // the library default unless --form
   double warm_duals_below = -1, warm_dual_mu = 0;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--repeat" && i + 1 < argc) repeat = std::atoi(argv[++i]);
-    else if (a == "--variant" && i + 1 < argc) p.attitude_fuel = std::string(argv[++i]) == "signed" ? AttitudeFuel::kSigned : AttitudeFuel::kAbsolute;
-    else if (a == "--g" && i + 1 < argc) p.g = p.g0 = std::atof(argv[++i]);
-    else if (a == "--initial" && i + 1 < argc) initial = std::atoi(argv[++i]);
-    else if (a == "--jump-tol" && i + 1 < argc) jump_tol = std::atof(argv[++i]);
-    else if (a == "--warm-mu" && i + 1 < argc) warm_mu = std::atof(argv[++i]);
-    else if (a == "--warm-push" && i + 1 < argc) warm_push = std::atof(argv[++i]);
-    else if (a == "--mesh-tol" && i + 1 < argc) mesh_tol = std::atof(argv[++i]);
-    else if (a == "--verbose") verbose = true;
-    else if (a == "--concurrent" && i + 1 < argc) concurrent = std::atoi(argv[++i]);
-    else if (a == "--smoothing" && i + 1 < argc) smoothing = std::atof(argv[++i]);
-    else if (a == "--warm-duals-below" && i + 1 < argc) warm_duals_below = std::atof(argv[++i]);
-    else if (a == "--warm-dual-mu" && i + 1 < argc) warm_dual_mu = std::atof(argv[++i]);
-    else if (a == "--jump-parts" && i + 1 < argc) jump_parts = std::atoi(argv[++i]);
-    else if (a == "--form" && i + 1 < argc)
-      form = std::string(argv[++i]) == "separated" ? HermiteSimpsonForm::kSeparated : HermiteSimpsonForm::kCompressed;
-    else if (a == "--kkt" && i + 1 < argc) {
-      const std::string k = argv[++i];
-      kkt = k == "mumps" ? KktSolver::kMumps : k == "structured" ? KktSolver::kStructured : KktSolver::kAuto;
-    }
-    else if (a == "--ipopt" && i + 1 < argc) {
-      const std::string kv = argv[++i];
-      const auto eq = kv.find('=');
-      extra.emplace_back(kv.substr(0, eq), eq == std::string::npos ? "" : kv.substr(eq + 1));
-    } else runs.push_back(a);
+  std::string variant = "abs";
+  std::vector<std::string> ipopt;
+  CLI::App app{"bench_reach: reach solve times on uniform meshes (N) and refined, one JSON line per run"};
+  app.add_option("runs", runs, "N (a uniform mesh of N intervals, no refinement) or 'refined'; default 25 50 100 200 400 refined")
+      ->check([](const std::string& r) {
+        if (r == "refined") return std::string();
+        char* end = nullptr;
+        const long n = std::strtol(r.c_str(), &end, 10);
+        return end && *end == '\0' && n >= 1 ? std::string() : "a run is a number of intervals >= 1 or 'refined', not " + r;
+      });
+  app.add_option("--repeat", repeat, "solves per run; the fastest is reported")->check(CLI::PositiveNumber);
+  app.add_option("--variant", variant, "attitude fuel model")->check(CLI::IsMember({"abs", "signed"}));
+  app.add_option_function<double>("--g", [&](double g) { p.g = p.g0 = g; }, "lunar gravity (and g0), m/s^2")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--ipopt", ipopt, "an Ipopt option NAME=VALUE (repeatable)")->allow_extra_args(false);
+  app.add_flag("--verbose", verbose, "one line per mesh round on stderr");
+  app.add_option("--initial", initial, "first mesh's intervals")->check(CLI::PositiveNumber);
+  app.add_option("--mesh-tol", mesh_tol, "mesh tolerance")->check(CLI::PositiveNumber);
+  app.add_option("--jump-tol", jump_tol, "control-jump tolerance")->check(CLI::PositiveNumber);
+  app.add_option("--jump-parts", jump_parts, "parts a jump interval is split into")->check(CLI::PositiveNumber);
+  app.add_option("--warm-mu", warm_mu, "Ipopt mu_init of a primal warm start")->check(CLI::PositiveNumber);
+  app.add_option("--warm-push", warm_push, "bound push of a warm start")->check(CLI::PositiveNumber);
+  app.add_option("--warm-duals-below", warm_duals_below, "multipliers carried once the estimate is below this")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--warm-dual-mu", warm_dual_mu, "Ipopt mu_init of a primal-dual warm start")->check(CLI::PositiveNumber);
+  app.add_option("--smoothing", smoothing, "control smoothing weight")->check(CLI::NonNegativeNumber);
+  app.add_option("--concurrent", concurrent, "K copies of each solve on K threads at once (wall time of all)")
+      ->check(CLI::PositiveNumber);
+  app.add_option_function<std::string>("--kkt", [&](const std::string& k) {
+        kkt = k == "mumps" ? KktSolver::kMumps : k == "structured" ? KktSolver::kStructured : KktSolver::kAuto;
+      }, "KKT solver")->check(CLI::IsMember({"auto", "structured", "mumps"}));
+  app.add_option_function<std::string>("--form", [&](const std::string& f) {
+        form = f == "separated" ? HermiteSimpsonForm::kSeparated : HermiteSimpsonForm::kCompressed;
+      }, "Hermite-Simpson form")->check(CLI::IsMember({"compressed", "separated"}));
+  CLI11_PARSE(app, argc, argv);
+  p.attitude_fuel = variant == "signed" ? AttitudeFuel::kSigned : AttitudeFuel::kAbsolute;
+  for (const std::string& kv : ipopt) {
+    const auto eq = kv.find('=');
+    if (eq == std::string::npos || eq == 0) return std::fprintf(stderr, "bench_reach: --ipopt takes NAME=VALUE, not %s\n", kv.c_str()), 2;
+    extra.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
   }
   if (runs.empty()) runs = {"25", "50", "100", "200", "400", "refined"};
   for (const auto& run : runs) {

@@ -7,7 +7,9 @@
 #include <cstdio>
 #include <limits>
 #include <map>
+#include <mutex>
 #include <exception>
+#include <functional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -128,10 +130,20 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
     ReachResult result;
   };
   const unsigned threads = o.threads == 0 ? std::max(1u, std::thread::hardware_concurrency()) : o.threads;
+  // The caller's per-round callback is never entered by two solves at once (it may be from
+  // either worker thread).
+  std::mutex on_iteration_mutex;
+  std::function<void(const MeshIteration&)> on_iteration;
+  if (o.reach.solve.on_iteration)
+    on_iteration = [&on_iteration_mutex, user = o.reach.solve.on_iteration](const MeshIteration& h) {
+      const std::lock_guard<std::mutex> lock(on_iteration_mutex);
+      user(h);
+    };
   auto solve_batch = [&](std::vector<Job>& jobs) {
     auto solve_one = [&](Job& jb) {
       // The reach options' time limit is the whole footprint's: each solve gets what is left.
       ReachOptions ro = o.reach;
+      ro.solve.on_iteration = on_iteration;
       const double left = o.reach.solve.time_limit - std::chrono::duration<double>(Clock::now() - t0).count();
       ro.solve.time_limit = std::max(1e-3, left);
       ro.solve.ipopt.max_cpu_time = std::min(ro.solve.ipopt.max_cpu_time, ro.solve.time_limit);

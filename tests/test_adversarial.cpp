@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "lunarsite/decision.hpp"
+#include "lunarsite/footprint.hpp"
 #include "lunarsite/reach.hpp"
 #include "lunarsite/units.hpp"
 #include "lunarsite/errors.hpp"
@@ -234,4 +235,28 @@ TEST(Reentrancy, ReachSolvesOnTheStructuredSolverRunAtOnce) {
   }
   EXPECT_EQ(rm.x_max, alone_mumps.x_max);
   EXPECT_EQ(rm.iterations, alone_mumps.iterations);
+}
+
+// A footprint's bearing solves on two threads: the caller's per-round callback is entered by one
+// solve at a time (it counts in a plain int, which ThreadSanitizer watches), as often as on one
+// thread.
+TEST(Reentrancy, AFootprintOnTwoThreadsCallsItsCallbackOneAtATime) {
+  FootprintOptions o;
+  o.reach.simulate = false;
+  o.reach.solve.mesh.refine = false;  // one mesh round a solve: cheap under ThreadSanitizer
+  o.reach.solve.mesh.initial_intervals = 30;
+  o.initial_bearings = 3, o.max_bearings = 3;  // one batch of three solves
+  int rounds = 0;
+  o.reach.solve.on_iteration = [&rounds](const MeshIteration&) { ++rounds; };
+  const VehicleParams p;
+  const Footprint one = solve_footprint(p, {0, 0}, Eigen::Vector3d(20, 0, 0), o);
+  const int rounds_one = rounds;
+  ASSERT_TRUE(has_contour(one.status)) << one.reason;
+  ASSERT_EQ(rounds_one, 3);
+  rounds = 0;
+  o.threads = 2;
+  const Footprint two = solve_footprint(p, {0, 0}, Eigen::Vector3d(20, 0, 0), o);
+  EXPECT_EQ(rounds, rounds_one);
+  ASSERT_EQ(two.solves.size(), one.solves.size());
+  for (std::size_t k = 0; k < one.solves.size(); ++k) EXPECT_EQ(two.solves[k].r_m, one.solves[k].r_m) << k;
 }

@@ -4,6 +4,7 @@
 // simulation of the 3-D controls; the tilt cone's derivatives.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <random>
@@ -241,7 +242,11 @@ TEST(Footprint, AMissAtTheMinimumSpacingEndsTheSweepThere) {
   o.reach = generous();
   o.reach.solve.mesh.tolerance = 1e-3;
   o.initial_bearings = 3, o.tolerance = 1e-12, o.min_spacing = 0.8;  // the first checks' halves: pi / 4 < 0.8
+  std::atomic<int> rounds{0};
+  o.reach.solve.on_iteration = [&](const MeshIteration&) { ++rounds; };
   const Footprint f = solve_footprint(p, {0, 0}, Eigen::Vector3d(30, 0, 0), o);
+  const int rounds_one = rounds.exchange(0);
+  EXPECT_GT(rounds_one, 5);
   ASSERT_EQ(f.status, FootprintStatus::kToleranceNotMet) << f.reason;
   EXPECT_EQ(f.solves.size(), 5u);  // 3 bearings and the 2 checks, no more
   EXPECT_NE(f.reason.find("45.0"), std::string::npos) << f.reason;
@@ -268,6 +273,7 @@ TEST(Footprint, AMissAtTheMinimumSpacingEndsTheSweepThere) {
   }
   ASSERT_TRUE(two.contour.has_value());
   for (double b = 0; b < 6.28; b += 0.1) EXPECT_EQ(two.contour->radius_at(b), f.contour->radius_at(b));
+  EXPECT_EQ(rounds.load(), rounds_one);
   o.threads = 1;
   o.min_spacing = 0;
   EXPECT_THROW(solve_footprint(p, {0, 0}, Eigen::Vector3d(30, 0, 0), o), InvalidParameter);

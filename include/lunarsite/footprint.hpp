@@ -37,7 +37,9 @@ struct FootprintOptions {
   double rest_speed = 1e-9;
   /// Threads for the bearing solves (1: none are started; 0: one per hardware thread). The
   /// bearings are solved in batches whose solves depend only on earlier batches, so the
-  /// footprint is identical for any number.
+  /// footprint is identical for any number. With more than one, reach.solve.ipopt.cancel is
+  /// called from the worker threads, concurrently, and reach.solve.on_iteration from them one
+  /// call at a time.
   unsigned threads = 1;
 };
 

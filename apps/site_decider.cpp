@@ -86,12 +86,12 @@ lunarsite::Mission mission_of(const Args& a, std::vector<std::string>& summary_l
   (void)summary_lines, (void)origins;
 #endif
   auto& o = m.options;
-  o.radius_km = a.radius, o.clearance_km = a.clearance, o.candidates = a.candidates.value_or(0);
-  o.solve_reach = !a.csv.empty() || !a.tsvg.empty();
-  if (a.mesh_tolerance) o.reach.solve.mesh.tolerance = *a.mesh_tolerance;
-  if (a.time_limit) o.reach.solve.time_limit = *a.time_limit, o.reach.solve.ipopt.max_cpu_time = *a.time_limit;
-  o.planner.threads = a.threads, o.planner.export_graph = a.show_graph;
-  o.footprint.threads = a.threads;
+  lunarsite::FrontEndOptions f;
+  f.radius_km = a.radius, f.clearance_km = a.clearance, f.candidates = a.candidates.value_or(0);
+  f.solve_reach = !a.csv.empty() || !a.tsvg.empty();
+  f.mesh_tolerance = a.mesh_tolerance, f.time_limit = a.time_limit, f.threads = a.threads;
+  lunarsite::apply_front_end(f, o);
+  o.planner.export_graph = a.show_graph;
   o.cancel = [] { return g_signal != 0; };
   const bool tty = isatty(STDERR_FILENO) && !a.quiet;
   if (a.verbose || tty)

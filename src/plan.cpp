@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <thread>
 
 #include "lunarsite/errors.hpp"
 #include "lunarsite/units.hpp"
@@ -170,6 +171,16 @@ void settle_divert(const Mission& m, PlanResult& r) {
   r.divert = std::move(d);
 }
 }  // namespace
+
+void apply_front_end(const FrontEndOptions& f, MissionOptions& o) {
+  o.radius_km = f.radius_km, o.clearance_km = f.clearance_km, o.candidates = f.candidates;
+  o.solve_reach = f.solve_reach;
+  if (f.mesh_tolerance) o.reach.solve.mesh.tolerance = *f.mesh_tolerance;
+  if (f.time_limit) o.reach.solve.time_limit = *f.time_limit, o.reach.solve.ipopt.max_cpu_time = *f.time_limit;
+  const unsigned threads = f.threads ? f.threads : std::max(1u, std::thread::hardware_concurrency());
+  o.planner.threads = threads;
+  o.footprint.threads = threads;
+}
 
 PlanResult plan(const Mission& m) {
   const auto t0 = Clock::now();

@@ -41,6 +41,20 @@ struct MissionOptions {
   std::function<void(const std::string& stage, const std::string& detail)> progress;
 };
 
+/// What the front ends offer (the CLI's flags, Python's plan() keywords), mapped onto a
+/// mission's options in one place (apply_front_end) so that the two cannot drift apart.
+struct FrontEndOptions {
+  std::optional<double> radius_km, clearance_km;  ///< as MissionOptions'
+  int candidates = 0;                              ///< as MissionOptions' (0: the scenario's)
+  bool solve_reach = false;                        ///< as MissionOptions'
+  std::optional<double> mesh_tolerance;            ///< the reach's mesh tolerance
+  std::optional<double> time_limit;                ///< s: the reach's wall-clock budget and Ipopt's CPU budget
+  /// The visibility graph's and the footprint's threads; 0: the machine's hardware threads.
+  unsigned threads = 0;
+};
+/// Sets those options of `o`; leaves the rest (callbacks, exports) alone.
+void apply_front_end(const FrontEndOptions& f, MissionOptions& o);
+
 /// A mission: the scenario data (map, lander, target, vehicle) and how to plan it.
 struct Mission {
   Scenario scenario;

@@ -10,7 +10,6 @@
 #include <memory>
 #include <optional>
 #include <string>
-#include <thread>
 
 #include "lunarsite/dispersion.hpp"
 #include "lunarsite/plan.hpp"
@@ -38,12 +37,7 @@ bool python_interrupted() {
   return false;
 }
 
-struct Options {
-  std::optional<double> radius_km, clearance_km, time_limit, mesh_tolerance;
-  int candidates = 0;
-  bool solve_reach = false;
-  unsigned threads = 0;
-};
+using Options = FrontEndOptions;
 
 Options options_from(const py::dict& d) {
   Options o;
@@ -80,12 +74,7 @@ Loaded load(const std::string& source, bool is_path, const std::string& name, co
   l.origins = terrain::load_terrain(l.mission.scenario).origins;
 #endif
   MissionOptions& m = l.mission.options;
-  m.radius_km = o.radius_km, m.clearance_km = o.clearance_km, m.candidates = o.candidates;
-  m.solve_reach = o.solve_reach;
-  if (o.mesh_tolerance) m.reach.solve.mesh.tolerance = *o.mesh_tolerance;
-  if (o.time_limit) m.reach.solve.time_limit = *o.time_limit, m.reach.solve.ipopt.max_cpu_time = *o.time_limit;
-  m.planner.threads = o.threads ? o.threads : std::max(1u, std::thread::hardware_concurrency());
-  m.footprint.threads = m.planner.threads;
+  apply_front_end(o, m);
   m.cancel = python_interrupted;
   return l;
 }

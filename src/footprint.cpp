@@ -154,11 +154,18 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
       for (Job& jb : jobs) solve_one(jb);
       return;
     }
+    // Largest offset first: the solves behind the lander (it first brakes against its velocity)
+    // take 2-4 times the others, and a batch waits for its slowest. (The order in which a batch
+    // is solved changes no result.)
     std::atomic<std::size_t> next{0};
     std::vector<std::exception_ptr> errors(workers);
+    std::vector<std::size_t> order(jobs.size());
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return jobs[a].offset > jobs[b].offset; });
     auto work = [&](std::size_t w) {
       try {
-        for (std::size_t k; (k = next.fetch_add(1)) < jobs.size();) solve_one(jobs[k]);
+        for (std::size_t k; (k = next.fetch_add(1)) < jobs.size();) solve_one(jobs[order[k]]);
       } catch (...) {
         errors[w] = std::current_exception();
         next = jobs.size();

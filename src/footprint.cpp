@@ -5,11 +5,11 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <exception>
+#include <functional>
 #include <limits>
 #include <map>
 #include <mutex>
-#include <exception>
-#include <functional>
 #include <string>
 #include <thread>
 #include <vector>

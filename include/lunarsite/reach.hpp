@@ -30,7 +30,8 @@ struct ReachOptions {
   /// along the bearing or against it, or none; below 1e-9 m/s) the 3-D problem is the planar
   /// one (beta = 0, no cross-track motion; docs/moving-lander.md, tested to 1e-5): solve that,
   /// 2-3 times faster, and lift its trajectory to the 3-D states and controls, which the 3-D
-  /// forward simulation then checks. The result carries no multipliers.
+  /// forward simulation then checks. The result carries no multipliers, and a `previous`
+  /// passed to solve_bearing_reach is not used.
   bool planar_on_axis = true;
 };
 

@@ -16,8 +16,8 @@ namespace {
 // that bare name whenever it builds its algorithm; the module liblunarsite_pardiso.so has
 // that SONAME, so once it is open (by its full path, next to liblunarsite_kkt) Ipopt's dlopen
 // finds it among the loaded objects. It is checked here first, since Ipopt aborts the process
-// on a Pardiso library that lacks a symbol. Caller holds the build mutex (ipopt_adapter.cpp). Returns an empty
-// string on success, else why not.
+// on a Pardiso library that lacks a symbol. Caller holds the build mutex (ipopt_adapter.cpp).
+// Returns an empty string on success, else why not.
 std::string load_structured_solver(const std::string& requested) {
   static std::vector<std::pair<std::string, void*>> opened;  // kept open for the process
   std::string path = requested;

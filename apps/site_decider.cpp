@@ -6,8 +6,11 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
-#include <map>
+#include <algorithm>
 #include <csignal>
+#include <map>
+#include <mutex>
+#include <thread>
 #include <iostream>
 #include <iterator>
 #include <string>
@@ -114,7 +117,7 @@ bool parse_cases(const std::string& s, long& first, long& last) {
   return whole(s.substr(0, dash), first) && whole(s.substr(dash + 1), last) && first <= last;
 }
 
-// A dispersion campaign: each case planned in turn, its JSON line kept, all written at the end.
+// A dispersion campaign: each case planned (on --threads threads), its JSON line kept, all written at the end.
 int run_campaign(const Args& a) {
   for (const auto& [flag, path] : {std::pair{"--json", a.json}, {"--svg", a.svg}, {"--geojson", a.geojson},
                                    {"--gpkg", a.gpkg}, {"--trajectory-csv", a.csv}, {"--trajectory-svg", a.tsvg}})
@@ -157,24 +160,54 @@ int run_campaign(const Args& a) {
   std::signal(SIGINT, on_signal), std::signal(SIGTERM, on_signal), std::signal(SIGPIPE, SIG_IGN);
   const auto progress = m.options.progress;
   m.options.progress = nullptr;
-  std::map<std::string, long> counts;
+  // The cases run on --threads threads at once, each case on one (the structured KKT solver's
+  // solves run concurrently); their lines are kept in case order, so the file is the same for
+  // any number of threads.
+  const long n_cases = last - first + 1;
+  const unsigned workers = static_cast<unsigned>(std::min<long>(std::max(1u, a.threads), n_cases));
+  if (workers > 1) m.options.planner.threads = m.options.footprint.threads = 1;
+  std::vector<lunarsite::CaseResult> results(static_cast<std::size_t>(n_cases));
+  std::vector<std::string> limit_errors(static_cast<std::size_t>(n_cases));
+  std::atomic<long> next{first}, done{0};
+  std::atomic<bool> stop{false};
+  std::mutex progress_mutex;
+  auto work = [&] {
+    for (long k; !stop && g_signal == 0 && (k = next++) <= last;) {
+      const auto slot = static_cast<std::size_t>(k - first);
+      try {
+        results[slot] = lunarsite::run_case(m, spec, k);
+      } catch (const lunarsite::LimitExceeded& e) {
+        limit_errors[slot] = e.what();
+        stop = true;
+      }
+      const long d = ++done;
+      if (progress) {
+        const std::lock_guard<std::mutex> lock(progress_mutex);
+        progress("campaign", std::to_string(d) + " of " + std::to_string(n_cases) + " cases done (last: case " +
+                                 std::to_string(k) + ")");
+      }
+    }
+  };
   const auto t0 = std::chrono::steady_clock::now();
-  for (long k = first; k <= last; ++k) {
-    if (progress) progress("campaign", "case " + std::to_string(k) + " (" + std::to_string(k - first + 1) + " of " +
-                                           std::to_string(last - first + 1) + ")");
-    lunarsite::CaseResult c;
-    try {
-      c = lunarsite::run_case(m, spec, k);
-    } catch (const lunarsite::LimitExceeded& e) {
-      std::cerr << "site_decider: case " << k << ": " << e.what() << "\n";
+  {
+    std::vector<std::thread> pool;
+    for (unsigned w = 1; w < workers; ++w) pool.emplace_back(work);
+    work();
+    for (std::thread& t : pool) t.join();
+  }
+  if (g_signal != 0) {
+    if (progress && !a.verbose) std::cerr << "\r\033[K" << std::flush;
+    std::cerr << "site_decider: interrupted (" << (g_signal == SIGTERM ? "SIGTERM" : "SIGINT") << ") after "
+              << done.load() << " of " << n_cases << " cases: nothing written\n";
+    return g_signal == SIGTERM ? kSigterm : kSigint;
+  }
+  for (long k = first; k <= last; ++k)  // the first case over a limit, as one after the other would stop there
+    if (!limit_errors[static_cast<std::size_t>(k - first)].empty()) {
+      std::cerr << "site_decider: case " << k << ": " << limit_errors[static_cast<std::size_t>(k - first)] << "\n";
       return kBudget;
     }
-    if (g_signal != 0) {
-      if (progress && !a.verbose) std::cerr << "\r\033[K" << std::flush;
-      std::cerr << "site_decider: interrupted (" << (g_signal == SIGTERM ? "SIGTERM" : "SIGINT") << ") at case " << k
-                << ": nothing written\n";
-      return g_signal == SIGTERM ? kSigterm : kSigint;
-    }
+  std::map<std::string, long> counts;
+  for (const lunarsite::CaseResult& c : results) {
     ++counts[c.status];
     outs[0].text += c.line;
   }

@@ -485,6 +485,13 @@ elif group == "campaign":
         check("lines are in case order with seeds and draws", [r["case"] for r in recs] == [3, 4]
               and all(r["seed"].isdigit() and "m0" in r["inputs"] for r in recs), lines[:1])
         check("the summary counts outcomes and cases per second", "cases 3-4 of 200" in o and "cases/s" in o, o)
+        one = os.path.join(tmp, "one.jsonl")
+        code, o, err = run("--map", FIELD, "--dispersions", SPEC, "--cases", "3-4", "--jsonl", one, "--mesh-tolerance",
+                           "1e-3", "--threads", "1")
+        check("cases on one thread and on two (--threads 2): the same file, byte for byte",
+              code == 0 and open(one).read() == open(out).read() and run("--map", FIELD, "--dispersions", SPEC,
+              "--cases", "3-4", "--jsonl", "-", "--quiet", "--mesh-tolerance", "1e-3", "--threads", "2")[1]
+              == open(out).read(), f"{code} {err}")
         code, o, err = run("--map", FIELD, "--dispersions", SPEC, "--cases", "4", "--jsonl", "-", "--quiet",
                            "--mesh-tolerance", "1e-3")
         check("--cases 4 alone to stdout: the same line", code == 0 and o == lines[1] + "\n", f"{code} {err}")

@@ -4,7 +4,7 @@
 // One JSON line per vehicle, then a summary: how many converged with the forward-simulation
 // check passed, how many cannot land (by the delta-v bound), the median and the worst time as
 // ratios of the nominal vehicle's time in the same run (the fastest of three solves of it).
-// usage: bench_grid [--time-limit S] [--kkt auto|structured|mumps] [--form separated|compressed] (--help: all options)
+// usage: bench_grid [--repeat K] [--time-limit S] [--kkt auto|structured|mumps] [--form separated|compressed] (--help: all options)
 //                   [--switch-settle F] [--warm-duals-below E] [--warm-mu M] [--ipopt NAME=VALUE]...
 //                   [--even-out-after K] [--even-out-length L] [--initial N] [--jump-tol J] [--jump-parts P]
 //                   [--smoothing W] [--smoothing-trigger K]
@@ -77,10 +77,13 @@ VehicleParams vehicle(const Point& p) {
 int main(int argc, char** argv) {
   ReachOptions o;
   std::string only;
+  int repeat = 3;
   std::vector<std::string> ipopt;
   bool verbose = false;
   CLI::App app{"bench_grid: the reach solve over the vehicle grid; time over the nominal vehicle's"};
   app.add_option("--only", only, "one grid point by name");
+  app.add_option("--repeat", repeat, "solves per vehicle, timed by the fastest (the nominal at least 3)")
+      ->check(CLI::PositiveNumber);
   app.add_option("--switch-settle", o.solve.mesh.switch_settle, "MeshOptions::switch_settle")->check(CLI::PositiveNumber);
   app.add_option("--warm-duals-below", o.solve.mesh.warm_duals_below, "MeshOptions::warm_duals_below")
       ->check(CLI::NonNegativeNumber);
@@ -120,12 +123,14 @@ int main(int argc, char** argv) {
   for (const Point& p : kGrid) {
     if (!only.empty() && only != p.name) continue;
     const VehicleParams v = vehicle(p);
-    // The nominal vehicle, the ratios' denominator, is solved three times and timed by the fastest:
-    // a single solve, and the first in the process above all, carries the start-up and the
-    // machine's noise (0.52-0.72 s in four runs of the same code), which made every ratio smaller.
+    // Every vehicle is solved `repeat` times and timed by the fastest, the nominal one (the
+    // ratios' denominator) at least three times: a single solve, and the first in the process
+    // above all, carries the start-up and the machine's noise (the nominal 0.52-0.72 s in four
+    // runs of the same code; the worst vehicle 4.5-5.4 s), and the same statistic belongs on
+    // both sides of a ratio. The iterations do not depend on it.
     ReachResult r;
     double s = INFINITY;
-    for (int k = 0; k < (&p == &kGrid[0] ? 3 : 1); ++k) {
+    for (int k = 0; k < (&p == &kGrid[0] ? std::max(3, repeat) : repeat); ++k) {
       const auto t0 = std::chrono::steady_clock::now();
       r = solve_reach(v, o);
       s = std::min(s, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());

@@ -2,18 +2,19 @@
 // only (cli_args.hpp lists the codes); the work is in the library.
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <chrono>
-#include <cstdio>
-#include <algorithm>
 #include <csignal>
-#include <map>
-#include <mutex>
-#include <thread>
+#include <cstdio>
+#include <exception>
 #include <iostream>
 #include <iterator>
+#include <map>
+#include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "cli_args.hpp"
@@ -167,7 +168,7 @@ int run_campaign(const Args& a) {
   const unsigned workers = static_cast<unsigned>(std::min<long>(std::max(1u, a.threads), n_cases));
   if (workers > 1) m.options.planner.threads = m.options.footprint.threads = 1;
   std::vector<lunarsite::CaseResult> results(static_cast<std::size_t>(n_cases));
-  std::vector<std::string> limit_errors(static_cast<std::size_t>(n_cases));
+  std::vector<std::exception_ptr> errors(static_cast<std::size_t>(n_cases));  // what a case threw
   std::atomic<long> next{first}, done{0};
   std::atomic<bool> stop{false};
   std::mutex progress_mutex;
@@ -176,8 +177,8 @@ int run_campaign(const Args& a) {
       const auto slot = static_cast<std::size_t>(k - first);
       try {
         results[slot] = lunarsite::run_case(m, spec, k);
-      } catch (const lunarsite::LimitExceeded& e) {
-        limit_errors[slot] = e.what();
+      } catch (...) {
+        errors[slot] = std::current_exception();
         stop = true;
       }
       const long d = ++done;
@@ -201,11 +202,18 @@ int run_campaign(const Args& a) {
               << done.load() << " of " << n_cases << " cases: nothing written\n";
     return g_signal == SIGTERM ? kSigterm : kSigint;
   }
-  for (long k = first; k <= last; ++k)  // the first case over a limit, as one after the other would stop there
-    if (!limit_errors[static_cast<std::size_t>(k - first)].empty()) {
-      std::cerr << "site_decider: case " << k << ": " << limit_errors[static_cast<std::size_t>(k - first)] << "\n";
-      return kBudget;
+  // The first case that threw, as one case after the other would have stopped there: over a
+  // limit is exit kBudget; anything else goes on to main's handlers as before.
+  for (long k = first; k <= last; ++k) {
+    if (const std::exception_ptr& e = errors[static_cast<std::size_t>(k - first)]) {
+      try {
+        std::rethrow_exception(e);
+      } catch (const lunarsite::LimitExceeded& x) {
+        std::cerr << "site_decider: case " << k << ": " << x.what() << "\n";
+        return kBudget;
+      }
     }
+  }
   std::map<std::string, long> counts;
   for (const lunarsite::CaseResult& c : results) {
     ++counts[c.status];

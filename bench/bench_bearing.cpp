@@ -5,7 +5,9 @@
 //   footprint does; --reuse-mesh: on its mesh with its multipliers), and prints both.
 //   --smoothing W, --smoothing-trigger K: MeshOptions' control smoothing; --verbose: one line per mesh round.
 //   --sweep STEP: from --bearing to 180 deg in steps, each from the one before; --planar: the planar
-//   reach from the velocity's along-track part. --help lists the options.
+//   reach from the velocity's along-track part. --max-refinements K, --mesh-tol T: MeshOptions';
+//   --sweep-refinements K: with --sweep, max_refinements for every bearing after the first (0: each
+//   on its predecessor's mesh alone). --help lists the options.
 // --csv writes the solution in the bearing's frame at the mesh's nodes and midpoints (or, with
 // --samples M, at M + 1 equal steps of time): t, the 11 states, the 5 controls;
 // casadi_3d_ref.py --guess starts from it. --mesh
@@ -50,10 +52,22 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--warm-duals-below", o.solve.mesh.warm_duals_below, "MeshOptions::warm_duals_below")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--max-refinements", o.solve.mesh.max_refinements, "MeshOptions::max_refinements")
+      ->check(CLI::NonNegativeNumber);
+  int sweep_refinements = -1;
+  app.add_option("--sweep-refinements", sweep_refinements, "with --sweep: max_refinements after the first bearing")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--mesh-tol", o.solve.mesh.tolerance, "MeshOptions::tolerance")->check(CLI::PositiveNumber);
   app.add_flag("--verbose", verbose, "one line per mesh round");
   CLI11_PARSE(app, argc, argv);
   if (!vel.empty()) v = {vel[0], vel[1], vel[2]};
   const lunarsite::VehicleParams p;
+  auto rounds = [&](const lunarsite::ReachResult& r) {
+    if (verbose)
+      for (const lunarsite::MeshIteration& h : r.history)
+        std::printf("  %5d intervals %4d iterations %.3f s, estimate %.2e, objective %.6f, smoothing %g\n", h.intervals,
+                    h.iterations, h.seconds, h.max_error, h.objective, h.control_smoothing);
+  };
   auto print = [](const lunarsite::ReachResult& r) {
     std::printf("{\"r_km\": %.10g, \"tf_s\": %.10g, \"status\": \"%s\", \"intervals\": %d, \"iterations\": %d, "
                 "\"seconds\": %.4g, \"error_estimate\": %.3g, \"rounds\": %zu}\n",
@@ -66,7 +80,9 @@ int main(int argc, char** argv) {
     lunarsite::PlanarStart st;
     const double b = bearing_deg * lunarsite::units::kDeg;
     st.vx = std::cos(b) * v[0] + std::sin(b) * v[1], st.vh = v[2];
-    print(lunarsite::solve_reach(p, st, o));
+    const lunarsite::ReachResult r = lunarsite::solve_reach(p, st, o);
+    print(r);
+    rounds(r);
     return 0;
   }
   if (sweep_deg > 0) {
@@ -74,11 +90,14 @@ int main(int argc, char** argv) {
     lunarsite::ReachResult prev;
     double total = 0;
     for (double b = bearing_deg; b <= 180 + 1e-9; b += sweep_deg) {
-      prev = lunarsite::solve_bearing_reach(p, b * lunarsite::units::kDeg, v, o, prev.trajectory.empty() ? nullptr : &prev,
+      lunarsite::ReachOptions ob = o;
+      if (!prev.trajectory.empty() && sweep_refinements >= 0) ob.solve.mesh.max_refinements = sweep_refinements;
+      prev = lunarsite::solve_bearing_reach(p, b * lunarsite::units::kDeg, v, ob, prev.trajectory.empty() ? nullptr : &prev,
                                             reuse_mesh);
       total += prev.total_seconds;
       std::printf("%6.1f ", b);
       print(prev);
+      rounds(prev);
       std::fflush(stdout);
     }
     std::printf("total %.3f s\n", total);
@@ -119,9 +138,6 @@ int main(int argc, char** argv) {
     std::fclose(f);
   }
   print(r);
-  if (verbose)
-    for (const lunarsite::MeshIteration& h : r.history)
-      std::printf("  %5d intervals %4d iterations %.3f s, estimate %.2e, objective %.6f, smoothing %g\n", h.intervals,
-                  h.iterations, h.seconds, h.max_error, h.objective, h.control_smoothing);
+  rounds(r);
   return 0;
 }

@@ -168,7 +168,34 @@ SimulationCheck check_3d(const Lander3dModel& model, const OcpSpec& spec, const 
   }
   return c;
 }
+// The planar result `r` (its trajectory from the along-track start of `spec`) as the 3-D one.
+void lift(const Lander3dModel& model, const OcpSpec& spec, const ReachOptions& o, ReachResult& r) {
+  r.duals = {};  // the planar multipliers do not fit the 3-D transcription
+  r.trajectory = lift_planar(model, r.trajectory);
+  r.simulation.reset();
+  if (o.simulate) r.simulation = check_3d(model, spec, r.trajectory, r.x_max);
+}
 }  // namespace
+
+ReachResult lift_planar_reach(const VehicleParams& p, double bearing, const Eigen::Vector3d& velocity,
+                              const ReachResult& planar, const ReachOptions& o) {
+  p.validate();
+  if (!std::isfinite(bearing)) throw InvalidParameter("bearing", "must be finite");
+  if (!velocity.allFinite()) throw InvalidParameter("velocity", "must be finite");
+  if (planar.trajectory.empty() || planar.trajectory.node_states().rows() != 7)  // LanderModel::nx()
+    throw InvalidParameter("planar", "carries no planar trajectory to lift");
+  const Lander3dModel model(p);
+  const OcpSpec spec = bearing_ocp_spec(model, bearing, velocity);
+  if (std::abs(spec.x0[M3::kVy]) > kOnAxisSpeed)
+    throw InvalidParameter("velocity", "has a cross-track part at the bearing: the 3-D problem is not the planar one");
+  const Eigen::VectorXd x0 = planar.trajectory.node_states().col(0);
+  if (std::abs(x0[LanderModel::kVx] - spec.x0[M3::kVx]) > kOnAxisSpeed ||
+      std::abs(x0[LanderModel::kVh] - spec.x0[M3::kVh]) > kOnAxisSpeed)
+    throw InvalidParameter("planar", "starts from another velocity than the lander's along the bearing");
+  ReachResult r = planar;
+  lift(model, spec, o, r);
+  return r;
+}
 
 ReachResult solve_bearing_reach(const VehicleParams& p, double bearing, const Eigen::Vector3d& velocity,
                                 const ReachOptions& o, const ReachResult* previous, bool reuse_mesh) {
@@ -193,11 +220,8 @@ ReachResult solve_bearing_reach(const VehicleParams& p, double bearing, const Ei
     ReachOptions po = o;
     po.simulate = false;
     r = solve_reach(p, start, po);
-    r.duals = {};  // the planar multipliers do not fit the 3-D transcription
-    if (!r.trajectory.empty()) {
-      r.trajectory = lift_planar(model, r.trajectory);
-      if (o.simulate) r.simulation = check_3d(model, spec, r.trajectory, r.x_max);
-    }
+    if (!r.trajectory.empty()) lift(model, spec, o, r);
+    r.duals = {};
     r.total_seconds = std::chrono::duration<double>(Clock::now() - t_start).count();
     return r;
   }

@@ -305,7 +305,14 @@ Divert solve_divert(const VehicleParams& p, Vec2 ground_point_km, const Eigen::V
     for (const auto& [od, res] : f.results)
       if (std::abs(od - off) < best && has_solution(res.status)) best = std::abs(od - off), from = &res;
   }
-  d.reach = solve_bearing_reach(p, bearing, velocity, options, from, false);
+  const bool reuse = f.status == FootprintStatus::kAtRest && options.planar_on_axis && f.planar &&
+                     !f.planar->trajectory.empty() && velocity[0] == 0.0 && velocity[1] == 0.0;
+  if (reuse) {  // a vertical velocity only: every bearing is the footprint's planar problem
+    d.reach = lift_planar_reach(p, bearing, velocity, *f.planar, options);
+    d.from_footprint = true;
+  } else {
+    d.reach = solve_bearing_reach(p, bearing, velocity, options, from, false);
+  }
   const Vec2 u = unit(bearing), n{-u.y, u.x};  // along the bearing, and to its left
   auto on_map = [&](const Eigen::VectorXd& x) { return ground_point_km + (x[0] / 1000) * u + (x[1] / 1000) * n; };
   if (!d.reach.trajectory.empty()) {

@@ -153,16 +153,46 @@ TEST(BearingReach, InvalidInputIsATypedError) {
 }
 
 // The footprint (footprint.hpp): at rest, the planar circle from one solve.
+// Descending at 2 m/s with no horizontal velocity: the footprint is the circle of the planar
+// reach from that vertical velocity, and the divert to a site on it is that solve lifted onto
+// the site's bearing: to the bit what solving the bearing gives, and its 3-D forward simulation
+// lands at the site.
 TEST(Footprint, AtRestIsThePlanarCircle) {
   VehicleParams p;
   FootprintOptions o;
   o.reach = generous();
-  const Footprint f = solve_footprint(p, {2.0, -1.0}, Eigen::Vector3d::Zero(), o);
+  const Eigen::Vector3d v(0, 0, -2);
+  const Footprint f = solve_footprint(p, {2.0, -1.0}, v, o);
   ASSERT_EQ(f.status, FootprintStatus::kAtRest) << f.reason;
   ASSERT_TRUE(f.contour && f.contour->is_circle());
   ASSERT_TRUE(f.planar.has_value());
   EXPECT_DOUBLE_EQ(f.contour->radius_at(1.0), f.planar->x_max / 1000);
   EXPECT_TRUE(f.solves.empty());
+  EXPECT_NEAR(f.planar->trajectory.node_states()(LanderModel::kVh, 0), -2.0, 1e-12);
+
+  const double phi = 2.2;
+  const Vec2 site = f.contour->point_at(phi);
+  const Divert dv = solve_divert(p, {2.0, -1.0}, v, f, phi, site, o.reach);
+  ASSERT_TRUE(dv.from_footprint);
+  ASSERT_TRUE(has_solution(dv.reach.status)) << dv.reach.reason;
+  EXPECT_EQ(dv.reach.x_max, f.planar->x_max);
+  EXPECT_LT(dv.miss_km, 1e-9);
+  EXPECT_EQ(dv.ground_track_km.front(), (Vec2{2.0, -1.0}));
+  ASSERT_TRUE(dv.reach.simulation.has_value());
+  const SimulationCheck& sim = *dv.reach.simulation;
+  EXPECT_LT(std::abs(sim.h_final), 1.0);
+  EXPECT_LT(sim.x_miss, 1.0);
+  EXPECT_LT(std::abs(sim.y_final), 1.0);
+  EXPECT_LT(std::sqrt(sim.vx_final * sim.vx_final + sim.vy_final * sim.vy_final + sim.vh_final * sim.vh_final), 0.1);
+  const ReachResult direct = solve_bearing_reach(p, phi, v, o.reach);
+  EXPECT_EQ(direct.x_max, dv.reach.x_max);
+  EXPECT_EQ(direct.trajectory.node_states(), dv.reach.trajectory.node_states());
+  EXPECT_EQ(direct.trajectory.start_controls(), dv.reach.trajectory.start_controls());
+
+  // Not for a planar solve from another start, nor for a velocity with a cross-track part.
+  EXPECT_THROW(lift_planar_reach(p, phi, Eigen::Vector3d(0, 0, -1), *f.planar, o.reach), InvalidParameter);
+  EXPECT_THROW(lift_planar_reach(p, phi, Eigen::Vector3d(1, 0, -2), *f.planar, o.reach), InvalidParameter);
+  EXPECT_THROW(lift_planar_reach(p, phi, v, ReachResult{}, o.reach), InvalidParameter);
 }
 
 // Moving at 30 m/s: a coarse footprint (checks against a loose tolerance) passes through every

@@ -55,4 +55,15 @@ ReachResult solve_bearing_reach(const VehicleParams& vehicle, double bearing, co
                                 const ReachOptions& options = {}, const ReachResult* previous = nullptr,
                                 bool reuse_mesh = true);
 
+/// The planar reach `planar` as the 3-D result along `bearing`, for a lander whose velocity has
+/// no cross-track part there (docs/moving-lander.md): the trajectory lifted to the 3-D states
+/// and controls (alpha = 90 deg - theta, q_alpha = -q, T_alpha = -T_att; nothing on the beta
+/// channel), checked by the 3-D forward simulation when options.simulate, without multipliers
+/// (they do not fit the 3-D transcription). It is what solve_bearing_reach returns there with
+/// ReachOptions::planar_on_axis. Throws InvalidParameter when `planar` has no trajectory, or its
+/// start velocity is not `velocity`'s along-track and vertical parts at `bearing`, or `velocity`
+/// has a cross-track part there.
+ReachResult lift_planar_reach(const VehicleParams& vehicle, double bearing, const Eigen::Vector3d& velocity,
+                              const ReachResult& planar, const ReachOptions& options = {});
+
 }  // namespace lunarsite

@@ -96,11 +96,18 @@ struct Divert {
   double miss_km = 0.0;           ///< from the landing point to the site it was solved for
   std::vector<double> t;          ///< at every collocation node and midpoint, s
   std::vector<Vec2> ground_track_km;  ///< the surface point below the lander at each t, on the map
+  /// The footprint is at rest and the lander has no horizontal velocity: every bearing's 3-D
+  /// problem is the planar one, so `reach` is the footprint's planar solve lifted onto the
+  /// bearing (lift_planar_reach) and no solve of its own (its iterations and times are that solve's).
+  bool from_footprint = false;
 };
 
 /// Solves the divert along `bearing` to `site_km` (a candidate on the footprint), warm-started
-/// from the footprint's nearest solved bearing on the same side of the velocity. Throws
-/// InvalidParameter as solve_bearing_reach does.
+/// from the footprint's nearest solved bearing on the same side of the velocity. A footprint at
+/// rest for a lander with no horizontal velocity (a vertical one only) is not solved again: its
+/// planar solve is lifted onto the bearing (Divert::from_footprint; the same trajectory, to the
+/// bit, that solving it would give with ReachOptions::planar_on_axis). Throws InvalidParameter
+/// as solve_bearing_reach does.
 Divert solve_divert(const VehicleParams& vehicle, Vec2 ground_point_km, const Eigen::Vector3d& velocity,
                     const Footprint& footprint, double bearing, Vec2 site_km, const ReachOptions& options);
 

@@ -235,7 +235,8 @@ std::string to_json(const Mission& m, const PlanResult& r, const JsonOptions& jo
                 {"landing", ok ? pt(dv.landing_km) : json(nullptr)},
                 {"miss_km", ok ? json(dv.miss_km) : json(nullptr)},
                 {"ground_track", track},
-                {"solve_seconds", secs(t.solve_seconds)}};
+                {"solve_seconds", secs(t.solve_seconds)},
+                {"from_footprint", dv.from_footprint}};
     if (t.simulation)
       div["simulation"] = {{"h_final_m", t.simulation->h_final},
                            {"x_miss_m", t.simulation->x_miss},

@@ -285,7 +285,8 @@ elif group == "trajectory":
         text = open(os.path.join(src, "data/moving_lander.yaml")).read().replace("velocity: [-24.0, 18.0, 0.0]",
                                                                                "velocity: [0.0, 0.0, -5.0]")
         j, s, tc, ts = (os.path.join(tmp, n) for n in ("moving.json", "moving.svg", "moving.csv", "moving_traj.svg"))
-        # Mesh tolerance 1e-4: the divert's 3-D solve in about a minute under ASan, and its checks still hold.
+        # Mesh tolerance 1e-4: the footprint's planar solve in seconds under ASan, and its checks still hold. The
+        # divert is that solve lifted onto the site's bearing (no horizontal velocity: every bearing is planar).
         code, out, err = run("--map", "-", "--json", j, "--svg", s, "--trajectory-csv", tc, "--trajectory-svg", ts,
                              "--mesh-tolerance", "1e-4", stdin=text)
         check("a vertically moving lander chooses a site on its footprint", code == 0 and "footprint:    ahead 1" in out
@@ -305,6 +306,8 @@ elif group == "trajectory":
               and dv["miss_km"] < 1e-3 and dv["ground_track"][0] == [0.0, 0.0]
               and math.dist(dv["ground_track"][-1], c["position"]) < 1e-3 and abs(dv["bearing_deg"] - c["bearing_deg"]) < 1e-9,
               str({k: v for k, v in dv.items() if k != "ground_track"})[:500])
+        check("the divert is the footprint's planar solve, not solved again", dv.get("from_footprint") is True
+              and "the footprint's planar solve, no solve of its own" in out, str(dv.get("from_footprint")) + out)
         check("the divert's forward simulation lands within 1 m and 0.1 m/s", dv.get("simulation")
               and abs(dv["simulation"]["h_final_m"]) < 1 and dv["simulation"]["x_miss_m"] < 1
               and dv["simulation"]["v_final_m_s"] < 0.1, str(dv.get("simulation")))

@@ -182,7 +182,7 @@ ReachResult lift_planar_reach(const VehicleParams& p, double bearing, const Eige
   p.validate();
   if (!std::isfinite(bearing)) throw InvalidParameter("bearing", "must be finite");
   if (!velocity.allFinite()) throw InvalidParameter("velocity", "must be finite");
-  if (planar.trajectory.empty() || planar.trajectory.node_states().rows() != 7)  // LanderModel::nx()
+  if (planar.trajectory.empty() || planar.trajectory.node_states().rows() != LanderModel(p).nx())
     throw InvalidParameter("planar", "carries no planar trajectory to lift");
   const Lander3dModel model(p);
   const OcpSpec spec = bearing_ocp_spec(model, bearing, velocity);
@@ -221,7 +221,7 @@ ReachResult solve_bearing_reach(const VehicleParams& p, double bearing, const Ei
     po.simulate = false;
     r = solve_reach(p, start, po);
     if (!r.trajectory.empty()) lift(model, spec, o, r);
-    r.duals = {};
+    r.duals = {};  // the planar multipliers do not fit the 3-D transcription
     r.total_seconds = std::chrono::duration<double>(Clock::now() - t_start).count();
     return r;
   }

@@ -38,6 +38,16 @@ void expect_lands(const ReachResult& r) {
   EXPECT_LT(r.simulation->max_theta_violation, 1e-3);
   EXPECT_LT(r.simulation->max_mass_violation, 1e-3);
 }
+// The forward simulation of a 3-D trajectory's controls lands within 1 m (height, along the ray and
+// across it) and 0.1 m/s (speed).
+void expect_lands_within_1m_01ms(const ReachResult& r) {
+  ASSERT_TRUE(r.simulation.has_value());
+  const SimulationCheck& sim = *r.simulation;
+  EXPECT_LT(std::abs(sim.h_final), 1.0);
+  EXPECT_LT(sim.x_miss, 1.0);
+  EXPECT_LT(std::abs(sim.y_final), 1.0);
+  EXPECT_LT(std::sqrt(sim.vx_final * sim.vx_final + sim.vy_final * sim.vy_final + sim.vh_final * sim.vh_final), 0.1);
+}
 }  // namespace
 
 TEST(TiltCone, DerivativesMatchFiniteDifferences) {
@@ -178,12 +188,7 @@ TEST(Footprint, AtRestIsThePlanarCircle) {
   EXPECT_EQ(dv.reach.x_max, f.planar->x_max);
   EXPECT_LT(dv.miss_km, 1e-9);
   EXPECT_EQ(dv.ground_track_km.front(), (Vec2{2.0, -1.0}));
-  ASSERT_TRUE(dv.reach.simulation.has_value());
-  const SimulationCheck& sim = *dv.reach.simulation;
-  EXPECT_LT(std::abs(sim.h_final), 1.0);
-  EXPECT_LT(sim.x_miss, 1.0);
-  EXPECT_LT(std::abs(sim.y_final), 1.0);
-  EXPECT_LT(std::sqrt(sim.vx_final * sim.vx_final + sim.vy_final * sim.vy_final + sim.vh_final * sim.vh_final), 0.1);
+  expect_lands_within_1m_01ms(dv.reach);
   const ReachResult direct = solve_bearing_reach(p, phi, v, o.reach);
   EXPECT_EQ(direct.x_max, dv.reach.x_max);
   EXPECT_EQ(direct.trajectory.node_states(), dv.reach.trajectory.node_states());
@@ -237,12 +242,7 @@ TEST(Footprint, MovingLanderSplineThroughSolvedBearingsMirroredAboutTheVelocity)
   EXPECT_NEAR(std::atan2(dv.landing_km.y, dv.landing_km.x), phi, 1e-9);
   ASSERT_EQ(dv.t.size(), dv.ground_track_km.size());
   EXPECT_EQ(dv.ground_track_km.front(), (Vec2{0, 0}));
-  ASSERT_TRUE(dv.reach.simulation.has_value());
-  const SimulationCheck& sim = *dv.reach.simulation;
-  EXPECT_LT(std::abs(sim.h_final), 1.0);
-  EXPECT_LT(sim.x_miss, 1.0);
-  EXPECT_LT(std::abs(sim.y_final), 1.0);
-  EXPECT_LT(std::sqrt(sim.vx_final * sim.vx_final + sim.vy_final * sim.vy_final + sim.vh_final * sim.vh_final), 0.1);
+  expect_lands_within_1m_01ms(dv.reach);
 }
 
 // Too fast to turn back (80 m/s): the farthest landing behind is behind the ground point. A

@@ -1,7 +1,7 @@
 # Benchmarks: executables here, run side by side with the Python peers of
 # shared/anchors by bench/run-reach.sh and bench/run-paths.sh.
 find_package(CLI11 REQUIRED)
-foreach(b bench_paths bench_reach bench_paths_scenario bench_grid bench_bearing)
+foreach(b bench_paths bench_reach bench_paths_scenario bench_grid bench_bearing bench_footprint)
   add_executable(${b} ${b}.cpp)
   target_link_libraries(${b} PRIVATE lunarsite::lunarsite CLI11::CLI11)
   lunarsite_warnings(${b})

@@ -1,0 +1,52 @@
+// bench_footprint: issue 14's performance figure in one run. The moving lander's whole
+// footprint (solve_footprint, interpolation tolerance 1e-4 by default) against one converged
+// planar solve of the same vehicle at rest (the circle the footprint replaces), timed in the
+// same process: the ratio is the footprint's cost in planar solves (target: at most 10).
+//   bench_footprint [--velocity E N U] [--tolerance T] [--threads K] [--repeat R]
+// The planar solve is timed by the fastest of R solves (default 3); the footprint is solved once
+// (it takes tens of seconds). Prints one JSON line. --help lists the options.
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cstdio>
+#include <thread>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "lunarsite/footprint.hpp"
+#include "lunarsite/reach.hpp"
+
+int main(int argc, char** argv) {
+  std::vector<double> vel{-24.0, 18.0, 0.0};  // data/moving_lander.yaml: 30 m/s toward the north-west
+  lunarsite::FootprintOptions fo;
+  fo.tolerance = 1e-4;
+  fo.threads = std::max(1u, std::thread::hardware_concurrency());
+  int repeat = 3;
+  CLI::App app{"bench_footprint: the moving lander's footprint against one planar solve at rest, same run"};
+  app.add_option("--velocity", vel, "the lander's velocity east, north, up, m/s (default -24 18 0)")->expected(3);
+  app.add_option("--tolerance", fo.tolerance, "the footprint's interpolation tolerance, relative to r")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--threads", fo.threads, "threads for the bearing solves (default: the hardware's)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--repeat", repeat, "planar solves; the fastest is the reference")->check(CLI::PositiveNumber);
+  CLI11_PARSE(app, argc, argv);
+  const lunarsite::VehicleParams p;
+
+  double planar_s = 0;
+  int planar_iterations = 0;
+  const char* planar_status = "";
+  for (int k = 0; k < repeat; ++k) {
+    const lunarsite::ReachResult r = lunarsite::solve_reach(p, fo.reach);
+    if (k == 0 || r.total_seconds < planar_s) planar_s = r.total_seconds;
+    planar_iterations = r.iterations, planar_status = lunarsite::to_string(r.status);
+  }
+  const lunarsite::Footprint f = lunarsite::solve_footprint(p, {0, 0}, Eigen::Vector3d(vel[0], vel[1], vel[2]), fo);
+  std::printf("{\"velocity_m_s\": [%g, %g, %g], \"tolerance\": %g, \"threads\": %u, \"planar_s\": %.4f, "
+              "\"planar_iterations\": %d, \"planar_status\": \"%s\", \"footprint_s\": %.3f, \"footprint_status\": \"%s\", "
+              "\"solves\": %zu, \"iterations\": %d, \"max_interpolation_error\": %.3g, \"ahead_km\": %.6f, "
+              "\"across_km\": %.6f, \"behind_km\": %.6f, \"footprint_over_planar\": %.1f, \"target\": 10}\n",
+              vel[0], vel[1], vel[2], fo.tolerance, fo.threads, planar_s, planar_iterations, planar_status, f.seconds,
+              lunarsite::to_string(f.status), f.solves.size(), f.iterations, f.max_interpolation_error, f.ahead_km,
+              f.across_km, f.behind_km, f.seconds / planar_s);
+  return f.status == lunarsite::FootprintStatus::kSolved ? 0 : 1;
+}

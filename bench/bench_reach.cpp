@@ -4,7 +4,7 @@
 // usage: bench_reach [--repeat K] [--variant abs|signed] [--g G] [--ipopt NAME=VALUE]... N... [refined]
 //        tuning: --verbose --initial N --mesh-tol T --jump-tol J --jump-parts P --warm-mu M --warm-push P
 //                --warm-duals-below E --warm-dual-mu M --kkt auto|structured|mumps
-//                --form compressed|separated --smoothing W
+//                --form compressed|separated --smoothing W --full (quadrature states kept)
 //                --concurrent K: K copies of each solve on K threads at once (wall time of all)
 #include <CLI/CLI.hpp>
 #include <chrono>
@@ -62,6 +62,8 @@ int main(int argc, char** argv) {
   app.add_option_function<std::string>("--form", [&](const std::string& f) {
         form = f == "separated" ? HermiteSimpsonForm::kSeparated : HermiteSimpsonForm::kCompressed;
       }, "Hermite-Simpson form")->check(CLI::IsMember({"compressed", "separated"}));
+  bool full_transcription = false;
+  app.add_flag("--full", full_transcription, "keep the quadrature states (OcpSolveOptions::eliminate_quadratures off)");
   CLI11_PARSE(app, argc, argv);
   p.attitude_fuel = variant == "signed" ? AttitudeFuel::kSigned : AttitudeFuel::kAbsolute;
   for (const std::string& kv : ipopt) {
@@ -77,6 +79,7 @@ int main(int argc, char** argv) {
     o.solve.ipopt.extra = extra;
     o.solve.ipopt.kkt_solver = kkt;
     o.solve.form = form;
+    o.solve.eliminate_quadratures = !full_transcription;
     if (initial > 0) o.solve.mesh.initial_intervals = initial;
     if (jump_tol > 0) o.solve.mesh.jump_tolerance = jump_tol;
     if (warm_mu > 0) o.solve.ipopt.warm_mu_init = warm_mu;

@@ -14,6 +14,8 @@
 #include "lunarsite/errors.hpp"
 #include "lunarsite/plan.hpp"
 #include "lunarsite/reach.hpp"
+#include "lunarsite/bearing_reach.hpp"
+#include "lunarsite/dynamics.hpp"
 #include "lunarsite/report.hpp"
 #include "lunarsite/simulate.hpp"
 
@@ -683,6 +685,39 @@ ReachOptions uniform_reach(int intervals, KktSolver kkt) {
   return o;
 }
 }  // namespace
+
+// The quadrature states eliminated (collocation/quadrature_reduction.hpp) or kept: on one mesh the
+// same NLP solution, to Ipopt's tolerance: x_max, the trajectory and the multipliers (a warm start
+// from either feeds the next mesh). On the planar lander (x free, weighted) and on the 3-D lander
+// across its velocity (x' weighted and y'(tf) = 0, a border row), with the structured KKT solver.
+TEST(QuadratureReduction, SameSolutionAsTheFullTranscription) {
+  const VehicleParams p;
+  ReachOptions o = uniform_reach(40, KktSolver::kStructured);
+  o.solve.ipopt.tol = 1e-10;
+  auto expect_same = [](const ReachResult& a, const ReachResult& b) {
+    ASSERT_TRUE(has_solution(a.status)) << a.reason;
+    ASSERT_TRUE(has_solution(b.status)) << b.reason;
+    EXPECT_NEAR(a.x_max, b.x_max, 1e-9 * b.x_max);
+    const Eigen::MatrixXd dx = a.trajectory.node_states() - b.trajectory.node_states();
+    EXPECT_LT(dx.cwiseAbs().maxCoeff(), 1e-5 * (1 + b.trajectory.node_states().cwiseAbs().maxCoeff()));
+    EXPECT_LT((a.trajectory.midpoint_states() - b.trajectory.midpoint_states()).cwiseAbs().maxCoeff(),
+              1e-5 * (1 + b.trajectory.midpoint_states().cwiseAbs().maxCoeff()));
+    EXPECT_LT((a.duals.simpson - b.duals.simpson).cwiseAbs().maxCoeff(), 1e-4 * (1 + b.duals.simpson.cwiseAbs().maxCoeff()));
+    EXPECT_EQ(a.history.back().linear_solver, "structured");
+    EXPECT_EQ(a.history.back().mumps_factorizations, 0) << a.history.back().kkt_note;
+  };
+  o.solve.eliminate_quadratures = true;
+  const ReachResult r = solve_reach(p, o);
+  o.solve.eliminate_quadratures = false;
+  const ReachResult f = solve_reach(p, o);
+  expect_same(r, f);
+  o.planar_on_axis = false;
+  const ReachResult f3 = solve_bearing_reach(p, units::kPi / 2, Eigen::Vector3d(30, 0, 0), o);
+  o.solve.eliminate_quadratures = true;
+  const ReachResult r3 = solve_bearing_reach(p, units::kPi / 2, Eigen::Vector3d(30, 0, 0), o);
+  expect_same(r3, f3);
+  EXPECT_NEAR(r3.trajectory.node_states()(Lander3dModel::kY, 40), 0.0, 1e-6);  // on the ray
+}
 
 TEST(StructuredKkt, SameIterationsAndAnswerAsMumps) {
   for (AttitudeFuel fuel : {AttitudeFuel::kAbsolute, AttitudeFuel::kSigned}) {

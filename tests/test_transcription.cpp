@@ -9,7 +9,9 @@
 #include <random>
 
 #include "lunarsite/collocation/hermite_simpson.hpp"
+#include "lunarsite/collocation/quadrature_reduction.hpp"
 #include "lunarsite/units.hpp"
+#include "lunarsite/bearing_reach.hpp"
 #include "lunarsite/collocation/mesh_refinement.hpp"
 #include "lunarsite/dynamics.hpp"
 #include "lunarsite/errors.hpp"
@@ -204,6 +206,65 @@ void PrintTo(const NlpCase& c, std::ostream* os) {
 }
 class NlpDerivatives : public ::testing::TestWithParam<NlpCase> {};
 
+namespace {
+// The NLP's constraint Jacobian, the Hessian of its Lagrangian (sigma f + lambda . g) and its
+// objective gradient against central differences at z, with random multipliers.
+void expect_nlp_derivatives(const NlpProblem& hs, const std::vector<double>& z, std::mt19937_64& rng) {
+  const int n = hs.num_variables(), mc = hs.num_constraints();
+  std::uniform_real_distribution<double> U(-1, 1);
+  std::vector<double> lam(static_cast<std::size_t>(mc));
+  for (double& v : lam) v = U(rng);
+  // Dense Jacobian from the sparse one.
+  std::vector<double> jv(hs.jacobian_rows().size());
+  hs.jacobian_values(z.data(), jv.data());
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(mc, n);
+  for (std::size_t e = 0; e < jv.size(); ++e) J(hs.jacobian_rows()[e], hs.jacobian_cols()[e]) += jv[e];
+  std::vector<double> hv(hs.hessian_rows().size());
+  const double sigma = 0.7;  // the objective's factor in the Lagrangian
+  hs.hessian_values(z.data(), sigma, lam.data(), hv.data());
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
+  for (std::size_t e = 0; e < hv.size(); ++e) {
+    const int r = hs.hessian_rows()[e], c = hs.hessian_cols()[e];
+    ASSERT_GE(r, c) << "Hessian entries must be in the lower triangle";
+    H(r, c) += hv[e];
+    if (r != c) H(c, r) += hv[e];
+  }
+  const Eigen::Map<const Eigen::VectorXd> L(lam.data(), mc);
+  for (int j = 0; j < n; ++j) {
+    const double h = 1e-6;
+    std::vector<double> zp = z, zm = z;
+    zp[static_cast<std::size_t>(j)] += h, zm[static_cast<std::size_t>(j)] -= h;
+    Eigen::VectorXd gp(mc), gm(mc);
+    hs.constraints(zp.data(), gp.data());
+    hs.constraints(zm.data(), gm.data());
+    const Eigen::VectorXd fd = (gp - gm) / (2 * h);
+    ASSERT_LT((J.col(j) - fd).lpNorm<Eigen::Infinity>(), 1e-6 * (1 + fd.lpNorm<Eigen::Infinity>())) << "column " << j;
+    // Hessian column: d/dz_j of sigma grad f + J^T lambda.
+    std::vector<double> jp(jv.size()), jm(jv.size());
+    hs.jacobian_values(zp.data(), jp.data());
+    hs.jacobian_values(zm.data(), jm.data());
+    Eigen::VectorXd gradp(n), gradm(n);
+    hs.objective_gradient(zp.data(), gradp.data());
+    hs.objective_gradient(zm.data(), gradm.data());
+    gradp *= sigma, gradm *= sigma;
+    for (std::size_t e = 0; e < jv.size(); ++e) {
+      gradp[hs.jacobian_cols()[e]] += jp[e] * L[hs.jacobian_rows()[e]];
+      gradm[hs.jacobian_cols()[e]] += jm[e] * L[hs.jacobian_rows()[e]];
+    }
+    const Eigen::VectorXd hd = (gradp - gradm) / (2 * h);
+    ASSERT_LT((H.col(j) - hd).lpNorm<Eigen::Infinity>(), 1e-6 * (1 + hd.lpNorm<Eigen::Infinity>())) << "column " << j;
+  }
+  // Objective gradient.
+  std::vector<double> g(static_cast<std::size_t>(n));
+  hs.objective_gradient(z.data(), g.data());
+  for (int j = 0; j < n; ++j) {
+    std::vector<double> zp = z, zm = z;
+    zp[static_cast<std::size_t>(j)] += 1e-6, zm[static_cast<std::size_t>(j)] -= 1e-6;
+    EXPECT_NEAR(g[static_cast<std::size_t>(j)], (hs.objective(zp.data()) - hs.objective(zm.data())) / 2e-6, 1e-8);
+  }
+}
+}  // namespace
+
 TEST_P(NlpDerivatives, JacobianAndHessianOfLagrangianMatchFiniteDifferences) {
   VehicleParams p;
   p.attitude_fuel = GetParam().fuel;
@@ -213,60 +274,29 @@ TEST_P(NlpDerivatives, JacobianAndHessianOfLagrangianMatchFiniteDifferences) {
   const HermiteSimpson hs(m, spec, {0.0, 0.1, 0.35, 0.4, 0.8, 1.0}, GetParam().breaks, GetParam().form,
                           GetParam().smoothing);  // non-uniform mesh
   ASSERT_EQ(hs.phases(), static_cast<int>(GetParam().breaks.size()) + 1);
-  const int n = hs.num_variables(), mc = hs.num_constraints();
   std::mt19937_64 rng(2);
-  std::uniform_real_distribution<double> U(-1, 1);
-  for (int rep = 0; rep < 5; ++rep) {
-    std::vector<double> z = random_point(hs, rng), lam(static_cast<std::size_t>(mc));
-    for (double& v : lam) v = U(rng);
-    // Dense Jacobian from the sparse one.
-    std::vector<double> jv(hs.jacobian_rows().size());
-    hs.jacobian_values(z.data(), jv.data());
-    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(mc, n);
-    for (std::size_t e = 0; e < jv.size(); ++e) J(hs.jacobian_rows()[e], hs.jacobian_cols()[e]) += jv[e];
-    std::vector<double> hv(hs.hessian_rows().size());
-    const double sigma = 0.7;  // the objective's factor in the Lagrangian
-    hs.hessian_values(z.data(), sigma, lam.data(), hv.data());
-    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
-    for (std::size_t e = 0; e < hv.size(); ++e) {
-      const int r = hs.hessian_rows()[e], c = hs.hessian_cols()[e];
-      ASSERT_GE(r, c) << "Hessian entries must be in the lower triangle";
-      H(r, c) += hv[e];
-      if (r != c) H(c, r) += hv[e];
-    }
-    const Eigen::Map<const Eigen::VectorXd> L(lam.data(), mc);
-    for (int j = 0; j < n; ++j) {
-      const double h = 1e-6;
-      std::vector<double> zp = z, zm = z;
-      zp[static_cast<std::size_t>(j)] += h, zm[static_cast<std::size_t>(j)] -= h;
-      Eigen::VectorXd gp(mc), gm(mc);
-      hs.constraints(zp.data(), gp.data());
-      hs.constraints(zm.data(), gm.data());
-      const Eigen::VectorXd fd = (gp - gm) / (2 * h);
-      ASSERT_LT((J.col(j) - fd).lpNorm<Eigen::Infinity>(), 1e-6 * (1 + fd.lpNorm<Eigen::Infinity>())) << "column " << j;
-      // Hessian column: d/dz_j of sigma grad f + J^T lambda.
-      std::vector<double> jp(jv.size()), jm(jv.size());
-      hs.jacobian_values(zp.data(), jp.data());
-      hs.jacobian_values(zm.data(), jm.data());
-      Eigen::VectorXd gradp(n), gradm(n);
-      hs.objective_gradient(zp.data(), gradp.data());
-      hs.objective_gradient(zm.data(), gradm.data());
-      gradp *= sigma, gradm *= sigma;
-      for (std::size_t e = 0; e < jv.size(); ++e) {
-        gradp[hs.jacobian_cols()[e]] += jp[e] * L[hs.jacobian_rows()[e]];
-        gradm[hs.jacobian_cols()[e]] += jm[e] * L[hs.jacobian_rows()[e]];
-      }
-      const Eigen::VectorXd hd = (gradp - gradm) / (2 * h);
-      ASSERT_LT((H.col(j) - hd).lpNorm<Eigen::Infinity>(), 1e-6 * (1 + hd.lpNorm<Eigen::Infinity>())) << "column " << j;
-    }
-    // Objective gradient.
-    std::vector<double> g(static_cast<std::size_t>(n));
-    hs.objective_gradient(z.data(), g.data());
-    for (int j = 0; j < n; ++j) {
-      std::vector<double> zp = z, zm = z;
-      zp[static_cast<std::size_t>(j)] += 1e-6, zm[static_cast<std::size_t>(j)] -= 1e-6;
-      EXPECT_NEAR(g[static_cast<std::size_t>(j)], (hs.objective(zp.data()) - hs.objective(zm.data())) / 2e-6, 1e-8);
-    }
+  for (int rep = 0; rep < 5; ++rep) expect_nlp_derivatives(hs, random_point(hs, rng), rng);
+}
+
+// The same with the quadrature state x eliminated (collocation/quadrature_reduction.hpp), with
+// x(tf) free and weighted (the reach objective) and, second, x(tf) given: a border row.
+TEST_P(NlpDerivatives, WithoutTheQuadratureStateTheyMatchFiniteDifferencesToo) {
+  VehicleParams p;
+  p.attitude_fuel = GetParam().fuel;
+  const LanderModel m(p);
+  for (const bool given_end : {false, true}) {
+    OcpSpec spec = lander_spec(m);
+    if (GetParam().path) spec.path = std::make_shared<TestPath>();
+    if (given_end) spec.xf[LanderModel::kX] = 5000.0, spec.final_weight[LanderModel::kX] = 0.0, spec.tf_weight = 1.0;
+    ASSERT_EQ(quadrature_states(m, spec), std::vector<int>{LanderModel::kX});
+    const HermiteSimpson hs(m, spec, {0.0, 0.1, 0.35, 0.4, 0.8, 1.0}, GetParam().breaks, GetParam().form,
+                            GetParam().smoothing);
+    const QuadratureReduction red(hs, {LanderModel::kX});
+    const int per = hs.separated() ? 2 : 1;  // node and midpoint values, defects
+    EXPECT_EQ(red.num_variables(), hs.num_variables() - (hs.intervals() + 1) - (per - 1) * hs.intervals());
+    EXPECT_EQ(red.num_constraints(), hs.num_constraints() - per * hs.intervals() + (given_end ? 1 : 0));
+    std::mt19937_64 rng(3);
+    for (int rep = 0; rep < 3; ++rep) expect_nlp_derivatives(red, red.reduce(random_point(hs, rng)), rng);
   }
 }
 INSTANTIATE_TEST_SUITE_P(FuelModelsAndPhases, NlpDerivatives,
@@ -557,4 +587,132 @@ TEST(MeshRefinement, ErrorPassStopsAtAnIntervalSplitForItsJump) {
   // With interval 1 the worse one, it is refined first.
   EXPECT_EQ(refine_mesh(mesh, {10 * 0.5e-6, 16 * 0.5e-6}, 1e-6, {0.9, 0.0}, 0.05, 1e-3, 100, 4),
             (std::vector<double>{0.0, 0.125, 0.25, 0.375, 0.5, 0.75, 1.0}));
+}
+
+namespace {
+// sigma grad f + J^T lambda of an NLP at z.
+Eigen::VectorXd lagrangian_gradient(const NlpProblem& p, const std::vector<double>& z, const std::vector<double>& lambda) {
+  Eigen::VectorXd g(p.num_variables());
+  p.objective_gradient(z.data(), g.data());
+  std::vector<double> jv(p.jacobian_rows().size());
+  p.jacobian_values(z.data(), jv.data());
+  for (std::size_t e = 0; e < jv.size(); ++e)
+    g[p.jacobian_cols()[e]] += jv[e] * lambda[static_cast<std::size_t>(p.jacobian_rows()[e])];
+  return g;
+}
+
+// expand() against the full problem, from first principles: the full problem's constraints at
+// the expanded point are the reduced ones, with every eliminated Simpson and Hermite defect
+// zero, the objectives agree, and the expanded multipliers make the full Lagrangian's gradient
+// the reduced one on the kept variables and zero on the eliminated ones (but x(tf) when it is
+// given, a fixed variable that Ipopt removes).
+void expect_expansion_exact(const HermiteSimpson& hs, const std::vector<int>& states, std::vector<double> zfull,
+                            std::mt19937_64& rng) {
+  const QuadratureReduction red(hs, states);
+  std::uniform_real_distribution<double> U(-1, 1);
+  NlpSolution s;
+  s.z = red.reduce(zfull);
+  s.z_l.assign(s.z.size(), 0.0), s.z_u.assign(s.z.size(), 0.0);
+  s.lambda.resize(static_cast<std::size_t>(red.num_constraints()));
+  for (double& v : s.lambda) v = U(rng);
+  const NlpSolution f = red.expand(s);
+  ASSERT_EQ(f.z.size(), static_cast<std::size_t>(hs.num_variables()));
+  std::vector<double> g(static_cast<std::size_t>(hs.num_constraints())), gr(static_cast<std::size_t>(red.num_constraints()));
+  hs.constraints(f.z.data(), g.data());
+  red.constraints(s.z.data(), gr.data());
+  std::vector<char> eliminated_row(g.size(), 0), eliminated_var(f.z.size(), 0);
+  const int N = hs.intervals();
+  for (int q : states)
+    for (int k = 0; k <= N; ++k) {
+      eliminated_var[static_cast<std::size_t>(hs.ix(k) + q)] = 1;
+      if (k == N) break;
+      eliminated_row[static_cast<std::size_t>(hs.row_simpson(k) + q)] = 1;
+      if (hs.separated())
+        eliminated_row[static_cast<std::size_t>(hs.row_hermite(k) + q)] = 1, eliminated_var[static_cast<std::size_t>(hs.im(k) + q)] = 1;
+    }
+  std::size_t r = 0;
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    if (eliminated_row[i]) {
+      EXPECT_NEAR(g[i], 0.0, 1e-12) << "eliminated row " << i;
+    } else {
+      EXPECT_EQ(g[i], gr[r]) << "row " << i;
+      ++r;
+    }
+  }
+  std::vector<double> zl(f.z.size()), zu(f.z.size()), gl(g.size()), gu(g.size());
+  hs.bounds(zl.data(), zu.data(), gl.data(), gu.data());
+  for (int q : states) {  // a given final value: the border row holds the expanded x(tf)
+    const auto iN = static_cast<std::size_t>(hs.ix(N) + q);
+    if (zl[iN] == zu[iN]) {
+      EXPECT_NEAR(gr[r], f.z[iN], 1e-12 * (1 + std::abs(f.z[iN])));
+      ++r;
+    }
+  }
+  EXPECT_EQ(r, gr.size());
+  EXPECT_NEAR(hs.objective(f.z.data()), red.objective(s.z.data()), 1e-12 * (1 + std::abs(red.objective(s.z.data()))));
+  const Eigen::VectorXd Lf = lagrangian_gradient(hs, f.z, f.lambda), Lr = lagrangian_gradient(red, s.z, s.lambda);
+  std::size_t v = 0;
+  for (std::size_t i = 0; i < f.z.size(); ++i) {
+    if (!eliminated_var[i]) {
+      EXPECT_NEAR(Lf[static_cast<Eigen::Index>(i)], Lr[static_cast<Eigen::Index>(v)], 1e-10 * (1 + std::abs(Lr[static_cast<Eigen::Index>(v)])))
+          << "variable " << i;
+      ++v;
+    } else if (zl[i] != zu[i]) {
+      EXPECT_NEAR(Lf[static_cast<Eigen::Index>(i)], 0.0, 1e-10) << "eliminated variable " << i;
+    }
+  }
+}
+}  // namespace
+
+TEST(QuadratureReduction, QuadratureStatesAreThoseNothingReads) {
+  VehicleParams p;
+  const LanderModel m(p);
+  OcpSpec spec = lander_spec(m);
+  EXPECT_EQ(quadrature_states(m, spec), std::vector<int>{LanderModel::kX});
+  spec.x_hi[LanderModel::kX] = 1e6;  // bounded: its node values are variables again
+  EXPECT_TRUE(quadrature_states(m, spec).empty());
+  spec = lander_spec(m);
+  spec.x0[LanderModel::kX] = NAN;  // free start
+  EXPECT_TRUE(quadrature_states(m, spec).empty());
+  spec = lander_spec(m);
+  spec.path = std::make_shared<TestPath>();  // reads h, vx, m and theta, not x
+  EXPECT_EQ(quadrature_states(m, spec), std::vector<int>{LanderModel::kX});
+  const Lander3dModel m3(p);
+  EXPECT_EQ(quadrature_states(m3, bearing_ocp_spec(m3, 1.0, Eigen::Vector3d(30, 0, 0))),
+            (std::vector<int>{Lander3dModel::kX, Lander3dModel::kY}));
+  // Not a quadrature state, or out of order: refused.
+  const HermiteSimpson hs(m, lander_spec(m), {0.0, 0.5, 1.0});
+  EXPECT_THROW(QuadratureReduction(hs, {LanderModel::kH}), InvalidParameter);
+  EXPECT_THROW(QuadratureReduction(hs, {LanderModel::kVx}), InvalidParameter);
+  EXPECT_THROW(QuadratureReduction(hs, {}), InvalidParameter);
+  EXPECT_THROW(QuadratureReduction(hs, {7}), InvalidParameter);
+}
+
+TEST(QuadratureReduction, ExpansionIsExactOnThePlanarAndThe3dLander) {
+  std::mt19937_64 rng(5);
+  for (AttitudeFuel fuel : {AttitudeFuel::kAbsolute, AttitudeFuel::kSigned}) {
+    VehicleParams p;
+    p.attitude_fuel = fuel;
+    const LanderModel m(p);
+    for (HermiteSimpsonForm form : {HermiteSimpsonForm::kSeparated, HermiteSimpsonForm::kCompressed})
+      for (const bool given_end : {false, true}) {
+        OcpSpec spec = lander_spec(m);
+        if (given_end) spec.xf[LanderModel::kX] = 5000.0;
+        const HermiteSimpson hs(m, spec, {0.0, 0.1, 0.35, 0.4, 0.8, 1.0}, {0.35}, form);
+        expect_expansion_exact(hs, {LanderModel::kX}, random_point(hs, rng), rng);
+      }
+    // The 3-D lander along a crossrange bearing: x' free and weighted, y'(tf) = 0 given.
+    const Lander3dModel m3(p);
+    const OcpSpec s3 = bearing_ocp_spec(m3, units::kPi / 2, Eigen::Vector3d(30, 0, 0));
+    const HermiteSimpson hs3(m3, s3, {0.0, 0.2, 0.5, 0.9, 1.0});
+    std::uniform_real_distribution<double> U(-1, 1);
+    std::vector<double> z(static_cast<std::size_t>(hs3.num_variables()));
+    for (double& v : z) v = U(rng);
+    for (int k = 0; k <= hs3.intervals(); ++k) {
+      z[static_cast<std::size_t>(hs3.ix(k) + Lander3dModel::kM)] = 2.5 + U(rng);
+      if (k < hs3.intervals()) z[static_cast<std::size_t>(hs3.im(k) + Lander3dModel::kM)] = 2.5 + U(rng);
+    }
+    z[static_cast<std::size_t>(hs3.itf())] = 2.0 + U(rng);
+    expect_expansion_exact(hs3, {Lander3dModel::kX, Lander3dModel::kY}, z, rng);
+  }
 }

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "lunarsite/collocation/mesh_refinement.hpp"
+#include "lunarsite/collocation/quadrature_reduction.hpp"
 #include "lunarsite/errors.hpp"
 
 namespace lunarsite {
@@ -42,6 +43,7 @@ OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std:
   int stalled = 0;
   bool prev_met = false;  // the previous round met the error estimate
   double prev_obj = 0.0;
+  const std::vector<int> quadratures = o.eliminate_quadratures ? quadrature_states(model, spec) : std::vector<int>{};
   for (int round = 0;; ++round) {
     if (round > 0 && o.ipopt.cancel && o.ipopt.cancel()) {
       r.outcome = OcpSolveResult::Outcome::kSolverStopped;
@@ -64,7 +66,14 @@ OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std:
       hs.set_initial_guess(r.trajectory, r.error_estimate < o.mesh.warm_duals_below ? &duals : nullptr);
       io.warm_start = true;
     }
-    const NlpResult nr = solve_with_ipopt(hs, io);
+    NlpResult nr;
+    if (quadratures.empty()) {
+      nr = solve_with_ipopt(hs, io);
+    } else {
+      QuadratureReduction reduced(hs, quadratures);
+      nr = solve_with_ipopt(reduced, io);
+      nr.solution = reduced.expand(nr.solution);
+    }
     r.iterations += nr.iterations;
     r.solve_seconds += nr.seconds;
     r.last_status = nr.status;

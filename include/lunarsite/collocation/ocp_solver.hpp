@@ -75,6 +75,9 @@ struct OcpSolveOptions {
   MeshOptions mesh;
   /// Transcription form of every solve (collocation/hermite_simpson.hpp).
   HermiteSimpsonForm form = HermiteSimpsonForm::kSeparated;
+  /// Solve without the quadrature states (collocation/quadrature_reduction.hpp): the same
+  /// solutions with smaller KKT stages. False: the full transcription.
+  bool eliminate_quadratures = true;
   double time_limit = 300.0;  ///< wall-clock budget for all solves, s
   /// Called after every mesh iteration (progress reporting); may be empty.
   std::function<void(const MeshIteration&)> on_iteration;

@@ -2,7 +2,7 @@
 // footprint (solve_footprint, interpolation tolerance 1e-4 by default) against one converged
 // planar solve of the same vehicle at rest (the circle the footprint replaces), timed in the
 // same process: the ratio is the footprint's cost in planar solves (target: at most 10).
-//   bench_footprint [--velocity E N U] [--tolerance T] [--threads K] [--repeat R]
+//   bench_footprint [--velocity E N U] [--tolerance T] [--threads K] [--repeat R] [--quadratures off|warm|always]
 // The planar solve is timed by the fastest of R solves (default 3); the footprint is solved once
 // (it takes tens of seconds). Prints one JSON line. --help lists the options.
 #include <CLI/CLI.hpp>
@@ -15,6 +15,7 @@
 
 #include "lunarsite/footprint.hpp"
 #include "lunarsite/reach.hpp"
+#include "quadrature_option.hpp"
 
 int main(int argc, char** argv) {
   std::vector<double> vel{-24.0, 18.0, 0.0};  // data/moving_lander.yaml: 30 m/s toward the north-west
@@ -29,6 +30,7 @@ int main(int argc, char** argv) {
   app.add_option("--threads", fo.threads, "threads for the bearing solves (default: the hardware's)")
       ->check(CLI::PositiveNumber);
   app.add_option("--repeat", repeat, "planar solves; the fastest is the reference")->check(CLI::PositiveNumber);
+  add_quadrature_option(app, fo.reach.solve.quadratures);  // for both
   CLI11_PARSE(app, argc, argv);
   const lunarsite::VehicleParams p;
 

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "quadrature_option.hpp"
 #include "lunarsite/reach.hpp"
 
 namespace {
@@ -98,6 +99,7 @@ int main(int argc, char** argv) {
   app.add_option("--jump-parts", o.solve.mesh.jump_parts, "parts a jump interval is split into")->check(CLI::PositiveNumber);
   app.add_option("--ipopt", ipopt, "an Ipopt option NAME=VALUE (repeatable)")->allow_extra_args(false);
   app.add_flag("--verbose", verbose, "one line per mesh round on stderr");
+  add_quadrature_option(app, o.solve.quadratures);
   app.add_option_function<double>("--time-limit", [&](double t) { o.solve.time_limit = o.solve.ipopt.max_cpu_time = t; },
                                   "each vehicle's time limit, s")->check(CLI::PositiveNumber);
   app.add_option_function<std::string>("--kkt", [&](const std::string& k) {

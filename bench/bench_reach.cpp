@@ -4,7 +4,7 @@
 // usage: bench_reach [--repeat K] [--variant abs|signed] [--g G] [--ipopt NAME=VALUE]... N... [refined]
 //        tuning: --verbose --initial N --mesh-tol T --jump-tol J --jump-parts P --warm-mu M --warm-push P
 //                --warm-duals-below E --warm-dual-mu M --kkt auto|structured|mumps
-//                --form compressed|separated --smoothing W --full (quadrature states kept)
+//                --form compressed|separated --smoothing W --quadratures off|warm|always
 //                --concurrent K: K copies of each solve on K threads at once (wall time of all)
 #include <CLI/CLI.hpp>
 #include <chrono>
@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "lunarsite/reach.hpp"
+#include "quadrature_option.hpp"
 
 int main(int argc, char** argv) {
   using namespace lunarsite;
@@ -62,8 +63,8 @@ int main(int argc, char** argv) {
   app.add_option_function<std::string>("--form", [&](const std::string& f) {
         form = f == "separated" ? HermiteSimpsonForm::kSeparated : HermiteSimpsonForm::kCompressed;
       }, "Hermite-Simpson form")->check(CLI::IsMember({"compressed", "separated"}));
-  bool full_transcription = false;
-  app.add_flag("--full", full_transcription, "keep the quadrature states (OcpSolveOptions::eliminate_quadratures off)");
+  lunarsite::QuadratureElimination quadratures = OcpSolveOptions{}.quadratures;
+  add_quadrature_option(app, quadratures);
   CLI11_PARSE(app, argc, argv);
   p.attitude_fuel = variant == "signed" ? AttitudeFuel::kSigned : AttitudeFuel::kAbsolute;
   for (const std::string& kv : ipopt) {
@@ -79,7 +80,7 @@ int main(int argc, char** argv) {
     o.solve.ipopt.extra = extra;
     o.solve.ipopt.kkt_solver = kkt;
     o.solve.form = form;
-    o.solve.eliminate_quadratures = !full_transcription;
+    o.solve.quadratures = quadratures;
     if (initial > 0) o.solve.mesh.initial_intervals = initial;
     if (jump_tol > 0) o.solve.mesh.jump_tolerance = jump_tol;
     if (warm_mu > 0) o.solve.ipopt.warm_mu_init = warm_mu;

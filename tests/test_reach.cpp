@@ -706,17 +706,33 @@ TEST(QuadratureReduction, SameSolutionAsTheFullTranscription) {
     EXPECT_EQ(a.history.back().linear_solver, "structured");
     EXPECT_EQ(a.history.back().mumps_factorizations, 0) << a.history.back().kkt_note;
   };
-  o.solve.eliminate_quadratures = true;
+  o.solve.quadratures = QuadratureElimination::kAlways;
   const ReachResult r = solve_reach(p, o);
-  o.solve.eliminate_quadratures = false;
+  o.solve.quadratures = QuadratureElimination::kOff;
   const ReachResult f = solve_reach(p, o);
   expect_same(r, f);
   o.planar_on_axis = false;
   const ReachResult f3 = solve_bearing_reach(p, units::kPi / 2, Eigen::Vector3d(30, 0, 0), o);
-  o.solve.eliminate_quadratures = true;
+  o.solve.quadratures = QuadratureElimination::kAlways;
   const ReachResult r3 = solve_bearing_reach(p, units::kPi / 2, Eigen::Vector3d(30, 0, 0), o);
   expect_same(r3, f3);
   EXPECT_NEAR(r3.trajectory.node_states()(Lander3dModel::kY, 40), 0.0, 1e-6);  // on the ray
+}
+
+// The refined reach with the warm re-solves reduced lands on the full transcription's answer,
+// and the simulation check passes.
+TEST(QuadratureReduction, RefinedReachWithReducedWarmRoundsMatchesTheFullOne) {
+  const VehicleParams p;
+  ReachOptions o;
+  const ReachResult f = solve_reach(p, o);
+  o.solve.quadratures = QuadratureElimination::kWarmRounds;
+  const ReachResult w = solve_reach(p, o);
+  ASSERT_EQ(f.status, ReachStatus::kConverged) << f.reason;
+  ASSERT_EQ(w.status, ReachStatus::kConverged) << w.reason;
+  EXPECT_NEAR(w.x_max, f.x_max, 1e-7 * f.x_max);
+  ASSERT_TRUE(w.simulation.has_value());
+  EXPECT_LT(std::abs(w.simulation->h_final), 1.0);
+  EXPECT_LT(w.simulation->x_miss, 1.0);
 }
 
 TEST(StructuredKkt, SameIterationsAndAnswerAsMumps) {

@@ -43,7 +43,8 @@ OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std:
   int stalled = 0;
   bool prev_met = false;  // the previous round met the error estimate
   double prev_obj = 0.0;
-  const std::vector<int> quadratures = o.eliminate_quadratures ? quadrature_states(model, spec) : std::vector<int>{};
+  const std::vector<int> quadratures =
+      o.quadratures != QuadratureElimination::kOff ? quadrature_states(model, spec) : std::vector<int>{};
   for (int round = 0;; ++round) {
     if (round > 0 && o.ipopt.cancel && o.ipopt.cancel()) {
       r.outcome = OcpSolveResult::Outcome::kSolverStopped;
@@ -67,7 +68,11 @@ OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std:
       io.warm_start = true;
     }
     NlpResult nr;
-    if (quadratures.empty()) {
+    // The reduction for this solve (OcpSolveOptions::quadratures); a warm round is one that starts
+    // from the previous multipliers, as set_initial_guess above does.
+    const bool reduce = !quadratures.empty() && (o.quadratures == QuadratureElimination::kAlways ||
+                                                 (round > 0 && r.error_estimate < o.mesh.warm_duals_below));
+    if (!reduce) {
       nr = solve_with_ipopt(hs, io);
     } else {
       QuadratureReduction reduced(hs, quadratures);

@@ -70,14 +70,24 @@ struct MeshIteration {
   double control_smoothing = 0.0;      ///< the smoothing weight of this solve (MeshOptions)
 };
 
+enum class QuadratureElimination {
+  kOff,         ///< every solve on the full transcription
+  kWarmRounds,  ///< the re-solves that start from the previous multipliers (MeshOptions::warm_duals_below)
+  kAlways,      ///< every solve
+};
+
 struct OcpSolveOptions {
   IpoptOptions ipopt;
   MeshOptions mesh;
   /// Transcription form of every solve (collocation/hermite_simpson.hpp).
   HermiteSimpsonForm form = HermiteSimpsonForm::kSeparated;
-  /// Solve without the quadrature states (collocation/quadrature_reduction.hpp): the same
-  /// solutions with smaller KKT stages. False: the full transcription.
-  bool eliminate_quadratures = true;
+  /// Which solves run without the model's quadrature states (collocation/quadrature_reduction.hpp):
+  /// the same NLP solutions with smaller KKT stages, but Ipopt takes another path to them.
+  /// kOff, the default, keeps the full transcription: measured (docs/reach-performance.md,
+  /// "20 December"), the reduction saves 12-14 % of the default vehicle's instructions, but on a
+  /// hard grid vehicle and on the moving lander's footprint the changed path cost more
+  /// iterations than the smaller stages saved.
+  QuadratureElimination quadratures = QuadratureElimination::kOff;
   double time_limit = 300.0;  ///< wall-clock budget for all solves, s
   /// Called after every mesh iteration (progress reporting); may be empty.
   std::function<void(const MeshIteration&)> on_iteration;

@@ -2,11 +2,12 @@
 // footprint (solve_footprint, interpolation tolerance 1e-4 by default) against one converged
 // planar solve of the same vehicle at rest (the circle the footprint replaces), timed in the
 // same process: the ratio is the footprint's cost in planar solves (target: at most 10).
-//   bench_footprint [--velocity E N U] [--tolerance T] [--threads K] [--repeat R] [--quadratures off|warm|always]
+//   bench_footprint [--velocity E N U] [--tolerance T] [--threads K] [--repeat R] [--quadratures off|warm|always] [--solves]
 // The planar solve is timed by the fastest of R solves (default 3); the footprint is solved once
 // (it takes tens of seconds). Prints one JSON line. --help lists the options.
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <thread>
 #include <vector>
@@ -31,6 +32,8 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--repeat", repeat, "planar solves; the fastest is the reference")->check(CLI::PositiveNumber);
   add_quadrature_option(app, fo.reach.solve.quadratures);  // for both
+  bool per_solve = false;
+  app.add_flag("--solves", per_solve, "also one JSON line per bearing solve, in solving order, before the summary");
   CLI11_PARSE(app, argc, argv);
   const lunarsite::VehicleParams p;
 
@@ -43,6 +46,15 @@ int main(int argc, char** argv) {
     planar_iterations = r.iterations, planar_status = lunarsite::to_string(r.status);
   }
   const lunarsite::Footprint f = lunarsite::solve_footprint(p, {0, 0}, Eigen::Vector3d(vel[0], vel[1], vel[2]), fo);
+  for (const lunarsite::BearingSolve& b : f.solves) {
+    if (!per_solve) break;
+    char check[32] = "null";  // the initial bearings have no check (NaN)
+    if (std::isfinite(b.check_error)) std::snprintf(check, sizeof check, "%.3g", b.check_error);
+    std::printf("{\"offset_deg\": %.6f, \"r_km\": %.7f, \"status\": \"%s\", \"iterations\": %d, \"seconds\": %.3f, "
+                "\"check_error\": %s}\n",
+                b.offset * 180 / 3.14159265358979323846, b.r_m / 1e3, lunarsite::to_string(b.status), b.iterations,
+                b.seconds, check);
+  }
   std::printf("{\"velocity_m_s\": [%g, %g, %g], \"tolerance\": %g, \"threads\": %u, \"planar_s\": %.4f, "
               "\"planar_iterations\": %d, \"planar_status\": \"%s\", \"footprint_s\": %.3f, \"footprint_status\": \"%s\", "
               "\"solves\": %zu, \"iterations\": %d, \"max_interpolation_error\": %.3g, \"ahead_km\": %.6f, "

@@ -10,6 +10,6 @@ inline void add_quadrature_option(CLI::App& app, lunarsite::QuadratureEliminatio
         q = v == "always" ? lunarsite::QuadratureElimination::kAlways
             : v == "warm" ? lunarsite::QuadratureElimination::kWarmRounds
                           : lunarsite::QuadratureElimination::kOff;
-      }, "solves without the quadrature states: off (default), warm (re-solves with multipliers), always")
+      }, "solves without the quadrature states: off, warm (re-solves with multipliers; the default), always")
       ->check(CLI::IsMember({"off", "warm", "always"}));
 }

@@ -9,7 +9,8 @@
 #     1e-4. CasADi: the first uniform N in 25..400 (or 1600 with FULL=1) within 1e-4; when
 #     none is, its N = 400 time is a lower bound (time grows with N).
 #  3. Issue 11's targets as ratios, all from this run: the refined solve against the MUMPS
-#     path (structured KKT solver off), N = 100 against CasADi, time to 1e-4 against CasADi,
+#     path (structured KKT solver off; on the same transcription, and on the issue's, the full
+#     one without the quadrature reduction of the warm rounds), N = 100 against CasADi, time to 1e-4 against CasADi,
 #     the two reference answers (default vehicle, the paper's setting), and with GRID=1 the
 #     vehicle grid (bench_grid: converged, median and worst time over nominal; ~5 minutes).
 # usage: bench/run-reach.sh [BUILD_DIR]   (default build/release)
@@ -30,6 +31,7 @@ for N in $Ns; do
 done
 "$build/bench/bench_reach" --repeat 3 refined >"$tmp/refined"
 "$build/bench/bench_reach" --repeat 3 --kkt mumps refined >"$tmp/refined_mumps"
+"$build/bench/bench_reach" --repeat 3 --kkt mumps --quadratures off refined >"$tmp/refined_mumps_full"
 "$build/bench/bench_reach" --repeat 1 --variant signed --g 1.625 refined >"$tmp/paper"
 if [ "${GRID:-0}" = 1 ]; then "$build/bench/bench_grid" >"$tmp/grid"; fi
 "$py" - "$tmp" $Ns <<'PY'
@@ -75,6 +77,9 @@ def row(name, value, target, ok):
 m = load("refined_mumps")
 rr = m["t_wall_min_s"] / r["t_wall_min_s"]
 row("refined, MUMPS path / default", f"{rr:.2f} ({m['t_wall_min_s']:.3f} / {r['t_wall_min_s']:.3f} s)", ">= 5", rr >= 5)
+mf = load("refined_mumps_full")
+rf = mf["t_wall_min_s"] / r["t_wall_min_s"]
+row("refined, the issue's MUMPS path (full transcription)", f"{rf:.2f} ({mf['t_wall_min_s']:.3f} / {r['t_wall_min_s']:.3f} s)", ">= 5", rf >= 5)
 if "100" in Ns:
     c100, l100 = load("c100"), load("l100")
     q = c100["t_wall_min_s"] / l100["t_wall_min_s"]

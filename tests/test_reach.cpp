@@ -719,14 +719,15 @@ TEST(QuadratureReduction, SameSolutionAsTheFullTranscription) {
   EXPECT_NEAR(r3.trajectory.node_states()(Lander3dModel::kY, 40), 0.0, 1e-6);  // on the ray
 }
 
-// The refined reach with the warm re-solves reduced lands on the full transcription's answer,
-// and the simulation check passes.
+// The refined reach with the warm re-solves reduced (the default) lands on the full
+// transcription's answer, and the simulation check passes.
 TEST(QuadratureReduction, RefinedReachWithReducedWarmRoundsMatchesTheFullOne) {
   const VehicleParams p;
   ReachOptions o;
-  const ReachResult f = solve_reach(p, o);
-  o.solve.quadratures = QuadratureElimination::kWarmRounds;
+  EXPECT_EQ(o.solve.quadratures, QuadratureElimination::kWarmRounds);
   const ReachResult w = solve_reach(p, o);
+  o.solve.quadratures = QuadratureElimination::kOff;
+  const ReachResult f = solve_reach(p, o);
   ASSERT_EQ(f.status, ReachStatus::kConverged) << f.reason;
   ASSERT_EQ(w.status, ReachStatus::kConverged) << w.reason;
   EXPECT_NEAR(w.x_max, f.x_max, 1e-7 * f.x_max);

@@ -82,12 +82,13 @@ struct OcpSolveOptions {
   /// Transcription form of every solve (collocation/hermite_simpson.hpp).
   HermiteSimpsonForm form = HermiteSimpsonForm::kSeparated;
   /// Which solves run without the model's quadrature states (collocation/quadrature_reduction.hpp):
-  /// the same NLP solutions with smaller KKT stages, but Ipopt takes another path to them.
-  /// kOff, the default, keeps the full transcription: measured (docs/reach-performance.md,
-  /// "20 December"), the reduction saves 12-14 % of the default vehicle's instructions, but on a
-  /// hard grid vehicle and on the moving lander's footprint the changed path cost more
-  /// iterations than the smaller stages saved.
-  QuadratureElimination quadratures = QuadratureElimination::kOff;
+  /// the same NLP solutions with smaller KKT stages. Ipopt's path to them changes from a cold or
+  /// primal-only start, hardly from a primal-dual one. So the default reduces the warm rounds:
+  /// measured (docs/reach-performance.md, "20 December"), 12 % fewer instructions on the default
+  /// vehicle with the same iterations and meshes, the grid's answers unchanged, and 13 % less time
+  /// per footprint bearing. kAlways also reduces the first rounds (14 %), but a hard grid vehicle
+  /// then took another path, 1.6 times longer.
+  QuadratureElimination quadratures = QuadratureElimination::kWarmRounds;
   double time_limit = 300.0;  ///< wall-clock budget for all solves, s
   /// Called after every mesh iteration (progress reporting); may be empty.
   std::function<void(const MeshIteration&)> on_iteration;

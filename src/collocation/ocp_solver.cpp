@@ -28,9 +28,10 @@ void validate(const OcpSolveOptions& o) {
 }
 
 namespace {
-// The refinement loop from `mesh`; `first` sets up the first solve's starting point.
+// The refinement loop from `mesh`; `first` sets up the first solve's starting point, with
+// multipliers when `first_has_duals`.
 OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std::vector<double> mesh,
-                           const std::function<void(HermiteSimpson&, IpoptOptions&)>& first,
+                           const std::function<void(HermiteSimpson&, IpoptOptions&)>& first, bool first_has_duals,
                            const OcpSolveOptions& o) {
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
@@ -69,9 +70,10 @@ OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std:
     }
     NlpResult nr;
     // The reduction for this solve (OcpSolveOptions::quadratures); a warm round is one that starts
-    // from the previous multipliers, as set_initial_guess above does.
+    // from multipliers: the given ones first, then the previous solve's (set_initial_guess above).
+    const bool warm_round = round == 0 ? first_has_duals : r.error_estimate < o.mesh.warm_duals_below;
     const bool reduce = !quadratures.empty() && (o.quadratures == QuadratureElimination::kAlways ||
-                                                 (round > 0 && r.error_estimate < o.mesh.warm_duals_below));
+                                                 (o.quadratures == QuadratureElimination::kWarmRounds && warm_round));
     if (!reduce) {
       nr = solve_with_ipopt(hs, io);
     } else {
@@ -158,7 +160,7 @@ OcpSolveResult solve_ocp(const DynamicsModel& model, const OcpSpec& spec,
   for (std::size_t k = 0; k < mesh.size(); ++k) mesh[k] = static_cast<double>(k) / o.mesh.initial_intervals;
   mesh.back() = 1.0;
   return refine_loop(
-      model, spec, mesh, [&](HermiteSimpson& hs, IpoptOptions&) { hs.set_initial_point(initial_point(hs)); }, o);
+      model, spec, mesh, [&](HermiteSimpson& hs, IpoptOptions&) { hs.set_initial_point(initial_point(hs)); }, false, o);
 }
 
 OcpSolveResult solve_ocp(const DynamicsModel& model, const OcpSpec& spec, const CollocatedTrajectory& start,
@@ -174,7 +176,7 @@ OcpSolveResult solve_ocp(const DynamicsModel& model, const OcpSpec& spec, const 
         hs.set_initial_guess(start, duals.empty() ? nullptr : &duals);
         io.warm_start = true;
       },
-      o);
+      !duals.empty(), o);
 }
 
 }  // namespace lunarsite

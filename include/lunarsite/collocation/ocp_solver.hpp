@@ -72,7 +72,8 @@ struct MeshIteration {
 
 enum class QuadratureElimination {
   kOff,         ///< every solve on the full transcription
-  kWarmRounds,  ///< the re-solves that start from the previous multipliers (MeshOptions::warm_duals_below)
+  kWarmRounds,  ///< the solves that start from multipliers: a first solve given duals, and the re-solves
+                ///< once the estimate is below MeshOptions::warm_duals_below
   kAlways,      ///< every solve
 };
 

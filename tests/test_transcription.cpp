@@ -630,25 +630,30 @@ void expect_expansion_exact(const HermiteSimpson& hs, const std::vector<int>& st
       if (hs.separated())
         eliminated_row[static_cast<std::size_t>(hs.row_hermite(k) + q)] = 1, eliminated_var[static_cast<std::size_t>(hs.im(k) + q)] = 1;
     }
-  std::size_t r = 0;
+  // A given final value stays exact (its bound), and the end row's residual sits in the last
+  // Simpson defect: the end row (its last rows, in state order) minus the bound.
+  std::vector<double> zl(f.z.size()), zu(f.z.size()), gl(g.size()), gu(g.size());
+  hs.bounds(zl.data(), zu.data(), gl.data(), gu.data());
+  std::vector<double> last_defect(g.size(), 0.0);
+  std::size_t r = gr.size();
+  for (auto q = states.rbegin(); q != states.rend(); ++q) {
+    const auto iN = static_cast<std::size_t>(hs.ix(N) + *q);
+    if (zl[iN] != zu[iN]) continue;
+    --r;
+    EXPECT_EQ(f.z[iN], zu[iN]);
+    last_defect[static_cast<std::size_t>(hs.row_simpson(N - 1) + *q)] = zu[iN] - gr[r];
+  }
+  const std::size_t kept = r;
+  r = 0;
   for (std::size_t i = 0; i < g.size(); ++i) {
     if (eliminated_row[i]) {
-      EXPECT_NEAR(g[i], 0.0, 1e-12) << "eliminated row " << i;
+      EXPECT_NEAR(g[i], last_defect[i], 1e-12 * (1 + std::abs(last_defect[i]))) << "eliminated row " << i;
     } else {
       EXPECT_EQ(g[i], gr[r]) << "row " << i;
       ++r;
     }
   }
-  std::vector<double> zl(f.z.size()), zu(f.z.size()), gl(g.size()), gu(g.size());
-  hs.bounds(zl.data(), zu.data(), gl.data(), gu.data());
-  for (int q : states) {  // a given final value: the border row holds the expanded x(tf)
-    const auto iN = static_cast<std::size_t>(hs.ix(N) + q);
-    if (zl[iN] == zu[iN]) {
-      EXPECT_NEAR(gr[r], f.z[iN], 1e-12 * (1 + std::abs(f.z[iN])));
-      ++r;
-    }
-  }
-  EXPECT_EQ(r, gr.size());
+  EXPECT_EQ(r, kept);
   EXPECT_NEAR(hs.objective(f.z.data()), red.objective(s.z.data()), 1e-12 * (1 + std::abs(red.objective(s.z.data()))));
   const Eigen::VectorXd Lf = lagrangian_gradient(hs, f.z, f.lambda), Lr = lagrangian_gradient(red, s.z, s.lambda);
   std::size_t v = 0;

@@ -59,8 +59,11 @@ QuadratureReduction::QuadratureReduction(const HermiteSimpson& full, std::vector
     q.q0 = zl[i0];
     q.weight = grad[iN];
     if (zl[iN] == zu[iN]) {
+      // A given final value: its objective term is the constant the full problem has.
       q.qf = zl[iN];
       q.end_row = 0;  // numbered below
+      q.constant = q.weight * q.qf;
+      q.weight = 0.0;
     } else if (!(zl[iN] <= -inf && zu[iN] >= inf)) {
       throw InvalidParameter("states", "state " + std::to_string(q.state) + " has a final bound");
     }
@@ -196,7 +199,7 @@ void QuadratureReduction::initial_point(double* z) const {
 double QuadratureReduction::objective(const double* z) const {
   at(z, false);
   double J = full_.objective(zf_.data());  // its quadrature terms see 0
-  for (const Quadrature& q : quad_) J += q.weight * (q.q0 + increment(q));
+  for (const Quadrature& q : quad_) J += q.end_row >= 0 ? q.constant : q.weight * (q.q0 + increment(q));
   return J;
 }
 
@@ -284,11 +287,13 @@ NlpSolution QuadratureReduction::expand(const NlpSolution& red) const {
   for (const Quadrature& q : quad_) {
     // Node values from the Simpson rows (each is -q_j with the state at 0), then midpoints from
     // the Hermite rows (each is -h_j/8 (Fa - Fb) there).
+    // A given final value is kept exactly, as the full problem's fixed variable is: the end row's
+    // residual (within Ipopt's tolerance) then sits in the last Simpson defect, as it would there.
     double x = q.q0;
     out.z[static_cast<std::size_t>(full_.ix(0) + q.state)] = x;
     for (int k = 0; k < N; ++k) {
       x -= gf_[static_cast<std::size_t>(q.simpson_rows[static_cast<std::size_t>(k)])];
-      out.z[static_cast<std::size_t>(full_.ix(k + 1) + q.state)] = x;
+      out.z[static_cast<std::size_t>(full_.ix(k + 1) + q.state)] = k + 1 == N && q.end_row >= 0 ? q.qf : x;
     }
     for (int k = 0; k < N && !q.hermite_rows.empty(); ++k)
       out.z[static_cast<std::size_t>(full_.im(k) + q.state)] =

@@ -13,7 +13,7 @@
 /// full one's variables and rows without the quadrature state's node and midpoint values and
 /// its two defects per interval. Its objective weight w_q becomes w_q (Q_0 + sum_j q_j), a
 /// term in every stage, and a given final value becomes one border row,
-/// Q_0 + sum_j q_j = Q_N. Both problems have the same solutions (expand() maps one to the other
+/// Q_0 + sum_j q_j = Q_N (its objective term w_q Q_N is then a constant, as in the full problem). Both problems have the same solutions (expand() maps one to the other
 /// exactly), but this one has 4 rows fewer per interval and quadrature state in the separated
 /// form: the structured KKT solver's stage blocks shrink from 31 to 27 rows on the planar
 /// lander and from 51 to 43 on the 3-D lander.
@@ -52,7 +52,8 @@ class QuadratureReduction final : public NlpProblem {
   /// A full point's restriction to this problem's variables.
   std::vector<double> reduce(const std::vector<double>& z_full) const;
   /// A solution of this problem as one of the full problem: the quadrature states' node and
-  /// midpoint values from their defects, their Simpson multipliers -(w_q + lambda_end) and
+  /// midpoint values from their defects (a given final value exactly, the end row's residual
+  /// then in the last Simpson defect), their Simpson multipliers -(w_q + lambda_end) and
   /// their Hermite and bound multipliers zero. Empty for an empty solution. Throws
   /// InvalidParameter when the sizes do not fit.
   NlpSolution expand(const NlpSolution& reduced) const;
@@ -82,9 +83,10 @@ class QuadratureReduction final : public NlpProblem {
     std::vector<int> simpson_rows;  // full rows, one per interval
     std::vector<int> hermite_rows;  // separated form; empty otherwise
     double q0 = 0.0;                // scaled initial value
-    double weight = 0.0;            // its objective gradient (scaled, as the full objective's)
+    double weight = 0.0;            // its objective gradient (scaled, as the full objective's); 0 with an end row
     int end_row = -1;               // this problem's row Q_0 + sum q_j, when the final value is given
     double qf = 0.0;                // scaled final value then
+    double constant = 0.0;          // and the objective's term, w_q Q_N: a constant
   };
   // The full point for z: kept variables from z, the quadrature states 0; and the full
   // constraints (and Jacobian values) there, kept until z changes.

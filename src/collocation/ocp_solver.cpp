@@ -60,18 +60,17 @@ OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std:
     HermiteSimpson hs(model, spec, mesh, {}, o.form, w);
     IpoptOptions io = o.ipopt;
     io.max_cpu_time = std::max(1e-3, std::min(io.max_cpu_time, o.time_limit - elapsed()));
+    // A warm round starts from multipliers: the given ones first; later the previous solve's once it
+    // is close (its estimate below warm_duals_below): far from convergence the mesh changes too
+    // much for them to help.
+    const bool warm_round = round == 0 ? first_has_duals : r.error_estimate < o.mesh.warm_duals_below;
     if (round == 0) {
       first(hs, io);
     } else {
-      // Multipliers too once the previous solve is close (its estimate below warm_duals_below):
-      // far from convergence the mesh changes too much for them to help.
-      hs.set_initial_guess(r.trajectory, r.error_estimate < o.mesh.warm_duals_below ? &duals : nullptr);
+      hs.set_initial_guess(r.trajectory, warm_round ? &duals : nullptr);
       io.warm_start = true;
     }
-    NlpResult nr;
-    // The reduction for this solve (OcpSolveOptions::quadratures); a warm round is one that starts
-    // from multipliers: the given ones first, then the previous solve's (set_initial_guess above).
-    const bool warm_round = round == 0 ? first_has_duals : r.error_estimate < o.mesh.warm_duals_below;
+    NlpResult nr;  // on the reduced NLP as OcpSolveOptions::quadratures says
     const bool reduce = !quadratures.empty() && (o.quadratures == QuadratureElimination::kAlways ||
                                                  (o.quadratures == QuadratureElimination::kWarmRounds && warm_round));
     if (!reduce) {

@@ -142,6 +142,7 @@ QuadratureReduction::QuadratureReduction(const HermiteSimpson& full, std::vector
     hr_.push_back(var_map[r]), hc_.push_back(var_map[c]), hkept_.push_back(static_cast<int>(e));
   }
   zf_.assign(static_cast<std::size_t>(n), 0.0);
+  df_.assign(static_cast<std::size_t>(n), 0.0);
   gf_.assign(static_cast<std::size_t>(m), 0.0);
   jf_.assign(fr.size(), 0.0);
   lf_.assign(static_cast<std::size_t>(m), 0.0);
@@ -205,9 +206,8 @@ double QuadratureReduction::objective(const double* z) const {
 
 void QuadratureReduction::objective_gradient(const double* z, double* grad) const {
   at(z, true);
-  std::vector<double> g(zf_.size());
-  full_.objective_gradient(zf_.data(), g.data());
-  for (std::size_t v = 0; v < kept_var_.size(); ++v) grad[v] = g[static_cast<std::size_t>(kept_var_[v])];
+  full_.objective_gradient(zf_.data(), df_.data());
+  for (std::size_t v = 0; v < kept_var_.size(); ++v) grad[v] = df_[static_cast<std::size_t>(kept_var_[v])];
   for (std::size_t s = 0; s < quad_.size(); ++s)
     for (const Term& t : qjac_[s]) grad[t.col] -= quad_[s].weight * jf_[static_cast<std::size_t>(t.entry)];
 }

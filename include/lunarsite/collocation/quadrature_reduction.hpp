@@ -108,7 +108,9 @@ class QuadratureReduction final : public NlpProblem {
   };
   std::vector<std::vector<Term>> qjac_;  // per quadrature
   std::vector<int> hkept_;               // per entry of hr_: its full entry
-  mutable std::vector<double> zf_, gf_, jf_, lf_, hf_;
+  // Scratch of the full problem's size: point, objective gradient, constraints, Jacobian values,
+  // multipliers, Hessian values.
+  mutable std::vector<double> zf_, df_, gf_, jf_, lf_, hf_;
   mutable std::vector<double> last_z_;
   mutable bool have_g_ = false, have_j_ = false;
 };

@@ -15,6 +15,7 @@
 #include "lunarsite/collocation/mesh_refinement.hpp"
 #include "lunarsite/dynamics.hpp"
 #include "lunarsite/errors.hpp"
+#include "collocation/assembly_sinks.hpp"
 
 using namespace lunarsite;
 namespace {
@@ -720,4 +721,35 @@ TEST(QuadratureReduction, ExpansionIsExactOnThePlanarAndThe3dLander) {
     z[static_cast<std::size_t>(hs3.itf())] = 2.0 + U(rng);
     expect_expansion_exact(hs3, {Lander3dModel::kX, Lander3dModel::kY}, z, rng);
   }
+}
+
+// The pattern pass's deduplication against a std::map on random contributions: the unique
+// entries in (row, column) order, and each contribution's slot.
+TEST(Assembly, DedupeMatchesAMapOfTheEntries) {
+  std::mt19937 rng(7);
+  for (int trial = 0; trial < 20; ++trial) {
+    std::uniform_int_distribution<int> row(0, 1 + trial * 5), col(0, 1 + trial * 3);
+    std::vector<std::pair<int, int>> rc(static_cast<std::size_t>(50 + trial * 40));
+    for (auto& e : rc) e = {row(rng), col(rng)};
+    std::vector<int> rows, cols, slot;
+    dedupe(rc, rows, cols, slot);
+    std::map<std::pair<int, int>, int> ref;
+    for (const auto& e : rc) ref.emplace(e, 0);
+    int k = 0;
+    for (auto& [e, s] : ref) s = k++;
+    ASSERT_EQ(rows.size(), ref.size());
+    ASSERT_EQ(cols.size(), ref.size());
+    k = 0;
+    for (const auto& [e, s] : ref) {
+      EXPECT_EQ(rows[static_cast<std::size_t>(k)], e.first);
+      EXPECT_EQ(cols[static_cast<std::size_t>(k)], e.second);
+      ++k;
+    }
+    ASSERT_EQ(slot.size(), rc.size());
+    for (std::size_t i = 0; i < rc.size(); ++i) EXPECT_EQ(slot[i], ref.at(rc[i]));
+  }
+  std::vector<int> rows, cols, slot;
+  EXPECT_THROW(dedupe({{-1, 0}}, rows, cols, slot), std::invalid_argument);
+  dedupe({}, rows, cols, slot);
+  EXPECT_TRUE(rows.empty() && cols.empty() && slot.empty());
 }

@@ -52,6 +52,14 @@ HermiteSimpson::HermiteSimpson(const DynamicsModel& model, const OcpSpec& spec, 
     if (!(mesh_[k + 1] > mesh_[k])) throw InvalidParameter("mesh", "must be strictly increasing");
   nx_ = model.nx(), nu_ = model.nu();
   N_ = static_cast<int>(mesh_.size()) - 1;
+  {
+    auto var_scale = [&](int j) { return j < nx_ ? spec_.x_scale[j] : spec_.u_scale[j - nx_]; };
+    jscale_.resize(nx_, nx_ + nu_), hscale_.resize(nx_ + nu_, nx_ + nu_);
+    for (int i = 0; i < nx_; ++i)
+      for (int j = 0; j < nx_ + nu_; ++j) jscale_(i, j) = spec_.t_scale * var_scale(j) / spec_.x_scale[i];
+    for (int a = 0; a < nx_ + nu_; ++a)
+      for (int b = 0; b < nx_ + nu_; ++b) hscale_(a, b) = spec_.t_scale * var_scale(a) * var_scale(b);
+  }
   const int nb = static_cast<int>(breaks_.size());
   B_ = separated() ? 2 * nx_ + nu_ : nx_ + nu_;
   if (!separated())

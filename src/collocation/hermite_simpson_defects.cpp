@@ -1,6 +1,7 @@
 // The Hermite-Simpson defects, their exact Jacobian and Hessian (one assembly code path for
 // the sparsity patterns and the values), for collocation/hermite_simpson.hpp.
 #include <algorithm>
+#include <utility>
 #include <cmath>
 #include <map>
 
@@ -31,11 +32,7 @@ void HermiteSimpson::eval_point(const double* xs, const double* us, double* F, E
   if (J) {
     J->resize(nx_, nx_ + nu_);
     model_.jacobian(x, u, *J);
-    for (int i = 0; i < nx_; ++i)
-      for (int j = 0; j < nx_ + nu_; ++j) {
-        const double d = j < nx_ ? spec_.x_scale[j] : spec_.u_scale[j - nx_];
-        (*J)(i, j) *= spec_.t_scale * d / spec_.x_scale[i];
-      }
+    J->array() *= jscale_.array();
   }
 }
 
@@ -46,12 +43,7 @@ void HermiteSimpson::hess_point(const double* xs, const double* us, const double
   for (int j = 0; j < nu_; ++j) u[j] = us[j] * spec_.u_scale[j];
   H.resize(nx_ + nu_, nx_ + nu_);
   model_.hessian(x, u, ws, H);
-  for (int a = 0; a < nx_ + nu_; ++a)
-    for (int b = 0; b < nx_ + nu_; ++b) {
-      const double da = a < nx_ ? spec_.x_scale[a] : spec_.u_scale[a - nx_];
-      const double db = b < nx_ ? spec_.x_scale[b] : spec_.u_scale[b - nx_];
-      H(a, b) *= spec_.t_scale * da * db;
-    }
+  H.array() *= hscale_.array();
 }
 
 void HermiteSimpson::constraints(const double* z, double* g) const {
@@ -60,7 +52,9 @@ void HermiteSimpson::constraints(const double* z, double* g) const {
   Eigen::VectorXd xm(nx_);
   for (int k = 0; k < N_; ++k) {
     const double h = interval_length(z, k) / spec_.t_scale;
-    eval_point(z + ix(k), z + ia(k), Fa.data(), nullptr);
+    // Node k with the control the interval before ended on (no break there): evaluated already.
+    if (k > 0 && ia(k) == ib(k - 1)) std::swap(Fa, Fb);
+    else eval_point(z + ix(k), z + ia(k), Fa.data(), nullptr);
     eval_point(z + ix(k + 1), z + ib(k), Fb.data(), nullptr);
     if (separated()) xm = Eigen::Map<const Eigen::VectorXd>(z + im(k), nx_);
     else xm = compressed_midpoint(z + ix(k), z + ix(k + 1), h, Fa.data(), Fb.data());
@@ -121,7 +115,8 @@ void HermiteSimpson::jacobian_impl(const double* z, Sink& sink) const {
     const double h = interval_length(z, k) / spec_.t_scale;  // scaled length
     const double cS = 1.0 / 6.0, cH = 1.0 / 8.0;
     const int a = ia(k), b = ib(k);
-    eval_point(z + ix(k), z + a, Fa.data(), &Ja);
+    if (k > 0 && a == ib(k - 1)) std::swap(Fa, Fb), std::swap(Ja, Jb);  // node k: as the interval before ended
+    else eval_point(z + ix(k), z + a, Fa.data(), &Ja);
     eval_point(z + ix(k + 1), z + b, Fb.data(), &Jb);
     for (int j = 0; j < nu_; ++j) um[static_cast<std::size_t>(j)] = 0.5 * (z[a + j] + z[b + j]);
     eval_point(z + im(k), um.data(), Fm.data(), &Jm);
@@ -181,7 +176,7 @@ template <class Sink>
 void HermiteSimpson::hessian_impl(const double* z, const double* lambda, Sink& sink) const {
   const auto nxs = static_cast<std::size_t>(nx_);
   std::vector<double> mu(nxs), F(nxs), um(static_cast<std::size_t>(nu_));
-  Eigen::MatrixXd J, H;
+  Eigen::MatrixXd J, Ja, Jb, H;  // Ja, Jb: the model Jacobian at the interval's start and end
   auto lower = [&](int r, int c, double v) { sink.add(std::max(r, c), std::min(r, c), v); };
   for (int k = 0; k < N_; ++k) {
     const auto& hk = hlin_[static_cast<std::size_t>(k)];
@@ -189,22 +184,24 @@ void HermiteSimpson::hessian_impl(const double* z, const double* lambda, Sink& s
     const int a = ia(k), b = ib(k);
     const double* lS = lambda + 2 * nx_ * k;
     const double* lH = lS + nx_;
-    // An interval end: state block xi, control block ci, weights mu (times h).
-    auto end_point = [&](int xi, int ci) {
-      eval_point(z + xi, z + ci, F.data(), &J);
+    // An interval end: state block xi, control block ci, its model Jacobian Jp, weights mu (times h).
+    auto end_point = [&](int xi, int ci, const Eigen::MatrixXd& Jp) {
       hess_point(z + xi, z + ci, mu.data(), H);
       auto g = [&](int l) { return l < nx_ ? xi + l : ci + l - nx_; };
       for (const auto& [p, q] : hp_) lower(g(p), g(q), h * H(p, q));
       for (int c : jcols_) {
         double v = 0;
-        for (int i = 0; i < nx_; ++i) v += mu[static_cast<std::size_t>(i)] * J(i, c);
+        for (int i = 0; i < nx_; ++i) v += mu[static_cast<std::size_t>(i)] * Jp(i, c);
         for (const Term& t : hk) lower(t.var, g(c), t.coef * v);
       }
     };
+    if (k > 0 && a == ib(k - 1)) std::swap(Ja, Jb);  // node k: as the interval before ended
+    else eval_point(z + ix(k), z + a, F.data(), &Ja);
+    eval_point(z + ix(k + 1), z + b, F.data(), &Jb);
     for (std::size_t i = 0; i < nxs; ++i) mu[i] = -lS[i] / 6.0 - lH[i] / 8.0;
-    end_point(ix(k), a);
+    end_point(ix(k), a, Ja);
     for (std::size_t i = 0; i < nxs; ++i) mu[i] = -lS[i] / 6.0 + lH[i] / 8.0;
-    end_point(ix(k + 1), b);
+    end_point(ix(k + 1), b, Jb);
     // Midpoint: weight -4/6 lS; its control is the mean of the interval's end controls.
     for (std::size_t i = 0; i < nxs; ++i) mu[i] = -4.0 * lS[i] / 6.0;
     for (int j = 0; j < nu_; ++j) um[static_cast<std::size_t>(j)] = 0.5 * (z[a + j] + z[b + j]);

@@ -68,20 +68,7 @@ class Solver {
   // Returns a Pardiso error code; sets the inertia into iparm.
   int factor(const double* a, int* iparm) {
     std::copy(a, a + values_.size(), values_.begin());
-    a_norm_ = 0;
-    {
-      std::vector<double>& rows = row_sum_;
-      rows.assign(static_cast<std::size_t>(n_), 0.0);
-      for (int i = 0; i < n_; ++i) {
-        for (int p = row_ptr_[static_cast<std::size_t>(i)]; p < row_ptr_[static_cast<std::size_t>(i) + 1]; ++p) {
-          const double v = std::abs(values_[static_cast<std::size_t>(p)]);
-          const int j = col_[static_cast<std::size_t>(p)];
-          rows[static_cast<std::size_t>(i)] += v;
-          if (j != i) rows[static_cast<std::size_t>(j)] += v;
-        }
-      }
-      for (double r : rows) a_norm_ = std::max(a_norm_, r);
-    }
+    a_norm_ = -1;  // ||A||_inf, formed by the first residual() (which reads every entry anyway)
     on_mumps_ = false;
     if (structured_) {
       const FactorStatus f = ldlt_.factor(values_.data());
@@ -157,16 +144,27 @@ class Solver {
     iparm[22] = layout_.expected_negative >= 0 && negative < layout_.expected_negative ? layout_.expected_negative + 1
                                                                                        : negative;
   }
-  // r = b - A z.
-  void residual(const std::vector<double>& b, const std::vector<double>& z, std::vector<double>& r) const {
+  // r = b - A z; on the first call after a factorisation also ||A||_inf (a_norm_).
+  void residual(const std::vector<double>& b, const std::vector<double>& z, std::vector<double>& r) {
     r = b;
+    const bool norm = a_norm_ < 0;
+    std::vector<double>& rows = row_sum_;
+    if (norm) rows.assign(static_cast<std::size_t>(n_), 0.0);
     for (int i = 0; i < n_; ++i) {
       for (int p = row_ptr_[static_cast<std::size_t>(i)]; p < row_ptr_[static_cast<std::size_t>(i) + 1]; ++p) {
         const auto j = static_cast<std::size_t>(col_[static_cast<std::size_t>(p)]);
         const double v = values_[static_cast<std::size_t>(p)];
         r[static_cast<std::size_t>(i)] -= v * z[j];
         if (j != static_cast<std::size_t>(i)) r[j] -= v * z[static_cast<std::size_t>(i)];
+        if (norm) {
+          rows[static_cast<std::size_t>(i)] += std::abs(v);
+          if (j != static_cast<std::size_t>(i)) rows[j] += std::abs(v);
+        }
       }
+    }
+    if (norm) {
+      a_norm_ = 0;
+      for (double s : rows) a_norm_ = std::max(a_norm_, s);
     }
   }
   // r = b - A z, as residual() gives it.

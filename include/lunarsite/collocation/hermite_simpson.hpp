@@ -226,6 +226,9 @@ class HermiteSimpson final : public NlpProblem {
   std::vector<int> jcols_;                             // columns of the model Jacobian pattern
   std::vector<int> jr_, jc_, hr_, hc_;
   std::vector<int> jslot_, hslot_;  // contribution -> unique entry
+  // The scaling of the model's Jacobian and Hessian entries (eval_point, hess_point), formed
+  // once: t_scale S_j / Sx_i and t_scale S_a S_b, with S the state and control scales.
+  Eigen::MatrixXd jscale_, hscale_;
   std::vector<double> z0_;
   std::vector<double> zl0_, zu0_, lambda0_;  // starting multipliers (primal-dual warm start)
 };

@@ -3,7 +3,8 @@
 // that fastest run: [intervals, wall seconds since the start, x(tf) km] (time to accuracy).
 // usage: bench_reach [--repeat K] [--variant abs|signed] [--g G] [--ipopt NAME=VALUE]... N... [refined]
 //        tuning: --verbose --initial N --mesh-tol T --jump-tol J --jump-parts P --warm-mu M --warm-push P
-//                --warm-duals-below E --warm-dual-mu M --kkt auto|structured|mumps
+//                --warm-duals-below E --warm-dual-mu M --kkt auto|structured|mumps --kkt-threads 1|2
+//                --kkt-split true|false
 //                --form compressed|separated --smoothing W --quadratures off|warm|always
 //                --concurrent K: K copies of each solve on K threads at once (wall time of all)
 #include <CLI/CLI.hpp>
@@ -27,6 +28,8 @@ int main(int argc, char** argv) {
   double jump_tol = 0, warm_mu = 0, mesh_tol = 0, warm_push = 0, smoothing = -1;
   bool verbose = false;
   KktSolver kkt = KktSolver::kAuto;
+  int kkt_threads = IpoptOptions{}.kkt_threads;
+  bool kkt_split = IpoptOptions{}.kkt_split;
   HermiteSimpsonForm form = OcpSolveOptions{}.form;  // the library default unless --form
   double warm_duals_below = -1, warm_dual_mu = 0;
   std::string variant = "abs";
@@ -60,6 +63,8 @@ int main(int argc, char** argv) {
   app.add_option_function<std::string>("--kkt", [&](const std::string& k) {
         kkt = k == "mumps" ? KktSolver::kMumps : k == "structured" ? KktSolver::kStructured : KktSolver::kAuto;
       }, "KKT solver")->check(CLI::IsMember({"auto", "structured", "mumps"}));
+  app.add_option("--kkt-threads", kkt_threads, "structured KKT solver's threads (1 or 2)")->check(CLI::Range(1, 2));
+  app.add_option("--kkt-split", kkt_split, "structured KKT solver: split elimination (true/false)");
   app.add_option_function<std::string>("--form", [&](const std::string& f) {
         form = f == "separated" ? HermiteSimpsonForm::kSeparated : HermiteSimpsonForm::kCompressed;
       }, "Hermite-Simpson form")->check(CLI::IsMember({"compressed", "separated"}));
@@ -79,6 +84,8 @@ int main(int argc, char** argv) {
     o.solve.ipopt.tol = 1e-8;
     o.solve.ipopt.extra = extra;
     o.solve.ipopt.kkt_solver = kkt;
+    o.solve.ipopt.kkt_threads = kkt_threads;
+    o.solve.ipopt.kkt_split = kkt_split;
     o.solve.form = form;
     o.solve.quadratures = quadratures;
     if (initial > 0) o.solve.mesh.initial_intervals = initial;

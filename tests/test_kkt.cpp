@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Sparse>
+#include <algorithm>
 #include <cstring>
 #include <map>
 #include <random>
@@ -51,7 +52,9 @@ Csr to_csr(int n, const std::map<std::pair<int, int>, double>& entries) {
 
 struct Kkt {
   Csr a;
-  std::vector<int> stage;
+  std::vector<int> stage;        // for the elimination from the first stage
+  std::vector<int> split_stage;  // for the split elimination toward `middle`
+  int middle = -1;
   int primal = 0, dual = 0;
 };
 
@@ -132,6 +135,7 @@ Kkt reach_kkt(int intervals, unsigned seed, double decades, double delta_c, doub
   Kkt out;
   out.a = to_csr(nf + ns + m, e);
   out.stage = ipopt_kkt_stages(hs);
+  out.split_stage = ipopt_kkt_stages(hs, &out.middle);
   out.primal = nf + ns, out.dual = m;
   return out;
 }
@@ -374,6 +378,8 @@ lunarsite_kkt_layout layout_for(const std::vector<int>& stage) {
   l.residual_tol = 1e-10;
   l.refine_steps = 2;
   l.expected_negative = -1;
+  l.middle = -1;
+  l.threads = 1;
   return l;
 }
 }  // namespace
@@ -490,6 +496,117 @@ TEST(PardisoAbi, InvalidLayoutsAreRefused) {
   const lunarsite_kkt_layout l = layout_for(st);
   EXPECT_EQ(lunarsite_kkt_set_layout(&l), -1);
   EXPECT_EQ(lunarsite_kkt_abi_version(), LUNARSITE_KKT_ABI_VERSION);
+}
+
+}  // namespace lunarsite
+
+namespace lunarsite {
+namespace {
+
+struct Solved {
+  kkt::FactorStatus status;
+  kkt::Inertia inertia;
+  Eigen::VectorXd x;
+  int stages, middle;
+  std::string detail;
+};
+
+Solved factor_and_solve(const Kkt& k, const Eigen::VectorXd& b, bool split, int threads, double spin = 2e-3) {
+  kkt::StageLdltOptions o;
+  o.middle = split ? k.middle : -1;
+  o.threads = threads;
+  o.spin_seconds = spin;
+  kkt::StageLdlt s;
+  const std::vector<int>& st = split ? k.split_stage : k.stage;
+  EXPECT_EQ(s.analyse(k.a.n, k.a.ptr.data(), k.a.col.data(), st.data(), o), "");
+  Solved r{s.factor(k.a.val.data()), s.inertia(), b, s.stages(), s.middle_stage(), s.detail()};
+  if (r.status == kkt::FactorStatus::kOk) s.solve(r.x.data());
+  return r;
+}
+
+}  // namespace
+
+// The split elimination (forward from the first stage and backward from the last toward the
+// middle) on the reach transcription's KKT systems: indefinite Hessians, barrier diagonals over
+// 8 decades, both forms and fuel models. The same inertia as from the first stage on, and the
+// same backward error (measured up to 2e-11 either way before refinement).
+TEST(StageLdlt, SplitEliminationHasTheInertiaAndAccuracyOfTheOneSided) {
+  int split_cases = 0;
+  for (AttitudeFuel fuel : {AttitudeFuel::kAbsolute, AttitudeFuel::kSigned}) {
+    for (unsigned seed = 10; seed < 30; ++seed) {
+      const auto form = seed < 20 ? HermiteSimpsonForm::kSeparated : HermiteSimpsonForm::kCompressed;
+      const int intervals = 6 + static_cast<int>(seed % 4) * 5;
+      const Kkt k = reach_kkt(intervals, seed, 8, seed % 2 ? 1e-8 : 0.0, 0.0, fuel, form);
+      const Eigen::MatrixXd a = k.a.dense();
+      const Eigen::VectorXd b = random_vector(k.a.n, seed + 100);
+      const Solved one = factor_and_solve(k, b, false, 1), split = factor_and_solve(k, b, true, 1);
+      ASSERT_EQ(one.status, kkt::FactorStatus::kOk) << one.detail;
+      ASSERT_EQ(split.status, kkt::FactorStatus::kOk) << "seed " << seed << ": " << split.detail;
+      EXPECT_EQ(one.middle, one.stages - 1);
+      if (intervals >= 8) {
+        // A middle strictly inside (else nothing was split).
+        EXPECT_GT(split.middle, 0) << "seed " << seed;
+        EXPECT_LT(split.middle, split.stages - 1) << "seed " << seed;
+        ++split_cases;
+      }
+      EXPECT_EQ(split.inertia.positive, one.inertia.positive) << "seed " << seed;
+      EXPECT_EQ(split.inertia.negative, one.inertia.negative) << "seed " << seed;
+      EXPECT_EQ(split.inertia.negative, mumps_negative(k.a)) << "seed " << seed;
+      EXPECT_LT(relative_residual(a, split.x, b), 1e-9) << "seed " << seed;
+      EXPECT_LT(relative_residual(a, one.x, b), 1e-9) << "seed " << seed;
+    }
+  }
+  EXPECT_GE(split_cases, 30);
+}
+
+// The backward chain on a worker thread: the same factor and solution to the bit as on one
+// thread, factorisation after factorisation on the same object (the worker reused), also
+// when the worker sleeps between tasks (no spinning).
+TEST(StageLdlt, SplitOnTwoThreadsIsTheSameToTheBitAsOnOne) {
+  for (unsigned seed = 40; seed < 46; ++seed) {
+    const auto form = seed % 2 ? HermiteSimpsonForm::kSeparated : HermiteSimpsonForm::kCompressed;
+    const Kkt k = reach_kkt(30, seed, 6, 1e-9, 0.0, seed < 43 ? AttitudeFuel::kAbsolute : AttitudeFuel::kSigned, form);
+    const Eigen::VectorXd b = random_vector(k.a.n, seed);
+    const Solved ref = factor_and_solve(k, b, true, 1);
+    ASSERT_EQ(ref.status, kkt::FactorStatus::kOk);
+    for (double spin : {2e-3, 0.0}) {
+      kkt::StageLdltOptions o;
+      o.middle = k.middle, o.threads = 2, o.spin_seconds = spin;
+      kkt::StageLdlt s;
+      ASSERT_EQ(s.analyse(k.a.n, k.a.ptr.data(), k.a.col.data(), k.split_stage.data(), o), "");
+      for (int rep = 0; rep < 3; ++rep) {
+        ASSERT_EQ(s.factor(k.a.val.data()), kkt::FactorStatus::kOk);
+        EXPECT_EQ(s.inertia().negative, ref.inertia.negative);
+        EXPECT_EQ(s.inertia().positive, ref.inertia.positive);
+        for (int r = 0; r < 2; ++r) {
+          Eigen::VectorXd x = b;
+          s.solve(x.data());
+          EXPECT_EQ(std::memcmp(x.data(), ref.x.data(), sizeof(double) * static_cast<std::size_t>(x.size())), 0)
+              << "seed " << seed << ", spin " << spin;
+        }
+      }
+    }
+  }
+}
+
+// A singular pivot in the backward chain is reported, naming its stage, on one thread and two.
+TEST(StageLdlt, ASingularPivotInTheBackwardChainIsReported) {
+  Kkt k = reach_kkt(20, 3, 0, 1e-9, 1e4, AttitudeFuel::kAbsolute);
+  kkt::StageLdltOptions o;
+  o.middle = k.middle;
+  kkt::StageLdlt probe;
+  ASSERT_EQ(probe.analyse(k.a.n, k.a.ptr.data(), k.a.col.data(), k.split_stage.data(), o), "");
+  // Zero every entry of the rows and columns of the last stage: its pivot block is then zero.
+  const int last = *std::max_element(k.split_stage.begin(), k.split_stage.end());
+  for (int i = 0; i < k.a.n; ++i)
+    for (int p = k.a.ptr[static_cast<std::size_t>(i)]; p < k.a.ptr[static_cast<std::size_t>(i) + 1]; ++p)
+      if (k.split_stage[static_cast<std::size_t>(i)] == last || k.split_stage[static_cast<std::size_t>(k.a.col[static_cast<std::size_t>(p)])] == last)
+        k.a.val[static_cast<std::size_t>(p)] = 0.0;
+  for (int threads : {1, 2}) {
+    const Solved r = factor_and_solve(k, random_vector(k.a.n, 1), true, threads);
+    EXPECT_EQ(r.status, kkt::FactorStatus::kSingular) << threads;
+    EXPECT_NE(r.detail.find("stage " + std::to_string(r.stages - 1)), std::string::npos) << r.detail;
+  }
 }
 
 }  // namespace lunarsite

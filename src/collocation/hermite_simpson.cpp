@@ -149,9 +149,24 @@ HermiteSimpson::HermiteSimpson(const DynamicsModel& model, const OcpSpec& spec, 
 }
 
 bool HermiteSimpson::stages(std::vector<int>& var_stage, std::vector<int>& con_stage) const {
+  stage_layout(var_stage, con_stage, N_);
+  return true;
+}
+
+bool HermiteSimpson::split_stages(std::vector<int>& var_stage, std::vector<int>& con_stage, int& middle) const {
+  middle = N_ >= 8 ? N_ / 2 : -1;
+  stage_layout(var_stage, con_stage, middle >= 0 ? middle : N_);
+  return true;
+}
+
+void HermiteSimpson::stage_layout(std::vector<int>& var_stage, std::vector<int>& con_stage, int split) const {
   var_stage.assign(static_cast<std::size_t>(n_), -1);
   con_stage.assign(static_cast<std::size_t>(m_), -1);
   for (int k = 0; k < N_; ++k) {
+    // Split elimination: from node `split` on, interval k goes with its start node k (its
+    // Simpson defect defines X_k backward, its Hermite defect Xm_k), so that every trailing
+    // group of stages is of full row rank, whatever the end conditions fix.
+    const int ki = k < split ? k + 1 : k;
     // Node k (its state and start control) is stage k; everything of interval k else is stage
     // k + 1, with its end node: the midpoint state, the end control at a break, both defects and
     // the path rows at the midpoint. Each defect then goes with the variable it defines through
@@ -161,21 +176,23 @@ bool HermiteSimpson::stages(std::vector<int>& var_stage, std::vector<int>& con_s
     // then costs |X_k| + |U_k| right-hand sides per stage, whatever the form.
     for (int i = ix(k); i < ix(k) + nx_ + nu_; ++i) var_stage[static_cast<std::size_t>(i)] = k;
     if (separated())
-      for (int i = im(k); i < im(k) + nx_; ++i) var_stage[static_cast<std::size_t>(i)] = k + 1;
+      for (int i = im(k); i < im(k) + nx_; ++i) var_stage[static_cast<std::size_t>(i)] = ki;
     if (ib(k) != iu(k + 1))
-      for (int j = 0; j < nu_; ++j) var_stage[static_cast<std::size_t>(ib(k) + j)] = k + 1;
+      for (int j = 0; j < nu_; ++j) var_stage[static_cast<std::size_t>(ib(k) + j)] = ki;
     // Compressed form: the midpoint-bound rows go with the Simpson defect (their slacks keep
     // every leading group of full row rank).
-    for (int r = 0; r < R_; ++r) con_stage[static_cast<std::size_t>(row_simpson(k) + r)] = k + 1;
+    for (int r = 0; r < R_; ++r) con_stage[static_cast<std::size_t>(row_simpson(k) + r)] = ki;
     // Path constraints go with the point they hold at.
     for (int i = 0; i < nc_; ++i) {
       if (row_path_node(k) >= 0) con_stage[static_cast<std::size_t>(row_path_node(k) + i)] = k;
-      con_stage[static_cast<std::size_t>(row_path_mid(k) + i)] = k + 1;
+      con_stage[static_cast<std::size_t>(row_path_mid(k) + i)] = ki;
     }
   }
-  for (int i = ix(N_); i < ix(N_) + nx_ + nu_; ++i) var_stage[static_cast<std::size_t>(i)] = N_;
-  for (int i = 0; i < nc_ && row_path_node(N_) >= 0; ++i) con_stage[static_cast<std::size_t>(row_path_node(N_) + i)] = N_;
-  return true;
+  // The last node alone would be a stage without rows (the downrange's zero Hessian makes it
+  // singular): split, it goes with the last interval and its start node.
+  const int last = split < N_ ? N_ - 1 : N_;
+  for (int i = ix(N_); i < ix(N_) + nx_ + nu_; ++i) var_stage[static_cast<std::size_t>(i)] = last;
+  for (int i = 0; i < nc_ && row_path_node(N_) >= 0; ++i) con_stage[static_cast<std::size_t>(row_path_node(N_) + i)] = last;
 }
 
 double HermiteSimpson::interval_length(const double* z, int k) const {

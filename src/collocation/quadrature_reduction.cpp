@@ -260,8 +260,19 @@ void QuadratureReduction::initial_multipliers(double* z_l, double* z_u, double* 
 }
 
 bool QuadratureReduction::stages(std::vector<int>& var_stage, std::vector<int>& con_stage) const {
+  int middle = -1;
+  return reduce_stages(var_stage, con_stage, middle, false);
+}
+
+bool QuadratureReduction::split_stages(std::vector<int>& var_stage, std::vector<int>& con_stage, int& middle) const {
+  return reduce_stages(var_stage, con_stage, middle, true);
+}
+
+bool QuadratureReduction::reduce_stages(std::vector<int>& var_stage, std::vector<int>& con_stage, int& middle,
+                                        bool split) const {
   std::vector<int> vs, cs;
-  if (!full_.stages(vs, cs)) return false;
+  middle = -1;
+  if (!(split ? full_.split_stages(vs, cs, middle) : full_.stages(vs, cs))) return false;
   var_stage.resize(kept_var_.size());
   con_stage.assign(kept_row_.size() + end_.size(), -1);
   for (std::size_t v = 0; v < kept_var_.size(); ++v) var_stage[v] = vs[static_cast<std::size_t>(kept_var_[v])];

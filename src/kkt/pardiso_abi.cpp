@@ -21,6 +21,8 @@ struct Layout {
   int refine_steps = 3;
   bool force_mumps = false;
   int expected_negative = -1;
+  int middle = -1;
+  int threads = 1;
 };
 
 thread_local Layout t_layout;
@@ -58,6 +60,8 @@ class Solver {
     } else {
       StageLdltOptions o;
       o.rcond_min = layout_.rcond_min;
+      o.middle = layout_.middle;
+      o.threads = layout_.threads;
       why = ldlt_.analyse(n, row_ptr_.data(), col_.data(), layout_.stage.data(), o);
       structured_ = why.empty();
     }
@@ -198,7 +202,7 @@ extern "C" {
 int lunarsite_kkt_set_layout(const lunarsite_kkt_layout* layout) {
   try {
     if (!layout || layout->n <= 0 || !layout->stage || !(layout->residual_tol > 0) || !(layout->rcond_min >= 0) ||
-        layout->refine_steps < 0)
+        layout->refine_steps < 0 || layout->middle < -1 || layout->threads < 1 || layout->threads > 2)
       return -1;
     for (int i = 0; i < layout->n; ++i)
       if (layout->stage[i] < -1) return -1;
@@ -209,6 +213,8 @@ int lunarsite_kkt_set_layout(const lunarsite_kkt_layout* layout) {
     t.refine_steps = layout->refine_steps;
     t.force_mumps = layout->force_mumps != 0;
     t.expected_negative = layout->expected_negative;
+    t.middle = layout->middle;
+    t.threads = layout->threads;
     t.set = true;
     return 0;
   } catch (...) {

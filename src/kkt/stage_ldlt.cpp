@@ -1,11 +1,17 @@
 #include "kkt/stage_ldlt.hpp"
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
 #include <cstddef>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <exception>
 #include <map>
+#include <mutex>
+#include <thread>
 #include <utility>
 
 extern "C" {
@@ -199,7 +205,9 @@ std::string StageLdlt::analyse(int n, const int* row_ptr, const int* col, const 
                                const StageLdltOptions& options) {
   options_ = options;
   n_ = n;
-  stage_.clear(), border_.clear(), dst_.clear();
+  stage_.clear(), border_.clear();
+  for (int q = 0; q < 3; ++q) dst_[q].clear(), src_[q].clear();
+  mid_ = 0;
   if (n <= 0) return "empty matrix";
   // Stage ids in use, in increasing order, mapped to consecutive slots.
   std::map<int, int> slot;
@@ -212,12 +220,12 @@ std::string StageLdlt::analyse(int n, const int* row_ptr, const int* col, const 
     int s = 0;
     for (auto& [id, v] : slot) v = s++;
   }
-  const int S = static_cast<int>(slot.size());
   std::vector<int> sl(static_cast<std::size_t>(n), -1);  // slot of each row, -1 border
   for (int i = 0; i < n; ++i)
     if (stage[i] >= 0) sl[static_cast<std::size_t>(i)] = slot[stage[i]];
 
-  // Check the pattern and find the rows that couple back to the previous stage.
+  // Check the pattern (by the caller's stage ids) and find, by slot, the rows that couple back
+  // to the previous stage and forward to the next.
   std::vector<char> back(static_cast<std::size_t>(n), 0), fwd(static_cast<std::size_t>(n), 0);
   const int nnz = row_ptr[n];
   for (int i = 0; i < n; ++i) {
@@ -230,20 +238,57 @@ std::string StageLdlt::analyse(int n, const int* row_ptr, const int* col, const 
         return "rows " + std::to_string(i) + " (stage " + std::to_string(si) + ") and " + std::to_string(j) +
                " (stage " + std::to_string(sj) + ") couple stages that are not neighbours";
       }
-      back[static_cast<std::size_t>(si > sj ? i : j)] = 1;
-      fwd[static_cast<std::size_t>(si > sj ? j : i)] = 1;
     }
   }
-  // Within a stage, the rows that do not couple forward come first and those that do (Q_k) last:
-  // the unit columns of Q_k then start near the end of the elimination, and the forward
-  // substitution that turns them into L^-1 P Q_k skips the steps before them (ldl_lower).
+  auto couplings = [&] {
+    std::fill(back.begin(), back.end(), 0), std::fill(fwd.begin(), fwd.end(), 0);
+    for (int i = 0; i < n; ++i) {
+      for (int p = row_ptr[i]; p < row_ptr[i + 1]; ++p) {
+        const int j = col[p];
+        const int si = sl[static_cast<std::size_t>(i)], sj = sl[static_cast<std::size_t>(j)];
+        if (si < 0 || sj < 0 || si == sj) continue;
+        back[static_cast<std::size_t>(si > sj ? i : j)] = 1;
+        fwd[static_cast<std::size_t>(si > sj ? j : i)] = 1;
+      }
+    }
+  };
+  couplings();
+  int S = static_cast<int>(slot.size());
+  // A split elimination (see the header) toward the caller's middle stage, when it is neither
+  // the first nor the last. When some row of it couples both back and forward, it is merged
+  // with the next stage: the forward chain then updates the rows of the first that couple back,
+  // the backward chain those of the second that couple forward, which are disjoint.
+  mid_ = S - 1;
+  if (options.middle >= 0 && slot.count(options.middle)) {
+    const int mid = slot[options.middle];
+    bool both = false;
+    for (int i = 0; i < n; ++i)
+      if (sl[static_cast<std::size_t>(i)] == mid && back[static_cast<std::size_t>(i)] && fwd[static_cast<std::size_t>(i)]) both = true;
+    if (mid > 0 && mid + 1 + (both ? 1 : 0) < S) {
+      if (both) {
+        for (int& v : sl)
+          if (v > mid) --v;
+        --S;
+        couplings();
+      }
+      mid_ = mid;
+    }
+  }
   stage_.assign(static_cast<std::size_t>(S), Stage{});
+  for (int s = 0; s < S; ++s) stage_[static_cast<std::size_t>(s)].dir = s < mid_ ? 1 : s > mid_ ? -1 : 0;
+  // Within a stage, the rows that do not couple the way the stage is eliminated come first and
+  // those that do (Q_k) last: the unit columns of Q_k then start near the end of the
+  // elimination, and the forward substitution that turns them into L^-1 P Q_k skips the steps
+  // before them (ldl_lower). Forward and middle stages: the rows that couple forward last;
+  // backward stages: those that couple back.
   std::vector<int> local(static_cast<std::size_t>(n), -1);
   for (int pass = 0; pass < 2; ++pass) {
     for (int i = 0; i < n; ++i) {
       const int s = sl[static_cast<std::size_t>(i)];
-      if (s < 0 || (pass == 1) != (fwd[static_cast<std::size_t>(i)] != 0)) continue;
+      if (s < 0) continue;
       Stage& st = stage_[static_cast<std::size_t>(s)];
+      const char out = st.dir < 0 ? back[static_cast<std::size_t>(i)] : fwd[static_cast<std::size_t>(i)];
+      if ((pass == 1) != (out != 0)) continue;
       local[static_cast<std::size_t>(i)] = static_cast<int>(st.rows.size());
       st.rows.push_back(i);
     }
@@ -272,14 +317,20 @@ std::string StageLdlt::analyse(int n, const int* row_ptr, const int* col, const 
     if (ns > options.max_stage_rows) return "stage of " + std::to_string(ns) + " rows is too large";
     const int next_back = s + 1 < S ? static_cast<int>(stage_[static_cast<std::size_t>(s) + 1].back.size()) : 0;
     const int nf = static_cast<int>(st.fwd.size());
+    st.out = st.dir > 0 ? st.fwd : st.dir < 0 ? st.back : std::vector<int>{};
+    const int no = static_cast<int>(st.out.size());
+    // Rows of the stage this one couples out to: the next one's back rows, the previous one's
+    // forward rows.
+    const int nt = st.dir > 0 ? next_back : st.dir < 0 ? static_cast<int>(stage_[static_cast<std::size_t>(s) - 1].fwd.size()) : 0;
     st.D.setZero(ns, ns);
     st.C.setZero(next_back, nf);
+    st.Cr.setZero(st.dir < 0 ? nt : 0, st.dir < 0 ? no : 0);
     st.E.setZero(nb, ns);
-    st.W.setZero(ns, nf + nb);
-    st.V.setZero(ns, nf + nb);
-    st.M.setZero(nf + nb, nf + nb);
-    st.T.setZero(next_back, nf);
-    st.U.setZero(next_back, next_back + nb);
+    st.W.setZero(ns, no + nb);
+    st.V.setZero(ns, no + nb);
+    st.M.setZero(no + nb, no + nb);
+    st.T.setZero(nt, no);
+    st.U.setZero(nt, nt + nb);
     st.ipiv.assign(static_cast<std::size_t>(std::max(ns, 1)), 0);
   }
   F_.setZero(nb, nb);
@@ -291,6 +342,9 @@ std::string StageLdlt::analyse(int n, const int* row_ptr, const int* col, const 
     int r, c;
   };
   std::vector<Target> first(static_cast<std::size_t>(nnz), Target{nullptr, 0, 0}), second(first);  // second: mirror
+  // Which part assembles an entry (assemble()): the part of the stage whose matrix it is in.
+  auto part_of_stage = [&](int s) { return s < mid_ ? 0 : s > mid_ ? 1 : 2; };
+  std::vector<int> part(static_cast<std::size_t>(nnz), 2);
   for (int i = 0; i < n; ++i) {
     for (int p = row_ptr[i]; p < row_ptr[i + 1]; ++p) {
       const int j = col[p];
@@ -298,32 +352,39 @@ std::string StageLdlt::analyse(int n, const int* row_ptr, const int* col, const 
       const int li = local[static_cast<std::size_t>(i)], lj = local[static_cast<std::size_t>(j)];
       auto& a = first[static_cast<std::size_t>(p)];
       auto& b = second[static_cast<std::size_t>(p)];
+      int& pt = part[static_cast<std::size_t>(p)];
       if (si < 0 && sj < 0) {
         a = {&F_, li, lj};
         if (li != lj) b = {&F_, lj, li};
       } else if (si < 0) {
         a = {&stage_[static_cast<std::size_t>(sj)].E, li, lj};
+        pt = part_of_stage(sj);
       } else if (sj < 0) {
         a = {&stage_[static_cast<std::size_t>(si)].E, lj, li};
+        pt = part_of_stage(si);
       } else if (si == sj) {
         Eigen::MatrixXd* D = &stage_[static_cast<std::size_t>(si)].D;
         a = {D, li, lj};
         if (li != lj) b = {D, lj, li};
+        pt = part_of_stage(si);
       } else if (si == sj + 1) {
         a = {&stage_[static_cast<std::size_t>(sj)].C, bpos[static_cast<std::size_t>(i)], fpos[static_cast<std::size_t>(j)]};
+        pt = part_of_stage(sj);
       } else {
         a = {&stage_[static_cast<std::size_t>(si)].C, bpos[static_cast<std::size_t>(j)], fpos[static_cast<std::size_t>(i)]};
+        pt = part_of_stage(si);
       }
     }
   }
   // The matrices keep their storage from here on (factor() never resizes them), so each entry's
   // place is an address.
-  dst_.assign(2 * static_cast<std::size_t>(nnz), nullptr);
   for (std::size_t p = 0; p < first.size(); ++p) {
     const Target& a = first[p];
     const Target& b = second[p];
-    dst_[2 * p] = &(*a.m)(a.r, a.c);
-    if (b.m) dst_[2 * p + 1] = &(*b.m)(b.r, b.c);
+    const auto q = static_cast<std::size_t>(part[p]);
+    dst_[q].push_back(&(*a.m)(a.r, a.c));
+    dst_[q].push_back(b.m ? &(*b.m)(b.r, b.c) : nullptr);
+    src_[q].push_back(static_cast<int>(p));
   }
   return {};
 }
@@ -403,7 +464,7 @@ LUNARSITE_KERNEL int bunch_kaufman_lower(double* a, int n, int* ipiv) {
 }
 
 FactorStatus StageLdlt::factor_block(Eigen::MatrixXd& a, std::vector<int>& ipiv, std::vector<double>& dinv,
-                                     Eigen::VectorXd& scale, const char* what, int index) {
+                                     Eigen::VectorXd& scale, const char* what, int index, Chain& ch) {
   const int n = static_cast<int>(a.rows());
   scale.setOnes(n);
   if (n == 0) return FactorStatus::kOk;
@@ -433,17 +494,18 @@ FactorStatus StageLdlt::factor_block(Eigen::MatrixXd& a, std::vector<int>& ipiv,
     double wq = 0;
     dsytrf_("L", &n, a.data(), &lda, ipiv.data(), &wq, &lwork, &info, 1);
     lwork = std::max(1, static_cast<int>(wq));
-    work_.resize(static_cast<std::size_t>(std::max(lwork, 2 * n)));
-    dsytrf_("L", &n, a.data(), &lda, ipiv.data(), work_.data(), &lwork, &info, 1);
+    ch.work.resize(static_cast<std::size_t>(std::max(lwork, 2 * n)));
+    dsytrf_("L", &n, a.data(), &lda, ipiv.data(), ch.work.data(), &lwork, &info, 1);
   }
   if (info > 0) {
-    detail_ = std::string(what) + " " + std::to_string(index) + ": exactly singular pivot";
+    ch.detail = std::string(what) + " " + std::to_string(index) + ": exactly singular pivot";
     return FactorStatus::kSingular;
   }
-  anorm_ = anorm;
+  ch.anorm = anorm;
   diag_inverse(a, ipiv, dinv);
   // Inertia of the block diagonal factor: 1x1 pivots where ipiv > 0, 2x2 where two
   // consecutive entries are equal and negative (lower storage).
+  Inertia& inertia_ = ch.inertia;
   for (int i = 0; i < n; ++i) {
     if (ipiv[static_cast<std::size_t>(i)] > 0) {
       const double d = a(i, i);
@@ -463,7 +525,7 @@ FactorStatus StageLdlt::factor_block(Eigen::MatrixXd& a, std::vector<int>& ipiv,
     }
   }
   if (inertia_.zero > 0) {
-    detail_ = std::string(what) + " " + std::to_string(index) + ": zero eigenvalue";
+    ch.detail = std::string(what) + " " + std::to_string(index) + ": zero eigenvalue";
     return FactorStatus::kSingular;
   }
   return FactorStatus::kOk;
@@ -471,7 +533,7 @@ FactorStatus StageLdlt::factor_block(Eigen::MatrixXd& a, std::vector<int>& ipiv,
 
 FactorStatus StageLdlt::check_condition(const Eigen::MatrixXd& f, const std::vector<int>& ipiv,
                                         const std::vector<double>& dinv, double inv_norm_lower, const char* what,
-                                        int index) {
+                                        int index, Chain& ch) {
   const auto n = f.rows();
   if (n == 0) return FactorStatus::kOk;
   // A lower bound on ||F^-1||_1 that costs one solve: the columns of F^-1 the caller already has
@@ -480,138 +542,320 @@ FactorStatus StageLdlt::check_condition(const Eigen::MatrixXd& f, const std::vec
   // would have to be that far below the norm, where Hager-Higham is itself a lower bound that
   // is rarely a factor of 10 low.
   double inv_norm = std::max(inv_norm_lower, alternating_norm1_bound(f, ipiv, dinv));
-  auto rcond_of = [&](double v) { return anorm_ > 0 && v > 0 ? 1.0 / (anorm_ * v) : 0.0; };
+  auto rcond_of = [&](double v) { return ch.anorm > 0 && v > 0 ? 1.0 / (ch.anorm * v) : 0.0; };
   if (!(rcond_of(inv_norm) >= kHagerMargin * options_.rcond_min))
     inv_norm = std::max(inv_norm, hager_norm1_estimate(f, ipiv, dinv));
   const double rcond = rcond_of(inv_norm);
   if (!(rcond >= options_.rcond_min)) {
     char buf[48];
     std::snprintf(buf, sizeof buf, "%.3g", rcond);
-    detail_ = std::string(what) + " " + std::to_string(index) + ": reciprocal condition " + buf;
+    ch.detail = std::string(what) + " " + std::to_string(index) + ": reciprocal condition " + buf;
     return FactorStatus::kIllConditioned;
   }
   return FactorStatus::kOk;
 }
 
+// The worker thread of a split elimination: it runs the backward chain's share of each
+// factorisation and solve while the calling thread runs the forward chain's. Handing a task over
+// costs a cache line, not a wake-up: the worker spins for StageLdltOptions::spin_seconds after
+// each task (Ipopt calls the solver every few hundred microseconds within a solve) and only then
+// sleeps on a condition variable (waking a sleeping core costs 0.2-0.5 ms on these machines,
+// as much as a factorisation).
+class StageLdlt::Worker {
+ public:
+  Worker(StageLdlt* owner, double spin_seconds) : owner_(owner), spin_(spin_seconds), thread_([this] { loop(); }) {}
+  Worker(const Worker&) = delete;
+  Worker& operator=(const Worker&) = delete;
+  ~Worker() {
+    {
+      std::lock_guard<std::mutex> g(m_);
+      stop_.store(true);
+    }
+    cv_.notify_one();
+    thread_.join();
+  }
+  void post(Task t, const double* in, double* inout) {
+    task_ = t, in_ = in, inout_ = inout, error_ = nullptr;
+    posted_.store(posted_.load(std::memory_order_relaxed) + 1, std::memory_order_seq_cst);
+    if (sleeping_.load(std::memory_order_seq_cst)) {
+      std::lock_guard<std::mutex> g(m_);
+      cv_.notify_one();
+    }
+  }
+  void wait() {
+    const unsigned n = posted_.load(std::memory_order_relaxed);
+    while (done_.load(std::memory_order_acquire) != n) pause();
+    if (error_) {
+      std::exception_ptr e = error_;
+      error_ = nullptr;
+      std::rethrow_exception(e);
+    }
+  }
+
+ private:
+  static void pause() {
+#if defined(__x86_64__) || defined(__i386__)
+    __builtin_ia32_pause();
+#else
+    std::this_thread::yield();
+#endif
+  }
+  void loop() {
+    unsigned seen = 0;
+    for (;;) {
+      auto since = std::chrono::steady_clock::now();
+      for (unsigned k = 1; posted_.load(std::memory_order_acquire) == seen && !stop_.load(); ++k) {
+        pause();
+        if (k % 256 != 0) continue;
+        if (std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count() < spin_) continue;
+        std::unique_lock<std::mutex> l(m_);
+        sleeping_.store(true, std::memory_order_seq_cst);
+        cv_.wait(l, [&] { return posted_.load(std::memory_order_seq_cst) != seen || stop_.load(); });
+        sleeping_.store(false, std::memory_order_seq_cst);
+        since = std::chrono::steady_clock::now();
+      }
+      if (stop_.load()) return;
+      seen = posted_.load(std::memory_order_acquire);
+      try {
+        switch (task_) {
+          case Task::kFactor: owner_->factor_backward_chain(in_); break;
+          case Task::kSolveDown: owner_->solve_backward_chain_down(in_); break;
+          case Task::kSolveUp: owner_->solve_backward_chain_up(inout_); break;
+        }
+      } catch (...) {
+        error_ = std::current_exception();
+      }
+      done_.store(seen, std::memory_order_release);
+    }
+  }
+
+  StageLdlt* owner_;
+  double spin_;
+  Task task_ = Task::kFactor;
+  const double* in_ = nullptr;
+  double* inout_ = nullptr;
+  std::exception_ptr error_;
+  std::atomic<unsigned> posted_{0}, done_{0};
+  std::atomic<bool> sleeping_{false}, stop_{false};
+  std::mutex m_;
+  std::condition_variable cv_;
+  std::thread thread_;  // last: it starts once the rest is constructed
+};
+
+StageLdlt::StageLdlt() = default;
+StageLdlt::~StageLdlt() = default;
+
+void StageLdlt::start_backward(Task t, const double* in, double* inout) const {
+  if (options_.threads < 2) {
+    auto* self = const_cast<StageLdlt*>(this);  // the chains' state is the object's scratch
+    switch (t) {
+      case Task::kFactor: self->factor_backward_chain(in); break;
+      case Task::kSolveDown: solve_backward_chain_down(in); break;
+      case Task::kSolveUp: solve_backward_chain_up(inout); break;
+    }
+    return;
+  }
+  if (!worker_) worker_ = std::make_unique<Worker>(const_cast<StageLdlt*>(this), options_.spin_seconds);
+  worker_->post(t, in, inout);
+}
+
+void StageLdlt::finish_backward() const {
+  if (options_.threads >= 2 && worker_) worker_->wait();
+}
+
+void StageLdlt::assemble(int part, const double* values) {
+  const int S = stages();
+  for (int s = 0; s < S; ++s) {
+    if ((s < mid_ ? 0 : s > mid_ ? 1 : 2) != part) continue;
+    Stage& st = stage_[static_cast<std::size_t>(s)];
+    st.D.setZero(), st.C.setZero(), st.E.setZero();
+  }
+  if (part == 2) F_.setZero();
+  const std::vector<double*>& dst = dst_[part];
+  const std::vector<int>& src = src_[part];
+  for (std::size_t q = 0; q < src.size(); ++q) {
+    const double v = values[src[q]];
+    *dst[2 * q] += v;
+    if (double* d = dst[2 * q + 1]) *d += v;
+  }
+}
+
+FactorStatus StageLdlt::eliminate(int s, Chain& ch, Eigen::MatrixXd& border) {
+  Stage& st = stage_[static_cast<std::size_t>(s)];
+  const FactorStatus f = factor_block(st.D, st.ipiv, st.dinv, st.scale, "stage", s, ch);
+  if (f != FactorStatus::kOk) return f;
+  const int nb = border_rows();
+  const int no = static_cast<int>(st.out.size());
+  const Eigen::Index nw = no + nb;
+  // With S_k = P^-1 F P^-1 and F = L D L^T: W = L^-1 P [Q_k  G_k^T], V = D^-1 W, and
+  // M = W^T V = [Q_k  G_k^T]^T S_k^-1 [Q_k  G_k^T]. No back substitution: the update needs
+  // only M, and solve() applies L^-T once per stage to a combination of V's columns.
+  st.W.setZero();
+  for (int q = 0; q < no; ++q) {
+    const int j = st.out[static_cast<std::size_t>(q)];
+    st.W(j, q) = st.scale[j];
+  }
+  st.W.rightCols(nb) = st.scale.asDiagonal() * st.E.transpose();
+  ch.gnorm.resize(nb);
+  for (int c = 0; c < nb; ++c) ch.gnorm[c] = st.W.col(no + c).lpNorm<1>();
+  for (Eigen::Index c = 0; c < nw; ++c) ldl_lower(st.D, st.ipiv, st.W.col(c).data());
+  st.V = st.W;
+  for (Eigen::Index c = 0; c < nw; ++c) ldl_diag(st.ipiv, st.dinv, st.V.col(c).data(), st.D.rows());
+  st.M.noalias() = st.W.transpose() * st.V;
+  // A lower bound on ||F^-1||_1 from what is at hand: the entries of F^-1 among the rows
+  // coupling out, (F^-1)_ij = M_ij / (p_i p_j), and F^-1 P g for each border row g (one L^-T each).
+  double lower = 0;
+  for (int q = 0; q < no; ++q) {
+    const int j = st.out[static_cast<std::size_t>(q)];
+    double sum = 0;
+    for (int r = 0; r < no; ++r) sum += std::abs(st.M(r, q)) / st.scale[st.out[static_cast<std::size_t>(r)]];
+    lower = std::max(lower, sum / st.scale[j]);
+  }
+  for (int c = 0; c < nb; ++c) {
+    if (!(ch.gnorm[c] > 0)) continue;
+    ch.work_v = st.V.col(no + c);
+    ldl_upper(st.D, st.ipiv, ch.work_v.data());
+    lower = std::max(lower, ch.work_v.lpNorm<1>() / ch.gnorm[c]);
+  }
+  const FactorStatus c = check_condition(st.D, st.ipiv, st.dinv, lower, "stage", s, ch);
+  if (c != FactorStatus::kOk) return c;
+  if (st.dir != 0) {
+    // The update Ct M_11 Ct^T into the rows of the stage this one couples out to, and the
+    // border's G S^-1 C^T = M_21 Ct^T into its border block.
+    Stage& tg = stage_[static_cast<std::size_t>(s + st.dir)];
+    const std::vector<int>& in = st.dir > 0 ? tg.back : tg.fwd;
+    if (st.dir < 0) st.Cr = stage_[static_cast<std::size_t>(s) - 1].C.transpose();
+    const Eigen::MatrixXd& ct = st.dir > 0 ? st.C : st.Cr;
+    const Eigen::Index nc = ct.rows();
+    st.T.noalias() = ct * st.M.topLeftCorner(no, no);
+    st.U.leftCols(nc).noalias() = st.T * ct.transpose();
+    st.U.rightCols(nb).noalias() = ct * st.M.topRightCorner(no, nb);
+    for (Eigen::Index b = 0; b < nc; ++b) {
+      const int jb = in[static_cast<std::size_t>(b)];
+      for (Eigen::Index a = 0; a < nc; ++a) tg.D(in[static_cast<std::size_t>(a)], jb) -= st.U(a, b);
+      for (int r = 0; r < nb; ++r) tg.E(r, jb) -= st.U(b, nc + r);
+    }
+  }
+  border.noalias() -= st.M.bottomRightCorner(nb, nb);
+  return FactorStatus::kOk;
+}
+
+void StageLdlt::factor_backward_chain(const double* values) {
+  Chain& ch = chain_[1];
+  assemble(1, values);
+  ch.F.setZero(border_rows(), border_rows());
+  for (int s = stages() - 1; s > mid_; --s) {
+    ch.status = eliminate(s, ch, ch.F);
+    if (ch.status != FactorStatus::kOk) return;
+  }
+}
+
 FactorStatus StageLdlt::factor(const double* values) {
   inertia_ = {};
   detail_.clear();
-  for (Stage& st : stage_) st.D.setZero(), st.C.setZero(), st.E.setZero();
-  F_.setZero();
-  const std::size_t nnz = dst_.size() / 2;
-  for (std::size_t p = 0; p < nnz; ++p) {
-    *dst_[2 * p] += values[p];
-    if (double* d = dst_[2 * p + 1]) *d += values[p];
+  for (Chain& ch : chain_) ch.inertia = {}, ch.status = FactorStatus::kOk, ch.detail.clear();
+  const bool split = mid_ + 1 < stages();
+  // The middle stage and the border first: both chains update them.
+  assemble(2, values);
+  if (split) start_backward(Task::kFactor, values, nullptr);
+  Chain& ch = chain_[0];
+  assemble(0, values);
+  for (int s = 0; s < mid_ && ch.status == FactorStatus::kOk; ++s) ch.status = eliminate(s, ch, F_);
+  if (split) finish_backward();
+  for (const Chain& c : chain_)
+    if (c.status != FactorStatus::kOk) return detail_ = c.detail, c.status;
+  ch.status = eliminate(mid_, ch, F_);
+  if (ch.status == FactorStatus::kOk) {
+    if (split) F_ += chain_[1].F;
+    ch.status = factor_block(F_, ipivF_, dinvF_, scaleF_, "border", 0, ch);
   }
-  const int S = stages();
+  if (ch.status == FactorStatus::kOk) ch.status = check_condition(F_, ipivF_, dinvF_, 0.0, "border", 0, ch);
+  if (ch.status != FactorStatus::kOk) return detail_ = ch.detail, ch.status;
+  for (const Chain& c : chain_) {
+    inertia_.positive += c.inertia.positive;
+    inertia_.negative += c.inertia.negative;
+    inertia_.zero += c.inertia.zero;
+  }
+  return FactorStatus::kOk;
+}
+
+void StageLdlt::solve_down(int s, const double* b, const Eigen::VectorXd* cz_prev, const Eigen::VectorXd* cz_next,
+                           Eigen::VectorXd& rb, Eigen::VectorXd& cz_out, Chain& ch) const {
+  const Stage& st = stage_[static_cast<std::size_t>(s)];
+  Eigen::VectorXd& ys = solve_y_[static_cast<std::size_t>(s)];
+  const auto ns = static_cast<Eigen::Index>(st.rows.size());
   const int nb = border_rows();
-  for (int s = 0; s < S; ++s) {
-    Stage& st = stage_[static_cast<std::size_t>(s)];
-    const FactorStatus f = factor_block(st.D, st.ipiv, st.dinv, st.scale, "stage", s);
-    if (f != FactorStatus::kOk) return f;
-    const int nf = static_cast<int>(st.fwd.size());
-    const Eigen::Index nw = nf + nb;
-    // With S_k = P^-1 F P^-1 and F = L D L^T: W = L^-1 P [Q_k  G_k^T], V = D^-1 W, and
-    // M = W^T V = [Q_k  G_k^T]^T S_k^-1 [Q_k  G_k^T]. No back substitution: the update needs
-    // only M, and solve() applies L^-T once per stage to a combination of V's columns.
-    st.W.setZero();
-    for (int q = 0; q < nf; ++q) {
-      const int j = st.fwd[static_cast<std::size_t>(q)];
-      st.W(j, q) = st.scale[j];
-    }
-    st.W.rightCols(nb) = st.scale.asDiagonal() * st.E.transpose();
-    gnorm_.resize(nb);
-    for (int c = 0; c < nb; ++c) gnorm_[c] = st.W.col(nf + c).lpNorm<1>();
-    for (Eigen::Index c = 0; c < nw; ++c) ldl_lower(st.D, st.ipiv, st.W.col(c).data());
-    st.V = st.W;
-    for (Eigen::Index c = 0; c < nw; ++c) ldl_diag(st.ipiv, st.dinv, st.V.col(c).data(), st.D.rows());
-    st.M.noalias() = st.W.transpose() * st.V;
-    // A lower bound on ||F^-1||_1 from what is at hand: the entries of F^-1 among the forward
-    // rows, (F^-1)_ij = M_ij / (p_i p_j), and F^-1 P g for each border row g (one L^-T each).
-    double lower = 0;
-    for (int q = 0; q < nf; ++q) {
-      const int j = st.fwd[static_cast<std::size_t>(q)];
-      double sum = 0;
-      for (int r = 0; r < nf; ++r) sum += std::abs(st.M(r, q)) / st.scale[st.fwd[static_cast<std::size_t>(r)]];
-      lower = std::max(lower, sum / st.scale[j]);
-    }
-    for (int c = 0; c < nb; ++c) {
-      if (!(gnorm_[c] > 0)) continue;
-      work_v_ = st.V.col(nf + c);
-      ldl_upper(st.D, st.ipiv, work_v_.data());
-      lower = std::max(lower, work_v_.lpNorm<1>() / gnorm_[c]);
-    }
-    const FactorStatus c = check_condition(st.D, st.ipiv, st.dinv, lower, "stage", s);
-    if (c != FactorStatus::kOk) return c;
-    if (s + 1 < S) {
-      // The update Ct M_11 Ct^T into the next stage's back-coupled rows, and the border's
-      // G S^-1 C^T = M_21 Ct^T into its border block.
-      Stage& nx = stage_[static_cast<std::size_t>(s) + 1];
-      const Eigen::Index nc = st.C.rows();
-      st.T.noalias() = st.C * st.M.topLeftCorner(nf, nf);
-      st.U.leftCols(nc).noalias() = st.T * st.C.transpose();
-      st.U.rightCols(nb).noalias() = st.C * st.M.topRightCorner(nf, nb);
-      for (Eigen::Index b = 0; b < nc; ++b) {
-        const int jb = nx.back[static_cast<std::size_t>(b)];
-        for (Eigen::Index a = 0; a < nc; ++a) nx.D(nx.back[static_cast<std::size_t>(a)], jb) -= st.U(a, b);
-        for (int r = 0; r < nb; ++r) nx.E(r, jb) -= st.U(b, nc + r);
-      }
-    }
-    F_.noalias() -= st.M.bottomRightCorner(nb, nb);
+  ys.resize(ns);
+  for (Eigen::Index i = 0; i < ns; ++i) ys[i] = b[st.rows[static_cast<std::size_t>(i)]];
+  if (cz_prev)
+    for (std::size_t a = 0; a < st.back.size(); ++a) ys[st.back[a]] -= (*cz_prev)[static_cast<Eigen::Index>(a)];
+  if (cz_next)
+    for (std::size_t a = 0; a < st.fwd.size(); ++a) ys[st.fwd[a]] -= (*cz_next)[static_cast<Eigen::Index>(a)];
+  ys.array() *= st.scale.array();
+  ldl_lower(st.D, st.ipiv, ys.data());
+  ldl_diag(st.ipiv, st.dinv, ys.data(), st.D.rows());
+  const int no = static_cast<int>(st.out.size());
+  ch.wz.noalias() = st.W.transpose() * ys;
+  rb -= ch.wz.tail(nb);
+  if (st.dir != 0) cz_out.noalias() = (st.dir > 0 ? st.C : st.Cr) * ch.wz.head(no);
+}
+
+void StageLdlt::solve_up(int s, const Eigen::VectorXd& xb_border, double* b, Chain& ch) const {
+  const Stage& st = stage_[static_cast<std::size_t>(s)];
+  Eigen::VectorXd& ys = solve_y_[static_cast<std::size_t>(s)];
+  const int nb = border_rows();
+  const int no = static_cast<int>(st.out.size());
+  ch.c.resize(no + nb);
+  if (st.dir != 0) {
+    const Stage& tg = stage_[static_cast<std::size_t>(s + st.dir)];
+    const std::vector<int>& in = st.dir > 0 ? tg.back : tg.fwd;
+    const Eigen::VectorXd& xn = solve_y_[static_cast<std::size_t>(s + st.dir)];  // holds its x by now
+    ch.xb.resize(static_cast<Eigen::Index>(in.size()));
+    for (std::size_t a = 0; a < in.size(); ++a) ch.xb[static_cast<Eigen::Index>(a)] = xn[in[a]];
+    ch.c.head(no).noalias() = (st.dir > 0 ? st.C : st.Cr).transpose() * ch.xb;
   }
-  const FactorStatus f = factor_block(F_, ipivF_, dinvF_, scaleF_, "border", 0);
-  return f != FactorStatus::kOk ? f : check_condition(F_, ipivF_, dinvF_, 0.0, "border", 0);
+  ch.c.tail(nb) = xb_border;
+  ys.noalias() -= st.V * ch.c;
+  ldl_upper(st.D, st.ipiv, ys.data());
+  ys.array() *= st.scale.array();
+  for (std::size_t i = 0; i < st.rows.size(); ++i) b[st.rows[i]] = ys[static_cast<Eigen::Index>(i)];
+}
+
+void StageLdlt::solve_backward_chain_down(const double* b) const {
+  Chain& ch = chain_[1];
+  ch.rb.setZero(border_rows());
+  const int S = stages();
+  for (int s = S - 1; s > mid_; --s) solve_down(s, b, nullptr, s + 1 < S ? &ch.cz : nullptr, ch.rb, ch.cz, ch);
+}
+
+void StageLdlt::solve_backward_chain_up(double* b) const {
+  for (int s = mid_ + 1; s < stages(); ++s) solve_up(s, chain_[0].rb, b, chain_[1]);
 }
 
 void StageLdlt::solve(double* b) const {
-  const int S = stages();
-  const int nb = border_rows();
   // Forward: y_k = D^-1 L^-1 P b'_k with b'_k = b_k - C_{k-1} z_{k-1}, where Q^T z_{k-1} and
   // G_{k-1} z_{k-1} are W_{k-1}^T y_{k-1}. Backward: x_k = S_k^-1 (b'_k - C_k^T x_{k+1} - G_k^T x_b)
-  // = P L^-T (y_k - V_k [Ct_k^T x_{k+1}; x_b]).
-  std::vector<Eigen::VectorXd>& y = solve_y_;
-  y.resize(static_cast<std::size_t>(S));
-  Eigen::VectorXd &rb = solve_rb_, &cz = solve_cz_, &wz = solve_wz_, &c = solve_c_, &xb = solve_xb_;
-  rb.resize(nb);
-  for (int i = 0; i < nb; ++i) rb[i] = b[border_[static_cast<std::size_t>(i)]];
-  for (int s = 0; s < S; ++s) {
-    const Stage& st = stage_[static_cast<std::size_t>(s)];
-    Eigen::VectorXd& ys = y[static_cast<std::size_t>(s)];
-    const auto ns = static_cast<Eigen::Index>(st.rows.size());
-    ys.resize(ns);
-    for (Eigen::Index i = 0; i < ns; ++i) ys[i] = b[st.rows[static_cast<std::size_t>(i)]];
-    if (s > 0)
-      for (std::size_t a = 0; a < st.back.size(); ++a) ys[st.back[a]] -= cz[static_cast<Eigen::Index>(a)];
-    ys.array() *= st.scale.array();
-    ldl_lower(st.D, st.ipiv, ys.data());
-    ldl_diag(st.ipiv, st.dinv, ys.data(), st.D.rows());
-    const int nf = static_cast<int>(st.fwd.size());
-    wz.noalias() = st.W.transpose() * ys;
-    rb -= wz.tail(nb);
-    if (s + 1 < S) cz.noalias() = st.C * wz.head(nf);
-  }
-  sytrs(F_, ipivF_, dinvF_, scaleF_, rb.data());
-  for (int s = S - 1; s >= 0; --s) {
-    const Stage& st = stage_[static_cast<std::size_t>(s)];
-    Eigen::VectorXd& ys = y[static_cast<std::size_t>(s)];
-    const int nf = static_cast<int>(st.fwd.size());
-    c.resize(nf + nb);
-    if (s + 1 < S) {
-      const Stage& nx = stage_[static_cast<std::size_t>(s) + 1];
-      const Eigen::VectorXd& xn = y[static_cast<std::size_t>(s) + 1];  // holds x_{k+1} by now
-      xb.resize(static_cast<Eigen::Index>(nx.back.size()));
-      for (std::size_t a = 0; a < nx.back.size(); ++a) xb[static_cast<Eigen::Index>(a)] = xn[nx.back[a]];
-      c.head(nf).noalias() = st.C.transpose() * xb;
-    } else {
-      c.head(nf).setZero();
-    }
-    c.tail(nb) = rb;
-    ys.noalias() -= st.V * c;
-    ldl_upper(st.D, st.ipiv, ys.data());
-    ys.array() *= st.scale.array();
-    for (std::size_t i = 0; i < st.rows.size(); ++i) b[st.rows[i]] = ys[static_cast<Eigen::Index>(i)];
-  }
-  for (int i = 0; i < nb; ++i) b[border_[static_cast<std::size_t>(i)]] = rb[i];
+  // = P L^-T (y_k - V_k [Ct_k^T x_{k+1}; x_b]). A split elimination runs the same from both
+  // ends toward the middle stage and back.
+  const int S = stages();
+  const int nb = border_rows();
+  const bool split = mid_ + 1 < S;
+  solve_y_.resize(static_cast<std::size_t>(S));
+  Chain& ch = chain_[0];
+  ch.rb.resize(nb);
+  for (int i = 0; i < nb; ++i) ch.rb[i] = b[border_[static_cast<std::size_t>(i)]];
+  if (split) start_backward(Task::kSolveDown, b, nullptr);
+  for (int s = 0; s < mid_; ++s) solve_down(s, b, s > 0 ? &ch.cz : nullptr, nullptr, ch.rb, ch.cz, ch);
+  if (split) finish_backward();
+  Eigen::VectorXd& unused = ch.xb;
+  solve_down(mid_, b, mid_ > 0 ? &ch.cz : nullptr, split ? &chain_[1].cz : nullptr, ch.rb, unused, ch);
+  if (split) ch.rb += chain_[1].rb;
+  sytrs(F_, ipivF_, dinvF_, scaleF_, ch.rb.data());
+  solve_up(mid_, ch.rb, b, ch);
+  if (split) start_backward(Task::kSolveUp, nullptr, b);
+  for (int s = mid_ - 1; s >= 0; --s) solve_up(s, ch.rb, b, ch);
+  if (split) finish_backward();
+  for (int i = 0; i < nb; ++i) b[border_[static_cast<std::size_t>(i)]] = ch.rb[i];
 }
 
 }  // namespace lunarsite::kkt

@@ -23,7 +23,15 @@
 // and with S_k = P^-1 L D L^T P^-1, Q_k^T S_k^-1 Q_k = W^T D^-1 W for W = L^-1 P Q_k: a forward
 // substitution of |forward| + border columns and no back substitution. The forward rows are
 // ordered last within their stage, so that substitution starts near the end of the block.
+//
+// Split (twisted) elimination, StageLdltOptions::middle: the stages before a middle stage m are
+// eliminated forward as above, the stages after it backward (S-1 first, each into the rows of
+// the one before it that couple forward, the mirror image of the forward recursion), and m
+// last, with both updates. The two chains share nothing but m's disjoint rows and the border's
+// sums, which are combined in a fixed order: the result is the same to the bit on one thread or
+// two (StageLdltOptions::threads = 2 runs the backward chain on a worker thread).
 #include <Eigen/Dense>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -35,6 +43,14 @@ struct StageLdltOptions {
   double rcond_min = 1e-14;
   int max_stage_rows = 1024;  ///< larger stages: not structured (dense cost)
   int max_border_rows = 64;   ///< larger borders: not structured
+  /// The caller's stage id of the middle stage of a split elimination (see above), or -1: stage
+  /// 0 to S-1. The stages after it must be grouped for a backward elimination: each of their
+  /// trailing groups a truncated problem of full row rank (docs/kkt-solver.md).
+  int middle = -1;
+  /// 1, or 2: the backward chain of a split elimination (factorisation and solves) on a worker
+  /// thread of this object, which spins for `spin_seconds` after each task before it sleeps.
+  int threads = 1;
+  double spin_seconds = 2e-3;
 };
 
 enum class FactorStatus { kOk, kSingular, kIllConditioned };
@@ -50,7 +66,8 @@ struct Inertia {
 
 class StageLdlt {
  public:
-  StageLdlt() = default;
+  StageLdlt();
+  ~StageLdlt();
   // The factorisation holds addresses into its own matrices: not copyable.
   StageLdlt(const StageLdlt&) = delete;
   StageLdlt& operator=(const StageLdlt&) = delete;
@@ -72,14 +89,21 @@ class StageLdlt {
   int border_rows() const { return static_cast<int>(border_.size()); }
   /// Rows of stage `s` (0-based slot) that couple to the next stage.
   int forward_rows(int s) const { return static_cast<int>(stage_[static_cast<std::size_t>(s)].fwd.size()); }
+  /// The stage eliminated last: S-1 unless split.
+  int middle_stage() const { return mid_; }
 
  private:
   struct Stage {
-    std::vector<int> rows;  // global rows in local order: those that couple forward last
-    std::vector<int> back;  // local rows that couple to the previous stage (the rows of its Ct)
-    std::vector<int> fwd;   // local rows that couple to the next stage (Q_k; the columns of Ct_k)
+    std::vector<int> rows;  // global rows in local order: those that couple out last
+    std::vector<int> back;  // local rows that couple to the previous stage
+    std::vector<int> fwd;   // local rows that couple to the next stage
+    // The elimination's direction: +1 forward (into the next stage's back rows), -1 backward
+    // (into the previous stage's forward rows), 0 the middle stage (into the border only).
+    int dir = 0;
+    std::vector<int> out;   // local rows that couple the way the stage is eliminated (Q_k)
     Eigen::MatrixXd D;      // the stage's block, then its Schur complement, then its factor
-    Eigen::MatrixXd C;      // Ct_k: (next stage's back rows) x (this stage's forward rows)
+    Eigen::MatrixXd C;      // (next stage's back rows) x (this stage's forward rows)
+    Eigen::MatrixXd Cr;     // dir < 0: the previous stage's C, transposed (its fwd x our back)
     Eigen::MatrixXd E;      // border x this stage: E_k, then G_k
     Eigen::MatrixXd W, V;   // L^-1 P [Q_k  G_k^T] and D^-1 times it (S_k = P^-1 L D L^T P^-1)
     Eigen::MatrixXd M;      // [Q_k  G_k^T]^T S_k^-1 [Q_k  G_k^T] = W^T V
@@ -88,31 +112,67 @@ class StageLdlt {
     std::vector<double> dinv;  // D^-1, three entries per pivot row (diag_inverse in the .cpp)
     Eigen::VectorXd scale;  // symmetric equilibration of the pivot block: S = P^-1 (P S P) P^-1
   };
-  // Equilibrates and factorises a pivot block, adds its inertia; sets anorm_ to its 1-norm.
+  // What one chain of the elimination keeps: its results and its scratch.
+  struct Chain {
+    Inertia inertia;
+    FactorStatus status = FactorStatus::kOk;
+    std::string detail;
+    double anorm = 0;           // 1-norm of the last equilibrated pivot block
+    std::vector<double> work;   // dsytrf's workspace for large blocks
+    Eigen::VectorXd work_v, gnorm;
+    Eigen::MatrixXd F;          // the backward chain's share of the border's update
+    // Scratch of solve(): the border's right-hand side (or the chain's share of it), the
+    // coupling passed on, and the stage products.
+    Eigen::VectorXd rb, cz, wz, c, xb;
+  };
+  class Worker;
+  // Equilibrates and factorises a pivot block, adds its inertia; sets ch.anorm to its 1-norm.
   FactorStatus factor_block(Eigen::MatrixXd& a, std::vector<int>& ipiv, std::vector<double>& dinv,
-                            Eigen::VectorXd& scale, const char* what, int index);
-  // The reciprocal condition test of the block just factorised (anorm_), given a lower bound
+                            Eigen::VectorXd& scale, const char* what, int index, Chain& ch);
+  // The reciprocal condition test of the block just factorised (ch.anorm), given a lower bound
   // on the 1-norm of its inverse.
   FactorStatus check_condition(const Eigen::MatrixXd& f, const std::vector<int>& ipiv,
-                               const std::vector<double>& dinv, double inv_norm_lower, const char* what, int index);
+                               const std::vector<double>& dinv, double inv_norm_lower, const char* what, int index,
+                               Chain& ch);
+  // Eliminates stage s in its direction: its factor, its update of the stage it couples out to
+  // and of `border` (F_ or the backward chain's share).
+  FactorStatus eliminate(int s, Chain& ch, Eigen::MatrixXd& border);
+  // Zeroes the matrices of part p (0 forward chain, 1 backward chain, 2 middle stage and
+  // border) and adds in the values that belong to it.
+  void assemble(int part, const double* values);
+  void factor_backward_chain(const double* values);
+  // One stage of the solve's forward pass: y_s from b and the couplings passed in, the border
+  // right-hand side `rb` reduced, the coupling to pass on into `cz_out` (if any).
+  void solve_down(int s, const double* b, const Eigen::VectorXd* cz_prev, const Eigen::VectorXd* cz_next,
+                  Eigen::VectorXd& rb, Eigen::VectorXd& cz_out, Chain& ch) const;
+  // One stage of the back substitution, given x of the stage it couples out to and x_b.
+  void solve_up(int s, const Eigen::VectorXd& xb_border, double* b, Chain& ch) const;
+  void solve_backward_chain_down(const double* b) const;
+  void solve_backward_chain_up(double* b) const;
+  // Runs the task on the worker (threads = 2) or here, and returns when it is done.
+  enum class Task { kFactor, kSolveDown, kSolveUp };
+  void start_backward(Task t, const double* in, double* inout) const;
+  void finish_backward() const;
 
   int n_ = 0;
   StageLdltOptions options_;
   std::vector<Stage> stage_;
   std::vector<int> border_;
+  int mid_ = 0;  // the middle stage; the forward chain is 0..mid_-1, the backward mid_+1..S-1
   Eigen::MatrixXd F_;
   std::vector<int> ipivF_;
   std::vector<double> dinvF_;
   Eigen::VectorXd scaleF_;
-  std::vector<double*> dst_;            // per pattern entry p: dst_[2p], and dst_[2p+1] or null
+  // Per part (see assemble): the pattern entries' addresses, dst[2p] and dst[2p+1] or null,
+  // with the entries' places in the values.
+  std::vector<double*> dst_[3];
+  std::vector<int> src_[3];
   Inertia inertia_;
   std::string detail_;
-  std::vector<double> work_;  // dsytrf's workspace for large blocks
-  double anorm_ = 0;          // 1-norm of the last equilibrated pivot block
-  Eigen::VectorXd work_v_, gnorm_;  // scratch of factor()
-  // Scratch of solve(), kept to spare the allocations: one object, one solve at a time.
+  mutable Chain chain_[2];  // forward (and middle and border), backward
+  // solve(): y_k per stage, then x_k.
   mutable std::vector<Eigen::VectorXd> solve_y_;
-  mutable Eigen::VectorXd solve_rb_, solve_cz_, solve_wz_, solve_c_, solve_xb_;
+  mutable std::unique_ptr<Worker> worker_;
 };
 
 }  // namespace lunarsite::kkt

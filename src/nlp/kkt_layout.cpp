@@ -4,9 +4,11 @@
 
 namespace lunarsite {
 
-std::vector<int> ipopt_kkt_stages(const NlpProblem& problem) {
+std::vector<int> ipopt_kkt_stages(const NlpProblem& problem, int* middle) {
   std::vector<int> vs, cs;
-  if (!problem.stages(vs, cs)) return {};
+  int mid = -1;
+  if (!(middle ? problem.split_stages(vs, cs, mid) : problem.stages(vs, cs))) return {};
+  if (middle) *middle = mid;
   const auto n = static_cast<std::size_t>(problem.num_variables());
   const auto m = static_cast<std::size_t>(problem.num_constraints());
   if (vs.size() != n || cs.size() != m) return {};

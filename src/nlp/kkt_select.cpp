@@ -62,7 +62,8 @@ std::string load_structured_solver(const std::string& requested) {
 
 bool use_structured(const NlpProblem& problem, const IpoptOptions& o, std::string& note) {
   if (o.kkt_solver == KktSolver::kMumps) return false;
-  const std::vector<int> stages = ipopt_kkt_stages(problem);
+  int middle = -1;
+  const std::vector<int> stages = ipopt_kkt_stages(problem, o.kkt_split ? &middle : nullptr);
   if (stages.empty()) {
     if (o.kkt_solver == KktSolver::kStructured) note = "the problem has no stage layout; MUMPS used";
     return false;
@@ -79,6 +80,8 @@ bool use_structured(const NlpProblem& problem, const IpoptOptions& o, std::strin
   layout.residual_tol = o.kkt_residual_tol;
   layout.refine_steps = o.kkt_refine_steps;
   layout.expected_negative = problem.num_constraints();  // Ipopt's required count: c and d rows
+  layout.middle = middle;
+  layout.threads = o.kkt_threads;
   if (lunarsite_kkt_set_layout(&layout) != 0) {
     note = "invalid structured KKT options; MUMPS used";
     return false;

@@ -163,6 +163,10 @@ class HermiteSimpson final : public NlpProblem {
   /// couples to the next only through its node's state and control. Border: the break times, tf
   /// and the rows h_k >= break_gap.
   bool stages(std::vector<int>& var_stage, std::vector<int>& con_stage) const override;
+  /// The middle is node N/2's stage (N >= 8): intervals before it go with their end node, as
+  /// in stages(), those from it on with their start node; the middle stage holds node N/2 and
+  /// both intervals beside it.
+  bool split_stages(std::vector<int>& var_stage, std::vector<int>& con_stage, int& middle) const override;
 
  private:
   void build_patterns();  // the Jacobian's and Hessian's sparsity, once
@@ -204,6 +208,9 @@ class HermiteSimpson final : public NlpProblem {
     double coef;
   };
   std::vector<double> breaks_;
+  // The stages with the intervals before node `split` grouped with their end node, the others
+  // with their start node.
+  void stage_layout(std::vector<int>& var_stage, std::vector<int>& con_stage, int split) const;
   HermiteSimpsonForm form_;
   double smoothing_ = 0.0;
   // The smoothing term's Hessian entries (sigma times), after the constraints' in one sink.

@@ -76,8 +76,10 @@ class QuadratureReduction final : public NlpProblem {
   void initial_multipliers(double* z_l, double* z_u, double* lambda) const override;
   /// The full problem's stages; the final-value rows are border rows.
   bool stages(std::vector<int>& var_stage, std::vector<int>& con_stage) const override;
+  bool split_stages(std::vector<int>& var_stage, std::vector<int>& con_stage, int& middle) const override;
 
  private:
+  bool reduce_stages(std::vector<int>& var_stage, std::vector<int>& con_stage, int& middle, bool split) const;
   struct Quadrature {
     int state;
     std::vector<int> simpson_rows;  // full rows, one per interval

@@ -20,7 +20,7 @@
 extern "C" {
 #endif
 
-#define LUNARSITE_KKT_ABI_VERSION 2
+#define LUNARSITE_KKT_ABI_VERSION 3
 
 typedef struct lunarsite_kkt_layout {
   int n;              /* KKT dimension the layout is for */
@@ -33,6 +33,11 @@ typedef struct lunarsite_kkt_layout {
                            * Fewer are reported as expected_negative + 1, since Ipopt 3.11's
                            * Pardiso interface reads max(IPARM(23), required) and would miss
                            * them (docs/kkt-solver.md). */
+  int middle;         /* stage id of a split elimination's middle stage (docs/kkt-solver.md), or -1:
+                       * stage by stage from the first. The stages after it must be grouped for
+                       * an elimination from the last. */
+  int threads;        /* 1, or 2: a split elimination's backward chain on a worker thread that
+                       * spins for 2 ms after each task. The same results either way. */
 } lunarsite_kkt_layout;
 
 typedef struct lunarsite_kkt_stats {

@@ -32,6 +32,11 @@ struct IpoptOptions {
   double kkt_rcond_min = 1e-14;     ///< stage pivots less well conditioned fall back to MUMPS
   double kkt_residual_tol = 1e-12;  ///< normwise backward error above which a solve is refined, then falls back
   int kkt_refine_steps = 3;         ///< iterative refinement steps before that fallback
+  /// The structured solver eliminates from both ends toward a middle stage (docs/kkt-solver.md,
+  /// "Split elimination"); false: from the first stage to the last.
+  bool kkt_split = true;
+  /// 1, or 2: the split elimination's second chain on a thread of its own (the same results).
+  int kkt_threads = 1;
   /// Ipopt "min_refinement_steps" on its full primal-dual system. -1: 0 when the structured
   /// solver factorises (each of its solves is already refined to kkt_residual_tol; Ipopt still
   /// refines whenever its own residual test, residual_ratio_max, fails: same iterations and

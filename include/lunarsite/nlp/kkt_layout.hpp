@@ -15,6 +15,7 @@
 namespace lunarsite {
 
 /// The KKT rows' stages (-1: border), or an empty vector when the problem has no stages.
-std::vector<int> ipopt_kkt_stages(const NlpProblem& problem);
+/// With `middle`: the problem's split_stages, and the middle stage's id there (or -1).
+std::vector<int> ipopt_kkt_stages(const NlpProblem& problem, int* middle = nullptr);
 
 }  // namespace lunarsite

@@ -50,6 +50,14 @@ class NlpProblem {
     (void)var_stage, (void)con_stage;
     return false;
   }
+  /// Stages for a split elimination, from both ends toward `middle` (a stage id), or -1 and the
+  /// stages above when the problem has none: the stages before the middle grouped as above
+  /// (every leading group of stages of full row rank), those after it so that every trailing
+  /// group is (docs/kkt-solver.md, "Split elimination").
+  virtual bool split_stages(std::vector<int>& var_stage, std::vector<int>& con_stage, int& middle) const {
+    middle = -1;
+    return stages(var_stage, con_stage);
+  }
 };
 
 }  // namespace lunarsite

@@ -4,7 +4,8 @@
 // One JSON line per vehicle, then a summary: how many converged with the forward-simulation
 // check passed, how many cannot land (by the delta-v bound), the median and the worst time as
 // ratios of the nominal vehicle's time in the same run (the fastest of three solves of it).
-// usage: bench_grid [--repeat K] [--time-limit S] [--kkt auto|structured|mumps] [--form separated|compressed] (--help: all options)
+// usage: bench_grid [--repeat K] [--time-limit S] [--kkt auto|structured|mumps] [--kkt-threads 1|2]
+//                   [--form separated|compressed] (--help: all options)
 //                   [--switch-settle F] [--warm-duals-below E] [--warm-mu M] [--ipopt NAME=VALUE]...
 //                   [--even-out-after K] [--even-out-length L] [--initial N] [--jump-tol J] [--jump-parts P]
 //                   [--smoothing W] [--smoothing-trigger K]
@@ -90,6 +91,7 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--warm-mu", o.solve.ipopt.warm_mu_init, "IpoptOptions::warm_mu_init")->check(CLI::PositiveNumber);
   app.add_option("--even-out-after", o.solve.mesh.even_out_after, "MeshOptions::even_out_after")->check(CLI::NonNegativeNumber);
+  app.add_option("--even-out-above", o.solve.mesh.even_out_above, "MeshOptions::even_out_above");
   app.add_option("--even-out-length", o.solve.mesh.even_out_length, "MeshOptions::even_out_length")->check(CLI::PositiveNumber);
   app.add_option("--initial", o.solve.mesh.initial_intervals, "first mesh's intervals")->check(CLI::PositiveNumber);
   app.add_option("--smoothing", o.solve.mesh.control_smoothing, "control smoothing weight")->check(CLI::NonNegativeNumber);
@@ -102,6 +104,9 @@ int main(int argc, char** argv) {
   add_quadrature_option(app, o.solve.quadratures);
   app.add_option_function<double>("--time-limit", [&](double t) { o.solve.time_limit = o.solve.ipopt.max_cpu_time = t; },
                                   "each vehicle's time limit, s")->check(CLI::PositiveNumber);
+  app.add_option("--kkt-threads", o.solve.ipopt.kkt_threads, "structured KKT solver's threads (1 or 2)")
+      ->check(CLI::Range(1, 2));
+  app.add_option("--kkt-split", o.solve.ipopt.kkt_split, "structured KKT solver: split elimination (true/false)");
   app.add_option_function<std::string>("--kkt", [&](const std::string& k) {
         o.solve.ipopt.kkt_solver = k == "mumps" ? KktSolver::kMumps : k == "structured" ? KktSolver::kStructured : KktSolver::kAuto;
       }, "KKT solver")->check(CLI::IsMember({"auto", "structured", "mumps"}));

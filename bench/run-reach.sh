@@ -8,7 +8,8 @@
 #     converged optimum (errata: 10.9205 km). lunarsite: the first refinement round within
 #     1e-4. CasADi: the first uniform N in 25..400 (or 1600 with FULL=1) within 1e-4; when
 #     none is, its N = 400 time is a lower bound (time grows with N).
-#  3. Issue 11's targets as ratios, all from this run: the refined solve against the MUMPS
+#  3. Issue 11's targets as ratios, all from this run: the refined solve (on one thread, and
+#     with the KKT solver's second chain on a second core) against the MUMPS
 #     path (structured KKT solver off; on the same transcription, and on the issue's, the full
 #     one without the quadrature reduction of the warm rounds), N = 100 against CasADi, time to 1e-4 against CasADi,
 #     the two reference answers (default vehicle, the paper's setting), and with GRID=1 the
@@ -30,6 +31,7 @@ for N in $Ns; do
   "$py" "$anchors/casadi_ref.py" --N "$N" --variant abs --g 1.62 --isp 200 --repeat $([ "$N" = 1600 ] && echo 1 || echo 3) >"$tmp/c$N"
 done
 "$build/bench/bench_reach" --repeat 3 refined >"$tmp/refined"
+"$build/bench/bench_reach" --repeat 3 --kkt-threads 2 refined >"$tmp/refined_t2"
 "$build/bench/bench_reach" --repeat 3 --kkt mumps refined >"$tmp/refined_mumps"
 "$build/bench/bench_reach" --repeat 3 --kkt mumps --quadratures off refined >"$tmp/refined_mumps_full"
 "$build/bench/bench_reach" --repeat 1 --variant signed --g 1.625 refined >"$tmp/paper"
@@ -80,6 +82,12 @@ row("refined, MUMPS path / default", f"{rr:.2f} ({m['t_wall_min_s']:.3f} / {r['t
 mf = load("refined_mumps_full")
 rf = mf["t_wall_min_s"] / r["t_wall_min_s"]
 row("refined, the issue's MUMPS path (full transcription)", f"{rf:.2f} ({mf['t_wall_min_s']:.3f} / {r['t_wall_min_s']:.3f} s)", ">= 5", rf >= 5)
+r2 = load("refined_t2")
+same = r2["iter"] == r["iter"] and r2["x_tf_km"] == r["x_tf_km"]
+r2r, r2f = m["t_wall_min_s"] / r2["t_wall_min_s"], mf["t_wall_min_s"] / r2["t_wall_min_s"]
+row("  the same on 2 threads (--kkt-threads 2): MUMPS path", f"{r2r:.2f} ({r2['t_wall_min_s']:.3f} s)", ">= 5", r2r >= 5)
+row("  the same on 2 threads: the issue's MUMPS path", f"{r2f:.2f}", ">= 5", r2f >= 5)
+row("  2 threads: the same iterations and x_max", f"{r2['iter']} / {r2['x_tf_km']:.7f} km", "= 1 thread's", same)
 if "100" in Ns:
     c100, l100 = load("c100"), load("l100")
     q = c100["t_wall_min_s"] / l100["t_wall_min_s"]

@@ -147,6 +147,9 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
       const double left = o.reach.solve.time_limit - std::chrono::duration<double>(Clock::now() - t0).count();
       ro.solve.time_limit = std::max(1e-3, left);
       ro.solve.ipopt.max_cpu_time = std::min(ro.solve.ipopt.max_cpu_time, ro.solve.time_limit);
+      // The KKT solver's worker thread only where the batch leaves a core for it (the same
+      // results either way).
+      if (threads < 2 * jobs.size()) ro.solve.ipopt.kkt_threads = 1;
       jb.result = solve_bearing_reach(p, psi + jb.offset, velocity, ro, jb.from, false);
     };
     const std::size_t workers = std::min<std::size_t>(threads, jobs.size());

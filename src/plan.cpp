@@ -180,6 +180,9 @@ void apply_front_end(const FrontEndOptions& f, MissionOptions& o) {
   const unsigned threads = f.threads ? f.threads : std::max(1u, std::thread::hardware_concurrency());
   o.planner.threads = threads;
   o.footprint.threads = threads;
+  // A solve that runs alone puts the KKT solver's second chain on a second core (the same
+  // results, docs/kkt-solver.md); the footprint's concurrent solves take one each.
+  o.reach.solve.ipopt.kkt_threads = threads >= 2 ? 2 : 1;
 }
 
 PlanResult plan(const Mission& m) {

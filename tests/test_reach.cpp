@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstring>
 
 #include "lunarsite/collocation/mesh_refinement.hpp"
 #include "lunarsite/units.hpp"
@@ -772,6 +773,39 @@ TEST(StructuredKkt, RefinedSolveUsesItInEveryRoundBitIdentically) {
   const ReachResult m = solve_reach(VehicleParams{}, mumps);
   EXPECT_EQ(m.iterations, a.iterations);
   EXPECT_NEAR(m.x_max, a.x_max, 1e-7 * a.x_max);
+}
+
+// The split elimination's backward chain on a second thread: every warm round split (the cold
+// ones, with the downrange free at the end, are not: docs/kkt-solver.md) and the same solve to
+// the bit as on one thread, on the planar lander and on the 3-D lander across its velocity.
+TEST(StructuredKkt, TwoThreadsGiveTheSameRefinedSolveToTheBit) {
+  ReachOptions o;
+  o.simulate = false;
+  o.planar_on_axis = false;
+  auto expect_same = [](const ReachResult& a, const ReachResult& b) {
+    ASSERT_TRUE(has_solution(a.status)) << a.reason;
+    EXPECT_EQ(a.iterations, b.iterations);
+    EXPECT_EQ(a.x_max, b.x_max);
+    ASSERT_EQ(a.history.size(), b.history.size());
+    const Eigen::MatrixXd xa = a.trajectory.node_states(), xb = b.trajectory.node_states();
+    ASSERT_EQ(xa.size(), xb.size());
+    EXPECT_EQ(std::memcmp(xa.data(), xb.data(), sizeof(double) * static_cast<std::size_t>(xa.size())), 0);
+    for (std::size_t k = 0; k < a.history.size(); ++k) {
+      const MeshIteration& h = a.history[k];
+      EXPECT_EQ(h.mumps_factorizations, 0) << h.kkt_note;
+      if (k == 0) {
+        EXPECT_EQ(h.split_factorizations, 0);
+      }
+      if (k >= 2) {
+        EXPECT_EQ(h.split_factorizations, h.structured_factorizations) << "round " << k;
+      }
+    }
+  };
+  const ReachResult one = solve_reach(VehicleParams{}, o);
+  const ReachResult one3 = solve_bearing_reach(VehicleParams{}, units::kPi / 2, Eigen::Vector3d(30, 0, 0), o);
+  o.solve.ipopt.kkt_threads = 2;
+  expect_same(solve_reach(VehicleParams{}, o), one);
+  expect_same(solve_bearing_reach(VehicleParams{}, units::kPi / 2, Eigen::Vector3d(30, 0, 0), o), one3);
 }
 
 // Phase breaks: several border variables (tf, the break time) and inequality rows with slacks.

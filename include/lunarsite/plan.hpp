@@ -49,7 +49,8 @@ struct FrontEndOptions {
   bool solve_reach = false;                        ///< as MissionOptions'
   std::optional<double> mesh_tolerance;            ///< the reach's mesh tolerance
   std::optional<double> time_limit;                ///< s: the reach's wall-clock budget and Ipopt's CPU budget
-  /// The visibility graph's and the footprint's threads; 0: the machine's hardware threads.
+  /// The visibility graph's and the footprint's threads, and (at 2 or more) a second thread for the
+  /// structured KKT solver of a solve that runs alone; 0: the machine's hardware threads.
   unsigned threads = 0;
 };
 /// Sets those options of `o`; leaves the rest (callbacks, exports) alone.

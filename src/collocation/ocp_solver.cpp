@@ -22,6 +22,7 @@ void validate(const OcpSolveOptions& o) {
   if (o.mesh.jump_parts < 2) throw InvalidParameter("mesh.jump_parts", "must be >= 2");
   if (o.mesh.even_out_after < 0) throw InvalidParameter("mesh.even_out_after", "must be >= 0 (0: off)");
   if (!(o.mesh.even_out_length > 1)) throw InvalidParameter("mesh.even_out_length", "must be > 1");
+  if (!(o.mesh.even_out_above >= 0)) throw InvalidParameter("mesh.even_out_above", "must be >= 0");
   if (o.mesh.max_intervals < o.mesh.initial_intervals)
     throw InvalidParameter("mesh.max_intervals", "must be >= mesh.initial_intervals");
   if (!(o.time_limit > 0)) throw InvalidParameter("time_limit", "must be > 0");
@@ -95,6 +96,7 @@ OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std:
     it.solver_message = nr.solver_message;
     it.linear_solver = nr.linear_solver, it.kkt_note = nr.note;
     it.structured_factorizations = nr.structured_factorizations, it.mumps_factorizations = nr.mumps_factorizations;
+    it.split_factorizations = nr.split_factorizations;
     it.control_smoothing = w;
     const bool ok = (nr.status == NlpStatus::kSolved || nr.status == NlpStatus::kSolvedAcceptable) &&
                     !nr.solution.empty();
@@ -150,7 +152,8 @@ OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std:
       r.trajectory = best, r.duals = best_duals, r.error_estimate = best_err;
       return r;
     }
-    const bool even_out = o.mesh.even_out_after > 0 && stalled >= o.mesh.even_out_after;
+    const bool even_out = o.mesh.even_out_after > 0 && stalled >= o.mesh.even_out_after &&
+                          emax > o.mesh.even_out_above * o.mesh.tolerance;
     mesh = refine_mesh(mesh, err, o.mesh.tolerance, jumps, o.mesh.jump_tolerance, o.mesh.min_interval,
                        o.mesh.max_intervals, o.mesh.jump_parts, even_out ? o.mesh.even_out_length : 0.0);
   }

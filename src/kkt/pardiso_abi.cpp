@@ -78,6 +78,7 @@ class Solver {
       const FactorStatus f = ldlt_.factor(values_.data());
       if (f == FactorStatus::kOk) {
         ++t_stats.structured_factorizations;
+        if (ldlt_.middle_stage() + 1 < ldlt_.stages()) ++t_stats.split_factorizations;
         report_inertia(ldlt_.inertia().positive, ldlt_.inertia().negative, iparm);
         return kOk;
       }

@@ -27,6 +27,10 @@ struct MeshOptions {
   /// a coarse part leaves it nowhere to go. 0 turns this off.
   int even_out_after = 2;
   double even_out_length = 4.0;
+  /// ... but only while the estimate is above this many times the tolerance: a re-solve that
+  /// just misses it is left to the error-driven splits (evening out then doubled the mesh of
+  /// `stall_signed` at 1.3 times the tolerance, docs/reach-performance.md).
+  double even_out_above = 1.5;
   /// Once the error estimate is met, refinement goes on only to sharpen control switches.
   /// It ends, converged, when two such rounds in a row both meet the estimate and change the
   /// objective by at most this fraction of it: the switches then no longer move the answer.
@@ -66,6 +70,7 @@ struct MeshIteration {
   std::string linear_solver;           ///< "structured" or "mumps" (NlpResult::linear_solver)
   std::string kkt_note;                ///< NlpResult::note: why not structured, or its fallbacks
   long structured_factorizations = 0;  ///< KKT factorisations by the stage LDL^T
+  long split_factorizations = 0;       ///< of those, split toward a middle stage
   long mumps_factorizations = 0;       ///< by the structured solver's MUMPS fallback
   double control_smoothing = 0.0;      ///< the smoothing weight of this solve (MeshOptions)
 };

@@ -42,6 +42,7 @@ typedef struct lunarsite_kkt_layout {
 
 typedef struct lunarsite_kkt_stats {
   long structured_factorizations; /* factorisations done by the stage LDL^T */
+  long split_factorizations;      /* of those, split toward a middle stage */
   long mumps_factorizations;      /* factorisations done by the MUMPS fallback */
   long solves;                    /* right-hand sides solved */
   long refinement_steps;          /* iterative refinement steps taken */

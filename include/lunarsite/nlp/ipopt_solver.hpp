@@ -85,6 +85,7 @@ struct NlpResult {
   /// Why the structured solver was not used, or how often it fell back; empty otherwise.
   std::string note;
   long structured_factorizations = 0;  ///< KKT factorisations by the stage LDL^T
+  long split_factorizations = 0;       ///< of those, split toward a middle stage
   long mumps_factorizations = 0;       ///< by MUMPS (inside the structured solver, or Ipopt's own)
   NlpSolution solution;  ///< Ipopt's final point (also of a failed solve, when Ipopt gives one)
 };

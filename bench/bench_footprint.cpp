@@ -2,7 +2,8 @@
 // footprint (solve_footprint, interpolation tolerance 1e-4 by default) against one converged
 // planar solve of the same vehicle at rest (the circle the footprint replaces), timed in the
 // same process: the ratio is the footprint's cost in planar solves (target: at most 10).
-//   bench_footprint [--velocity E N U] [--tolerance T] [--threads K] [--repeat R] [--quadratures off|warm|always] [--solves]
+//   bench_footprint [--velocity E N U] [--tolerance T] [--threads K] [--kkt-threads 1|2] [--repeat R]
+//                   [--quadratures off|warm|always] [--solves]
 // The planar solve is timed by the fastest of R solves (default 3); the footprint is solved once
 // (it takes tens of seconds). Prints one JSON line. --help lists the options.
 #include <CLI/CLI.hpp>
@@ -24,17 +25,23 @@ int main(int argc, char** argv) {
   fo.tolerance = 1e-4;
   fo.threads = std::max(1u, std::thread::hardware_concurrency());
   int repeat = 3;
+  // As the front ends run them: a solve alone with the KKT solver's second chain on a second
+  // core, the footprint's concurrent solves on one each (docs/kkt-solver.md).
+  int kkt_threads = fo.threads >= 2 ? 2 : 1;
   CLI::App app{"bench_footprint: the moving lander's footprint against one planar solve at rest, same run"};
   app.add_option("--velocity", vel, "the lander's velocity east, north, up, m/s (default -24 18 0)")->expected(3);
   app.add_option("--tolerance", fo.tolerance, "the footprint's interpolation tolerance, relative to r")
       ->check(CLI::PositiveNumber);
   app.add_option("--threads", fo.threads, "threads for the bearing solves (default: the hardware's)")
       ->check(CLI::PositiveNumber);
+  app.add_option("--kkt-threads", kkt_threads, "the KKT solver's threads of a solve that runs alone (1 or 2)")
+      ->check(CLI::Range(1, 2));
   app.add_option("--repeat", repeat, "planar solves; the fastest is the reference")->check(CLI::PositiveNumber);
   add_quadrature_option(app, fo.reach.solve.quadratures);  // for both
   bool per_solve = false;
   app.add_flag("--solves", per_solve, "also one JSON line per bearing solve, in solving order, before the summary");
   CLI11_PARSE(app, argc, argv);
+  fo.reach.solve.ipopt.kkt_threads = kkt_threads;
   const lunarsite::VehicleParams p;
 
   double planar_s = 0;
@@ -55,11 +62,11 @@ int main(int argc, char** argv) {
                 b.offset * 180 / 3.14159265358979323846, b.r_m / 1e3, lunarsite::to_string(b.status), b.iterations,
                 b.seconds, check);
   }
-  std::printf("{\"velocity_m_s\": [%g, %g, %g], \"tolerance\": %g, \"threads\": %u, \"planar_s\": %.4f, "
+  std::printf("{\"velocity_m_s\": [%g, %g, %g], \"tolerance\": %g, \"threads\": %u, \"kkt_threads\": %d, \"planar_s\": %.4f, "
               "\"planar_iterations\": %d, \"planar_status\": \"%s\", \"footprint_s\": %.3f, \"footprint_status\": \"%s\", "
               "\"solves\": %zu, \"iterations\": %d, \"max_interpolation_error\": %.3g, \"ahead_km\": %.6f, "
               "\"across_km\": %.6f, \"behind_km\": %.6f, \"footprint_over_planar\": %.1f, \"target\": 10}\n",
-              vel[0], vel[1], vel[2], fo.tolerance, fo.threads, planar_s, planar_iterations, planar_status, f.seconds,
+              vel[0], vel[1], vel[2], fo.tolerance, fo.threads, kkt_threads, planar_s, planar_iterations, planar_status, f.seconds,
               lunarsite::to_string(f.status), f.solves.size(), f.iterations, f.max_interpolation_error, f.ahead_km,
               f.across_km, f.behind_km, f.seconds / planar_s);
   return f.status == lunarsite::FootprintStatus::kSolved ? 0 : 1;

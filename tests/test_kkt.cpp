@@ -207,6 +207,43 @@ TEST(KktLayout, EachStageCouplesForwardThroughItsNodeOnly) {
   }
 }
 
+// The split layout (docs/kkt-solver.md, "Split elimination"): the middle at node N/2; before it
+// each interval with its end node, from it on with its start node, the last node with the last
+// interval. Every trailing group after the middle then has full row rank, and the backward
+// chain couples back through the rows of one interval and forward through one node.
+TEST(KktLayout, SplitLayoutGroupsTheIntervalsAfterTheMiddleWithTheirStartNode) {
+  const LanderModel model{VehicleParams{}};
+  std::vector<double> mesh;
+  for (int k = 0; k <= 10; ++k) mesh.push_back(k / 10.0);
+  HermiteSimpson hs(model, reach_ocp_spec(model), mesh, {}, HermiteSimpsonForm::kSeparated);
+  std::vector<int> vs, cs;
+  int middle = -1;
+  ASSERT_TRUE(hs.split_stages(vs, cs, middle));
+  EXPECT_EQ(middle, 5);
+  const int nx = model.nx();
+  for (int k = 0; k <= 10; ++k)
+    for (int i = 0; i < nx; ++i) EXPECT_EQ(vs[static_cast<std::size_t>(hs.ix(k) + i)], k < 10 ? k : 9) << "node " << k;
+  for (int k = 0; k < 10; ++k) {
+    const int stage = k < 5 ? k + 1 : k;
+    for (int i = 0; i < nx; ++i) EXPECT_EQ(vs[static_cast<std::size_t>(hs.im(k) + i)], stage) << "midpoint " << k;
+    for (int r = 0; r < nx; ++r) EXPECT_EQ(cs[static_cast<std::size_t>(hs.row_simpson(k) + r)], stage) << "interval " << k;
+  }
+  // The stages as the solver sees them (Ipopt's rows): the middle holds node 5 and intervals 4
+  // and 5; with a short mesh there is no middle.
+  const Kkt k = reach_kkt(10, 3, 0, 1e-9, 1e4, AttitudeFuel::kAbsolute);
+  kkt::StageLdltOptions o;
+  o.middle = k.middle;
+  kkt::StageLdlt s;
+  ASSERT_EQ(s.analyse(k.a.n, k.a.ptr.data(), k.a.col.data(), k.split_stage.data(), o), "");
+  EXPECT_EQ(s.stages(), 10);
+  EXPECT_EQ(s.middle_stage(), 5);
+  for (int st = 1; st < 5; ++st) EXPECT_EQ(s.forward_rows(st), model.nx() + model.nu()) << "stage " << st;
+  std::vector<int> v6, c6;
+  HermiteSimpson short_hs(model, reach_ocp_spec(model), {0.0, 0.25, 0.5, 0.75, 1.0}, {}, HermiteSimpsonForm::kSeparated);
+  ASSERT_TRUE(short_hs.split_stages(v6, c6, middle));
+  EXPECT_EQ(middle, -1);
+}
+
 // Compressed: no midpoint states; each interval's Simpson rows and midpoint-bound rows (with
 // their slacks) go with the node they end at.
 TEST(KktLayout, CompressedFormPutsEachIntervalsRowsAndSlacksWithItsEndNode) {
@@ -400,7 +437,9 @@ TEST(PardisoAbi, InertiaResidualAndSolutionOnRandomIndefiniteReachSystems) {
       if (emin < 1e-12 * emax) continue;  // the sign of an eigenvalue this small is noise
       ++cases;
       const int negative = static_cast<int>((ev.array() < 0).count());
-      lunarsite_kkt_layout l = layout_for(k.stage);
+      // The layout the reach solves use: split toward the middle (when the mesh has one).
+      lunarsite_kkt_layout l = layout_for(k.split_stage);
+      l.middle = k.middle;
       l.residual_tol = 1e-12;
       l.refine_steps = 3;
       ASSERT_EQ(lunarsite_kkt_set_layout(&l), 0);

@@ -1,7 +1,6 @@
 #include "lunarsite/collocation/hermite_simpson.hpp"
 
 #include <algorithm>
-#include <cstdlib>
 #include <cmath>
 #include <set>
 #include <string>
@@ -156,7 +155,6 @@ bool HermiteSimpson::stages(std::vector<int>& var_stage, std::vector<int>& con_s
 
 bool HermiteSimpson::split_stages(std::vector<int>& var_stage, std::vector<int>& con_stage, int& middle) const {
   middle = N_ >= 8 ? N_ / 2 : -1;
-  if (const char* e = std::getenv("LS_MID")) middle = N_ >= 8 ? N_ * std::atoi(e) / 100 : -1;  // TEMP
   stage_layout(var_stage, con_stage, middle >= 0 ? middle : N_);
   return true;
 }

@@ -780,7 +780,7 @@ FactorStatus StageLdlt::factor(const double* values) {
 }
 
 void StageLdlt::solve_down(int s, const double* b, const Eigen::VectorXd* cz_prev, const Eigen::VectorXd* cz_next,
-                           Eigen::VectorXd& rb, Eigen::VectorXd& cz_out, Chain& ch) const {
+                           Eigen::VectorXd& rb, Eigen::VectorXd* cz_out, Chain& ch) const {
   const Stage& st = stage_[static_cast<std::size_t>(s)];
   Eigen::VectorXd& ys = solve_y_[static_cast<std::size_t>(s)];
   const auto ns = static_cast<Eigen::Index>(st.rows.size());
@@ -797,7 +797,7 @@ void StageLdlt::solve_down(int s, const double* b, const Eigen::VectorXd* cz_pre
   const int no = static_cast<int>(st.out.size());
   ch.wz.noalias() = st.W.transpose() * ys;
   rb -= ch.wz.tail(nb);
-  if (st.dir != 0) cz_out.noalias() = (st.dir > 0 ? st.C : st.Cr) * ch.wz.head(no);
+  if (cz_out) cz_out->noalias() = (st.dir > 0 ? st.C : st.Cr) * ch.wz.head(no);
 }
 
 void StageLdlt::solve_up(int s, const Eigen::VectorXd& xb_border, double* b, Chain& ch) const {
@@ -825,7 +825,7 @@ void StageLdlt::solve_backward_chain_down(const double* b) const {
   Chain& ch = chain_[1];
   ch.rb.setZero(border_rows());
   const int S = stages();
-  for (int s = S - 1; s > mid_; --s) solve_down(s, b, nullptr, s + 1 < S ? &ch.cz : nullptr, ch.rb, ch.cz, ch);
+  for (int s = S - 1; s > mid_; --s) solve_down(s, b, nullptr, s + 1 < S ? &ch.cz : nullptr, ch.rb, &ch.cz, ch);
 }
 
 void StageLdlt::solve_backward_chain_up(double* b) const {
@@ -845,10 +845,9 @@ void StageLdlt::solve(double* b) const {
   ch.rb.resize(nb);
   for (int i = 0; i < nb; ++i) ch.rb[i] = b[border_[static_cast<std::size_t>(i)]];
   if (split) start_backward(Task::kSolveDown, b, nullptr);
-  for (int s = 0; s < mid_; ++s) solve_down(s, b, s > 0 ? &ch.cz : nullptr, nullptr, ch.rb, ch.cz, ch);
+  for (int s = 0; s < mid_; ++s) solve_down(s, b, s > 0 ? &ch.cz : nullptr, nullptr, ch.rb, &ch.cz, ch);
   if (split) finish_backward();
-  Eigen::VectorXd& unused = ch.xb;
-  solve_down(mid_, b, mid_ > 0 ? &ch.cz : nullptr, split ? &chain_[1].cz : nullptr, ch.rb, unused, ch);
+  solve_down(mid_, b, mid_ > 0 ? &ch.cz : nullptr, split ? &chain_[1].cz : nullptr, ch.rb, nullptr, ch);
   if (split) ch.rb += chain_[1].rb;
   sytrs(F_, ipivF_, dinvF_, scaleF_, ch.rb.data());
   solve_up(mid_, ch.rb, b, ch);

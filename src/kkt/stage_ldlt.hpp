@@ -142,9 +142,10 @@ class StageLdlt {
   void assemble(int part, const double* values);
   void factor_backward_chain(const double* values);
   // One stage of the solve's forward pass: y_s from b and the couplings passed in, the border
-  // right-hand side `rb` reduced, the coupling to pass on into `cz_out` (if any).
+  // right-hand side `rb` reduced, the coupling to pass on into `cz_out` (null for the middle
+  // stage, which passes none on).
   void solve_down(int s, const double* b, const Eigen::VectorXd* cz_prev, const Eigen::VectorXd* cz_next,
-                  Eigen::VectorXd& rb, Eigen::VectorXd& cz_out, Chain& ch) const;
+                  Eigen::VectorXd& rb, Eigen::VectorXd* cz_out, Chain& ch) const;
   // One stage of the back substitution, given x of the stage it couples out to and x_b.
   void solve_up(int s, const Eigen::VectorXd& xb_border, double* b, Chain& ch) const;
   void solve_backward_chain_down(const double* b) const;

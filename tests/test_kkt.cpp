@@ -12,6 +12,7 @@
 #include "kkt/mumps_ldlt.hpp"
 #include "kkt/stage_ldlt.hpp"
 #include "lunarsite/collocation/hermite_simpson.hpp"
+#include "lunarsite/collocation/quadrature_reduction.hpp"
 #include "lunarsite/dynamics.hpp"
 #include "lunarsite/kkt/structured_kkt.h"
 #include "lunarsite/nlp/kkt_layout.hpp"
@@ -209,7 +210,7 @@ TEST(KktLayout, EachStageCouplesForwardThroughItsNodeOnly) {
 
 // The split layout (docs/kkt-solver.md, "Split elimination"): the middle at node N/2; before it
 // each interval with its end node, from it on with its start node, the last node with the last
-// interval. Every trailing group after the middle then has full row rank, and the backward
+// interval and its free downrange in the border. Every trailing group after the middle then has full row rank, and the backward
 // chain couples back through the rows of one interval and forward through one node.
 TEST(KktLayout, SplitLayoutGroupsTheIntervalsAfterTheMiddleWithTheirStartNode) {
   const LanderModel model{VehicleParams{}};
@@ -221,8 +222,13 @@ TEST(KktLayout, SplitLayoutGroupsTheIntervalsAfterTheMiddleWithTheirStartNode) {
   ASSERT_TRUE(hs.split_stages(vs, cs, middle));
   EXPECT_EQ(middle, 5);
   const int nx = model.nx();
+  // The downrange, free at the end and read by nothing, is a quadrature: its final value goes
+  // to the border (else every trailing group would be singular).
+  const std::vector<int> quad = quadrature_states(model, reach_ocp_spec(model));
+  ASSERT_EQ(quad, std::vector<int>{LanderModel::kX});
   for (int k = 0; k <= 10; ++k)
-    for (int i = 0; i < nx; ++i) EXPECT_EQ(vs[static_cast<std::size_t>(hs.ix(k) + i)], k < 10 ? k : 9) << "node " << k;
+    for (int i = 0; i < nx; ++i)
+      EXPECT_EQ(vs[static_cast<std::size_t>(hs.ix(k) + i)], k < 10 ? k : i == LanderModel::kX ? -1 : 9) << "node " << k;
   for (int k = 0; k < 10; ++k) {
     const int stage = k < 5 ? k + 1 : k;
     for (int i = 0; i < nx; ++i) EXPECT_EQ(vs[static_cast<std::size_t>(hs.im(k) + i)], stage) << "midpoint " << k;

@@ -775,8 +775,8 @@ TEST(StructuredKkt, RefinedSolveUsesItInEveryRoundBitIdentically) {
   EXPECT_NEAR(m.x_max, a.x_max, 1e-7 * a.x_max);
 }
 
-// The split elimination's backward chain on a second thread: every warm round split (the cold
-// ones, with the downrange free at the end, are not: docs/kkt-solver.md) and the same solve to
+// The split elimination's backward chain on a second thread: every round split (the cold ones
+// with the free downrange's final value in the border, docs/kkt-solver.md) and the same solve to
 // the bit as on one thread, on the planar lander and on the 3-D lander across its velocity.
 TEST(StructuredKkt, TwoThreadsGiveTheSameRefinedSolveToTheBit) {
   ReachOptions o;
@@ -793,12 +793,7 @@ TEST(StructuredKkt, TwoThreadsGiveTheSameRefinedSolveToTheBit) {
     for (std::size_t k = 0; k < a.history.size(); ++k) {
       const MeshIteration& h = a.history[k];
       EXPECT_EQ(h.mumps_factorizations, 0) << h.kkt_note;
-      if (k == 0) {
-        EXPECT_EQ(h.split_factorizations, 0);
-      }
-      if (k >= 2) {
-        EXPECT_EQ(h.split_factorizations, h.structured_factorizations) << "round " << k;
-      }
+      EXPECT_EQ(h.split_factorizations, h.structured_factorizations) << "round " << k;
     }
   };
   const ReachResult one = solve_reach(VehicleParams{}, o);

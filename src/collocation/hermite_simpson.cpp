@@ -5,6 +5,7 @@
 #include <set>
 #include <string>
 
+#include "lunarsite/collocation/quadrature_reduction.hpp"
 #include "lunarsite/errors.hpp"
 
 // The transcription's layout: variables, bounds, stages and the objective. The defects and
@@ -156,6 +157,13 @@ bool HermiteSimpson::stages(std::vector<int>& var_stage, std::vector<int>& con_s
 bool HermiteSimpson::split_stages(std::vector<int>& var_stage, std::vector<int>& con_stage, int& middle) const {
   middle = N_ >= 8 ? N_ / 2 : -1;
   stage_layout(var_stage, con_stage, middle >= 0 ? middle : N_);
+  // A quadrature state that is free at the end (the downrange) would make every trailing group
+  // singular: shifting it by a constant along the group leaves every defect there unchanged, and
+  // nothing in the Hessian sees it. Its final value in the border pins it: the last interval's
+  // defects then change with the shift.
+  if (middle >= 0)
+    for (int i : quadrature_states(model_, spec_))
+      if (std::isnan(spec_.xf[i])) var_stage[static_cast<std::size_t>(ix(N_) + i)] = -1;
   return true;
 }
 

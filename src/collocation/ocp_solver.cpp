@@ -47,11 +47,6 @@ OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std:
   double prev_obj = 0.0;
   const std::vector<int> quadratures =
       o.quadratures != QuadratureElimination::kOff ? quadrature_states(model, spec) : std::vector<int>{};
-  // A quadrature state left free at the end (the downrange) makes every trailing group of stages
-  // singular (shifting it along the group keeps every defect), so the full transcription is
-  // factorised from the first stage on, the reduced one split (docs/kkt-solver.md).
-  bool free_quadrature = false;
-  for (int i : quadrature_states(model, spec)) free_quadrature = free_quadrature || std::isnan(spec.xf[i]);
   for (int round = 0;; ++round) {
     if (round > 0 && o.ipopt.cancel && o.ipopt.cancel()) {
       r.outcome = OcpSolveResult::Outcome::kSolverStopped;
@@ -80,7 +75,6 @@ OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std:
     const bool reduce = !quadratures.empty() && (o.quadratures == QuadratureElimination::kAlways ||
                                                  (o.quadratures == QuadratureElimination::kWarmRounds && warm_round));
     if (!reduce) {
-      if (free_quadrature) io.kkt_split = false;
       nr = solve_with_ipopt(hs, io);
     } else {
       QuadratureReduction reduced(hs, quadratures);

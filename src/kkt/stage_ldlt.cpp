@@ -505,26 +505,26 @@ FactorStatus StageLdlt::factor_block(Eigen::MatrixXd& a, std::vector<int>& ipiv,
   diag_inverse(a, ipiv, dinv);
   // Inertia of the block diagonal factor: 1x1 pivots where ipiv > 0, 2x2 where two
   // consecutive entries are equal and negative (lower storage).
-  Inertia& inertia_ = ch.inertia;
+  Inertia& in = ch.inertia;
   for (int i = 0; i < n; ++i) {
     if (ipiv[static_cast<std::size_t>(i)] > 0) {
       const double d = a(i, i);
-      (d > 0 ? inertia_.positive : d < 0 ? inertia_.negative : inertia_.zero) += 1;
+      (d > 0 ? in.positive : d < 0 ? in.negative : in.zero) += 1;
     } else {
       const double p = a(i, i), q = a(i + 1, i), r = a(i + 1, i + 1);
       const double det = p * r - q * q;
       if (det < 0) {
-        ++inertia_.positive, ++inertia_.negative;
+        ++in.positive, ++in.negative;
       } else if (det > 0) {
-        (p + r > 0 ? inertia_.positive : inertia_.negative) += 2;
+        (p + r > 0 ? in.positive : in.negative) += 2;
       } else {
-        ++inertia_.zero;
-        (p + r > 0 ? inertia_.positive : inertia_.negative) += 1;
+        ++in.zero;
+        (p + r > 0 ? in.positive : in.negative) += 1;
       }
       ++i;
     }
   }
-  if (inertia_.zero > 0) {
+  if (in.zero > 0) {
     ch.detail = std::string(what) + " " + std::to_string(index) + ": zero eigenvalue";
     return FactorStatus::kSingular;
   }
@@ -617,11 +617,7 @@ class StageLdlt::Worker {
       if (stop_.load()) return;
       seen = posted_.load(std::memory_order_acquire);
       try {
-        switch (task_) {
-          case Task::kFactor: owner_->factor_backward_chain(in_); break;
-          case Task::kSolveDown: owner_->solve_backward_chain_down(in_); break;
-          case Task::kSolveUp: owner_->solve_backward_chain_up(inout_); break;
-        }
+        owner_->run_backward(task_, in_, inout_);
       } catch (...) {
         error_ = std::current_exception();
       }
@@ -645,14 +641,17 @@ class StageLdlt::Worker {
 StageLdlt::StageLdlt() = default;
 StageLdlt::~StageLdlt() = default;
 
+void StageLdlt::run_backward(Task t, const double* in, double* inout) {
+  switch (t) {
+    case Task::kFactor: factor_backward_chain(in); break;
+    case Task::kSolveDown: solve_backward_chain_down(in); break;
+    case Task::kSolveUp: solve_backward_chain_up(inout); break;
+  }
+}
+
 void StageLdlt::start_backward(Task t, const double* in, double* inout) const {
   if (options_.threads < 2) {
-    auto* self = const_cast<StageLdlt*>(this);  // the chains' state is the object's scratch
-    switch (t) {
-      case Task::kFactor: self->factor_backward_chain(in); break;
-      case Task::kSolveDown: solve_backward_chain_down(in); break;
-      case Task::kSolveUp: solve_backward_chain_up(inout); break;
-    }
+    const_cast<StageLdlt*>(this)->run_backward(t, in, inout);  // the chains' state is the object's scratch
     return;
   }
   if (!worker_) worker_ = std::make_unique<Worker>(const_cast<StageLdlt*>(this), options_.spin_seconds);

@@ -150,8 +150,10 @@ class StageLdlt {
   void solve_up(int s, const Eigen::VectorXd& xb_border, double* b, Chain& ch) const;
   void solve_backward_chain_down(const double* b) const;
   void solve_backward_chain_up(double* b) const;
-  // Runs the task on the worker (threads = 2) or here, and returns when it is done.
+  // The backward chain's share of a factorisation or solve; start_backward runs it on the worker
+  // (threads = 2) or here, finish_backward returns once it is done.
   enum class Task { kFactor, kSolveDown, kSolveUp };
+  void run_backward(Task t, const double* in, double* inout);
   void start_backward(Task t, const double* in, double* inout) const;
   void finish_backward() const;
 

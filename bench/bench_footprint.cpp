@@ -3,7 +3,7 @@
 // planar solve of the same vehicle at rest (the circle the footprint replaces), timed in the
 // same process: the ratio is the footprint's cost in planar solves (target: at most 10).
 //   bench_footprint [--velocity E N U] [--tolerance T] [--threads K] [--kkt-threads 1|2] [--repeat R]
-//                   [--quadratures off|warm|always] [--solves]
+//                   [--quadratures off|warm|always] [--smoothing W] [--handoff B] [--solves]
 // The planar solve is timed by the fastest of R solves (default 3); the footprint is solved once
 // (it takes tens of seconds). Prints one JSON line. --help lists the options.
 #include <CLI/CLI.hpp>
@@ -38,6 +38,13 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 2));
   app.add_option("--repeat", repeat, "planar solves; the fastest is the reference")->check(CLI::PositiveNumber);
   add_quadrature_option(app, fo.reach.solve.quadratures);  // for both
+  app.add_option("--smoothing", fo.reach.solve.mesh.control_smoothing,
+                 "MeshOptions::control_smoothing (the planar solve at rest never triggers it)")
+      ->check(CLI::NonNegativeNumber);
+  bool handoff = true;
+  app.add_option("--handoff", handoff,
+                 "a solve left alone at the end of a batch takes the KKT's second thread (true/false; false also "
+                 "keeps a batch of one solve on one thread)");
   bool per_solve = false;
   app.add_flag("--solves", per_solve, "also one JSON line per bearing solve, in solving order, before the summary");
   CLI11_PARSE(app, argc, argv);
@@ -52,6 +59,7 @@ int main(int argc, char** argv) {
     if (k == 0 || r.total_seconds < planar_s) planar_s = r.total_seconds;
     planar_iterations = r.iterations, planar_status = lunarsite::to_string(r.status);
   }
+  if (!handoff) fo.reach.solve.ipopt.kkt_threads_now = [] { return 1; };  // after the planar solves
   const lunarsite::Footprint f = lunarsite::solve_footprint(p, {0, 0}, Eigen::Vector3d(vel[0], vel[1], vel[2]), fo);
   for (const lunarsite::BearingSolve& b : f.solves) {
     if (!per_solve) break;

@@ -140,6 +140,8 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
       user(h);
     };
   auto solve_batch = [&](std::vector<Job>& jobs) {
+    std::atomic<std::size_t> next{0};  // the next job to start (past the end once all have)
+    std::atomic<unsigned> running{0};  // solves under way
     auto solve_one = [&](Job& jb) {
       // The reach options' time limit is the whole footprint's: each solve gets what is left.
       ReachOptions ro = o.reach;
@@ -147,9 +149,22 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
       const double left = o.reach.solve.time_limit - std::chrono::duration<double>(Clock::now() - t0).count();
       ro.solve.time_limit = std::max(1e-3, left);
       ro.solve.ipopt.max_cpu_time = std::min(ro.solve.ipopt.max_cpu_time, ro.solve.time_limit);
-      // The KKT solver's worker thread only where the batch leaves a core for it (the same
-      // results either way).
-      if (threads < 2 * jobs.size()) ro.solve.ipopt.kkt_threads = 1;
+      // The KKT solver's second thread only where the batch leaves a core for it: from the
+      // start when it has a core per solve and chain, else once no job is left to start and
+      // this solve has a core to spare (the others done). The results are the same bits
+      // either way, so the footprint does not depend on the timing.
+      if (threads < 2 * jobs.size()) {
+        if (o.reach.solve.ipopt.kkt_threads >= 2 && !o.reach.solve.ipopt.kkt_threads_now)
+          ro.solve.ipopt.kkt_threads_now = [&] {
+            return next.load() >= jobs.size() && 2 * running.load() <= threads ? 2 : 1;
+          };
+        ro.solve.ipopt.kkt_threads = 1;
+      }
+      running.fetch_add(1);
+      struct Done {
+        std::atomic<unsigned>& n;
+        ~Done() { n.fetch_sub(1); }
+      } done{running};
       jb.result = solve_bearing_reach(p, psi + jb.offset, velocity, ro, jb.from, false);
     };
     const std::size_t workers = std::min<std::size_t>(threads, jobs.size());
@@ -160,7 +175,6 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
     // Largest offset first: the solves behind the lander (it first brakes against its velocity)
     // take 2-4 times the others, and a batch waits for its slowest. (The order in which a batch
     // is solved changes no result.)
-    std::atomic<std::size_t> next{0};
     std::vector<std::exception_ptr> errors(workers);
     std::vector<std::size_t> order(jobs.size());
     for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;

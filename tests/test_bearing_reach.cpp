@@ -273,9 +273,14 @@ TEST(Footprint, AMissAtTheMinimumSpacingEndsTheSweepThere) {
   o.reach.solve.mesh.tolerance = 1e-3;
   o.initial_bearings = 3, o.tolerance = 1e-12, o.min_spacing = 0.8;  // the first checks' halves: pi / 4 < 0.8
   std::atomic<int> rounds{0};
-  o.reach.solve.on_iteration = [&](const MeshIteration&) { ++rounds; };
+  std::atomic<long> threaded{0};  // KKT factorisations on two threads
+  o.reach.solve.on_iteration = [&](const MeshIteration& h) {
+    ++rounds;
+    threaded += h.threaded_factorizations;
+  };
   const Footprint f = solve_footprint(p, {0, 0}, Eigen::Vector3d(30, 0, 0), o);
   const int rounds_one = rounds.exchange(0);
+  EXPECT_EQ(threaded.load(), 0);
   EXPECT_GT(rounds_one, 5);
   ASSERT_EQ(f.status, FootprintStatus::kToleranceNotMet) << f.reason;
   EXPECT_EQ(f.solves.size(), 5u);  // 3 bearings and the 2 checks, no more
@@ -287,9 +292,13 @@ TEST(Footprint, AMissAtTheMinimumSpacingEndsTheSweepThere) {
   for (const BearingSolve& s : f.solves) EXPECT_NEAR(f.contour->radius_at(s.offset), s.r_m / 1000, 1e-9);
 
   // The bearings are solved in batches whose solves depend only on earlier batches: on two
-  // threads the footprint is the one on one thread, solve for solve and bit for bit.
+  // threads the footprint is the one on one thread, solve for solve and bit for bit. A solve
+  // left running alone at the end of a batch takes the KKT solver's second thread from then on
+  // (the behind bearing outlasts the others), which changes no bit either.
   o.threads = 2;
+  o.reach.solve.ipopt.kkt_threads = 2;
   const Footprint two = solve_footprint(p, {0, 0}, Eigen::Vector3d(30, 0, 0), o);
+  EXPECT_GT(threaded.load(), 0);
   EXPECT_EQ(two.status, f.status);
   EXPECT_EQ(two.reason, f.reason);
   ASSERT_EQ(two.solves.size(), f.solves.size());
@@ -305,6 +314,7 @@ TEST(Footprint, AMissAtTheMinimumSpacingEndsTheSweepThere) {
   for (double b = 0; b < 6.28; b += 0.1) EXPECT_EQ(two.contour->radius_at(b), f.contour->radius_at(b));
   EXPECT_EQ(rounds.load(), rounds_one);
   o.threads = 1;
+  o.reach.solve.ipopt.kkt_threads = 1;
   o.min_spacing = 0;
   EXPECT_THROW(solve_footprint(p, {0, 0}, Eigen::Vector3d(30, 0, 0), o), InvalidParameter);
 }

@@ -634,6 +634,76 @@ TEST(StageLdlt, SplitOnTwoThreadsIsTheSameToTheBitAsOnOne) {
   }
 }
 
+// The Pardiso ABI with the thread count asked of the caller before every factorisation and
+// solve (lunarsite_kkt_layout::threads_now, as a footprint gives a solve the second core once it
+// runs alone): factorisations and solves on one thread and on two, mixed in every order, give
+// the bits of one thread, and the stats count the factorisations that ran on two.
+TEST(PardisoAbi, ThreadsChosenCallByCallOnTwoThreadsAreTheSameToTheBit) {
+  const Kkt k = reach_kkt(24, 7, 6, 1e-9, 0.0, AttitudeFuel::kAbsolute, HermiteSimpsonForm::kCompressed);
+  ASSERT_GE(k.middle, 0);
+  std::vector<int> ia(k.a.ptr), ja(k.a.col);
+  for (int& v : ia) ++v;
+  for (int& v : ja) ++v;
+  // Phase 11, then 4 x (phase 22 and two solves of phase 33); returns every solution.
+  auto run = [&](int (*ask)(void*), void* context, lunarsite_kkt_stats& stats) {
+    lunarsite_kkt_layout l = layout_for(k.split_stage);
+    l.middle = k.middle;
+    l.threads_now = ask, l.threads_context = context;
+    EXPECT_EQ(lunarsite_kkt_set_layout(&l), 0);
+    void* pt[64];
+    int iparm[64], error = 0, idum = 0;
+    double dparm[64], ddum = 0;
+    const int mtype = -2, solver = 0, one = 1, msglvl = 0, analyse = 11, factor = 22, solve = 33, release = -1;
+    lunarsite_kkt_pardisoinit(pt, &mtype, &solver, iparm, dparm, &error);
+    iparm[5] = 1;
+    lunarsite_kkt_reset_stats();
+    std::vector<Eigen::VectorXd> xs;
+    lunarsite_kkt_pardiso(pt, &one, &one, &mtype, &analyse, &k.a.n, k.a.val.data(), ia.data(), ja.data(), &idum,
+                          &one, iparm, &msglvl, &ddum, &ddum, &error, dparm);
+    EXPECT_EQ(error, 0);
+    for (int rep = 0; rep < 4 && error == 0; ++rep) {
+      lunarsite_kkt_pardiso(pt, &one, &one, &mtype, &factor, &k.a.n, k.a.val.data(), ia.data(), ja.data(), &idum,
+                            &one, iparm, &msglvl, &ddum, &ddum, &error, dparm);
+      for (unsigned r = 0; r < 2 && error == 0; ++r) {
+        Eigen::VectorXd x = random_vector(k.a.n, 60 + r);
+        lunarsite_kkt_pardiso(pt, &one, &one, &mtype, &solve, &k.a.n, k.a.val.data(), ia.data(), ja.data(), &idum,
+                              &one, iparm, &msglvl, x.data(), &ddum, &error, dparm);
+        xs.push_back(x);
+      }
+    }
+    EXPECT_EQ(error, 0);
+    lunarsite_kkt_pardiso(pt, &one, &one, &mtype, &release, &k.a.n, k.a.val.data(), ia.data(), ja.data(), &idum,
+                          &one, iparm, &msglvl, &ddum, &ddum, &idum, dparm);
+    lunarsite_kkt_get_stats(&stats);
+    lunarsite_kkt_clear_layout();
+    return xs;
+  };
+  lunarsite_kkt_stats ref_stats{}, stats{};
+  const std::vector<Eigen::VectorXd> ref = run(nullptr, nullptr, ref_stats);
+  ASSERT_EQ(ref.size(), 8u);
+  EXPECT_EQ(ref_stats.split_factorizations, 4);
+  EXPECT_EQ(ref_stats.threaded_factorizations, 0);
+  for (int pattern : {0b0101, 0b1010, 0b1111, 0b0110}) {  // bit c: call c on two threads (cyclic)
+    struct Ask {
+      int pattern, calls = 0;
+    } ask{pattern};
+    const auto fn = [](void* c) {
+      Ask& a = *static_cast<Ask*>(c);
+      return (a.pattern >> (a.calls++ % 4)) & 1 ? 2 : 1;
+    };
+    const std::vector<Eigen::VectorXd> xs = run(fn, &ask, stats);
+    ASSERT_EQ(xs.size(), ref.size());
+    for (std::size_t q = 0; q < xs.size(); ++q)
+      EXPECT_EQ(std::memcmp(xs[q].data(), ref[q].data(), sizeof(double) * static_cast<std::size_t>(xs[q].size())), 0)
+          << "pattern " << pattern << ", solve " << q;
+    EXPECT_EQ(ask.calls, 4 + 8);  // each factorisation and each solve asked once
+    // Calls 0, 3, 6, 9 are the factorisations: on two threads where the pattern's bits 0, 3, 2, 1 are.
+    int expected = 0;
+    for (int c : {0, 3, 6, 9}) expected += (pattern >> (c % 4)) & 1;
+    EXPECT_EQ(stats.threaded_factorizations, expected) << "pattern " << pattern;
+  }
+}
+
 // A singular pivot in the backward chain is reported, naming its stage, on one thread and two.
 TEST(StageLdlt, ASingularPivotInTheBackwardChainIsReported) {
   Kkt k = reach_kkt(20, 3, 0, 1e-9, 1e4, AttitudeFuel::kAbsolute);

@@ -796,11 +796,29 @@ TEST(StructuredKkt, TwoThreadsGiveTheSameRefinedSolveToTheBit) {
       EXPECT_EQ(h.split_factorizations, h.structured_factorizations) << "round " << k;
     }
   };
+  auto threaded = [](const ReachResult& r) {
+    long n = 0, all = 0;
+    for (const MeshIteration& h : r.history) n += h.threaded_factorizations, all += h.structured_factorizations;
+    return std::make_pair(n, all);
+  };
   const ReachResult one = solve_reach(VehicleParams{}, o);
   const ReachResult one3 = solve_bearing_reach(VehicleParams{}, units::kPi / 2, Eigen::Vector3d(30, 0, 0), o);
+  EXPECT_EQ(threaded(one).first, 0);
   o.solve.ipopt.kkt_threads = 2;
-  expect_same(solve_reach(VehicleParams{}, o), one);
+  const ReachResult two = solve_reach(VehicleParams{}, o);
+  expect_same(two, one);
+  EXPECT_EQ(threaded(two).first, threaded(two).second);
   expect_same(solve_bearing_reach(VehicleParams{}, units::kPi / 2, Eigen::Vector3d(30, 0, 0), o), one3);
+  // The thread count chosen call by call (IpoptOptions::kkt_threads_now, in place of
+  // kkt_threads): two threads on every third call, one otherwise.
+  o.solve.ipopt.kkt_threads = 1;
+  long calls = 0;
+  o.solve.ipopt.kkt_threads_now = [&calls] { return ++calls % 3 == 0 ? 2 : 1; };
+  const ReachResult mixed = solve_reach(VehicleParams{}, o);
+  expect_same(mixed, one);
+  EXPECT_GT(threaded(mixed).first, 0);
+  EXPECT_LT(threaded(mixed).first, threaded(mixed).second);
+  EXPECT_GT(calls, threaded(mixed).second);  // asked before the solves too
 }
 
 // Phase breaks: several border variables (tf, the break time) and inequality rows with slacks.

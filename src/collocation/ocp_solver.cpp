@@ -91,6 +91,7 @@ OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std:
     it.linear_solver = nr.linear_solver, it.kkt_note = nr.note;
     it.structured_factorizations = nr.structured_factorizations, it.mumps_factorizations = nr.mumps_factorizations;
     it.split_factorizations = nr.split_factorizations;
+    it.threaded_factorizations = nr.threaded_factorizations;
     it.control_smoothing = w;
     const bool ok = (nr.status == NlpStatus::kSolved || nr.status == NlpStatus::kSolvedAcceptable) &&
                     !nr.solution.empty();

@@ -23,6 +23,8 @@ struct Layout {
   int expected_negative = -1;
   int middle = -1;
   int threads = 1;
+  int (*threads_now)(void*) = nullptr;
+  void* threads_context = nullptr;
 };
 
 thread_local Layout t_layout;
@@ -75,10 +77,14 @@ class Solver {
     a_norm_ = -1;  // ||A||_inf, formed by the first residual() (which reads every entry anyway)
     on_mumps_ = false;
     if (structured_) {
+      sync_threads();
       const FactorStatus f = ldlt_.factor(values_.data());
       if (f == FactorStatus::kOk) {
         ++t_stats.structured_factorizations;
-        if (ldlt_.middle_stage() + 1 < ldlt_.stages()) ++t_stats.split_factorizations;
+        if (ldlt_.middle_stage() + 1 < ldlt_.stages()) {
+          ++t_stats.split_factorizations;
+          if (ldlt_.threads() >= 2) ++t_stats.threaded_factorizations;
+        }
         report_inertia(ldlt_.inertia().positive, ldlt_.inertia().negative, iparm);
         return kOk;
       }
@@ -99,6 +105,7 @@ class Solver {
       z = rhs;
       ++t_stats.solves;
       if (!on_mumps_) {
+        sync_threads();
         ldlt_.solve(z.data());
         int steps = 0;
         residual(rhs, z, res);
@@ -126,6 +133,10 @@ class Solver {
   }
 
  private:
+  // The caller's thread count for the next call into the stage LDL^T (lunarsite_kkt_layout).
+  void sync_threads() {
+    if (layout_.threads_now) ldlt_.set_threads(layout_.threads_now(layout_.threads_context) >= 2 ? 2 : 1);
+  }
   int factor_mumps(int* iparm) {
     if (!mumps_ready_) {
       const std::string e = mumps_.analyse(n_, row_ptr_.data(), col_.data());
@@ -216,6 +227,8 @@ int lunarsite_kkt_set_layout(const lunarsite_kkt_layout* layout) {
     t.expected_negative = layout->expected_negative;
     t.middle = layout->middle;
     t.threads = layout->threads;
+    t.threads_now = layout->threads_now;
+    t.threads_context = layout->threads_context;
     t.set = true;
     return 0;
   } catch (...) {

@@ -91,6 +91,11 @@ class StageLdlt {
   int forward_rows(int s) const { return static_cast<int>(stage_[static_cast<std::size_t>(s)].fwd.size()); }
   /// The stage eliminated last: S-1 unless split.
   int middle_stage() const { return mid_; }
+  /// Changes StageLdltOptions::threads (1, or 2) for the factorisations and solves that follow;
+  /// between calls only. The results are the same bits either way, so a caller may give a
+  /// solve the second core whenever one comes free.
+  void set_threads(int threads) { options_.threads = threads >= 2 ? 2 : 1; }
+  int threads() const { return options_.threads; }
 
  private:
   struct Stage {

@@ -1,6 +1,7 @@
 #include <PardisoLoader.h>
 #include <dlfcn.h>
 
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -82,6 +83,16 @@ bool use_structured(const NlpProblem& problem, const IpoptOptions& o, std::strin
   layout.expected_negative = problem.num_constraints();  // Ipopt's required count: c and d rows
   layout.middle = middle;
   layout.threads = o.kkt_threads;
+  if (o.kkt_threads_now) {
+    layout.threads_now = [](void* f) -> int {
+      try {
+        return (*static_cast<const std::function<int()>*>(f))();
+      } catch (...) {
+        return 1;  // a C callback must not throw; one thread is always right
+      }
+    };
+    layout.threads_context = const_cast<std::function<int()>*>(&o.kkt_threads_now);
+  }
   if (lunarsite_kkt_set_layout(&layout) != 0) {
     note = "invalid structured KKT options; MUMPS used";
     return false;

@@ -20,7 +20,7 @@
 extern "C" {
 #endif
 
-#define LUNARSITE_KKT_ABI_VERSION 3
+#define LUNARSITE_KKT_ABI_VERSION 4
 
 typedef struct lunarsite_kkt_layout {
   int n;              /* KKT dimension the layout is for */
@@ -38,11 +38,17 @@ typedef struct lunarsite_kkt_layout {
                        * an elimination from the last. */
   int threads;        /* 1, or 2: a split elimination's backward chain on a worker thread that
                        * spins for 2 ms after each task. The same results either way. */
+  int (*threads_now)(void* context);  /* or NULL. Else called on the solving thread at the start of
+                       * every factorisation and solve: 2 (or more) runs that call on two threads,
+                       * anything else on one, in place of `threads`. The same results either way,
+                       * so a caller can give a solve the second core once it runs alone. */
+  void* threads_context;  /* passed to threads_now */
 } lunarsite_kkt_layout;
 
 typedef struct lunarsite_kkt_stats {
   long structured_factorizations; /* factorisations done by the stage LDL^T */
   long split_factorizations;      /* of those, split toward a middle stage */
+  long threaded_factorizations;   /* of those, with the backward chain on the worker thread */
   long mumps_factorizations;      /* factorisations done by the MUMPS fallback */
   long solves;                    /* right-hand sides solved */
   long refinement_steps;          /* iterative refinement steps taken */

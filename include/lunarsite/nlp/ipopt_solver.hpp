@@ -37,6 +37,12 @@ struct IpoptOptions {
   bool kkt_split = true;
   /// 1, or 2: the split elimination's second chain on a thread of its own (the same results).
   int kkt_threads = 1;
+  /// When set, asked on the solving thread before every factorisation and solve of the
+  /// structured KKT solver, in place of kkt_threads: 2 gives that call the second chain's
+  /// thread, anything else one. The results are the same bits either way (docs/kkt-solver.md),
+  /// so a caller running several solves can hand a solve the second core once it runs alone
+  /// (solve_footprint does). It must be cheap, must not throw, and must outlive the solve.
+  std::function<int()> kkt_threads_now;
   /// Ipopt "min_refinement_steps" on its full primal-dual system. -1: 0 when the structured
   /// solver factorises (each of its solves is already refined to kkt_residual_tol; Ipopt still
   /// refines whenever its own residual test, residual_ratio_max, fails: same iterations and
@@ -86,6 +92,7 @@ struct NlpResult {
   std::string note;
   long structured_factorizations = 0;  ///< KKT factorisations by the stage LDL^T
   long split_factorizations = 0;       ///< of those, split toward a middle stage
+  long threaded_factorizations = 0;    ///< of those, on two threads (kkt_threads, kkt_threads_now)
   long mumps_factorizations = 0;       ///< by MUMPS (inside the structured solver, or Ipopt's own)
   NlpSolution solution;  ///< Ipopt's final point (also of a failed solve, when Ipopt gives one)
 };

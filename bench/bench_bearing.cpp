@@ -21,6 +21,7 @@
 
 #include <Eigen/Dense>
 
+#include "ipopt_option.hpp"
 #include "lunarsite/bearing_reach.hpp"
 #include "lunarsite/units.hpp"
 
@@ -59,15 +60,8 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--mesh-tol", o.solve.mesh.tolerance, "MeshOptions::tolerance")->check(CLI::PositiveNumber);
   app.add_flag("--verbose", verbose, "one line per mesh round");
-  std::vector<std::string> ipopt;
-  app.add_option("--ipopt", ipopt, "an Ipopt option NAME=VALUE (repeatable)")->allow_extra_args(false);
+  add_ipopt_option(app, o.solve.ipopt.extra);
   CLI11_PARSE(app, argc, argv);
-  for (const std::string& kv : ipopt) {
-    const auto eq = kv.find('=');
-    if (eq == std::string::npos || eq == 0)
-      return std::fprintf(stderr, "bench_bearing: --ipopt takes NAME=VALUE, not %s\n", kv.c_str()), 2;
-    o.solve.ipopt.extra.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
-  }
   if (!vel.empty()) v = {vel[0], vel[1], vel[2]};
   const lunarsite::VehicleParams p;
   auto rounds = [&](const lunarsite::ReachResult& r) {

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "ipopt_option.hpp"
 #include "quadrature_option.hpp"
 #include "lunarsite/reach.hpp"
 
@@ -80,7 +81,6 @@ int main(int argc, char** argv) {
   ReachOptions o;
   std::string only;
   int repeat = 3;
-  std::vector<std::string> ipopt;
   bool verbose = false;
   CLI::App app{"bench_grid: the reach solve over the vehicle grid; time over the nominal vehicle's"};
   app.add_option("--only", only, "one grid point by name");
@@ -99,7 +99,7 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--jump-tol", o.solve.mesh.jump_tolerance, "control-jump tolerance")->check(CLI::PositiveNumber);
   app.add_option("--jump-parts", o.solve.mesh.jump_parts, "parts a jump interval is split into")->check(CLI::PositiveNumber);
-  app.add_option("--ipopt", ipopt, "an Ipopt option NAME=VALUE (repeatable)")->allow_extra_args(false);
+  add_ipopt_option(app, o.solve.ipopt.extra);
   app.add_flag("--verbose", verbose, "one line per mesh round on stderr");
   add_quadrature_option(app, o.solve.quadratures);
   app.add_option_function<double>("--time-limit", [&](double t) { o.solve.time_limit = o.solve.ipopt.max_cpu_time = t; },
@@ -114,11 +114,6 @@ int main(int argc, char** argv) {
         o.solve.form = f == "compressed" ? HermiteSimpsonForm::kCompressed : HermiteSimpsonForm::kSeparated;
       }, "Hermite-Simpson form")->check(CLI::IsMember({"compressed", "separated"}));
   CLI11_PARSE(app, argc, argv);
-  for (const std::string& kv : ipopt) {
-    const auto eq = kv.find('=');
-    if (eq == std::string::npos || eq == 0) return std::fprintf(stderr, "bench_grid: --ipopt takes NAME=VALUE, not %s\n", kv.c_str()), 2;
-    o.solve.ipopt.extra.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
-  }
   if (verbose)
     o.solve.on_iteration = [](const MeshIteration& it) {
       std::fprintf(stderr, "  %4d intervals: %4d iterations %.3f s, objective %.6f, estimate %.2e, smoothing %g\n",

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "lunarsite/reach.hpp"
+#include "ipopt_option.hpp"
 #include "quadrature_option.hpp"
 
 int main(int argc, char** argv) {
@@ -33,7 +34,6 @@ int main(int argc, char** argv) {
   HermiteSimpsonForm form = OcpSolveOptions{}.form;  // the library default unless --form
   double warm_duals_below = -1, warm_dual_mu = 0;
   std::string variant = "abs";
-  std::vector<std::string> ipopt;
   CLI::App app{"bench_reach: reach solve times on uniform meshes (N) and refined, one JSON line per run"};
   app.add_option("runs", runs, "N (a uniform mesh of N intervals, no refinement) or 'refined'; default 25 50 100 200 400 refined")
       ->check([](const std::string& r) {
@@ -46,7 +46,7 @@ int main(int argc, char** argv) {
   app.add_option("--variant", variant, "attitude fuel model")->check(CLI::IsMember({"abs", "signed"}));
   app.add_option_function<double>("--g", [&](double g) { p.g = p.g0 = g; }, "lunar gravity (and g0), m/s^2")
       ->check(CLI::PositiveNumber);
-  app.add_option("--ipopt", ipopt, "an Ipopt option NAME=VALUE (repeatable)")->allow_extra_args(false);
+  add_ipopt_option(app, extra);
   app.add_flag("--verbose", verbose, "one line per mesh round on stderr");
   app.add_option("--initial", initial, "first mesh's intervals")->check(CLI::PositiveNumber);
   app.add_option("--mesh-tol", mesh_tol, "mesh tolerance")->check(CLI::PositiveNumber);
@@ -72,11 +72,6 @@ int main(int argc, char** argv) {
   add_quadrature_option(app, quadratures);
   CLI11_PARSE(app, argc, argv);
   p.attitude_fuel = variant == "signed" ? AttitudeFuel::kSigned : AttitudeFuel::kAbsolute;
-  for (const std::string& kv : ipopt) {
-    const auto eq = kv.find('=');
-    if (eq == std::string::npos || eq == 0) return std::fprintf(stderr, "bench_reach: --ipopt takes NAME=VALUE, not %s\n", kv.c_str()), 2;
-    extra.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
-  }
   if (runs.empty()) runs = {"25", "50", "100", "200", "400", "refined"};
   for (const auto& run : runs) {
     ReachOptions o;

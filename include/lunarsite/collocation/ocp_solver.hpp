@@ -71,7 +71,7 @@ struct MeshIteration {
   std::string kkt_note;                ///< NlpResult::note: why not structured, or its fallbacks
   long structured_factorizations = 0;  ///< KKT factorisations by the stage LDL^T
   long split_factorizations = 0;       ///< of those, split toward a middle stage
-  long threaded_factorizations = 0;    ///< of those, on two threads (IpoptOptions::kkt_threads_now)
+  long threaded_factorizations = 0;    ///< of those, on two threads (IpoptOptions::kkt_threads or kkt_threads_now)
   long mumps_factorizations = 0;       ///< by the structured solver's MUMPS fallback
   double control_smoothing = 0.0;      ///< the smoothing weight of this solve (MeshOptions)
 };

@@ -3,7 +3,8 @@
 // planar solve of the same vehicle at rest (the circle the footprint replaces), timed in the
 // same process: the ratio is the footprint's cost in planar solves (target: at most 10).
 //   bench_footprint [--velocity E N U] [--tolerance T] [--threads K] [--kkt-threads 1|2] [--repeat R]
-//                   [--quadratures off|warm|always] [--smoothing W] [--handoff B] [--solves]
+//                   [--quadratures off|warm|always] [--smoothing W] [--warm-duals-below E] [--handoff B]
+//                   [--solves]
 // The planar solve is timed by the fastest of R solves (default 3); the footprint is solved once
 // (it takes tens of seconds). Prints one JSON line. --help lists the options.
 #include <CLI/CLI.hpp>
@@ -40,6 +41,8 @@ int main(int argc, char** argv) {
   add_quadrature_option(app, fo.reach.solve.quadratures);  // for both
   app.add_option("--smoothing", fo.reach.solve.mesh.control_smoothing,
                  "MeshOptions::control_smoothing (the planar solve at rest never triggers it)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--warm-duals-below", fo.reach.solve.mesh.warm_duals_below, "MeshOptions::warm_duals_below (both)")
       ->check(CLI::NonNegativeNumber);
   bool handoff = true;
   app.add_option("--handoff", handoff,

@@ -40,9 +40,13 @@ struct MeshOptions {
   bool refine = true;            ///< false: solve on the uniform mesh only
   /// A re-solve starts from the previous multipliers too (primal-dual warm start, Ipopt
   /// mu_init = ipopt.warm_dual_mu_init) once the previous error estimate is below this;
-  /// before, from its states and controls only. 0: never. Early on the mesh changes too much
-  /// for the multipliers to help (docs/reach-performance.md).
-  double warm_duals_below = 1e-3;
+  /// before, from its states and controls only (mu_init = ipopt.warm_mu_init, whose barrier
+  /// first throws much of the guess away). 0: never. Early on the mesh changes too much for
+  /// the multipliers to help: from the first round (estimate 2.7e-2 on the default vehicle)
+  /// they led to other optima. 1e-2 (was 1e-3) keeps every grid vehicle's answer and takes the
+  /// solves behind a moving lander, whose second round ends near 1.1e-3-1.8e-3, from 555 to
+  /// 408 iterations (docs/reach-performance.md, "20 December, fourth session").
+  double warm_duals_below = 1e-2;
   /// Control smoothing: re-solves add w = `control_smoothing` times the summed squared change
   /// of each scaled control across each interval to the scaled objective (HermiteSimpson's
   /// constructor) once the first solve has taken more than `smoothing_trigger` Ipopt

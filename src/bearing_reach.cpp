@@ -172,10 +172,32 @@ SimulationCheck check_3d(const Lander3dModel& model, const OcpSpec& spec, const 
 void lift(const Lander3dModel& model, const OcpSpec& spec, const ReachOptions& o, ReachResult& r) {
   r.duals = {};  // the planar multipliers do not fit the 3-D transcription
   r.trajectory = lift_planar(model, r.trajectory);
+  if (r.initial_sensitivity.size() == 7) {  // LanderModel::nx()
+    // The planar derivatives through the lift (alpha = 90 deg - theta, q_alpha = -q). The
+    // cross-track ones are zero: r is even in (y', vy', beta, q_beta) by the mirror symmetry.
+    using M2 = LanderModel;
+    const Eigen::VectorXd s2 = r.initial_sensitivity;
+    Eigen::VectorXd s3 = Eigen::VectorXd::Zero(model.nx());
+    for (const auto& [to, from] : {std::pair{M3::kX, M2::kX}, {M3::kH, M2::kH}, {M3::kVx, M2::kVx}, {M3::kVh, M2::kVh},
+                                   {M3::kM, M2::kM}})
+      s3[to] = s2[from];
+    s3[M3::kAlpha] = -s2[M2::kTheta];
+    s3[M3::kQa] = -s2[M2::kQ];
+    for (int i = 0; i < model.nx(); ++i)
+      if (!std::isfinite(spec.x0[i])) s3[i] = NAN;
+    r.initial_sensitivity = s3;
+  }
   r.simulation.reset();
   if (o.simulate) r.simulation = check_3d(model, spec, r.trajectory, r.x_max);
 }
 }  // namespace
+
+double bearing_derivative(const ReachResult& r, double bearing, const Eigen::Vector3d& velocity) {
+  if (r.initial_sensitivity.size() != 11) return NAN;  // Lander3dModel::nx()
+  const double ce = std::cos(bearing), se = std::sin(bearing);
+  const double vx = ce * velocity[0] + se * velocity[1], vy = -se * velocity[0] + ce * velocity[1];
+  return r.initial_sensitivity[M3::kVx] * vy - r.initial_sensitivity[M3::kVy] * vx;
+}
 
 ReachResult lift_planar_reach(const VehicleParams& p, double bearing, const Eigen::Vector3d& velocity,
                               const ReachResult& planar, const ReachOptions& o) {

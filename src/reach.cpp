@@ -177,6 +177,7 @@ void fill_reach_result(ReachResult& r, const OcpSolveResult& sr, const OcpSolveO
   if (sr.has_solution() && r.status != ReachStatus::kCancelled) {
     r.trajectory = sr.trajectory;
     r.duals = sr.duals;
+    r.initial_sensitivity = -sr.initial_sensitivity;  // the objective is -x(tf)
     r.intervals = sr.trajectory.intervals();
     r.tf = sr.trajectory.final_time();
     const auto& X = r.trajectory.node_states();

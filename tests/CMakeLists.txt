@@ -28,6 +28,7 @@ lunarsite_test(test_transcription unit test_transcription.cpp)
 lunarsite_test(test_reach slow test_reach.cpp)
 target_compile_definitions(test_reach PRIVATE LUNARSITE_KKT_LIBRARY="$<TARGET_FILE:lunarsite_kkt>")
 lunarsite_test(test_bearing_reach slow test_bearing_reach.cpp)
+lunarsite_test(test_sensitivity slow test_sensitivity.cpp)
 lunarsite_test(test_kkt unit test_kkt.cpp)
 find_package(LAPACK REQUIRED)
 target_link_libraries(test_kkt PRIVATE LAPACK::LAPACK)  # the reference for the solver's own Bunch-Kaufman

@@ -55,6 +55,13 @@ ReachResult solve_bearing_reach(const VehicleParams& vehicle, double bearing, co
                                 const ReachOptions& options = {}, const ReachResult* previous = nullptr,
                                 bool reuse_mesh = true);
 
+/// d r / d bearing, m/rad, of a solve_bearing_reach result at `bearing` for `velocity`, with no
+/// other solve. The bearing enters its problem only through the start velocity in the bearing's
+/// frame, (vx', vy') = (cos b ve + sin b vn, -sin b ve + cos b vn), so the derivative is
+/// S_vx vy' - S_vy vx' with S = r.initial_sensitivity (the envelope theorem; docs/moving-lander.md,
+/// "Derivatives along the footprint"). NaN when the result carries no sensitivity.
+double bearing_derivative(const ReachResult& r, double bearing, const Eigen::Vector3d& velocity);
+
 /// The planar reach `planar` as the 3-D result along `bearing`, for a lander whose velocity has
 /// no cross-track part there (docs/moving-lander.md): the trajectory lifted to the 3-D states
 /// and controls (alpha = 90 deg - theta, q_alpha = -q, T_alpha = -T_att; nothing on the beta

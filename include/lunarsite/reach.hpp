@@ -83,6 +83,12 @@ struct ReachResult {
   std::vector<MeshIteration> history;  ///< objective there is -x(tf), m
   CollocatedTrajectory trajectory;
   CollocationDuals duals;  ///< multipliers of `trajectory`, for a re-plan (solve_reach with `previous`)
+  /// d x_max / d x0_i, m per unit of the model's initial state i (SI: m/s for a velocity), at
+  /// `trajectory`'s solve, for every state the problem gives at the start; NaN for free ones;
+  /// empty without a trajectory. From the multipliers (the envelope theorem,
+  /// docs/transcription.md, "Sensitivity to the initial state"): how far the reach moves when
+  /// the start changes a little, with no other solve.
+  Eigen::VectorXd initial_sensitivity;
   std::optional<SimulationCheck> simulation;
 };
 

@@ -94,6 +94,28 @@ CollocationDuals HermiteSimpson::duals(const NlpSolution& sol) const {
   return d;
 }
 
+Eigen::VectorXd HermiteSimpson::initial_state_sensitivity(const NlpSolution& sol) const {
+  if (sol.empty()) return {};
+  const auto n = static_cast<std::size_t>(n_), m = static_cast<std::size_t>(m_);
+  if (sol.z.size() != n || sol.lambda.size() != m)
+    throw InvalidParameter("solution", "its sizes do not fit this transcription");
+  // d(scaled objective)/d(scaled x0_i) = (grad f + Jac^T lambda)_i over node 0's state columns.
+  std::vector<double> grad(n);
+  objective_gradient(sol.z.data(), grad.data());
+  Eigen::VectorXd g(nx_);
+  for (int i = 0; i < nx_; ++i) g[i] = grad[static_cast<std::size_t>(ix(0) + i)];
+  std::vector<double> values(jr_.size());
+  jacobian_values(sol.z.data(), values.data());
+  for (std::size_t e = 0; e < values.size(); ++e) {
+    const int i = jc_[e] - ix(0);
+    if (i >= 0 && i < nx_) g[i] += sol.lambda[static_cast<std::size_t>(jr_[e])] * values[e];
+  }
+  Eigen::VectorXd s(nx_);
+  for (int i = 0; i < nx_; ++i)  // physical objective = obj_scale * scaled; x0_i = x_scale_i * z
+    s[i] = std::isfinite(spec_.x0[i]) ? g[i] * obj_scale_ / spec_.x_scale[i] : NAN;
+  return s;
+}
+
 CollocatedTrajectory HermiteSimpson::trajectory(const std::vector<double>& z) const {
   std::vector<double> t(static_cast<std::size_t>(N_) + 1, 0.0);
   Eigen::MatrixXd X(nx_, N_ + 1), Ua(nu_, N_), Ub(nu_, N_), Xm(nx_, N_);

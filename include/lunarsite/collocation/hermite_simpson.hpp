@@ -139,6 +139,15 @@ class HermiteSimpson final : public NlpProblem {
   /// The multipliers of a solution of this NLP (NlpResult::solution) as densities in time;
   /// empty for an empty solution. Throws InvalidParameter when its sizes do not fit.
   CollocationDuals duals(const NlpSolution& solution) const;
+  /// The sensitivity of the optimum to the given initial state (docs/transcription.md,
+  /// "Sensitivity to the initial state"): entry i is d J / d x0_i, J the physical objective
+  /// w_tf tf + w^T x(tf), for each state that OcpSpec::x0 gives, and NaN for a free one. At a
+  /// solution of this NLP it is the gradient of the Lagrangian with respect to the fixed node-0
+  /// state, (grad f + Jac^T lambda) there, which the envelope theorem makes the derivative of
+  /// the NLP's optimal value when x0_i changes and the solution follows (the active set
+  /// unchanged). It includes the control-smoothing term, times the objective's scale. Empty for
+  /// an empty solution. Throws InvalidParameter when its sizes do not fit.
+  Eigen::VectorXd initial_state_sensitivity(const NlpSolution& solution) const;
 
   // NlpProblem
   int num_variables() const override { return n_; }

@@ -121,6 +121,9 @@ struct OcpSolveResult {
   std::vector<MeshIteration> history;
   CollocatedTrajectory trajectory;  ///< converged: the last solve's; kMeshBudget: the one with the lowest estimate
   CollocationDuals duals;           ///< the multipliers of `trajectory`, for a later warm start
+  /// d J / d x0 at `trajectory`'s solve (HermiteSimpson::initial_state_sensitivity): the
+  /// objective's derivative with respect to each given initial state, NaN for free ones.
+  Eigen::VectorXd initial_sensitivity;
   bool has_solution() const { return !trajectory.empty(); }
 };
 

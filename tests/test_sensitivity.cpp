@@ -1,0 +1,82 @@
+// The reach's sensitivity to its initial state (HermiteSimpson::initial_state_sensitivity,
+// ReachResult::initial_sensitivity) and the footprint's derivative along the bearing
+// (bearing_derivative), each against central finite differences of converged solves on one
+// fixed mesh, where the envelope theorem makes them exact up to Ipopt's tolerance; and the
+// hand-derived d x_max / d x0 = 1 (the downrange is x0 plus the integral of vx).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "lunarsite/bearing_reach.hpp"
+#include "lunarsite/dynamics.hpp"
+#include "lunarsite/reach.hpp"
+#include "lunarsite/units.hpp"
+
+using namespace lunarsite;
+
+namespace {
+// One fixed uniform mesh, tight tolerances: the optimal value of one NLP as its data move.
+ReachOptions fixed_mesh(int intervals) {
+  ReachOptions o;
+  o.solve.time_limit = 1e4;
+  o.solve.ipopt.max_cpu_time = 1e4;
+  o.solve.ipopt.tol = 1e-11;
+  o.solve.mesh.refine = false;
+  o.solve.mesh.initial_intervals = intervals;
+  o.solve.mesh.tolerance = 1.0;  // "converged" on the one mesh
+  o.simulate = false;
+  return o;
+}
+
+double planar_x_max(const VehicleParams& p, const PlanarStart& s, const ReachOptions& o) {
+  const ReachResult r = solve_reach(p, s, o);
+  EXPECT_EQ(r.status, ReachStatus::kConverged) << r.reason;
+  return r.x_max;
+}
+}  // namespace
+
+TEST(Sensitivity, PlanarReachAgainstFiniteDifferencesOfItsStart) {
+  const VehicleParams p;
+  const ReachOptions o = fixed_mesh(40);
+  PlanarStart s0;
+  s0.vx = 10.0, s0.vh = -5.0, s0.theta = 1.5, s0.q = 0.01;
+  const ReachResult r = solve_reach(p, s0, o);
+  ASSERT_EQ(r.status, ReachStatus::kConverged) << r.reason;
+  const Eigen::VectorXd& S = r.initial_sensitivity;
+  ASSERT_EQ(S.size(), 7);
+  EXPECT_NEAR(S[LanderModel::kX], 1.0, 1e-9);  // x(tf) = x0 + integral of vx
+  struct Case {
+    int state;
+    double PlanarStart::*field;
+    double step;
+  };
+  for (const Case& c : {Case{LanderModel::kVx, &PlanarStart::vx, 1e-3}, Case{LanderModel::kVh, &PlanarStart::vh, 1e-3},
+                        Case{LanderModel::kTheta, &PlanarStart::theta, 1e-5}, Case{LanderModel::kQ, &PlanarStart::q, 1e-5}}) {
+    PlanarStart a = s0, b = s0;
+    a.*c.field += c.step, b.*c.field -= c.step;
+    const double fd = (planar_x_max(p, a, o) - planar_x_max(p, b, o)) / (2 * c.step);
+    EXPECT_NEAR(S[c.state], fd, 1e-6 * std::abs(fd) + 1e-6) << "state " << c.state << ": fd " << fd;
+  }
+  // h0 and m0 are given too; their entries are finite (not checked here: they move the scales).
+  EXPECT_TRUE(S.allFinite());
+}
+
+TEST(Sensitivity, BearingDerivativeAgainstFiniteDifferencesAcrossTheVelocity) {
+  const VehicleParams p;
+  ReachOptions o = fixed_mesh(60);
+  o.planar_on_axis = false;
+  const Eigen::Vector3d v(30.0, 0.0, 0.0);
+  for (double deg : {50.0, 100.0, 150.0}) {
+    const double phi = deg * units::kDeg, eps = 1e-4;
+    const ReachResult r = solve_bearing_reach(p, phi, v, o);
+    ASSERT_EQ(r.status, ReachStatus::kConverged) << r.reason;
+    const double d = bearing_derivative(r, phi, v);
+    const ReachResult a = solve_bearing_reach(p, phi + eps, v, o, &r);
+    const ReachResult b = solve_bearing_reach(p, phi - eps, v, o, &r);
+    ASSERT_EQ(a.status, ReachStatus::kConverged) << a.reason;
+    ASSERT_EQ(b.status, ReachStatus::kConverged) << b.reason;
+    const double fd = (a.x_max - b.x_max) / (2 * eps);
+    EXPECT_NEAR(d, fd, 1e-6 * std::abs(fd)) << deg << " deg: r " << r.x_max << " m";
+    EXPECT_NEAR(r.initial_sensitivity[Lander3dModel::kX], 1.0, 1e-9);
+  }
+}

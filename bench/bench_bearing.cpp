@@ -51,6 +51,8 @@ int main(int argc, char** argv) {
   app.add_option("--smoothing", o.solve.mesh.control_smoothing, "control smoothing weight")->check(CLI::NonNegativeNumber);
   app.add_option("--smoothing-trigger", o.solve.mesh.smoothing_trigger, "MeshOptions::smoothing_trigger")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--warm-dual-mu", o.solve.ipopt.warm_dual_mu_init, "IpoptOptions::warm_dual_mu_init")
+      ->check(CLI::PositiveNumber);
   app.add_option("--warm-duals-below", o.solve.mesh.warm_duals_below, "MeshOptions::warm_duals_below")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--max-refinements", o.solve.mesh.max_refinements, "MeshOptions::max_refinements")
@@ -70,11 +72,14 @@ int main(int argc, char** argv) {
         std::printf("  %5d intervals %4d iterations %.3f s, estimate %.2e, objective %.6f, smoothing %g\n", h.intervals,
                     h.iterations, h.seconds, h.max_error, h.objective, h.control_smoothing);
   };
-  auto print = [](const lunarsite::ReachResult& r) {
-    std::printf("{\"r_km\": %.10g, \"tf_s\": %.10g, \"status\": \"%s\", \"intervals\": %d, \"iterations\": %d, "
-                "\"seconds\": %.4g, \"error_estimate\": %.3g, \"rounds\": %zu}\n",
-                r.x_max / 1000, r.tf, lunarsite::to_string(r.status), r.intervals, r.iterations, r.total_seconds,
-                r.error_estimate, r.history.size());
+  // dr_dbearing_km: d r / d bearing from the multipliers (bearing_derivative), km/rad; null for --planar.
+  auto print = [&](const lunarsite::ReachResult& r, double b_deg) {
+    const double d = planar ? NAN : lunarsite::bearing_derivative(r, b_deg * lunarsite::units::kDeg, v);
+    std::printf("{\"r_km\": %.10g, \"dr_dbearing_km\": %s, \"tf_s\": %.10g, \"status\": \"%s\", \"intervals\": %d, "
+                "\"iterations\": %d, \"seconds\": %.4g, \"error_estimate\": %.3g, \"rounds\": %zu}\n",
+                r.x_max / 1000, std::isfinite(d) ? std::to_string(d / 1000).c_str() : "null", r.tf,
+                lunarsite::to_string(r.status), r.intervals, r.iterations, r.total_seconds, r.error_estimate,
+                r.history.size());
   };
   if (planar) {
     // The planar reach from the velocity's component along the bearing (exact when the
@@ -83,7 +88,7 @@ int main(int argc, char** argv) {
     const double b = bearing_deg * lunarsite::units::kDeg;
     st.vx = std::cos(b) * v[0] + std::sin(b) * v[1], st.vh = v[2];
     const lunarsite::ReachResult r = lunarsite::solve_reach(p, st, o);
-    print(r);
+    print(r, bearing_deg);
     rounds(r);
     return 0;
   }
@@ -98,7 +103,7 @@ int main(int argc, char** argv) {
                                             reuse_mesh);
       total += prev.total_seconds;
       std::printf("%6.1f ", b);
-      print(prev);
+      print(prev, b);
       rounds(prev);
       std::fflush(stdout);
     }
@@ -108,7 +113,7 @@ int main(int argc, char** argv) {
   lunarsite::ReachResult from;
   if (!std::isnan(from_deg)) {
     from = lunarsite::solve_bearing_reach(p, from_deg * lunarsite::units::kDeg, v, o);
-    print(from);
+    print(from, from_deg);
   }
   const lunarsite::ReachResult r = lunarsite::solve_bearing_reach(p, bearing_deg * lunarsite::units::kDeg, v, o,
                                                                   std::isnan(from_deg) ? nullptr : &from, reuse_mesh);
@@ -139,7 +144,7 @@ int main(int argc, char** argv) {
     for (double t : r.trajectory.node_times()) std::fprintf(f, "%.17g\n", t / r.trajectory.final_time());
     std::fclose(f);
   }
-  print(r);
+  print(r, bearing_deg);
   rounds(r);
   return 0;
 }

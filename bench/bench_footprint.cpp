@@ -4,13 +4,14 @@
 // same process: the ratio is the footprint's cost in planar solves (target: at most 10).
 //   bench_footprint [--velocity E N U] [--tolerance T] [--threads K] [--kkt-threads 1|2] [--repeat R]
 //                   [--quadratures off|warm|always] [--smoothing W] [--warm-duals-below E] [--handoff B]
-//                   [--solves]
+//                   [--interpolation hermite|spline] [--initial-bearings N] [--bearing-mesh-tol T] [--solves]
 // The planar solve is timed by the fastest of R solves (default 3); the footprint is solved once
 // (it takes tens of seconds). Prints one JSON line. --help lists the options.
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -48,10 +49,21 @@ int main(int argc, char** argv) {
   app.add_option("--handoff", handoff,
                  "a solve left alone at the end of a batch takes the KKT's second thread (true/false; false also "
                  "keeps a batch of one solve on one thread)");
+  std::string interpolation = "hermite";
+  app.add_option("--interpolation", interpolation, "FootprintOptions::interpolation: hermite (r and dr/dphi) or spline (r)")
+      ->check(CLI::IsMember({"hermite", "spline"}));
+  app.add_option("--initial-bearings", fo.initial_bearings, "FootprintOptions::initial_bearings (>= 3)")
+      ->check(CLI::Range(3, 33));
+  double bearing_mesh_tol = 0;
+  app.add_option("--bearing-mesh-tol", bearing_mesh_tol,
+                 "MeshOptions::tolerance of the footprint's bearing solves only (default: the planar solve's)")
+      ->check(CLI::PositiveNumber);
   bool per_solve = false;
   app.add_flag("--solves", per_solve, "also one JSON line per bearing solve, in solving order, before the summary");
   CLI11_PARSE(app, argc, argv);
   fo.reach.solve.ipopt.kkt_threads = kkt_threads;
+  fo.interpolation = interpolation == "spline" ? lunarsite::FootprintInterpolation::kSpline
+                                               : lunarsite::FootprintInterpolation::kHermite;
   const lunarsite::VehicleParams p;
 
   double planar_s = 0;
@@ -63,22 +75,24 @@ int main(int argc, char** argv) {
     planar_iterations = r.iterations, planar_status = lunarsite::to_string(r.status);
   }
   if (!handoff) fo.reach.solve.ipopt.kkt_threads_now = [] { return 1; };  // after the planar solves
+  if (bearing_mesh_tol > 0) fo.reach.solve.mesh.tolerance = bearing_mesh_tol;
   const lunarsite::Footprint f = lunarsite::solve_footprint(p, {0, 0}, Eigen::Vector3d(vel[0], vel[1], vel[2]), fo);
   for (const lunarsite::BearingSolve& b : f.solves) {
     if (!per_solve) break;
     char check[32] = "null";  // the initial bearings have no check (NaN)
     if (std::isfinite(b.check_error)) std::snprintf(check, sizeof check, "%.3g", b.check_error);
     std::printf("{\"offset_deg\": %.6f, \"r_km\": %.7f, \"status\": \"%s\", \"iterations\": %d, \"seconds\": %.3f, "
-                "\"check_error\": %s}\n",
+                "\"check_error\": %s, \"slope_km_per_rad\": %.6f}\n",
                 b.offset * 180 / 3.14159265358979323846, b.r_m / 1e3, lunarsite::to_string(b.status), b.iterations,
-                b.seconds, check);
+                b.seconds, check, b.slope_m_per_rad / 1e3);
   }
   std::printf("{\"velocity_m_s\": [%g, %g, %g], \"tolerance\": %g, \"threads\": %u, \"kkt_threads\": %d, \"planar_s\": %.4f, "
               "\"planar_iterations\": %d, \"planar_status\": \"%s\", \"footprint_s\": %.3f, \"footprint_status\": \"%s\", "
               "\"solves\": %zu, \"iterations\": %d, \"max_interpolation_error\": %.3g, \"ahead_km\": %.6f, "
-              "\"across_km\": %.6f, \"behind_km\": %.6f, \"footprint_over_planar\": %.1f, \"target\": 10}\n",
+              "\"across_km\": %.6f, \"behind_km\": %.6f, \"interpolation\": \"%s\", \"footprint_over_planar\": %.1f, "
+              "\"target\": 10}\n",
               vel[0], vel[1], vel[2], fo.tolerance, fo.threads, kkt_threads, planar_s, planar_iterations, planar_status, f.seconds,
               lunarsite::to_string(f.status), f.solves.size(), f.iterations, f.max_interpolation_error, f.ahead_km,
-              f.across_km, f.behind_km, f.seconds / planar_s);
+              f.across_km, f.behind_km, interpolation.c_str(), f.seconds / planar_s);
   return f.status == lunarsite::FootprintStatus::kSolved ? 0 : 1;
 }

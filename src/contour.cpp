@@ -49,6 +49,17 @@ double Ellipse::radius_at(double bearing_rad) const {
   return B <= 0 ? (q - B) / (2 * A) : -2 * C / (q + B);
 }
 
+double Ellipse::slope_at(double bearing_rad) const {
+  // Implicitly from A(t) r^2 + B(t) r + C = 0: dr/dt = -(A' r^2 + B' r) / (2 A r + B), where
+  // 2 A r + B = q > 0 at the positive root.
+  const double t = bearing_rad - axis, ct = std::cos(t), st = std::sin(t);
+  const double ia = 1 / (along * along), ib = 1 / (across * across);
+  const double A = ct * ct * ia + st * st * ib, B = -2 * offset * ct * ia;
+  const double dA = 2 * st * ct * (ib - ia), dB = 2 * offset * st * ia;
+  const double r = radius_at(bearing_rad);
+  return -(dA * r * r + dB * r) / (2 * A * r + B);
+}
+
 namespace {
 // Second derivatives of the periodic cubic spline through (bearings[i], values[i]): for knot i
 // with gaps a = h_{i-1}, b = h_i (cyclic),
@@ -118,6 +129,24 @@ Contour Contour::spline(Vec2 center, std::vector<double> bearings, std::vector<d
   return c;
 }
 
+Contour Contour::hermite(Vec2 center, std::vector<double> bearings, std::vector<double> radii,
+                         const std::vector<double>& slopes, const Ellipse& base) {
+  check_samples(center, bearings, radii);
+  base.validate();
+  if (slopes.size() != radii.size() || !std::all_of(slopes.begin(), slopes.end(), [](double s) { return std::isfinite(s); }))
+    throw InvalidParameter("contour.slopes", "needs one finite slope per sample");
+  Contour c;
+  c.center_ = center, c.has_base_ = true, c.base_ = base;
+  c.knots_.resize(radii.size()), c.slopes_.resize(radii.size());
+  for (std::size_t i = 0; i < radii.size(); ++i) {
+    c.knots_[i] = radii[i] - base.radius_at(bearings[i]);
+    c.slopes_[i] = slopes[i] - base.slope_at(bearings[i]);
+  }
+  c.radii_ = std::move(radii), c.bearings_ = std::move(bearings);
+  if (!(c.min_radius() > 0.0)) throw InvalidParameter("contour.radii", "the curve through them reaches r <= 0");
+  return c;
+}
+
 Contour Contour::with_center(Vec2 center) const {
   if (!finite(center)) throw InvalidParameter("contour.center", "must be finite");
   Contour c = *this;
@@ -138,7 +167,11 @@ double Contour::radius_at(double bearing_rad) const {
     double t = phi - bearings_[i];
     if (t < 0) t += units::kTwoPi;
     const double A = (h - t) / h, B = t / h;
-    const double v = A * knots_[i] + B * knots_[j] + ((A * A * A - A) * second_[i] + (B * B * B - B) * second_[j]) * h * h / 6;
+    const double v =
+        slopes_.empty()
+            ? A * knots_[i] + B * knots_[j] + ((A * A * A - A) * second_[i] + (B * B * B - B) * second_[j]) * h * h / 6
+            : A * A * (1 + 2 * B) * knots_[i] + B * B * (1 + 2 * A) * knots_[j] +
+                  h * A * B * (A * slopes_[i] - B * slopes_[j]);  // the cubic Hermite basis
     return has_base_ ? v + base_.radius_at(phi) : v;
   }
   const double n = static_cast<double>(radii_.size());

@@ -33,6 +33,10 @@ const char* to_string(FootprintStatus s) {
   return "unknown";
 }
 
+const char* to_string(FootprintInterpolation i) {
+  return i == FootprintInterpolation::kHermite ? "hermite" : "spline";
+}
+
 namespace {
 using Clock = std::chrono::steady_clock;
 
@@ -60,19 +64,28 @@ Ellipse footprint_base(double psi, const std::map<double, double>& r_by_offset) 
   return e;
 }
 
-// The spline through the half-plane's solves, mirrored about the velocity's bearing psi, about
-// the base ellipse.
-Contour mirrored_spline(Vec2 center, double psi, const std::map<double, double>& r_by_offset) {
-  std::vector<std::pair<double, double>> pts;
+// The contour through the half-plane's solves (r and slope dr/dphi, m and m/rad, by offset),
+// mirrored about the velocity's bearing psi (r(psi - d) = r(psi + d), so the slope changes
+// sign), about the base ellipse: Hermite when asked and every slope is known, else the spline.
+Contour mirrored_contour(Vec2 center, double psi, const std::map<double, double>& r_by_offset,
+                         const std::map<double, double>& slope_by_offset, FootprintInterpolation how) {
+  struct Point {
+    double bearing, r, slope;
+  };
+  std::vector<Point> pts;
   auto wrap = [](double a) { return a - units::kTwoPi * std::floor(a / units::kTwoPi); };
+  bool slopes = how == FootprintInterpolation::kHermite;
   for (const auto& [d, r] : r_by_offset) {
-    pts.emplace_back(wrap(psi + d), r / 1000);
-    if (d > 0 && d < units::kPi) pts.emplace_back(wrap(psi - d), r / 1000);
+    const double s = slope_by_offset.at(d) / 1000;
+    slopes = slopes && std::isfinite(s);
+    pts.push_back({wrap(psi + d), r / 1000, s});
+    if (d > 0 && d < units::kPi) pts.push_back({wrap(psi - d), r / 1000, -s});
   }
-  std::sort(pts.begin(), pts.end());
-  std::vector<double> b, v;
-  for (const auto& [a, r] : pts) b.push_back(a), v.push_back(r);
-  return Contour::spline(center, b, v, footprint_base(psi, r_by_offset));
+  std::sort(pts.begin(), pts.end(), [](const Point& a, const Point& b) { return a.bearing < b.bearing; });
+  std::vector<double> b, v, s;
+  for (const Point& p : pts) b.push_back(p.bearing), v.push_back(p.r), s.push_back(p.slope);
+  const Ellipse base = footprint_base(psi, r_by_offset);
+  return slopes ? Contour::hermite(center, b, v, s, base) : Contour::spline(center, b, v, base);
 }
 }  // namespace
 
@@ -118,6 +131,7 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
 
   const double psi = f.velocity_bearing;
   std::map<double, double> r_by_offset;    // solved r, m
+  std::map<double, double> slope_by_offset;  // their dr/dphi, m/rad (NaN: not known)
   // The bearings are solved in batches: the initial ones, then the middles of every interval
   // still open. A batch's solves depend only on what earlier batches solved (each starts from
   // the trajectory of the nearest bearing solved before the batch, on the first mesh; its mesh
@@ -125,7 +139,7 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
   // the built-in guess), so they run on `threads` threads at once, and their results are taken
   // in the batch's order: the footprint is the same for any number of threads.
   struct Job {
-    double offset, predicted;  // predicted r (m) by the spline before the batch; NaN: an initial bearing
+    double offset, predicted;  // predicted r (m) by the contour before the batch; NaN: an initial bearing
     const ReachResult* from;
     ReachResult result;
   };
@@ -209,6 +223,9 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
     BearingSolve s;
     s.offset = d, s.r_m = r.x_max, s.status = r.status, s.iterations = r.iterations, s.seconds = r.total_seconds;
     s.check_error = std::isnan(jb.predicted) ? jb.predicted : std::abs(jb.predicted - r.x_max) / r.x_max;
+    // Ahead and behind the slope is zero by the mirror symmetry (the solves give it to rounding).
+    const bool on_axis = d == 0.0 || std::abs(d - units::kPi) < 1e-12;
+    s.slope_m_per_rad = on_axis ? 0.0 : bearing_derivative(r, psi + d, velocity);
     f.iterations += r.iterations;
     f.solves.push_back(s);
     if (!has_solution(r.status)) {
@@ -234,6 +251,7 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
       return false;
     }
     r_by_offset[d] = r.x_max;
+    slope_by_offset[d] = s.slope_m_per_rad;
     results[d] = std::move(r);
     return true;
   };
@@ -261,10 +279,10 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
     }
     const std::size_t take_n = std::min(open.size(), static_cast<std::size_t>(room));
     std::vector<Job> batch;
-    const Contour spline = mirrored_spline(center, psi, r_by_offset);
+    const Contour predicted = mirrored_contour(center, psi, r_by_offset, slope_by_offset, o.interpolation);
     for (std::size_t k = 0; k < take_n; ++k) {
       const double m = 0.5 * (open[k].first + open[k].second);
-      batch.push_back({m, spline.radius_at(psi + m) * 1000, nearest(m), {}});
+      batch.push_back({m, predicted.radius_at(psi + m) * 1000, nearest(m), {}});
     }
     solve_batch(batch);
     std::vector<std::pair<double, double>> next(open.begin() + static_cast<std::ptrdiff_t>(take_n), open.end());
@@ -281,7 +299,10 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
     }
     open.swap(next);
   }
-  f.contour = mirrored_spline(center, psi, r_by_offset);
+  f.contour = mirrored_contour(center, psi, r_by_offset, slope_by_offset, o.interpolation);
+  f.interpolation = o.interpolation;
+  for (const auto& [d, s] : slope_by_offset)
+    if (!std::isfinite(s)) f.interpolation = FootprintInterpolation::kSpline;  // as mirrored_contour falls back
   f.ahead_km = r_by_offset.begin()->second / 1000;
   f.behind_km = r_by_offset.rbegin()->second / 1000;
   f.across_km = f.contour->radius_at(psi + units::kPi / 2);

@@ -201,8 +201,9 @@ TEST(Footprint, AtRestIsThePlanarCircle) {
 }
 
 // Moving at 30 m/s: a coarse footprint (checks against a loose tolerance) passes through every
-// solved bearing, is mirror-symmetric about the velocity, and reports its extremes and checks.
-TEST(Footprint, MovingLanderSplineThroughSolvedBearingsMirroredAboutTheVelocity) {
+// solved bearing with its slope (the Hermite contour, by default), is mirror-symmetric about the
+// velocity, and reports its extremes and checks.
+TEST(Footprint, MovingLanderContourThroughSolvedBearingsMirroredAboutTheVelocity) {
   VehicleParams p;
   FootprintOptions o;
   o.reach = generous();
@@ -219,6 +220,17 @@ TEST(Footprint, MovingLanderSplineThroughSolvedBearingsMirroredAboutTheVelocity)
     EXPECT_EQ(s.status, ReachStatus::kConverged);
     EXPECT_NEAR(f.contour->radius_at(psi + s.offset), s.r_m / 1000, 1e-9);
     EXPECT_NEAR(f.contour->radius_at(psi - s.offset), s.r_m / 1000, 1e-9);
+    // The slope: zero ahead and behind, and the contour's own on both sides of the velocity.
+    ASSERT_TRUE(std::isfinite(s.slope_m_per_rad));
+    if (s.offset == 0.0 || std::abs(s.offset - units::kPi) < 1e-12) {
+      EXPECT_EQ(s.slope_m_per_rad, 0.0);
+    }
+    const double h = 1e-6;
+    for (double side : {1.0, -1.0}) {
+      const double at = psi + side * s.offset;
+      const double slope = (f.contour->radius_at(at + h) - f.contour->radius_at(at - h)) / (2 * h);
+      EXPECT_NEAR(slope, side * s.slope_m_per_rad / 1000, 1e-6) << s.offset;
+    }
     if (!std::isnan(s.check_error)) worst_check = std::max(worst_check, s.check_error);
   }
   EXPECT_LE(f.max_interpolation_error, o.tolerance);

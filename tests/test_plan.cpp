@@ -147,6 +147,51 @@ TEST(Contour, SplineAboutAnEllipseIsExactOnTheEllipse) {
   EXPECT_THROW(Contour::spline({0, 0}, b, v, Ellipse{0.0, 0.0, 1.0, NAN}), InvalidParameter);
 }
 
+// The ellipse's slope against central differences of its radius; the Hermite contour about it:
+// through samples of the ellipse (values and slopes) it is the ellipse; through samples of another
+// smooth periodic curve it matches them in value and slope, and its error falls as h^4 (16 times
+// from 12 to 24 samples in theory; measured 14.1).
+TEST(Contour, HermiteAboutAnEllipseMatchesValuesAndSlopes) {
+  for (const Ellipse& e : {Ellipse{0.5, 3.0, 10.0, 7.0}, Ellipse{-1.0, -2.0, 5.0, 9.0}, Ellipse{0.0, 0.0, 4.0, 4.0}})
+    for (int k = 0; k < 72; ++k) {
+      const double phi = 5 * kPi * k / 180, h = 1e-6;
+      EXPECT_NEAR(e.slope_at(phi), (e.radius_at(phi + h) - e.radius_at(phi - h)) / (2 * h), 1e-7) << k;
+    }
+  const Ellipse e{0.5, 3.0, 10.0, 7.0};
+  auto curve = [&](double phi) { return e.radius_at(phi) + 0.2 * std::cos(2 * phi) + 0.1 * std::sin(3 * phi); };
+  auto curve_slope = [&](double phi) { return e.slope_at(phi) - 0.4 * std::sin(2 * phi) + 0.3 * std::cos(3 * phi); };
+  auto samples = [&](int n, bool on) {
+    std::vector<double> b, v, s;
+    for (int i = 0; i < n; ++i) {
+      b.push_back(units::kTwoPi * i / n + 0.1);
+      v.push_back(on ? e.radius_at(b.back()) : curve(b.back()));
+      s.push_back(on ? e.slope_at(b.back()) : curve_slope(b.back()));
+    }
+    return Contour::hermite({1, 2}, b, v, s, e);
+  };
+  const Contour on = samples(5, true);
+  for (int k = 0; k < 100; ++k) EXPECT_NEAR(on.radius_at(0.0628 * k), e.radius_at(0.0628 * k), 1e-12);
+  auto max_error = [&](const Contour& c) {
+    double m = 0;
+    for (int k = 0; k < 1000; ++k) m = std::max(m, std::abs(c.radius_at(0.00628 * k) - curve(0.00628 * k)));
+    return m;
+  };
+  const Contour c12 = samples(12, false), c24 = samples(24, false);
+  for (std::size_t i = 0; i < c12.sample_bearings().size(); ++i) {
+    const double b = c12.sample_bearings()[i], h = 1e-6;
+    EXPECT_NEAR(c12.radius_at(b), curve(b), 1e-12);
+    EXPECT_NEAR((c12.radius_at(b + h) - c12.radius_at(b - h)) / (2 * h), curve_slope(b), 1e-6);
+  }
+  const double ratio = max_error(c12) / max_error(c24);
+  EXPECT_GT(ratio, 13.0) << ratio;
+  EXPECT_LT(ratio, 19.0);
+  EXPECT_NEAR(c12.radius_at(1.0 + units::kTwoPi), c12.radius_at(1.0), 1e-12);
+  const std::vector<double> b{0.0, 2.0, 4.0}, v{5.0, 6.0, 7.0};
+  EXPECT_THROW(Contour::hermite({0, 0}, b, v, {0.0, 1.0}, e), InvalidParameter);
+  EXPECT_THROW(Contour::hermite({0, 0}, b, v, {0.0, NAN, 1.0}, e), InvalidParameter);
+  EXPECT_THROW(Contour::hermite({0, 0}, b, v, {0.0, 0.0, 0.0}, Ellipse{0.0, 0.0, -1.0, 4.0}), InvalidParameter);
+}
+
 // A moving lander: a radius override contradicts its footprint and is refused before any solve.
 TEST(Plan, AMovingLanderRefusesARadius) {
   Mission m;

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <tuple>
 
 #include "lunarsite/bearing_reach.hpp"
 #include "lunarsite/dynamics.hpp"
@@ -57,7 +58,15 @@ TEST(Sensitivity, PlanarReachAgainstFiniteDifferencesOfItsStart) {
     const double fd = (planar_x_max(p, a, o) - planar_x_max(p, b, o)) / (2 * c.step);
     EXPECT_NEAR(S[c.state], fd, 1e-6 * std::abs(fd) + 1e-6) << "state " << c.state << ": fd " << fd;
   }
-  // h0 and m0 are given too; their entries are finite (not checked here: they move the scales).
+  // h0 and m0 are the vehicle's: they also move the scales and tf's bounds, which leave the
+  // optimum of the discrete problem on a normalised mesh where it is (none of those is active).
+  for (const auto& [state, field, step] : {std::tuple{LanderModel::kH, &VehicleParams::h0, 0.1},
+                                           std::tuple{LanderModel::kM, &VehicleParams::m0, 1e-3}}) {
+    VehicleParams a = p, b = p;
+    a.*field += step, b.*field -= step;
+    const double fd = (planar_x_max(a, s0, o) - planar_x_max(b, s0, o)) / (2 * step);
+    EXPECT_NEAR(S[state], fd, 1e-6 * std::abs(fd) + 1e-6) << "state " << state << ": fd " << fd;
+  }
   EXPECT_TRUE(S.allFinite());
 }
 

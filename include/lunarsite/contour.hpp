@@ -11,7 +11,9 @@
 ///    in phi, periodically;
 ///  - a spline contour, r sampled at n increasing bearings and interpolated by the periodic
 ///    cubic spline through them (a moving lander's footprint, footprint.hpp), optionally about
-///    a base ellipse: the spline then interpolates r minus the ellipse's r and adds it back.
+///    a base ellipse: the spline then interpolates r minus the ellipse's r and adds it back;
+///  - a Hermite contour, r and its slope dr/dphi sampled at n increasing bearings and
+///    interpolated by the piecewise cubic through both (C1), about a base ellipse likewise.
 #include <vector>
 
 #include "lunarsite/geometry/types.hpp"
@@ -32,6 +34,8 @@ struct Ellipse {
   void validate() const;
   /// The distance from the point to the ellipse along the bearing, km (> 0).
   double radius_at(double bearing_rad) const;
+  /// Its derivative with respect to the bearing, km/rad.
+  double slope_at(double bearing_rad) const;
 };
 
 class Contour {
@@ -51,6 +55,14 @@ class Contour {
   /// ellipse itself it is the ellipse.
   static Contour spline(Vec2 center, std::vector<double> bearings_rad, std::vector<double> radii_km,
                         const Ellipse& base);
+  /// Piecewise cubic Hermite interpolation about a base ellipse (validated): on each interval
+  /// between samples (cyclically) the cubic through r - base.radius_at and its slope
+  /// slopes[i] - base.slope_at at both ends; r(phi) = base.radius_at(phi) + that cubic. It
+  /// is C1, exact at the samples in value and slope, and on samples of the ellipse it is the
+  /// ellipse. `slopes_km_per_rad` is dr/dphi at each bearing. Throws InvalidParameter as
+  /// spline() does, and unless there is one finite slope per sample.
+  static Contour hermite(Vec2 center, std::vector<double> bearings_rad, std::vector<double> radii_km,
+                         const std::vector<double>& slopes_km_per_rad, const Ellipse& base);
   /// The same contour about another centre.
   Contour with_center(Vec2 center) const;
 
@@ -65,7 +77,7 @@ class Contour {
   double max_radius() const;
   /// The samples: one value for a circle, n for a polar or spline contour.
   const std::vector<double>& samples() const { return radii_; }
-  /// The sample bearings of a spline contour (empty for the other forms).
+  /// The sample bearings of a spline or Hermite contour (empty for the other forms).
   const std::vector<double>& sample_bearings() const { return bearings_; }
   /// True for a contour made by circle() or polar() (finite, positive radii).
   bool valid() const;
@@ -73,8 +85,9 @@ class Contour {
  private:
   Vec2 center_;
   std::vector<double> radii_{0.0};
-  // spline: bearings, the interpolated values there (r, or r - base) and their second derivatives
-  std::vector<double> bearings_, knots_, second_;
+  // spline: bearings, the interpolated values there (r, or r - base) and their second derivatives;
+  // Hermite: the same bearings and values, and their slopes (dr/dphi - base's) instead
+  std::vector<double> bearings_, knots_, second_, slopes_;
   bool has_base_ = false;
   Ellipse base_;
 };

@@ -3,10 +3,12 @@
 /// The reachable footprint of a moving lander (docs/lander-3d.md, docs/library.md): r(phi),
 /// the farthest soft landing along each bearing phi about the lander's ground point, solved
 /// with the 3-D model (bearing_reach.hpp) on half the bearings and mirrored about the
-/// horizontal velocity, and interpolated by a periodic cubic spline (Contour::spline) about the
-/// ellipse through the solves ahead, across and behind, whose error is checked by direct solves
-/// between solved bearings. A lander at rest has the
-/// planar circle: one planar solve, no sweep.
+/// horizontal velocity, and interpolated about the ellipse through the solves ahead, across and
+/// behind: by default the piecewise cubic through each solved bearing's r and its slope dr/dphi,
+/// which every solve gives from its multipliers (bearing_derivative; Contour::hermite), or the
+/// periodic cubic spline through r alone (Contour::spline). Its error is checked by direct
+/// solves between solved bearings. A lander at rest has the planar circle: one planar solve, no
+/// sweep.
 #include <Eigen/Dense>
 #include <map>
 #include <optional>
@@ -18,6 +20,14 @@
 #include "lunarsite/vehicle.hpp"
 
 namespace lunarsite {
+
+/// How the footprint interpolates between its solved bearings (docs/moving-lander.md).
+enum class FootprintInterpolation {
+  kHermite,  ///< r and dr/dphi at every solved bearing (Contour::hermite)
+  kSpline,   ///< r only (Contour::spline)
+};
+
+const char* to_string(FootprintInterpolation i);
 
 struct FootprintOptions {
   /// Every solve's mesh, Ipopt and cancellation options; its time limit is the whole footprint's
@@ -33,6 +43,7 @@ struct FootprintOptions {
   /// smooth (a jump between nearby local optima of the bearing solves) and more bearings would only
   /// spend the budget there: the footprint ends kToleranceNotMet and names those bearings.
   double min_spacing = 0.04908738521234052;
+  FootprintInterpolation interpolation = FootprintInterpolation::kHermite;
   /// Below this horizontal speed (m/s) the lander counts as at rest: the footprint is the circle.
   double rest_speed = 1e-9;
   /// Threads for the bearing solves (1: none are started; 0: one per hardware thread). The
@@ -61,6 +72,9 @@ inline bool has_contour(FootprintStatus s) {
 struct BearingSolve {
   double offset = 0.0;       ///< bearing minus the velocity's bearing, rad, in [0, pi]
   double r_m = 0.0;          ///< farthest landing along the bearing, m
+  /// dr/dphi there, m/rad, from the solve's multipliers (bearing_derivative); 0 ahead and behind
+  /// (the footprint's mirror symmetry); NaN when the solve gave none.
+  double slope_m_per_rad = 0.0;
   ReachStatus status = ReachStatus::kSolverFailure;
   int iterations = 0;
   double seconds = 0.0;
@@ -76,6 +90,8 @@ struct Footprint {
   double velocity_bearing = 0.0;   ///< rad, counter-clockwise from east
   double speed = 0.0;              ///< horizontal, m/s
   std::vector<BearingSolve> solves;  ///< in solving order
+  /// How `contour` interpolates: the options' choice, or kSpline when a solve gave no slope.
+  FootprintInterpolation interpolation = FootprintInterpolation::kHermite;
   /// The largest relative interpolation error of the last check in every final interval.
   double max_interpolation_error = 0.0;
   double ahead_km = 0.0, behind_km = 0.0, across_km = 0.0;  ///< r at the velocity, against it, at 90 deg

@@ -201,7 +201,10 @@ std::string to_json(const Mission& m, const PlanResult& r, const JsonOptions& jo
                         {"status", to_string(s.status)},
                         {"iterations", s.iterations},
                         {"seconds", secs(s.seconds)},
-                        {"check_error", std::isnan(s.check_error) ? json(nullptr) : json(s.check_error)}});
+                        {"check_error", std::isnan(s.check_error) ? json(nullptr) : json(s.check_error)},
+                        {"slope_km_per_rad", has_solution(s.status) && std::isfinite(s.slope_m_per_rad)
+                                                 ? json(s.slope_m_per_rad / 1000)
+                                                 : json(nullptr)}});
     const bool c = f.contour.has_value();
     out["footprint"] = {{"status", to_string(f.status)},
                         {"reason", f.reason},
@@ -210,6 +213,7 @@ std::string to_json(const Mission& m, const PlanResult& r, const JsonOptions& jo
                         {"ahead_km", c ? json(f.ahead_km) : json(nullptr)},
                         {"behind_km", c ? json(f.behind_km) : json(nullptr)},
                         {"across_km", c ? json(f.across_km) : json(nullptr)},
+                        {"interpolation", c ? json(to_string(f.interpolation)) : json(nullptr)},
                         {"max_interpolation_error", f.max_interpolation_error},
                         {"tolerance", sc.footprint_tolerance},
                         {"solves", solves},

@@ -89,3 +89,20 @@ TEST(Sensitivity, BearingDerivativeAgainstFiniteDifferencesAcrossTheVelocity) {
     EXPECT_NEAR(r.initial_sensitivity[Lander3dModel::kX], 1.0, 1e-9);
   }
 }
+
+// At rest, the paper's start: the reach per kilogram of start mass (m_min fixed: per kg of fuel)
+// and per metre of altitude, against central differences on the same fixed mesh (62.8 m/kg and
+// -0.35 m/m on 60 intervals).
+TEST(Sensitivity, PlanarReachAtRestPerKilogramAndMetre) {
+  const VehicleParams p;
+  const ReachOptions o = fixed_mesh(60);
+  const ReachResult r = solve_reach(p, o);
+  ASSERT_EQ(r.status, ReachStatus::kConverged) << r.reason;
+  for (const auto& [state, field, step] : {std::tuple{LanderModel::kH, &VehicleParams::h0, 1.0},
+                                           std::tuple{LanderModel::kM, &VehicleParams::m0, 0.01}}) {
+    VehicleParams a = p, b = p;
+    a.*field += step, b.*field -= step;
+    const double fd = (planar_x_max(a, PlanarStart{}, o) - planar_x_max(b, PlanarStart{}, o)) / (2 * step);
+    EXPECT_NEAR(r.initial_sensitivity[state], fd, 1e-6 * std::abs(fd)) << "state " << state;  // measured 1e-9, 8e-9
+  }
+}

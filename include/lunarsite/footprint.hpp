@@ -78,7 +78,7 @@ struct BearingSolve {
   ReachStatus status = ReachStatus::kSolverFailure;
   int iterations = 0;
   double seconds = 0.0;
-  /// Relative error of the spline through the bearings solved before this one, at this
+  /// Relative error of the contour through the bearings solved before this one, at this
   /// bearing (a check); NaN for the initial bearings.
   double check_error = 0.0;
 };

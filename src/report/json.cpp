@@ -180,6 +180,16 @@ std::string to_json(const Mission& m, const PlanResult& r, const JsonOptions& jo
                  {"fuel_used_kg", solved ? json(t.fuel_used) : json(nullptr)}, {"iterations", t.iterations},
                  {"intervals", t.intervals},        {"error_estimate", t.error_estimate},
                  {"solve_seconds", secs(t.solve_seconds)}, {"mesh_history", hist}};
+    // d x_max / d (start), from the multipliers (docs/transcription.md, "Sensitivity to the initial state").
+    const Eigen::VectorXd& sv = t.initial_sensitivity;
+    if (solved && sv.size() == 7) {  // the planar model's states
+      traj["sensitivity"] = {{"h0_m_per_m", sv[LanderModel::kH]},
+                             {"m0_m_per_kg", sv[LanderModel::kM]},
+                             {"vx0_m_per_m_s", sv[LanderModel::kVx]},
+                             {"vh0_m_per_m_s", sv[LanderModel::kVh]}};
+    } else {
+      traj["sensitivity"] = nullptr;
+    }
     if (t.simulation) {
       const auto& s = *t.simulation;
       traj["simulation"] = {{"h_final_m", s.h_final},         {"vx_final_m_s", s.vx_final},

@@ -81,10 +81,12 @@ int main(int argc, char** argv) {
     if (!per_solve) break;
     char check[32] = "null";  // the initial bearings have no check (NaN)
     if (std::isfinite(b.check_error)) std::snprintf(check, sizeof check, "%.3g", b.check_error);
+    char slope[32] = "null";  // a solve without a slope (NaN: no solution)
+    if (std::isfinite(b.slope_m_per_rad)) std::snprintf(slope, sizeof slope, "%.6f", b.slope_m_per_rad / 1e3);
     std::printf("{\"offset_deg\": %.6f, \"r_km\": %.7f, \"status\": \"%s\", \"iterations\": %d, \"seconds\": %.3f, "
-                "\"check_error\": %s, \"slope_km_per_rad\": %.6f}\n",
+                "\"check_error\": %s, \"slope_km_per_rad\": %s}\n",
                 b.offset * 180 / 3.14159265358979323846, b.r_m / 1e3, lunarsite::to_string(b.status), b.iterations,
-                b.seconds, check, b.slope_m_per_rad / 1e3);
+                b.seconds, check, slope);
   }
   std::printf("{\"velocity_m_s\": [%g, %g, %g], \"tolerance\": %g, \"threads\": %u, \"kkt_threads\": %d, \"planar_s\": %.4f, "
               "\"planar_iterations\": %d, \"planar_status\": \"%s\", \"footprint_s\": %.3f, \"footprint_status\": \"%s\", "

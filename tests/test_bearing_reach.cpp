@@ -257,6 +257,41 @@ TEST(Footprint, MovingLanderContourThroughSolvedBearingsMirroredAboutTheVelocity
   expect_lands_within_1m_01ms(dv.reach);
 }
 
+// The same bearings with either interpolation: both contours pass through every solved r, and
+// the Hermite one has each solve's slope there. (Which one checks closer depends on r's accuracy:
+// with this coarse mesh the spline's checks were, with the default mesh the Hermite's at 15, 30
+// and 40 m/s from 20 km; docs/moving-lander.md.)
+TEST(Footprint, HermiteAndSplineContoursThroughTheSameBearings) {
+  VehicleParams p;
+  p.h0 = 5000;  // a short descent: a faster footprint
+  FootprintOptions o;
+  o.reach = generous();
+  o.reach.solve.mesh.tolerance = 1e-3;  // a coarse r: the contours are what is compared
+  o.initial_bearings = 3, o.tolerance = 1.0, o.max_bearings = 5;  // the first two checks, then stop
+  const Eigen::Vector3d v(15, 0, 0);
+  const Footprint h = solve_footprint(p, {0, 0}, v, o);
+  o.interpolation = FootprintInterpolation::kSpline;
+  const Footprint s = solve_footprint(p, {0, 0}, v, o);
+  ASSERT_EQ(h.status, FootprintStatus::kSolved) << h.reason;
+  ASSERT_EQ(s.status, FootprintStatus::kSolved) << s.reason;
+  EXPECT_EQ(h.interpolation, FootprintInterpolation::kHermite);
+  EXPECT_EQ(s.interpolation, FootprintInterpolation::kSpline);
+  ASSERT_EQ(h.solves.size(), 5u);
+  ASSERT_EQ(s.solves.size(), 5u);
+  for (std::size_t k = 0; k < 5; ++k) {
+    EXPECT_EQ(h.solves[k].r_m, s.solves[k].r_m) << k;  // the same solves: the checks come after them
+    const double d = h.solves[k].offset, eps = 1e-6;
+    EXPECT_NEAR(h.contour->radius_at(d), h.solves[k].r_m / 1000, 1e-9);
+    EXPECT_NEAR(s.contour->radius_at(d), s.solves[k].r_m / 1000, 1e-9);
+    const double slope = (h.contour->radius_at(d + eps) - h.contour->radius_at(d - eps)) / (2 * eps);
+    EXPECT_NEAR(slope, h.solves[k].slope_m_per_rad / 1000, 1e-6) << k;
+  }
+  for (std::size_t k = 3; k < 5; ++k) {  // the checks, against different contours
+    EXPECT_TRUE(std::isfinite(h.solves[k].check_error));
+    EXPECT_NE(h.solves[k].check_error, s.solves[k].check_error) << k;
+  }
+}
+
 // Too fast to turn back (80 m/s): the farthest landing behind is behind the ground point. A
 // coarse mesh tolerance is enough to see the sign.
 TEST(Footprint, AFastLanderLeavesItsGroundPointOutside) {

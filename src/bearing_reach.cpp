@@ -172,7 +172,7 @@ SimulationCheck check_3d(const Lander3dModel& model, const OcpSpec& spec, const 
 void lift(const Lander3dModel& model, const OcpSpec& spec, const ReachOptions& o, ReachResult& r) {
   r.duals = {};  // the planar multipliers do not fit the 3-D transcription
   r.trajectory = lift_planar(model, r.trajectory);
-  if (r.initial_sensitivity.size() == 7) {  // LanderModel::nx()
+  if (r.initial_sensitivity.size() == LanderModel::kQ + 1) {  // the planar model's states
     // The planar derivatives through the lift (alpha = 90 deg - theta, q_alpha = -q). The
     // cross-track ones are zero: r is even in (y', vy', beta, q_beta) by the mirror symmetry.
     using M2 = LanderModel;
@@ -193,7 +193,7 @@ void lift(const Lander3dModel& model, const OcpSpec& spec, const ReachOptions& o
 }  // namespace
 
 double bearing_derivative(const ReachResult& r, double bearing, const Eigen::Vector3d& velocity) {
-  if (r.initial_sensitivity.size() != 11) return NAN;  // Lander3dModel::nx()
+  if (r.initial_sensitivity.size() != M3::kQb + 1) return NAN;  // not the 3-D model's states
   const double ce = std::cos(bearing), se = std::sin(bearing);
   const double vx = ce * velocity[0] + se * velocity[1], vy = -se * velocity[0] + ce * velocity[1];
   return r.initial_sensitivity[M3::kVx] * vy - r.initial_sensitivity[M3::kVy] * vx;

@@ -66,9 +66,11 @@ Ellipse footprint_base(double psi, const std::map<double, double>& r_by_offset) 
 
 // The contour through the half-plane's solves (r and slope dr/dphi, m and m/rad, by offset),
 // mirrored about the velocity's bearing psi (r(psi - d) = r(psi + d), so the slope changes
-// sign), about the base ellipse: Hermite when asked and every slope is known, else the spline.
+// sign), about the base ellipse: Hermite when asked and every slope is known, else the spline;
+// `used` says which.
 Contour mirrored_contour(Vec2 center, double psi, const std::map<double, double>& r_by_offset,
-                         const std::map<double, double>& slope_by_offset, FootprintInterpolation how) {
+                         const std::map<double, double>& slope_by_offset, FootprintInterpolation how,
+                         FootprintInterpolation* used = nullptr) {
   struct Point {
     double bearing, r, slope;
   };
@@ -85,6 +87,7 @@ Contour mirrored_contour(Vec2 center, double psi, const std::map<double, double>
   std::vector<double> b, v, s;
   for (const Point& p : pts) b.push_back(p.bearing), v.push_back(p.r), s.push_back(p.slope);
   const Ellipse base = footprint_base(psi, r_by_offset);
+  if (used) *used = slopes ? FootprintInterpolation::kHermite : FootprintInterpolation::kSpline;
   return slopes ? Contour::hermite(center, b, v, s, base) : Contour::spline(center, b, v, base);
 }
 }  // namespace
@@ -299,10 +302,7 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
     }
     open.swap(next);
   }
-  f.contour = mirrored_contour(center, psi, r_by_offset, slope_by_offset, o.interpolation);
-  f.interpolation = o.interpolation;
-  for (const auto& [d, s] : slope_by_offset)
-    if (!std::isfinite(s)) f.interpolation = FootprintInterpolation::kSpline;  // as mirrored_contour falls back
+  f.contour = mirrored_contour(center, psi, r_by_offset, slope_by_offset, o.interpolation, &f.interpolation);
   f.ahead_km = r_by_offset.begin()->second / 1000;
   f.behind_km = r_by_offset.rbegin()->second / 1000;
   f.across_km = f.contour->radius_at(psi + units::kPi / 2);

@@ -75,7 +75,7 @@ class Contour {
   /// Extremes of r: over the samples, and for a spline also over 32 points per interval.
   double min_radius() const;
   double max_radius() const;
-  /// The samples: one value for a circle, n for a polar or spline contour.
+  /// The samples: one value for a circle, n for a polar, spline or Hermite contour.
   const std::vector<double>& samples() const { return radii_; }
   /// The sample bearings of a spline or Hermite contour (empty for the other forms).
   const std::vector<double>& sample_bearings() const { return bearings_; }

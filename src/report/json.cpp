@@ -182,7 +182,7 @@ std::string to_json(const Mission& m, const PlanResult& r, const JsonOptions& jo
                  {"solve_seconds", secs(t.solve_seconds)}, {"mesh_history", hist}};
     // d x_max / d (start), from the multipliers (docs/transcription.md, "Sensitivity to the initial state").
     const Eigen::VectorXd& sv = t.initial_sensitivity;
-    if (solved && sv.size() == 7) {  // the planar model's states
+    if (solved && sv.size() == LanderModel::kQ + 1) {  // the planar model's states
       traj["sensitivity"] = {{"h0_m_per_m", sv[LanderModel::kH]},
                              {"m0_m_per_kg", sv[LanderModel::kM]},
                              {"vx0_m_per_m_s", sv[LanderModel::kVx]},

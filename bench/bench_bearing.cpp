@@ -4,6 +4,7 @@
 //   --from DEG [--reuse-mesh]: first solves DEG, then the bearing warm-started from it (as the
 //   footprint does; --reuse-mesh: on its mesh with its multipliers), and prints both.
 //   --smoothing W, --smoothing-trigger K: MeshOptions' control smoothing; --verbose: one line per mesh round.
+//   --from-refinements K: with --from, max_refinements of that first solve (0: its first mesh only), as a 3-D solve.
 //   --sweep STEP: from --bearing to 180 deg in steps, each from the one before; --planar: the planar
 //   reach from the velocity's along-track part. --max-refinements K, --mesh-tol T: MeshOptions';
 //   --sweep-refinements K: with --sweep, max_refinements for every bearing after the first (0: each
@@ -56,6 +57,10 @@ int main(int argc, char** argv) {
   app.add_option("--warm-duals-below", o.solve.mesh.warm_duals_below, "MeshOptions::warm_duals_below")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--max-refinements", o.solve.mesh.max_refinements, "MeshOptions::max_refinements")
+      ->check(CLI::NonNegativeNumber);
+  int from_refinements = -1;
+  app.add_option("--from-refinements", from_refinements,
+                 "with --from: max_refinements of the --from solve (0: its first mesh only), as a 3-D solve")
       ->check(CLI::NonNegativeNumber);
   int sweep_refinements = -1;
   app.add_option("--sweep-refinements", sweep_refinements, "with --sweep: max_refinements after the first bearing")
@@ -112,7 +117,9 @@ int main(int argc, char** argv) {
   }
   lunarsite::ReachResult from;
   if (!std::isnan(from_deg)) {
-    from = lunarsite::solve_bearing_reach(p, from_deg * lunarsite::units::kDeg, v, o);
+    lunarsite::ReachOptions of = o;
+    if (from_refinements >= 0) of.solve.mesh.max_refinements = from_refinements, of.planar_on_axis = false;
+    from = lunarsite::solve_bearing_reach(p, from_deg * lunarsite::units::kDeg, v, of);
     print(from, from_deg);
   }
   const lunarsite::ReachResult r = lunarsite::solve_bearing_reach(p, bearing_deg * lunarsite::units::kDeg, v, o,

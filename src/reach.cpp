@@ -178,6 +178,8 @@ void fill_reach_result(ReachResult& r, const OcpSolveResult& sr, const OcpSolveO
     r.trajectory = sr.trajectory;
     r.duals = sr.duals;
     r.initial_sensitivity = -sr.initial_sensitivity;  // the objective is -x(tf)
+    if (sr.upper_bound_sensitivity.size() > m_index && r.initial_sensitivity.size() > m_index)
+      r.m0_sensitivity = r.initial_sensitivity[m_index] - sr.upper_bound_sensitivity[m_index];
     r.intervals = sr.trajectory.intervals();
     r.tf = sr.trajectory.final_time();
     const auto& X = r.trajectory.node_states();

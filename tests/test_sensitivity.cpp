@@ -105,4 +105,22 @@ TEST(Sensitivity, PlanarReachAtRestPerKilogramAndMetre) {
     const double fd = (planar_x_max(a, PlanarStart{}, o) - planar_x_max(b, PlanarStart{}, o)) / (2 * step);
     EXPECT_NEAR(r.initial_sensitivity[state], fd, 1e-6 * std::abs(fd)) << "state " << state;  // measured 1e-9, 8e-9
   }
+  // The mass cap m <= m0 is nowhere active here: the parameter's derivative is the start's (to the
+  // barrier's leftover, 3e-7 m/kg).
+  EXPECT_NEAR(r.m0_sensitivity, r.initial_sensitivity[LanderModel::kM], 1e-6 * std::abs(r.m0_sensitivity));
+}
+
+// The paper's setting (signed attitude fuel): the optimiser gains mass with negative attitude
+// thrust and runs into the cap m <= m0, so m0's derivative is mostly the cap's multipliers, not the
+// start mass's (64 m/kg against 0.5 on the refined mesh). Against central differences in m0.
+TEST(Sensitivity, TheMassCapMovesWithM0) {
+  const VehicleParams p = VehicleParams::paper_reproduction();
+  const ReachOptions o = fixed_mesh(60);
+  const ReachResult r = solve_reach(p, o);
+  ASSERT_EQ(r.status, ReachStatus::kConverged) << r.reason;
+  VehicleParams a = p, b = p;
+  a.m0 += 0.01, b.m0 -= 0.01;
+  const double fd = (planar_x_max(a, PlanarStart{}, o) - planar_x_max(b, PlanarStart{}, o)) / 0.02;
+  EXPECT_NEAR(r.m0_sensitivity, fd, 1e-6 * std::abs(fd)) << "start mass alone: " << r.initial_sensitivity[LanderModel::kM];
+  EXPECT_GT(std::abs(r.m0_sensitivity - r.initial_sensitivity[LanderModel::kM]), 0.1 * std::abs(fd));
 }

@@ -6,6 +6,7 @@
 /// the fuel limit m >= m_min (eq. 7), with free final time. Hermite-Simpson collocation
 /// (collocation/hermite_simpson.hpp), Ipopt, mesh refinement until the error estimate is
 /// below tolerance, and a forward simulation of the returned controls.
+#include <cmath>
 #include <functional>
 #include <optional>
 #include <string>
@@ -89,6 +90,12 @@ struct ReachResult {
   /// docs/transcription.md, "Sensitivity to the initial state"): how far the reach moves when
   /// the start changes a little, with no other solve.
   Eigen::VectorXd initial_sensitivity;
+  /// d x_max / d m0, m/kg, for the vehicle's m0 with m_min fixed: the start mass and the mass cap
+  /// m <= m0 move together, so this is initial_sensitivity's mass entry plus the cap's
+  /// multipliers (HermiteSimpson::upper_bound_sensitivity). The two differ where the cap is
+  /// active: with signed attitude fuel the optimiser gains mass, and the paper's setting reads
+  /// 0.5 m/kg at m(0) alone against 64 m/kg for m0. NaN without a trajectory.
+  double m0_sensitivity = NAN;
   std::optional<SimulationCheck> simulation;
 };
 

@@ -116,6 +116,30 @@ Eigen::VectorXd HermiteSimpson::initial_state_sensitivity(const NlpSolution& sol
   return s;
 }
 
+Eigen::VectorXd HermiteSimpson::upper_bound_sensitivity(const NlpSolution& sol) const {
+  if (sol.empty()) return {};
+  const auto n = static_cast<std::size_t>(n_), m = static_cast<std::size_t>(m_);
+  if (sol.z_u.size() != n || sol.lambda.size() != m)
+    throw InvalidParameter("solution", "its sizes do not fit this transcription");
+  // Minimising, dV/du = -z_U for a variable's upper bound u (scaled), and -max(lambda, 0) for a
+  // row's upper bound (Ipopt's lambda is positive where the upper side is active).
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(nx_);
+  auto zu = [&](int v) { return sol.z_u[static_cast<std::size_t>(v)]; };
+  for (int k = 0; k <= N_; ++k)
+    for (int i = 0; i < nx_; ++i) {
+      const bool fixed = (k == 0 && std::isfinite(spec_.x0[i])) || (k == N_ && std::isfinite(spec_.xf[i]));
+      if (!fixed) g[i] -= zu(ix(k) + i);
+      if (k < N_ && separated()) g[i] -= zu(im(k) + i);
+    }
+  if (!separated())
+    for (int k = 0; k < N_; ++k)
+      for (std::size_t j = 0; j < mid_bounded_.size(); ++j)
+        g[mid_bounded_[j]] -= std::max(0.0, sol.lambda[static_cast<std::size_t>(row_midpoint_bounds(k)) + j]);
+  Eigen::VectorXd s(nx_);
+  for (int i = 0; i < nx_; ++i) s[i] = std::isfinite(spec_.x_hi[i]) ? g[i] * obj_scale_ / spec_.x_scale[i] : NAN;
+  return s;
+}
+
 CollocatedTrajectory HermiteSimpson::trajectory(const std::vector<double>& z) const {
   std::vector<double> t(static_cast<std::size_t>(N_) + 1, 0.0);
   Eigen::MatrixXd X(nx_, N_ + 1), Ua(nu_, N_), Ub(nu_, N_), Xm(nx_, N_);

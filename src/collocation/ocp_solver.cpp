@@ -41,7 +41,7 @@ OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std:
   OcpSolveResult r;
   CollocatedTrajectory best;
   CollocationDuals duals, best_duals;  // of the last and of the best solve
-  Eigen::VectorXd best_sensitivity;
+  Eigen::VectorXd best_sensitivity, best_bound_sensitivity;
   double best_err = std::numeric_limits<double>::infinity();
   int stalled = 0;
   bool prev_met = false;  // the previous round met the error estimate
@@ -105,13 +105,14 @@ OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std:
         r.outcome = OcpSolveResult::Outcome::kMeshBudget;
         r.stop_reason = "a re-solve failed (" + nr.solver_message + ")";
         r.trajectory = best, r.duals = best_duals, r.error_estimate = best_err;
-        r.initial_sensitivity = best_sensitivity;
+        r.initial_sensitivity = best_sensitivity, r.upper_bound_sensitivity = best_bound_sensitivity;
       }
       return r;
     }
     r.trajectory = hs.trajectory(nr.solution.z);
     r.duals = duals = hs.duals(nr.solution);
     r.initial_sensitivity = hs.initial_state_sensitivity(nr.solution);
+    r.upper_bound_sensitivity = hs.upper_bound_sensitivity(nr.solution);
     const std::vector<double> err = interval_errors(model, r.trajectory);
     const std::vector<double> jumps = control_jumps(r.trajectory, spec.u_lo, spec.u_hi);
     double emax = 0;  // global estimate: the sum of the local ones
@@ -137,7 +138,10 @@ OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std:
     // Keep the solution with the lowest estimate; count rounds that fail to halve it while it
     // is above the tolerance (below it, refinement only sharpens control switches: that ends).
     stalled = (emax > o.mesh.tolerance && !(emax < 0.5 * best_err)) ? stalled + 1 : 0;
-    if (emax < best_err) best = r.trajectory, best_duals = duals, best_sensitivity = r.initial_sensitivity, best_err = emax;
+    if (emax < best_err) {
+      best = r.trajectory, best_duals = duals, best_err = emax;
+      best_sensitivity = r.initial_sensitivity, best_bound_sensitivity = r.upper_bound_sensitivity;
+    }
     std::string stop;
     if (!o.mesh.refine) stop = "refinement is off";
     else if (round >= o.mesh.max_refinements) stop = "max_refinements reached";
@@ -148,7 +152,7 @@ OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std:
       r.outcome = OcpSolveResult::Outcome::kMeshBudget;
       r.stop_reason = stop;
       r.trajectory = best, r.duals = best_duals, r.error_estimate = best_err;
-      r.initial_sensitivity = best_sensitivity;
+      r.initial_sensitivity = best_sensitivity, r.upper_bound_sensitivity = best_bound_sensitivity;
       return r;
     }
     const bool even_out = o.mesh.even_out_after > 0 && stalled >= o.mesh.even_out_after &&

@@ -184,7 +184,7 @@ std::string to_json(const Mission& m, const PlanResult& r, const JsonOptions& jo
     const Eigen::VectorXd& sv = t.initial_sensitivity;
     if (solved && sv.size() == LanderModel::kQ + 1) {  // the planar model's states
       traj["sensitivity"] = {{"h0_m_per_m", sv[LanderModel::kH]},
-                             {"m0_m_per_kg", sv[LanderModel::kM]},
+                             {"m0_m_per_kg", t.m0_sensitivity},
                              {"vx0_m_per_m_s", sv[LanderModel::kVx]},
                              {"vh0_m_per_m_s", sv[LanderModel::kVh]}};
     } else {

@@ -148,6 +148,14 @@ class HermiteSimpson final : public NlpProblem {
   /// unchanged). It includes the control-smoothing term, times the objective's scale. Empty for
   /// an empty solution. Throws InvalidParameter when its sizes do not fit.
   Eigen::VectorXd initial_state_sensitivity(const NlpSolution& solution) const;
+  /// The same for each state's upper bound OcpSpec::x_hi, moved at every node and midpoint
+  /// where it applies (not where x0 or xf fixes the state): entry i is d J / d x_hi_i, minus the
+  /// sum of the bound's multipliers (Ipopt's z_U, and in the compressed form the midpoint-bound
+  /// rows' multipliers on their upper side), scaled back; zero where the bound is nowhere
+  /// active, NaN for an infinite bound. With it a parameter that sets both a start state and a
+  /// bound (the lander's m0: m(0) = m0 and m <= m0) has its derivative. Empty for an empty
+  /// solution. Throws InvalidParameter when its sizes do not fit.
+  Eigen::VectorXd upper_bound_sensitivity(const NlpSolution& solution) const;
 
   // NlpProblem
   int num_variables() const override { return n_; }

@@ -124,6 +124,8 @@ struct OcpSolveResult {
   /// d J / d x0 at `trajectory`'s solve (HermiteSimpson::initial_state_sensitivity): the
   /// objective's derivative with respect to each given initial state, NaN for free ones.
   Eigen::VectorXd initial_sensitivity;
+  /// d J / d x_hi at the same solve (HermiteSimpson::upper_bound_sensitivity).
+  Eigen::VectorXd upper_bound_sensitivity;
   bool has_solution() const { return !trajectory.empty(); }
 };
 

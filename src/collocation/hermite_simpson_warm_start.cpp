@@ -15,12 +15,16 @@ void HermiteSimpson::initial_multipliers(double* z_l, double* z_u, double* lambd
   std::copy(lambda0_.begin(), lambda0_.end(), lambda);
 }
 
-CollocationDuals HermiteSimpson::duals(const NlpSolution& sol) const {
-  CollocationDuals d;
-  if (sol.empty()) return d;
+void HermiteSimpson::check_sizes(const NlpSolution& sol) const {
   const auto n = static_cast<std::size_t>(n_), m = static_cast<std::size_t>(m_);
   if (sol.z.size() != n || sol.z_l.size() != n || sol.z_u.size() != n || sol.lambda.size() != m)
     throw InvalidParameter("solution", "its sizes do not fit this transcription");
+}
+
+CollocationDuals HermiteSimpson::duals(const NlpSolution& sol) const {
+  CollocationDuals d;
+  if (sol.empty()) return d;
+  check_sizes(sol);
   const double* z = sol.z.data();
   auto net = [&](int v) { return sol.z_u[static_cast<std::size_t>(v)] - sol.z_l[static_cast<std::size_t>(v)]; };
   std::vector<double> h(static_cast<std::size_t>(N_)), wn(static_cast<std::size_t>(N_) + 1, 0.0);
@@ -96,9 +100,8 @@ CollocationDuals HermiteSimpson::duals(const NlpSolution& sol) const {
 
 Eigen::VectorXd HermiteSimpson::initial_state_sensitivity(const NlpSolution& sol) const {
   if (sol.empty()) return {};
-  const auto n = static_cast<std::size_t>(n_), m = static_cast<std::size_t>(m_);
-  if (sol.z.size() != n || sol.lambda.size() != m)
-    throw InvalidParameter("solution", "its sizes do not fit this transcription");
+  check_sizes(sol);
+  const auto n = static_cast<std::size_t>(n_);
   // d(scaled objective)/d(scaled x0_i) = (grad f + Jac^T lambda)_i over node 0's state columns.
   std::vector<double> grad(n);
   objective_gradient(sol.z.data(), grad.data());
@@ -118,9 +121,7 @@ Eigen::VectorXd HermiteSimpson::initial_state_sensitivity(const NlpSolution& sol
 
 Eigen::VectorXd HermiteSimpson::upper_bound_sensitivity(const NlpSolution& sol) const {
   if (sol.empty()) return {};
-  const auto n = static_cast<std::size_t>(n_), m = static_cast<std::size_t>(m_);
-  if (sol.z_u.size() != n || sol.lambda.size() != m)
-    throw InvalidParameter("solution", "its sizes do not fit this transcription");
+  check_sizes(sol);
   // Minimising, dV/du = -z_U for a variable's upper bound u (scaled), and -max(lambda, 0) for a
   // row's upper bound (Ipopt's lambda is positive where the upper side is active).
   Eigen::VectorXd g = Eigen::VectorXd::Zero(nx_);

@@ -187,6 +187,8 @@ class HermiteSimpson final : public NlpProblem {
 
  private:
   void build_patterns();  // the Jacobian's and Hessian's sparsity, once
+  // Throws InvalidParameter unless a solution's z, z_l, z_u and lambda fit this NLP.
+  void check_sizes(const NlpSolution& solution) const;
   void map_duals(const CollocationDuals& duals);
   void eval_point(const double* xs, const double* us, double* F, Eigen::MatrixXd* J) const;
   void hess_point(const double* xs, const double* us, const double* w, Eigen::MatrixXd& H) const;

@@ -56,6 +56,8 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--warm-duals-below", o.solve.mesh.warm_duals_below, "MeshOptions::warm_duals_below")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--hard-warm-duals-below", o.solve.mesh.hard_warm_duals_below,
+                 "MeshOptions::hard_warm_duals_below (after a hard first solve; default: every re-solve)");
   app.add_option("--max-refinements", o.solve.mesh.max_refinements, "MeshOptions::max_refinements")
       ->check(CLI::NonNegativeNumber);
   int from_refinements = -1;
@@ -74,17 +76,20 @@ int main(int argc, char** argv) {
   auto rounds = [&](const lunarsite::ReachResult& r) {
     if (verbose)
       for (const lunarsite::MeshIteration& h : r.history)
-        std::printf("  %5d intervals %4d iterations %.3f s, estimate %.2e, objective %.6f, smoothing %g\n", h.intervals,
-                    h.iterations, h.seconds, h.max_error, h.objective, h.control_smoothing);
+        std::printf("  %5d intervals %4d iterations %4d factorizations %.3f s, estimate %.2e, objective %.6f, smoothing %g\n",
+                    h.intervals, h.iterations, static_cast<int>(h.structured_factorizations + h.mumps_factorizations), h.seconds,
+                    h.max_error, h.objective, h.control_smoothing);
   };
   // dr_dbearing_km: d r / d bearing from the multipliers (bearing_derivative), km/rad; null for --planar.
   auto print = [&](const lunarsite::ReachResult& r, double b_deg) {
     const double d = planar ? NAN : lunarsite::bearing_derivative(r, b_deg * lunarsite::units::kDeg, v);
     std::printf("{\"r_km\": %.10g, \"dr_dbearing_km\": %s, \"tf_s\": %.10g, \"status\": \"%s\", \"intervals\": %d, "
-                "\"iterations\": %d, \"seconds\": %.4g, \"error_estimate\": %.3g, \"rounds\": %zu}\n",
+                "\"iterations\": %d, \"seconds\": %.4g, \"error_estimate\": %.3g, \"rounds\": %zu, "
+                "\"sim_x_km\": %s, \"sim_h_m\": %s}\n",
                 r.x_max / 1000, std::isfinite(d) ? std::to_string(d / 1000).c_str() : "null", r.tf,
                 lunarsite::to_string(r.status), r.intervals, r.iterations, r.total_seconds, r.error_estimate,
-                r.history.size());
+                r.history.size(), r.simulation ? std::to_string(r.simulation->x_final / 1000).c_str() : "null",
+                r.simulation ? std::to_string(r.simulation->h_final).c_str() : "null");
   };
   if (planar) {
     // The planar reach from the velocity's component along the bearing (exact when the

@@ -45,6 +45,8 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--warm-duals-below", fo.reach.solve.mesh.warm_duals_below, "MeshOptions::warm_duals_below (both)")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--hard-warm-duals-below", fo.reach.solve.mesh.hard_warm_duals_below,
+                 "MeshOptions::hard_warm_duals_below (after a hard first solve; default: every re-solve)");
   bool handoff = true;
   app.add_option("--handoff", handoff,
                  "a solve left alone at the end of a batch takes the KKT's second thread (true/false; false also "

@@ -89,6 +89,8 @@ int main(int argc, char** argv) {
   app.add_option("--switch-settle", o.solve.mesh.switch_settle, "MeshOptions::switch_settle")->check(CLI::PositiveNumber);
   app.add_option("--warm-duals-below", o.solve.mesh.warm_duals_below, "MeshOptions::warm_duals_below")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--hard-warm-duals-below", o.solve.mesh.hard_warm_duals_below,
+                 "MeshOptions::hard_warm_duals_below (after a hard first solve; default: every re-solve)");
   app.add_option("--warm-mu", o.solve.ipopt.warm_mu_init, "IpoptOptions::warm_mu_init")->check(CLI::PositiveNumber);
   app.add_option("--even-out-after", o.solve.mesh.even_out_after, "MeshOptions::even_out_after")->check(CLI::NonNegativeNumber);
   app.add_option("--even-out-above", o.solve.mesh.even_out_above, "MeshOptions::even_out_above");

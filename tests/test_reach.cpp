@@ -977,9 +977,15 @@ TEST(Reach, ControlSmoothingComesInOnlyAfterAHardFirstSolve) {
   ASSERT_GE(r.history.size(), 2u);
   EXPECT_GT(r.history.front().iterations, ReachOptions{}.solve.mesh.smoothing_trigger);
   EXPECT_EQ(r.history.front().control_smoothing, 0.0);
-  for (std::size_t i = 1; i < r.history.size(); ++i)
+  EXPECT_FALSE(r.history.front().warm_duals);
+  for (std::size_t i = 1; i < r.history.size(); ++i) {
     EXPECT_EQ(r.history[i].control_smoothing, ReachOptions{}.solve.mesh.control_smoothing) << "round " << i;
-  EXPECT_LT(r.iterations, 1100);
+    // MeshOptions::hard_warm_duals_below: every re-solve of a hard problem from the multipliers,
+    // the first one too (its estimate, 1.7e-2, is above warm_duals_below).
+    EXPECT_TRUE(r.history[i].warm_duals) << "round " << i;
+  }
+  EXPECT_GT(r.history[0].max_error, ReachOptions{}.solve.mesh.warm_duals_below);
+  EXPECT_LT(r.iterations, 950);  // 860 (1 048 with the first re-solve primal-only)
   // Without the term refinement ended between 3143.16 and 3143.28 m depending on its path
   // (nearby local optima, docs/reach-performance.md); with it 3143.42-3143.45 m.
   EXPECT_NEAR(r.x_max, 3143.3, 1e-4 * 3143.3);
@@ -990,10 +996,45 @@ TEST(Reach, ControlSmoothingComesInOnlyAfterAHardFirstSolve) {
   const ReachResult nominal = solve_reach(VehicleParams{}, ReachOptions{});
   ASSERT_EQ(nominal.status, ReachStatus::kConverged);
   for (const MeshIteration& it : nominal.history) EXPECT_EQ(it.control_smoothing, 0.0);
+  // The default vehicle's first solve is easy: its first re-solve (after an estimate of 2.7e-2)
+  // starts from states and controls only, the later ones (below warm_duals_below) from the
+  // multipliers too.
+  ASSERT_GE(nominal.history.size(), 3u);
+  EXPECT_FALSE(nominal.history[1].warm_duals);
+  for (std::size_t i = 1; i < nominal.history.size(); ++i)
+    EXPECT_EQ(nominal.history[i].warm_duals,
+              nominal.history[i - 1].max_error < ReachOptions{}.solve.mesh.warm_duals_below)
+        << "round " << i;
   ReachOptions never;
   never.solve.mesh.control_smoothing = 0;
   EXPECT_EQ(solve_reach(VehicleParams{}, never).x_max, nominal.x_max);  // bit for bit
   ReachOptions bad;
   bad.solve.mesh.smoothing_trigger = -1;
   EXPECT_THROW(solve_reach(VehicleParams{}, bad), InvalidParameter);
+}
+
+// MeshOptions::hard_warm_duals_below set to warm_duals_below gives the hard vehicle the easy
+// vehicles' rule: its first re-solve (after an estimate of 1.7e-2) starts from states and
+// controls only. Two rounds suffice to see it. A threshold that is negative or NaN is refused.
+TEST(Reach, AHardProblemsReSolvesTakeTheMultipliersBelowTheirOwnThreshold) {
+  VehicleParams p;
+  p.m_min = 150, p.h0 = 15e3;
+  ReachOptions o;
+  o.solve.mesh.max_refinements = 1;
+  o.solve.mesh.hard_warm_duals_below = o.solve.mesh.warm_duals_below;
+  const ReachResult r = solve_reach(p, o);
+  ASSERT_EQ(r.history.size(), 2u) << r.reason;
+  EXPECT_GT(r.history[0].iterations, o.solve.mesh.smoothing_trigger);
+  EXPECT_GT(r.history[0].max_error, o.solve.mesh.warm_duals_below);
+  EXPECT_FALSE(r.history[1].warm_duals);
+  o.solve.mesh.hard_warm_duals_below = 2 * r.history[0].max_error;
+  const ReachResult w = solve_reach(p, o);
+  ASSERT_EQ(w.history.size(), 2u) << w.reason;
+  EXPECT_EQ(w.history[0].iterations, r.history[0].iterations);  // the same first solve
+  EXPECT_TRUE(w.history[1].warm_duals);
+  for (double bad : {-1.0, std::nan("")}) {
+    ReachOptions b;
+    b.solve.mesh.hard_warm_duals_below = bad;
+    EXPECT_THROW(solve_reach(VehicleParams{}, b), InvalidParameter) << bad;
+  }
 }

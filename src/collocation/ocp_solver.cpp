@@ -16,6 +16,8 @@ void validate(const OcpSolveOptions& o) {
   if (!(o.mesh.tolerance > 0)) throw InvalidParameter("mesh.tolerance", "must be > 0");
   if (!(o.mesh.min_interval > 0 && o.mesh.min_interval < 1)) throw InvalidParameter("mesh.min_interval", "must be in (0, 1)");
   if (!(o.mesh.warm_duals_below >= 0)) throw InvalidParameter("mesh.warm_duals_below", "must be >= 0");
+  if (!(o.mesh.hard_warm_duals_below >= 0))
+    throw InvalidParameter("mesh.hard_warm_duals_below", "must be >= 0 (infinity: every re-solve)");
   if (!(o.mesh.control_smoothing >= 0 && std::isfinite(o.mesh.control_smoothing)))
     throw InvalidParameter("mesh.control_smoothing", "must be >= 0");
   if (o.mesh.smoothing_trigger < 0) throw InvalidParameter("mesh.smoothing_trigger", "must be >= 0");
@@ -55,17 +57,19 @@ OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std:
       r.solver_message = "User_Requested_Stop";
       return r;
     }
-    // Control smoothing once the first solve has shown a hard problem (MeshOptions).
-    const bool smooth = o.mesh.smoothing_trigger == 0 ||
-                        (round > 0 && !r.history.empty() && r.history.front().iterations > o.mesh.smoothing_trigger);
+    // Control smoothing, and multipliers from the first re-solve on, once the first solve has
+    // shown a hard problem (MeshOptions).
+    const bool hard = round > 0 && !r.history.empty() && r.history.front().iterations > o.mesh.smoothing_trigger;
+    const bool smooth = o.mesh.smoothing_trigger == 0 || hard;
     const double w = smooth ? o.mesh.control_smoothing : 0.0;
     HermiteSimpson hs(model, spec, mesh, {}, o.form, w);
     IpoptOptions io = o.ipopt;
     io.max_cpu_time = std::max(1e-3, std::min(io.max_cpu_time, o.time_limit - elapsed()));
     // A warm round starts from multipliers: the given ones first; later the previous solve's once it
     // is close (its estimate below warm_duals_below): far from convergence the mesh changes too
-    // much for them to help.
-    const bool warm_round = round == 0 ? first_has_duals : r.error_estimate < o.mesh.warm_duals_below;
+    // much for them to help, except on a hard problem (hard_warm_duals_below).
+    const double duals_below = hard ? o.mesh.hard_warm_duals_below : o.mesh.warm_duals_below;
+    const bool warm_round = round == 0 ? first_has_duals : r.error_estimate < duals_below;
     if (round == 0) {
       first(hs, io);
     } else {
@@ -94,6 +98,7 @@ OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std:
     it.split_factorizations = nr.split_factorizations;
     it.threaded_factorizations = nr.threaded_factorizations;
     it.control_smoothing = w;
+    it.warm_duals = warm_round;
     const bool ok = (nr.status == NlpStatus::kSolved || nr.status == NlpStatus::kSolvedAcceptable) &&
                     !nr.solution.empty();
     if (!ok) {

@@ -172,7 +172,7 @@ std::string to_json(const Mission& m, const PlanResult& r, const JsonOptions& jo
     for (const auto& h : t.history)
       hist.push_back({{"intervals", h.intervals}, {"iterations", h.iterations}, {"seconds", secs(h.seconds)},
                       {"x_max_m", -h.objective}, {"error_estimate", h.max_error}, {"solver", h.solver_message},
-                      {"control_smoothing", h.control_smoothing}});
+                      {"control_smoothing", h.control_smoothing}, {"warm_duals", h.warm_duals}});
     const bool solved = has_solution(t.status);
     json traj = {{"status", to_string(t.status)},   {"reason", t.reason},
                  {"x_max_m", solved ? json(t.x_max) : json(nullptr)},

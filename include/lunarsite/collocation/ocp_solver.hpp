@@ -4,6 +4,7 @@
 /// mesh refinement (collocation/mesh_refinement.hpp), each re-solve warm-started from
 /// the previous solution interpolated onto the new mesh.
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -47,6 +48,15 @@ struct MeshOptions {
   /// solves behind a moving lander, whose second round ends near 1.1e-3-1.8e-3, from 555 to
   /// 408 iterations (docs/reach-performance.md, "20 December, fourth session").
   double warm_duals_below = 1e-2;
+  /// ... and below this instead once the first solve has taken more than `smoothing_trigger`
+  /// Ipopt iterations (a hard problem, as for control smoothing below). By default every
+  /// re-solve of a hard problem starts from the multipliers, the first re-solve included: its
+  /// primal-only warm start had thrown the first solve's guess away, and the rounds after it
+  /// crawled at mu 1e-8 with regularised Hessians (docs/reach-performance.md, "21 December").
+  /// Measured: the footprint's bearing behind a 30 m/s lander at 157.5 deg in 306 Ipopt
+  /// iterations instead of 507, the grid's hardest vehicle in 860 instead of 1 048. The default
+  /// vehicle and the paper's setting (41 first iterations) keep their paths.
+  double hard_warm_duals_below = std::numeric_limits<double>::infinity();
   /// Control smoothing: re-solves add w = `control_smoothing` times the summed squared change
   /// of each scaled control across each interval to the scaled objective (HermiteSimpson's
   /// constructor) once the first solve has taken more than `smoothing_trigger` Ipopt
@@ -78,12 +88,16 @@ struct MeshIteration {
   long threaded_factorizations = 0;    ///< of those, on two threads (IpoptOptions::kkt_threads or kkt_threads_now)
   long mumps_factorizations = 0;       ///< by the structured solver's MUMPS fallback
   double control_smoothing = 0.0;      ///< the smoothing weight of this solve (MeshOptions)
+  /// This solve started from multipliers (a primal-dual warm start: MeshOptions::warm_duals_below,
+  /// hard_warm_duals_below, or the duals given to solve_ocp), not from states and controls alone.
+  bool warm_duals = false;
 };
 
 enum class QuadratureElimination {
   kOff,         ///< every solve on the full transcription
   kWarmRounds,  ///< the solves that start from multipliers: a first solve given duals, and the re-solves
-                ///< once the estimate is below MeshOptions::warm_duals_below
+                ///< that start from the previous multipliers (MeshOptions::warm_duals_below,
+                ///< hard_warm_duals_below)
   kAlways,      ///< every solve
 };
 

@@ -1024,7 +1024,7 @@ TEST(Reach, AHardProblemsReSolvesTakeTheMultipliersBelowTheirOwnThreshold) {
   o.solve.mesh.hard_warm_duals_below = o.solve.mesh.warm_duals_below;
   const ReachResult r = solve_reach(p, o);
   ASSERT_EQ(r.history.size(), 2u) << r.reason;
-  EXPECT_GT(r.history[0].iterations, o.solve.mesh.smoothing_trigger);
+  EXPECT_GT(r.history[0].iterations, o.solve.mesh.hard_warm_duals_trigger);
   EXPECT_GT(r.history[0].max_error, o.solve.mesh.warm_duals_below);
   EXPECT_FALSE(r.history[1].warm_duals);
   o.solve.mesh.hard_warm_duals_below = 2 * r.history[0].max_error;
@@ -1037,4 +1037,27 @@ TEST(Reach, AHardProblemsReSolvesTakeTheMultipliersBelowTheirOwnThreshold) {
     b.solve.mesh.hard_warm_duals_below = bad;
     EXPECT_THROW(solve_reach(VehicleParams{}, b), InvalidParameter) << bad;
   }
+  ReachOptions b;
+  b.solve.mesh.hard_warm_duals_trigger = -1;
+  EXPECT_THROW(solve_reach(VehicleParams{}, b), InvalidParameter);
+}
+
+// The two triggers are separate: control smoothing on every solve (smoothing_trigger = 0) leaves
+// the default vehicle's multiplier rule as it was (its first re-solve from states and controls
+// only), and a zero hard_warm_duals_trigger makes every problem hard for that rule alone.
+TEST(Reach, SmoothingEverySolveDoesNotMakeEveryProblemHardForTheMultipliers) {
+  ReachOptions o;
+  o.solve.mesh.max_refinements = 1;
+  o.solve.mesh.smoothing_trigger = 0;
+  const ReachResult r = solve_reach(VehicleParams{}, o);
+  ASSERT_EQ(r.history.size(), 2u) << r.reason;
+  EXPECT_GT(r.history[0].control_smoothing, 0.0);
+  EXPECT_GT(r.history[0].max_error, o.solve.mesh.warm_duals_below);
+  EXPECT_FALSE(r.history[1].warm_duals);
+  o.solve.mesh.smoothing_trigger = ReachOptions{}.solve.mesh.smoothing_trigger;
+  o.solve.mesh.hard_warm_duals_trigger = 0;
+  const ReachResult h = solve_reach(VehicleParams{}, o);
+  ASSERT_EQ(h.history.size(), 2u) << h.reason;
+  EXPECT_EQ(h.history[1].control_smoothing, 0.0);
+  EXPECT_TRUE(h.history[1].warm_duals);
 }

@@ -18,6 +18,7 @@ void validate(const OcpSolveOptions& o) {
   if (!(o.mesh.warm_duals_below >= 0)) throw InvalidParameter("mesh.warm_duals_below", "must be >= 0");
   if (!(o.mesh.hard_warm_duals_below >= 0))
     throw InvalidParameter("mesh.hard_warm_duals_below", "must be >= 0 (infinity: every re-solve)");
+  if (o.mesh.hard_warm_duals_trigger < 0) throw InvalidParameter("mesh.hard_warm_duals_trigger", "must be >= 0");
   if (!(o.mesh.control_smoothing >= 0 && std::isfinite(o.mesh.control_smoothing)))
     throw InvalidParameter("mesh.control_smoothing", "must be >= 0");
   if (o.mesh.smoothing_trigger < 0) throw InvalidParameter("mesh.smoothing_trigger", "must be >= 0");
@@ -58,9 +59,10 @@ OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std:
       return r;
     }
     // Control smoothing, and multipliers from the first re-solve on, once the first solve has
-    // shown a hard problem (MeshOptions).
-    const bool hard = round > 0 && !r.history.empty() && r.history.front().iterations > o.mesh.smoothing_trigger;
-    const bool smooth = o.mesh.smoothing_trigger == 0 || hard;
+    // shown a hard problem (MeshOptions: each has its trigger).
+    const int first_iterations = round > 0 && !r.history.empty() ? r.history.front().iterations : -1;
+    const bool smooth = o.mesh.smoothing_trigger == 0 || (round > 0 && first_iterations > o.mesh.smoothing_trigger);
+    const bool hard = round > 0 && first_iterations > o.mesh.hard_warm_duals_trigger;
     const double w = smooth ? o.mesh.control_smoothing : 0.0;
     HermiteSimpson hs(model, spec, mesh, {}, o.form, w);
     IpoptOptions io = o.ipopt;

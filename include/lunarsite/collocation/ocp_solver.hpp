@@ -48,8 +48,10 @@ struct MeshOptions {
   /// solves behind a moving lander, whose second round ends near 1.1e-3-1.8e-3, from 555 to
   /// 408 iterations (docs/reach-performance.md, "20 December, fourth session").
   double warm_duals_below = 1e-2;
-  /// ... and below this instead once the first solve has taken more than `smoothing_trigger`
-  /// Ipopt iterations (a hard problem, as for control smoothing below). By default every
+  /// ... and below this instead once the first solve has taken more than
+  /// `hard_warm_duals_trigger` Ipopt iterations (a hard problem; by default the same 80 as
+  /// `smoothing_trigger` below, but set apart from it, so that smoothing every solve does not
+  /// change this rule). By default every
   /// re-solve of a hard problem starts from the multipliers, the first re-solve included: its
   /// primal-only warm start had thrown the first solve's guess away, and the rounds after it
   /// crawled at mu 1e-8 with regularised Hessians (docs/reach-performance.md, "21 December").
@@ -57,6 +59,7 @@ struct MeshOptions {
   /// iterations instead of 507, the grid's hardest vehicle in 860 instead of 1 048. The default
   /// vehicle and the paper's setting (41 first iterations) keep their paths.
   double hard_warm_duals_below = std::numeric_limits<double>::infinity();
+  int hard_warm_duals_trigger = 80;
   /// Control smoothing: re-solves add w = `control_smoothing` times the summed squared change
   /// of each scaled control across each interval to the scaled objective (HermiteSimpson's
   /// constructor) once the first solve has taken more than `smoothing_trigger` Ipopt

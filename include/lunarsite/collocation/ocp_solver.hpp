@@ -51,13 +51,15 @@ struct MeshOptions {
   /// ... and below this instead once the first solve has taken more than
   /// `hard_warm_duals_trigger` Ipopt iterations (a hard problem; by default the same 80 as
   /// `smoothing_trigger` below, but set apart from it, so that smoothing every solve does not
-  /// change this rule). By default every
-  /// re-solve of a hard problem starts from the multipliers, the first re-solve included: its
-  /// primal-only warm start had thrown the first solve's guess away, and the rounds after it
-  /// crawled at mu 1e-8 with regularised Hessians (docs/reach-performance.md, "21 December").
-  /// Measured: the footprint's bearing behind a 30 m/s lander at 157.5 deg in 306 Ipopt
-  /// iterations instead of 507, the grid's hardest vehicle in 860 instead of 1 048. The default
-  /// vehicle and the paper's setting (41 first iterations) keep their paths.
+  /// change this rule). By default every re-solve of a hard problem starts from the
+  /// multipliers, the first re-solve included: its primal-only warm start had thrown the first
+  /// solve's guess away, and the rounds after it crawled at mu 1e-8 with regularised Hessians
+  /// (docs/reach-performance.md, "21 December"). Measured: the footprint's bearing behind a
+  /// 30 m/s lander at 157.5 deg in 306 Ipopt iterations instead of 507, the grid's hardest
+  /// vehicle in 860 instead of 1 048, every grid answer the same or higher. The default vehicle
+  /// and the paper's setting (41 and 45 first iterations) keep their paths; on them the
+  /// multipliers from the first re-solve cost 2.4 and 1.8 times the iterations and a lower
+  /// optimum.
   double hard_warm_duals_below = std::numeric_limits<double>::infinity();
   int hard_warm_duals_trigger = 80;
   /// Control smoothing: re-solves add w = `control_smoothing` times the summed squared change

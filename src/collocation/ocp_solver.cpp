@@ -60,9 +60,10 @@ OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std:
     }
     // Control smoothing, and multipliers from the first re-solve on, once the first solve has
     // shown a hard problem (MeshOptions: each has its trigger).
+    // (-1 before the first solve; both triggers are >= 0.)
     const int first_iterations = round > 0 && !r.history.empty() ? r.history.front().iterations : -1;
-    const bool smooth = o.mesh.smoothing_trigger == 0 || (round > 0 && first_iterations > o.mesh.smoothing_trigger);
-    const bool hard = round > 0 && first_iterations > o.mesh.hard_warm_duals_trigger;
+    const bool smooth = o.mesh.smoothing_trigger == 0 || first_iterations > o.mesh.smoothing_trigger;
+    const bool hard = first_iterations > o.mesh.hard_warm_duals_trigger;
     const double w = smooth ? o.mesh.control_smoothing : 0.0;
     HermiteSimpson hs(model, spec, mesh, {}, o.form, w);
     IpoptOptions io = o.ipopt;

@@ -42,10 +42,18 @@ OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std:
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
 
   OcpSolveResult r;
-  CollocatedTrajectory best;
-  CollocationDuals duals, best_duals;  // of the last and of the best solve
-  Eigen::VectorXd best_sensitivity, best_bound_sensitivity;
-  double best_err = std::numeric_limits<double>::infinity();
+  CollocationDuals duals;  // of the last solve
+  // The solve with the lowest estimate so far, what a run that stops short returns.
+  struct Best {
+    CollocatedTrajectory trajectory;
+    CollocationDuals duals;
+    Eigen::VectorXd sensitivity, bound_sensitivity;
+    double error = std::numeric_limits<double>::infinity();
+  } best;
+  auto return_best = [&] {
+    r.trajectory = best.trajectory, r.duals = best.duals, r.error_estimate = best.error;
+    r.initial_sensitivity = best.sensitivity, r.upper_bound_sensitivity = best.bound_sensitivity;
+  };
   int stalled = 0;
   bool prev_met = false;  // the previous round met the error estimate
   double prev_obj = 0.0;
@@ -107,13 +115,12 @@ OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std:
     if (!ok) {
       r.history.push_back(it);
       if (o.on_iteration) o.on_iteration(it);
-      if (best.empty() || nr.status == NlpStatus::kCancelled) {
+      if (best.trajectory.empty() || nr.status == NlpStatus::kCancelled) {
         r.outcome = OcpSolveResult::Outcome::kSolverStopped;
       } else {
         r.outcome = OcpSolveResult::Outcome::kMeshBudget;
         r.stop_reason = "a re-solve failed (" + nr.solver_message + ")";
-        r.trajectory = best, r.duals = best_duals, r.error_estimate = best_err;
-        r.initial_sensitivity = best_sensitivity, r.upper_bound_sensitivity = best_bound_sensitivity;
+        return_best();
       }
       return r;
     }
@@ -145,11 +152,8 @@ OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std:
     prev_met = met, prev_obj = it.objective;
     // Keep the solution with the lowest estimate; count rounds that fail to halve it while it
     // is above the tolerance (below it, refinement only sharpens control switches: that ends).
-    stalled = (emax > o.mesh.tolerance && !(emax < 0.5 * best_err)) ? stalled + 1 : 0;
-    if (emax < best_err) {
-      best = r.trajectory, best_duals = duals, best_err = emax;
-      best_sensitivity = r.initial_sensitivity, best_bound_sensitivity = r.upper_bound_sensitivity;
-    }
+    stalled = (emax > o.mesh.tolerance && !(emax < 0.5 * best.error)) ? stalled + 1 : 0;
+    if (emax < best.error) best = {r.trajectory, duals, r.initial_sensitivity, r.upper_bound_sensitivity, emax};
     std::string stop;
     if (!o.mesh.refine) stop = "refinement is off";
     else if (round >= o.mesh.max_refinements) stop = "max_refinements reached";
@@ -159,8 +163,7 @@ OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std:
     if (!stop.empty()) {
       r.outcome = OcpSolveResult::Outcome::kMeshBudget;
       r.stop_reason = stop;
-      r.trajectory = best, r.duals = best_duals, r.error_estimate = best_err;
-      r.initial_sensitivity = best_sensitivity, r.upper_bound_sensitivity = best_bound_sensitivity;
+      return_best();
       return r;
     }
     const bool even_out = o.mesh.even_out_after > 0 && stalled >= o.mesh.even_out_after &&

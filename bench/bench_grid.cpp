@@ -118,8 +118,10 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   if (verbose)
     o.solve.on_iteration = [](const MeshIteration& it) {
-      std::fprintf(stderr, "  %4d intervals: %4d iterations %.3f s, objective %.6f, estimate %.2e, smoothing %g\n",
-                   it.intervals, it.iterations, it.seconds, it.objective, it.max_error, it.control_smoothing);
+      std::fprintf(stderr,
+                   "  %4d intervals: %4d iterations %.3f s, objective %.6f, estimate %.2e, smoothing %g, %s, KKT %ld/%ld\n",
+                   it.intervals, it.iterations, it.seconds, it.objective, it.max_error, it.control_smoothing,
+                   it.warm_duals ? "duals" : "primal", it.structured_factorizations, it.mumps_factorizations);
     };
   std::vector<double> times;
   double nominal = 0;

@@ -6,6 +6,11 @@ foreach(b bench_paths bench_reach bench_paths_scenario bench_grid bench_bearing 
   target_link_libraries(${b} PRIVATE lunarsite::lunarsite CLI11::CLI11)
   lunarsite_warnings(${b})
 endforeach()
+# The KKT solver's own benchmark: its internal header and the tests' KKT systems.
+add_executable(bench_kkt bench_kkt.cpp)
+target_link_libraries(bench_kkt PRIVATE lunarsite::lunarsite lunarsite::kkt CLI11::CLI11)
+target_include_directories(bench_kkt PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/tests)
+lunarsite_warnings(bench_kkt)
 if(TARGET lunarsite_terrain)  # DEM and catalog throughput against GDAL's own tools
   add_executable(bench_terrain bench_terrain.cpp)
   target_link_libraries(bench_terrain PRIVATE lunarsite::terrain GDAL::GDAL)

@@ -3,7 +3,7 @@
 // attitude-fuel models and g = 1.62 / 1.625, including the m_min = 150 kg, h0 = 15 km stall.
 // One JSON line per vehicle, then a summary: how many converged with the forward-simulation
 // check passed, how many cannot land (by the delta-v bound), the median and the worst time as
-// ratios of the nominal vehicle's time in the same run (the fastest of three solves of it).
+// ratios of the nominal vehicle's time, taken beside each vehicle's own solves (see main).
 // usage: bench_grid [--repeat K] [--time-limit S] [--kkt auto|structured|mumps] [--kkt-threads 1|2]
 //                   [--form separated|compressed] (--help: all options)
 //                   [--switch-settle F] [--warm-duals-below E] [--warm-mu M] [--ipopt NAME=VALUE]...
@@ -123,41 +123,57 @@ int main(int argc, char** argv) {
                    it.intervals, it.iterations, it.seconds, it.objective, it.max_error, it.control_smoothing,
                    it.warm_duals ? "duals" : "primal", it.structured_factorizations, it.mumps_factorizations);
     };
-  std::vector<double> times;
-  double nominal = 0;
+  // Each vehicle's time is taken over the nominal vehicle's solved beside it: before each of the
+  // vehicle's solves, one solve of the nominal vehicle, and the ratio is the fastest of the
+  // vehicle's over the fastest of those. This machine's speed moves by up to a factor of two
+  // within minutes, and the grid takes several: a nominal time taken once at the start made
+  // the ratios of the vehicles solved in a slow minute look worse than they are, and those of a
+  // fast minute better. Every time is the fastest of `repeat` solves (the nominal vehicle's own
+  // line: of max(3, repeat)); the iterations do not depend on it.
+  const VehicleParams nominal_vehicle = vehicle(kGrid[0]);
+  auto timed = [&](const VehicleParams& v, ReachResult& r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    r = solve_reach(v, o);
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  std::vector<double> ratios;
+  std::string worst_name;
+  double nominal_min = INFINITY, worst_ratio = 0;
   int converged = 0, cannot_land = 0, failed = 0;
   for (const Point& p : kGrid) {
     if (!only.empty() && only != p.name) continue;
+    const bool is_nominal = &p == &kGrid[0];
     const VehicleParams v = vehicle(p);
-    // Every vehicle is solved `repeat` times and timed by the fastest, the nominal one (the
-    // ratios' denominator) at least three times: a single solve, and the first in the process
-    // above all, carries the start-up and the machine's noise (the nominal 0.52-0.72 s in four
-    // runs of the same code; the worst vehicle 4.5-5.4 s), and the same statistic belongs on
-    // both sides of a ratio. The iterations do not depend on it.
-    ReachResult r;
-    double s = INFINITY;
-    for (int k = 0; k < (&p == &kGrid[0] ? std::max(3, repeat) : repeat); ++k) {
-      const auto t0 = std::chrono::steady_clock::now();
-      r = solve_reach(v, o);
-      s = std::min(s, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    ReachResult r, rn;
+    double s = INFINITY, sn = INFINITY;
+    for (int k = 0; k < (is_nominal ? std::max(3, repeat) : repeat); ++k) {
+      if (!is_nominal) sn = std::min(sn, timed(nominal_vehicle, rn));
+      s = std::min(s, timed(v, r));
     }
+    if (is_nominal) sn = s;
+    nominal_min = std::min(nominal_min, sn);
+    const double ratio = s / sn;
     const bool sim_ok = r.simulation && std::abs(r.simulation->h_final) < 1.0 && r.simulation->x_miss < 10.0;
     const bool ok = r.status == ReachStatus::kConverged && sim_ok;
-    if (&p == &kGrid[0]) nominal = s;
-    if (r.status == ReachStatus::kCannotLand) ++cannot_land;
-    else if (ok) ++converged, times.push_back(s);
-    else ++failed, times.push_back(s);
-    std::printf("{\"vehicle\":\"%s\",\"status\":\"%s\",\"sim_ok\":%s,\"x_max_km\":%.6f,\"seconds\":%.3f,\"iterations\":%d,"
-                "\"intervals\":%d,\"error\":%.3g,\"reason\":\"%s\"}\n",
-                p.name, to_string(r.status), sim_ok ? "true" : "false", r.x_max / 1000, s, r.iterations, r.intervals,
-                r.error_estimate, r.status == ReachStatus::kConverged ? "" : r.reason.substr(0, 120).c_str());
+    if (r.status == ReachStatus::kCannotLand) {
+      ++cannot_land;
+    } else {
+      (ok ? converged : failed) += 1;
+      ratios.push_back(ratio);
+      if (ratio > worst_ratio) worst_ratio = ratio, worst_name = p.name;
+    }
+    std::printf("{\"vehicle\":\"%s\",\"status\":\"%s\",\"sim_ok\":%s,\"x_max_km\":%.6f,\"seconds\":%.3f,"
+                "\"nominal_s\":%.3f,\"ratio\":%.2f,\"iterations\":%d,\"intervals\":%d,\"error\":%.3g,\"reason\":\"%s\"}\n",
+                p.name, to_string(r.status), sim_ok ? "true" : "false", r.x_max / 1000, s, sn, ratio, r.iterations,
+                r.intervals, r.error_estimate, r.status == ReachStatus::kConverged ? "" : r.reason.substr(0, 120).c_str());
     std::fflush(stdout);
   }
-  std::sort(times.begin(), times.end());
-  if (!only.empty()) return failed == 0 ? 0 : 1;  // no nominal to compare with
-  const double median = times.empty() ? 0 : times[times.size() / 2], worst = times.empty() ? 0 : times.back();
+  if (!only.empty()) return failed == 0 ? 0 : 1;
+  std::sort(ratios.begin(), ratios.end());
+  const double median = ratios.empty() ? 0 : ratios[ratios.size() / 2];
   std::printf("{\"summary\":true,\"vehicles\":%zu,\"converged\":%d,\"cannot_land\":%d,\"not_converged\":%d,"
-              "\"nominal_s\":%.3f,\"median_ratio\":%.2f,\"worst_ratio\":%.2f}\n",
-              sizeof kGrid / sizeof kGrid[0], converged, cannot_land, failed, nominal, median / nominal, worst / nominal);
+              "\"nominal_s\":%.3f,\"median_ratio\":%.2f,\"worst_ratio\":%.2f,\"worst_vehicle\":\"%s\"}\n",
+              sizeof kGrid / sizeof kGrid[0], converged, cannot_land, failed, nominal_min, median, worst_ratio,
+              worst_name.c_str());
   return failed == 0 ? 0 : 1;
 }

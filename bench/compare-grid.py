@@ -48,7 +48,8 @@ def main(paths):
         print(f"{n:22s} " + " | ".join(cells))
     for p, (it, s), (_, summary) in zip(paths, totals, runs):
         print(f"{p}: {it} iterations, {s:.1f} s; converged {summary.get('converged')}, "
-              f"median {summary.get('median_ratio')}x, worst {summary.get('worst_ratio')}x")
+              f"median {summary.get('median_ratio')}x, worst {summary.get('worst_ratio')}x"
+              + (f" ({summary['worst_vehicle']})" if summary.get("worst_vehicle") else ""))
 
 
 if __name__ == "__main__":

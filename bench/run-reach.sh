@@ -17,6 +17,7 @@
 # usage: bench/run-reach.sh [BUILD_DIR]   (default build/release)
 #        FULL=1 bench/run-reach.sh        also runs CasADi at N = 1600 (minutes)
 #        GRID=1 bench/run-reach.sh        also runs the vehicle grid
+#        ROUNDS=K bench/run-reach.sh      K alternating rounds of the compared runs (default 3)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$root/build/release}
@@ -26,21 +27,33 @@ Ns="25 50 100 200 400"
 [ "${FULL:-0}" = 1 ] && Ns="$Ns 1600"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-for N in $Ns; do
-  if [ "$N" != 1600 ]; then "$build/bench/bench_reach" --repeat 3 "$N" >"$tmp/l$N"; fi
-  "$py" "$anchors/casadi_ref.py" --N "$N" --variant abs --g 1.62 --isp 200 --repeat $([ "$N" = 1600 ] && echo 1 || echo 3) >"$tmp/c$N"
+# Both sides of every ratio are measured in alternation, round by round (ROUNDS, default 3), each
+# run the fastest of two solves in its process (the first carries the process's start-up), and
+# each side's time is its fastest over the rounds: this machine's speed moves by up to a factor
+# of two within minutes, and runs of one side minutes before the other's measured the machine
+# as much as the solvers. CasADi's N = 1600 (minutes) runs once.
+rounds=${ROUNDS:-3}
+for round in $(seq "$rounds"); do
+  for N in $Ns; do
+    if [ "$N" != 1600 ]; then "$build/bench/bench_reach" --repeat 2 "$N" >>"$tmp/l$N"; fi
+    if [ "$N" != 1600 ] || [ "$round" = 1 ]; then
+      "$py" "$anchors/casadi_ref.py" --N "$N" --variant abs --g 1.62 --isp 200 --repeat $([ "$N" = 1600 ] && echo 1 || echo 2) >>"$tmp/c$N"
+    fi
+  done
+  "$build/bench/bench_reach" --repeat 2 refined >>"$tmp/refined"
+  "$build/bench/bench_reach" --repeat 2 --kkt-threads 2 refined >>"$tmp/refined_t2"
+  "$build/bench/bench_reach" --repeat 2 --kkt mumps refined >>"$tmp/refined_mumps"
+  "$build/bench/bench_reach" --repeat 2 --kkt mumps --quadratures off refined >>"$tmp/refined_mumps_full"
 done
-"$build/bench/bench_reach" --repeat 3 refined >"$tmp/refined"
-"$build/bench/bench_reach" --repeat 3 --kkt-threads 2 refined >"$tmp/refined_t2"
-"$build/bench/bench_reach" --repeat 3 --kkt mumps refined >"$tmp/refined_mumps"
-"$build/bench/bench_reach" --repeat 3 --kkt mumps --quadratures off refined >"$tmp/refined_mumps_full"
 "$build/bench/bench_reach" --repeat 1 --variant signed --g 1.625 refined >"$tmp/paper"
 if [ "${GRID:-0}" = 1 ]; then "$build/bench/bench_grid" >"$tmp/grid"; fi
 "$py" - "$tmp" $Ns <<'PY'
 import json, os, sys
 d, Ns = sys.argv[1], sys.argv[2:]
 ref, acc = 10.9205, 1e-4  # converged optimum (errata), accuracy for time to accuracy
-load = lambda f: json.load(open(os.path.join(d, f)))
+def load(f):  # the fastest of a file's runs (one JSON line per round)
+    runs = [json.loads(l) for l in open(os.path.join(d, f)) if l.startswith("{")]
+    return min(runs, key=lambda j: j["t_wall_min_s"])
 print("1. uniform meshes (different transcriptions: x_max differs, ratios are per-mesh costs)")
 print("N     lunarsite_s  iter  x_km       casadi_s  iter  x_km       x_diff   ratio(casadi/lunarsite)")
 for N in Ns:
@@ -101,5 +114,6 @@ if os.path.exists(os.path.join(d, "grid")):
     s = next(l for l in lines if l.get("summary"))
     can = s["vehicles"] - s["cannot_land"]
     row("grid: converged of those that can land", f"{s['converged']} of {can}", "all", s["converged"] == can)
-    row("grid: median / worst time over nominal", f"{s['median_ratio']:.2f} / {s['worst_ratio']:.1f}", "worst <= 10", s["worst_ratio"] <= 10)
+    row("grid: median / worst time over nominal", f"{s['median_ratio']:.2f} / {s['worst_ratio']:.1f} ({s.get('worst_vehicle', '?')})",
+        "worst <= 10", s["worst_ratio"] <= 10)
 PY

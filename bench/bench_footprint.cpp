@@ -5,8 +5,9 @@
 //   bench_footprint [--velocity E N U] [--tolerance T] [--threads K] [--kkt-threads 1|2] [--repeat R]
 //                   [--quadratures off|warm|always] [--smoothing W] [--warm-duals-below E] [--handoff B]
 //                   [--interpolation hermite|spline] [--initial-bearings N] [--bearing-mesh-tol T] [--solves]
-// The planar solve is timed by the fastest of R solves (default 3); the footprint is solved once
-// (it takes tens of seconds). Prints one JSON line. --help lists the options.
+// The planar solve is timed by the fastest of R solves before the footprint and R after it (R
+// default 3); the footprint is solved once (it takes tens of seconds). Prints one JSON line.
+// --help lists the options.
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
@@ -68,17 +69,27 @@ int main(int argc, char** argv) {
                                                : lunarsite::FootprintInterpolation::kHermite;
   const lunarsite::VehicleParams p;
 
-  double planar_s = 0;
+  // The planar reference is solved R times before the footprint and R times after it, and is the
+  // fastest of those: the footprint takes tens of seconds, over which this machine's speed moves
+  // (by up to a factor of two within minutes), and the first solves of a process run slower.
   int planar_iterations = 0;
   const char* planar_status = "";
-  for (int k = 0; k < repeat; ++k) {
-    const lunarsite::ReachResult r = lunarsite::solve_reach(p, fo.reach);
-    if (k == 0 || r.total_seconds < planar_s) planar_s = r.total_seconds;
-    planar_iterations = r.iterations, planar_status = lunarsite::to_string(r.status);
-  }
+  const lunarsite::ReachOptions planar_options = fo.reach;
+  auto planar_round = [&] {
+    double best = INFINITY;
+    for (int k = 0; k < repeat; ++k) {
+      const lunarsite::ReachResult r = lunarsite::solve_reach(p, planar_options);
+      best = std::min(best, r.total_seconds);
+      planar_iterations = r.iterations, planar_status = lunarsite::to_string(r.status);
+    }
+    return best;
+  };
+  const double planar_before_s = planar_round();
   if (!handoff) fo.reach.solve.ipopt.kkt_threads_now = [] { return 1; };  // after the planar solves
   if (bearing_mesh_tol > 0) fo.reach.solve.mesh.tolerance = bearing_mesh_tol;
   const lunarsite::Footprint f = lunarsite::solve_footprint(p, {0, 0}, Eigen::Vector3d(vel[0], vel[1], vel[2]), fo);
+  const double planar_after_s = planar_round();
+  const double planar_s = std::min(planar_before_s, planar_after_s);
   for (const lunarsite::BearingSolve& b : f.solves) {
     if (!per_solve) break;
     char check[32] = "null";  // the initial bearings have no check (NaN)
@@ -91,11 +102,12 @@ int main(int argc, char** argv) {
                 b.seconds, check, slope);
   }
   std::printf("{\"velocity_m_s\": [%g, %g, %g], \"tolerance\": %g, \"threads\": %u, \"kkt_threads\": %d, \"planar_s\": %.4f, "
-              "\"planar_iterations\": %d, \"planar_status\": \"%s\", \"footprint_s\": %.3f, \"footprint_status\": \"%s\", "
+              "\"planar_before_s\": %.4f, \"planar_after_s\": %.4f, \"planar_iterations\": %d, \"planar_status\": \"%s\", \"footprint_s\": %.3f, \"footprint_status\": \"%s\", "
               "\"solves\": %zu, \"iterations\": %d, \"max_interpolation_error\": %.3g, \"ahead_km\": %.6f, "
               "\"across_km\": %.6f, \"behind_km\": %.6f, \"interpolation\": \"%s\", \"footprint_over_planar\": %.1f, "
               "\"target\": 10}\n",
-              vel[0], vel[1], vel[2], fo.tolerance, fo.threads, kkt_threads, planar_s, planar_iterations, planar_status, f.seconds,
+              vel[0], vel[1], vel[2], fo.tolerance, fo.threads, kkt_threads, planar_s, planar_before_s, planar_after_s,
+              planar_iterations, planar_status, f.seconds,
               lunarsite::to_string(f.status), f.solves.size(), f.iterations, f.max_interpolation_error, f.ahead_km,
               f.across_km, f.behind_km, interpolation.c_str(), f.seconds / planar_s);
   return f.status == lunarsite::FootprintStatus::kSolved ? 0 : 1;

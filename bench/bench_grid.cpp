@@ -131,9 +131,11 @@ int main(int argc, char** argv) {
   // fast minute better. Every time is the fastest of `repeat` solves (the nominal vehicle's own
   // line: of max(3, repeat)); the iterations do not depend on it.
   const VehicleParams nominal_vehicle = vehicle(kGrid[0]);
-  auto timed = [&](const VehicleParams& v, ReachResult& r) {
+  ReachOptions reference = o;  // the nominal solves beside a vehicle: not reported by --verbose
+  reference.solve.on_iteration = nullptr;
+  auto timed = [](const VehicleParams& v, const ReachOptions& options, ReachResult& r) {
     const auto t0 = std::chrono::steady_clock::now();
-    r = solve_reach(v, o);
+    r = solve_reach(v, options);
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
   std::vector<double> ratios;
@@ -147,8 +149,8 @@ int main(int argc, char** argv) {
     ReachResult r, rn;
     double s = INFINITY, sn = INFINITY;
     for (int k = 0; k < (is_nominal ? std::max(3, repeat) : repeat); ++k) {
-      if (!is_nominal) sn = std::min(sn, timed(nominal_vehicle, rn));
-      s = std::min(s, timed(v, r));
+      if (!is_nominal) sn = std::min(sn, timed(nominal_vehicle, reference, rn));
+      s = std::min(s, timed(v, o, r));
     }
     if (is_nominal) sn = s;
     nominal_min = std::min(nominal_min, sn);

@@ -71,7 +71,7 @@ int main(int argc, char** argv) {
 
   // The planar reference is solved R times before the footprint and R times after it, and is the
   // fastest of those: the footprint takes tens of seconds, over which this machine's speed moves
-  // (by up to a factor of two within minutes), and the first solves of a process run slower.
+  // (by up to a factor of two within minutes; in one run 0.49 s before, 0.30 s after).
   int planar_iterations = 0;
   const char* planar_status = "";
   const lunarsite::ReachOptions planar_options = fo.reach;

@@ -3,8 +3,10 @@
 // transcription on a uniform mesh at a random point (tests/reach_kkt.hpp, the matrices the KKT
 // tests check), factorised and solved `--reps` times by each. Prints one JSON line: the fastest
 // and the median time per factorisation and per solve, and MUMPS's over the structured solver's.
-// Per-call minima over many repetitions are what stays put on a noisy machine: use them to compare
-// two builds of the solver (run this binary against each build's liblunarsite_kkt).
+// Per-call minima over many repetitions are what stays put best on a noisy machine, but two runs
+// of this binary minutes apart still differ by more than a small change does: compare two builds
+// of the solver in one process, their calls alternated (docs/reach-performance.md, "21 December,
+// third session").
 // usage: bench_kkt [--model planar|3d] [--intervals N] [--reps K] [--full] [--separated] [--no-split]
 #include <CLI/CLI.hpp>
 #include <algorithm>

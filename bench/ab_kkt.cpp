@@ -20,8 +20,6 @@
 #include NEW_STAGE_LDLT_HPP
 #undef lunarsite
 
-#include "lunarsite/bearing_reach.hpp"
-#include "lunarsite/collocation/quadrature_reduction.hpp"
 #include "reach_kkt.hpp"
 
 namespace {
@@ -69,17 +67,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: ab_kkt [planar|3d] [INTERVALS >= 2] [REPS >= 1]\n");
     return 2;
   }
-  const VehicleParams p;
-  const LanderModel planar(p);
-  const Lander3dModel lander3d(p);
-  const DynamicsModel& model = is3d ? static_cast<const DynamicsModel&>(lander3d) : planar;
-  const OcpSpec spec = is3d ? bearing_ocp_spec(lander3d, 1.9634954084936207, Eigen::Vector3d(30, 0, 0))
-                            : reach_ocp_spec(planar);
-  std::vector<double> mesh(static_cast<std::size_t>(intervals) + 1);
-  for (int k = 0; k <= intervals; ++k) mesh[static_cast<std::size_t>(k)] = double(k) / intervals;
-  const HermiteSimpson hs(model, spec, mesh, {}, is3d ? HermiteSimpsonForm::kSeparated : HermiteSimpsonForm::kCompressed);
-  const QuadratureReduction reduced(hs, quadrature_states(model, spec));
-  const test_support::Kkt k = test_support::collocation_kkt(reduced, 7, 8, 0.0, 0.0);
+  const test_support::Kkt k = test_support::benchmark_kkt(is3d, intervals);
   std::vector<double> rhs(static_cast<std::size_t>(k.a.n));
   for (std::size_t i = 0; i < rhs.size(); ++i) rhs[i] = 1.0 + 0.001 * static_cast<double>(i % 97);
   Side<lunarsite_old::kkt::StageLdlt, lunarsite_old::kkt::StageLdltOptions, lunarsite_old::kkt::FactorStatus::kOk> a;

@@ -17,8 +17,6 @@
 
 #include "kkt/mumps_ldlt.hpp"
 #include "kkt/stage_ldlt.hpp"
-#include "lunarsite/bearing_reach.hpp"
-#include "lunarsite/collocation/quadrature_reduction.hpp"
 #include "reach_kkt.hpp"
 
 namespace {
@@ -59,20 +57,8 @@ int main(int argc, char** argv) {
   app.add_flag("--no-split", no_split, "structured solver: one-sided elimination");
   CLI11_PARSE(app, argc, argv);
 
-  VehicleParams p;
-  const LanderModel planar(p);
-  const Lander3dModel lander3d(p);
   const bool is3d = model_name == "3d";
-  const DynamicsModel& model = is3d ? static_cast<const DynamicsModel&>(lander3d) : planar;
-  const OcpSpec spec = is3d ? bearing_ocp_spec(lander3d, 1.9634954084936207 /* 112.5 deg */, Eigen::Vector3d(30, 0, 0))
-                            : reach_ocp_spec(planar);
-  std::vector<double> mesh(static_cast<std::size_t>(intervals) + 1);
-  for (int k = 0; k <= intervals; ++k) mesh[static_cast<std::size_t>(k)] = double(k) / intervals;
-  const HermiteSimpson hs(model, spec, mesh, {},
-                          separated || is3d ? HermiteSimpsonForm::kSeparated : HermiteSimpsonForm::kCompressed);
-  const QuadratureReduction reduced(hs, quadrature_states(model, spec));
-  const NlpProblem& nlp = full ? static_cast<const NlpProblem&>(hs) : reduced;
-  const test_support::Kkt k = test_support::collocation_kkt(nlp, 7, 8, 0.0, 0.0);
+  const test_support::Kkt k = test_support::benchmark_kkt(is3d, intervals, separated, full);
   const int n = k.a.n;
   std::vector<double> rhs(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) rhs[static_cast<std::size_t>(i)] = 1.0 + 0.001 * (i % 97);

@@ -10,7 +10,9 @@
 #include <utility>
 #include <vector>
 
+#include "lunarsite/bearing_reach.hpp"
 #include "lunarsite/collocation/hermite_simpson.hpp"
+#include "lunarsite/collocation/quadrature_reduction.hpp"
 #include "lunarsite/dynamics.hpp"
 #include "lunarsite/nlp/kkt_layout.hpp"
 #include "lunarsite/nlp/nlp_problem.hpp"
@@ -139,6 +141,26 @@ inline Kkt reach_kkt(int intervals, unsigned seed, double decades, double delta_
   for (int k = 0; k <= intervals; ++k) mesh[static_cast<std::size_t>(k)] = double(k) / intervals;
   const HermiteSimpson hs(model, spec, mesh, {}, form);
   return collocation_kkt(hs, seed, decades, delta_c, delta_w);
+}
+
+// The benchmarks' matrix (bench/bench_kkt.cpp, bench/ab_kkt.cpp): the default vehicle's planar reach
+// (compressed form unless `separated`), or the 3-D lander along 112.5 degrees from a 30 m/s
+// velocity (separated: its path constraint needs it), on a uniform mesh of `intervals`, as the
+// warm rounds see it (quadratures reduced) unless `full`.
+inline Kkt benchmark_kkt(bool lander_3d, int intervals, bool separated = false, bool full = false) {
+  const VehicleParams p;
+  const LanderModel planar(p);
+  const Lander3dModel lander3d(p);
+  const DynamicsModel& model = lander_3d ? static_cast<const DynamicsModel&>(lander3d) : planar;
+  const OcpSpec spec = lander_3d ? bearing_ocp_spec(lander3d, 1.9634954084936207, Eigen::Vector3d(30, 0, 0))
+                                 : reach_ocp_spec(planar);
+  std::vector<double> mesh(static_cast<std::size_t>(intervals) + 1);
+  for (int k = 0; k <= intervals; ++k) mesh[static_cast<std::size_t>(k)] = double(k) / intervals;
+  const HermiteSimpson hs(model, spec, mesh, {},
+                          separated || lander_3d ? HermiteSimpsonForm::kSeparated : HermiteSimpsonForm::kCompressed);
+  if (full) return collocation_kkt(hs, 7, 8, 0.0, 0.0);
+  const QuadratureReduction reduced(hs, quadrature_states(model, spec));
+  return collocation_kkt(reduced, 7, 8, 0.0, 0.0);
 }
 
 }  // namespace lunarsite::test_support

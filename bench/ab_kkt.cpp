@@ -52,6 +52,7 @@ struct Side {
     bool factored = true;
     factor.push_back(seconds([&] { factored = solver.factor(k.a.val.data()) == kOk; }));
     ok = ok && factored;
+    if (!factored) return;  // solve() needs a factorisation
     x = rhs;
     solve.push_back(seconds([&] { solver.solve(x.data()); }));
   }

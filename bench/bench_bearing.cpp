@@ -22,6 +22,7 @@
 
 #include <Eigen/Dense>
 
+#include "form_option.hpp"
 #include "ipopt_option.hpp"
 #include "lunarsite/bearing_reach.hpp"
 #include "lunarsite/units.hpp"
@@ -70,6 +71,7 @@ int main(int argc, char** argv) {
   app.add_option("--mesh-tol", o.solve.mesh.tolerance, "MeshOptions::tolerance")->check(CLI::PositiveNumber);
   app.add_flag("--verbose", verbose, "one line per mesh round");
   add_ipopt_option(app, o.solve.ipopt.extra);
+  add_form_option(app, o.solve.form);
   CLI11_PARSE(app, argc, argv);
   if (!vel.empty()) v = {vel[0], vel[1], vel[2]};
   const lunarsite::VehicleParams p;

@@ -20,6 +20,7 @@
 
 #include "lunarsite/footprint.hpp"
 #include "lunarsite/reach.hpp"
+#include "form_option.hpp"
 #include "quadrature_option.hpp"
 
 int main(int argc, char** argv) {
@@ -41,6 +42,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 2));
   app.add_option("--repeat", repeat, "planar solves; the fastest is the reference")->check(CLI::PositiveNumber);
   add_quadrature_option(app, fo.reach.solve.quadratures);  // for both
+  add_form_option(app, fo.reach.solve.form);             // for both
   app.add_option("--smoothing", fo.reach.solve.mesh.control_smoothing,
                  "MeshOptions::control_smoothing (the planar solve at rest never triggers it)")
       ->check(CLI::NonNegativeNumber);

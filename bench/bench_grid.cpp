@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "ipopt_option.hpp"
+#include "form_option.hpp"
 #include "quadrature_option.hpp"
 #include "lunarsite/reach.hpp"
 
@@ -112,9 +113,7 @@ int main(int argc, char** argv) {
   app.add_option_function<std::string>("--kkt", [&](const std::string& k) {
         o.solve.ipopt.kkt_solver = k == "mumps" ? KktSolver::kMumps : k == "structured" ? KktSolver::kStructured : KktSolver::kAuto;
       }, "KKT solver")->check(CLI::IsMember({"auto", "structured", "mumps"}));
-  app.add_option_function<std::string>("--form", [&](const std::string& f) {
-        o.solve.form = f == "compressed" ? HermiteSimpsonForm::kCompressed : HermiteSimpsonForm::kSeparated;
-      }, "Hermite-Simpson form")->check(CLI::IsMember({"compressed", "separated"}));
+  add_form_option(app, o.solve.form);
   CLI11_PARSE(app, argc, argv);
   if (verbose)
     o.solve.on_iteration = [](const MeshIteration& it) {

@@ -17,6 +17,7 @@
 
 #include "lunarsite/reach.hpp"
 #include "ipopt_option.hpp"
+#include "form_option.hpp"
 #include "quadrature_option.hpp"
 
 int main(int argc, char** argv) {
@@ -65,9 +66,7 @@ int main(int argc, char** argv) {
       }, "KKT solver")->check(CLI::IsMember({"auto", "structured", "mumps"}));
   app.add_option("--kkt-threads", kkt_threads, "structured KKT solver's threads (1 or 2)")->check(CLI::Range(1, 2));
   app.add_option("--kkt-split", kkt_split, "structured KKT solver: split elimination (true/false)");
-  app.add_option_function<std::string>("--form", [&](const std::string& f) {
-        form = f == "separated" ? HermiteSimpsonForm::kSeparated : HermiteSimpsonForm::kCompressed;
-      }, "Hermite-Simpson form")->check(CLI::IsMember({"compressed", "separated"}));
+  add_form_option(app, form);
   lunarsite::QuadratureElimination quadratures = OcpSolveOptions{}.quadratures;
   add_quadrature_option(app, quadratures);
   CLI11_PARSE(app, argc, argv);

@@ -346,6 +346,42 @@ TEST(PrimalDualWarmStart, PathConstraintMultipliersMapBackOnTheSameMesh) {
   expect_restarts_solved(b);
 }
 
+// The compressed form with a path constraint: the rows c(Xm_k) at the eliminated midpoints give
+// the separated form's solution and path multipliers, its duals rebuild the separated form's
+// Hermite multipliers (which the path rows enter through stationarity in Xm_k), and each form
+// restarts from the other's primal-dual solution.
+TEST(CompressedForm, PathConstraintsGiveTheSeparatedFormsSolutionAndMultipliers) {
+  const DoubleIntegrator m;
+  OcpSpec s = double_integrator_spec();
+  s.path = std::make_shared<SpeedSquared>();
+  HermiteSimpson sep(m, s, uniform_mesh(9), {}, HermiteSimpsonForm::kSeparated);
+  HermiteSimpson cmp(m, s, uniform_mesh(9), {}, HermiteSimpsonForm::kCompressed);
+  EXPECT_EQ(cmp.num_constraints(), sep.num_constraints() - 9 * 2);  // no Hermite rows, no midpoint bounds
+  const NlpSolution a = solve_cold(sep);
+  const NlpSolution c = solve_cold(cmp);
+  const CollocatedTrajectory ta = sep.trajectory(a.z), tc = cmp.trajectory(c.z);
+  EXPECT_NEAR(tc.final_time(), ta.final_time(), 1e-8);
+  EXPECT_LT((tc.node_states() - ta.node_states()).cwiseAbs().maxCoeff(), 1e-7);
+  EXPECT_LT((tc.midpoint_states() - ta.midpoint_states()).cwiseAbs().maxCoeff(), 1e-7);
+  const double lmax = max_abs(a.lambda);
+  double active = 0;
+  for (int k = 0; k < 9; ++k) {
+    const double la = a.lambda[static_cast<std::size_t>(sep.row_path_mid(k))];
+    active = std::max(active, std::abs(la));
+    EXPECT_NEAR(c.lambda[static_cast<std::size_t>(cmp.row_path_mid(k))], la, 1e-6 * lmax) << "interval " << k;
+  }
+  ASSERT_GT(active, 1e-3);  // the constraint binds at the midpoints
+  const CollocationDuals dc = cmp.duals(c), da = sep.duals(a);
+  EXPECT_LT((dc.hermite - da.hermite).cwiseAbs().maxCoeff(), 1e-5 * (1 + da.hermite.cwiseAbs().maxCoeff()));
+  EXPECT_LT((dc.path_mid - da.path_mid).cwiseAbs().maxCoeff(), 1e-5 * (1 + da.path_mid.cwiseAbs().maxCoeff()));
+  HermiteSimpson sep2(m, s, uniform_mesh(9), {}, HermiteSimpsonForm::kSeparated);
+  sep2.set_initial_guess(tc, &dc);
+  expect_restarts_solved(sep2);
+  HermiteSimpson cmp2(m, s, uniform_mesh(9), {}, HermiteSimpsonForm::kCompressed);
+  cmp2.set_initial_guess(ta, &da);
+  expect_restarts_solved(cmp2);
+}
+
 // Duals are stored unscaled, so they carry over to the same problem with other scales: the
 // mapped multipliers are what a cold solve of the rescaled NLP finds.
 TEST(PrimalDualWarmStart, MultipliersCarryOverToOtherScales) {

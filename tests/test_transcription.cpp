@@ -311,6 +311,9 @@ INSTANTIATE_TEST_SUITE_P(FuelModelsAndPhases, NlpDerivatives,
                                            NlpCase{AttitudeFuel::kSigned, {0.1}, HermiteSimpsonForm::kCompressed},
                                            NlpCase{AttitudeFuel::kAbsolute, {}, HermiteSimpsonForm::kSeparated, true},
                                            NlpCase{AttitudeFuel::kSigned, {0.35, 0.8}, HermiteSimpsonForm::kSeparated, true},
+                                           NlpCase{AttitudeFuel::kAbsolute, {}, HermiteSimpsonForm::kCompressed, true},
+                                           NlpCase{AttitudeFuel::kSigned, {0.35, 0.8}, HermiteSimpsonForm::kCompressed, true},
+                                           NlpCase{AttitudeFuel::kSigned, {0.1}, HermiteSimpsonForm::kCompressed, true, 0.3},
                                            NlpCase{AttitudeFuel::kAbsolute, {0.35}, HermiteSimpsonForm::kSeparated, false, 0.3},
                                            NlpCase{AttitudeFuel::kSigned, {0.1}, HermiteSimpsonForm::kCompressed, false, 0.3}),
                          [](const ::testing::TestParamInfo<NlpCase>& i) {
@@ -436,7 +439,8 @@ TEST(Defects, RecomputedIndependentlyWithPhaseBreaks) {
 
 // Path-constraint rows: c at every node whose constrained states are not all fixed (x0 fixes
 // every state at node 0; xf fixes h, Vx and theta but not m at node N) and at every midpoint,
-// with the constraint's bounds; the compressed form refuses them.
+// with the constraint's bounds. In the compressed form the midpoint is recomputed here from the
+// Hermite interpolant of the physical trajectory: (xa + xb)/2 + h/8 (f(xa, ua) - f(xb, ub)).
 TEST(Transcription, PathConstraintRowsHoldAtNodesAndMidpoints) {
   const LanderModel m(VehicleParams{});
   OcpSpec spec = lander_spec(m);
@@ -465,7 +469,36 @@ TEST(Transcription, PathConstraintRowsHoldAtNodesAndMidpoints) {
   check(hs.row_path_node(2), hs.ix(2));
   check(hs.row_path_mid(0), hs.im(0));
   check(hs.row_path_mid(1), hs.im(1));
-  EXPECT_THROW(HermiteSimpson(m, spec, mesh, {}, HermiteSimpsonForm::kCompressed), InvalidParameter);
+
+  const HermiteSimpson cs(m, spec, mesh, {}, HermiteSimpsonForm::kCompressed);
+  const int nbm = static_cast<int>(cs.midpoint_bounded_states().size());
+  EXPECT_EQ(cs.num_constraints(), 2 * (7 + nbm + 2) + 2 * 2);
+  const std::vector<double> zc = random_point(cs, rng);
+  std::vector<double> gc(static_cast<std::size_t>(cs.num_constraints()));
+  cs.constraints(zc.data(), gc.data());
+  std::vector<double> zlc(static_cast<std::size_t>(cs.num_variables())), zuc(zlc.size()), glc(gc.size()), guc(gc.size());
+  cs.bounds(zlc.data(), zuc.data(), glc.data(), guc.data());
+  const double tf = zc[static_cast<std::size_t>(cs.itf())] * spec.t_scale;
+  auto physical = [&](int at, int count, const Eigen::VectorXd& scale) {
+    Eigen::VectorXd v(count);
+    for (int i = 0; i < count; ++i) v[i] = zc[static_cast<std::size_t>(at + i)] * scale[i];
+    return v;
+  };
+  for (int k = 0; k < 2; ++k) {
+    const Eigen::VectorXd xa = physical(cs.ix(k), 7, spec.x_scale), xb = physical(cs.ix(k + 1), 7, spec.x_scale);
+    const Eigen::VectorXd ua = physical(cs.ia(k), 3, spec.u_scale), ub = physical(cs.ib(k), 3, spec.u_scale);
+    Eigen::VectorXd fa(7), fb(7);
+    m.f(xa.data(), ua.data(), fa.data());
+    m.f(xb.data(), ub.data(), fb.data());
+    const double h = (mesh[static_cast<std::size_t>(k) + 1] - mesh[static_cast<std::size_t>(k)]) * tf;
+    const Eigen::VectorXd xm = 0.5 * (xa + xb) + h / 8 * (fa - fb);
+    const auto r = static_cast<std::size_t>(cs.row_path_mid(k));
+    EXPECT_GE(cs.row_path_mid(k), cs.row_midpoint_bounds(k) + nbm);
+    EXPECT_NEAR(gc[r], std::sin(xm[5]) * xm[1] / 1e4, 1e-12);
+    EXPECT_NEAR(gc[r + 1], xm[4] * xm[2] / 1e4, 1e-12);
+    EXPECT_EQ(glc[r], -1.0);
+    EXPECT_EQ(guc[r + 1], 5.0);
+  }
 }
 
 TEST(Transcription, BreaksThatAreNotMeshPointsAreRefused) {

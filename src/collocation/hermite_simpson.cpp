@@ -66,7 +66,10 @@ HermiteSimpson::HermiteSimpson(const DynamicsModel& model, const OcpSpec& spec, 
   if (!separated())
     for (int i = 0; i < nx_; ++i)
       if (std::isfinite(spec_.x_lo[i]) || std::isfinite(spec_.x_hi[i])) mid_bounded_.push_back(i);
-  R_ = separated() ? 2 * nx_ : nx_ + static_cast<int>(mid_bounded_.size());
+  if (spec_.path) nc_ = spec_.path->size();
+  // Compressed: interval k's rows are its Simpson defect, its midpoint-bound rows and its
+  // midpoint path rows, in that order (the midpoint state is a function of the interval).
+  R_ = separated() ? 2 * nx_ : nx_ + static_cast<int>(mid_bounded_.size()) + nc_;
   n_ = N_ * B_ + nx_ + nu_ + nb * nu_ + nb + 1;
 
   // Breaks must be mesh points; node k's time is s_k tf, or t_b at break b.
@@ -94,8 +97,6 @@ HermiteSimpson::HermiteSimpson(const DynamicsModel& model, const OcpSpec& spec, 
   }
   int rows = R_ * N_;
   if (spec_.path) {
-    if (!separated()) throw InvalidParameter("path", "path constraints need the separated form");
-    nc_ = spec_.path->size();
     pjac_ = spec_.path->jacobian_pattern();
     phess_ = spec_.path->hessian_pattern();
     // A node gets rows unless every state its constraints depend on is fixed there.
@@ -110,8 +111,7 @@ HermiteSimpson::HermiteSimpson(const DynamicsModel& model, const OcpSpec& spec, 
           all_fixed = false;
       if (!all_fixed) path_node_row_[static_cast<std::size_t>(k)] = rows, rows += nc_;
     }
-    path_mid_row0_ = rows;
-    rows += nc_ * N_;
+    if (separated()) path_mid_row0_ = rows, rows += nc_ * N_;
   }
   gap_row0_ = rows;
   m_ = rows + static_cast<int>(gap_rows_.size());

@@ -14,7 +14,7 @@ namespace lunarsite {
 // Interval k's local results over its nL local variables.
 struct HermiteSimpson::Local {
   Eigen::VectorXd S;   // Simpson defect, nx
-  Eigen::MatrixXd JS;  // d (S, Xm_bounded) / d w, R_ x nL
+  Eigen::MatrixXd JS;  // d (S, Xm_bounded, c(Xm)) / d w, R_ x nL
   Eigen::MatrixXd HL;  // d2 (lambda . S) / d w2, nL x nL
 };
 
@@ -56,7 +56,9 @@ Eigen::VectorXd HermiteSimpson::compressed_midpoint(const double* z, int k) cons
 // the second derivatives of the ends, and h the cross terms with the times). The midpoint-bound
 // rows are entries of Xm: their Jacobian rows are those of D, and with their multipliers w
 // (as an nx vector, zero for the unbounded states) they add h/8 w to mu_a, -h/8 w to mu_b and
-// 1/8 (Ga - Gb)^T w to r.
+// 1/8 (Ga - Gb)^T w to r. The midpoint path rows c(Xm) (OcpSpec::path) have the Jacobian
+// Jc Dx (Dx: the state rows of D); with their multipliers eta their Hessian is
+// Dx^T Hc(eta) Dx plus the second derivatives of Xm weighted by Jc^T eta, which therefore joins w.
 void HermiteSimpson::compressed_local(const double* z, int k, const double* lambda, Local& out,
                                       std::mt19937_64* random) const {
   const auto& hk = hlin_[static_cast<std::size_t>(k)];
@@ -122,13 +124,35 @@ void HermiteSimpson::compressed_local(const double* z, int k, const double* lamb
   out.JS.block(0, oXa, nx_, nx_) -= I;
   out.JS.block(0, oXb, nx_, nx_) += I;
   const auto nbm = static_cast<Eigen::Index>(mid_bounded_.size());
-  out.JS.conservativeResize(nx_ + nbm, Eigen::NoChange);
+  out.JS.conservativeResize(nx_ + nbm + nc_, Eigen::NoChange);
   for (Eigen::Index j = 0; j < nbm; ++j) out.JS.row(nx_ + j) = D.row(mid_bounded_[static_cast<std::size_t>(j)]);
+  Eigen::MatrixXd Jc;  // path Jacobian at the midpoint, nc x nx
+  if (nc_ > 0) {
+    if (random) {
+      Jc = Eigen::MatrixXd::Zero(nc_, nx_);
+      for (const auto& [i, j] : pjac_) Jc(i, j) = draw();
+    } else {
+      path_point(xm.data(), nullptr, &Jc);
+    }
+    out.JS.bottomRows(nc_) = Jc * D.topRows(nx_);
+  }
   if (!lambda) return;
 
   Eigen::VectorXd lam(nx_), w = Eigen::VectorXd::Zero(nx_);
   for (int i = 0; i < nx_; ++i) lam[i] = random ? draw() : lambda[i];
   for (Eigen::Index j = 0; j < nbm; ++j) w[mid_bounded_[static_cast<std::size_t>(j)]] = random ? draw() : lambda[nx_ + j];
+  Eigen::MatrixXd Hc;  // Hessian of eta . c at the midpoint, nx x nx
+  if (nc_ > 0) {
+    Eigen::VectorXd eta(nc_);
+    for (int i = 0; i < nc_; ++i) eta[i] = random ? draw() : lambda[nx_ + nbm + i];
+    w += Jc.transpose() * eta;
+    if (random) {
+      Hc = Eigen::MatrixXd::Zero(nx_, nx_);
+      for (const auto& [p, q] : phess_) Hc(p, q) = Hc(q, p) = draw();
+    } else {
+      path_hessian(xm.data(), eta.data(), Hc);
+    }
+  }
   const Eigen::VectorXd g = Jm.transpose() * lam;
   const Eigen::VectorXd nu = g.head(nx_);
   const Eigen::VectorXd mu_a = (-h / 6.0) * lam - (h * h / 12.0) * nu + (h / 8.0) * w;
@@ -144,6 +168,7 @@ void HermiteSimpson::compressed_local(const double* z, int k, const double* lamb
                             (4.0 / 6.0) * ((h / 8.0) * ((Ga - Gb).transpose() * nu) + D.transpose() * g) +
                             (1.0 / 8.0) * ((Ga - Gb).transpose() * w);
   out.HL += grad_h * r.transpose() + r * grad_h.transpose();
+  if (nc_ > 0) out.HL += D.topRows(nx_).transpose() * Hc * D.topRows(nx_);
 }
 
 void HermiteSimpson::build_local_patterns() {
@@ -175,6 +200,7 @@ void HermiteSimpson::compressed_jacobian(const double* z, Sink& sink) const {
     for (const auto& [r, c] : local_patterns_.at(static_cast<int>(hlin_[static_cast<std::size_t>(k)].size())).jac)
       sink.add(r0 + r, vars[static_cast<std::size_t>(c)], l.JS(r, c));
   }
+  node_path_jacobian(z, sink);
   int r = gap_row0_;
   for (int k : gap_rows_) {
     for (const Term& t : hlin_[static_cast<std::size_t>(k)]) sink.add(r, t.var, t.coef);
@@ -193,6 +219,7 @@ void HermiteSimpson::compressed_hessian(const double* z, const double* lambda, S
       sink.add(std::max(va, vb), std::min(va, vb), l.HL(a, b));
     }
   }
+  node_path_hessian(z, lambda, sink);
 }
 
 template void HermiteSimpson::compressed_jacobian(const double*, PatternSink&) const;

@@ -75,11 +75,10 @@ void HermiteSimpson::constraints(const double* z, double* g) const {
       double* P = g + row_midpoint_bounds(k);
       for (std::size_t j = 0; j < mid_bounded_.size(); ++j) P[j] = xm[mid_bounded_[j]];
     }
+    if (nc_ > 0) path_point(xm.data(), g + row_path_mid(k), nullptr);
   }
-  for (int k = 0; k <= N_ && nc_ > 0; ++k) {
+  for (int k = 0; k <= N_ && nc_ > 0; ++k)
     if (row_path_node(k) >= 0) path_point(z + ix(k), g + row_path_node(k), nullptr);
-    if (k < N_) path_point(z + im(k), g + row_path_mid(k), nullptr);
-  }
   int r = gap_row0_;
   for (int k : gap_rows_) g[r++] = interval_length(z, k) / spec_.t_scale;
 }
@@ -144,21 +143,44 @@ void HermiteSimpson::jacobian_impl(const double* z, Sink& sink) const {
         sink.add(rH + i, t.var, -cH * t.coef * (Fa[ii] - Fb[ii]));
       }
   }
-  Eigen::MatrixXd Jc;
-  auto path_rows = [&](int row, int xi) {
-    path_point(z + xi, nullptr, &Jc);
-    for (const auto& [i, j] : pjac_) sink.add(row + i, xi + j, Jc(i, j));
-  };
-  for (int k = 0; k <= N_ && nc_ > 0; ++k) {
-    if (row_path_node(k) >= 0) path_rows(row_path_node(k), ix(k));
-    if (k < N_) path_rows(row_path_mid(k), im(k));
-  }
+  for (int k = 0; k < N_ && nc_ > 0; ++k) path_jacobian_at(z, row_path_mid(k), im(k), sink);
+  node_path_jacobian(z, sink);
   int r = gap_row0_;
   for (int k : gap_rows_) {
     for (const Term& t : hlin_[static_cast<std::size_t>(k)]) sink.add(r, t.var, t.coef);
     ++r;
   }
 }
+
+template <class Sink>
+void HermiteSimpson::path_jacobian_at(const double* z, int row, int xi, Sink& sink) const {
+  Eigen::MatrixXd Jc;
+  path_point(z + xi, nullptr, &Jc);
+  for (const auto& [i, j] : pjac_) sink.add(row + i, xi + j, Jc(i, j));
+}
+
+template <class Sink>
+void HermiteSimpson::node_path_jacobian(const double* z, Sink& sink) const {
+  for (int k = 0; k <= N_ && nc_ > 0; ++k)
+    if (row_path_node(k) >= 0) path_jacobian_at(z, row_path_node(k), ix(k), sink);
+}
+
+template <class Sink>
+void HermiteSimpson::path_hessian_at(const double* z, const double* lambda, int row, int xi, Sink& sink) const {
+  Eigen::MatrixXd Hc;
+  path_hessian(z + xi, lambda + row, Hc);
+  for (const auto& [p, q] : phess_) sink.add(std::max(xi + p, xi + q), std::min(xi + p, xi + q), Hc(p, q));
+}
+
+template <class Sink>
+void HermiteSimpson::node_path_hessian(const double* z, const double* lambda, Sink& sink) const {
+  for (int k = 0; k <= N_ && nc_ > 0; ++k)
+    if (row_path_node(k) >= 0) path_hessian_at(z, lambda, row_path_node(k), ix(k), sink);
+}
+template void HermiteSimpson::node_path_jacobian(const double*, PatternSink&) const;
+template void HermiteSimpson::node_path_jacobian(const double*, ValueSink&) const;
+template void HermiteSimpson::node_path_hessian(const double*, const double*, PatternSink&) const;
+template void HermiteSimpson::node_path_hessian(const double*, const double*, ValueSink&) const;
 
 void HermiteSimpson::jacobian_values(const double* z, double* values) const {
   std::fill(values, values + jr_.size(), 0.0);
@@ -236,15 +258,8 @@ void HermiteSimpson::hessian_impl(const double* z, const double* lambda, Sink& s
       }
     }
   }
-  Eigen::MatrixXd Hc;
-  auto path_block = [&](int row, int xi) {
-    path_hessian(z + xi, lambda + row, Hc);
-    for (const auto& [p, q] : phess_) lower(xi + p, xi + q, Hc(p, q));
-  };
-  for (int k = 0; k <= N_ && nc_ > 0; ++k) {
-    if (row_path_node(k) >= 0) path_block(row_path_node(k), ix(k));
-    if (k < N_) path_block(row_path_mid(k), im(k));
-  }
+  for (int k = 0; k < N_ && nc_ > 0; ++k) path_hessian_at(z, lambda, row_path_mid(k), im(k), sink);
+  node_path_hessian(z, lambda, sink);
 }
 
 // sigma times the smoothing term's Hessian: 2 w per control at both ends of each interval,

@@ -56,9 +56,10 @@ CollocationDuals HermiteSimpson::duals(const NlpSolution& sol) const {
     }
     if (!separated()) {
       // No Hermite rows: their multipliers follow from stationarity in the eliminated midpoint
-      // state of the separated form, lH = (4 h/6) Jm_x^T lS - w (scaled), w the multipliers of
-      // the midpoint-bound rows (the separated form's midpoint bound multipliers), so that these
-      // duals warm-start either form.
+      // state of the separated form, lH = (4 h/6) Jm_x^T lS - w - Jc^T eta (scaled), w the
+      // multipliers of the midpoint-bound rows (the separated form's midpoint bound multipliers)
+      // and eta those of the midpoint path rows (Jc their Jacobian), so that these duals
+      // warm-start either form.
       Eigen::MatrixXd Jm;
       std::vector<double> Fm(static_cast<std::size_t>(nx_)), um(static_cast<std::size_t>(nu_));
       const Eigen::VectorXd xm = compressed_midpoint(z, k);
@@ -68,7 +69,12 @@ CollocationDuals HermiteSimpson::duals(const NlpSolution& sol) const {
       Eigen::VectorXd w = Eigen::VectorXd::Zero(nx_);
       for (std::size_t j = 0; j < mid_bounded_.size(); ++j)
         w[mid_bounded_[j]] = sol.lambda[static_cast<std::size_t>(row_midpoint_bounds(k)) + j];
-      const Eigen::VectorXd lH = (4 * h[kk] / spec_.t_scale / 6) * (Jm.leftCols(nx_).transpose() * lS) - w;
+      Eigen::VectorXd lH = (4 * h[kk] / spec_.t_scale / 6) * (Jm.leftCols(nx_).transpose() * lS) - w;
+      if (nc_ > 0) {
+        Eigen::MatrixXd Jc;
+        path_point(xm.data(), nullptr, &Jc);
+        lH -= Jc.transpose() * Eigen::Map<const Eigen::VectorXd>(sol.lambda.data() + row_path_mid(k), nc_);
+      }
       for (int i = 0; i < nx_; ++i) {
         const double c = obj_scale_ / spec_.x_scale[i];
         d.hermite(i, k) = c * lH[i] / h[kk];

@@ -31,7 +31,8 @@
 /// is solved for the midpoint, Xm_k = (X_k + X_{k+1})/2 + h_k/8 (Fa_k - Fb_k), and substituted
 /// into the Simpson defect. The state bounds at the midpoint become rows
 /// x_lo_i <= Xm_k,i <= x_hi_i, one per state with a finite bound, after the Simpson defect of
-/// their interval. The two forms have the same solutions. The compressed one removes 2 nx
+/// their interval, and the midpoint path constraints (OcpSpec::path) rows c(Xm_k) after them.
+/// The two forms have the same solutions. The compressed one removes 2 nx
 /// variables and nx rows per interval and adds a row and its slack per bounded state. Its
 /// derivatives go through the chain rule of Xm_k (docs/transcription.md).
 #include <Eigen/Dense>
@@ -101,14 +102,17 @@ class HermiteSimpson final : public NlpProblem {
   int im(int k) const { return separated() ? k * B_ + nx_ + nu_ : -1; }
   /// First constraint row of interval k's Simpson defect (nx rows), of its Hermite defect
   /// (separated form, nx rows) and of its midpoint-bound rows (compressed form, one per
-  /// entry of midpoint_bounded_states()).
+  /// entry of midpoint_bounded_states(), then the midpoint path rows).
   int row_simpson(int k) const { return k * R_; }
   int row_hermite(int k) const { return k * R_ + nx_; }
   int row_midpoint_bounds(int k) const { return k * R_ + nx_; }
-  /// Path-constraint rows (OcpSpec::path, separated form): node k's first row, or -1 where all
-  /// the states they depend on are fixed (e.g. at a given initial state); midpoint k's first row.
+  /// Path-constraint rows (OcpSpec::path): node k's first row, or -1 where all the states they
+  /// depend on are fixed (e.g. at a given initial state); midpoint k's first row (separated form:
+  /// a block after the nodes' rows; compressed: after interval k's midpoint-bound rows).
   int row_path_node(int k) const { return path_node_row_.empty() ? -1 : path_node_row_[static_cast<std::size_t>(k)]; }
-  int row_path_mid(int k) const { return path_mid_row0_ + k * nc_; }
+  int row_path_mid(int k) const {
+    return separated() ? path_mid_row0_ + k * nc_ : k * R_ + nx_ + static_cast<int>(mid_bounded_.size());
+  }
   const std::vector<int>& midpoint_bounded_states() const { return mid_bounded_; }
   /// Start / end control of interval k.
   int ia(int k) const { return iu(k); }
@@ -204,7 +208,7 @@ class HermiteSimpson final : public NlpProblem {
     std::vector<std::pair<int, int>> hess;  // (p, q), local p >= q
   };
   std::vector<int> local_variables(int k) const;
-  // Interval k's rows (Simpson defect, midpoint bounds), their Jacobian (R_ x nL) and, with
+  // Interval k's rows (Simpson defect, midpoint bounds, midpoint path rows), their Jacobian (R_ x nL) and, with
   // `lambda` (R_), the Hessian of lambda . rows (nL x nL) over the interval's local variables. With `random`, the model's values and
   // derivatives are replaced by draws from it (nonzero on the model's patterns): the result's
   // nonzeros are then the structural ones.
@@ -242,6 +246,16 @@ class HermiteSimpson final : public NlpProblem {
   std::vector<int> path_node_row_;
   int path_mid_row0_ = 0, gap_row0_ = 0;
   std::vector<std::pair<int, int>> pjac_, phess_;  // path-constraint patterns
+  // The path rows at row `row` of the point whose (scaled) state starts at z[xi]: their Jacobian
+  // and Hessian entries; and those of every node's rows.
+  template <class Sink>
+  void path_jacobian_at(const double* z, int row, int xi, Sink& sink) const;
+  template <class Sink>
+  void path_hessian_at(const double* z, const double* lambda, int row, int xi, Sink& sink) const;
+  template <class Sink>
+  void node_path_jacobian(const double* z, Sink& sink) const;
+  template <class Sink>
+  void node_path_hessian(const double* z, const double* lambda, Sink& sink) const;
   void path_point(const double* xs, double* c, Eigen::MatrixXd* J) const;      // scaled
   void path_hessian(const double* xs, const double* w, Eigen::MatrixXd& H) const;  // compressed form: by the number of h_k's variables
   std::vector<int> ib_;                  // per interval: index of its end control

@@ -69,9 +69,12 @@ int main(int argc, char** argv) {
   app.add_option("--sweep-refinements", sweep_refinements, "with --sweep: max_refinements after the first bearing")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--mesh-tol", o.solve.mesh.tolerance, "MeshOptions::tolerance")->check(CLI::PositiveNumber);
+  app.add_option("--initial", o.solve.mesh.initial_intervals, "MeshOptions::initial_intervals (the first mesh)")
+      ->check(CLI::PositiveNumber);
   app.add_flag("--verbose", verbose, "one line per mesh round");
   add_ipopt_option(app, o.solve.ipopt.extra);
   add_form_option(app, o.solve.form);
+  add_kkt_option(app, o.solve.ipopt.kkt_solver);
   CLI11_PARSE(app, argc, argv);
   if (!vel.empty()) v = {vel[0], vel[1], vel[2]};
   const lunarsite::VehicleParams p;

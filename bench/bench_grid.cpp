@@ -110,9 +110,7 @@ int main(int argc, char** argv) {
   app.add_option("--kkt-threads", o.solve.ipopt.kkt_threads, "structured KKT solver's threads (1 or 2)")
       ->check(CLI::Range(1, 2));
   app.add_option("--kkt-split", o.solve.ipopt.kkt_split, "structured KKT solver: split elimination (true/false)");
-  app.add_option_function<std::string>("--kkt", [&](const std::string& k) {
-        o.solve.ipopt.kkt_solver = k == "mumps" ? KktSolver::kMumps : k == "structured" ? KktSolver::kStructured : KktSolver::kAuto;
-      }, "KKT solver")->check(CLI::IsMember({"auto", "structured", "mumps"}));
+  add_kkt_option(app, o.solve.ipopt.kkt_solver);
   add_form_option(app, o.solve.form);
   CLI11_PARSE(app, argc, argv);
   if (verbose)

@@ -61,9 +61,7 @@ int main(int argc, char** argv) {
   app.add_option("--smoothing", smoothing, "control smoothing weight")->check(CLI::NonNegativeNumber);
   app.add_option("--concurrent", concurrent, "K copies of each solve on K threads at once (wall time of all)")
       ->check(CLI::PositiveNumber);
-  app.add_option_function<std::string>("--kkt", [&](const std::string& k) {
-        kkt = k == "mumps" ? KktSolver::kMumps : k == "structured" ? KktSolver::kStructured : KktSolver::kAuto;
-      }, "KKT solver")->check(CLI::IsMember({"auto", "structured", "mumps"}));
+  add_kkt_option(app, kkt);
   app.add_option("--kkt-threads", kkt_threads, "structured KKT solver's threads (1 or 2)")->check(CLI::Range(1, 2));
   app.add_option("--kkt-split", kkt_split, "structured KKT solver: split elimination (true/false)");
   add_form_option(app, form);

@@ -1,5 +1,6 @@
 #pragma once
-// --form compressed|separated for the benches: OcpSolveOptions::form.
+// --form compressed|separated and --kkt auto|structured|mumps for the benches:
+// OcpSolveOptions::form and IpoptOptions::kkt_solver.
 #include <CLI/CLI.hpp>
 #include <string>
 
@@ -10,4 +11,12 @@ inline void add_form_option(CLI::App& app, lunarsite::HermiteSimpsonForm& form) 
         form = f == "compressed" ? lunarsite::HermiteSimpsonForm::kCompressed
                                  : lunarsite::HermiteSimpsonForm::kSeparated;
       }, "Hermite-Simpson form")->check(CLI::IsMember({"compressed", "separated"}));
+}
+
+inline void add_kkt_option(CLI::App& app, lunarsite::KktSolver& kkt) {
+  app.add_option_function<std::string>("--kkt", [&kkt](const std::string& k) {
+        kkt = k == "mumps" ? lunarsite::KktSolver::kMumps
+              : k == "structured" ? lunarsite::KktSolver::kStructured
+                                  : lunarsite::KktSolver::kAuto;
+      }, "KKT solver")->check(CLI::IsMember({"auto", "structured", "mumps"}));
 }

@@ -23,6 +23,7 @@
 #include "form_option.hpp"
 #include "quadrature_option.hpp"
 #include "lunarsite/reach.hpp"
+#include "lunarsite/vertical_descent.hpp"
 
 namespace {
 using namespace lunarsite;
@@ -161,10 +162,18 @@ int main(int argc, char** argv) {
       ratios.push_back(ratio);
       if (ratio > worst_ratio) worst_ratio = ratio, worst_name = p.name;
     }
+    // Independent evidence of "can land": the vertical descent's fuel margin (vertical_descent.hpp;
+    // positive: a soft landing exists), null when even full thrust does not stop the fall.
+    const VerticalDescent vd = vertical_descent(v, 0.0);
+    char margin[32];
+    if (vd.stops) std::snprintf(margin, sizeof margin, "%.3f", vd.fuel_margin);
+    else std::snprintf(margin, sizeof margin, "null");
     std::printf("{\"vehicle\":\"%s\",\"status\":\"%s\",\"sim_ok\":%s,\"x_max_km\":%.6f,\"seconds\":%.3f,"
-                "\"nominal_s\":%.3f,\"ratio\":%.2f,\"iterations\":%d,\"intervals\":%d,\"error\":%.3g,\"reason\":\"%s\"}\n",
+                "\"nominal_s\":%.3f,\"ratio\":%.2f,\"iterations\":%d,\"intervals\":%d,\"error\":%.3g,"
+                "\"vertical_margin_kg\":%s,\"reason\":\"%s\"}\n",
                 p.name, to_string(r.status), sim_ok ? "true" : "false", r.x_max / 1000, s, sn, ratio, r.iterations,
-                r.intervals, r.error_estimate, r.status == ReachStatus::kConverged ? "" : r.reason.substr(0, 120).c_str());
+                r.intervals, r.error_estimate, margin,
+                r.status == ReachStatus::kConverged ? "" : r.reason.substr(0, 120).c_str());
     std::fflush(stdout);
   }
   if (!only.empty()) return failed == 0 ? 0 : 1;

@@ -53,7 +53,7 @@ find_package(Threads REQUIRED)
 target_link_libraries(lunarsite_geometry PRIVATE CGAL::CGAL Threads::Threads)
 
 lunarsite_component(lunarsite_ocp ocp
-  vehicle.cpp dynamics.cpp simulate.cpp reach.cpp bearing_reach.cpp
+  vehicle.cpp dynamics.cpp simulate.cpp vertical_descent.cpp reach.cpp bearing_reach.cpp
   collocation/trajectory.cpp collocation/hermite_simpson.cpp collocation/hermite_simpson_defects.cpp
   collocation/hermite_simpson_compressed.cpp
   collocation/hermite_simpson_warm_start.cpp collocation/mesh_refinement.cpp collocation/ocp_solver.cpp

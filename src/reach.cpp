@@ -1,4 +1,5 @@
 #include "lunarsite/reach.hpp"
+#include "lunarsite/vertical_descent.hpp"
 #include "lunarsite/units.hpp"
 
 #include <chrono>
@@ -143,6 +144,34 @@ bool fuel_too_short(const VehicleParams& p, double v_horizontal, double v_up, Re
   return true;
 }
 
+// Ipopt's verdict that the soft landing is infeasible is local: it converged to a point of
+// least constraint violation. From an upright start with no horizontal velocity the vertical
+// descent (vertical_descent.hpp) is a trajectory of this problem, so when it lands the verdict
+// is wrong, and the result says so as a solver failure. Otherwise the reason says how far the
+// vertical descent falls short.
+void check_infeasible_verdict(const VehicleParams& p, const OcpSpec& spec, const PlanarStart& start, ReachResult& r) {
+  const bool upright = start.vx == 0 && start.q == 0 && start.theta == kHalfPi && p.theta_min <= kHalfPi &&
+                       kHalfPi <= p.theta_max;
+  if (!upright) return;
+  const VerticalDescent vd = vertical_descent(p, start.vh);
+  if (vd.lands) {
+    // Not a cannot-land, whatever Ipopt says: the verdict is the solver's.
+    r.status = ReachStatus::kSolverFailure;
+    r.reason = "Ipopt reported the soft landing infeasible, but a vertical descent lands (full thrust from t = " +
+               std::to_string(vd.switch_time) + " s, touchdown at " + std::to_string(vd.touchdown_time) + " s, " +
+               std::to_string(vd.fuel_margin) + " kg of fuel to spare)";
+    if (vd.touchdown_time < spec.tf_lo || vd.touchdown_time > spec.tf_hi)
+      r.reason += ", outside the solve's final-time bounds [" + std::to_string(spec.tf_lo) + ", " +
+                  std::to_string(spec.tf_hi) + "] s";
+    else
+      r.reason += ": the verdict is Ipopt's, not the vehicle's";
+  } else if (vd.stops) {
+    r.reason += "; no vertical descent lands either (the fuel-optimal one needs " + std::to_string(-vd.fuel_margin) +
+                " kg more fuel)";
+  } else {
+    r.reason += "; no vertical descent lands either (" + vd.reason + ")";
+  }
+}
 void fill_reach_result(ReachResult& r, const OcpSolveResult& sr, const OcpSolveOptions& so, int x_index, int m_index,
                        double m0) {
   r.iterations = sr.iterations;
@@ -214,6 +243,7 @@ ReachResult solve_reach_impl(const VehicleParams& p, const PlanarStart& start, c
       previous ? solve_ocp(model, spec, previous->trajectory, previous->duals, so)
                : solve_ocp(model, spec, [&](const HermiteSimpson& hs) { return builtin_guess(hs, spec, p); }, so);
   detail::fill_reach_result(r, sr, so, LanderModel::kX, LanderModel::kM, p.m0);
+  if (r.status == ReachStatus::kCannotLand) detail::check_infeasible_verdict(p, spec, start, r);
   if (!r.trajectory.empty() && o.simulate) r.simulation = check_by_simulation(model, spec, r.trajectory, r.x_max);
   r.total_seconds = std::chrono::duration<double>(Clock::now() - t_start).count();
   return r;

@@ -19,4 +19,10 @@ void fill_reach_result(ReachResult& r, const OcpSolveResult& sr, const OcpSolveO
 /// r to kCannotLand with both figures in the reason and returns true.
 bool fuel_too_short(const VehicleParams& p, double v_horizontal, double v_up, ReachResult& r);
 
+/// For a kCannotLand from Ipopt (its infeasibility verdict, which is local): from an upright start
+/// with no horizontal velocity, when the vertical descent (vertical_descent.hpp) lands, sets r to
+/// kSolverFailure saying so; otherwise appends to the reason how far the vertical descent falls
+/// short. Does nothing for other starts.
+void check_infeasible_verdict(const VehicleParams& p, const OcpSpec& spec, const PlanarStart& start, ReachResult& r);
+
 }  // namespace lunarsite::detail

@@ -39,11 +39,13 @@ struct ReachOptions {
 enum class ReachStatus {
   kConverged,           ///< error estimate below tolerance
   kMeshBudgetExhausted, ///< a valid solution, but the mesh budget ran out before the tolerance
-  kCannotLand,          ///< no soft landing exists (e.g. fuel exhausted before touchdown)
+  kCannotLand,          ///< no soft landing exists: the fuel cannot give the delta-v, or Ipopt finds the landing
+                        ///< infeasible and no vertical descent lands either (docs/vertical-descent.md)
   kIterationLimit,      ///< Ipopt's iteration budget ran out
   kTimeLimit,           ///< the time budget ran out
   kCancelled,           ///< options.ipopt.cancel asked to stop
-  kSolverFailure,       ///< Ipopt failed for another reason (solver_message says which)
+  kSolverFailure,       ///< Ipopt failed for another reason (solver_message says which), or it found the
+                        ///< landing infeasible while a vertical descent lands (the reason says so)
 };
 const char* to_string(ReachStatus s);
 /// True when the result carries a usable x_max.

@@ -106,7 +106,7 @@ int main(int argc, char** argv) {
   add_ipopt_option(app, o.solve.ipopt.extra);
   app.add_flag("--verbose", verbose, "one line per mesh round on stderr");
   add_quadrature_option(app, o.solve.quadratures);
-  app.add_option_function<double>("--time-limit", [&](double t) { o.solve.time_limit = o.solve.ipopt.max_cpu_time = t; },
+  app.add_option_function<double>("--time-limit", [&](double t) { o.solve.time_limit = o.solve.ipopt.max_wall_time = t; },
                                   "each vehicle's time limit, s")->check(CLI::PositiveNumber);
   app.add_option("--kkt-threads", o.solve.ipopt.kkt_threads, "structured KKT solver's threads (1 or 2)")
       ->check(CLI::Range(1, 2));

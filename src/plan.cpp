@@ -176,7 +176,7 @@ void apply_front_end(const FrontEndOptions& f, MissionOptions& o) {
   o.radius_km = f.radius_km, o.clearance_km = f.clearance_km, o.candidates = f.candidates;
   o.solve_reach = f.solve_reach;
   if (f.mesh_tolerance) o.reach.solve.mesh.tolerance = *f.mesh_tolerance;
-  if (f.time_limit) o.reach.solve.time_limit = *f.time_limit, o.reach.solve.ipopt.max_cpu_time = *f.time_limit;
+  if (f.time_limit) o.reach.solve.time_limit = *f.time_limit;  // each Ipopt run gets what is left of it
   const unsigned threads = f.threads ? f.threads : std::max(1u, std::thread::hardware_concurrency());
   o.planner.threads = threads;
   o.footprint.threads = threads;

@@ -1,5 +1,6 @@
 #include "lunarsite/vertical_descent.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <utility>
 
@@ -51,9 +52,10 @@ VerticalDescent vertical_descent(const VehicleParams& p, double v_up) {
   if (p.td_min <= 0) {
     t_ground = (v_up + std::sqrt(v_up * v_up + 2 * g * p.h0)) / g;
   } else {
-    double t = 1.0;
-    while (t < coast_mass_life && coast(t).h > 0) t *= 2;
-    if (!(t < coast_mass_life)) {
+    const double last = coast_mass_life * (1 - 1e-12);  // the coast that spends every kilogram
+    double t = std::min(1.0, last);
+    while (t < last && coast(t).h > 0) t = std::min(2 * t, last);
+    if (coast(t).h > 0) {
       out.reason = "at its least thrust td_min the lander does not come down before its mass is spent";
       return out;
     }

@@ -237,6 +237,40 @@ TEST(Reentrancy, ReachSolvesOnTheStructuredSolverRunAtOnce) {
   EXPECT_EQ(rm.iterations, alone_mumps.iterations);
 }
 
+// The time budget is wall-clock time, not Ipopt's process CPU time (which counts every thread's,
+// so concurrent solves spent each other's budgets, and which a solve waiting burns none of): a
+// solve whose every iteration waits 30 ms, asleep, stops at its 0.2 s budget with kTimeLimit,
+// where it takes about 1.5 s to finish; with a generous budget it finishes as alone.
+TEST(Budget, TheTimeBudgetIsWallClockTime) {
+  ReachOptions o;
+  o.simulate = false;
+  o.solve.mesh.refine = false;
+  o.solve.mesh.initial_intervals = 24;
+  const VehicleParams p;
+  const ReachResult alone = solve_reach(p, o);
+  ASSERT_EQ(alone.status, ReachStatus::kMeshBudgetExhausted) << alone.reason;  // refinement off: a solution
+  ASSERT_GT(alone.iterations, 20);
+  o.solve.ipopt.cancel = [] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(30));
+    return false;
+  };
+  ReachOptions tight = o;
+  tight.solve.ipopt.max_wall_time = 0.2;
+  const auto t0 = std::chrono::steady_clock::now();
+  const ReachResult cut = solve_reach(p, tight);
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(cut.status, ReachStatus::kTimeLimit) << cut.reason;
+  EXPECT_EQ(cut.solver_message, "Maximum_WallTime_Exceeded");
+  EXPECT_LT(cut.iterations, alone.iterations);
+  EXPECT_LT(took, 0.2 + 10 * 0.03 + 5.0);  // the budget, an iteration's wait and slack for a slow machine
+  ReachOptions ample = o;
+  ample.solve.time_limit = 1e4;
+  const ReachResult full = solve_reach(p, ample);
+  EXPECT_EQ(full.status, alone.status);
+  EXPECT_EQ(full.x_max, alone.x_max);
+  EXPECT_EQ(full.iterations, alone.iterations);
+}
+
 // A footprint's bearing solves on two threads: the caller's per-round callback is entered by one
 // solve at a time (it counts in a plain int, which ThreadSanitizer watches), as often as on one
 // thread.

@@ -23,7 +23,7 @@ namespace {
 ReachOptions generous() {
   ReachOptions o;
   o.solve.time_limit = 1e4;
-  o.solve.ipopt.max_cpu_time = 1e4;
+  o.solve.ipopt.max_wall_time = 1e4;
   return o;
 }
 

@@ -43,7 +43,7 @@ class DoubleIntegrator final : public DynamicsModel {
 ReachOptions generous() {
   ReachOptions o;
   o.solve.time_limit = 1e4;
-  o.solve.ipopt.max_cpu_time = 1e4;
+  o.solve.ipopt.max_wall_time = 1e4;
   return o;
 }
 // One solve serves every check of the default problem (ctest runs each TEST in its own process).

@@ -20,7 +20,7 @@ namespace {
 ReachOptions fixed_mesh(int intervals) {
   ReachOptions o;
   o.solve.time_limit = 1e4;
-  o.solve.ipopt.max_cpu_time = 1e4;
+  o.solve.ipopt.max_wall_time = 1e4;
   o.solve.ipopt.tol = 1e-11;
   o.solve.mesh.refine = false;
   o.solve.mesh.initial_intervals = intervals;

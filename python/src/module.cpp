@@ -150,7 +150,7 @@ std::shared_ptr<PyReach> solve_reach_py(const std::string& vehicle_json, const s
   const VehicleParams v = vehicle_from(vehicle_json);
   ReachOptions ro;
   if (o.mesh_tolerance) ro.solve.mesh.tolerance = *o.mesh_tolerance;
-  if (o.time_limit) ro.solve.time_limit = *o.time_limit, ro.solve.ipopt.max_cpu_time = *o.time_limit;
+  if (o.time_limit) ro.solve.time_limit = *o.time_limit;
   ro.solve.ipopt.cancel = python_interrupted;
   ReachResult r;
   {

@@ -75,7 +75,7 @@ OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std:
     const double w = smooth ? o.mesh.control_smoothing : 0.0;
     HermiteSimpson hs(model, spec, mesh, {}, o.form, w);
     IpoptOptions io = o.ipopt;
-    io.max_cpu_time = std::max(1e-3, std::min(io.max_cpu_time, o.time_limit - elapsed()));
+    io.max_wall_time = std::max(1e-3, std::min(io.max_wall_time, o.time_limit - elapsed()));
     // A warm round starts from multipliers: the given ones first; later the previous solve's once it
     // is close (its estimate below warm_duals_below): far from convergence the mesh changes too
     // much for them to help, except on a hard problem (hard_warm_duals_below).

@@ -18,10 +18,13 @@ using Ipopt::Number;
 
 class Adapter final : public Ipopt::TNLP {
  public:
-  Adapter(NlpProblem& p, const std::function<bool()>* cancel, NlpSolution* out, std::unique_lock<std::mutex>* build)
-      : p_(p), cancel_(cancel), out_(out), build_(build) {}
+  using Clock = std::chrono::steady_clock;
+  Adapter(NlpProblem& p, const std::function<bool()>* cancel, NlpSolution* out, std::unique_lock<std::mutex>* build,
+          Clock::time_point deadline)
+      : p_(p), cancel_(cancel), out_(out), build_(build), deadline_(deadline) {}
   int iterations = 0;
   double objective = 0.0;
+  bool out_of_time = false;  // the run stopped at its wall-clock deadline
 
   bool get_nlp_info(Index& n, Index& m, Index& nnz_jac, Index& nnz_h, IndexStyleEnum& style) override {
     // Ipopt asks for this once its algorithm is built: the build's global state is behind us.
@@ -78,7 +81,9 @@ class Adapter final : public Ipopt::TNLP {
   bool intermediate_callback(Ipopt::AlgorithmMode, Index iter, Number, Number, Number, Number, Number, Number,
                              Number, Number, Index, const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
     iterations = iter;
-    return !(cancel_ && *cancel_ && (*cancel_)());
+    if (cancel_ && *cancel_ && (*cancel_)()) return false;
+    if (Clock::now() >= deadline_) return !(out_of_time = true);
+    return true;
   }
   void finalize_solution(Ipopt::SolverReturn, Index, const Number* x, const Number* z_l, const Number* z_u, Index,
                          const Number*, const Number* lambda, Number obj, const Ipopt::IpoptData*,
@@ -94,6 +99,7 @@ class Adapter final : public Ipopt::TNLP {
   const std::function<bool()>* cancel_;
   NlpSolution* out_;
   std::unique_lock<std::mutex>* build_;
+  Clock::time_point deadline_;
 };
 
 const char* status_name(Ipopt::ApplicationReturnStatus s) {
@@ -153,7 +159,9 @@ NlpResult solve_with_ipopt(NlpProblem& problem, const IpoptOptions& o) {
   opts->SetNumericValue("tol", o.tol);
   opts->SetNumericValue("acceptable_tol", o.acceptable_tol);
   opts->SetIntegerValue("max_iter", o.max_iter);
-  opts->SetNumericValue("max_cpu_time", o.max_cpu_time);
+  // The budget is wall-clock time, kept by the adapter; Ipopt's own CPU-time limit is off (it
+  // counts every thread of the process).
+  opts->SetNumericValue("max_cpu_time", 1e6);
   opts->SetIntegerValue("print_level", o.print_level);
   opts->SetStringValue("sb", "yes");
   const bool structured = detail::use_structured(problem, o, res.note);
@@ -216,7 +224,15 @@ NlpResult solve_with_ipopt(NlpProblem& problem, const IpoptOptions& o) {
     res.solver_message = "Ipopt initialization failed (invalid option?)";
     return res;
   }
-  Ipopt::SmartPtr<Adapter> tnlp = new Adapter(problem, &o.cancel, &res.solution, &build);
+  if (!(o.max_wall_time > 0)) {
+    res.status = NlpStatus::kFailed;
+    res.solver_message = "max_wall_time must be > 0";
+    return res;
+  }
+  // From the start of the run: a wait for MUMPS counts too.
+  const auto budget = std::chrono::duration<double>(std::min(o.max_wall_time, 1e9));
+  const auto deadline = t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(budget);
+  Ipopt::SmartPtr<Adapter> tnlp = new Adapter(problem, &o.cancel, &res.solution, &build, deadline);
   const Ipopt::ApplicationReturnStatus st = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(tnlp)));
   res.solver_message = status_name(st);
   res.iterations = tnlp->iterations;
@@ -227,7 +243,10 @@ NlpResult solve_with_ipopt(NlpProblem& problem, const IpoptOptions& o) {
     case Ipopt::Infeasible_Problem_Detected: res.status = NlpStatus::kInfeasible; break;
     case Ipopt::Maximum_Iterations_Exceeded: res.status = NlpStatus::kIterationLimit; break;
     case Ipopt::Maximum_CpuTime_Exceeded: res.status = NlpStatus::kTimeLimit; break;
-    case Ipopt::User_Requested_Stop: res.status = NlpStatus::kCancelled; break;
+    case Ipopt::User_Requested_Stop:
+      res.status = tnlp->out_of_time ? NlpStatus::kTimeLimit : NlpStatus::kCancelled;
+      if (tnlp->out_of_time) res.solver_message = "Maximum_WallTime_Exceeded";
+      break;
     default: res.status = NlpStatus::kFailed; break;
   }
   if (structured) {

@@ -1,6 +1,7 @@
 #pragma once
 /// @file nlp/ipopt_solver.hpp
 /// Solving an NlpProblem with Ipopt (MUMPS). Every option is passed in.
+#include <cmath>
 #include <functional>
 #include <string>
 #include <utility>
@@ -21,7 +22,12 @@ struct IpoptOptions {
   double tol = 1e-8;               ///< Ipopt "tol"
   double acceptable_tol = 1e-6;    ///< Ipopt "acceptable_tol"
   int max_iter = 3000;             ///< iteration budget
-  double max_cpu_time = 60.0;      ///< time budget, s
+  /// Wall-clock budget of the run, s, from the call (a steady clock, checked every iteration):
+  /// past it the run stops with NlpStatus::kTimeLimit. Infinity (the default): none; the reach's
+  /// OcpSolveOptions::time_limit then bounds each of its runs. Not Ipopt's max_cpu_time, which
+  /// counts the CPU time of the whole process, every thread's: concurrent solves (a campaign, a
+  /// footprint's bearings) and the KKT solver's second thread would spend each other's budgets.
+  double max_wall_time = INFINITY;
   int print_level = 0;             ///< 0 = silent
   /// The structured solver (docs/kkt-solver.md) is liblunarsite_kkt, which lunarsite links;
   /// Ipopt loads it through its Pardiso slot. It falls back to MUMPS inside itself, per

@@ -250,6 +250,26 @@ TEST(PrimalDualWarmStart, MultipliersMapBackExactlyOnTheSameMesh) {
   expect_restarts_solved(b);
 }
 
+namespace {
+// The two forms' solutions of one problem on one mesh: the same trajectory.
+void expect_same_trajectory(const CollocatedTrajectory& ta, const CollocatedTrajectory& tc) {
+  EXPECT_NEAR(tc.final_time(), ta.final_time(), 1e-8);
+  EXPECT_LT((tc.node_states() - ta.node_states()).cwiseAbs().maxCoeff(), 1e-7);
+  EXPECT_LT((tc.midpoint_states() - ta.midpoint_states()).cwiseAbs().maxCoeff(), 1e-7);
+}
+// Each form restarts from the other's primal-dual solution (ta, da: separated; tc, dc: compressed).
+void expect_restarts_from_each_other(const DynamicsModel& m, const OcpSpec& s, const CollocatedTrajectory& ta,
+                                     const CollocationDuals& da, const CollocatedTrajectory& tc,
+                                     const CollocationDuals& dc) {
+  HermiteSimpson sep2(m, s, uniform_mesh(9), {}, HermiteSimpsonForm::kSeparated);
+  sep2.set_initial_guess(tc, &dc);
+  expect_restarts_solved(sep2);
+  HermiteSimpson cmp2(m, s, uniform_mesh(9), {}, HermiteSimpsonForm::kCompressed);
+  cmp2.set_initial_guess(ta, &da);
+  expect_restarts_solved(cmp2);
+}
+}  // namespace
+
 // The compressed form is the separated one with the midpoint states eliminated: the same
 // solution, the Simpson multipliers equal, the midpoint-bound rows' multipliers equal to the
 // separated form's midpoint bound multipliers, and duals that carry from either form to the other.
@@ -264,9 +284,7 @@ TEST(CompressedForm, SameSolutionAndMultipliersAsTheSeparatedForm) {
   const NlpSolution a = solve_cold(sep);
   const NlpSolution c = solve_cold(cmp);
   const CollocatedTrajectory ta = sep.trajectory(a.z), tc = cmp.trajectory(c.z);
-  EXPECT_NEAR(tc.final_time(), ta.final_time(), 1e-8);
-  EXPECT_LT((tc.node_states() - ta.node_states()).cwiseAbs().maxCoeff(), 1e-7);
-  EXPECT_LT((tc.midpoint_states() - ta.midpoint_states()).cwiseAbs().maxCoeff(), 1e-7);
+  expect_same_trajectory(ta, tc);
   const double lmax = max_abs(a.lambda);
   for (int k = 0; k < 9; ++k) {
     for (int i = 0; i < 2; ++i)
@@ -281,12 +299,7 @@ TEST(CompressedForm, SameSolutionAndMultipliersAsTheSeparatedForm) {
   const CollocationDuals dc = cmp.duals(c), da = sep.duals(a);
   EXPECT_LT((dc.hermite - da.hermite).cwiseAbs().maxCoeff(), 1e-5 * (1 + da.hermite.cwiseAbs().maxCoeff()));
   EXPECT_LT((dc.x_mid - da.x_mid).cwiseAbs().maxCoeff(), 1e-5 * (1 + da.x_mid.cwiseAbs().maxCoeff()));
-  HermiteSimpson sep2(m, s, uniform_mesh(9), {}, HermiteSimpsonForm::kSeparated);
-  sep2.set_initial_guess(tc, &dc);
-  expect_restarts_solved(sep2);
-  HermiteSimpson cmp2(m, s, uniform_mesh(9), {}, HermiteSimpsonForm::kCompressed);
-  cmp2.set_initial_guess(ta, &da);
-  expect_restarts_solved(cmp2);
+  expect_restarts_from_each_other(m, s, ta, da, tc, dc);
 }
 
 // End to end on the lander: the refined reach in the compressed form lands on the separated
@@ -360,9 +373,7 @@ TEST(CompressedForm, PathConstraintsGiveTheSeparatedFormsSolutionAndMultipliers)
   const NlpSolution a = solve_cold(sep);
   const NlpSolution c = solve_cold(cmp);
   const CollocatedTrajectory ta = sep.trajectory(a.z), tc = cmp.trajectory(c.z);
-  EXPECT_NEAR(tc.final_time(), ta.final_time(), 1e-8);
-  EXPECT_LT((tc.node_states() - ta.node_states()).cwiseAbs().maxCoeff(), 1e-7);
-  EXPECT_LT((tc.midpoint_states() - ta.midpoint_states()).cwiseAbs().maxCoeff(), 1e-7);
+  expect_same_trajectory(ta, tc);
   const double lmax = max_abs(a.lambda);
   double active = 0;
   for (int k = 0; k < 9; ++k) {
@@ -374,12 +385,7 @@ TEST(CompressedForm, PathConstraintsGiveTheSeparatedFormsSolutionAndMultipliers)
   const CollocationDuals dc = cmp.duals(c), da = sep.duals(a);
   EXPECT_LT((dc.hermite - da.hermite).cwiseAbs().maxCoeff(), 1e-5 * (1 + da.hermite.cwiseAbs().maxCoeff()));
   EXPECT_LT((dc.path_mid - da.path_mid).cwiseAbs().maxCoeff(), 1e-5 * (1 + da.path_mid.cwiseAbs().maxCoeff()));
-  HermiteSimpson sep2(m, s, uniform_mesh(9), {}, HermiteSimpsonForm::kSeparated);
-  sep2.set_initial_guess(tc, &dc);
-  expect_restarts_solved(sep2);
-  HermiteSimpson cmp2(m, s, uniform_mesh(9), {}, HermiteSimpsonForm::kCompressed);
-  cmp2.set_initial_guess(ta, &da);
-  expect_restarts_solved(cmp2);
+  expect_restarts_from_each_other(m, s, ta, da, tc, dc);
 }
 
 // Duals are stored unscaled, so they carry over to the same problem with other scales: the

@@ -197,7 +197,7 @@ void fill_reach_result(ReachResult& r, const OcpSolveResult& sr, const OcpSolveO
           r.reason = "cannot land softly: Ipopt finds the soft-landing conditions infeasible with this fuel and thrust";
           break;
         case ReachStatus::kIterationLimit: r.reason = "Ipopt iteration budget exhausted"; break;
-        case ReachStatus::kTimeLimit: r.reason = "time budget exhausted"; break;
+        case ReachStatus::kTimeLimit: r.reason = "wall-clock time budget exhausted"; break;
         case ReachStatus::kCancelled: r.reason = "cancelled by the caller"; break;
         default: r.reason = "Ipopt failed: " + sr.solver_message; break;
       }

@@ -164,8 +164,7 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
       ReachOptions ro = o.reach;
       ro.solve.on_iteration = on_iteration;
       const double left = o.reach.solve.time_limit - std::chrono::duration<double>(Clock::now() - t0).count();
-      ro.solve.time_limit = std::max(1e-3, left);
-      ro.solve.ipopt.max_wall_time = std::min(ro.solve.ipopt.max_wall_time, ro.solve.time_limit);
+      ro.solve.time_limit = std::max(1e-3, left);  // solve_ocp caps each Ipopt run at what is left of it
       // The KKT solver's second thread only where the batch leaves a core for it: from the
       // start when it has a core per solve and chain, else once no job is left to start and
       // this solve has a core to spare (the others done). The results are the same bits

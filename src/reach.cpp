@@ -172,6 +172,7 @@ void check_infeasible_verdict(const VehicleParams& p, const OcpSpec& spec, const
     r.reason += "; no vertical descent lands either (" + vd.reason + ")";
   }
 }
+
 void fill_reach_result(ReachResult& r, const OcpSolveResult& sr, const OcpSolveOptions& so, int x_index, int m_index,
                        double m0) {
   r.iterations = sr.iterations;

@@ -177,6 +177,11 @@ NlpResult solve_with_ipopt(NlpProblem& problem, const IpoptOptions& o) {
     res.solver_message = "Ipopt rejected option mumps_pivot_order = " + std::to_string(o.mumps_pivot_order);
     return res;
   }
+  if (!(o.max_wall_time > 0)) {
+    res.status = NlpStatus::kFailed;
+    res.solver_message = "max_wall_time must be > 0";
+    return res;
+  }
   if (o.min_refinement_steps < -1) {
     res.status = NlpStatus::kFailed;
     res.solver_message = "min_refinement_steps must be >= -1, not " + std::to_string(o.min_refinement_steps);
@@ -222,11 +227,6 @@ NlpResult solve_with_ipopt(NlpProblem& problem, const IpoptOptions& o) {
   if (app->Initialize() != Ipopt::Solve_Succeeded) {
     res.status = NlpStatus::kFailed;
     res.solver_message = "Ipopt initialization failed (invalid option?)";
-    return res;
-  }
-  if (!(o.max_wall_time > 0)) {
-    res.status = NlpStatus::kFailed;
-    res.solver_message = "max_wall_time must be > 0";
     return res;
   }
   // From the start of the run: a wait for MUMPS counts too.

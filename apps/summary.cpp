@@ -61,8 +61,10 @@ void print_summary(std::ostream& out, const lunarsite::Mission& m, const lunarsi
   }
   if (const Candidate* c = r.chosen()) {
     const SiteDecision& d = *r.decision;
-    out << f("chosen site: candidate %d at (%.4f, %.4f) km, bearing %.2f deg; rover path %.4f km (%zu pieces)\n",
-             c->index, c->position.x, c->position.y, c->bearing_deg, d.best_path.length, d.best_path.pieces.size());
+    const std::size_t pieces = d.best_path.pieces.size();
+    out << f("chosen site: candidate %d at (%.4f, %.4f) km, bearing %.2f deg; rover path %.4f km (%zu %s)\n",
+             c->index, c->position.x, c->position.y, c->bearing_deg, d.best_path.length, pieces,
+             pieces == 1 ? "piece" : "pieces");
     if (d.refined)
       out << f("refined site:  (%.4f, %.4f) km, bearing %.4f deg; rover path %.4f km\n", d.refined->position.x,
                d.refined->position.y, d.refined->bearing_deg, d.refined->path_length);

@@ -51,6 +51,8 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_flag("--planar", planar, "the planar reach from the velocity's along-track part instead");
   app.add_option("--smoothing", o.solve.mesh.control_smoothing, "control smoothing weight")->check(CLI::NonNegativeNumber);
+  app.add_option("--smoothing-after-rise", o.solve.mesh.smoothing_after_rise,
+                 "MeshOptions::smoothing_after_rise (true/false)");
   app.add_option("--smoothing-trigger", o.solve.mesh.smoothing_trigger, "MeshOptions::smoothing_trigger")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--warm-dual-mu", o.solve.ipopt.warm_dual_mu_init, "IpoptOptions::warm_dual_mu_init")

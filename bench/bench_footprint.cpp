@@ -43,6 +43,8 @@ int main(int argc, char** argv) {
   app.add_option("--repeat", repeat, "planar solves; the fastest is the reference")->check(CLI::PositiveNumber);
   add_quadrature_option(app, fo.reach.solve.quadratures);  // for both
   add_form_option(app, fo.reach.solve.form);             // for both
+  app.add_option("--smoothing-after-rise", fo.reach.solve.mesh.smoothing_after_rise,
+                 "MeshOptions::smoothing_after_rise (true/false)");
   app.add_option("--smoothing", fo.reach.solve.mesh.control_smoothing,
                  "MeshOptions::control_smoothing (the planar solve at rest never triggers it)")
       ->check(CLI::NonNegativeNumber);

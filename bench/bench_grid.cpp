@@ -32,6 +32,7 @@ struct Point {
   const char* name;
   double m0, m_min, h0, td_max, tatt_max, isp, g;
   bool signed_fuel;
+  double v_up = 0.0;  // vertical velocity at the start, m/s (up positive)
 };
 
 // The nominal vehicle first; then one factor at a time, then combinations.
@@ -81,11 +82,13 @@ VehicleParams vehicle(const Point& p) {
 
 int main(int argc, char** argv) {
   ReachOptions o;
-  std::string only;
+  std::string only, custom;
   int repeat = 3;
   bool verbose = false;
   CLI::App app{"bench_grid: the reach solve over the vehicle grid; time over the nominal vehicle's"};
   app.add_option("--only", only, "one grid point by name");
+  app.add_option("--vehicle", custom,
+                 "one vehicle of your own instead of the grid: m0,m_min,h0,td_max,tatt_max,isp,g,abs|signed[,v_up]");
   app.add_option("--repeat", repeat, "solves per vehicle, timed by the fastest (the nominal at least 3)")
       ->check(CLI::PositiveNumber);
   app.add_option("--switch-settle", o.solve.mesh.switch_settle, "MeshOptions::switch_settle")->check(CLI::PositiveNumber);
@@ -94,6 +97,8 @@ int main(int argc, char** argv) {
   app.add_option("--hard-warm-duals-below", o.solve.mesh.hard_warm_duals_below,
                  "MeshOptions::hard_warm_duals_below (after a hard first solve; default: every re-solve)");
   app.add_option("--warm-mu", o.solve.ipopt.warm_mu_init, "IpoptOptions::warm_mu_init")->check(CLI::PositiveNumber);
+  app.add_option("--warm-dual-mu", o.solve.ipopt.warm_dual_mu_init, "IpoptOptions::warm_dual_mu_init")
+      ->check(CLI::PositiveNumber);
   app.add_option("--even-out-after", o.solve.mesh.even_out_after, "MeshOptions::even_out_after")->check(CLI::NonNegativeNumber);
   app.add_option("--even-out-above", o.solve.mesh.even_out_above, "MeshOptions::even_out_above");
   app.add_option("--even-out-length", o.solve.mesh.even_out_length, "MeshOptions::even_out_length")->check(CLI::PositiveNumber);
@@ -101,6 +106,8 @@ int main(int argc, char** argv) {
   app.add_option("--smoothing", o.solve.mesh.control_smoothing, "control smoothing weight")->check(CLI::NonNegativeNumber);
   app.add_option("--smoothing-trigger", o.solve.mesh.smoothing_trigger, "MeshOptions::smoothing_trigger")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--smoothing-after-rise", o.solve.mesh.smoothing_after_rise,
+                 "MeshOptions::smoothing_after_rise (true/false)");
   app.add_option("--jump-tol", o.solve.mesh.jump_tolerance, "control-jump tolerance")->check(CLI::PositiveNumber);
   app.add_option("--jump-parts", o.solve.mesh.jump_parts, "parts a jump interval is split into")->check(CLI::PositiveNumber);
   add_ipopt_option(app, o.solve.ipopt.extra);
@@ -128,27 +135,43 @@ int main(int argc, char** argv) {
   // the ratios of the vehicles solved in a slow minute look worse than they are, and those of a
   // fast minute better. Every time is the fastest of `repeat` solves (the nominal vehicle's own
   // line: of max(3, repeat)); the iterations do not depend on it.
+  std::vector<Point> grid(std::begin(kGrid), std::end(kGrid));
+  if (!custom.empty()) {
+    Point c{"vehicle", 0, 0, 0, 0, 0, 0, 0, false};
+    char fuel[16] = "";
+    const int n = std::sscanf(custom.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf,%lf,%15[a-z],%lf", &c.m0, &c.m_min, &c.h0,
+                              &c.td_max, &c.tatt_max, &c.isp, &c.g, fuel, &c.v_up);
+    if (n < 8 || (std::string(fuel) != "abs" && std::string(fuel) != "signed")) {
+      std::fprintf(stderr, "bench_grid: --vehicle needs m0,m_min,h0,td_max,tatt_max,isp,g,abs|signed[,v_up]\n");
+      return 1;
+    }
+    c.signed_fuel = std::string(fuel) == "signed";
+    grid.push_back(c);
+    only = c.name;
+  }
   const VehicleParams nominal_vehicle = vehicle(kGrid[0]);
   ReachOptions reference = o;  // the nominal solves beside a vehicle: not reported by --verbose
   reference.solve.on_iteration = nullptr;
-  auto timed = [](const VehicleParams& v, const ReachOptions& options, ReachResult& r) {
+  auto timed = [](const VehicleParams& v, const ReachOptions& options, ReachResult& r, double v_up = 0.0) {
     const auto t0 = std::chrono::steady_clock::now();
-    r = solve_reach(v, options);
+    PlanarStart start;
+    start.vh = v_up;
+    r = solve_reach(v, start, options);
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
   std::vector<double> ratios;
   std::string worst_name;
   double nominal_min = INFINITY, worst_ratio = 0;
   int converged = 0, cannot_land = 0, failed = 0;
-  for (const Point& p : kGrid) {
+  for (const Point& p : grid) {
     if (!only.empty() && only != p.name) continue;
-    const bool is_nominal = &p == &kGrid[0];
+    const bool is_nominal = &p == &grid[0];
     const VehicleParams v = vehicle(p);
     ReachResult r, rn;
     double s = INFINITY, sn = INFINITY;
     for (int k = 0; k < (is_nominal ? std::max(3, repeat) : repeat); ++k) {
       if (!is_nominal) sn = std::min(sn, timed(nominal_vehicle, reference, rn));
-      s = std::min(s, timed(v, o, r));
+      s = std::min(s, timed(v, o, r, p.v_up));
     }
     if (is_nominal) sn = s;
     nominal_min = std::min(nominal_min, sn);
@@ -164,7 +187,7 @@ int main(int argc, char** argv) {
     }
     // Independent evidence of "can land": the vertical descent's fuel margin (vertical_descent.hpp;
     // positive: a soft landing exists), null when even full thrust does not stop the fall.
-    const VerticalDescent vd = vertical_descent(v, 0.0);
+    const VerticalDescent vd = vertical_descent(v, p.v_up);
     char margin[32];
     if (vd.stops) std::snprintf(margin, sizeof margin, "%.3f", vd.fuel_margin);
     else std::snprintf(margin, sizeof margin, "null");

@@ -55,6 +55,7 @@ OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std:
     r.initial_sensitivity = best.sensitivity, r.upper_bound_sensitivity = best.bound_sensitivity;
   };
   int stalled = 0;
+  bool smoothing_latched = false;  // MeshOptions::smoothing_after_rise has fired
   bool prev_met = false;  // the previous round met the error estimate
   double prev_obj = 0.0;
   const std::vector<int> quadratures =
@@ -67,10 +68,14 @@ OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std:
       return r;
     }
     // Control smoothing, and multipliers from the first re-solve on, once the first solve has
-    // shown a hard problem (MeshOptions: each has its trigger).
+    // shown a hard problem (MeshOptions: each has its trigger); smoothing also once a re-solve's
+    // estimate rose while above the tolerance (MeshOptions::smoothing_after_rise).
     // (-1 before the first solve; both triggers are >= 0.)
     const int first_iterations = round > 0 && !r.history.empty() ? r.history.front().iterations : -1;
-    const bool smooth = o.mesh.smoothing_trigger == 0 || first_iterations > o.mesh.smoothing_trigger;
+    if (o.mesh.smoothing_after_rise && r.history.size() >= 2 && r.error_estimate > o.mesh.tolerance &&
+        r.error_estimate > r.history[r.history.size() - 2].max_error)
+      smoothing_latched = true;  // and stays on: the problem of the later rounds is the smoothed one
+    const bool smooth = o.mesh.smoothing_trigger == 0 || first_iterations > o.mesh.smoothing_trigger || smoothing_latched;
     const bool hard = first_iterations > o.mesh.hard_warm_duals_trigger;
     const double w = smooth ? o.mesh.control_smoothing : 0.0;
     HermiteSimpson hs(model, spec, mesh, {}, o.form, w);

@@ -94,6 +94,11 @@ if group == "broken":
               and "paper_scenario" not in err, f"{code} {err}")
     code, out, err = run(*FAST, "--show-graph")
     check("--show-graph without --svg is a usage error", code == 1 and "--svg" in err, f"{code} {err}")
+    # No obstacle: the rover drives straight, one piece.
+    code, out, err = run("--map", "-", "--radius", "5", stdin="lander: {position: [0, 0]}\ntarget: [-40, 25]\n"
+                         "reachable: {candidates: 12}\nobstacles: []\n")
+    check("a straight rover path is one piece", code == 0 and re.search(r"rover path [0-9.]+ km \(1 piece\)\n", out),
+          f"{code} {out} {err}")
     code, out, err = run("--map", "-", "--radius", "11.01", stdin=open(PAPER).read())
     check("--map - reads stdin", code == 0 and "candidate 61" in out and "<stdin>" in out, f"{code} {out} {err}")
     # A moving lander: no radius and no (planar) trajectory on the command line; refused before any solve.

@@ -77,6 +77,14 @@ struct MeshOptions {
   /// them, are solved exactly as without it (docs/reach-performance.md, "Control smoothing").
   double control_smoothing = 1e-5;
   int smoothing_trigger = 80;
+  /// Also smooth every re-solve after one whose error estimate, still above the tolerance, rose
+  /// above the previous round's: refinement chasing controls that ring on a singular arc which
+  /// the first solve did not show (it can stay under `smoothing_trigger`). Measured on a wide
+  /// dispersion campaign (docs/reach-performance.md, "21 December, fifth session"): its slowest
+  /// vehicle went from 1 802 Ipopt iterations (a round of 1 091 at mu = 1e-9, the objective
+  /// creeping by 1e-4) to 837, to the same x_max within 1e-6; on the benchmark grid only one
+  /// vehicle's path changed. The default vehicle and the paper's setting never trigger it.
+  bool smoothing_after_rise = true;
 };
 
 struct MeshIteration {

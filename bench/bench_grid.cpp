@@ -108,6 +108,7 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--smoothing-after-rise", o.solve.mesh.smoothing_after_rise,
                  "MeshOptions::smoothing_after_rise (true/false)");
+  app.add_option("--smoothing-rise-above", o.solve.mesh.smoothing_rise_above, "MeshOptions::smoothing_rise_above");
   app.add_option("--jump-tol", o.solve.mesh.jump_tolerance, "control-jump tolerance")->check(CLI::PositiveNumber);
   app.add_option("--jump-parts", o.solve.mesh.jump_parts, "parts a jump interval is split into")->check(CLI::PositiveNumber);
   add_ipopt_option(app, o.solve.ipopt.extra);

@@ -1001,9 +1001,7 @@ TEST(Reach, AHeavyStrongVehicleConvergesPastAPlateauOfTheEstimate) {
   const ReachResult r = solve_reach(p, ReachOptions{});
   ASSERT_EQ(r.status, ReachStatus::kConverged) << r.reason;
   EXPECT_LE(r.error_estimate, ReachOptions{}.solve.mesh.tolerance);
-  // Local optima: 14301.2 m; 14303.4 m after evening out; 14304.1 m with smoothing after the
-  // estimate rose (MeshOptions::smoothing_after_rise).
-  EXPECT_NEAR(r.x_max, 14302.65, 1.5e-4 * 14302.65);
+  EXPECT_NEAR(r.x_max, 14301.2, 2e-4 * 14301.2);  // local optima: 14301.2 m, and 14303.4 m after evening out
   ASSERT_TRUE(r.simulation);
   EXPECT_LT(std::abs(r.simulation->h_final), 1.0);
 }
@@ -1057,38 +1055,39 @@ TEST(Reach, ControlSmoothingComesInOnlyAfterAHardFirstSolve) {
   EXPECT_THROW(solve_reach(VehicleParams{}, bad), InvalidParameter);
 }
 
-// MeshOptions::smoothing_after_rise: case 150 of a wide dispersion campaign (seed 777; docs/
-// reach-performance.md, "21 December, fifth session"), a vehicle falling at 6 m/s from 5.3 km
-// whose first solve is easy (49 iterations), so the first trigger never fires, but whose
-// estimate rises between its third and fourth re-solves while above the tolerance. From the
-// round after that one its re-solves carry the term; before it, the path is the one without
-// the rule, iteration for iteration.
-TEST(Reach, ControlSmoothingComesInAfterAnEstimateRoseAboveTheTolerance) {
+// MeshOptions::smoothing_after_rise: case 30 of a wide dispersion campaign (seed 777; docs/
+// reach-performance.md, "21 December, fifth session"), a vehicle falling at 23 m/s from 15.9 km
+// whose first solve is easy (36 iterations), so the first trigger never fires, but whose
+// estimate rises between its first two re-solves (1.28e-2 to 1.36e-2, far above the tolerance).
+// From the round after that one its re-solves carry the term; before it, the path is the one
+// without the rule, iteration for iteration.
+TEST(Reach, ControlSmoothingComesInAfterAnEstimateRoseFarAboveTheTolerance) {
   VehicleParams p;
-  p.m0 = 404.94628899611473, p.m_min = 147.51928088343885, p.h0 = 5305.921781269493;
-  p.td_max = 1406.2577543994448, p.isp = 182.15337606505858;
+  p.m0 = 446.17929638058354, p.m_min = 141.4333922413369, p.h0 = 15853.219333865023;
+  p.td_max = 1440.7382284446478, p.isp = 319.1926824000799;
   PlanarStart start;
-  start.vh = -5.9564504795359206;
+  start.vh = -23.082827915847464;
   const MeshOptions m = ReachOptions{}.solve.mesh;
   const ReachResult r = solve_reach(p, start, ReachOptions{});
   ASSERT_EQ(r.status, ReachStatus::kConverged) << r.reason;
   ASSERT_GE(r.history.size(), 3u);
   EXPECT_LE(r.history.front().iterations, m.smoothing_trigger);
-  // The rule, recomputed from the history: smoothing from the round after the first rise.
+  // The rule, recomputed from the history: smoothing from the round after the first rise to
+  // above smoothing_rise_above times the tolerance.
   bool on = false;
   std::size_t first_smoothed = 0;
   for (std::size_t i = 0; i < r.history.size(); ++i) {
     EXPECT_EQ(r.history[i].control_smoothing, on ? m.control_smoothing : 0.0) << "round " << i;
     if (on && first_smoothed == 0) first_smoothed = i;
-    if (i >= 1 && r.history[i].max_error > m.tolerance && r.history[i].max_error > r.history[i - 1].max_error)
-      on = true;
+    const double e = r.history[i].max_error;
+    if (i >= 1 && e > m.smoothing_rise_above * m.tolerance && e > r.history[i - 1].max_error) on = true;
   }
   ASSERT_GT(first_smoothed, 1u) << "the estimate never rose: the rule was not exercised";
   ASSERT_TRUE(r.simulation);
   EXPECT_LT(std::abs(r.simulation->h_final), 1.0);
   EXPECT_LT(r.simulation->x_miss, 10.0);
-  // Without the rule, 335 iterations to 6024.898 m; with it, 304 to 6024.890 m.
-  EXPECT_NEAR(r.x_max, 6024.89, 1e-5 * 6024.89);
+  // Without the rule, 251 iterations to 25790.541 m; with it, 228 to 25790.485 m.
+  EXPECT_NEAR(r.x_max, 25790.5, 1e-5 * 25790.5);
 
   ReachOptions off;
   off.solve.mesh.smoothing_after_rise = false;
@@ -1102,6 +1101,10 @@ TEST(Reach, ControlSmoothingComesInAfterAnEstimateRoseAboveTheTolerance) {
   EXPECT_EQ(q.history[first_smoothed].control_smoothing, 0.0);
   EXPECT_EQ(q.history[first_smoothed].intervals, r.history[first_smoothed].intervals);
   EXPECT_NE(q.history[first_smoothed].objective, r.history[first_smoothed].objective);
+
+  ReachOptions bad;
+  bad.solve.mesh.smoothing_rise_above = 0.5;
+  EXPECT_THROW(solve_reach(p, start, bad), InvalidParameter);
 }
 
 // MeshOptions::hard_warm_duals_below set to warm_duals_below gives the hard vehicle the easy

@@ -22,6 +22,8 @@ void validate(const OcpSolveOptions& o) {
   if (!(o.mesh.control_smoothing >= 0 && std::isfinite(o.mesh.control_smoothing)))
     throw InvalidParameter("mesh.control_smoothing", "must be >= 0");
   if (o.mesh.smoothing_trigger < 0) throw InvalidParameter("mesh.smoothing_trigger", "must be >= 0");
+  if (!(o.mesh.smoothing_rise_above >= 1.0))
+    throw InvalidParameter("mesh.smoothing_rise_above", "must be >= 1 (a multiple of the tolerance)");
   if (o.mesh.jump_parts < 2) throw InvalidParameter("mesh.jump_parts", "must be >= 2");
   if (o.mesh.even_out_after < 0) throw InvalidParameter("mesh.even_out_after", "must be >= 0 (0: off)");
   if (!(o.mesh.even_out_length > 1)) throw InvalidParameter("mesh.even_out_length", "must be > 1");
@@ -72,7 +74,8 @@ OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std:
     // estimate rose while above the tolerance (MeshOptions::smoothing_after_rise).
     // (-1 before the first solve; both triggers are >= 0.)
     const int first_iterations = round > 0 && !r.history.empty() ? r.history.front().iterations : -1;
-    if (o.mesh.smoothing_after_rise && r.history.size() >= 2 && r.error_estimate > o.mesh.tolerance &&
+    if (o.mesh.smoothing_after_rise && r.history.size() >= 2 &&
+        r.error_estimate > o.mesh.smoothing_rise_above * o.mesh.tolerance &&
         r.error_estimate > r.history[r.history.size() - 2].max_error)
       smoothing_latched = true;  // and stays on: the problem of the later rounds is the smoothed one
     const bool smooth = o.mesh.smoothing_trigger == 0 || first_iterations > o.mesh.smoothing_trigger || smoothing_latched;

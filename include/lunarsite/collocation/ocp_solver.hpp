@@ -77,14 +77,18 @@ struct MeshOptions {
   /// them, are solved exactly as without it (docs/reach-performance.md, "Control smoothing").
   double control_smoothing = 1e-5;
   int smoothing_trigger = 80;
-  /// Also smooth every re-solve after one whose error estimate, still above the tolerance, rose
-  /// above the previous round's: refinement chasing controls that ring on a singular arc which
-  /// the first solve did not show (it can stay under `smoothing_trigger`). Measured on a wide
-  /// dispersion campaign (docs/reach-performance.md, "21 December, fifth session"): its slowest
-  /// vehicle went from 1 802 Ipopt iterations (a round of 1 091 at mu = 1e-9, the objective
-  /// creeping by 1e-4) to 837, to the same x_max within 1e-6; on the benchmark grid only one
-  /// vehicle's path changed. The default vehicle and the paper's setting never trigger it.
+  /// Also smooth every re-solve after one whose error estimate rose above the previous round's
+  /// to more than `smoothing_rise_above` times the tolerance: refinement chasing controls that
+  /// ring on a singular arc which the first solve did not show (it can stay under
+  /// `smoothing_trigger`). Near the tolerance the estimate moves up and down while refinement
+  /// sharpens switches, which is why the rise must be well above it (the grid's heavy_strong
+  /// rose from 1.6 to 4.4 times it; smoothing from there grew its mesh from 678 to 909
+  /// intervals). Measured on a wide dispersion campaign (docs/reach-performance.md, "21 December,
+  /// fifth session"): its slowest vehicle went from 1 802 Ipopt iterations (a round of 1 091 at
+  /// mu = 1e-9, the objective creeping by 1e-4) to 837, to the same x_max within 1e-6; 7 of its
+  /// 121 vehicles changed path; none of the benchmark grid's did.
   bool smoothing_after_rise = true;
+  double smoothing_rise_above = 10.0;
 };
 
 struct MeshIteration {

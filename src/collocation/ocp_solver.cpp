@@ -71,7 +71,7 @@ OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std:
     }
     // Control smoothing, and multipliers from the first re-solve on, once the first solve has
     // shown a hard problem (MeshOptions: each has its trigger); smoothing also once a re-solve's
-    // estimate rose while above the tolerance (MeshOptions::smoothing_after_rise).
+    // estimate rose to more than smoothing_rise_above times the tolerance (smoothing_after_rise).
     // (-1 before the first solve; both triggers are >= 0.)
     const int first_iterations = round > 0 && !r.history.empty() ? r.history.front().iterations : -1;
     if (o.mesh.smoothing_after_rise && r.history.size() >= 2 &&

@@ -74,7 +74,8 @@ struct MeshOptions {
   /// slightly: their answers moved by up to 1e-4 relative (within the spread of their local
   /// optima), and on every solve it applies to the result says so (MeshIteration). Vehicles
   /// whose first solve stays under the trigger, the default and the paper's setting among
-  /// them, are solved exactly as without it (docs/reach-performance.md, "Control smoothing").
+  /// them, are solved exactly as without it (docs/reach-performance.md, "Control smoothing"),
+  /// unless their estimate rises far above the tolerance (smoothing_after_rise below).
   double control_smoothing = 1e-5;
   int smoothing_trigger = 80;
   /// Also smooth every re-solve after one whose error estimate rose above the previous round's

@@ -74,12 +74,15 @@ int main(int argc, char** argv) {
   app.add_option("--initial", o.solve.mesh.initial_intervals, "MeshOptions::initial_intervals (the first mesh)")
       ->check(CLI::PositiveNumber);
   app.add_flag("--verbose", verbose, "one line per mesh round");
+  lunarsite::VehicleParams p;
+  app.add_option("--m0", p.m0, "the vehicle's start mass, kg (default 400)")->check(CLI::PositiveNumber);
+  app.add_option("--m-min", p.m_min, "its dry mass, kg (default 100)")->check(CLI::PositiveNumber);
+  app.add_option("--h0", p.h0, "its start altitude, m (default 20000)")->check(CLI::PositiveNumber);
   add_ipopt_option(app, o.solve.ipopt.extra);
   add_form_option(app, o.solve.form);
   add_kkt_option(app, o.solve.ipopt.kkt_solver);
   CLI11_PARSE(app, argc, argv);
   if (!vel.empty()) v = {vel[0], vel[1], vel[2]};
-  const lunarsite::VehicleParams p;
   auto rounds = [&](const lunarsite::ReachResult& r) {
     if (verbose)
       for (const lunarsite::MeshIteration& h : r.history)
@@ -92,11 +95,11 @@ int main(int argc, char** argv) {
     const double d = planar ? NAN : lunarsite::bearing_derivative(r, b_deg * lunarsite::units::kDeg, v);
     std::printf("{\"r_km\": %.10g, \"dr_dbearing_km\": %s, \"tf_s\": %.10g, \"status\": \"%s\", \"intervals\": %d, "
                 "\"iterations\": %d, \"seconds\": %.4g, \"error_estimate\": %.3g, \"rounds\": %zu, "
-                "\"sim_x_km\": %s, \"sim_h_m\": %s}\n",
+                "\"sim_x_km\": %s, \"sim_h_m\": %s, \"reason\": \"%s\"}\n",
                 r.x_max / 1000, std::isfinite(d) ? std::to_string(d / 1000).c_str() : "null", r.tf,
                 lunarsite::to_string(r.status), r.intervals, r.iterations, r.total_seconds, r.error_estimate,
                 r.history.size(), r.simulation ? std::to_string(r.simulation->x_final / 1000).c_str() : "null",
-                r.simulation ? std::to_string(r.simulation->h_final).c_str() : "null");
+                r.simulation ? std::to_string(r.simulation->h_final).c_str() : "null", r.reason.c_str());
   };
   if (planar) {
     // The planar reach from the velocity's component along the bearing (exact when the

@@ -34,7 +34,7 @@ US = np.array([TDMAX, TATT, TATT, TATT, TATT])
 TS = 100.0
 
 
-def solve(N, along, cross, up, x_guess, guess=None, mesh=None):
+def solve(N, along, cross, up, x_guess, guess=None, mesh=None, objective="range"):
     xs, us, tfs = ca.SX.sym("xs", NX), ca.SX.sym("us", NU), ca.SX.sym("tfs")
     X, U = xs * XS, us * US
     vx, vy, vh, m, a, b, qa, qb = X[3], X[4], X[5], X[6], X[7], X[8], X[9], X[10]
@@ -63,7 +63,11 @@ def solve(N, along, cross, up, x_guess, guess=None, mesh=None):
         g.append(cone(blk(j)[0]))
         lbg.append(np.cos(CONE))
         ubg.append(np.inf)
-    xlo = np.array([-np.inf, -np.inf, 0, -np.inf, -np.inf, -np.inf, MMIN, -np.pi / 2, -np.pi / 2, -QMAX, -QMAX]) / XS
+    # objective "fuel": the most mass left at touchdown, with the fuel limit lifted (m >= 1 kg), landing
+    # anywhere on the bearing's line (x' free): a soft landing on the ray's line exists with the vehicle's
+    # fuel exactly when this optimum leaves m(tf) >= m_min.
+    mlo = MMIN if objective == "range" else 1.0
+    xlo = np.array([-np.inf, -np.inf, 0, -np.inf, -np.inf, -np.inf, mlo, -np.pi / 2, -np.pi / 2, -QMAX, -QMAX]) / XS
     xhi = np.array([np.inf, np.inf, np.inf, np.inf, np.inf, np.inf, M0, np.pi / 2, np.pi / 2, QMAX, QMAX]) / XS
     lbw = np.concatenate([np.tile(np.concatenate([xlo, np.zeros(NU)]), 2 * N + 1), [1.0 / TS]])
     ubw = np.concatenate([np.tile(np.concatenate([xhi, np.ones(NU)]), 2 * N + 1), [2000.0 / TS]])
@@ -77,7 +81,7 @@ def solve(N, along, cross, up, x_guess, guess=None, mesh=None):
     tg = 260.0
     Xg = np.zeros((2 * N + 1, NX))
     Xg[:, 0], Xg[:, 2] = x_guess * s, H0 * (1 - s)
-    Xg[:, 3], Xg[:, 5], Xg[:, 6] = 1.5 * x_guess / tg * np.sin(np.pi * s), -H0 / tg, M0 - (M0 - 120) * s
+    Xg[:, 3], Xg[:, 5], Xg[:, 6] = 1.5 * x_guess / tg * np.sin(np.pi * s), -H0 / tg, M0 - (M0 - 1.2 * MMIN) * s
     Ug = np.tile(np.array([600.0, 1.0, 1.0, 1.0, 1.0]), (2 * N + 1, 1))
     if guess is not None:
         tg = guess[-1, 0]
@@ -101,7 +105,8 @@ def solve(N, along, cross, up, x_guess, guess=None, mesh=None):
                         "start_bound_violation": float(max(0.0, (lbw - w0).max(), (w0 - ubw).max()))}
         # Barrier started small, so that Ipopt does not push the guess off its active bounds first.
         opts.update({"ipopt.mu_init": 1e-6, "ipopt.bound_push": 1e-8, "ipopt.bound_frac": 1e-8})
-    solver = ca.nlpsol("s", "ipopt", {"x": w, "f": -blk(2 * N)[0][0], "g": gv}, opts)
+    fobj = -blk(2 * N)[0][0] if objective == "range" else -blk(2 * N)[0][6]
+    solver = ca.nlpsol("s", "ipopt", {"x": w, "f": fobj, "g": gv}, opts)
     t0 = time.perf_counter()
     sol = solver(x0=w0, lbx=lbw, ubx=ubw, lbg=lbg, ubg=ubg)
     st = solver.stats()
@@ -113,19 +118,27 @@ def solve(N, along, cross, up, x_guess, guess=None, mesh=None):
 
 
 def main():
+    global M0, MMIN, H0
     ap = argparse.ArgumentParser()
     ap.add_argument("--along", type=float, required=True, help="initial velocity along the bearing, m/s")
     ap.add_argument("--cross", type=float, required=True, help="initial velocity to its left, m/s")
     ap.add_argument("--up", type=float, default=0.0)
     ap.add_argument("--N", type=int, default=200)
+    ap.add_argument("--m0", type=float, default=M0, help="start mass, kg")
+    ap.add_argument("--mmin", type=float, default=MMIN, help="dry mass, kg")
+    ap.add_argument("--h0", type=float, default=H0, help="start altitude, m")
+    ap.add_argument("--objective", choices=["range", "fuel"], default="range",
+                    help="range: maximise x'(tf); fuel: the most mass at touchdown on the line, fuel limit lifted")
     ap.add_argument("--x_guess", type=float, default=8e3)
     ap.add_argument("--guess", help="CSV trajectory to start from (bench_bearing --csv)")
     ap.add_argument("--mesh", help="node times as fractions of tf, one per line (bench_bearing --mesh); sets N")
     a = ap.parse_args()
+    M0, MMIN, H0 = a.m0, a.mmin, a.h0
     guess = np.loadtxt(a.guess, delimiter=",") if a.guess else None
     mesh = np.loadtxt(a.mesh) if a.mesh else None
     N = a.N if mesh is None else len(mesh) - 1
-    r = solve(N, a.along, a.cross, a.up, a.x_guess, guess, mesh)
+    r = solve(N, a.along, a.cross, a.up, a.x_guess, guess, mesh, a.objective)
+    r["objective"] = a.objective
     r["mesh"] = "uniform" if mesh is None else a.mesh
     print(json.dumps(r))
 

@@ -258,6 +258,10 @@ ReachResult solve_bearing_reach(const VehicleParams& p, double bearing, const Ei
   const OcpSolveResult sr = previous && reuse_mesh ? solve_ocp(model, spec, previous->trajectory, previous->duals, o.solve)
                                                    : solve_ocp(model, spec, first_point, o.solve);
   detail::fill_reach_result(r, sr, o.solve, M3::kX, M3::kM, p.m0);
+  if (r.status == ReachStatus::kCannotLand)
+    detail::second_opinion_on_infeasible(
+        model, spec, M3::kX, M3::kM, p.m0, p.m_min, [&](const HermiteSimpson& hs) { return bearing_guess(hs, spec, p); },
+        o.solve, std::chrono::duration<double>(Clock::now() - t_start).count(), r);
   if (!r.trajectory.empty() && o.simulate) r.simulation = check_3d(model, spec, r.trajectory, r.x_max);
   r.total_seconds = std::chrono::duration<double>(Clock::now() - t_start).count();
   return r;

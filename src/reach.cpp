@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 
 #include "lunarsite/collocation/hermite_simpson.hpp"
 #include "lunarsite/dynamics.hpp"
@@ -173,6 +174,103 @@ void check_infeasible_verdict(const VehicleParams& p, const OcpSpec& spec, const
   }
 }
 
+std::function<std::vector<double>(const HermiteSimpson&)> guess_from(const DynamicsModel& model, const OcpSpec& spec,
+                                                                     const CollocatedTrajectory& tr) {
+  return [&model, &spec, tr](const HermiteSimpson& hs) {
+    HermiteSimpson from(model, spec, hs.mesh(), hs.breaks(), hs.form());
+    from.set_initial_guess(tr);
+    std::vector<double> z(static_cast<std::size_t>(from.num_variables()));
+    from.initial_point(z.data());
+    return z;
+  };
+}
+
+namespace {
+// The least-fuel check's first mesh tolerance and switch settling (second_opinion_on_infeasible).
+constexpr double kLeastFuelCheckTolerance = 1e-3;
+constexpr double kLeastFuelCheckSettle = 1e-4;
+
+std::string kg(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3f kg", v);
+  return buf;
+}
+}  // namespace
+
+void second_opinion_on_infeasible(const DynamicsModel& model, const OcpSpec& spec, int x_index, int m_index,
+                                  double m0, double m_min,
+                                  const std::function<std::vector<double>(const HermiteSimpson&)>& guess,
+                                  const OcpSolveOptions& so, double seconds_spent, ReachResult& r) {
+  const auto t0 = Clock::now();
+  auto left = [&] { return so.time_limit - seconds_spent - std::chrono::duration<double>(Clock::now() - t0).count(); };
+  if (!(left() > 0)) {
+    r.reason += "; not checked by a least-fuel landing: the time budget is spent";
+    return;
+  }
+  // The same problem with the fuel limit lifted and the most mass at touchdown as its objective.
+  // It is solved first to a mesh tolerance of 1e-3, its switches settled to 1e-4 (the reach's own
+  // when tighter): the verdict needs the sign of m(tf) - m_min, not its last digits. When the
+  // margin is within three times the last refinement's change of m(tf), refinement goes on to the
+  // reach's tolerance and settling.
+  OcpSpec lf = spec;
+  lf.x_lo[m_index] = 0.01 * m0;
+  lf.tf_weight = 0.0;
+  lf.final_weight.setZero();
+  lf.final_weight[m_index] = -1.0;
+  OcpSolveOptions lso = so;
+  lso.time_limit = left();
+  lso.on_iteration = nullptr;  // its rounds are not the reach's
+  lso.mesh.tolerance = std::max(so.mesh.tolerance, kLeastFuelCheckTolerance);
+  lso.mesh.switch_settle = std::max(so.mesh.switch_settle, kLeastFuelCheckSettle);
+  OcpSolveResult sr = solve_ocp(model, lf, guess, lso);
+  r.iterations += sr.iterations, r.solve_seconds += sr.solve_seconds;
+  auto m_final = [&](const OcpSolveResult& s) { return s.trajectory.node_states()(m_index, s.trajectory.intervals()); };
+  const auto& h = sr.history;
+  const bool coarser = lso.mesh.tolerance > so.mesh.tolerance || lso.mesh.switch_settle > so.mesh.switch_settle;
+  if (sr.has_solution() && sr.outcome != OcpSolveResult::Outcome::kSolverStopped && coarser &&
+      (h.size() < 2 || !(std::abs(m_final(sr) - m_min) > 3 * std::abs(h[h.size() - 1].objective - h[h.size() - 2].objective))) &&
+      left() > 0) {
+    OcpSolveOptions fine = lso;
+    fine.mesh.tolerance = so.mesh.tolerance;
+    fine.mesh.switch_settle = so.mesh.switch_settle;
+    fine.time_limit = left();
+    OcpSolveResult s2 = solve_ocp(model, lf, sr.trajectory, sr.duals, fine);
+    r.iterations += s2.iterations, r.solve_seconds += s2.solve_seconds;
+    if (s2.has_solution() && s2.outcome != OcpSolveResult::Outcome::kSolverStopped) sr = std::move(s2);
+  }
+  if (!sr.has_solution() || sr.outcome == OcpSolveResult::Outcome::kSolverStopped) {
+    r.reason += "; not confirmed: a least-fuel landing with the fuel limit lifted, solved as a check, ended with " +
+                (sr.solver_message.empty() ? std::string("no solution") : sr.solver_message);
+    return;
+  }
+  const double margin = m_final(sr) - m_min;
+  if (margin < 0) {
+    char est[64];
+    std::snprintf(est, sizeof est, " (its mesh error estimate %.1e)", sr.error_estimate);
+    r.reason += "; confirmed: the least-fuel soft landing on the same line (the fuel limit lifted) needs " + kg(-margin) +
+                " more fuel than the lander has" + est;
+    return;
+  }
+  // A landing exists within the fuel: the verdict was the solver's. Solve again from it.
+  OcpSolveOptions rso = so;
+  rso.time_limit = std::max(1e-3, left());
+  const OcpSolveResult s2 = solve_ocp(model, spec, guess_from(model, spec, sr.trajectory), rso);
+  const std::string found = "Ipopt first reported the soft landing infeasible, but the least-fuel landing on the same line (the fuel "
+                            "limit lifted) leaves " + kg(margin) + " of fuel to spare";
+  if (s2.has_solution() && s2.outcome != OcpSolveResult::Outcome::kSolverStopped) {
+    ReachResult r2;
+    fill_reach_result(r2, s2, so, x_index, m_index, m0);
+    r2.iterations += r.iterations, r2.solve_seconds += r.solve_seconds;
+    r2.reason += " (" + found + "; this solve started from it)";
+    r = std::move(r2);
+    return;
+  }
+  r.iterations += s2.iterations, r.solve_seconds += s2.solve_seconds;
+  r.status = ReachStatus::kSolverFailure;
+  r.reason = found + ": a soft landing exists, and a solve for the farthest one started from it ended with " +
+             (s2.solver_message.empty() ? std::string("no solution") : s2.solver_message);
+}
+
 void fill_reach_result(ReachResult& r, const OcpSolveResult& sr, const OcpSolveOptions& so, int x_index, int m_index,
                        double m0) {
   r.iterations = sr.iterations;
@@ -244,7 +342,16 @@ ReachResult solve_reach_impl(const VehicleParams& p, const PlanarStart& start, c
       previous ? solve_ocp(model, spec, previous->trajectory, previous->duals, so)
                : solve_ocp(model, spec, [&](const HermiteSimpson& hs) { return builtin_guess(hs, spec, p); }, so);
   detail::fill_reach_result(r, sr, so, LanderModel::kX, LanderModel::kM, p.m0);
-  if (r.status == ReachStatus::kCannotLand) detail::check_infeasible_verdict(p, spec, start, r);
+  if (r.status == ReachStatus::kCannotLand) {
+    if (start.vx == 0 && start.q == 0 && start.theta == kHalfPi) {  // the vertical descent is a check
+      detail::check_infeasible_verdict(p, spec, start, r);
+    } else {
+      detail::second_opinion_on_infeasible(
+          model, spec, LanderModel::kX, LanderModel::kM, p.m0, p.m_min,
+          [&](const HermiteSimpson& hs) { return builtin_guess(hs, spec, p); }, so,
+          std::chrono::duration<double>(Clock::now() - t_start).count(), r);
+    }
+  }
   if (!r.trajectory.empty() && o.simulate) r.simulation = check_by_simulation(model, spec, r.trajectory, r.x_max);
   r.total_seconds = std::chrono::duration<double>(Clock::now() - t_start).count();
   return r;

@@ -2,7 +2,9 @@
 // Internal pieces shared by the planar reach (reach.cpp) and the 3-D reach at a bearing
 // (bearing_reach.cpp): the ReachResult of a finished solve_ocp, and the built-in guess's
 // common shape.
+#include <functional>
 #include <string>
+#include <vector>
 
 #include "lunarsite/collocation/ocp_solver.hpp"
 #include "lunarsite/reach.hpp"
@@ -24,5 +26,28 @@ bool fuel_too_short(const VehicleParams& p, double v_horizontal, double v_up, Re
 /// kSolverFailure saying so; otherwise appends to the reason how far the vertical descent falls
 /// short. Does nothing for other starts.
 void check_infeasible_verdict(const VehicleParams& p, const OcpSpec& spec, const PlanarStart& start, ReachResult& r);
+
+/// The scaled first point on a mesh for `spec` from the states and controls of `tr`
+/// (interpolated onto it): a solve_ocp initial point. Holds references to `model` and `spec`.
+std::function<std::vector<double>(const HermiteSimpson&)> guess_from(const DynamicsModel& model, const OcpSpec& spec,
+                                                                     const CollocatedTrajectory& tr);
+
+/// A second opinion on Ipopt's infeasibility verdict (`r` a kCannotLand from Ipopt, of the
+/// maximum-downrange problem `spec` started from `guess`), for the starts where no closed form
+/// applies (a moving lander; docs/vertical-descent.md, "Moving starts"): the least-fuel soft
+/// landing of the same problem, with the same end conditions, limits and line, the fuel limit
+/// lifted (m >= m0 / 100) and the objective the mass left at touchdown.
+/// - When it converges with m(tf) < m_min, the verdict stands and the reason says how much more
+///   fuel that landing needs.
+/// - When it converges with m(tf) >= m_min, a soft landing exists: the maximum-downrange problem is
+///   solved again from it. If that solve has a solution, it replaces `r` (its reason says how it was
+///   found); otherwise `r` becomes kSolverFailure saying that a landing exists.
+/// - Otherwise (that solve failed, or no time is left of options.time_limit after `seconds_spent`)
+///   the reason says the verdict is not confirmed.
+/// The iterations and solve time of every solve are added to r's.
+void second_opinion_on_infeasible(const DynamicsModel& model, const OcpSpec& spec, int x_index, int m_index,
+                                  double m0, double m_min,
+                                  const std::function<std::vector<double>(const HermiteSimpson&)>& guess,
+                                  const OcpSolveOptions& options, double seconds_spent, ReachResult& r);
 
 }  // namespace lunarsite::detail

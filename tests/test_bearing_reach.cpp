@@ -7,13 +7,17 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <random>
+#include <string>
 
 #include "lunarsite/bearing_reach.hpp"
 #include "lunarsite/errors.hpp"
 #include "lunarsite/footprint.hpp"
 #include "lunarsite/reach.hpp"
 #include "lunarsite/units.hpp"
+#include "lunarsite/vertical_descent.hpp"
+#include "reach_common.hpp"
 
 using namespace lunarsite;
 
@@ -160,6 +164,95 @@ TEST(BearingReach, InvalidInputIsATypedError) {
   const ReachResult r = solve_bearing_reach(p, 0.0, Eigen::Vector3d(3000, 0, 0), generous());
   EXPECT_EQ(r.status, ReachStatus::kCannotLand);
   EXPECT_NE(r.reason.find("delta-v"), std::string::npos);
+}
+
+// Ipopt's "infeasible" is a local verdict (docs/vertical-descent.md, "Moving starts"). For a moving
+// lander it is checked by the least-fuel soft landing of the same problem with the fuel limit lifted.
+namespace {
+// The "needs X kg more fuel" figure of a confirmed verdict; NaN without one.
+double confirmed_shortfall_kg(const std::string& reason) {
+  const std::size_t at = reason.find("confirmed: the least-fuel soft landing on the same line (the fuel limit lifted) needs ");
+  double kg = NAN;
+  if (at == std::string::npos) return kg;
+  if (std::sscanf(reason.c_str() + reason.find("needs ", at), "needs %lf kg more fuel", &kg) != 1) return NAN;
+  return kg;
+}
+}  // namespace
+
+// At 50 m/s the default lander cannot land across its velocity (docs/moving-lander.md): the
+// least-fuel landing on the bearing's line needs 4.80 kg more fuel than it has (CasADi's
+// independent transcription, bench/casadi_3d_ref.py --along 0 --cross -50 --objective fuel: 4.78 kg
+// on 100 uniform intervals, 4.81 kg on 200). The figure means what it says: with that much more
+// fuel and 1 kg the same bearing lands. (Near that boundary r grows as the square root of the fuel
+// to spare: 1.60, 2.28 and 3.28 km with 0.5, 1 and 2 kg more.)
+TEST(BearingReach, AnInfeasibleVerdictIsConfirmedByTheLeastFuelLanding) {
+  VehicleParams p;
+  const Eigen::Vector3d v(50, 0, 0);
+  const double across = units::kPi / 2;
+  const ReachResult r = solve_bearing_reach(p, across, v, generous());
+  ASSERT_EQ(r.status, ReachStatus::kCannotLand) << r.reason;
+  const double short_kg = confirmed_shortfall_kg(r.reason);
+  ASSERT_TRUE(std::isfinite(short_kg)) << r.reason;
+  EXPECT_GT(short_kg, 4.7);
+  EXPECT_LT(short_kg, 4.9);
+  p.m_min -= short_kg + 1.0;
+  const ReachResult more = solve_bearing_reach(p, across, v, generous());
+  ASSERT_EQ(more.status, ReachStatus::kConverged) << more.reason;
+  expect_lands(more);
+  EXPECT_GT(more.x_max, 0.0);
+}
+
+// A wrong verdict (made up here for a bearing that lands) is not reported: the least-fuel landing
+// has fuel to spare, and the farthest landing is solved again from it.
+TEST(BearingReach, AWrongInfeasibleVerdictGivesWayToASolveFromTheLeastFuelLanding) {
+  const VehicleParams p;
+  const Eigen::Vector3d v(30, 0, 0);
+  const double bearing = units::kPi / 2;
+  const ReachOptions o = generous();
+  const ReachResult direct = solve_bearing_reach(p, bearing, v, o);
+  ASSERT_EQ(direct.status, ReachStatus::kConverged) << direct.reason;
+  const Lander3dModel model(p);
+  const OcpSpec spec = bearing_ocp_spec(model, bearing, v);
+  ReachResult r;
+  r.status = ReachStatus::kCannotLand;
+  r.reason = "cannot land softly (a verdict made up by the test)";
+  r.iterations = 7;
+  detail::second_opinion_on_infeasible(model, spec, Lander3dModel::kX, Lander3dModel::kM, p.m0, p.m_min,
+                                       detail::guess_from(model, spec, direct.trajectory), o.solve, 0.0, r);
+  ASSERT_EQ(r.status, ReachStatus::kConverged) << r.reason;
+  EXPECT_NE(r.reason.find("Ipopt first reported the soft landing infeasible, but the least-fuel landing"),
+            std::string::npos) << r.reason;
+  EXPECT_GT(r.iterations, 7 + 10);  // the made-up solve's, the least-fuel solve's and the re-solve's
+  // The same farthest landing, to within the spread of the bearing's nearby local optima (8e-5 of r
+  // here, docs/moving-lander.md).
+  EXPECT_NEAR(r.x_max, direct.x_max, 2e-4 * direct.x_max);
+  // With no time left the verdict stands, and says it was not checked.
+  ReachResult late;
+  late.status = ReachStatus::kCannotLand;
+  late.reason = "cannot land softly";
+  detail::second_opinion_on_infeasible(model, spec, Lander3dModel::kX, Lander3dModel::kM, p.m0, p.m_min,
+                                       detail::guess_from(model, spec, direct.trajectory), o.solve,
+                                       o.solve.time_limit, late);
+  EXPECT_EQ(late.status, ReachStatus::kCannotLand);
+  EXPECT_NE(late.reason.find("not checked by a least-fuel landing: the time budget is spent"), std::string::npos);
+}
+
+// The planar reach from a moving start has the same check. Nearly at rest (0.5 m/s downrange) the
+// least-fuel landing is nearly the vertical descent (vertical_descent.hpp, a closed form): the fuel
+// it lacks agrees with the vertical descent's to within a kilogram.
+TEST(Reach, AnInfeasibleVerdictFromAMovingStartIsConfirmedByTheLeastFuelLanding) {
+  VehicleParams p;
+  p.m_min = 180;  // passes the impulsive delta-v bound; gravity losses do not
+  const VerticalDescent vd = vertical_descent(p, 0.0);
+  ASSERT_TRUE(vd.stops);
+  ASSERT_LT(vd.fuel_margin, -1.0);
+  PlanarStart start;
+  start.vx = 0.5;
+  const ReachResult r = solve_reach(p, start, generous());
+  ASSERT_EQ(r.status, ReachStatus::kCannotLand) << r.reason;
+  const double short_kg = confirmed_shortfall_kg(r.reason);
+  ASSERT_TRUE(std::isfinite(short_kg)) << r.reason;
+  EXPECT_NEAR(short_kg, -vd.fuel_margin, 1.0);
 }
 
 // The footprint (footprint.hpp): at rest, the planar circle from one solve.

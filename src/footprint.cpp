@@ -235,9 +235,11 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
       if (r.status == ReachStatus::kCannotLand && !results.empty()) {
         // Another bearing lands: no landing on this ray means the region misses the ray.
         f.status = FootprintStatus::kGroundPointOutside;
+        char lands[48];
+        std::snprintf(lands, sizeof lands, " deg lands (%.3f km out)", results.begin()->second.x_max / 1000);
         f.reason = "no soft landing on the ray at " + at + " (" + r.reason + "), while bearing " +
-                   std::to_string((psi + results.begin()->first) / units::kDeg) +
-                   " deg lands: the ground point lies outside the footprint, or the footprint is not star-shaped about it";
+                   std::to_string((psi + results.begin()->first) / units::kDeg) + lands +
+                   ": the ground point lies outside the footprint, or the footprint is not star-shaped about it";
       } else {
         f.status = r.status == ReachStatus::kCancelled ? FootprintStatus::kCancelled
                    : r.status == ReachStatus::kCannotLand ? FootprintStatus::kCannotLand

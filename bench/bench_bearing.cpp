@@ -8,7 +8,9 @@
 //   --sweep STEP: from --bearing to 180 deg in steps, each from the one before; --planar: the planar
 //   reach from the velocity's along-track part. --max-refinements K, --mesh-tol T: MeshOptions';
 //   --sweep-refinements K: with --sweep, max_refinements for every bearing after the first (0: each
-//   on its predecessor's mesh alone). --help lists the options.
+//   on its predecessor's mesh alone). --m0, --m-min, --h0: another vehicle (a campaign's case:
+//   docs/vertical-descent.md, "Moving starts"). The JSON line ends with the result's reason.
+//   --help lists the options.
 // --csv writes the solution in the bearing's frame at the mesh's nodes and midpoints (or, with
 // --samples M, at M + 1 equal steps of time): t, the 11 states, the 5 controls;
 // casadi_3d_ref.py --guess starts from it. --mesh
@@ -25,6 +27,7 @@
 #include "form_option.hpp"
 #include "ipopt_option.hpp"
 #include "lunarsite/bearing_reach.hpp"
+#include "lunarsite/errors.hpp"
 #include "lunarsite/units.hpp"
 
 int main(int argc, char** argv) {
@@ -83,6 +86,12 @@ int main(int argc, char** argv) {
   add_kkt_option(app, o.solve.ipopt.kkt_solver);
   CLI11_PARSE(app, argc, argv);
   if (!vel.empty()) v = {vel[0], vel[1], vel[2]};
+  try {
+    p.validate();
+  } catch (const lunarsite::InvalidParameter& e) {
+    std::fprintf(stderr, "bench_bearing: %s\n", e.what());
+    return 2;
+  }
   auto rounds = [&](const lunarsite::ReachResult& r) {
     if (verbose)
       for (const lunarsite::MeshIteration& h : r.history)

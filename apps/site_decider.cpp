@@ -215,8 +215,10 @@ int run_campaign(const Args& a) {
     }
   }
   std::map<std::string, long> counts;
+  std::map<std::string, std::map<std::string, long>> causes;  // of each status, where the cases say
   for (const lunarsite::CaseResult& c : results) {
     ++counts[c.status];
+    if (!c.cause.empty()) ++causes[c.status][c.cause];
     outs[0].text += c.line;
   }
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -232,7 +234,14 @@ int run_campaign(const Args& a) {
     out << "campaign: " << m.scenario.source << " x " << spec.source << ": cases " << first << "-" << last << " of "
         << spec.cases << " (master seed " << spec.seed << ")\n";
     out << "outcomes:";
-    for (const auto& [status, count] : counts) out << " " << status << " " << count;
+    for (const auto& [status, count] : counts) {
+      out << " " << status << " " << count;
+      const auto it = causes.find(status);
+      if (it == causes.end()) continue;
+      std::string sep = " (";
+      for (const auto& [cause, k] : it->second) out << sep << cause << " " << k, sep = ", ";
+      out << ")";
+    }
     char b[128];
     std::snprintf(b, sizeof b, "\ntime: %.2f s, %.3f cases/s\n", secs, n / std::max(secs, 1e-9));
     out << b;

@@ -244,7 +244,7 @@ CaseResult run_case(const Mission& base, const DispersionSpec& spec, long index)
     for (const char* k : {"radius_km", "reach_km", "reach", "footprint", "chosen", "refined"}) line[k] = nullptr;
     line["candidates_feasible"] = 0;
     line["candidates_total"] = 0;
-    return {"invalid_case", line.dump() + "\n"};
+    return {"invalid_case", line.dump() + "\n", ""};
   }
   Mission m = c.mission;
   m.options.progress = nullptr;  // a campaign's cases report through their lines
@@ -300,7 +300,10 @@ CaseResult run_case(const Mission& base, const DispersionSpec& spec, long index)
     line["chosen"] = nullptr;
     line["refined"] = nullptr;
   }
-  return {to_string(r.status), line.dump() + "\n"};
+  std::string cause;
+  if (r.status == PlanStatus::kReachFailed)
+    cause = r.footprint ? to_string(r.footprint->status) : reach ? to_string(reach->status) : "";
+  return {to_string(r.status), line.dump() + "\n", cause};
 }
 
 }  // namespace lunarsite

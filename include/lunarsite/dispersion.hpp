@@ -71,6 +71,9 @@ DispersedCase disperse(const Mission& base, const DispersionSpec& spec, long ind
 struct CaseResult {
   std::string status;  ///< to_string(PlanStatus), or "invalid_case"
   std::string line;    ///< the JSON line, with its newline
+  /// For "reach_failed": the footprint's status (a moving lander: "ground_point_outside",
+  /// "cannot_land", ...) or else the reach's ("cannot_land", "time_limit", ...); empty otherwise.
+  std::string cause;
 };
 
 /// Plans one case (an invalid vehicle is an outcome, not an error) and renders its JSON line:

@@ -503,6 +503,12 @@ elif group == "campaign":
         code, o, err = run("--map", FIELD, "--dispersions", SPEC, "--cases", "4", "--jsonl", "-", "--quiet",
                            "--mesh-tolerance", "1e-3")
         check("--cases 4 alone to stdout: the same line", code == 0 and o == lines[1] + "\n", f"{code} {err}")
+        short = os.path.join(tmp, "short.yaml")
+        with open(short, "w") as f:
+            f.write("seed: 1\ncases: 2\nvariables:\n  m_min: {uniform: {low: 399.0, high: 399.9}}\n")
+        code, o, err = run("--map", FIELD, "--dispersions", short, "--jsonl", os.path.join(tmp, "s.jsonl"))
+        check("the summary breaks reach_failed down by cause", code == 0 and
+              "outcomes: reach_failed 2 (cannot_land 2)" in o, f"{code} {o} {err}")
         bad = os.path.join(tmp, "bad.yaml")
         with open(bad, "w") as f:
             f.write("seed: 1\ncases: 10\nvariables:\n  isp: {uniform: {low: 210, high: 190}}\n")

@@ -40,7 +40,8 @@ std::vector<std::pair<int, int>> TiltCone::hessian_pattern() const {
   return {{M3::kAlpha, M3::kAlpha}, {M3::kBeta, M3::kAlpha}, {M3::kBeta, M3::kBeta}};
 }
 
-OcpSpec bearing_ocp_spec(const Lander3dModel& model, double bearing, const Eigen::Vector3d& velocity) {
+OcpSpec bearing_ocp_spec(const Lander3dModel& model, double bearing, const Eigen::Vector3d& velocity,
+                         const Eigen::Vector2d& origin) {
   const VehicleParams& p = model.params();
   const int nu = model.nu();
   const double inf = INFINITY, c = TiltCone::half_angle(p);
@@ -60,6 +61,8 @@ OcpSpec bearing_ocp_spec(const Lander3dModel& model, double bearing, const Eigen
   s.x0[M3::kVx] = ce * velocity[0] + se * velocity[1];
   s.x0[M3::kVy] = -se * velocity[0] + ce * velocity[1];
   s.x0[M3::kVh] = velocity[2];
+  s.x0[M3::kX] = -(ce * origin[0] + se * origin[1]);  // the ground point from the ray's origin
+  s.x0[M3::kY] = -(-se * origin[0] + ce * origin[1]);
   s.xf = Eigen::VectorXd::Zero(11);
   s.xf[M3::kX] = NAN, s.xf[M3::kM] = NAN;
   const double v = velocity.norm();
@@ -80,6 +83,7 @@ OcpSpec bearing_ocp_spec(const Lander3dModel& model, double bearing, const Eigen
 namespace {
 using Clock = std::chrono::steady_clock;
 constexpr double kOnAxisSpeed = 1e-9;  // m/s: a cross-track velocity this small is none (ReachOptions::planar_on_axis)
+constexpr double kOnAxisOffset = 1e-6;  // m: nor a cross-track start offset (a ray's origin on the track)
 
 // The planar built-in guess's shape (reach.cpp) on the bearing's ray: descent from h0, an
 // initial along-track velocity decaying as (1 - s)^2, the cross-track one too (so y' returns
@@ -91,11 +95,13 @@ std::vector<double> bearing_guess(const HermiteSimpson& hs, const OcpSpec& s, co
   auto fill = [&](int off, double sn) {
     const double r = 1 - sn;
     double x[11] = {};
-    x[M3::kX] = xg * sn + vx0 * tf * (1 - r * r * r) / 3;
-    x[M3::kY] = vy0 * tf * sn * r * r;
+    // From the start position (the ground point, from the ray's origin): x' shifted, y' brought
+    // to the ray linearly (both zero about the ground point).
+    x[M3::kX] = s.x0[M3::kX] + xg * sn + vx0 * tf * (1 - r * r * r) / 3;
+    x[M3::kY] = s.x0[M3::kY] * r + vy0 * tf * sn * r * r;
     x[M3::kH] = p.h0 * (1 - sn);
     x[M3::kVx] = 1.5 * xg / tf * std::sin(units::kPi * sn) + vx0 * r * r;
-    x[M3::kVy] = vy0 * r * (1 - 3 * sn);  // d/dt of vy0 tf s (1 - s)^2
+    x[M3::kVy] = vy0 * r * (1 - 3 * sn) - s.x0[M3::kY] / tf;  // d/dt of vy0 tf s (1 - s)^2 + y0' (1 - s)
     x[M3::kVh] = -p.h0 / tf;
     x[M3::kM] = p.m0 - 0.5 * (p.m0 - p.m_min) * sn;
     for (int i = 0; i < 11; ++i) z[static_cast<std::size_t>(off + i)] = x[i] / s.x_scale[i];
@@ -117,13 +123,16 @@ std::vector<double> bearing_guess(const HermiteSimpson& hs, const OcpSpec& s, co
 // The planar lander's trajectory as the 3-D one along its bearing (docs/lander-3d.md): beta = 0,
 // no cross-track motion, alpha = 90 deg - theta, q_alpha = -q, T_alpha = -T_att (absolute fuel:
 // Ta+ = T-, Ta- = T+; no beta thrust).
-CollocatedTrajectory lift_planar(const Lander3dModel& m3, const CollocatedTrajectory& tr) {
+// `x_shift` is added to x' (a ray from another origin than the ground point, on the lander's
+// track: the planar problem is the same from any x).
+CollocatedTrajectory lift_planar(const Lander3dModel& m3, const CollocatedTrajectory& tr, double x_shift) {
   using M2 = LanderModel;
-  auto states = [](const Eigen::MatrixXd& X) {
+  auto states = [x_shift](const Eigen::MatrixXd& X) {
     Eigen::MatrixXd Y = Eigen::MatrixXd::Zero(11, X.cols());
     for (const auto& [to, from] : {std::pair{M3::kX, M2::kX}, {M3::kH, M2::kH}, {M3::kVx, M2::kVx}, {M3::kVh, M2::kVh},
                                    {M3::kM, M2::kM}})
       Y.row(to) = X.row(from);
+    if (x_shift != 0) Y.row(M3::kX).array() += x_shift;
     Y.row(M3::kAlpha) = (units::kPi / 2 - X.row(M2::kTheta).array()).matrix();
     Y.row(M3::kQa) = -X.row(M2::kQ);
     return Y;
@@ -168,10 +177,13 @@ SimulationCheck check_3d(const Lander3dModel& model, const OcpSpec& spec, const 
   }
   return c;
 }
-// The planar result `r` (its trajectory from the along-track start of `spec`) as the 3-D one.
+// The planar result `r` (its trajectory from the along-track start of `spec`, from x = 0) as the
+// 3-D one, moved to spec's start x'.
 void lift(const Lander3dModel& model, const OcpSpec& spec, const ReachOptions& o, ReachResult& r) {
   r.duals = {};  // the planar multipliers do not fit the 3-D transcription
-  r.trajectory = lift_planar(model, r.trajectory);
+  const double shift = spec.x0[M3::kX];
+  r.trajectory = lift_planar(model, r.trajectory, shift);
+  r.x_max += shift;
   if (r.initial_sensitivity.size() == LanderModel::kQ + 1) {  // the planar model's states
     // The planar derivatives through the lift (alpha = 90 deg - theta, q_alpha = -q). The
     // cross-track ones are zero: r is even in (y', vy', beta, q_beta) by the mirror symmetry.
@@ -192,11 +204,18 @@ void lift(const Lander3dModel& model, const OcpSpec& spec, const ReachOptions& o
 }
 }  // namespace
 
-double bearing_derivative(const ReachResult& r, double bearing, const Eigen::Vector3d& velocity) {
+double bearing_derivative(const ReachResult& r, double bearing, const Eigen::Vector3d& velocity,
+                          const Eigen::Vector2d& origin) {
   if (r.initial_sensitivity.size() != M3::kQb + 1) return NAN;  // not the 3-D model's states
   const double ce = std::cos(bearing), se = std::sin(bearing);
   const double vx = ce * velocity[0] + se * velocity[1], vy = -se * velocity[0] + ce * velocity[1];
-  return r.initial_sensitivity[M3::kVx] * vy - r.initial_sensitivity[M3::kVy] * vx;
+  const Eigen::VectorXd& S = r.initial_sensitivity;
+  double d = S[M3::kVx] * vy - S[M3::kVy] * vx;
+  if (origin[0] != 0 || origin[1] != 0) {
+    const double x0 = -(ce * origin[0] + se * origin[1]), y0 = -(-se * origin[0] + ce * origin[1]);
+    d += S[M3::kX] * y0 - S[M3::kY] * x0;
+  }
+  return d;
 }
 
 ReachResult lift_planar_reach(const VehicleParams& p, double bearing, const Eigen::Vector3d& velocity,
@@ -220,10 +239,12 @@ ReachResult lift_planar_reach(const VehicleParams& p, double bearing, const Eige
 }
 
 ReachResult solve_bearing_reach(const VehicleParams& p, double bearing, const Eigen::Vector3d& velocity,
-                                const ReachOptions& o, const ReachResult* previous, bool reuse_mesh) {
+                                const ReachOptions& o, const ReachResult* previous, bool reuse_mesh,
+                                const Eigen::Vector2d& origin) {
   p.validate();
   if (!std::isfinite(bearing)) throw InvalidParameter("bearing", "must be finite");
   if (!velocity.allFinite()) throw InvalidParameter("velocity", "must be finite");
+  if (!origin.allFinite()) throw InvalidParameter("origin", "must be finite");
   if (previous && previous->trajectory.empty())
     throw InvalidParameter("previous", "carries no trajectory to start from");
   validate(o.solve);
@@ -234,8 +255,8 @@ ReachResult solve_bearing_reach(const VehicleParams& p, double bearing, const Ei
     return r;
   }
   const Lander3dModel model(p);
-  const OcpSpec spec = bearing_ocp_spec(model, bearing, velocity);
-  if (o.planar_on_axis && std::abs(spec.x0[M3::kVy]) <= kOnAxisSpeed) {
+  const OcpSpec spec = bearing_ocp_spec(model, bearing, velocity, origin);
+  if (o.planar_on_axis && std::abs(spec.x0[M3::kVy]) <= kOnAxisSpeed && std::abs(spec.x0[M3::kY]) <= kOnAxisOffset) {
     // No cross-track velocity: the 3-D problem is the planar one from the along-track velocity.
     PlanarStart start;
     start.vx = spec.x0[M3::kVx], start.vh = spec.x0[M3::kVh];

@@ -276,6 +276,7 @@ CaseResult run_case(const Mission& base, const DispersionSpec& spec, long index)
     const Footprint& f = *r.footprint;
     const bool ok = f.contour.has_value();
     line["footprint"] = {{"status", to_string(f.status)},
+                         {"recentred", f.recentred},
                          {"ahead_km", ok ? json(f.ahead_km) : json(nullptr)},
                          {"behind_km", ok ? json(f.behind_km) : json(nullptr)},
                          {"across_km", ok ? json(f.across_km) : json(nullptr)},

@@ -113,6 +113,7 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
   Footprint f;
   f.speed = velocity.head<2>().norm();
   f.velocity_bearing = f.speed > 0 ? std::atan2(velocity[1], velocity[0]) : 0.0;
+  f.center_km = center;
 
   if (f.speed <= o.rest_speed) {  // the paper's circle
     PlanarStart start;
@@ -133,196 +134,238 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
   }
 
   const double psi = f.velocity_bearing;
-  std::map<double, double> r_by_offset;    // solved r, m
-  std::map<double, double> slope_by_offset;  // their dr/dphi, m/rad (NaN: not known)
-  // The bearings are solved in batches: the initial ones, then the middles of every interval
-  // still open. A batch's solves depend only on what earlier batches solved (each starts from
-  // the trajectory of the nearest bearing solved before the batch, on the first mesh; its mesh
-  // and multipliers carried over cost more, docs/moving-lander.md; the initial bearings from
-  // the built-in guess), so they run on `threads` threads at once, and their results are taken
-  // in the batch's order: the footprint is the same for any number of threads.
-  struct Job {
-    double offset, predicted;  // predicted r (m) by the contour before the batch; NaN: an initial bearing
-    const ReachResult* from;
-    ReachResult result;
-  };
-  const unsigned threads = o.threads == 0 ? std::max(1u, std::thread::hardware_concurrency()) : o.threads;
-  // The caller's per-round callback is never entered by two solves at once (it may be from
-  // either worker thread).
-  std::mutex on_iteration_mutex;
-  std::function<void(const MeshIteration&)> on_iteration;
-  if (o.reach.solve.on_iteration)
-    on_iteration = [&on_iteration_mutex, user = o.reach.solve.on_iteration](const MeshIteration& h) {
-      const std::lock_guard<std::mutex> lock(on_iteration_mutex);
-      user(h);
+  // The sweep about `ctr` (km on the map; `origin` the same point in m from the ground point,
+  // where each bearing's ray starts): it fills f (status, reason, solves, contour, extremes) and
+  // `results`, and leaves in axis_ahead / axis_behind the farthest landings ahead and behind on
+  // the velocity's line from the first batch (m from ctr; NaN where that solve has none).
+  double axis_ahead = NAN, axis_behind = NAN;
+  auto sweep = [&](Vec2 ctr, const Eigen::Vector2d& origin, const std::string& about) {
+    std::map<double, double> r_by_offset;    // solved r, m
+    std::map<double, double> slope_by_offset;  // their dr/dphi, m/rad (NaN: not known)
+    // The bearings are solved in batches: the initial ones, then the middles of every interval
+    // still open. A batch's solves depend only on what earlier batches solved (each starts from
+    // the trajectory of the nearest bearing solved before the batch, on the first mesh; its mesh
+    // and multipliers carried over cost more, docs/moving-lander.md; the initial bearings from
+    // the built-in guess), so they run on `threads` threads at once, and their results are taken
+    // in the batch's order: the footprint is the same for any number of threads.
+    struct Job {
+      double offset, predicted;  // predicted r (m) by the contour before the batch; NaN: an initial bearing
+      const ReachResult* from;
+      ReachResult result;
     };
-  auto solve_batch = [&](std::vector<Job>& jobs) {
-    std::atomic<std::size_t> next{0};  // the next job to start (past the end once all have)
-    std::atomic<unsigned> running{0};  // solves under way
-    auto solve_one = [&](Job& jb) {
-      // The reach options' time limit is the whole footprint's: each solve gets what is left.
-      ReachOptions ro = o.reach;
-      ro.solve.on_iteration = on_iteration;
-      const double left = o.reach.solve.time_limit - std::chrono::duration<double>(Clock::now() - t0).count();
-      ro.solve.time_limit = std::max(1e-3, left);  // solve_ocp caps each Ipopt run at what is left of it
-      // The KKT solver's second thread only where the batch leaves a core for it: from the
-      // start when it has a core per solve and chain, else once no job is left to start and
-      // this solve has a core to spare (the others done). The results are the same bits
-      // either way, so the footprint does not depend on the timing.
-      if (threads < 2 * jobs.size()) {
-        if (o.reach.solve.ipopt.kkt_threads >= 2 && !o.reach.solve.ipopt.kkt_threads_now)
-          ro.solve.ipopt.kkt_threads_now = [&] {
-            return next.load() >= jobs.size() && 2 * running.load() <= threads ? 2 : 1;
-          };
-        ro.solve.ipopt.kkt_threads = 1;
+    const unsigned threads = o.threads == 0 ? std::max(1u, std::thread::hardware_concurrency()) : o.threads;
+    // The caller's per-round callback is never entered by two solves at once (it may be from
+    // either worker thread).
+    std::mutex on_iteration_mutex;
+    std::function<void(const MeshIteration&)> on_iteration;
+    if (o.reach.solve.on_iteration)
+      on_iteration = [&on_iteration_mutex, user = o.reach.solve.on_iteration](const MeshIteration& h) {
+        const std::lock_guard<std::mutex> lock(on_iteration_mutex);
+        user(h);
+      };
+    auto solve_batch = [&](std::vector<Job>& jobs) {
+      std::atomic<std::size_t> next{0};  // the next job to start (past the end once all have)
+      std::atomic<unsigned> running{0};  // solves under way
+      auto solve_one = [&](Job& jb) {
+        // The reach options' time limit is the whole footprint's: each solve gets what is left.
+        ReachOptions ro = o.reach;
+        ro.solve.on_iteration = on_iteration;
+        const double left = o.reach.solve.time_limit - std::chrono::duration<double>(Clock::now() - t0).count();
+        ro.solve.time_limit = std::max(1e-3, left);  // solve_ocp caps each Ipopt run at what is left of it
+        // The KKT solver's second thread only where the batch leaves a core for it: from the
+        // start when it has a core per solve and chain, else once no job is left to start and
+        // this solve has a core to spare (the others done). The results are the same bits
+        // either way, so the footprint does not depend on the timing.
+        if (threads < 2 * jobs.size()) {
+          if (o.reach.solve.ipopt.kkt_threads >= 2 && !o.reach.solve.ipopt.kkt_threads_now)
+            ro.solve.ipopt.kkt_threads_now = [&] {
+              return next.load() >= jobs.size() && 2 * running.load() <= threads ? 2 : 1;
+            };
+          ro.solve.ipopt.kkt_threads = 1;
+        }
+        running.fetch_add(1);
+        struct Done {
+          std::atomic<unsigned>& n;
+          ~Done() { n.fetch_sub(1); }
+        } done{running};
+        jb.result = solve_bearing_reach(p, psi + jb.offset, velocity, ro, jb.from, false, origin);
+      };
+      const std::size_t workers = std::min<std::size_t>(threads, jobs.size());
+      if (workers <= 1) {
+        for (Job& jb : jobs) solve_one(jb);
+        return;
       }
-      running.fetch_add(1);
-      struct Done {
-        std::atomic<unsigned>& n;
-        ~Done() { n.fetch_sub(1); }
-      } done{running};
-      jb.result = solve_bearing_reach(p, psi + jb.offset, velocity, ro, jb.from, false);
+      // Largest offset first: the solves behind the lander (it first brakes against its velocity)
+      // take 2-4 times the others, and a batch waits for its slowest. (The order in which a batch
+      // is solved changes no result.)
+      std::vector<std::exception_ptr> errors(workers);
+      std::vector<std::size_t> order(jobs.size());
+      for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+      std::stable_sort(order.begin(), order.end(),
+                       [&](std::size_t a, std::size_t b) { return jobs[a].offset > jobs[b].offset; });
+      auto work = [&](std::size_t w) {
+        try {
+          for (std::size_t k; (k = next.fetch_add(1)) < jobs.size();) solve_one(jobs[order[k]]);
+        } catch (...) {
+          errors[w] = std::current_exception();
+          next = jobs.size();
+        }
+      };
+      std::vector<std::thread> pool;
+      for (std::size_t w = 1; w < workers; ++w) pool.emplace_back(work, w);
+      work(0);
+      for (std::thread& t : pool) t.join();
+      for (const std::exception_ptr& e : errors)
+        if (e) std::rethrow_exception(e);
     };
-    const std::size_t workers = std::min<std::size_t>(threads, jobs.size());
-    if (workers <= 1) {
-      for (Job& jb : jobs) solve_one(jb);
-      return;
-    }
-    // Largest offset first: the solves behind the lander (it first brakes against its velocity)
-    // take 2-4 times the others, and a batch waits for its slowest. (The order in which a batch
-    // is solved changes no result.)
-    std::vector<std::exception_ptr> errors(workers);
-    std::vector<std::size_t> order(jobs.size());
-    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
-    std::stable_sort(order.begin(), order.end(),
-                     [&](std::size_t a, std::size_t b) { return jobs[a].offset > jobs[b].offset; });
-    auto work = [&](std::size_t w) {
-      try {
-        for (std::size_t k; (k = next.fetch_add(1)) < jobs.size();) solve_one(jobs[order[k]]);
-      } catch (...) {
-        errors[w] = std::current_exception();
-        next = jobs.size();
+    auto nearest = [&](double d) {
+      const ReachResult* from = nullptr;
+      double best = std::numeric_limits<double>::infinity();
+      for (const auto& [od, res] : results)
+        if (std::abs(od - d) < best && has_solution(res.status)) best = std::abs(od - d), from = &res;
+      return from;
+    };
+    // Takes a solved job into the footprint; false (with the status set) when the footprint ends.
+    auto take = [&](Job& jb) {
+      const double d = jb.offset;
+      ReachResult& r = jb.result;
+      BearingSolve s;
+      s.offset = d, s.r_m = r.x_max, s.status = r.status, s.iterations = r.iterations, s.seconds = r.total_seconds;
+      s.check_error = std::isnan(jb.predicted) ? jb.predicted : std::abs(jb.predicted - r.x_max) / r.x_max;
+      // Ahead and behind the slope is zero by the mirror symmetry (the solves give it to rounding).
+      const bool on_axis = d == 0.0 || std::abs(d - units::kPi) < 1e-12;
+      s.slope_m_per_rad = on_axis ? 0.0 : bearing_derivative(r, psi + d, velocity, origin);
+      f.iterations += r.iterations;
+      f.solves.push_back(s);
+      if (!has_solution(r.status)) {
+        const std::string at = "bearing " + std::to_string((psi + d) / units::kDeg) + " deg";
+        if (r.status == ReachStatus::kCannotLand && !results.empty()) {
+          // Another bearing lands: no landing on this ray means the region misses the ray.
+          f.status = FootprintStatus::kGroundPointOutside;
+          char lands[48];
+          std::snprintf(lands, sizeof lands, " deg lands (%.3f km out)", results.begin()->second.x_max / 1000);
+          f.reason = "no soft landing on the ray at " + at + " (" + r.reason + "), while bearing " +
+                     std::to_string((psi + results.begin()->first) / units::kDeg) + lands +
+                     ": " + about + " lies outside the footprint, or the footprint is not star-shaped about it";
+        } else {
+          f.status = r.status == ReachStatus::kCancelled ? FootprintStatus::kCancelled
+                     : r.status == ReachStatus::kCannotLand ? FootprintStatus::kCannotLand
+                                                             : FootprintStatus::kFailed;
+          f.reason = at + ": " + r.reason;
+        }
+        return false;
       }
-    };
-    std::vector<std::thread> pool;
-    for (std::size_t w = 1; w < workers; ++w) pool.emplace_back(work, w);
-    work(0);
-    for (std::thread& t : pool) t.join();
-    for (const std::exception_ptr& e : errors)
-      if (e) std::rethrow_exception(e);
-  };
-  auto nearest = [&](double d) {
-    const ReachResult* from = nullptr;
-    double best = std::numeric_limits<double>::infinity();
-    for (const auto& [od, res] : results)
-      if (std::abs(od - d) < best && has_solution(res.status)) best = std::abs(od - d), from = &res;
-    return from;
-  };
-  // Takes a solved job into the footprint; false (with the status set) when the footprint ends.
-  auto take = [&](Job& jb) {
-    const double d = jb.offset;
-    ReachResult& r = jb.result;
-    BearingSolve s;
-    s.offset = d, s.r_m = r.x_max, s.status = r.status, s.iterations = r.iterations, s.seconds = r.total_seconds;
-    s.check_error = std::isnan(jb.predicted) ? jb.predicted : std::abs(jb.predicted - r.x_max) / r.x_max;
-    // Ahead and behind the slope is zero by the mirror symmetry (the solves give it to rounding).
-    const bool on_axis = d == 0.0 || std::abs(d - units::kPi) < 1e-12;
-    s.slope_m_per_rad = on_axis ? 0.0 : bearing_derivative(r, psi + d, velocity);
-    f.iterations += r.iterations;
-    f.solves.push_back(s);
-    if (!has_solution(r.status)) {
-      const std::string at = "bearing " + std::to_string((psi + d) / units::kDeg) + " deg";
-      if (r.status == ReachStatus::kCannotLand && !results.empty()) {
-        // Another bearing lands: no landing on this ray means the region misses the ray.
+      if (r.x_max <= 0) {
         f.status = FootprintStatus::kGroundPointOutside;
-        char lands[48];
-        std::snprintf(lands, sizeof lands, " deg lands (%.3f km out)", results.begin()->second.x_max / 1000);
-        f.reason = "no soft landing on the ray at " + at + " (" + r.reason + "), while bearing " +
-                   std::to_string((psi + results.begin()->first) / units::kDeg) + lands +
-                   ": the ground point lies outside the footprint, or the footprint is not star-shaped about it";
-      } else {
-        f.status = r.status == ReachStatus::kCancelled ? FootprintStatus::kCancelled
-                   : r.status == ReachStatus::kCannotLand ? FootprintStatus::kCannotLand
-                                                           : FootprintStatus::kFailed;
-        f.reason = at + ": " + r.reason;
+        f.reason = "the farthest soft landing along bearing " + std::to_string((psi + d) / units::kDeg) +
+                   " deg is " + std::to_string(-r.x_max) + " m behind " + about + ": it lies outside the footprint";
+        return false;
       }
-      return false;
+      r_by_offset[d] = r.x_max;
+      slope_by_offset[d] = s.slope_m_per_rad;
+      results[d] = std::move(r);
+      return true;
+    };
+
+    const int n0 = o.initial_bearings;
+    {
+      std::vector<Job> first;
+      for (int i = 0; i < n0; ++i)
+        first.push_back({units::kPi * i / (n0 - 1), std::numeric_limits<double>::quiet_NaN(), nullptr, {}});
+      solve_batch(first);
+      if (has_solution(first.front().result.status)) axis_ahead = first.front().result.x_max;
+      if (has_solution(first.back().result.status)) axis_behind = first.back().result.x_max;
+      for (Job& jb : first)
+        if (!take(jb)) return;
     }
-    if (r.x_max <= 0) {
-      f.status = FootprintStatus::kGroundPointOutside;
-      f.reason = "the farthest soft landing along bearing " + std::to_string((psi + d) / units::kDeg) +
-                 " deg is " + std::to_string(-r.x_max) + " m behind the ground point: it lies outside the footprint";
-      return false;
+
+    // Check every interval at its middle; split it while the check misses the tolerance.
+    std::vector<std::pair<double, double>> open;
+    for (int i = 0; i + 1 < n0; ++i) open.emplace_back(units::kPi * i / (n0 - 1), units::kPi * (i + 1) / (n0 - 1));
+    bool budget = false;
+    std::vector<double> unresolved;  // offsets of checks that missed at the minimum spacing
+    while (!open.empty()) {
+      const int room = o.max_bearings - static_cast<int>(f.solves.size());
+      if (room <= 0) {
+        budget = true;
+        break;
+      }
+      const std::size_t take_n = std::min(open.size(), static_cast<std::size_t>(room));
+      std::vector<Job> batch;
+      const Contour predicted = mirrored_contour(ctr, psi, r_by_offset, slope_by_offset, o.interpolation);
+      for (std::size_t k = 0; k < take_n; ++k) {
+        const double m = 0.5 * (open[k].first + open[k].second);
+        batch.push_back({m, predicted.radius_at(psi + m) * 1000, nearest(m), {}});
+      }
+      solve_batch(batch);
+      std::vector<std::pair<double, double>> next(open.begin() + static_cast<std::ptrdiff_t>(take_n), open.end());
+      for (std::size_t k = 0; k < take_n; ++k) {
+        if (!take(batch[k])) return;
+        const auto [a, b] = open[k];
+        const double m = batch[k].offset, err = f.solves.back().check_error;
+        if (err > o.tolerance && 0.5 * (b - a) >= o.min_spacing) {
+          next.emplace_back(a, m), next.emplace_back(m, b);
+        } else {
+          if (err > o.tolerance) unresolved.push_back(m);
+          f.max_interpolation_error = std::max(f.max_interpolation_error, err);
+        }
+      }
+      open.swap(next);
     }
-    r_by_offset[d] = r.x_max;
-    slope_by_offset[d] = s.slope_m_per_rad;
-    results[d] = std::move(r);
-    return true;
+    f.contour = mirrored_contour(ctr, psi, r_by_offset, slope_by_offset, o.interpolation, &f.interpolation);
+    f.ahead_km = r_by_offset.begin()->second / 1000;
+    f.behind_km = r_by_offset.rbegin()->second / 1000;
+    f.across_km = f.contour->radius_at(psi + units::kPi / 2);
+    if (budget) {
+      f.status = FootprintStatus::kToleranceNotMet;
+      f.reason = "bearing budget (" + std::to_string(o.max_bearings) + " solves) spent with " +
+                 std::to_string(open.size()) + " intervals unchecked or above the tolerance";
+    } else if (!unresolved.empty()) {
+      f.status = FootprintStatus::kToleranceNotMet;
+      std::string at;
+      for (double d : unresolved) at += (at.empty() ? "" : ", ") + std::to_string((psi + d) / units::kDeg);
+      f.reason = "the check at bearing(s) " + at + " deg misses the tolerance " + g3(o.tolerance) +
+                 " (interpolation error up to " + g3(f.max_interpolation_error) + ") where a further split would put " +
+                 "solved bearings closer than min_spacing (" + g3(o.min_spacing / units::kDeg) +
+                 " deg): r is not smooth there (nearby local optima of the bearing solves)";
+    } else {
+      f.status = FootprintStatus::kSolved;
+      f.reason = "interpolation error at most " + g3(f.max_interpolation_error) + " of r (tolerance " +
+                 g3(o.tolerance) + ")";
+    }
   };
-
-  const int n0 = o.initial_bearings;
-  {
-    std::vector<Job> first;
-    for (int i = 0; i < n0; ++i)
-      first.push_back({units::kPi * i / (n0 - 1), std::numeric_limits<double>::quiet_NaN(), nullptr, {}});
-    solve_batch(first);
-    for (Job& jb : first)
-      if (!take(jb)) return done(f);
-  }
-
-  // Check every interval at its middle; split it while the check misses the tolerance.
-  std::vector<std::pair<double, double>> open;
-  for (int i = 0; i + 1 < n0; ++i) open.emplace_back(units::kPi * i / (n0 - 1), units::kPi * (i + 1) / (n0 - 1));
-  bool budget = false;
-  std::vector<double> unresolved;  // offsets of checks that missed at the minimum spacing
-  while (!open.empty()) {
-    const int room = o.max_bearings - static_cast<int>(f.solves.size());
-    if (room <= 0) {
-      budget = true;
-      break;
-    }
-    const std::size_t take_n = std::min(open.size(), static_cast<std::size_t>(room));
-    std::vector<Job> batch;
-    const Contour predicted = mirrored_contour(center, psi, r_by_offset, slope_by_offset, o.interpolation);
-    for (std::size_t k = 0; k < take_n; ++k) {
-      const double m = 0.5 * (open[k].first + open[k].second);
-      batch.push_back({m, predicted.radius_at(psi + m) * 1000, nearest(m), {}});
-    }
-    solve_batch(batch);
-    std::vector<std::pair<double, double>> next(open.begin() + static_cast<std::ptrdiff_t>(take_n), open.end());
-    for (std::size_t k = 0; k < take_n; ++k) {
-      if (!take(batch[k])) return done(f);
-      const auto [a, b] = open[k];
-      const double m = batch[k].offset, err = f.solves.back().check_error;
-      if (err > o.tolerance && 0.5 * (b - a) >= o.min_spacing) {
-        next.emplace_back(a, m), next.emplace_back(m, b);
-      } else {
-        if (err > o.tolerance) unresolved.push_back(m);
-        f.max_interpolation_error = std::max(f.max_interpolation_error, err);
-      }
-    }
-    open.swap(next);
-  }
-  f.contour = mirrored_contour(center, psi, r_by_offset, slope_by_offset, o.interpolation, &f.interpolation);
-  f.ahead_km = r_by_offset.begin()->second / 1000;
-  f.behind_km = r_by_offset.rbegin()->second / 1000;
-  f.across_km = f.contour->radius_at(psi + units::kPi / 2);
-  if (budget) {
-    f.status = FootprintStatus::kToleranceNotMet;
-    f.reason = "bearing budget (" + std::to_string(o.max_bearings) + " solves) spent with " +
-               std::to_string(open.size()) + " intervals unchecked or above the tolerance";
-  } else if (!unresolved.empty()) {
-    f.status = FootprintStatus::kToleranceNotMet;
-    std::string at;
-    for (double d : unresolved) at += (at.empty() ? "" : ", ") + std::to_string((psi + d) / units::kDeg);
-    f.reason = "the check at bearing(s) " + at + " deg misses the tolerance " + g3(o.tolerance) +
-               " (interpolation error up to " + g3(f.max_interpolation_error) + ") where a further split would put " +
-               "solved bearings closer than min_spacing (" + g3(o.min_spacing / units::kDeg) +
-               " deg): r is not smooth there (nearby local optima of the bearing solves)";
-  } else {
-    f.status = FootprintStatus::kSolved;
-    f.reason = "interpolation error at most " + g3(f.max_interpolation_error) + " of r (tolerance " +
-               g3(o.tolerance) + ")";
+  sweep(center, Eigen::Vector2d::Zero(), "the ground point");
+  // A ground point outside the footprint, with landings on the velocity's line: again about the
+  // middle of that line's landings (inside the region when it is convex along the line).
+  if (f.status == FootprintStatus::kGroundPointOutside && o.recentre && std::isfinite(axis_ahead) &&
+      std::isfinite(axis_behind) && axis_ahead + axis_behind > 0) {
+    const double shift = (axis_ahead - axis_behind) / 2;  // m along the velocity
+    const Eigen::Vector2d origin(shift * std::cos(psi), shift * std::sin(psi));
+    const Vec2 ctr{center.x + origin[0] / 1000, center.y + origin[1] / 1000};
+    const std::string outside = f.reason;
+    const std::size_t first_solves = f.solves.size();
+    const int first_iterations = f.iterations;
+    f = Footprint{};
+    f.speed = velocity.head<2>().norm(), f.velocity_bearing = psi;
+    f.iterations = first_iterations;
+    results.clear();
+    char where[200];
+    if (axis_behind < 0)
+      std::snprintf(where, sizeof where,
+                    "the point %.3f km ahead of the ground point on the velocity's line, midway between the landings "
+                    "there nearest to it and farthest from it (%.3f and %.3f km ahead)",
+                    shift / 1000, -axis_behind / 1000, axis_ahead / 1000);
+    else
+      std::snprintf(where, sizeof where,
+                    "the point %.3f km %s the ground point on the velocity's line, midway between its landings there "
+                    "(%.3f km behind and %.3f km ahead)",
+                    std::abs(shift) / 1000, shift >= 0 ? "ahead of" : "behind", axis_behind / 1000, axis_ahead / 1000);
+    sweep(ctr, origin, "that point");
+    f.recentred = true;
+    f.center_km = ctr;
+    f.reason = "the ground point lies outside the footprint (" + outside + ", after " + std::to_string(first_solves) +
+               " bearing solves); about " + where + ": " + f.reason;
+    return done(f);
   }
   return done(f);
 }
@@ -350,10 +393,15 @@ Divert solve_divert(const VehicleParams& p, Vec2 ground_point_km, const Eigen::V
     d.reach = lift_planar_reach(p, bearing, velocity, *f.planar, options);
     d.from_footprint = true;
   } else {
-    d.reach = solve_bearing_reach(p, bearing, velocity, options, from, false);
+    // About the footprint's centre (the ground point unless recentred): the ray from there.
+    const Eigen::Vector2d origin = f.recentred ? Eigen::Vector2d((f.center_km.x - ground_point_km.x) * 1000,
+                                                                 (f.center_km.y - ground_point_km.y) * 1000)
+                                               : Eigen::Vector2d::Zero();
+    d.reach = solve_bearing_reach(p, bearing, velocity, options, from, false, origin);
   }
   const Vec2 u = unit(bearing), n{-u.y, u.x};  // along the bearing, and to its left
-  auto on_map = [&](const Eigen::VectorXd& x) { return ground_point_km + (x[0] / 1000) * u + (x[1] / 1000) * n; };
+  const Vec2 o = f.recentred ? f.center_km : ground_point_km;  // the bearing frame's origin
+  auto on_map = [&](const Eigen::VectorXd& x) { return o + (x[0] / 1000) * u + (x[1] / 1000) * n; };
   if (!d.reach.trajectory.empty()) {
     const auto& tn = d.reach.trajectory.node_times();
     for (std::size_t k = 0; k < tn.size(); ++k)

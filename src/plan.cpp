@@ -68,6 +68,14 @@ bool settle_footprint(const Mission& m, PlanResult& r) {
     return false;
   }
   r.contour = f.contour;
+  if (f.recentred) {
+    char b[200];
+    std::snprintf(b, sizeof b,
+                  "the ground point lies outside the footprint: its bearings and the candidates are about the point "
+                  "(%.3f, %.3f) km, %.3f km from the ground point along the velocity",
+                  f.center_km.x, f.center_km.y, distance(f.center_km, m.scenario.lander));
+    r.warnings.push_back(b);
+  }
   if (f.status == FootprintStatus::kToleranceNotMet)
     r.warnings.push_back("the footprint did not meet its interpolation tolerance (" + f.reason + ")");
   int bearings = 0;

@@ -393,13 +393,47 @@ TEST(Footprint, AFastLanderLeavesItsGroundPointOutside) {
   o.reach = generous();
   o.initial_bearings = 3;
   o.reach.solve.mesh.tolerance = 1e-3;
+  o.recentre = false;  // the outcome itself (recentring: below)
   const Footprint f = solve_footprint(p, {0, 0}, Eigen::Vector3d(80, 0, 0), o);
   EXPECT_EQ(f.status, FootprintStatus::kGroundPointOutside);
   EXPECT_FALSE(f.contour.has_value());
+  EXPECT_FALSE(f.recentred);
   EXPECT_NE(f.reason.find("outside the footprint"), std::string::npos);
   EXPECT_THROW(solve_footprint(p, {0, 0}, Eigen::Vector3d(NAN, 0, 0)), InvalidParameter);
   o.initial_bearings = 2;
   EXPECT_THROW(solve_footprint(p, {0, 0}, Eigen::Vector3d(1, 0, 0), o), InvalidParameter);
+}
+
+// The same lander with recentring (the default): the footprint about the middle of its landings on
+// the velocity's line, which is then inside it. Its extents ahead and behind that point are equal
+// (it is the middle), every solve lands beyond it, and the divert to a site across the velocity,
+// solved from the ground point along the ray from the centre, lands at the site.
+TEST(Footprint, AboutAnotherCentreWhenTheGroundPointIsOutside) {
+  VehicleParams p;
+  FootprintOptions o;
+  o.reach = generous();
+  o.reach.solve.mesh.tolerance = 1e-3;
+  o.max_bearings = 3;  // the first three about the centre, no checks (kToleranceNotMet): the test's time
+  const Vec2 ground{2.0, -1.0};
+  const Eigen::Vector3d v(80, 0, 0);
+  const Footprint f = solve_footprint(p, ground, v, o);
+  ASSERT_TRUE(has_contour(f.status)) << to_string(f.status) << ": " << f.reason;
+  EXPECT_TRUE(f.recentred);
+  EXPECT_NE(f.reason.find("the ground point lies outside the footprint"), std::string::npos) << f.reason;
+  EXPECT_NEAR(f.center_km.y, ground.y, 1e-12);  // on the velocity's line, ahead
+  EXPECT_GT(f.center_km.x, ground.x + 1.0);
+  ASSERT_TRUE(f.contour);
+  EXPECT_EQ(f.contour->center().x, f.center_km.x);
+  EXPECT_NEAR(f.ahead_km, f.behind_km, 1e-9 * f.ahead_km);
+  for (const BearingSolve& s : f.solves) EXPECT_GT(s.r_m, 0.0) << s.offset;
+  const double bearing = units::kPi / 2;  // across, about the centre
+  const double r_km = f.contour->radius_at(bearing);
+  const Vec2 site{f.center_km.x, f.center_km.y + r_km};
+  const Divert d = solve_divert(p, ground, v, f, bearing, site, o.reach);
+  ASSERT_EQ(d.reach.status, ReachStatus::kConverged) << d.reach.reason;
+  expect_lands(d.reach);
+  EXPECT_LT(d.miss_km, 1e-3 * r_km);  // a solved bearing: the contour passes through its r
+  EXPECT_LT(distance(d.ground_track_km.front(), ground), 1e-9);  // it starts above the ground point
 }
 
 // A check that misses the tolerance where the solved bearings are already min_spacing apart is

@@ -90,6 +90,32 @@ TEST(Sensitivity, BearingDerivativeAgainstFiniteDifferencesAcrossTheVelocity) {
   }
 }
 
+// About another origin than the ground point (a recentred footprint, footprint.hpp), the start
+// position rotates with the bearing too: its terms S_x y0' - S_y x0' (y0' and S_y nonzero off the
+// velocity's line) against the same central differences.
+TEST(Sensitivity, BearingDerivativeAboutAnotherOrigin) {
+  const VehicleParams p;
+  ReachOptions o = fixed_mesh(60);
+  o.planar_on_axis = false;
+  const Eigen::Vector3d v(30.0, 0.0, 0.0);
+  const Eigen::Vector2d origin(3000.0, 1500.0);
+  for (double deg : {50.0, 120.0}) {
+    const double phi = deg * units::kDeg, eps = 1e-4;
+    const ReachResult r = solve_bearing_reach(p, phi, v, o, nullptr, true, origin);
+    ASSERT_EQ(r.status, ReachStatus::kConverged) << r.reason;
+    const double d = bearing_derivative(r, phi, v, origin);
+    const ReachResult a = solve_bearing_reach(p, phi + eps, v, o, &r, true, origin);
+    const ReachResult b = solve_bearing_reach(p, phi - eps, v, o, &r, true, origin);
+    ASSERT_EQ(a.status, ReachStatus::kConverged) << a.reason;
+    ASSERT_EQ(b.status, ReachStatus::kConverged) << b.reason;
+    const double fd = (a.x_max - b.x_max) / (2 * eps);
+    EXPECT_NEAR(d, fd, 1e-6 * std::abs(fd)) << deg << " deg: r " << r.x_max << " m";
+    // Without the position terms the derivative would be off by more than the tolerance.
+    EXPECT_GT(std::abs(bearing_derivative(r, phi, v) - fd), 1e-3 * std::abs(fd)) << deg << " deg";
+    EXPECT_NEAR(r.initial_sensitivity[Lander3dModel::kX], 1.0, 1e-9);
+  }
+}
+
 // At rest, the paper's start: the reach per kilogram of start mass (m_min fixed: per kg of fuel)
 // and per metre of altitude, against central differences on the same fixed mesh (62.8 m/kg and
 // -0.35 m/m on 60 intervals).

@@ -42,7 +42,12 @@ class TiltCone final : public StateConstraint {
 /// lander moving at `velocity` = (east, north, up), m/s: start at x' = y' = 0, h = h0, the
 /// velocity rotated into the bearing's frame, m = m0, upright and at rest in attitude; end
 /// with h = 0, zero velocity, y' = 0, upright, no rate.
-OcpSpec bearing_ocp_spec(const Lander3dModel& model, double bearing, const Eigen::Vector3d& velocity);
+/// `origin` (east, north, m) moves the ray's origin off the lander's ground point: the frame is
+/// then centred there, the start is (x', y') = the ground point's position from it rotated into
+/// the bearing's frame, and x'(tf) is the landing's distance from `origin` along the bearing
+/// (a footprint about another point than the ground point, footprint.hpp).
+OcpSpec bearing_ocp_spec(const Lander3dModel& model, double bearing, const Eigen::Vector3d& velocity,
+                         const Eigen::Vector2d& origin = Eigen::Vector2d::Zero());
 
 /// Solves it. x_max is r(bearing); the trajectory is in the bearing's frame. `previous` (a
 /// solve at a nearby bearing or velocity) warm-starts it: with `reuse_mesh`, on its mesh from
@@ -51,16 +56,20 @@ OcpSpec bearing_ocp_spec(const Lander3dModel& model, double bearing, const Eigen
 /// The simulation check is of the 3-D model; its theta fields hold the elevation of the thrust
 /// axis, asin(cos(alpha) cos(beta)), against the cone, and its q fields max(|q_alpha|, |q_beta|).
 /// Throws InvalidParameter for invalid parameters or a non-finite velocity or bearing.
+/// `origin`: the ray's origin (bearing_ocp_spec); x_max is measured from it.
 ReachResult solve_bearing_reach(const VehicleParams& vehicle, double bearing, const Eigen::Vector3d& velocity,
                                 const ReachOptions& options = {}, const ReachResult* previous = nullptr,
-                                bool reuse_mesh = true);
+                                bool reuse_mesh = true, const Eigen::Vector2d& origin = Eigen::Vector2d::Zero());
 
-/// d r / d bearing, m/rad, of a solve_bearing_reach result at `bearing` for `velocity`, with no
-/// other solve. The bearing enters its problem only through the start velocity in the bearing's
-/// frame, (vx', vy') = (cos b ve + sin b vn, -sin b ve + cos b vn), so the derivative is
-/// S_vx vy' - S_vy vx' with S = r.initial_sensitivity (the envelope theorem; docs/moving-lander.md,
-/// "Derivatives along the footprint"). NaN when the result carries no sensitivity.
-double bearing_derivative(const ReachResult& r, double bearing, const Eigen::Vector3d& velocity);
+/// d r / d bearing, m/rad, of a solve_bearing_reach result at `bearing` for `velocity` (and the
+/// ray's `origin`), with no other solve. The bearing enters its problem only through the start
+/// velocity in the bearing's frame, (vx', vy') = (cos b ve + sin b vn, -sin b ve + cos b vn), and
+/// the start position (x0', y0'), rotated alike (zero without an origin), so the derivative is
+/// S_vx vy' - S_vy vx' + S_x y0' - S_y x0' with S = r.initial_sensitivity (the envelope theorem;
+/// docs/moving-lander.md, "Derivatives along the footprint"). NaN when the result carries no
+/// sensitivity.
+double bearing_derivative(const ReachResult& r, double bearing, const Eigen::Vector3d& velocity,
+                          const Eigen::Vector2d& origin = Eigen::Vector2d::Zero());
 
 /// The planar reach `planar` as the 3-D result along `bearing`, for a lander whose velocity has
 /// no cross-track part there (docs/moving-lander.md): the trajectory lifted to the 3-D states

@@ -52,6 +52,13 @@ struct FootprintOptions {
   /// called from the worker threads, concurrently, and reach.solve.on_iteration from them one
   /// call at a time.
   unsigned threads = 1;
+  /// When the ground point lies outside the footprint (kGroundPointOutside about it) but the
+  /// lander lands on its velocity's line, the footprint is solved again about the point of that
+  /// line midway between its nearest and farthest landings (docs/moving-lander.md, "A footprint
+  /// about another centre"): bearings, candidates and the contour are then about that point,
+  /// Footprint::recentred says so and Footprint::center_km is where it is. false keeps the
+  /// outcome.
+  bool recentre = true;
 };
 
 enum class FootprintStatus {
@@ -86,7 +93,12 @@ struct BearingSolve {
 struct Footprint {
   FootprintStatus status = FootprintStatus::kFailed;
   std::string reason;
-  std::optional<Contour> contour;  ///< km, about the ground point
+  std::optional<Contour> contour;  ///< km, about center_km
+  /// Where the bearings, r and the contour are measured from, km on the map: the ground point,
+  /// or, when `recentred`, the point on the velocity's line the footprint was solved about
+  /// (FootprintOptions::recentre).
+  Vec2 center_km{};
+  bool recentred = false;
   double velocity_bearing = 0.0;   ///< rad, counter-clockwise from east
   double speed = 0.0;              ///< horizontal, m/s
   std::vector<BearingSolve> solves;  ///< in solving order
@@ -99,7 +111,7 @@ struct Footprint {
   double seconds = 0.0;
   std::optional<ReachResult> planar;  ///< kAtRest: the planar reach
   /// The solved bearings' 3-D reach results by offset from the velocity's bearing (rad, in
-  /// [0, pi]): the divert's warm starts.
+  /// [0, pi]), about center_km: the divert's warm starts.
   std::map<double, ReachResult> results;
 };
 
@@ -118,7 +130,8 @@ struct Divert {
   bool from_footprint = false;
 };
 
-/// Solves the divert along `bearing` to `site_km` (a candidate on the footprint), warm-started
+/// Solves the divert along `bearing` (about the footprint's center_km) to `site_km` (a candidate
+/// on the footprint), warm-started
 /// from the footprint's nearest solved bearing on the same side of the velocity. A footprint at
 /// rest for a lander with no horizontal velocity (a vertical one only) is not solved again: its
 /// planar solve is lifted onto the bearing (Divert::from_footprint; the same trajectory, to the

@@ -305,7 +305,10 @@ std::string map_svg(const Mission& m, const PlanResult& r, const MapFigureOption
   if (r.solved_radius_km && r.radius_source != RadiusSource::kSolved) cap += ", solved reach " + fmt(*r.solved_radius_km, 4) + " km";
   if (r.footprint && r.footprint->contour)
     cap = "footprint at " + fmt(r.footprint->speed, 1) + " m/s: ahead " + fmt(r.footprint->ahead_km, 3) + " km, behind " +
-          fmt(r.footprint->behind_km, 3) + " km";
+          fmt(r.footprint->behind_km, 3) + " km" +
+          (r.footprint->recentred ? " about (" + fmt(r.footprint->center_km.x, 2) + ", " + fmt(r.footprint->center_km.y, 2) +
+                                        "), the ground point outside"
+                                  : std::string());
   if (best) cap += (cap.empty() ? "" : ", ") + std::string("candidate ") + std::to_string(best->index) + ", path " +
                    fmt(d->best_path.length, 4) + " km";
   if (r.status != PlanStatus::kChosen) cap += (cap.empty() ? "" : "; ") + std::string(to_string(r.status)) + ": " + r.reason;

@@ -219,6 +219,8 @@ std::string to_json(const Mission& m, const PlanResult& r, const JsonOptions& jo
     out["footprint"] = {{"status", to_string(f.status)},
                         {"reason", f.reason},
                         {"velocity_bearing_deg", f.velocity_bearing / units::kDeg},
+                        {"center", pt(f.center_km)},
+                        {"recentred", f.recentred},
                         {"speed_m_s", f.speed},
                         {"ahead_km", c ? json(f.ahead_km) : json(nullptr)},
                         {"behind_km", c ? json(f.behind_km) : json(nullptr)},

@@ -401,6 +401,7 @@ Divert solve_divert(const VehicleParams& p, Vec2 ground_point_km, const Eigen::V
   }
   const Vec2 u = unit(bearing), n{-u.y, u.x};  // along the bearing, and to its left
   const Vec2 o = f.recentred ? f.center_km : ground_point_km;  // the bearing frame's origin
+  d.origin_km = o, d.from_center = f.recentred;
   auto on_map = [&](const Eigen::VectorXd& x) { return o + (x[0] / 1000) * u + (x[1] / 1000) * n; };
   if (!d.reach.trajectory.empty()) {
     const auto& tn = d.reach.trajectory.node_times();

@@ -124,6 +124,10 @@ struct Divert {
   double miss_km = 0.0;           ///< from the landing point to the site it was solved for
   std::vector<double> t;          ///< at every collocation node and midpoint, s
   std::vector<Vec2> ground_track_km;  ///< the surface point below the lander at each t, on the map
+  /// The bearing frame's origin, km on the map (x' and y' of `reach` are measured from it): the
+  /// lander's ground point, or a recentred footprint's centre (then `from_center`).
+  Vec2 origin_km{};
+  bool from_center = false;
   /// The footprint is at rest and the lander has no horizontal velocity: every bearing's 3-D
   /// problem is the planar one, so `reach` is the footprint's planar solve lifted onto the
   /// bearing (lift_planar_reach) and no solve of its own (its iterations and times are that solve's).

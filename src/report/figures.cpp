@@ -664,7 +664,10 @@ std::string divert_svg(const Divert& d, const VehicleParams& vp) {
       {"attitude thrusts T" + sub("α") + ", T" + sub("β") + " [N]",
        {{"T" + sub("α"), col(ta), "#7a00cc"}, {"T" + sub("β"), col(tb), "#2a7d2a"}},
        {{-vp.tatt_max, "−max"}, {vp.tatt_max, "max"}}, true}};
-  const std::string heading = "divert along " + fmt(d.bearing / report::kDeg, 2) + " deg: r = " +
+  const std::string from = d.from_center ? " from the footprint's centre (" + fmt(d.origin_km.x, 2) + ", " +
+                                               fmt(d.origin_km.y, 2) + ") km"
+                                         : std::string();
+  const std::string heading = "divert along " + fmt(d.bearing / report::kDeg, 2) + " deg" + from + ": r = " +
                               fmt(d.reach.x_max / 1e3, 4) + " km, t_f = " + fmt(d.reach.tf, 2) + " s, fuel " +
                               fmt(d.reach.fuel_used, 2) + " kg (" + to_string(d.reach.status) + ")";
   return panels_svg(heading, d.t, panels);

@@ -241,6 +241,7 @@ std::string to_json(const Mission& m, const PlanResult& r, const JsonOptions& jo
     json track = json::array();
     for (Vec2 p : dv.ground_track_km) track.push_back(pt(p));
     json div = {{"bearing_deg", dv.bearing / units::kDeg},
+                {"origin", pt(dv.origin_km)},
                 {"status", to_string(t.status)},
                 {"reason", t.reason},
                 {"r_km", ok ? json(t.x_max / 1000) : json(nullptr)},

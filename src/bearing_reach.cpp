@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 
 #include "lunarsite/collocation/hermite_simpson.hpp"
 #include "lunarsite/errors.hpp"
@@ -268,21 +269,16 @@ ReachResult solve_bearing_reach(const VehicleParams& p, double bearing, const Ei
     r.total_seconds = std::chrono::duration<double>(Clock::now() - t_start).count();
     return r;
   }
-  auto first_point = [&](const HermiteSimpson& hs) {
-    if (!previous) return bearing_guess(hs, spec, p);
-    HermiteSimpson from(model, spec, hs.mesh(), hs.breaks(), hs.form());  // the previous solution on this mesh
-    from.set_initial_guess(previous->trajectory);
-    std::vector<double> z(static_cast<std::size_t>(from.num_variables()));
-    from.initial_point(z.data());
-    return z;
-  };
+  auto builtin = [&](const HermiteSimpson& hs) { return bearing_guess(hs, spec, p); };
+  // The previous solution on the first mesh, or the built-in guess.
+  const std::function<std::vector<double>(const HermiteSimpson&)> first_point =
+      previous ? detail::guess_from(model, spec, previous->trajectory) : builtin;
   const OcpSolveResult sr = previous && reuse_mesh ? solve_ocp(model, spec, previous->trajectory, previous->duals, o.solve)
                                                    : solve_ocp(model, spec, first_point, o.solve);
   detail::fill_reach_result(r, sr, o.solve, M3::kX, M3::kM, p.m0);
   if (r.status == ReachStatus::kCannotLand)
-    detail::second_opinion_on_infeasible(
-        model, spec, M3::kX, M3::kM, p.m0, p.m_min, [&](const HermiteSimpson& hs) { return bearing_guess(hs, spec, p); },
-        o.solve, std::chrono::duration<double>(Clock::now() - t_start).count(), r);
+    detail::second_opinion_on_infeasible(model, spec, M3::kX, M3::kM, p.m0, p.m_min, builtin, o.solve,
+                                         std::chrono::duration<double>(Clock::now() - t_start).count(), r);
   if (!r.trajectory.empty() && o.simulate) r.simulation = check_3d(model, spec, r.trajectory, r.x_max);
   r.total_seconds = std::chrono::duration<double>(Clock::now() - t_start).count();
   return r;

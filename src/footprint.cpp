@@ -363,6 +363,7 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
     sweep(ctr, origin, "that point");
     f.recentred = true;
     f.center_km = ctr;
+    f.center_offset_m = {origin[0], origin[1]};
     f.reason = "the ground point lies outside the footprint (" + outside + ", after " + std::to_string(first_solves) +
                " bearing solves); about " + where + ": " + f.reason;
     return done(f);
@@ -394,9 +395,7 @@ Divert solve_divert(const VehicleParams& p, Vec2 ground_point_km, const Eigen::V
     d.from_footprint = true;
   } else {
     // About the footprint's centre (the ground point unless recentred): the ray from there.
-    const Eigen::Vector2d origin = f.recentred ? Eigen::Vector2d((f.center_km.x - ground_point_km.x) * 1000,
-                                                                 (f.center_km.y - ground_point_km.y) * 1000)
-                                               : Eigen::Vector2d::Zero();
+    const Eigen::Vector2d origin(f.center_offset_m.x, f.center_offset_m.y);  // zero unless recentred
     d.reach = solve_bearing_reach(p, bearing, velocity, options, from, false, origin);
   }
   const Vec2 u = unit(bearing), n{-u.y, u.x};  // along the bearing, and to its left

@@ -422,6 +422,8 @@ TEST(Footprint, AboutAnotherCentreWhenTheGroundPointIsOutside) {
   EXPECT_NE(f.reason.find("the ground point lies outside the footprint"), std::string::npos) << f.reason;
   EXPECT_NEAR(f.center_km.y, ground.y, 1e-12);  // on the velocity's line, ahead
   EXPECT_GT(f.center_km.x, ground.x + 1.0);
+  EXPECT_EQ(f.center_offset_m.y, 0.0);  // the exact origin of the sweep, in metres from the ground point
+  EXPECT_NEAR(f.center_offset_m.x, (f.center_km.x - ground.x) * 1000, 1e-9);
   ASSERT_TRUE(f.contour);
   EXPECT_EQ(f.contour->center().x, f.center_km.x);
   EXPECT_NEAR(f.ahead_km, f.behind_km, 1e-9 * f.ahead_km);

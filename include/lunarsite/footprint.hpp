@@ -98,6 +98,9 @@ struct Footprint {
   /// or, when `recentred`, the point on the velocity's line the footprint was solved about
   /// (FootprintOptions::recentre).
   Vec2 center_km{};
+  /// The same centre from the lander's ground point, metres east and north: exactly the origin
+  /// the bearings were solved about (zero unless `recentred`); center_km is it rounded onto the map.
+  Vec2 center_offset_m{};
   bool recentred = false;
   double velocity_bearing = 0.0;   ///< rad, counter-clockwise from east
   double speed = 0.0;              ///< horizontal, m/s

@@ -381,6 +381,35 @@ TEST(Plan, OutcomesAreValuesAndRender) {
   EXPECT_NE(to_geojson(m, r).find("\"status\":\"no_site\""), std::string::npos);
 }
 
+// A recentred footprint (footprint.hpp: its centre is not the lander's ground point): the map
+// figure frames the contour about its own centre and marks that centre; the GeoJSON says so.
+TEST(Reports, ARecentredFootprintShowsItsCentre) {
+  Mission m = mission_with_radius(5);
+  PlanResult r = plan(m);
+  ASSERT_EQ(r.status, PlanStatus::kChosen);
+  Footprint fp;
+  fp.status = FootprintStatus::kSolved;
+  fp.recentred = true;
+  fp.center_km = {12, 40};  // beyond every other thing on the map (x in [-30, 5], y in [-5, 5])
+  fp.center_offset_m = {12000, 40000};
+  fp.speed = 80;
+  fp.contour = Contour::circle(fp.center_km, 4);
+  fp.ahead_km = fp.behind_km = fp.across_km = 4;
+  r.footprint = fp;
+  r.contour = fp.contour;
+  const std::string svg = map_svg(m, r);
+  EXPECT_NE(svg.find("footprint centre (12.0000, 40.0000) km"), std::string::npos);
+  EXPECT_NE(svg.find(">footprint centre</text>"), std::string::npos);  // in the legend too
+  // The y axis reaches the contour's top (44 km): a tick at 40 or above.
+  EXPECT_NE(svg.find("text-anchor=\"end\">40</text>"), std::string::npos);
+  const std::string gj = to_geojson(m, r);
+  EXPECT_NE(gj.find("\"kind\":\"footprint_center\""), std::string::npos);
+  EXPECT_NE(gj.find("\"recentred\":true"), std::string::npos);
+  r.footprint->recentred = false;  // a footprint about the ground point has no centre marker
+  EXPECT_EQ(map_svg(m, r).find("footprint centre"), std::string::npos);
+  EXPECT_EQ(to_geojson(m, r).find("footprint_center"), std::string::npos);
+}
+
 TEST(Plan, CancelledBeforeItStarts) {
   Mission m = mission_with_radius(5);
   m.options.cancel = [] { return true; };

@@ -41,7 +41,9 @@ struct PlannerOptions {
 };
 
 struct SiteQuery {
-  Contour contour;                 ///< the reachable boundary; its centre is the lander's ground point
+  /// The reachable boundary, km; candidate bearings are about its centre (the lander's ground
+  /// point, or a recentred footprint's centre, footprint.hpp).
+  Contour contour;
   Vec2 target;                     ///< original landing site, km
   int candidates = 120;            ///< candidate k is at bearing 2 pi k / candidates, 1..kMaxCandidates
   std::vector<Obstacle> obstacles;

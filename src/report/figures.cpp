@@ -151,7 +151,7 @@ void svg_obstacles(std::ostringstream& o, const Frame& f, const std::vector<Obst
 
 struct LegendItem {
   std::string label;
-  const char* kind;  // box, dash, line, ring, dot, big
+  const char* kind;  // box, dash, line, ring, cross, dot, big
   const char* color;
 };
 void svg_legend(std::ostringstream& o, const std::vector<LegendItem>& items, double lx, double ly, double legend_w) {
@@ -166,6 +166,9 @@ void svg_legend(std::ostringstream& o, const std::vector<LegendItem>& items, dou
     else if (k == "dash" || k == "line")
       o << "<line x1=\"" << lx + 8 << "\" y1=\"" << y << "\" x2=\"" << lx + 26 << "\" y2=\"" << y << "\" stroke=\"" << it.color
         << "\" stroke-width=\"2\"" << (k == "dash" ? " stroke-dasharray=\"4,2\"" : "") << "/>";
+    else if (k == "cross")
+      o << "<path d=\"M" << lx + 11 << "," << y << "h12M" << lx + 17 << "," << y - 6 << "v12\" stroke=\"" << it.color
+        << "\" stroke-width=\"2\"/>";
     else if (k == "ring")
       o << "<circle cx=\"" << lx + 17 << "\" cy=\"" << y << "\" r=\"4\" fill=\"none\" stroke=\"" << it.color << "\" stroke-width=\"1.5\"/>";
     else
@@ -184,7 +187,11 @@ std::string map_svg(const Mission& m, const PlanResult& r, const MapFigureOption
   const Candidate* best = view.chosen;
   const bool show_graph = opt.show_graph && d && !d->graph_edges.empty();
   double x0 = sc.target.x, y0 = sc.target.y, x1 = x0, y1 = y0;
-  extend(x0, y0, x1, y1, sc.lander, r.contour ? r.contour->max_radius() : 0.0);
+  extend(x0, y0, x1, y1, sc.lander);
+  // The contour about its own centre: a recentred footprint's is not the lander's ground point.
+  if (r.contour) extend(x0, y0, x1, y1, r.contour->center(), r.contour->max_radius());
+  if (r.divert)
+    for (Vec2 p : r.divert->ground_track_km) extend(x0, y0, x1, y1, p);
   for (const auto& o : sc.obstacles) {
     if (const auto* c = std::get_if<Circle>(&o)) extend(x0, y0, x1, y1, c->center, c->radius);
     else
@@ -275,6 +282,15 @@ std::string map_svg(const Mission& m, const PlanResult& r, const MapFigureOption
       << "\" stroke=\"black\"/>\n"
       << label(f.X(p.x) + 9, f.Y(p.y) - 9, text);
   };
+  // A recentred footprint's centre (its bearings and the candidates' are about it): a cross.
+  const bool recentred = r.footprint && r.footprint->recentred;
+  if (recentred) {
+    const double cx = f.X(r.footprint->center_km.x), cy = f.Y(r.footprint->center_km.y);
+    o << "<path d=\"M" << fmt(cx - 6, 2) << "," << fmt(cy, 2) << "h12M" << fmt(cx, 2) << "," << fmt(cy - 6, 2)
+      << "v12\" stroke=\"" << kContour << "\" stroke-width=\"2\"><title>footprint centre (" << fmt(r.footprint->center_km.x, 4)
+      << ", " << fmt(r.footprint->center_km.y, 4) << ") km</title></path>\n"
+      << label(cx + 9, cy + 18, "footprint centre", "start", 12);
+  }
   marker(sc.lander, kContour, "lander", 3.5);
   marker(sc.target, "#ffd400", "target", 6);
   if (best) marker(best->position, kChosen, "chosen site " + std::to_string(best->index), 5.5);
@@ -295,6 +311,7 @@ std::string map_svg(const Mission& m, const PlanResult& r, const MapFigureOption
   if (drawn[2]) items.push_back({"unreachable candidate", "dot", kUnreachable});
   if (best) items.push_back({"optimal path", "line", kChosen});
   if (show_refined) items.push_back({"refined site and its path", "ring", kRefined});
+  if (recentred) items.push_back({"footprint centre", "cross", kContour});
   items.push_back({"lander", "big", kContour});
   items.push_back({"target", "big", "#ffd400"});
   if (best) items.push_back({"chosen site", "big", kChosen});
@@ -406,7 +423,11 @@ std::string to_geojson(const Mission& m, const PlanResult& r) {
     feats.push_back("{\"type\":\"Feature\",\"properties\":{\"kind\":\"reachable_footprint\",\"ahead_km\":" +
                     fmtg(r.footprint->ahead_km) + ",\"behind_km\":" + fmtg(r.footprint->behind_km) + ",\"across_km\":" +
                     fmtg(r.footprint->across_km) + ",\"speed_m_s\":" + fmtg(r.footprint->speed) +
+                    ",\"recentred\":" + (r.footprint->recentred ? "true" : "false") +
                     "},\"geometry\":{\"type\":\"Polygon\",\"coordinates\":[" + ring_text(ccw_ring(pts)) + "]}}");
+    if (r.footprint->recentred)  // the point its bearings and extents are measured from
+      feats.push_back("{\"type\":\"Feature\",\"properties\":{\"kind\":\"footprint_center\"},\"geometry\":{\"type\":"
+                      "\"Point\",\"coordinates\":" + xy(r.footprint->center_km) + "}}");
   }
   if (r.divert && r.divert->ground_track_km.size() > 1)
     feats.push_back("{\"type\":\"Feature\",\"properties\":{\"kind\":\"divert_ground_track\",\"tf_s\":" +

@@ -38,7 +38,7 @@ const char* layer_of(const std::string& kind) {
   if (kind == "path") return "path";
   if (kind == "reachable_footprint") return "footprint";
   if (kind == "divert_ground_track") return "divert";
-  return "sites";  // lander, target, chosen_site, refined_site
+  return "sites";  // lander, target, chosen_site, refined_site, footprint_center
 }
 
 }  // namespace

@@ -203,7 +203,23 @@ void lift(const Lander3dModel& model, const OcpSpec& spec, const ReachOptions& o
   r.simulation.reset();
   if (o.simulate) r.simulation = check_3d(model, spec, r.trajectory, r.x_max);
 }
+// The planar start on the axis (planar_start_on_axis), from the bearing's problem.
+std::optional<PlanarStart> on_axis(const OcpSpec& spec) {
+  if (std::abs(spec.x0[M3::kVy]) > kOnAxisSpeed || std::abs(spec.x0[M3::kY]) > kOnAxisOffset) return std::nullopt;
+  PlanarStart start;
+  start.vx = spec.x0[M3::kVx], start.vh = spec.x0[M3::kVh];
+  return start;
+}
 }  // namespace
+
+std::optional<PlanarStart> planar_start_on_axis(const VehicleParams& p, double bearing, const Eigen::Vector3d& velocity,
+                                                const Eigen::Vector2d& origin) {
+  p.validate();
+  if (!std::isfinite(bearing)) throw InvalidParameter("bearing", "must be finite");
+  if (!velocity.allFinite()) throw InvalidParameter("velocity", "must be finite");
+  if (!origin.allFinite()) throw InvalidParameter("origin", "must be finite");
+  return on_axis(bearing_ocp_spec(Lander3dModel(p), bearing, velocity, origin));
+}
 
 double bearing_derivative(const ReachResult& r, double bearing, const Eigen::Vector3d& velocity,
                           const Eigen::Vector2d& origin) {
@@ -220,16 +236,19 @@ double bearing_derivative(const ReachResult& r, double bearing, const Eigen::Vec
 }
 
 ReachResult lift_planar_reach(const VehicleParams& p, double bearing, const Eigen::Vector3d& velocity,
-                              const ReachResult& planar, const ReachOptions& o) {
+                              const ReachResult& planar, const ReachOptions& o, const Eigen::Vector2d& origin) {
   p.validate();
   if (!std::isfinite(bearing)) throw InvalidParameter("bearing", "must be finite");
   if (!velocity.allFinite()) throw InvalidParameter("velocity", "must be finite");
+  if (!origin.allFinite()) throw InvalidParameter("origin", "must be finite");
   if (planar.trajectory.empty() || planar.trajectory.node_states().rows() != LanderModel(p).nx())
     throw InvalidParameter("planar", "carries no planar trajectory to lift");
   const Lander3dModel model(p);
-  const OcpSpec spec = bearing_ocp_spec(model, bearing, velocity);
+  const OcpSpec spec = bearing_ocp_spec(model, bearing, velocity, origin);
   if (std::abs(spec.x0[M3::kVy]) > kOnAxisSpeed)
     throw InvalidParameter("velocity", "has a cross-track part at the bearing: the 3-D problem is not the planar one");
+  if (std::abs(spec.x0[M3::kY]) > kOnAxisOffset)
+    throw InvalidParameter("origin", "is off the bearing's track through the ground point: the 3-D problem is not the planar one");
   const Eigen::VectorXd x0 = planar.trajectory.node_states().col(0);
   if (std::abs(x0[LanderModel::kVx] - spec.x0[M3::kVx]) > kOnAxisSpeed ||
       std::abs(x0[LanderModel::kVh] - spec.x0[M3::kVh]) > kOnAxisSpeed)
@@ -257,13 +276,12 @@ ReachResult solve_bearing_reach(const VehicleParams& p, double bearing, const Ei
   }
   const Lander3dModel model(p);
   const OcpSpec spec = bearing_ocp_spec(model, bearing, velocity, origin);
-  if (o.planar_on_axis && std::abs(spec.x0[M3::kVy]) <= kOnAxisSpeed && std::abs(spec.x0[M3::kY]) <= kOnAxisOffset) {
+  const std::optional<PlanarStart> start = o.planar_on_axis ? on_axis(spec) : std::nullopt;
+  if (start) {
     // No cross-track velocity: the 3-D problem is the planar one from the along-track velocity.
-    PlanarStart start;
-    start.vx = spec.x0[M3::kVx], start.vh = spec.x0[M3::kVh];
     ReachOptions po = o;
     po.simulate = false;
-    r = solve_reach(p, start, po);
+    r = solve_reach(p, *start, po);
     if (!r.trajectory.empty()) lift(model, spec, o, r);
     r.duals = {};  // the planar multipliers do not fit the 3-D transcription
     r.total_seconds = std::chrono::duration<double>(Clock::now() - t_start).count();

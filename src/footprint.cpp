@@ -10,8 +10,10 @@
 #include <limits>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "lunarsite/bearing_reach.hpp"
@@ -139,6 +141,10 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
   // `results`, and leaves in axis_ahead / axis_behind the farthest landings ahead and behind on
   // the velocity's line from the first batch (m from ctr; NaN where that solve has none).
   double axis_ahead = NAN, axis_behind = NAN;
+  // The planar solves on the velocity's axis (ReachOptions::planar_on_axis) by their start: a
+  // sweep about another centre on that axis poses the same planar problems, moved along it, so
+  // it lifts these instead of solving them again (BearingSolve::reused). Filled between batches.
+  std::map<std::pair<double, double>, ReachResult> planar_on_axis;
   auto sweep = [&](Vec2 ctr, const Eigen::Vector2d& origin, const std::string& about) {
     std::map<double, double> r_by_offset;    // solved r, m
     std::map<double, double> slope_by_offset;  // their dr/dphi, m/rad (NaN: not known)
@@ -152,6 +158,9 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
       double offset, predicted;  // predicted r (m) by the contour before the batch; NaN: an initial bearing
       const ReachResult* from;
       ReachResult result;
+      std::optional<ReachResult> planar = {};  // a planar solve on the axis, for planar_on_axis
+      std::pair<double, double> start = {};     // its start (vx, vh)
+      bool reused = false;                      // lifted from planar_on_axis, no solve
     };
     const unsigned threads = o.threads == 0 ? std::max(1u, std::thread::hardware_concurrency()) : o.threads;
     // The caller's per-round callback is never entered by two solves at once (it may be from
@@ -188,7 +197,32 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
           std::atomic<unsigned>& n;
           ~Done() { n.fetch_sub(1); }
         } done{running};
-        jb.result = solve_bearing_reach(p, psi + jb.offset, velocity, ro, jb.from, false, origin);
+        // On the axis the bearing's problem is the planar one (solve_bearing_reach would solve and
+        // lift it the same way): solved once per start, then lifted about each centre.
+        const std::optional<PlanarStart> axis =
+            o.reach.planar_on_axis ? planar_start_on_axis(p, psi + jb.offset, velocity, origin) : std::nullopt;
+        if (!axis) {
+          jb.result = solve_bearing_reach(p, psi + jb.offset, velocity, ro, jb.from, false, origin);
+          return;
+        }
+        const auto t_start = Clock::now();
+        const auto known = planar_on_axis.find({axis->vx, axis->vh});
+        const ReachResult* planar = known != planar_on_axis.end() ? &known->second : nullptr;
+        if (!planar) {
+          ReachOptions po = ro;
+          po.simulate = false;
+          jb.planar = solve_reach(p, *axis, po);
+          jb.start = {axis->vx, axis->vh};
+          planar = &*jb.planar;
+        }
+        jb.reused = known != planar_on_axis.end();
+        if (planar->trajectory.empty()) {
+          jb.result = *planar;
+          jb.result.duals = {};
+        } else {
+          jb.result = lift_planar_reach(p, psi + jb.offset, velocity, *planar, ro, origin);
+        }
+        jb.result.total_seconds = std::chrono::duration<double>(Clock::now() - t_start).count();
       };
       const std::size_t workers = std::min<std::size_t>(threads, jobs.size());
       if (workers <= 1) {
@@ -230,12 +264,13 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
       const double d = jb.offset;
       ReachResult& r = jb.result;
       BearingSolve s;
-      s.offset = d, s.r_m = r.x_max, s.status = r.status, s.iterations = r.iterations, s.seconds = r.total_seconds;
+      s.offset = d, s.r_m = r.x_max, s.status = r.status, s.seconds = r.total_seconds;
+      s.reused = jb.reused, s.iterations = jb.reused ? 0 : r.iterations;
       s.check_error = std::isnan(jb.predicted) ? jb.predicted : std::abs(jb.predicted - r.x_max) / r.x_max;
       // Ahead and behind the slope is zero by the mirror symmetry (the solves give it to rounding).
       const bool on_axis = d == 0.0 || std::abs(d - units::kPi) < 1e-12;
       s.slope_m_per_rad = on_axis ? 0.0 : bearing_derivative(r, psi + d, velocity, origin);
-      f.iterations += r.iterations;
+      f.iterations += s.iterations;
       f.solves.push_back(s);
       if (!has_solution(r.status)) {
         const std::string at = "bearing " + std::to_string((psi + d) / units::kDeg) + " deg";
@@ -273,6 +308,8 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
       for (int i = 0; i < n0; ++i)
         first.push_back({units::kPi * i / (n0 - 1), std::numeric_limits<double>::quiet_NaN(), nullptr, {}});
       solve_batch(first);
+      for (Job& jb : first)  // the axis' planar solves (ahead, behind), whatever the batch's outcome
+        if (jb.planar && !jb.planar->trajectory.empty()) planar_on_axis.emplace(jb.start, std::move(*jb.planar));
       if (has_solution(first.front().result.status)) axis_ahead = first.front().result.x_max;
       if (has_solution(first.back().result.status)) axis_behind = first.back().result.x_max;
       for (Job& jb : first)

@@ -428,6 +428,19 @@ TEST(Footprint, AboutAnotherCentreWhenTheGroundPointIsOutside) {
   EXPECT_EQ(f.contour->center().x, f.center_km.x);
   EXPECT_NEAR(f.ahead_km, f.behind_km, 1e-9 * f.ahead_km);
   for (const BearingSolve& s : f.solves) EXPECT_GT(s.r_m, 0.0) << s.offset;
+  // Ahead and behind about the centre are the first sweep's planar solves on the axis, lifted
+  // (no solve); the same bits as solving them about the centre.
+  ASSERT_EQ(f.solves.size(), 3u);
+  for (const std::size_t k : {std::size_t{0}, std::size_t{2}}) {
+    EXPECT_TRUE(f.solves[k].reused) << k;
+    EXPECT_EQ(f.solves[k].iterations, 0) << k;
+  }
+  EXPECT_FALSE(f.solves[1].reused);
+  EXPECT_GT(f.solves[1].iterations, 0);
+  const Eigen::Vector2d origin(f.center_offset_m.x, f.center_offset_m.y);
+  const ReachResult ahead = solve_bearing_reach(p, 0.0, v, o.reach, nullptr, false, origin);
+  EXPECT_EQ(f.solves[0].r_m, ahead.x_max);
+  EXPECT_EQ(f.results.at(0.0).trajectory.node_states(), ahead.trajectory.node_states());
   const double bearing = units::kPi / 2;  // across, about the centre
   const double r_km = f.contour->radius_at(bearing);
   const Vec2 site{f.center_km.x, f.center_km.y + r_km};

@@ -8,6 +8,7 @@
 /// planar reach (reach.hpp).
 #include <Eigen/Dense>
 #include <memory>
+#include <optional>
 
 #include "lunarsite/collocation/ocp.hpp"
 #include "lunarsite/dynamics.hpp"
@@ -79,7 +80,18 @@ double bearing_derivative(const ReachResult& r, double bearing, const Eigen::Vec
 /// ReachOptions::planar_on_axis. Throws InvalidParameter when `planar` has no trajectory, or its
 /// start velocity is not `velocity`'s along-track and vertical parts at `bearing`, or `velocity`
 /// has a cross-track part there.
+/// `origin`: the ray's origin (bearing_ocp_spec), on the track; the lift moves the planar
+/// trajectory along it (x' and x_max measured from `origin`).
 ReachResult lift_planar_reach(const VehicleParams& vehicle, double bearing, const Eigen::Vector3d& velocity,
-                              const ReachResult& planar, const ReachOptions& options = {});
+                              const ReachResult& planar, const ReachOptions& options = {},
+                              const Eigen::Vector2d& origin = Eigen::Vector2d::Zero());
+
+/// The planar problem's start when `bearing` is on the axis of `velocity`: no cross-track
+/// velocity there and `origin` on the track. It is what solve_bearing_reach solves there, from
+/// x = 0, with ReachOptions::planar_on_axis, and lifts (lift_planar_reach); it does not depend on
+/// `origin`, which only moves the result along the track. nullopt off the axis.
+std::optional<PlanarStart> planar_start_on_axis(const VehicleParams& vehicle, double bearing,
+                                                const Eigen::Vector3d& velocity,
+                                                const Eigen::Vector2d& origin = Eigen::Vector2d::Zero());
 
 }  // namespace lunarsite

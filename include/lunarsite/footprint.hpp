@@ -83,7 +83,11 @@ struct BearingSolve {
   /// (the footprint's mirror symmetry); NaN when the solve gave none.
   double slope_m_per_rad = 0.0;
   ReachStatus status = ReachStatus::kSolverFailure;
+  /// Ipopt iterations of this solve; 0 when `reused`.
   int iterations = 0;
+  /// Not solved again: a recentred footprint's bearing ahead or behind is the first sweep's
+  /// planar solve on the velocity's axis (the same problem), lifted about the new centre.
+  bool reused = false;
   double seconds = 0.0;
   /// Relative error of the contour through the bearings solved before this one, at this
   /// bearing (a check); NaN for the initial bearings.

@@ -210,6 +210,7 @@ std::string to_json(const Mission& m, const PlanResult& r, const JsonOptions& jo
                         {"r_km", has_solution(s.status) ? json(s.r_m / 1000) : json(nullptr)},
                         {"status", to_string(s.status)},
                         {"iterations", s.iterations},
+                        {"reused", s.reused},
                         {"seconds", secs(s.seconds)},
                         {"check_error", std::isnan(s.check_error) ? json(nullptr) : json(s.check_error)},
                         {"slope_km_per_rad", has_solution(s.status) && std::isfinite(s.slope_m_per_rad)

@@ -40,12 +40,12 @@ void print_summary(std::ostream& out, const lunarsite::Mission& m, const lunarsi
   } else if (r.footprint) {
     const Footprint& fp = *r.footprint;
     if (fp.contour)
-      out << f("footprint:    ahead %.4f km, across %.4f km, behind %.4f km%s (%s; %.1f m/s toward %.1f deg; %zu bearing "
+      out << f("footprint:    ahead %.4f km, across %.4f km, behind %.4f km%s (%s; %.1f m/s toward %.1f deg; %d bearing "
                "solves, %d Ipopt iterations, interpolation error %.2g, %.1f s)\n",
                fp.ahead_km, fp.across_km, fp.behind_km,
                fp.recentred ? f(" about (%.4f, %.4f) km, the ground point outside", fp.center_km.x, fp.center_km.y).c_str()
                             : "",
-               to_string(fp.status), fp.speed, fp.velocity_bearing * 180 / 3.14159265358979323846, fp.solves.size(),
+               to_string(fp.status), fp.speed, fp.velocity_bearing * 180 / 3.14159265358979323846, fp.bearing_solves,
                fp.iterations, fp.max_interpolation_error, fp.seconds);
     else
       out << "footprint:    none (" << to_string(fp.status) << ")\n";

@@ -259,6 +259,11 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
         if (std::abs(od - d) < best && has_solution(res.status)) best = std::abs(od - d), from = &res;
       return from;
     };
+    // Every solve of a batch counts, also those after one that ends the footprint.
+    auto count = [&](const std::vector<Job>& jobs) {
+      for (const Job& jb : jobs)
+        if (!jb.reused) f.iterations += jb.result.iterations, ++f.bearing_solves;
+    };
     // Takes a solved job into the footprint; false (with the status set) when the footprint ends.
     auto take = [&](Job& jb) {
       const double d = jb.offset;
@@ -270,7 +275,6 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
       // Ahead and behind the slope is zero by the mirror symmetry (the solves give it to rounding).
       const bool on_axis = d == 0.0 || std::abs(d - units::kPi) < 1e-12;
       s.slope_m_per_rad = on_axis ? 0.0 : bearing_derivative(r, psi + d, velocity, origin);
-      f.iterations += s.iterations;
       f.solves.push_back(s);
       if (!has_solution(r.status)) {
         const std::string at = "bearing " + std::to_string((psi + d) / units::kDeg) + " deg";
@@ -308,6 +312,7 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
       for (int i = 0; i < n0; ++i)
         first.push_back({units::kPi * i / (n0 - 1), std::numeric_limits<double>::quiet_NaN(), nullptr, {}});
       solve_batch(first);
+      count(first);
       for (Job& jb : first)  // the axis' planar solves (ahead, behind), whatever the batch's outcome
         if (jb.planar && !jb.planar->trajectory.empty()) planar_on_axis.emplace(jb.start, std::move(*jb.planar));
       if (has_solution(first.front().result.status)) axis_ahead = first.front().result.x_max;
@@ -335,6 +340,7 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
         batch.push_back({m, predicted.radius_at(psi + m) * 1000, nearest(m), {}});
       }
       solve_batch(batch);
+      count(batch);
       std::vector<std::pair<double, double>> next(open.begin() + static_cast<std::ptrdiff_t>(take_n), open.end());
       for (std::size_t k = 0; k < take_n; ++k) {
         if (!take(batch[k])) return;
@@ -380,11 +386,11 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
     const Eigen::Vector2d origin(shift * std::cos(psi), shift * std::sin(psi));
     const Vec2 ctr{center.x + origin[0] / 1000, center.y + origin[1] / 1000};
     const std::string outside = f.reason;
-    const std::size_t first_solves = f.solves.size();
+    const int first_solves = f.bearing_solves;
     const int first_iterations = f.iterations;
     f = Footprint{};
     f.speed = velocity.head<2>().norm(), f.velocity_bearing = psi;
-    f.iterations = first_iterations;
+    f.iterations = first_iterations, f.bearing_solves = first_solves;
     results.clear();
     char where[200];
     if (axis_behind < 0)

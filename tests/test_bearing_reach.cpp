@@ -437,6 +437,11 @@ TEST(Footprint, AboutAnotherCentreWhenTheGroundPointIsOutside) {
   }
   EXPECT_FALSE(f.solves[1].reused);
   EXPECT_GT(f.solves[1].iterations, 0);
+  // Counted: the first sweep's three solves (its behind one too, though the sweep ended at the
+  // bearing across) and the one across about the centre; the first sweep's iterations on top of it.
+  EXPECT_EQ(f.bearing_solves, 4);
+  EXPECT_NE(f.reason.find("after 3 bearing solves"), std::string::npos) << f.reason;
+  EXPECT_GT(f.iterations, f.solves[1].iterations + f.results.at(0.0).iterations + f.results.at(units::kPi).iterations);
   const Eigen::Vector2d origin(f.center_offset_m.x, f.center_offset_m.y);
   const ReachResult ahead = solve_bearing_reach(p, 0.0, v, o.reach, nullptr, false, origin);
   EXPECT_EQ(f.solves[0].r_m, ahead.x_max);

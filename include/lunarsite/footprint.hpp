@@ -114,6 +114,10 @@ struct Footprint {
   /// The largest relative interpolation error of the last check in every final interval.
   double max_interpolation_error = 0.0;
   double ahead_km = 0.0, behind_km = 0.0, across_km = 0.0;  ///< r at the velocity, against it, at 90 deg
+  /// Bearing solves run and their Ipopt iterations, every one: when `recentred`, both sweeps'
+  /// (`solves` lists the last sweep's, whose `reused` ones are not solves), and in a batch that
+  /// ended the footprint also those after the one that ended it.
+  int bearing_solves = 0;
   int iterations = 0;
   double seconds = 0.0;
   std::optional<ReachResult> planar;  ///< kAtRest: the planar reach

@@ -230,6 +230,7 @@ std::string to_json(const Mission& m, const PlanResult& r, const JsonOptions& jo
                         {"max_interpolation_error", f.max_interpolation_error},
                         {"tolerance", sc.footprint_tolerance},
                         {"solves", solves},
+                        {"bearing_solves", f.bearing_solves},
                         {"iterations", f.iterations},
                         {"seconds", secs(f.seconds)}};
   } else {

@@ -39,13 +39,13 @@ target_compile_definitions(test_plan PRIVATE LUNARSITE_SOURCE_DIR="${PROJECT_SOU
 # End-to-end tests of the CLI.
 if(TARGET site_decider)
   find_package(Python3 REQUIRED COMPONENTS Interpreter)
-  foreach(group broken data outputs trajectory campaign)
+  foreach(group broken data outputs trajectory moving campaign)
     add_test(NAME cli_${group}
              COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_cli_tests.py
                      $<TARGET_FILE:site_decider> ${PROJECT_SOURCE_DIR} ${group})
     set_tests_properties(cli_${group} PROPERTIES LABELS integration)
   endforeach()
-  set_tests_properties(cli_trajectory PROPERTIES LABELS "integration;slow")
+  set_tests_properties(cli_trajectory cli_moving PROPERTIES LABELS "integration;slow")
   if(TARGET lunarsite_terrain)
     add_test(NAME cli_terrain
              COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_cli_tests.py

@@ -4,7 +4,7 @@ every output format (JSON against its schema, SVG parsed as XML and rendered to 
 GeoJSON, CSV), exit codes, option values, output destinations (symlinks, FIFOs, /dev/fd,
 '-'), all-or-nothing writing, outcomes that are answers, and interrupting a solve.
 
-usage: run_cli_tests.py SITE_DECIDER SOURCE_DIR GROUP    (GROUP: broken | data | outputs | trajectory | terrain | campaign)
+usage: run_cli_tests.py SITE_DECIDER SOURCE_DIR GROUP    (GROUP: broken | data | outputs | trajectory | moving | terrain | campaign)
 Prints one line per case and closes with 'N passed, N failed'.
 """
 import csv, glob, io, json, math, os, re, shutil, signal, stat, subprocess, sys, tempfile, threading, time
@@ -422,6 +422,57 @@ elif group == "trajectory":
             dt = time.time() - t0
             check(f"{signal.Signals(sig).name} during the solve exits {want} within 1 s, writing nothing",
                   p.returncode == want and dt < 1.0 and not os.path.exists(out_j), f"{p.returncode} {dt:.2f} s {err}")
+
+elif group == "moving":
+    # A lander too fast to come back to its ground point's line (80 m/s): its footprint is recentred on the velocity's
+    # line (docs/moving-lander.md, "A footprint about another centre"). A loose footprint tolerance, a mesh tolerance
+    # of 1e-3 and 24 candidates keep it to seconds, also under the sanitizers.
+    with tempfile.TemporaryDirectory() as tmp:
+        text = (open(os.path.join(src, "data/moving_lander.yaml")).read()
+                .replace("velocity: [-24.0, 18.0, 0.0]", "velocity: [-64.0, 48.0, 0.0]")
+                .replace("footprint_tolerance: 1.0e-3", "footprint_tolerance: 0.05").replace("candidates: 120", "candidates: 24"))
+        check("the recentred scenario differs from the bundled one", "[-64.0, 48.0, 0.0]" in text and "0.05" in text
+              and "candidates: 24" in text)
+        j, s, g = (os.path.join(tmp, n) for n in ("fast.json", "fast.svg", "fast.geojson"))
+        code, out, err = run("--map", "-", "--mesh-tolerance", "1e-3", "--json", j, "--svg", s, "--geojson", g, stdin=text)
+        check("a lander whose ground point is outside its footprint still chooses a site", code == 0
+              and "the ground point outside" in out and "chosen site" in out, f"{code} {out} {err}")
+        check("it warns on stderr where the footprint's centre is",
+              re.search(r"warning: the ground point lies outside the footprint: its bearings and the candidates are about "
+                        r"the point \(-13\.\d+, 10\.\d+\) km, 17\.\d+ km from the ground point along the velocity", err), err)
+        doc = json.load(open(j)) if os.path.exists(j) else {}
+        validate_schema(doc, json.load(open(os.path.join(src, "docs/output.schema.json"))))
+        check("the recentred JSON matches the schema", True)
+        fp, dv, c = doc["footprint"], doc["divert"], doc["chosen"]
+        ctr = fp["center"]
+        vel = math.atan2(48.0, -64.0)
+        check("the centre lies ahead on the velocity's line", fp["recentred"] is True and math.hypot(*ctr) > 10
+              and abs(math.atan2(ctr[1], ctr[0]) - vel) < 1e-9, str(ctr))
+        check("ahead and behind the centre are equal (it is midway)", abs(fp["ahead_km"] - fp["behind_km"]) < 1e-9 * fp["ahead_km"],
+              f"{fp['ahead_km']} {fp['behind_km']}")
+        axis = [b for b in fp["solves"] if b["bearing_deg"] == b["mirrored_deg"] or abs(abs(b["bearing_deg"] - b["mirrored_deg"]) - 360) < 1e-9]
+        check("ahead and behind are the first sweep's solves, reused", len(axis) == 2
+              and all(b["reused"] and b["iterations"] == 0 for b in axis)
+              and not any(b["reused"] for b in fp["solves"] if b not in axis), str(axis))
+        check("the bearing solves of both sweeps are counted", fp["bearing_solves"] == len(fp["solves"]) - 2 + 3
+              and fp["iterations"] > sum(b["iterations"] for b in fp["solves"])
+              and f"{fp['bearing_solves']} bearing solves" in out, f"{fp['bearing_solves']} {len(fp['solves'])} {out}")
+        bearing = math.degrees(math.atan2(c["position"][1] - ctr[1], c["position"][0] - ctr[0])) % 360
+        check("the candidates' bearings are about the centre", abs(bearing - c["bearing_deg"] % 360) < 1e-9,
+              f"{bearing} {c['bearing_deg']}")
+        check("the divert flies the ray from the centre, from above the ground point", dv["origin"] == ctr
+              and math.dist(dv["ground_track"][0], [0.0, 0.0]) < 1e-12 and dv["status"] == "converged" and dv["miss_km"] < 1e-3
+              and math.dist(dv["ground_track"][-1], c["position"]) < 1e-3, str({k: v for k, v in dv.items() if k != "ground_track"})[:500])
+        check_svg("recentred footprint SVG", s, tmp)
+        svg = open(s).read()
+        check("the SVG marks the footprint's centre and names it in the caption", ">footprint centre</text>" in svg
+              and f"about ({ctr[0]:.2f}, {ctr[1]:.2f}), the ground point outside" in svg, svg[-600:])
+        feats = json.load(open(g))["features"] if os.path.exists(g) else []
+        centre = [f for f in feats if f["properties"]["kind"] == "footprint_center"]
+        poly = [f for f in feats if f["properties"]["kind"] == "reachable_footprint"]
+        check("the GeoJSON has the footprint's centre and says the polygon is recentred", len(centre) == 1 and len(poly) == 1
+              and math.dist(centre[0]["geometry"]["coordinates"], ctr) < 1e-8 and poly[0]["properties"]["recentred"] is True,
+              str(centre) + str([p["properties"] for p in poly]))
 
 elif group == "terrain":
     # Lunar coordinates, a catalog and a DEM (docs/terrain.md); built only with the terrain component.

@@ -166,6 +166,27 @@ TEST(BearingReach, InvalidInputIsATypedError) {
   EXPECT_NE(r.reason.find("delta-v"), std::string::npos);
 }
 
+// Which bearings solve_bearing_reach solves as the planar problem (ReachOptions::planar_on_axis):
+// those along the velocity or against it, with the ray's origin on that line.
+TEST(BearingReach, ThePlanarStartOnTheVelocitysAxis) {
+  VehicleParams p;
+  const Eigen::Vector3d v(-24, 18, -3);  // 30 m/s toward 143.13 deg
+  const double psi = std::atan2(18.0, -24.0);
+  const auto ahead = planar_start_on_axis(p, psi, v);
+  ASSERT_TRUE(ahead);
+  EXPECT_NEAR(ahead->vx, 30.0, 1e-12);
+  EXPECT_EQ(ahead->vh, -3.0);
+  const auto behind = planar_start_on_axis(p, psi + units::kPi, v, Eigen::Vector2d(-2400, 1800));  // 3 km ahead
+  ASSERT_TRUE(behind);
+  EXPECT_NEAR(behind->vx, -30.0, 1e-12);
+  EXPECT_FALSE(planar_start_on_axis(p, psi + 1e-3, v));  // 3 cm/s across
+  EXPECT_FALSE(planar_start_on_axis(p, psi, v, Eigen::Vector2d(0, 1)));  // the origin 0.8 m off the line
+  EXPECT_TRUE(planar_start_on_axis(p, 0.3, Eigen::Vector3d(0, 0, -5)));  // no horizontal velocity: every bearing
+  EXPECT_THROW(planar_start_on_axis(p, psi, v, Eigen::Vector2d(NAN, 0)), InvalidParameter);
+  ReachResult planar;  // a planar result without a trajectory has nothing to lift
+  EXPECT_THROW(lift_planar_reach(p, psi, v, planar), InvalidParameter);  // no trajectory
+}
+
 // Ipopt's "infeasible" is a local verdict (docs/vertical-descent.md, "Moving starts"). For a moving
 // lander it is checked by the least-fuel soft landing of the same problem with the fuel limit lifted.
 namespace {

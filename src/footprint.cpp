@@ -420,6 +420,15 @@ namespace lunarsite {
 
 Divert solve_divert(const VehicleParams& p, Vec2 ground_point_km, const Eigen::Vector3d& velocity,
                     const Footprint& f, double bearing, Vec2 site_km, const ReachOptions& options) {
+  // The sweep's origin in metres and the centre on the map must name the same point (the ground
+  // track is drawn from center_km, the solve is about center_offset_m).
+  const Eigen::Vector2d from_map = f.recentred ? Eigen::Vector2d((f.center_km.x - ground_point_km.x) * 1000,
+                                                                 (f.center_km.y - ground_point_km.y) * 1000)
+                                               : Eigen::Vector2d::Zero();
+  if (!((from_map - Eigen::Vector2d(f.center_offset_m.x, f.center_offset_m.y)).norm() <= 1e-3))
+    throw InvalidParameter("footprint.center_offset_m",
+                           f.recentred ? "does not match center_km about the ground point (within 1 mm)"
+                                       : "must be zero for a footprint about the ground point (not recentred)");
   Divert d;
   d.bearing = bearing;
   // The nearest solved bearing on the same side of the velocity (offsets are in [0, pi]; the

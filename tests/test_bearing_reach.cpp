@@ -475,6 +475,13 @@ TEST(Footprint, AboutAnotherCentreWhenTheGroundPointIsOutside) {
   expect_lands(d.reach);
   EXPECT_LT(d.miss_km, 1e-3 * r_km);  // a solved bearing: the contour passes through its r
   EXPECT_LT(distance(d.ground_track_km.front(), ground), 1e-9);  // it starts above the ground point
+  // A footprint whose centre in metres and on the map disagree is refused, before any solve.
+  Footprint moved = f;
+  moved.center_km.x += 0.01;  // 10 m
+  EXPECT_THROW(solve_divert(p, ground, v, moved, bearing, site, o.reach), InvalidParameter);
+  moved = f;
+  moved.recentred = false;  // a centre off the ground point, but not said to be
+  EXPECT_THROW(solve_divert(p, ground, v, moved, bearing, site, o.reach), InvalidParameter);
 }
 
 // A check that misses the tolerance where the solved bearings are already min_spacing apart is

@@ -151,7 +151,9 @@ struct Divert {
 /// rest for a lander with no horizontal velocity (a vertical one only) is not solved again: its
 /// planar solve is lifted onto the bearing (Divert::from_footprint; the same trajectory, to the
 /// bit, that solving it would give with ReachOptions::planar_on_axis). Throws InvalidParameter
-/// as solve_bearing_reach does.
+/// as solve_bearing_reach does, and ("footprint.center_offset_m") when the footprint's centre in
+/// metres does not match its center_km about `ground_point_km` (within 1 mm), or is not zero for a
+/// footprint that is not recentred.
 Divert solve_divert(const VehicleParams& vehicle, Vec2 ground_point_km, const Eigen::Vector3d& velocity,
                     const Footprint& footprint, double bearing, Vec2 site_km, const ReachOptions& options);
 

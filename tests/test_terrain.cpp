@@ -565,6 +565,13 @@ TEST(GeoPackage, LayersAndTheMoonCrsReadBack) {
   for (auto& f : *obstacles) origins.push_back(f->GetFieldAsString("origin"));
   EXPECT_EQ(origins, (std::vector<std::string>{"scenario", "dem"}));
   EXPECT_EQ(ds->GetLayerByName("candidates")->GetFeatureCount(), 36);
+  // Measures are reals whatever their values (the contour's radius here is a whole 11 km), an
+  // index an integer.
+  const OGRFeatureDefn* contour = ds->GetLayerByName("contour")->GetLayerDefn();
+  ASSERT_GE(contour->GetFieldIndex("radius_km"), 0);
+  EXPECT_EQ(contour->GetFieldDefn(contour->GetFieldIndex("radius_km"))->GetType(), OFTReal);
+  EXPECT_EQ(contour->GetFieldDefn(contour->GetFieldIndex("index"))->GetType(), OFTInteger);
+  for (auto& f : *ds->GetLayerByName("contour")) EXPECT_DOUBLE_EQ(f->GetFieldAsDouble("radius_km"), 11.0);
   // The chosen site's point equals the plan's, in km on the frame's map.
   OGRLayer* sites = ds->GetLayerByName("sites");
   bool found = false;

@@ -84,6 +84,12 @@ std::string to_geopackage(const Mission& m, const PlanResult& r, const std::vect
       if (!l) throw Error(std::string("GDAL cannot create the layer ") + s.name + ": " + capture.message("?"));
       for (int i = 0; i < in_defn->GetFieldCount(); ++i) {
         OGRFieldDefn fd(in_defn->GetFieldDefn(i));
+        // GDAL types a GeoJSON property by the values it sees: a whole number (a radius of 11 km,
+        // a speed of 80 m/s) would make the field an integer in this file and a real in the next.
+        // Every number but an index and a boolean is a measure: real.
+        if ((fd.GetType() == OFTInteger || fd.GetType() == OFTInteger64) && fd.GetSubType() != OFSTBoolean &&
+            std::string(fd.GetNameRef()) != "index")
+          fd.SetType(OFTReal);
         l->CreateField(&fd);
       }
       if (std::string(s.name) == "obstacles") {

@@ -267,14 +267,41 @@ std::string map_svg(const Mission& m, const PlanResult& r, const MapFigureOption
     o << "\"/>\n";
   }
   o << "</g>\n";
-  // Candidate indices, about every 30 degrees, outside the contour.
+  // Candidate indices, about every 30 degrees, outside the contour; none where the chosen or the
+  // refined site's marker or label (drawn below, over them) would cover it. Boxes in px, text
+  // about 0.6 em a character.
   if (d && r.contour && !d->candidates.empty()) {
+    struct Box {
+      double x0, y0, x1, y1;
+    };
+    std::vector<Box> taken;
+    if (best) {
+      const double X = f.X(best->position.x), Y = f.Y(best->position.y);
+      const double w = 0.6 * 13 * static_cast<double>(("chosen site " + std::to_string(best->index)).size());
+      taken.push_back({X - 8, Y - 8, X + 8, Y + 8});
+      taken.push_back({X + 9, Y - 21, X + 9 + w, Y - 6});
+    }
+    if (show_refined) {
+      const double X = f.X(d->refined->position.x), Y = f.Y(d->refined->position.y);
+      taken.push_back({X - 9, Y - 9, X + 9, Y + 9});
+      taken.push_back({X - 10 - 0.6 * 13 * 7, Y + 8, X - 10, Y + 23});
+    }
+    if (r.footprint && r.footprint->recentred) {  // its cross and "footprint centre"
+      const double X = f.X(r.footprint->center_km.x), Y = f.Y(r.footprint->center_km.y);
+      taken.push_back({X - 7, Y - 7, X + 9 + 0.6 * 12 * 16, Y + 21});
+    }
     const std::size_t n = d->candidates.size(), every = std::max<std::size_t>(1, n / 12);
     for (std::size_t i = 0; i < n; i += every) {
       const Candidate& c = d->candidates[i];
       const double a = c.bearing_deg * units::kDeg;
       const Vec2 p = c.position + (14.0 / s) * unit(a);
-      o << label(f.X(p.x), f.Y(p.y) + 4, std::to_string(c.index), "middle", 11);
+      const std::string text = std::to_string(c.index);
+      const double X = f.X(p.x), Y = f.Y(p.y) + 4, half = 0.3 * 11 * static_cast<double>(text.size());
+      const Box b{X - half, Y - 9, X + half, Y + 2};
+      if (std::any_of(taken.begin(), taken.end(),
+                      [&](const Box& t) { return b.x0 < t.x1 && t.x0 < b.x1 && b.y0 < t.y1 && t.y0 < b.y1; }))
+        continue;
+      o << label(X, Y, text, "middle", 11);
     }
   }
   auto marker = [&](Vec2 p, const char* fill, const std::string& text, double rad) {

@@ -191,7 +191,9 @@ elif group == "outputs":
               and chosen_fill.group(1) != blocked_fill.group(1), f"{chosen_fill and chosen_fill.group(1)} {blocked_fill and blocked_fill.group(1)}")
         check("labels have a halo", 'paint-order="stroke" stroke="white"' in svg)
         check("the contour is drawn above the candidate dots", svg.rfind("<title>candidate ") < svg.find('stroke-dasharray="6,3"'))
-        check("candidate indices are labelled", re.search(r'text-anchor="middle" font-size="11"[^>]*>60</text>', svg) is not None)
+        labels = re.findall(r'text-anchor="middle" font-size="11"[^>]*>(\d+)</text>', svg)
+        check("candidate indices are labelled every 10, but none under the chosen site's marker (61, beside 60)",
+              {"0", "30", "50", "70", "90"} <= set(labels) and "60" not in labels, str(labels))
         code, out, err = run(*FAST, "--json", "-")
         try:
             json.loads(out)

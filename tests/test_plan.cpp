@@ -410,6 +410,27 @@ TEST(Reports, ARecentredFootprintShowsItsCentre) {
   EXPECT_EQ(to_geojson(m, r).find("footprint_center"), std::string::npos);
 }
 
+TEST(Reports, ACandidateIndexGivesWayToASiteLabel) {
+  // Candidate 0 (east, on the circle of 5 km) has its index 14 px outside the circle. With the target
+  // 0.4 km south of that candidate, the target's label (9 px right of its dot, 9 px up) lies over that
+  // index: the index is left out, and the target's label drawn. Moved back, the index is drawn again.
+  Mission m = mission_with_radius(5);
+  const PlanResult r = plan(m);
+  ASSERT_EQ(r.status, PlanStatus::kChosen);
+  const std::string index0 = "font-size=\"11\" paint-order=\"stroke\" stroke=\"white\" stroke-width=\"3\" "
+                             "stroke-linejoin=\"round\">0</text>";
+  const std::string target = "stroke-linejoin=\"round\">target</text>";
+  std::string svg = map_svg(m, r);
+  EXPECT_NE(svg.find(index0), std::string::npos);
+  EXPECT_NE(svg.find(target), std::string::npos);
+  m.scenario.target = {5, -0.4};
+  svg = map_svg(m, r);
+  EXPECT_EQ(svg.find(index0), std::string::npos);
+  EXPECT_NE(svg.find(target), std::string::npos);
+  m.scenario.target = {5, -3};  // well below it
+  EXPECT_NE(map_svg(m, r).find(index0), std::string::npos);
+}
+
 TEST(Plan, CancelledBeforeItStarts) {
   Mission m = mission_with_radius(5);
   m.options.cancel = [] { return true; };

@@ -81,6 +81,52 @@ std::string label(double x, double y, const std::string& text, const char* ancho
          std::to_string(size) + "\" paint-order=\"stroke\" stroke=\"white\" stroke-width=\"3\" stroke-linejoin=\"round\">" +
          text + "</text>\n";
 }
+// A rectangle on the figure, px.
+struct Box {
+  double x0, y0, x1, y1;
+  bool overlaps(const Box& b) const { return x0 < b.x1 && b.x0 < x1 && y0 < b.y1 && b.y0 < y1; }
+};
+// A label, placed once: its SVG and the box it covers (about 0.6 em a character, 0.85 em above the
+// baseline and 0.2 em below) come from the same numbers.
+struct Label {
+  double x, y;
+  std::string text;
+  const char* anchor;
+  int size;
+  std::string svg() const { return label(x, y, text, anchor, size); }
+  Box box() const {
+    const double w = 0.6 * size * static_cast<double>(text.size());
+    const std::string a = anchor;
+    const double left = a == "end" ? x - w : a == "middle" ? x - w / 2 : x;
+    return {left, y - 0.85 * size, left + w, y + 0.2 * size};
+  }
+};
+// A site's mark on the map: its shape's SVG, the box the shape covers, and its label.
+struct SiteMark {
+  std::string shape;
+  Box box;
+  Label label;
+  bool covers(const Box& b) const { return box.overlaps(b) || label.box().overlaps(b); }
+};
+constexpr double kMarkMargin = 2;  // px kept clear around a mark's shape
+Box square(double x, double y, double half) {
+  half += kMarkMargin;
+  return {x - half, y - half, x + half, y + half};
+}
+// A filled dot with a black outline (1 px).
+SiteMark dot_mark(double x, double y, double radius, const char* fill, Label l) {
+  std::ostringstream o;
+  o << "<circle cx=\"" << fmt(x, 2) << "\" cy=\"" << fmt(y, 2) << "\" r=\"" << radius << "\" fill=\"" << fill
+    << "\" stroke=\"black\"/>\n";
+  return {o.str(), square(x, y, radius + 0.5), std::move(l)};
+}
+// A ring (2 px) with a tooltip.
+SiteMark ring_mark(double x, double y, double radius, const char* color, const std::string& title, Label l) {
+  std::ostringstream o;
+  o << "<circle cx=\"" << fmt(x, 2) << "\" cy=\"" << fmt(y, 2) << "\" r=\"" << radius << "\" fill=\"none\" stroke=\""
+    << color << "\" stroke-width=\"2\"><title>" << title << "</title></circle>\n";
+  return {o.str(), square(x, y, radius + 1), std::move(l)};
+}
 constexpr const char* kFeasible = "#00a6b4";
 constexpr const char* kBlocked = "#555555";
 constexpr const char* kUnreachable = "#f29e1f";
@@ -88,6 +134,13 @@ constexpr const char* kChosen = "#e6007e";
 constexpr const char* kRefined = "#7a00cc";
 constexpr const char* kContour = "#1f4e9e";
 constexpr const char* kTrack = "#2ca02c";  // a moving lander's divert ground track
+// A cross (12 px, 2 px wide) with a tooltip.
+SiteMark cross_mark(double x, double y, const std::string& title, Label l) {
+  std::ostringstream o;
+  o << "<path d=\"M" << fmt(x - 6, 2) << "," << fmt(y, 2) << "h12M" << fmt(x, 2) << "," << fmt(y - 6, 2) << "v12\" stroke=\""
+    << kContour << "\" stroke-width=\"2\"><title>" << title << "</title></path>\n";
+  return {o.str(), square(x, y, 6), std::move(l)};
+}
 }  // namespace
 
 namespace {
@@ -267,66 +320,41 @@ std::string map_svg(const Mission& m, const PlanResult& r, const MapFigureOption
     o << "\"/>\n";
   }
   o << "</g>\n";
-  // Candidate indices, about every 30 degrees, outside the contour; none where the chosen or the
-  // refined site's marker or label (drawn below, over them) would cover it. Boxes in px, text
-  // about 0.6 em a character.
+  // The site marks, placed once: each mark's drawing and the boxes it covers come from the same
+  // numbers. They are drawn over the candidate indices, which are left out where a mark covers them.
+  std::vector<SiteMark> marks;
+  // A recentred footprint's centre (its bearings and the candidates' are about it): a cross.
+  const bool recentred = r.footprint && r.footprint->recentred;
+  if (recentred) {
+    const double cx = f.X(r.footprint->center_km.x), cy = f.Y(r.footprint->center_km.y);
+    marks.push_back(cross_mark(cx, cy, "footprint centre (" + fmt(r.footprint->center_km.x, 4) + ", " +
+                                           fmt(r.footprint->center_km.y, 4) + ") km",
+                               {cx + 9, cy + 18, "footprint centre", "start", 12}));
+  }
+  auto site = [&](Vec2 p, const char* fill, const std::string& text, double rad) {
+    const double X = f.X(p.x), Y = f.Y(p.y);
+    marks.push_back(dot_mark(X, Y, rad, fill, {X + 9, Y - 9, text, "start", 13}));
+  };
+  site(sc.lander, kContour, "lander", 3.5);
+  site(sc.target, "#ffd400", "target", 6);
+  if (best) site(best->position, kChosen, "chosen site " + std::to_string(best->index), 5.5);
+  if (show_refined) {
+    const double X = f.X(d->refined->position.x), Y = f.Y(d->refined->position.y);
+    marks.push_back(ring_mark(X, Y, 7.5, kRefined, "refined site", {X - 10, Y + 20, "refined", "end", 13}));
+  }
+  // Candidate indices, about every 30 degrees, outside the contour.
   if (d && r.contour && !d->candidates.empty()) {
-    struct Box {
-      double x0, y0, x1, y1;
-    };
-    std::vector<Box> taken;
-    if (best) {
-      const double X = f.X(best->position.x), Y = f.Y(best->position.y);
-      const double w = 0.6 * 13 * static_cast<double>(("chosen site " + std::to_string(best->index)).size());
-      taken.push_back({X - 8, Y - 8, X + 8, Y + 8});
-      taken.push_back({X + 9, Y - 21, X + 9 + w, Y - 6});
-    }
-    if (show_refined) {
-      const double X = f.X(d->refined->position.x), Y = f.Y(d->refined->position.y);
-      taken.push_back({X - 9, Y - 9, X + 9, Y + 9});
-      taken.push_back({X - 10 - 0.6 * 13 * 7, Y + 8, X - 10, Y + 23});
-    }
-    if (r.footprint && r.footprint->recentred) {  // its cross and "footprint centre"
-      const double X = f.X(r.footprint->center_km.x), Y = f.Y(r.footprint->center_km.y);
-      taken.push_back({X - 7, Y - 7, X + 9 + 0.6 * 12 * 16, Y + 21});
-    }
     const std::size_t n = d->candidates.size(), every = std::max<std::size_t>(1, n / 12);
     for (std::size_t i = 0; i < n; i += every) {
       const Candidate& c = d->candidates[i];
       const double a = c.bearing_deg * units::kDeg;
       const Vec2 p = c.position + (14.0 / s) * unit(a);
-      const std::string text = std::to_string(c.index);
-      const double X = f.X(p.x), Y = f.Y(p.y) + 4, half = 0.3 * 11 * static_cast<double>(text.size());
-      const Box b{X - half, Y - 9, X + half, Y + 2};
-      if (std::any_of(taken.begin(), taken.end(),
-                      [&](const Box& t) { return b.x0 < t.x1 && t.x0 < b.x1 && b.y0 < t.y1 && t.y0 < b.y1; }))
-        continue;
-      o << label(X, Y, text, "middle", 11);
+      const Label l{f.X(p.x), f.Y(p.y) + 4, std::to_string(c.index), "middle", 11};
+      const Box b = l.box();
+      if (std::none_of(marks.begin(), marks.end(), [&](const SiteMark& mk) { return mk.covers(b); })) o << l.svg();
     }
   }
-  auto marker = [&](Vec2 p, const char* fill, const std::string& text, double rad) {
-    o << "<circle cx=\"" << fmt(f.X(p.x), 2) << "\" cy=\"" << fmt(f.Y(p.y), 2) << "\" r=\"" << rad << "\" fill=\"" << fill
-      << "\" stroke=\"black\"/>\n"
-      << label(f.X(p.x) + 9, f.Y(p.y) - 9, text);
-  };
-  // A recentred footprint's centre (its bearings and the candidates' are about it): a cross.
-  const bool recentred = r.footprint && r.footprint->recentred;
-  if (recentred) {
-    const double cx = f.X(r.footprint->center_km.x), cy = f.Y(r.footprint->center_km.y);
-    o << "<path d=\"M" << fmt(cx - 6, 2) << "," << fmt(cy, 2) << "h12M" << fmt(cx, 2) << "," << fmt(cy - 6, 2)
-      << "v12\" stroke=\"" << kContour << "\" stroke-width=\"2\"><title>footprint centre (" << fmt(r.footprint->center_km.x, 4)
-      << ", " << fmt(r.footprint->center_km.y, 4) << ") km</title></path>\n"
-      << label(cx + 9, cy + 18, "footprint centre", "start", 12);
-  }
-  marker(sc.lander, kContour, "lander", 3.5);
-  marker(sc.target, "#ffd400", "target", 6);
-  if (best) marker(best->position, kChosen, "chosen site " + std::to_string(best->index), 5.5);
-  if (show_refined) {
-    const Vec2 q = d->refined->position;
-    o << "<circle cx=\"" << fmt(f.X(q.x), 2) << "\" cy=\"" << fmt(f.Y(q.y), 2) << "\" r=\"7.5\" fill=\"none\" stroke=\""
-      << kRefined << "\" stroke-width=\"2\"><title>refined site</title></circle>\n"
-      << label(f.X(q.x) - 10, f.Y(q.y) + 20, "refined", "end");
-  }
+  for (const SiteMark& mk : marks) o << mk.shape << mk.label.svg();
   // Legend: only what is drawn.
   std::vector<LegendItem> items;
   if (!sc.obstacles.empty()) items.push_back({"crater / rock", "box", "#c8b89a"});

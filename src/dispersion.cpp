@@ -280,6 +280,7 @@ CaseResult run_case(const Mission& base, const DispersionSpec& spec, long index)
                          {"ahead_km", ok ? json(f.ahead_km) : json(nullptr)},
                          {"behind_km", ok ? json(f.behind_km) : json(nullptr)},
                          {"across_km", ok ? json(f.across_km) : json(nullptr)},
+                         {"bearing_solves", f.bearing_solves},
                          {"iterations", f.iterations}};
   } else {
     line["footprint"] = nullptr;

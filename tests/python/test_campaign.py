@@ -120,3 +120,25 @@ def test_spec_errors_name_the_line_and_key(tmp_path, mission):
     assert e.value.line == 4 and e.value.key == "variables.m0.normal.sd"
     with pytest.raises(ValueError):
         campaign.run_serial(mission, SPEC, [40])  # outside the campaign's 0-39
+
+
+def test_a_moving_landers_line_carries_its_footprint_and_its_cost(root, tmp_path):
+    # The bundled moving lander at 8 m/s east, a loose footprint tolerance and 24 candidates: its case's
+    # line summarises the footprint that lunarsite.plan solves for the same lander, cost included.
+    text = ((root / "data/moving_lander.yaml").read_text()
+            .replace("footprint_tolerance: 1.0e-3", "footprint_tolerance: 0.05").replace("candidates: 120", "candidates: 24"))
+    assert "footprint_tolerance: 0.05" in text and "candidates: 24" in text
+    mission = tmp_path / "moving.yaml"
+    mission.write_text(text)
+    spec = {"seed": 3, "cases": 1, "variables": {"velocity_east": {"uniform": {"low": 8.0, "high": 8.0}},
+                                                 "velocity_north": {"uniform": {"low": 0.0, "high": 0.0}}}}
+    line = campaign.run_serial(str(mission), spec, mesh_tolerance=1e-3).records[0]
+    assert line["status"] == "chosen" and line["inputs"] == {"velocity_east": 8.0, "velocity_north": 0.0}
+    same = tmp_path / "same.yaml"
+    same.write_text(text.replace("velocity: [-24.0, 18.0, 0.0]", "velocity: [8.0, 0.0, 0.0]"))
+    assert "velocity: [8.0, 0.0, 0.0]" in same.read_text()
+    fp = lunarsite.plan(str(same), mesh_tolerance=1e-3).footprint
+    got = line["footprint"]
+    assert set(got) == {"status", "recentred", "ahead_km", "behind_km", "across_km", "bearing_solves", "iterations"}
+    assert got == {k: fp[k] for k in got}
+    assert got["bearing_solves"] >= 3 and got["iterations"] > got["bearing_solves"] and got["recentred"] is False

@@ -207,6 +207,29 @@ TEST(Plan, AMovingLanderRefusesARadius) {
   }
 }
 
+// A moving lander without the fuel to land: the plan ends reach_failed on its footprint (it has
+// no planar reach), and every report renders it. They had refused it as an internal error ("result.reach
+// is missing"): the CLI exited 70 with --json, --svg or --geojson instead of 4.
+TEST(Plan, AMovingLanderThatCannotLandIsReported) {
+  for (const char* velocity : {"[30, 0, 0]", "[0, 0, -5]"}) {  // horizontal; vertical only (the planar circle)
+    Mission m;
+    m.scenario = parse_scenario(std::string("lander: {position: [0, 0], velocity: ") + velocity +
+                                    "}\ntarget: [5, 5]\nreachable: {candidates: 12}\nvehicle: {m_min: 398}\n",
+                                "moving");
+    const PlanResult r = plan(m);
+    ASSERT_EQ(r.status, PlanStatus::kReachFailed) << velocity;
+    ASSERT_TRUE(r.footprint) << velocity;
+    EXPECT_EQ(r.footprint->status, FootprintStatus::kCannotLand) << velocity;
+    EXPECT_FALSE(r.reach) << velocity;
+    EXPECT_NE(r.reason.find("cannot_land"), std::string::npos) << r.reason;
+    const std::string j = to_json(m, r);
+    EXPECT_NE(j.find("\"status\": \"reach_failed\""), std::string::npos) << velocity;
+    EXPECT_NE(j.find("\"status\": \"cannot_land\""), std::string::npos) << velocity;  // the footprint's
+    EXPECT_NE(map_svg(m, r).find("reach_failed"), std::string::npos) << velocity;
+    EXPECT_NE(to_geojson(m, r).find("\"status\":\"reach_failed\""), std::string::npos) << velocity;
+  }
+}
+
 TEST(Planner, CandidatesSitOnAPolarContour) {
   SiteQuery q;
   q.contour = Contour::polar({5, 0}, {2, 4, 6, 8});

@@ -69,7 +69,9 @@ View checked(const Mission& m, const PlanResult& r) {
       if (!r.decision) bad("result.decision", "is missing for status " + std::string(to_string(r.status)));
       if (!r.contour || !r.contour->valid()) bad("result.contour", "is missing or invalid");
       break;
-    case PlanStatus::kReachFailed:
+    case PlanStatus::kReachFailed:  // the reach solve's, or a moving lander's footprint's
+      if (!r.reach && !r.footprint) bad("result.reach", "and result.footprint are missing for status reach_failed");
+      break;
     case PlanStatus::kRadiusBeyondReach:
       if (!r.reach) bad("result.reach", "is missing for status " + std::string(to_string(r.status)));
       break;

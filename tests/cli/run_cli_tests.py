@@ -379,6 +379,29 @@ elif group == "trajectory":
         check("too little fuel exits 4 with the reason", code == 4 and "fuel exhausted" in err, f"{code} {err}")
         check("cannot land writes the JSON and the map", doc["status"] == "reach_failed" and "fuel exhausted" in doc["reason"]
               and os.path.exists(os.path.join(tmp, "no_fuel.svg")), str(doc.get("status")))
+        validate_schema(doc, json.load(open(os.path.join(src, "docs/output.schema.json"))))
+        check("the cannot-land JSON matches the schema (no candidates placed)", doc["candidates_total"] == 0)
+        # The same for a moving lander, horizontally and only vertically: its footprint cannot land. (These had
+        # exited 70, an internal error, with --json, --svg or --geojson.)
+        for vel in ("[-24.0, 18.0, 0.0]", "[0.0, 0.0, -5.0]"):
+            moving = (open(os.path.join(src, "data/moving_lander.yaml")).read()
+                      .replace("velocity: [-24.0, 18.0, 0.0]", "velocity: " + vel) + "vehicle:\n  m_min: 398\n")
+            g = os.path.join(tmp, "no_fuel.geojson")
+            for f in (j, g):
+                if os.path.exists(f):
+                    os.remove(f)
+            code, out, err = run("--map", "-", "--json", j, "--svg", os.path.join(tmp, "no_fuel_moving.svg"), "--geojson", g,
+                                 stdin=moving)
+            doc = json.load(open(j)) if os.path.exists(j) else {}
+            check(f"a moving lander ({vel}) without the fuel exits 4 with the footprint's reason", code == 4
+                  and "the footprint ended cannot_land" in err and "internal error" not in err, f"{code} {err}")
+            if doc:
+                validate_schema(doc, json.load(open(os.path.join(src, "docs/output.schema.json"))))
+            check(f"... and writes the JSON ({vel}: footprint cannot_land, no reach), the map and the GeoJSON",
+                  doc.get("status") == "reach_failed" and doc["footprint"]["status"] == "cannot_land"
+                  and doc["trajectory"] is None and os.path.exists(g) and json.load(open(g))["properties"]["status"]
+                  == "reach_failed", str(doc.get("status")))
+            check_svg(f"the moving cannot-land map ({vel})", os.path.join(tmp, "no_fuel_moving.svg"), tmp)
         # A terminal gets a progress line on stderr; a pipe stays quiet.
         import pty
         master, slave = pty.openpty()

@@ -315,7 +315,9 @@ int run(int argc, char** argv) {
     else if (o.flag == std::string("--gpkg")) o.text = lunarsite::terrain::to_geopackage(m, r, origins);
 #endif
     else if (!has_traj) {
-      std::cerr << "site_decider: " << o.flag << " not written: the reach has no trajectory\n";
+      std::cerr << "site_decider: " << o.flag << " not written: "
+                << (r.footprint ? "the plan has no divert trajectory" : "the reach has no trajectory") << " ("
+                << lunarsite::to_string(r.status) << ")\n";
       continue;
     } else {
       const bool csv = o.flag == std::string("--trajectory-csv");

@@ -287,7 +287,7 @@ elif group == "trajectory":
     with tempfile.TemporaryDirectory() as tmp:
         # A lander that is moving, but only vertically (5 m/s down): the pipeline takes the footprint path, which is
         # then the planar circle from one solve, so that this runs in seconds also under the sanitizers. The bundled
-        # data/moving_lander.yaml (30 m/s, 7 bearing solves, about 30 s) is run by hand; the footprint's bearings
+        # data/moving_lander.yaml (30 m/s, 5 bearing solves, 7-15 s) is run by hand; the footprint's bearings
         # are tested in tests/test_bearing_reach.cpp.
         text = open(os.path.join(src, "data/moving_lander.yaml")).read().replace("velocity: [-24.0, 18.0, 0.0]",
                                                                                "velocity: [0.0, 0.0, -5.0]")
@@ -391,7 +391,9 @@ elif group == "trajectory":
                 if os.path.exists(f):
                     os.remove(f)
             code, out, err = run("--map", "-", "--json", j, "--svg", os.path.join(tmp, "no_fuel_moving.svg"), "--geojson", g,
-                                 stdin=moving)
+                                 "--trajectory-csv", os.path.join(tmp, "no_fuel_moving.csv"), stdin=moving)
+            check(f"... and says why it writes no trajectory ({vel})", "--trajectory-csv not written: the plan has no divert "
+                  "trajectory (reach_failed)" in err and not os.path.exists(os.path.join(tmp, "no_fuel_moving.csv")), err)
             doc = json.load(open(j)) if os.path.exists(j) else {}
             check(f"a moving lander ({vel}) without the fuel exits 4 with the footprint's reason", code == 4
                   and "the footprint ended cannot_land" in err and "internal error" not in err, f"{code} {err}")

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <iterator>
 #include <random>
+#include <regex>
 
 #include "lunarsite/errors.hpp"
 #include "lunarsite/plan.hpp"
@@ -225,8 +226,25 @@ TEST(Plan, AMovingLanderThatCannotLandIsReported) {
     const std::string j = to_json(m, r);
     EXPECT_NE(j.find("\"status\": \"reach_failed\""), std::string::npos) << velocity;
     EXPECT_NE(j.find("\"status\": \"cannot_land\""), std::string::npos) << velocity;  // the footprint's
-    EXPECT_NE(map_svg(m, r).find("reach_failed"), std::string::npos) << velocity;
     EXPECT_NE(to_geojson(m, r).find("\"status\":\"reach_failed\""), std::string::npos) << velocity;
+    // The map's caption carries the whole reason, wrapped at spaces into lines that fit the figure
+    // (127 characters of 15 px type); one line ran off the figure's edge before.
+    const std::string svg = map_svg(m, r);
+    const std::string open = "<text x=\"70\" y=\"22\" font-size=\"15\">";
+    const auto at = svg.find(open);
+    ASSERT_NE(at, std::string::npos);
+    const std::string text = svg.substr(at + open.size(), svg.find("</text>", at) - at - open.size());
+    std::vector<std::string> lines{text.substr(0, text.find("<tspan"))};
+    const std::regex tspan("<tspan[^>]*>([^<]*)</tspan>");
+    for (auto it = std::sregex_iterator(text.begin(), text.end(), tspan); it != std::sregex_iterator(); ++it)
+      lines.push_back((*it)[1]);
+    std::string joined;
+    for (const std::string& l : lines) {
+      EXPECT_LE(l.size(), 127u) << l;
+      joined += (joined.empty() ? "" : " ") + l;
+    }
+    EXPECT_GT(lines.size(), 1u) << velocity;
+    EXPECT_EQ(joined, "reach_failed: " + r.reason) << velocity;
   }
 }
 

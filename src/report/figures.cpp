@@ -81,6 +81,22 @@ std::string label(double x, double y, const std::string& text, const char* ancho
          std::to_string(size) + "\" paint-order=\"stroke\" stroke=\"white\" stroke-width=\"3\" stroke-linejoin=\"round\">" +
          text + "</text>\n";
 }
+// `text` in lines of at most `width` characters, broken at spaces (a word longer than that has a
+// line of its own); `text` itself when it fits, and one empty line when it is empty.
+std::vector<std::string> wrap_words(const std::string& text, std::size_t width) {
+  if (text.size() <= width) return {text};
+  std::vector<std::string> lines;
+  std::string line;
+  std::istringstream in(text);
+  for (std::string word; in >> word;) {
+    if (!line.empty() && line.size() + 1 + word.size() > width) lines.push_back(line), line.clear();
+    line += (line.empty() ? "" : " ") + word;
+  }
+  if (!line.empty() || lines.empty()) lines.push_back(line);
+  return lines;
+}
+constexpr double kCaptionEm = 0.55;  // a caption character's width, em (sans-serif, generous)
+constexpr double kCaptionLine = 18;  // px between caption lines (15 px type)
 // A rectangle on the figure, px.
 struct Box {
   double x0, y0, x1, y1;
@@ -252,7 +268,24 @@ std::string map_svg(const Mission& m, const PlanResult& r, const MapFigureOption
   }
   const double pad = 0.05 * std::max(x1 - x0, y1 - y0) + 1e-9;
   x0 -= pad, y0 -= pad, x1 += pad, y1 += pad;
-  const double W = 900, left = 70, top = 36, legend_w = 230;
+  std::string cap;
+  if (r.radius_km > 0) cap = "R = " + fmt(r.radius_km, 4) + " km (" + to_string(r.radius_source) + ")";
+  if (r.solved_radius_km && r.radius_source != RadiusSource::kSolved) cap += ", solved reach " + fmt(*r.solved_radius_km, 4) + " km";
+  if (r.footprint && r.footprint->contour)
+    cap = "footprint at " + fmt(r.footprint->speed, 1) + " m/s: ahead " + fmt(r.footprint->ahead_km, 3) + " km, behind " +
+          fmt(r.footprint->behind_km, 3) + " km" +
+          (r.footprint->recentred ? " about (" + fmt(r.footprint->center_km.x, 2) + ", " + fmt(r.footprint->center_km.y, 2) +
+                                        "), the ground point outside"
+                                  : std::string());
+  if (best) cap += (cap.empty() ? "" : ", ") + std::string("candidate ") + std::to_string(best->index) + ", path " +
+                   fmt(d->best_path.length, 4) + " km";
+  if (r.status != PlanStatus::kChosen) cap += (cap.empty() ? "" : "; ") + std::string(to_string(r.status)) + ": " + r.reason;
+  // The caption, wrapped at spaces to the figure's width (a long reason ran off it); the plot
+  // moves down by its extra lines.
+  const double W = 900, left = 70, legend_w = 230;
+  const std::vector<std::string> caption =
+      wrap_words(cap, static_cast<std::size_t>((W + legend_w - left - 10) / (kCaptionEm * 15)));
+  const double top = 36 + kCaptionLine * static_cast<double>(caption.size() - 1);
   const double s = (W - left - 20) / (x1 - x0);
   const double H = top + (y1 - y0) * s + 60;
   const Frame f{x0, y0, x1, y1, s, left, top};
@@ -372,19 +405,10 @@ std::string map_svg(const Mission& m, const PlanResult& r, const MapFigureOption
   if (best) items.push_back({"chosen site", "big", kChosen});
   if (show_graph) items.push_back({"graph edges", "dash", "#2a9d2a"});
   svg_legend(o, items, W + 5, top + 10, legend_w);
-  std::string cap;
-  if (r.radius_km > 0) cap = "R = " + fmt(r.radius_km, 4) + " km (" + to_string(r.radius_source) + ")";
-  if (r.solved_radius_km && r.radius_source != RadiusSource::kSolved) cap += ", solved reach " + fmt(*r.solved_radius_km, 4) + " km";
-  if (r.footprint && r.footprint->contour)
-    cap = "footprint at " + fmt(r.footprint->speed, 1) + " m/s: ahead " + fmt(r.footprint->ahead_km, 3) + " km, behind " +
-          fmt(r.footprint->behind_km, 3) + " km" +
-          (r.footprint->recentred ? " about (" + fmt(r.footprint->center_km.x, 2) + ", " + fmt(r.footprint->center_km.y, 2) +
-                                        "), the ground point outside"
-                                  : std::string());
-  if (best) cap += (cap.empty() ? "" : ", ") + std::string("candidate ") + std::to_string(best->index) + ", path " +
-                   fmt(d->best_path.length, 4) + " km";
-  if (r.status != PlanStatus::kChosen) cap += (cap.empty() ? "" : "; ") + std::string(to_string(r.status)) + ": " + r.reason;
-  o << "<text x=\"" << left << "\" y=\"22\" font-size=\"15\">" << report::xml_escape(cap) << "</text>\n</svg>\n";
+  o << "<text x=\"" << left << "\" y=\"22\" font-size=\"15\">" << report::xml_escape(caption[0]);
+  for (std::size_t i = 1; i < caption.size(); ++i)
+    o << "<tspan x=\"" << left << "\" dy=\"" << kCaptionLine << "\">" << report::xml_escape(caption[i]) << "</tspan>";
+  o << "</text>\n</svg>\n";
   return o.str();
 }
 

@@ -148,6 +148,24 @@ void decide(const Mission& m, PlanResult& r) {
     return;
   }
   const SiteDecision& d = *r.decision;
+  // The paper's premise is a target out of reach. A target inside the reachable region and on no
+  // obstacle could be landed on itself: the decision still follows the paper (a site on the
+  // contour), and a warning says so. Within the footprint's interpolation tolerance of its edge the
+  // contour cannot tell: no warning there.
+  if (!d.target_obstacle) {
+    const Vec2 c = r.contour->center(), t = sc.target - c;
+    const double reach = r.contour->radius_at(std::atan2(t.y, t.x));
+    const double margin = r.footprint && !r.contour->is_circle() ? sc.footprint_tolerance : 1e-9;
+    if (norm(t) < reach * (1.0 - margin)) {
+      char b[320];
+      std::snprintf(b, sizeof b,
+                    "the target lies inside the reachable %s (%.3f km from its centre, which reaches %.3f km that way): "
+                    "the lander can land at the target itself; the chosen site is the paper's answer on the %s",
+                    r.contour->is_circle() ? "circle" : "footprint", norm(t), reach,
+                    r.contour->is_circle() ? "circle" : "footprint");
+      r.warnings.push_back(b);
+    }
+  }
   if (d.outcome != SiteOutcome::kChosen) {
     r.status = PlanStatus::kNoSite;
     r.reason = std::string("no landing site (") + to_string(d.outcome) + "): " + d.reason;

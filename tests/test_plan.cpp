@@ -248,6 +248,31 @@ TEST(Plan, AMovingLanderThatCannotLandIsReported) {
   }
 }
 
+// The paper's premise is a target out of reach: a target inside the circle (and on no obstacle)
+// is reachable itself, which the plan says in a warning; on the circle or outside it, nothing.
+TEST(Plan, ATargetWithinReachIsAWarning) {
+  auto warned = [](Vec2 target, std::vector<Obstacle> obstacles) {
+    Mission m = mission_with_radius(5);
+    m.scenario.target = target;
+    m.scenario.obstacles = std::move(obstacles);
+    const PlanResult r = plan(m);
+    int n = 0;
+    for (const std::string& w : r.warnings) n += w.find("the target lies inside the reachable circle") != std::string::npos;
+    return n;
+  };
+  EXPECT_EQ(warned({-3, 0}, {}), 1);
+  EXPECT_EQ(warned({0, 4.99}, {}), 1);
+  EXPECT_EQ(warned({-5, 0}, {}), 0);  // on the circle: the paper's case
+  EXPECT_EQ(warned({-30, 0}, {Circle{{-15, 0}, 3}}), 0);
+  EXPECT_EQ(warned({-3, 0}, {Circle{{-3, 0}, 1}}), 0);  // inside an obstacle: no landing there
+  Mission m = mission_with_radius(5);
+  m.scenario.target = {-3, 0};
+  m.scenario.obstacles = {};
+  const PlanResult r = plan(m);
+  EXPECT_EQ(r.status, PlanStatus::kChosen);  // the decision itself is the paper's
+  EXPECT_NE(to_json(m, r).find("3.000 km from its centre, which reaches 5.000 km that way"), std::string::npos);
+}
+
 TEST(Planner, CandidatesSitOnAPolarContour) {
   SiteQuery q;
   q.contour = Contour::polar({5, 0}, {2, 4, 6, 8});

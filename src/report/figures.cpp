@@ -95,8 +95,9 @@ std::vector<std::string> wrap_words(const std::string& text, std::size_t width) 
   if (!line.empty() || lines.empty()) lines.push_back(line);
   return lines;
 }
+constexpr int kCaptionPx = 15;       // the map caption's type size
 constexpr double kCaptionEm = 0.55;  // a caption character's width, em (sans-serif, generous)
-constexpr double kCaptionLine = 18;  // px between caption lines (15 px type)
+constexpr double kCaptionLine = 18;  // px between caption lines
 // A rectangle on the figure, px.
 struct Box {
   double x0, y0, x1, y1;
@@ -284,7 +285,7 @@ std::string map_svg(const Mission& m, const PlanResult& r, const MapFigureOption
   // moves down by its extra lines.
   const double W = 900, left = 70, legend_w = 230;
   const std::vector<std::string> caption =
-      wrap_words(cap, static_cast<std::size_t>((W + legend_w - left - 10) / (kCaptionEm * 15)));
+      wrap_words(cap, static_cast<std::size_t>((W + legend_w - left - 10) / (kCaptionEm * kCaptionPx)));
   const double top = 36 + kCaptionLine * static_cast<double>(caption.size() - 1);
   const double s = (W - left - 20) / (x1 - x0);
   const double H = top + (y1 - y0) * s + 60;
@@ -405,7 +406,7 @@ std::string map_svg(const Mission& m, const PlanResult& r, const MapFigureOption
   if (best) items.push_back({"chosen site", "big", kChosen});
   if (show_graph) items.push_back({"graph edges", "dash", "#2a9d2a"});
   svg_legend(o, items, W + 5, top + 10, legend_w);
-  o << "<text x=\"" << left << "\" y=\"22\" font-size=\"15\">" << report::xml_escape(caption[0]);
+  o << "<text x=\"" << left << "\" y=\"22\" font-size=\"" << kCaptionPx << "\">" << report::xml_escape(caption[0]);
   for (std::size_t i = 1; i < caption.size(); ++i)
     o << "<tspan x=\"" << left << "\" dy=\"" << kCaptionLine << "\">" << report::xml_escape(caption[i]) << "</tspan>";
   o << "</text>\n</svg>\n";

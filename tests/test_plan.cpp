@@ -7,7 +7,6 @@
 #include <fstream>
 #include <iterator>
 #include <random>
-#include <regex>
 
 #include "lunarsite/errors.hpp"
 #include "lunarsite/plan.hpp"
@@ -234,10 +233,12 @@ TEST(Plan, AMovingLanderThatCannotLandIsReported) {
     const auto at = svg.find(open);
     ASSERT_NE(at, std::string::npos);
     const std::string text = svg.substr(at + open.size(), svg.find("</text>", at) - at - open.size());
+    // The first line, then each <tspan ...>line</tspan>. (No <regex>: GCC 12 warns inside it under the sanitizers.)
     std::vector<std::string> lines{text.substr(0, text.find("<tspan"))};
-    const std::regex tspan("<tspan[^>]*>([^<]*)</tspan>");
-    for (auto it = std::sregex_iterator(text.begin(), text.end(), tspan); it != std::sregex_iterator(); ++it)
-      lines.push_back((*it)[1]);
+    for (auto q = text.find("<tspan"); q != std::string::npos; q = text.find("<tspan", q + 1)) {
+      const auto b = text.find('>', q) + 1;
+      lines.push_back(text.substr(b, text.find("</tspan>", b) - b));
+    }
     std::string joined;
     for (const std::string& l : lines) {
       EXPECT_LE(l.size(), 127u) << l;

@@ -48,7 +48,8 @@ void print_summary(std::ostream& out, const lunarsite::Mission& m, const lunarsi
                to_string(fp.status), fp.speed, fp.velocity_bearing * 180 / 3.14159265358979323846, fp.bearing_solves,
                fp.iterations, fp.max_interpolation_error, fp.seconds);
     else
-      out << "footprint:    none (" << to_string(fp.status) << ")\n";
+      out << f("footprint:    none (%s; %d bearing solves, %d Ipopt iterations, %.1f s)\n", to_string(fp.status),
+               fp.bearing_solves, fp.iterations, fp.seconds);
   } else {
     out << "solved reach: not solved (a radius is given)\n";
   }

@@ -30,6 +30,7 @@ const char* to_string(FootprintStatus s) {
     case FootprintStatus::kGroundPointOutside: return "ground_point_outside";
     case FootprintStatus::kCannotLand: return "cannot_land";
     case FootprintStatus::kFailed: return "failed";
+    case FootprintStatus::kTimeLimit: return "time_limit";
     case FootprintStatus::kCancelled: return "cancelled";
   }
   return "unknown";
@@ -41,6 +42,17 @@ const char* to_string(FootprintInterpolation i) {
 
 namespace {
 using Clock = std::chrono::steady_clock;
+
+// The footprint's end when a bearing's solve (or, at rest, the planar one) has no solution and
+// the footprint does not go on without it.
+FootprintStatus footprint_status(ReachStatus s) {
+  switch (s) {
+    case ReachStatus::kCancelled: return FootprintStatus::kCancelled;
+    case ReachStatus::kCannotLand: return FootprintStatus::kCannotLand;
+    case ReachStatus::kTimeLimit: return FootprintStatus::kTimeLimit;
+    default: return FootprintStatus::kFailed;
+  }
+}
 
 // A relative error or tolerance in a reason: 3 significant digits (std::to_string prints 1e-7 as 0.000000).
 std::string g3(double v) {
@@ -122,10 +134,9 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
     start.vh = velocity[2];
     ReachResult r = solve_reach(p, start, o.reach);
     f.iterations = r.iterations;
-    if (r.status == ReachStatus::kCancelled) f.status = FootprintStatus::kCancelled;
-    else if (r.status == ReachStatus::kCannotLand) f.status = FootprintStatus::kCannotLand;
-    else if (!has_solution(r.status)) f.status = FootprintStatus::kFailed;
-    else {
+    if (!has_solution(r.status)) {
+      f.status = footprint_status(r.status);
+    } else {
       f.status = FootprintStatus::kAtRest;
       f.contour = Contour::circle(center, r.x_max / 1000);
       f.ahead_km = f.behind_km = f.across_km = r.x_max / 1000;
@@ -264,18 +275,28 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
       for (const Job& jb : jobs)
         if (!jb.reused) f.iterations += jb.result.iterations, ++f.bearing_solves;
     };
+    // Lists a solved job among the footprint's solves (a solve without a solution has no r, slope
+    // or check error: NaN).
+    auto record = [&](const Job& jb) -> const BearingSolve& {
+      const double d = jb.offset;
+      const ReachResult& r = jb.result;
+      BearingSolve s;
+      s.offset = d, s.r_m = r.x_max, s.status = r.status, s.seconds = r.total_seconds;
+      s.reused = jb.reused, s.iterations = jb.reused ? 0 : r.iterations;
+      const double nan = std::numeric_limits<double>::quiet_NaN();
+      const bool solved = has_solution(r.status);
+      s.check_error = std::isnan(jb.predicted) || !solved ? nan : std::abs(jb.predicted - r.x_max) / r.x_max;
+      // Ahead and behind the slope is zero by the mirror symmetry (the solves give it to rounding).
+      const bool on_axis = d == 0.0 || std::abs(d - units::kPi) < 1e-12;
+      s.slope_m_per_rad = !solved ? nan : on_axis ? 0.0 : bearing_derivative(r, psi + d, velocity, origin);
+      f.solves.push_back(s);
+      return f.solves.back();
+    };
     // Takes a solved job into the footprint; false (with the status set) when the footprint ends.
     auto take = [&](Job& jb) {
       const double d = jb.offset;
       ReachResult& r = jb.result;
-      BearingSolve s;
-      s.offset = d, s.r_m = r.x_max, s.status = r.status, s.seconds = r.total_seconds;
-      s.reused = jb.reused, s.iterations = jb.reused ? 0 : r.iterations;
-      s.check_error = std::isnan(jb.predicted) ? jb.predicted : std::abs(jb.predicted - r.x_max) / r.x_max;
-      // Ahead and behind the slope is zero by the mirror symmetry (the solves give it to rounding).
-      const bool on_axis = d == 0.0 || std::abs(d - units::kPi) < 1e-12;
-      s.slope_m_per_rad = on_axis ? 0.0 : bearing_derivative(r, psi + d, velocity, origin);
-      f.solves.push_back(s);
+      const BearingSolve& s = record(jb);
       if (!has_solution(r.status)) {
         const std::string at = "bearing " + std::to_string((psi + d) / units::kDeg) + " deg";
         if (r.status == ReachStatus::kCannotLand && !results.empty()) {
@@ -287,9 +308,7 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
                      std::to_string((psi + results.begin()->first) / units::kDeg) + lands +
                      ": " + about + " lies outside the footprint, or the footprint is not star-shaped about it";
         } else {
-          f.status = r.status == ReachStatus::kCancelled ? FootprintStatus::kCancelled
-                     : r.status == ReachStatus::kCannotLand ? FootprintStatus::kCannotLand
-                                                             : FootprintStatus::kFailed;
+          f.status = footprint_status(r.status);
           f.reason = at + ": " + r.reason;
         }
         return false;
@@ -305,6 +324,16 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
       results[d] = std::move(r);
       return true;
     };
+    // Takes a batch in its order; when one of its solves ends the footprint, the solves after it
+    // are still listed (they ran), and false is returned.
+    auto take_all = [&](std::vector<Job>& jobs) {
+      for (std::size_t k = 0; k < jobs.size(); ++k)
+        if (!take(jobs[k])) {
+          for (std::size_t j = k + 1; j < jobs.size(); ++j) record(jobs[j]);
+          return false;
+        }
+      return true;
+    };
 
     const int n0 = o.initial_bearings;
     {
@@ -317,8 +346,7 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
         if (jb.planar && !jb.planar->trajectory.empty()) planar_on_axis.emplace(jb.start, std::move(*jb.planar));
       if (has_solution(first.front().result.status)) axis_ahead = first.front().result.x_max;
       if (has_solution(first.back().result.status)) axis_behind = first.back().result.x_max;
-      for (Job& jb : first)
-        if (!take(jb)) return;
+      if (!take_all(first)) return;
     }
 
     // Check every interval at its middle; split it while the check misses the tolerance.
@@ -342,10 +370,11 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
       solve_batch(batch);
       count(batch);
       std::vector<std::pair<double, double>> next(open.begin() + static_cast<std::ptrdiff_t>(take_n), open.end());
+      if (!take_all(batch)) return;
+      const std::size_t listed = f.solves.size() - take_n;  // the batch's first entry in f.solves
       for (std::size_t k = 0; k < take_n; ++k) {
-        if (!take(batch[k])) return;
         const auto [a, b] = open[k];
-        const double m = batch[k].offset, err = f.solves.back().check_error;
+        const double m = batch[k].offset, err = f.solves[listed + k].check_error;
         if (err > o.tolerance && 0.5 * (b - a) >= o.min_spacing) {
           next.emplace_back(a, m), next.emplace_back(m, b);
         } else {

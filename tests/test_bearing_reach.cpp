@@ -541,16 +541,36 @@ TEST(Footprint, AMissAtTheMinimumSpacingEndsTheSweepThere) {
   EXPECT_THROW(solve_footprint(p, {0, 0}, Eigen::Vector3d(30, 0, 0), o), InvalidParameter);
 }
 
-// The reach options' time limit bounds the whole footprint, not each bearing.
+// The reach options' time limit bounds the whole footprint, not each bearing, and ends it with
+// its own status. Every solve of the batch it ended in is listed, with no r, slope or check.
 TEST(Footprint, TheTimeLimitIsTheWholeFootprints) {
   VehicleParams p;
   FootprintOptions o;
   o.reach.solve.time_limit = 0.5;
-  const auto t0 = std::chrono::steady_clock::now();
-  const Footprint f = solve_footprint(p, {0, 0}, Eigen::Vector3d(30, 0, 0), o);
-  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  EXPECT_EQ(f.status, FootprintStatus::kFailed) << f.reason;
-  EXPECT_NE(f.reason.find("time"), std::string::npos) << f.reason;
-  EXPECT_LT(s, 30.0);  // a bound with room for sanitizer builds; unbounded it takes minutes
+  for (unsigned threads : {1u, 2u}) {
+    o.threads = threads;
+    const auto t0 = std::chrono::steady_clock::now();
+    const Footprint f = solve_footprint(p, {0, 0}, Eigen::Vector3d(30, 0, 0), o);
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    EXPECT_EQ(f.status, FootprintStatus::kTimeLimit) << f.reason;
+    EXPECT_STREQ(to_string(f.status), "time_limit");
+    EXPECT_NE(f.reason.find("time"), std::string::npos) << f.reason;
+    EXPECT_FALSE(f.contour.has_value());
+    EXPECT_LT(s, 30.0);  // a bound with room for sanitizer builds; unbounded it takes minutes
+    // The first batch (ahead, across, behind) ran to the end of the time, every one of them.
+    ASSERT_EQ(f.solves.size(), 3u) << threads;
+    EXPECT_EQ(f.bearing_solves, 3);
+    int iterations = 0, timed_out = 0;
+    for (const BearingSolve& b : f.solves) {
+      iterations += b.iterations;
+      if (b.status == ReachStatus::kTimeLimit) {
+        ++timed_out;
+        EXPECT_TRUE(std::isnan(b.slope_m_per_rad));
+        EXPECT_TRUE(std::isnan(b.check_error));
+      }
+    }
+    EXPECT_GE(timed_out, 1);
+    EXPECT_EQ(iterations, f.iterations);
+  }
 }
 

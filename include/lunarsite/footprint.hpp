@@ -68,6 +68,7 @@ enum class FootprintStatus {
   kGroundPointOutside,  ///< some bearing's farthest landing is behind the ground point (r <= 0)
   kCannotLand,          ///< no soft landing (fuel)
   kFailed,              ///< a bearing's solve failed (reason says which and why)
+  kTimeLimit,           ///< the time limit (the reach options', for the whole footprint) ran out
   kCancelled,
 };
 const char* to_string(FootprintStatus s);
@@ -80,7 +81,7 @@ struct BearingSolve {
   double offset = 0.0;       ///< bearing minus the velocity's bearing, rad, in [0, pi]
   double r_m = 0.0;          ///< farthest landing along the bearing, m
   /// dr/dphi there, m/rad, from the solve's multipliers (bearing_derivative); 0 ahead and behind
-  /// (the footprint's mirror symmetry); NaN when the solve gave none.
+  /// (the footprint's mirror symmetry); NaN when the solve gave none or has no solution.
   double slope_m_per_rad = 0.0;
   ReachStatus status = ReachStatus::kSolverFailure;
   /// Ipopt iterations of this solve; 0 when `reused`.
@@ -90,7 +91,7 @@ struct BearingSolve {
   bool reused = false;
   double seconds = 0.0;
   /// Relative error of the contour through the bearings solved before this one, at this
-  /// bearing (a check); NaN for the initial bearings.
+  /// bearing (a check); NaN for the initial bearings and for a solve without a solution.
   double check_error = 0.0;
 };
 
@@ -108,7 +109,9 @@ struct Footprint {
   bool recentred = false;
   double velocity_bearing = 0.0;   ///< rad, counter-clockwise from east
   double speed = 0.0;              ///< horizontal, m/s
-  std::vector<BearingSolve> solves;  ///< in solving order
+  /// In solving order (a batch's in the batch's order). In a batch that ended the footprint,
+  /// the solves after the one that ended it are listed too: they ran.
+  std::vector<BearingSolve> solves;
   /// How `contour` interpolates: the options' choice, or kSpline when a solve gave no slope.
   FootprintInterpolation interpolation = FootprintInterpolation::kHermite;
   /// The largest relative interpolation error of the last check in every final interval.

@@ -404,6 +404,20 @@ elif group == "trajectory":
                   and doc["trajectory"] is None and os.path.exists(g) and json.load(open(g))["properties"]["status"]
                   == "reach_failed", str(doc.get("status")))
             check_svg(f"the moving cannot-land map ({vel})", os.path.join(tmp, "no_fuel_moving.svg"), tmp)
+        # A moving lander's time limit ends its footprint with its own status, exit 4, the JSON written: every
+        # solve of the batch that ran out is listed, and without a contour there is no interpolation error.
+        code, out, err = run("--map", os.path.join(src, "data/moving_lander.yaml"), "--time-limit", "1", "--json", j)
+        doc = json.load(open(j)) if os.path.exists(j) else {}
+        fp = doc.get("footprint") or {}
+        check("a moving lander's time limit exits 4: footprint time_limit", code == 4 and fp.get("status") == "time_limit"
+              and "the footprint ended time_limit" in err and "footprint:    none (time_limit; 3 bearing solves" in out,
+              f"{code} {fp.get('status')} {out} {err}")
+        if doc:
+            validate_schema(doc, json.load(open(os.path.join(src, "docs/output.schema.json"))))
+        check("... lists every solve it ran, with no interpolation error", fp.get("max_interpolation_error", 0) is None
+              and len(fp.get("solves", [])) == fp.get("bearing_solves") == 3
+              and sum(s["iterations"] for s in fp.get("solves", [])) == fp.get("iterations")
+              and any(s["status"] == "time_limit" and s["r_km"] is None for s in fp.get("solves", [])), str(fp))
         # A terminal gets a progress line on stderr; a pipe stays quiet.
         import pty
         master, slave = pty.openpty()

@@ -77,6 +77,8 @@ int main(int argc, char** argv) {
   app.add_option("--initial", o.solve.mesh.initial_intervals, "MeshOptions::initial_intervals (the first mesh)")
       ->check(CLI::PositiveNumber);
   app.add_flag("--verbose", verbose, "one line per mesh round");
+  bool no_axis = false;
+  app.add_flag("--no-planar-on-axis", no_axis, "the 3-D solve also with no cross-track velocity (ReachOptions::planar_on_axis off)");
   lunarsite::VehicleParams p;
   app.add_option("--m0", p.m0, "the vehicle's start mass, kg (default 400)")->check(CLI::PositiveNumber);
   app.add_option("--m-min", p.m_min, "its dry mass, kg (default 100)")->check(CLI::PositiveNumber);
@@ -86,6 +88,7 @@ int main(int argc, char** argv) {
   add_kkt_option(app, o.solve.ipopt.kkt_solver);
   CLI11_PARSE(app, argc, argv);
   if (!vel.empty()) v = {vel[0], vel[1], vel[2]};
+  if (no_axis) o.planar_on_axis = false;
   try {
     p.validate();
   } catch (const lunarsite::InvalidParameter& e) {

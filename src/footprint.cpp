@@ -277,7 +277,7 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
     };
     // Lists a solved job among the footprint's solves (a solve without a solution has no r, slope
     // or check error: NaN).
-    auto record = [&](const Job& jb) -> const BearingSolve& {
+    auto record = [&](const Job& jb) -> BearingSolve {
       const double d = jb.offset;
       const ReachResult& r = jb.result;
       BearingSolve s;
@@ -296,7 +296,7 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
     auto take = [&](Job& jb) {
       const double d = jb.offset;
       ReachResult& r = jb.result;
-      const BearingSolve& s = record(jb);
+      const double slope = record(jb).slope_m_per_rad;
       if (!has_solution(r.status)) {
         const std::string at = "bearing " + std::to_string((psi + d) / units::kDeg) + " deg";
         if (r.status == ReachStatus::kCannotLand && !results.empty()) {
@@ -320,7 +320,7 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
         return false;
       }
       r_by_offset[d] = r.x_max;
-      slope_by_offset[d] = s.slope_m_per_rad;
+      slope_by_offset[d] = slope;
       results[d] = std::move(r);
       return true;
     };

@@ -369,8 +369,8 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
       }
       solve_batch(batch);
       count(batch);
-      std::vector<std::pair<double, double>> next(open.begin() + static_cast<std::ptrdiff_t>(take_n), open.end());
       if (!take_all(batch)) return;
+      std::vector<std::pair<double, double>> next(open.begin() + static_cast<std::ptrdiff_t>(take_n), open.end());
       const std::size_t listed = f.solves.size() - take_n;  // the batch's first entry in f.solves
       for (std::size_t k = 0; k < take_n; ++k) {
         const auto [a, b] = open[k];

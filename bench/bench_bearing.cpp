@@ -79,6 +79,9 @@ int main(int argc, char** argv) {
   app.add_flag("--verbose", verbose, "one line per mesh round");
   bool no_axis = false;
   app.add_flag("--no-planar-on-axis", no_axis, "the 3-D solve also with no cross-track velocity (ReachOptions::planar_on_axis off)");
+  app.add_option("--planar-guess-below", o.planar_guess_below,
+                 "ReachOptions::planar_guess_below (a fraction of sqrt(2 g h0); 0: the built-in guess)")
+      ->check(CLI::NonNegativeNumber);
   lunarsite::VehicleParams p;
   app.add_option("--m0", p.m0, "the vehicle's start mass, kg (default 400)")->check(CLI::PositiveNumber);
   app.add_option("--m-min", p.m_min, "its dry mass, kg (default 100)")->check(CLI::PositiveNumber);

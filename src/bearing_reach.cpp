@@ -89,20 +89,27 @@ constexpr double kOnAxisOffset = 1e-6;  // m: nor a cross-track start offset (a 
 // The planar built-in guess's shape (reach.cpp) on the bearing's ray: descent from h0, an
 // initial along-track velocity decaying as (1 - s)^2, the cross-track one too (so y' returns
 // to 0 as (1 - s)^2 s), upright, the main engine at 0.6 of its maximum.
+// The built-in guess's cross-track motion at s = t / tf: y' from its start to the ray, linearly,
+// plus vy0 tf s (1 - s)^2 (so that y'(0) and vy'(0) are the start's), and its rate.
+void cross_track_guess(const OcpSpec& s, double tf, double sn, double& y, double& vy) {
+  const double r = 1 - sn, vy0 = s.x0[M3::kVy];
+  y = s.x0[M3::kY] * r + vy0 * tf * sn * r * r;
+  vy = vy0 * r * (1 - 3 * sn) - s.x0[M3::kY] / tf;
+}
+
 std::vector<double> bearing_guess(const HermiteSimpson& hs, const OcpSpec& s, const VehicleParams& p) {
   const double tf = 1.3 * std::sqrt(2 * p.h0 / p.g) * 1.2;
-  const double xg = 0.5 * p.h0, vx0 = s.x0[M3::kVx], vy0 = s.x0[M3::kVy];
+  const double xg = 0.5 * p.h0, vx0 = s.x0[M3::kVx];
   std::vector<double> z(static_cast<std::size_t>(hs.num_variables()), 0.0);
   auto fill = [&](int off, double sn) {
     const double r = 1 - sn;
     double x[11] = {};
     // From the start position (the ground point, from the ray's origin): x' shifted, y' brought
-    // to the ray linearly (both zero about the ground point).
+    // to the ray (both zero about the ground point).
     x[M3::kX] = s.x0[M3::kX] + xg * sn + vx0 * tf * (1 - r * r * r) / 3;
-    x[M3::kY] = s.x0[M3::kY] * r + vy0 * tf * sn * r * r;
+    cross_track_guess(s, tf, sn, x[M3::kY], x[M3::kVy]);
     x[M3::kH] = p.h0 * (1 - sn);
     x[M3::kVx] = 1.5 * xg / tf * std::sin(units::kPi * sn) + vx0 * r * r;
-    x[M3::kVy] = vy0 * r * (1 - 3 * sn) - s.x0[M3::kY] / tf;  // d/dt of vy0 tf s (1 - s)^2 + y0' (1 - s)
     x[M3::kVh] = -p.h0 / tf;
     x[M3::kM] = p.m0 - 0.5 * (p.m0 - p.m_min) * sn;
     for (int i = 0; i < 11; ++i) z[static_cast<std::size_t>(off + i)] = x[i] / s.x_scale[i];
@@ -268,6 +275,7 @@ ReachResult solve_bearing_reach(const VehicleParams& p, double bearing, const Ei
   if (previous && previous->trajectory.empty())
     throw InvalidParameter("previous", "carries no trajectory to start from");
   validate(o.solve);
+  if (!(o.planar_guess_below >= 0)) throw InvalidParameter("planar_guess_below", "must be >= 0");
   const auto t_start = Clock::now();
   ReachResult r;
   if (detail::fuel_too_short(p, velocity.head<2>().norm(), velocity[2], r)) {
@@ -288,12 +296,55 @@ ReachResult solve_bearing_reach(const VehicleParams& p, double bearing, const Ei
     return r;
   }
   auto builtin = [&](const HermiteSimpson& hs) { return bearing_guess(hs, spec, p); };
-  // The previous solution on the first mesh, or the built-in guess.
-  const std::function<std::vector<double>(const HermiteSimpson&)> first_point =
+  // The previous solution on the first mesh, or near rest the planar one lifted, or the built-in guess.
+  std::function<std::vector<double>(const HermiteSimpson&)> first_point =
       previous ? detail::guess_from(model, spec, previous->trajectory) : builtin;
-  const OcpSolveResult sr = previous && reuse_mesh ? solve_ocp(model, spec, previous->trajectory, previous->duals, o.solve)
-                                                   : solve_ocp(model, spec, first_point, o.solve);
-  detail::fill_reach_result(r, sr, o.solve, M3::kX, M3::kM, p.m0);
+  OcpSolveOptions so = o.solve;
+  int guess_iterations = 0;
+  double guess_seconds = 0.0;
+  CollocatedTrajectory lifted;
+  if (!previous && o.planar_guess_below > 0 &&
+      std::abs(spec.x0[M3::kVy]) <= o.planar_guess_below * std::sqrt(2 * p.g * p.h0)) {
+    PlanarStart ps;
+    ps.vx = spec.x0[M3::kVx], ps.vh = spec.x0[M3::kVh];
+    ReachOptions po = o;
+    po.simulate = false;
+    const ReachResult planar = solve_reach(p, ps, po);
+    guess_iterations = planar.iterations, guess_seconds = planar.solve_seconds;
+    if (planar.status == ReachStatus::kCancelled || planar.status == ReachStatus::kTimeLimit) {
+      r.status = planar.status;
+      r.reason = "stopped in the planar solve for the first guess: " + planar.reason;
+      r.solver_message = planar.solver_message;
+      r.iterations = guess_iterations, r.solve_seconds = guess_seconds;
+      r.total_seconds = std::chrono::duration<double>(Clock::now() - t_start).count();
+      return r;
+    }
+    if (!planar.trajectory.empty()) {  // else (no planar solution) the built-in guess
+      lifted = lift_planar(model, planar.trajectory, spec.x0[M3::kX]);
+      first_point = [&model, &spec, &lifted](const HermiteSimpson& hs) {
+        std::vector<double> z = detail::guess_from(model, spec, lifted)(hs);
+        const double tf = lifted.final_time();
+        auto cross = [&](int off, double sn) {
+          double y, vy;
+          cross_track_guess(spec, tf, sn, y, vy);
+          z[static_cast<std::size_t>(off + M3::kY)] = y / spec.x_scale[M3::kY];
+          z[static_cast<std::size_t>(off + M3::kVy)] = vy / spec.x_scale[M3::kVy];
+        };
+        const auto& mesh = hs.mesh();
+        for (int k = 0; k <= hs.intervals(); ++k) {
+          cross(hs.ix(k), mesh[static_cast<std::size_t>(k)]);
+          if (k < hs.intervals() && hs.separated())
+            cross(hs.im(k), 0.5 * (mesh[static_cast<std::size_t>(k)] + mesh[static_cast<std::size_t>(k) + 1]));
+        }
+        return z;
+      };
+    }
+    so.time_limit = std::max(1e-3, o.solve.time_limit - std::chrono::duration<double>(Clock::now() - t_start).count());
+  }
+  const OcpSolveResult sr = previous && reuse_mesh ? solve_ocp(model, spec, previous->trajectory, previous->duals, so)
+                                                   : solve_ocp(model, spec, first_point, so);
+  detail::fill_reach_result(r, sr, so, M3::kX, M3::kM, p.m0);
+  r.iterations += guess_iterations, r.solve_seconds += guess_seconds;
   if (r.status == ReachStatus::kCannotLand)
     detail::second_opinion_on_infeasible(model, spec, M3::kX, M3::kM, p.m0, p.m_min, builtin, o.solve,
                                          std::chrono::duration<double>(Clock::now() - t_start).count(), r);

@@ -90,15 +90,31 @@ TEST(BearingReach, AtRestEveryBearingIsThePlanarReach) {
     EXPECT_EQ(s.xf.array().isNaN().count(), 2);
   }
   const ReachResult planar = solve_reach(p, generous());
+  ASSERT_EQ(planar.status, ReachStatus::kConverged) << planar.reason;
   ReachOptions o3 = generous();
-  o3.planar_on_axis = false;  // the 3-D solve itself
+  o3.planar_on_axis = false;  // the 3-D solve itself, its first mesh from the planar solve lifted
   const ReachResult r = solve_bearing_reach(p, 135 * units::kDeg, Eigen::Vector3d::Zero(), o3);
   ASSERT_EQ(r.status, ReachStatus::kConverged) << r.reason;
-  ASSERT_EQ(planar.status, ReachStatus::kConverged) << planar.reason;
   EXPECT_NEAR(r.x_max, planar.x_max, 1e-5 * planar.x_max);
   EXPECT_LT(r.trajectory.node_states().row(Lander3dModel::kBeta).cwiseAbs().maxCoeff(), 1e-9);
   EXPECT_LT(r.trajectory.node_states().row(Lander3dModel::kY).cwiseAbs().maxCoeff(), 1e-6);
   expect_lands(r);
+  // The lifted start's planar solve is counted in the result's iterations.
+  int rounds = 0;
+  for (const MeshIteration& h : r.history) rounds += h.iterations;
+  EXPECT_EQ(r.iterations, rounds + planar.iterations);
+  // From the built-in guess instead (ReachOptions::planar_guess_below = 0), an independent start:
+  // its first solve is hard (the idle cross-track channel), the refinement smooths the controls,
+  // and the smoothing term leaves a bias of about 1.3e-5 (docs/moving-lander.md, "A slow lander").
+  o3.planar_guess_below = 0;
+  const ReachResult own = solve_bearing_reach(p, 135 * units::kDeg, Eigen::Vector3d::Zero(), o3);
+  ASSERT_EQ(own.status, ReachStatus::kConverged) << own.reason;
+  EXPECT_NEAR(own.x_max, planar.x_max, 2e-5 * planar.x_max);
+  EXPECT_LT(own.trajectory.node_states().row(Lander3dModel::kBeta).cwiseAbs().maxCoeff(), 1e-9);
+  rounds = 0;
+  for (const MeshIteration& h : own.history) rounds += h.iterations;
+  EXPECT_EQ(own.iterations, rounds);
+  expect_lands(own);
   // By default that bearing is solved as the planar problem and lifted to the 3-D states and
   // controls: the planar answer, and the 3-D forward simulation of the lifted controls lands.
   const ReachResult lifted = solve_bearing_reach(p, 135 * units::kDeg, Eigen::Vector3d::Zero(), generous());
@@ -160,6 +176,11 @@ TEST(BearingReach, InvalidInputIsATypedError) {
   PlanarStart bad;
   bad.theta = 0.1;
   EXPECT_THROW(solve_reach(p, bad, ReachOptions{}), InvalidParameter);
+  for (double below : {-0.01, static_cast<double>(NAN)}) {
+    ReachOptions o;
+    o.planar_guess_below = below;
+    EXPECT_THROW(solve_bearing_reach(p, 1.0, Eigen::Vector3d(1, 0, 0), o), InvalidParameter) << below;
+  }
   // Too fast to stop with this fuel: a typed outcome, not a solve.
   const ReachResult r = solve_bearing_reach(p, 0.0, Eigen::Vector3d(3000, 0, 0), generous());
   EXPECT_EQ(r.status, ReachStatus::kCannotLand);

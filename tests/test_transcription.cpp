@@ -586,6 +586,30 @@ TEST(MeshRefinement, EvensOutIntervalsLongerThanARatioOfTheMedian) {
   EXPECT_THROW(refine_mesh(mesh, none, 1e-6, none, 0.05, 1e-3, 100, 4, 0.5), InvalidParameter);
 }
 
+// Evening out a mesh whose median is short (many intervals at switches, one long coast): the
+// ratio alone cuts the coast into many parts; max_growth bounds the round's growth, the coast
+// cut into as many equal parts as the bound allows.
+TEST(MeshRefinement, EveningOutGrowsTheMeshAtMostByMaxGrowth) {
+  std::vector<double> mesh;
+  for (int k = 0; k <= 9; ++k) mesh.push_back(0.01 * k);
+  mesh.push_back(1.0);  // 9 intervals of 0.01 and one of 0.91: median 0.01
+  const std::vector<double> none(10, 0.0);
+  // Unbounded: a cap of 0.04 cuts the coast into ceil(0.91 / 0.04) = 23 parts.
+  EXPECT_EQ(refine_mesh(mesh, none, 1e-6, none, 0.05, 1e-3, 1000, 4, 4.0).size(), 10u + 23u);
+  EXPECT_EQ(refine_mesh(mesh, none, 1e-6, none, 0.05, 1e-3, 1000, 4, 4.0, 0.0).size(), 10u + 23u);
+  for (const auto& [growth, parts] : {std::pair{2.0, 11}, std::pair{1.5, 6}, std::pair{1.1, 2}}) {
+    const auto out = refine_mesh(mesh, none, 1e-6, none, 0.05, 1e-3, 1000, 4, 4.0, growth);
+    ASSERT_EQ(out.size(), 10u + static_cast<std::size_t>(parts)) << growth;  // 9 + parts intervals
+    for (std::size_t k = 0; k < 10; ++k) EXPECT_EQ(out[k], mesh[k]) << growth;
+    for (std::size_t k = 9; k + 1 < out.size(); ++k) EXPECT_NEAR(out[k + 1] - out[k], 0.91 / parts, 1e-15) << growth;
+  }
+  // A bound the ratio does not reach changes nothing.
+  EXPECT_EQ(refine_mesh(mesh, none, 1e-6, none, 0.05, 1e-3, 1000, 4, 4.0, 4.0),
+            refine_mesh(mesh, none, 1e-6, none, 0.05, 1e-3, 1000, 4, 4.0));
+  EXPECT_THROW(refine_mesh(mesh, none, 1e-6, none, 0.05, 1e-3, 1000, 4, 4.0, 1.0), InvalidParameter);
+  EXPECT_THROW(refine_mesh(mesh, none, 1e-6, none, 0.05, 1e-3, 1000, 4, 4.0, -2.0), InvalidParameter);
+}
+
 // refine_mesh against hand-worked meshes.
 TEST(MeshRefinement, SplitsByErrorRatioAndControlJumpWithinTheBudget) {
   const std::vector<double> mesh{0.0, 0.25, 0.5, 1.0};

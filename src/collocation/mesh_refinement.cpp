@@ -53,12 +53,13 @@ std::vector<double> control_jumps(const CollocatedTrajectory& tr, const Eigen::V
 
 std::vector<double> refine_mesh(const std::vector<double>& mesh, const std::vector<double>& errors, double tol,
                                 const std::vector<double>& jumps, double jump_tol, double min_length,
-                                int max_intervals, int jump_parts, double max_length_ratio) {
+                                int max_intervals, int jump_parts, double max_length_ratio, double max_growth) {
   const std::size_t N = errors.size();
   if (mesh.size() != N + 1 || jumps.size() != N)
     throw InvalidParameter("mesh", "needs one error and one jump per interval");
   if (jump_parts < 2) throw InvalidParameter("jump_parts", "must be >= 2");
   if (max_length_ratio != 0 && !(max_length_ratio > 1)) throw InvalidParameter("max_length_ratio", "must be 0 or > 1");
+  if (max_growth != 0 && !(max_growth > 1)) throw InvalidParameter("max_growth", "must be 0 or > 1");
   std::vector<int> parts(N, 1);
   int total = static_cast<int>(N);
   for (std::size_t k = 0; k < N && total < max_intervals; ++k)
@@ -82,7 +83,25 @@ std::vector<double> refine_mesh(const std::vector<double>& mesh, const std::vect
     std::vector<double> len(N);
     for (std::size_t k = 0; k < N; ++k) len[k] = mesh[k + 1] - mesh[k];
     std::nth_element(len.begin(), len.begin() + static_cast<std::ptrdiff_t>(N / 2), len.end());
-    const double cap = max_length_ratio * len[N / 2];
+    double cap = max_length_ratio * len[N / 2];
+    // The intervals this pass adds with every interval at most c long.
+    auto added = [&](double c) {
+      long extra = 0;
+      for (std::size_t k = 0; k < N; ++k)
+        extra += std::max(0L, static_cast<long>(std::ceil((mesh[k + 1] - mesh[k]) / c)) - parts[k]);
+      return extra;
+    };
+    const double budget = max_growth > 0 ? (max_growth - 1) * static_cast<double>(N) : 0.0;
+    if (max_growth > 0 && static_cast<double>(added(cap)) > budget) {
+      // The shortest cap within the budget (added() falls as the cap grows; at 1, the whole
+      // horizon, it adds nothing): bisection to the rounding.
+      double lo = cap, hi = 1.0;
+      for (int it = 0; it < 60 && hi - lo > 1e-15; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (static_cast<double>(added(mid)) > budget ? lo : hi) = mid;
+      }
+      cap = hi;
+    }
     for (std::size_t k = 0; k < N && total < max_intervals; ++k) {
       const int need = std::min(static_cast<int>(std::ceil((mesh[k + 1] - mesh[k]) / cap)), parts[k] + max_intervals - total);
       if (need > parts[k]) total += need - parts[k], parts[k] = need;

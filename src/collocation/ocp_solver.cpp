@@ -28,6 +28,8 @@ void validate(const OcpSolveOptions& o) {
   if (o.mesh.even_out_after < 0) throw InvalidParameter("mesh.even_out_after", "must be >= 0 (0: off)");
   if (!(o.mesh.even_out_length > 1)) throw InvalidParameter("mesh.even_out_length", "must be > 1");
   if (!(o.mesh.even_out_above >= 0)) throw InvalidParameter("mesh.even_out_above", "must be >= 0");
+  if (o.mesh.even_out_growth != 0 && !(o.mesh.even_out_growth > 1))
+    throw InvalidParameter("mesh.even_out_growth", "must be 0 (no bound) or > 1");
   if (o.mesh.max_intervals < o.mesh.initial_intervals)
     throw InvalidParameter("mesh.max_intervals", "must be >= mesh.initial_intervals");
   if (!(o.time_limit > 0)) throw InvalidParameter("time_limit", "must be > 0");
@@ -177,7 +179,8 @@ OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std:
     const bool even_out = o.mesh.even_out_after > 0 && stalled >= o.mesh.even_out_after &&
                           emax > o.mesh.even_out_above * o.mesh.tolerance;
     mesh = refine_mesh(mesh, err, o.mesh.tolerance, jumps, o.mesh.jump_tolerance, o.mesh.min_interval,
-                       o.mesh.max_intervals, o.mesh.jump_parts, even_out ? o.mesh.even_out_length : 0.0);
+                       o.mesh.max_intervals, o.mesh.jump_parts, even_out ? o.mesh.even_out_length : 0.0,
+                       o.mesh.even_out_growth);
   }
 }
 }  // namespace

@@ -32,10 +32,14 @@ std::vector<double> control_jumps(const CollocatedTrajectory& traj, const Eigen:
 /// are being resolved, only intervals worse than the worst one at a switch are refined for
 /// error. (Letting the pass go on cost 2-10x the solve time on the reach problem for the
 /// same answer; README, Benchmarks.) With `max_length_ratio` > 0, every interval longer than
-/// that many times the median interval is also split into equal parts no longer than that.
+/// that many times the median interval is also split into equal parts no longer than that;
+/// with `max_growth` > 0 that pass adds at most (max_growth - 1) N intervals (N those of
+/// `mesh`), its length cap raised until it does (on a mesh of many short intervals at switches
+/// the median is short, and the cap alone had grown 364 intervals to 2 452 in one round).
 /// The result never exceeds `max_intervals`.
 std::vector<double> refine_mesh(const std::vector<double>& mesh, const std::vector<double>& errors, double tol,
                                 const std::vector<double>& jumps, double jump_tol, double min_length,
-                                int max_intervals, int jump_parts = 4, double max_length_ratio = 0);
+                                int max_intervals, int jump_parts = 4, double max_length_ratio = 0,
+                                double max_growth = 0);
 
 }  // namespace lunarsite

@@ -32,6 +32,13 @@ struct MeshOptions {
   /// just misses it is left to the error-driven splits (evening out then doubled the mesh of
   /// `stall_signed` at 1.3 times the tolerance, docs/reach-performance.md).
   double even_out_above = 1.5;
+  /// ... and an evening-out round at most multiplies the intervals by this (the length cap is
+  /// raised until it does; 0: no bound). A mesh refined at control switches has a short median
+  /// interval, and four times it had split 364 intervals into 2 452 in one round: the 3-D bearing
+  /// solve of a lander moving at 1 mm/s took 44 s instead of 6 s (docs/reach-performance.md,
+  /// "22 December"). On the benchmark grid it changes two vehicles' paths by a few iterations,
+  /// to the same x_max within 1e-7.
+  double even_out_growth = 2.0;
   /// Once the error estimate is met, refinement goes on only to sharpen control switches.
   /// It ends, converged, when two such rounds in a row both meet the estimate and change the
   /// objective by at most this fraction of it: the switches then no longer move the answer.

@@ -86,9 +86,6 @@ using Clock = std::chrono::steady_clock;
 constexpr double kOnAxisSpeed = 1e-9;  // m/s: a cross-track velocity this small is none (ReachOptions::planar_on_axis)
 constexpr double kOnAxisOffset = 1e-6;  // m: nor a cross-track start offset (a ray's origin on the track)
 
-// The planar built-in guess's shape (reach.cpp) on the bearing's ray: descent from h0, an
-// initial along-track velocity decaying as (1 - s)^2, the cross-track one too (so y' returns
-// to 0 as (1 - s)^2 s), upright, the main engine at 0.6 of its maximum.
 // The built-in guess's cross-track motion at s = t / tf: y' from its start to the ray, linearly,
 // plus vy0 tf s (1 - s)^2 (so that y'(0) and vy'(0) are the start's), and its rate.
 void cross_track_guess(const OcpSpec& s, double tf, double sn, double& y, double& vy) {
@@ -97,6 +94,9 @@ void cross_track_guess(const OcpSpec& s, double tf, double sn, double& y, double
   vy = vy0 * r * (1 - 3 * sn) - s.x0[M3::kY] / tf;
 }
 
+// The planar built-in guess's shape (reach.cpp) on the bearing's ray: descent from h0, an
+// initial along-track velocity decaying as (1 - s)^2, the cross-track one too (so y' returns
+// to 0 as (1 - s)^2 s), upright, the main engine at 0.6 of its maximum.
 std::vector<double> bearing_guess(const HermiteSimpson& hs, const OcpSpec& s, const VehicleParams& p) {
   const double tf = 1.3 * std::sqrt(2 * p.h0 / p.g) * 1.2;
   const double xg = 0.5 * p.h0, vx0 = s.x0[M3::kVx];

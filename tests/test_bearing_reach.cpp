@@ -128,6 +128,38 @@ TEST(BearingReach, AtRestEveryBearingIsThePlanarReach) {
   expect_lands(lifted);
 }
 
+// Near rest the bearing's first mesh starts from the planar solve lifted (ReachOptions::
+// planar_guess_below): a time limit or a cancellation during that planar solve ends the bearing's
+// solve with that status and no solution, as one during the 3-D solve would.
+TEST(BearingReach, AStopInTheLiftedStartsPlanarSolveIsTheBearings) {
+  VehicleParams p;
+  const Eigen::Vector3d slow(0.001, 0, 0);
+  ReachOptions o;
+  o.solve.time_limit = 1e-3;
+  const ReachResult timed = solve_bearing_reach(p, units::kPi / 2, slow, o);
+  EXPECT_EQ(timed.status, ReachStatus::kTimeLimit) << timed.reason;
+  EXPECT_NE(timed.reason.find("planar solve for the first guess"), std::string::npos) << timed.reason;
+  EXPECT_TRUE(timed.trajectory.empty());
+  o = ReachOptions{};
+  int calls = 0;
+  o.solve.ipopt.cancel = [&calls] { return ++calls > 3; };
+  const ReachResult cancelled = solve_bearing_reach(p, units::kPi / 2, slow, o);
+  EXPECT_EQ(cancelled.status, ReachStatus::kCancelled) << cancelled.reason;
+  EXPECT_TRUE(cancelled.trajectory.empty());
+  // Over the threshold (0.01 of sqrt(2 g h0), 2.5 m/s here) the built-in guess: no planar solve.
+  o = ReachOptions{};
+  o.planar_guess_below = 0.001;  // 0.25 m/s
+  o.solve.mesh.max_refinements = 0;
+  o.simulate = false;
+  const ReachResult builtin = solve_bearing_reach(p, units::kPi / 2, Eigen::Vector3d(1, 0, 0), o);
+  ASSERT_FALSE(builtin.history.empty());
+  EXPECT_EQ(builtin.iterations, builtin.history.front().iterations);
+  o.planar_guess_below = 0.01;
+  const ReachResult lifted = solve_bearing_reach(p, units::kPi / 2, Eigen::Vector3d(1, 0, 0), o);
+  ASSERT_FALSE(lifted.history.empty());
+  EXPECT_GT(lifted.iterations, lifted.history.front().iterations);
+}
+
 // Moving along the bearing (or against it), the 3-D optimum is the planar one from Vx(0) = +v
 // (or -v). 30 m/s east, 20 km up: about 17.6 km ahead and 3.9 km behind (issue 14, CasADi).
 TEST(BearingReach, VelocityAlongTheBearingIsThePlanarReachFromThatVelocity) {

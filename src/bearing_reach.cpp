@@ -304,7 +304,7 @@ ReachResult solve_bearing_reach(const VehicleParams& p, double bearing, const Ei
   double guess_seconds = 0.0;
   CollocatedTrajectory lifted;
   if (!previous && o.planar_guess_below > 0 &&
-      std::abs(spec.x0[M3::kVy]) <= o.planar_guess_below * std::sqrt(2 * p.g * p.h0)) {
+      velocity.head<2>().norm() <= o.planar_guess_below * std::sqrt(2 * p.g * p.h0)) {
     PlanarStart ps;
     ps.vx = spec.x0[M3::kVx], ps.vh = spec.x0[M3::kVh];
     ReachOptions po = o;

@@ -146,7 +146,9 @@ TEST(BearingReach, AStopInTheLiftedStartsPlanarSolveIsTheBearings) {
   const ReachResult cancelled = solve_bearing_reach(p, units::kPi / 2, slow, o);
   EXPECT_EQ(cancelled.status, ReachStatus::kCancelled) << cancelled.reason;
   EXPECT_TRUE(cancelled.trajectory.empty());
-  // Over the threshold (0.01 of sqrt(2 g h0), 2.5 m/s here) the built-in guess: no planar solve.
+  // A horizontal speed over the threshold (0.01 of sqrt(2 g h0), 2.5 m/s here): the built-in
+  // guess, no planar solve; also for a fast lander's bearing near its axis, whose cross-track
+  // speed is small (30 m/s at 3 degrees: 1.6 m/s).
   o = ReachOptions{};
   o.planar_guess_below = 0.001;  // 0.25 m/s
   o.solve.mesh.max_refinements = 0;
@@ -155,6 +157,9 @@ TEST(BearingReach, AStopInTheLiftedStartsPlanarSolveIsTheBearings) {
   ASSERT_FALSE(builtin.history.empty());
   EXPECT_EQ(builtin.iterations, builtin.history.front().iterations);
   o.planar_guess_below = 0.01;
+  const ReachResult fast = solve_bearing_reach(p, 3 * units::kDeg, Eigen::Vector3d(30, 0, 0), o);
+  ASSERT_FALSE(fast.history.empty());
+  EXPECT_EQ(fast.iterations, fast.history.front().iterations);
   const ReachResult lifted = solve_bearing_reach(p, units::kPi / 2, Eigen::Vector3d(1, 0, 0), o);
   ASSERT_FALSE(lifted.history.empty());
   EXPECT_GT(lifted.iterations, lifted.history.front().iterations);

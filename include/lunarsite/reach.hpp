@@ -34,16 +34,17 @@ struct ReachOptions {
   /// forward simulation then checks. The result carries no multipliers, and a `previous`
   /// passed to solve_bearing_reach is not used.
   bool planar_on_axis = true;
-  /// solve_bearing_reach without `previous`, off the axis: when the cross-track speed is at most
-  /// this fraction of sqrt(2 g h0) (the speed of a fall from h0; 0.01 is 2.5 m/s for the default
-  /// vehicle), the first mesh starts from the planar solve from the along-track velocity, lifted
-  /// to the 3-D states and controls, with the built-in guess's cross-track motion added; else
-  /// (and at 0) from the built-in guess. Near rest the built-in guess's first solve takes 80-85
-  /// Ipopt iterations (the idle cross-track channel), which sends the refinement down the hard
-  /// path (smoothing, multipliers from the first re-solve): the 3-D problem at rest then took
-  /// 426 iterations on 2 635 intervals instead of 196 on 296 from the lifted start
-  /// (docs/moving-lander.md, "A slow lander"). The planar solve's iterations and time are
-  /// counted in the result's.
+  /// solve_bearing_reach without `previous`, off the axis: when the lander's horizontal speed is
+  /// at most this fraction of sqrt(2 g h0) (the speed of a fall from h0; 0.01 is 2.5 m/s for the
+  /// default vehicle), the first mesh starts from the planar solve from the along-track velocity,
+  /// lifted to the 3-D states and controls, with the built-in guess's cross-track motion added;
+  /// else (and at 0) from the built-in guess. Near rest the built-in guess's first solve takes
+  /// 80-85 Ipopt iterations (the idle cross-track channel), which sends the refinement down the
+  /// hard path (smoothing, multipliers from the first re-solve): the 3-D problem at rest then
+  /// took 426 iterations on 2 635 intervals instead of 196 on 296 from the lifted start
+  /// (docs/moving-lander.md, "A slow lander"). A fast lander's bearings near its axis gain
+  /// nothing from it (30 m/s at 3 and 177 degrees: the same paths). The planar solve's
+  /// iterations and time are counted in the result's.
   double planar_guess_below = 0.01;
 };
 

@@ -69,10 +69,9 @@ int main(int argc, char** argv) {
   app.add_option("--planar-guess-below", fo.reach.planar_guess_below,
                  "ReachOptions::planar_guess_below (a fraction of sqrt(2 g h0); 0: the built-in guess)")
       ->check(CLI::NonNegativeNumber);
-  double bearing_settle = 0;
-  app.add_option("--bearing-switch-settle", bearing_settle,
-                 "MeshOptions::switch_settle of the footprint's bearing solves only (default: the planar solve's)")
-      ->check(CLI::PositiveNumber);
+  app.add_option("--bearing-switch-settle", fo.bearing_switch_settle,
+                 "FootprintOptions::bearing_switch_settle (a fraction of the tolerance; 0: the reach's own, 1e-6 of r)")
+      ->check(CLI::NonNegativeNumber);
   bool per_solve = false;
   app.add_flag("--solves", per_solve, "also one JSON line per bearing solve, in solving order, before the summary");
   CLI11_PARSE(app, argc, argv);
@@ -99,7 +98,6 @@ int main(int argc, char** argv) {
   const double planar_before_s = planar_round();
   if (!handoff) fo.reach.solve.ipopt.kkt_threads_now = [] { return 1; };  // after the planar solves
   if (bearing_mesh_tol > 0) fo.reach.solve.mesh.tolerance = bearing_mesh_tol;
-  if (bearing_settle > 0) fo.reach.solve.mesh.switch_settle = bearing_settle;
   const lunarsite::Footprint f = lunarsite::solve_footprint(p, {0, 0}, Eigen::Vector3d(vel[0], vel[1], vel[2]), fo);
   const double planar_after_s = planar_round();
   const double planar_s = std::min(planar_before_s, planar_after_s);

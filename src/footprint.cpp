@@ -116,6 +116,8 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
   if (o.max_bearings < o.initial_bearings) throw InvalidParameter("footprint.max_bearings", "must be >= initial_bearings");
   if (!(o.rest_speed >= 0)) throw InvalidParameter("footprint.rest_speed", "must be >= 0");
   if (!(o.min_spacing > 0 && o.min_spacing < units::kPi)) throw InvalidParameter("footprint.min_spacing", "must be in (0, pi)");
+  if (!(o.bearing_switch_settle >= 0) || !std::isfinite(o.bearing_switch_settle))
+    throw InvalidParameter("footprint.bearing_switch_settle", "must be finite and >= 0");
   validate(o.reach.solve);
   const auto t0 = Clock::now();
   std::map<double, ReachResult> results;  // the solved bearings, for warm starts
@@ -190,6 +192,8 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
         // The reach options' time limit is the whole footprint's: each solve gets what is left.
         ReachOptions ro = o.reach;
         ro.solve.on_iteration = on_iteration;
+        if (ro.solve.mesh.switch_settle > 0)
+          ro.solve.mesh.switch_settle = std::max(ro.solve.mesh.switch_settle, o.bearing_switch_settle * o.tolerance);
         const double left = o.reach.solve.time_limit - std::chrono::duration<double>(Clock::now() - t0).count();
         ro.solve.time_limit = std::max(1e-3, left);  // solve_ocp caps each Ipopt run at what is left of it
         // The KKT solver's second thread only where the batch leaves a core for it: from the

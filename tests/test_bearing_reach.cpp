@@ -481,6 +481,40 @@ TEST(Footprint, AFastLanderLeavesItsGroundPointOutside) {
   EXPECT_THROW(solve_footprint(p, {0, 0}, Eigen::Vector3d(NAN, 0, 0)), InvalidParameter);
   o.initial_bearings = 2;
   EXPECT_THROW(solve_footprint(p, {0, 0}, Eigen::Vector3d(1, 0, 0), o), InvalidParameter);
+  o.initial_bearings = 3;
+  for (double settle : {-0.1, static_cast<double>(NAN), static_cast<double>(INFINITY)}) {
+    o.bearing_switch_settle = settle;
+    EXPECT_THROW(solve_footprint(p, {0, 0}, Eigen::Vector3d(1, 0, 0), o), InvalidParameter) << settle;
+  }
+}
+
+// The bearing solves stop sharpening switches at a fraction of the footprint's tolerance
+// (FootprintOptions::bearing_switch_settle), not at the reach's 1e-6 of r: a slow lander's bearing
+// 45 degrees off its velocity, whose refinement otherwise creeps on for 14 rounds, ends in fewer
+// rounds and iterations, still converged, at an r within that fraction of the tolerance. The
+// planar solves ahead and behind are on the same path either way.
+TEST(Footprint, TheBearingsSettleAtAFractionOfTheTolerance) {
+  VehicleParams p;
+  FootprintOptions o;
+  o.reach = generous();
+  o.tolerance = 1e-3;
+  o.initial_bearings = o.max_bearings = 5;  // 0, 45, 90, 135 and 180 degrees, no checks: the test's time
+  o.threads = 2;
+  const Eigen::Vector3d v(1, 0, 0);
+  const Footprint settled = solve_footprint(p, {0, 0}, v, o);
+  o.bearing_switch_settle = 0;  // the reach's own rule
+  const Footprint strict = solve_footprint(p, {0, 0}, v, o);
+  ASSERT_EQ(settled.solves.size(), 5u);
+  ASSERT_EQ(strict.solves.size(), 5u);
+  const ReachResult& a = settled.results.at(units::kPi / 4);
+  const ReachResult& b = strict.results.at(units::kPi / 4);
+  EXPECT_EQ(a.status, ReachStatus::kConverged) << a.reason;
+  EXPECT_EQ(b.status, ReachStatus::kConverged) << b.reason;
+  EXPECT_LT(a.history.size(), b.history.size());
+  EXPECT_LT(a.iterations, b.iterations);
+  EXPECT_NEAR(a.x_max, b.x_max, 0.1 * o.tolerance * b.x_max);
+  EXPECT_EQ(settled.solves.front().iterations, strict.solves.front().iterations);
+  EXPECT_EQ(settled.solves.back().iterations, strict.solves.back().iterations);
 }
 
 // The same lander with recentring (the default): the footprint about the middle of its landings on

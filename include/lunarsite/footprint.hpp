@@ -44,6 +44,14 @@ struct FootprintOptions {
   /// spend the budget there: the footprint ends kToleranceNotMet and names those bearings.
   double min_spacing = 0.04908738521234052;
   FootprintInterpolation interpolation = FootprintInterpolation::kHermite;
+  /// The bearing solves stop sharpening control switches (MeshOptions::switch_settle) once two
+  /// rounds in a row meet the mesh tolerance and move r by at most this fraction of `tolerance`
+  /// (1e-5 of r at the default 1e-4), or by the reach options' own switch_settle where that is
+  /// looser: the footprint needs r to a fraction of its tolerance, not to the reach's 1e-6. A slow
+  /// lander's bearings otherwise creep for 14 rounds by 0.03-0.1 m a round (1 m/s: the footprint to
+  /// 1e-4 in 10.2 s instead of 14.7 s; docs/moving-lander.md, "A slow lander, second session").
+  /// 0 (or the reach's switch_settle at 0, the rule off): the reach options' own.
+  double bearing_switch_settle = 0.1;
   /// Below this horizontal speed (m/s) the lander counts as at rest: the footprint is the circle.
   double rest_speed = 1e-9;
   /// Threads for the bearing solves (1: none are started; 0: one per hardware thread). The

@@ -50,6 +50,8 @@ struct FootprintOptions {
   /// looser: the footprint needs r to a fraction of its tolerance, not to the reach's 1e-6. A slow
   /// lander's bearings otherwise creep for 14 rounds by 0.03-0.1 m a round (1 m/s: the footprint to
   /// 1e-4 in 10.2 s instead of 14.7 s; docs/moving-lander.md, "A slow lander, second session").
+  /// A divert (solved with the reach options' own rule) may then land beyond its site by about
+  /// that much more (the CLI test's recentred lander at a tolerance of 0.05: 2.3 m on 10.2 km).
   /// 0 (or the reach's switch_settle at 0, the rule off): the reach options' own.
   double bearing_switch_settle = 0.1;
   /// Below this horizontal speed (m/s) the lander counts as at rest: the footprint is the circle.

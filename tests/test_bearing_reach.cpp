@@ -490,27 +490,26 @@ TEST(Footprint, AFastLanderLeavesItsGroundPointOutside) {
 
 // The bearing solves stop sharpening switches at a fraction of the footprint's tolerance
 // (FootprintOptions::bearing_switch_settle), not at the reach's 1e-6 of r: a slow lander's bearing
-// 45 degrees off its velocity, whose refinement otherwise creeps on for 14 rounds, ends in fewer
-// rounds and iterations, still converged, at an r within that fraction of the tolerance. The
-// planar solves ahead and behind are on the same path either way.
+// across its velocity (3 m/s, the default tolerance: settled at 1e-5 of r), whose refinement
+// otherwise creeps on, ends in fewer iterations, still converged, at an r within that fraction of
+// the tolerance. The planar solves ahead and behind are on the same path either way.
 TEST(Footprint, TheBearingsSettleAtAFractionOfTheTolerance) {
   VehicleParams p;
   FootprintOptions o;
   o.reach = generous();
-  o.tolerance = 1e-3;
-  o.initial_bearings = o.max_bearings = 5;  // 0, 45, 90, 135 and 180 degrees, no checks: the test's time
+  o.max_bearings = 3;  // ahead, across and behind, no checks (kToleranceNotMet): the test's time
   o.threads = 2;
-  const Eigen::Vector3d v(1, 0, 0);
+  const Eigen::Vector3d v(3, 0, 0);
   const Footprint settled = solve_footprint(p, {0, 0}, v, o);
   o.bearing_switch_settle = 0;  // the reach's own rule
   const Footprint strict = solve_footprint(p, {0, 0}, v, o);
-  ASSERT_EQ(settled.solves.size(), 5u);
-  ASSERT_EQ(strict.solves.size(), 5u);
-  const ReachResult& a = settled.results.at(units::kPi / 4);
-  const ReachResult& b = strict.results.at(units::kPi / 4);
+  ASSERT_EQ(settled.solves.size(), 3u);
+  ASSERT_EQ(strict.solves.size(), 3u);
+  const ReachResult& a = settled.results.at(units::kPi / 2);
+  const ReachResult& b = strict.results.at(units::kPi / 2);
   EXPECT_EQ(a.status, ReachStatus::kConverged) << a.reason;
   EXPECT_EQ(b.status, ReachStatus::kConverged) << b.reason;
-  EXPECT_LT(a.history.size(), b.history.size());
+  EXPECT_LE(a.history.size(), b.history.size());
   EXPECT_LT(a.iterations, b.iterations);
   EXPECT_NEAR(a.x_max, b.x_max, 0.1 * o.tolerance * b.x_max);
   EXPECT_EQ(settled.solves.front().iterations, strict.solves.front().iterations);

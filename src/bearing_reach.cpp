@@ -114,15 +114,12 @@ std::vector<double> bearing_guess(const HermiteSimpson& hs, const OcpSpec& s, co
     x[M3::kM] = p.m0 - 0.5 * (p.m0 - p.m_min) * sn;
     for (int i = 0; i < 11; ++i) z[static_cast<std::size_t>(off + i)] = x[i] / s.x_scale[i];
   };
-  const auto& mesh = hs.mesh();
+  detail::for_each_state_point(hs, fill);
   const int nu = static_cast<int>(s.u_scale.size());
   for (int k = 0; k <= hs.intervals(); ++k) {
-    fill(hs.ix(k), mesh[static_cast<std::size_t>(k)]);
     z[static_cast<std::size_t>(hs.iu(k))] = 0.6 * p.td_max / s.u_scale[0];
     for (int j = 1; j < nu; ++j)
       z[static_cast<std::size_t>(hs.iu(k) + j)] = (nu == 5 ? 0.02 * p.tatt_max : 0.0) / s.u_scale[j];
-    if (k < hs.intervals() && hs.separated())
-      fill(hs.im(k), 0.5 * (mesh[static_cast<std::size_t>(k)] + mesh[static_cast<std::size_t>(k) + 1]));
   }
   z.back() = tf / s.t_scale;
   return z;
@@ -324,18 +321,12 @@ ReachResult solve_bearing_reach(const VehicleParams& p, double bearing, const Ei
       first_point = [&model, &spec, &lifted](const HermiteSimpson& hs) {
         std::vector<double> z = detail::guess_from(model, spec, lifted)(hs);
         const double tf = lifted.final_time();
-        auto cross = [&](int off, double sn) {
+        detail::for_each_state_point(hs, [&](int off, double sn) {
           double y, vy;
           cross_track_guess(spec, tf, sn, y, vy);
           z[static_cast<std::size_t>(off + M3::kY)] = y / spec.x_scale[M3::kY];
           z[static_cast<std::size_t>(off + M3::kVy)] = vy / spec.x_scale[M3::kVy];
-        };
-        const auto& mesh = hs.mesh();
-        for (int k = 0; k <= hs.intervals(); ++k) {
-          cross(hs.ix(k), mesh[static_cast<std::size_t>(k)]);
-          if (k < hs.intervals() && hs.separated())
-            cross(hs.im(k), 0.5 * (mesh[static_cast<std::size_t>(k)] + mesh[static_cast<std::size_t>(k) + 1]));
-        }
+        });
         return z;
       };
     }

@@ -71,14 +71,11 @@ std::vector<double> builtin_guess(const HermiteSimpson& hs, const OcpSpec& s, co
                          p.m0 - 0.5 * (p.m0 - p.m_min) * sn, kHalfPi, 0.0};
     for (int i = 0; i < 7; ++i) z[static_cast<std::size_t>(off + i)] = x[i] / s.x_scale[i];
   };
-  const auto& mesh = hs.mesh();
+  detail::for_each_state_point(hs, fill);
   for (int k = 0; k <= hs.intervals(); ++k) {
-    fill(hs.ix(k), mesh[static_cast<std::size_t>(k)]);
     z[static_cast<std::size_t>(hs.iu(k))] = 0.6 * p.td_max / s.u_scale[0];
     for (int j = 1; j < static_cast<int>(s.u_scale.size()); ++j)
       z[static_cast<std::size_t>(hs.iu(k) + j)] = (s.u_scale.size() == 3 ? 0.02 * p.tatt_max : 0.0) / s.u_scale[j];
-    if (k < hs.intervals() && hs.separated())
-      fill(hs.im(k), 0.5 * (mesh[static_cast<std::size_t>(k)] + mesh[static_cast<std::size_t>(k) + 1]));
   }
   z.back() = tf / s.t_scale;
   return z;
@@ -171,6 +168,15 @@ void check_infeasible_verdict(const VehicleParams& p, const OcpSpec& spec, const
                 " kg more fuel)";
   } else {
     r.reason += "; no vertical descent lands either (" + vd.reason + ")";
+  }
+}
+
+void for_each_state_point(const HermiteSimpson& hs, const std::function<void(int, double)>& f) {
+  const auto& mesh = hs.mesh();
+  for (int k = 0; k <= hs.intervals(); ++k) {
+    f(hs.ix(k), mesh[static_cast<std::size_t>(k)]);
+    if (k < hs.intervals() && hs.separated())
+      f(hs.im(k), 0.5 * (mesh[static_cast<std::size_t>(k)] + mesh[static_cast<std::size_t>(k) + 1]));
   }
 }
 

@@ -207,12 +207,16 @@ void lift(const Lander3dModel& model, const OcpSpec& spec, const ReachOptions& o
   r.simulation.reset();
   if (o.simulate) r.simulation = check_3d(model, spec, r.trajectory, r.x_max);
 }
-// The planar start on the axis (planar_start_on_axis), from the bearing's problem.
-std::optional<PlanarStart> on_axis(const OcpSpec& spec) {
-  if (std::abs(spec.x0[M3::kVy]) > kOnAxisSpeed || std::abs(spec.x0[M3::kY]) > kOnAxisOffset) return std::nullopt;
+// The planar problem from the bearing's along-track and vertical start velocity.
+PlanarStart along_track_start(const OcpSpec& spec) {
   PlanarStart start;
   start.vx = spec.x0[M3::kVx], start.vh = spec.x0[M3::kVh];
   return start;
+}
+// The planar start on the axis (planar_start_on_axis), from the bearing's problem.
+std::optional<PlanarStart> on_axis(const OcpSpec& spec) {
+  if (std::abs(spec.x0[M3::kVy]) > kOnAxisSpeed || std::abs(spec.x0[M3::kY]) > kOnAxisOffset) return std::nullopt;
+  return along_track_start(spec);
 }
 }  // namespace
 
@@ -302,11 +306,9 @@ ReachResult solve_bearing_reach(const VehicleParams& p, double bearing, const Ei
   CollocatedTrajectory lifted;
   if (!previous && o.planar_guess_below > 0 &&
       velocity.head<2>().norm() <= o.planar_guess_below * std::sqrt(2 * p.g * p.h0)) {
-    PlanarStart ps;
-    ps.vx = spec.x0[M3::kVx], ps.vh = spec.x0[M3::kVh];
     ReachOptions po = o;
     po.simulate = false;
-    const ReachResult planar = solve_reach(p, ps, po);
+    const ReachResult planar = solve_reach(p, along_track_start(spec), po);
     guess_iterations = planar.iterations, guess_seconds = planar.solve_seconds;
     if (planar.status == ReachStatus::kCancelled || planar.status == ReachStatus::kTimeLimit) {
       r.status = planar.status;

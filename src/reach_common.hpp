@@ -27,12 +27,12 @@ bool fuel_too_short(const VehicleParams& p, double v_horizontal, double v_up, Re
 /// short. Does nothing for other starts.
 void check_infeasible_verdict(const VehicleParams& p, const OcpSpec& spec, const PlanarStart& start, ReachResult& r);
 
-/// The scaled first point on a mesh for `spec` from the states and controls of `tr`
-/// (interpolated onto it): a solve_ocp initial point. Holds references to `model` and `spec`.
 /// Calls f(offset, s) for the state block of every node of `hs` and, in the separated form, of every
 /// interval's midpoint: `offset` its first variable, `s` its time over tf (the built-in guesses' shapes).
 void for_each_state_point(const HermiteSimpson& hs, const std::function<void(int, double)>& f);
 
+/// The scaled first point on a mesh for `spec` from the states and controls of `tr`
+/// (interpolated onto it): a solve_ocp initial point. Holds references to `model` and `spec`.
 std::function<std::vector<double>(const HermiteSimpson&)> guess_from(const DynamicsModel& model, const OcpSpec& spec,
                                                                      const CollocatedTrajectory& tr);
 

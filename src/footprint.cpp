@@ -19,6 +19,7 @@
 #include "lunarsite/bearing_reach.hpp"
 #include "lunarsite/errors.hpp"
 #include "lunarsite/units.hpp"
+#include "footprint_common.hpp"
 
 namespace lunarsite {
 
@@ -105,6 +106,17 @@ Contour mirrored_contour(Vec2 center, double psi, const std::map<double, double>
   return slopes ? Contour::hermite(center, b, v, s, base) : Contour::spline(center, b, v, base);
 }
 }  // namespace
+
+std::optional<Contour> detail::footprint_contour(Vec2 center, double psi, const std::map<double, double>& r_by_offset,
+                                                 const std::map<double, double>& slope_by_offset,
+                                                 FootprintInterpolation how, FootprintInterpolation* used) {
+  try {
+    return mirrored_contour(center, psi, r_by_offset, slope_by_offset, how, used);
+  } catch (const InvalidParameter& e) {
+    if (e.field() != "contour.radii") throw;
+    return std::nullopt;
+  }
+}
 
 Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vector3d& velocity,
                           const FootprintOptions& o) {
@@ -366,10 +378,15 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
       }
       const std::size_t take_n = std::min(open.size(), static_cast<std::size_t>(room));
       std::vector<Job> batch;
-      const Contour predicted = mirrored_contour(ctr, psi, r_by_offset, slope_by_offset, o.interpolation);
+      // A curve through the bearings so far that reaches r <= 0 somewhere predicts nothing: each
+      // check is then against r = 0 (error 1), and every open interval is split. A footprint far
+      // thinner across its centre than along it does that at first (a lander at 150 m/s: 0.39 km
+      // ahead and behind the middle of its landings, 2.6 km across).
+      const std::optional<Contour> predicted =
+          detail::footprint_contour(ctr, psi, r_by_offset, slope_by_offset, o.interpolation);
       for (std::size_t k = 0; k < take_n; ++k) {
         const double m = 0.5 * (open[k].first + open[k].second);
-        batch.push_back({m, predicted.radius_at(psi + m) * 1000, nearest(m), {}});
+        batch.push_back({m, predicted ? predicted->radius_at(psi + m) * 1000 : 0.0, nearest(m), {}});
       }
       solve_batch(batch);
       count(batch);
@@ -388,7 +405,15 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
       }
       open.swap(next);
     }
-    f.contour = mirrored_contour(ctr, psi, r_by_offset, slope_by_offset, o.interpolation, &f.interpolation);
+    f.contour = detail::footprint_contour(ctr, psi, r_by_offset, slope_by_offset, o.interpolation, &f.interpolation);
+    if (!f.contour) {
+      f.status = FootprintStatus::kFailed;
+      f.reason = "the curve through the " + std::to_string(r_by_offset.size()) +
+                 " solved bearings (mirrored) reaches r <= 0 between them" +
+                 (budget ? " when the bearing budget (" + std::to_string(o.max_bearings) + " solves) is spent" : "") +
+                 ": no contour about " + about + " (a footprint too thin there for its interpolation)";
+      return;
+    }
     f.ahead_km = r_by_offset.begin()->second / 1000;
     f.behind_km = r_by_offset.rbegin()->second / 1000;
     f.across_km = f.contour->radius_at(psi + units::kPi / 2);

@@ -257,24 +257,44 @@ void second_opinion_on_infeasible(const DynamicsModel& model, const OcpSpec& spe
                 " more fuel than the lander has" + est;
     return;
   }
-  // A landing exists within the fuel: the verdict was the solver's. Solve again from it.
+  // A landing exists within the fuel: the verdict was the solver's. Solve again from it: first on
+  // the first mesh (interpolated there), and when that fails on the landing's own mesh, where it is
+  // a feasible start. A landing with little fuel to spare can be infeasible on the coarse first
+  // mesh: a lander at 150 m/s, whose landings lie within 0.8 km on its velocity's line, spared
+  // 1.3 kg across its footprint's centre, and the first-mesh start ended infeasible.
+  auto solved = [](const OcpSolveResult& s) {
+    return s.has_solution() && s.outcome != OcpSolveResult::Outcome::kSolverStopped;
+  };
   OcpSolveOptions rso = so;
   rso.time_limit = std::max(1e-3, left());
-  const OcpSolveResult s2 = solve_ocp(model, spec, guess_from(model, spec, sr.trajectory), rso);
+  OcpSolveResult s2 = solve_ocp(model, spec, guess_from(model, spec, sr.trajectory), rso);
+  auto message = [](const OcpSolveResult& s) {
+    return s.solver_message.empty() ? std::string("no solution") : s.solver_message;
+  };
+  std::string how = "this solve started from it", first_end;
+  if (!solved(s2) && left() > 0) {
+    first_end = message(s2);
+    how += " on its own mesh, after a start on the first mesh ended with " + first_end;
+    r.iterations += s2.iterations, r.solve_seconds += s2.solve_seconds;
+    rso.time_limit = std::max(1e-3, left());
+    s2 = solve_ocp(model, spec, sr.trajectory, {}, rso);
+  }
   const std::string found = "Ipopt first reported the soft landing infeasible, but the least-fuel landing on the same line (the fuel "
                             "limit lifted) leaves " + kg(margin) + " of fuel to spare";
-  if (s2.has_solution() && s2.outcome != OcpSolveResult::Outcome::kSolverStopped) {
+  if (solved(s2)) {
     ReachResult r2;
     fill_reach_result(r2, s2, so, x_index, m_index, m0);
     r2.iterations += r.iterations, r2.solve_seconds += r.solve_seconds;
-    r2.reason += " (" + found + "; this solve started from it)";
+    r2.reason += " (" + found + "; " + how + ")";
     r = std::move(r2);
     return;
   }
   r.iterations += s2.iterations, r.solve_seconds += s2.solve_seconds;
   r.status = ReachStatus::kSolverFailure;
-  r.reason = found + ": a soft landing exists, and a solve for the farthest one started from it ended with " +
-             (s2.solver_message.empty() ? std::string("no solution") : s2.solver_message);
+  r.reason = found + ": a soft landing exists, and " +
+             (first_end.empty() ? "a solve for the farthest one started from it ended with " + message(s2)
+                                : "solves for the farthest one started from it ended with " + first_end +
+                                      " (on the first mesh) and " + message(s2) + " (on its own mesh)");
 }
 
 void fill_reach_result(ReachResult& r, const OcpSolveResult& sr, const OcpSolveOptions& so, int x_index, int m_index,

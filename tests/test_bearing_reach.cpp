@@ -8,6 +8,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <map>
+#include <optional>
 #include <random>
 #include <string>
 
@@ -17,6 +19,7 @@
 #include "lunarsite/reach.hpp"
 #include "lunarsite/units.hpp"
 #include "lunarsite/vertical_descent.hpp"
+#include "footprint_common.hpp"
 #include "reach_common.hpp"
 
 using namespace lunarsite;
@@ -316,6 +319,24 @@ TEST(BearingReach, AWrongInfeasibleVerdictGivesWayToASolveFromTheLeastFuelLandin
   EXPECT_NE(late.reason.find("not checked by a least-fuel landing: the time budget is spent"), std::string::npos);
 }
 
+// A landing with little fuel to spare can be infeasible on the coarse first mesh, where the solve
+// from the least-fuel landing starts: then it starts again on that landing's own mesh. A lander at
+// 150 m/s lands only 26.35-27.13 km ahead on its velocity's line; across the middle of that
+// stretch Ipopt first finds no landing, the least-fuel landing spares about 1.3 kg, and the solve
+// from it on the first mesh ends infeasible (it ended the footprint `failed` until 23 December).
+TEST(BearingReach, ALandingWithLittleFuelToSpareIsSolvedOnItsOwnMesh) {
+  const VehicleParams p;
+  const Eigen::Vector3d v(150, 0, 0);
+  const Eigen::Vector2d centre(26739.156078610126, 0.0);
+  const ReachResult r = solve_bearing_reach(p, units::kPi / 2, v, generous(), nullptr, false, centre);
+  ASSERT_TRUE(has_solution(r.status)) << r.reason;
+  EXPECT_NE(r.reason.find("on its own mesh, after a start on the first mesh ended with"), std::string::npos)
+      << r.reason;
+  expect_lands(r);
+  EXPECT_GT(r.x_max, 2000.0);
+  EXPECT_LT(r.x_max, 3000.0);
+}
+
 // The planar reach from a moving start has the same check. Nearly at rest (0.5 m/s downrange) the
 // least-fuel landing is nearly the vertical descent (vertical_descent.hpp, a closed form): the fuel
 // it lacks agrees with the vertical descent's to within a kilogram.
@@ -462,6 +483,35 @@ TEST(Footprint, HermiteAndSplineContoursThroughTheSameBearings) {
     EXPECT_TRUE(std::isfinite(h.solves[k].check_error));
     EXPECT_NE(h.solves[k].check_error, s.solves[k].check_error) << k;
   }
+}
+
+// A footprint far thinner along its velocity than across its centre: a lander at 150 m/s lands
+// only 0.39 km ahead of and behind the middle of its landings on its velocity's line, and 2.58 km
+// across it (the solves above and below, 23 December). The Hermite curve about the ellipse through
+// those three bearings dips below r = 0 between them: no contour, so the footprint checks its
+// intervals against r = 0 and splits them all, instead of ending in an exception ("internal
+// error" at the CLI, until then). Five bearings of the same footprint do give one.
+TEST(Footprint, NoContourThroughBearingsWhoseCurveReachesZero) {
+  const double psi = 0.3;
+  std::map<double, double> r{{0.0, 390.368}, {units::kPi / 2, 2579.65}, {units::kPi, 390.368}};
+  std::map<double, double> slope{{0.0, 0.0}, {units::kPi / 2, -5785.74}, {units::kPi, 0.0}};
+  EXPECT_THROW(Contour::hermite({0, 0}, {psi, psi + units::kPi / 2, psi + units::kPi, psi + 3 * units::kPi / 2},
+                                {0.390368, 2.57965, 0.390368, 2.57965}, {0.0, -5.78574, 0.0, 5.78574},
+                                Ellipse{psi, 0.0, 0.390368, 2.57965}),
+               InvalidParameter);
+  EXPECT_FALSE(detail::footprint_contour({0, 0}, psi, r, slope, FootprintInterpolation::kHermite).has_value());
+  r[units::kPi / 4] = 537.118, slope[units::kPi / 4] = 508.882;
+  r[3 * units::kPi / 4] = 540.514, slope[3 * units::kPi / 4] = -500.051;
+  FootprintInterpolation used = FootprintInterpolation::kSpline;
+  const std::optional<Contour> c =
+      detail::footprint_contour({1, 2}, psi, r, slope, FootprintInterpolation::kHermite, &used);
+  ASSERT_TRUE(c.has_value());
+  EXPECT_EQ(used, FootprintInterpolation::kHermite);
+  for (const auto& [d, rm] : r) {
+    EXPECT_NEAR(c->radius_at(psi + d), rm / 1000, 1e-12) << d;
+    EXPECT_NEAR(c->radius_at(psi - d), rm / 1000, 1e-12) << d;  // mirrored about the velocity
+  }
+  EXPECT_GT(c->min_radius(), 0.0);
 }
 
 // Too fast to turn back (80 m/s): the farthest landing behind is behind the ground point. A

@@ -12,7 +12,7 @@
 
 namespace lunarsite::kkt {
 
-class MumpsLdlt {
+class LUNARSITE_KKT_INTERNAL MumpsLdlt {
  public:
   MumpsLdlt();
   ~MumpsLdlt();

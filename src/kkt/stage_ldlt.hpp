@@ -35,6 +35,10 @@
 #include <string>
 #include <vector>
 
+// liblunarsite_kkt is built with hidden visibility (structured_kkt.h). These classes are exported
+// as well, for the project's own tests and benchmarks; they are not installed.
+#define LUNARSITE_KKT_INTERNAL __attribute__((visibility("default")))
+
 namespace lunarsite::kkt {
 
 struct StageLdltOptions {
@@ -58,13 +62,13 @@ enum class FactorStatus { kOk, kSingular, kIllConditioned };
 /// Bunch-Kaufman LDL^T of the lower triangle of a column-major n x n block, in place, with the
 /// pivoting, storage and `ipiv` of LAPACK's dsytf2("L") (tested against it). Returns 0, or the
 /// 1-based index of the first exactly zero pivot.
-int bunch_kaufman_lower(double* a, int n, int* ipiv);
+LUNARSITE_KKT_INTERNAL int bunch_kaufman_lower(double* a, int n, int* ipiv);
 
 struct Inertia {
   int positive = 0, negative = 0, zero = 0;
 };
 
-class StageLdlt {
+class LUNARSITE_KKT_INTERNAL StageLdlt {
  public:
   StageLdlt();
   ~StageLdlt();

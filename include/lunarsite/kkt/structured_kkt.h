@@ -16,6 +16,13 @@
  *
  * Everything here is per thread (Ipopt calls the solver on the thread that runs the solve).
  */
+/* The library is built with hidden visibility: it exports these functions and nothing else (no
+ * template instantiation of Eigen's, which a program linking another Eigen would otherwise
+ * replace at load time). */
+#ifndef LUNARSITE_KKT_API
+#define LUNARSITE_KKT_API __attribute__((visibility("default")))
+#endif
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -57,17 +64,17 @@ typedef struct lunarsite_kkt_stats {
 } lunarsite_kkt_stats;
 
 /* Copies the layout for this thread's next symbolic phases. 0 on success, -1 if invalid. */
-int lunarsite_kkt_set_layout(const lunarsite_kkt_layout* layout);
-void lunarsite_kkt_clear_layout(void);
+LUNARSITE_KKT_API int lunarsite_kkt_set_layout(const lunarsite_kkt_layout* layout);
+LUNARSITE_KKT_API void lunarsite_kkt_clear_layout(void);
 /* The process-wide lock around Debian's sequential MUMPS, whose MPI stub keeps global state:
  * no two calls into it may overlap. This library's MUMPS fallback takes it for each call; a
  * caller that runs Ipopt with Ipopt's own MUMPS holds it for the whole solve. Recursive. */
-void lunarsite_kkt_mumps_lock(void);
-void lunarsite_kkt_mumps_unlock(void);
+LUNARSITE_KKT_API void lunarsite_kkt_mumps_lock(void);
+LUNARSITE_KKT_API void lunarsite_kkt_mumps_unlock(void);
 /* This thread's counters since the last reset. */
-void lunarsite_kkt_get_stats(lunarsite_kkt_stats* stats);
-void lunarsite_kkt_reset_stats(void);
-int lunarsite_kkt_abi_version(void);
+LUNARSITE_KKT_API void lunarsite_kkt_get_stats(lunarsite_kkt_stats* stats);
+LUNARSITE_KKT_API void lunarsite_kkt_reset_stats(void);
+LUNARSITE_KKT_API int lunarsite_kkt_abi_version(void);
 
 /* The Pardiso ABI (Basel >= 4.0, as Ipopt 3.11's PardisoLoader calls it). Only mtype -2
  * (real symmetric indefinite) and phases 11, 12, 13, 22, 23, 33, 0 and -1 are supported.
@@ -80,12 +87,12 @@ int lunarsite_kkt_abi_version(void);
  * two; once lunarsite has opened the module by its full path, Ipopt's dlopen finds it among
  * the loaded objects by its SONAME. No file named libpardiso.so and no environment variable
  * are involved. */
-void lunarsite_kkt_pardisoinit(void* pt, const int* mtype, const int* solver, int* iparm, double* dparm,
-                               int* error);
-void lunarsite_kkt_pardiso(void** pt, const int* maxfct, const int* mnum, const int* mtype, const int* phase,
-                           const int* n, const double* a, const int* ia, const int* ja, const int* perm,
-                           const int* nrhs, int* iparm, const int* msglvl, double* b, double* x, int* error,
-                           double* dparm);
+LUNARSITE_KKT_API void lunarsite_kkt_pardisoinit(void* pt, const int* mtype, const int* solver, int* iparm,
+                                                 double* dparm, int* error);
+LUNARSITE_KKT_API void lunarsite_kkt_pardiso(void** pt, const int* maxfct, const int* mnum, const int* mtype,
+                                             const int* phase, const int* n, const double* a, const int* ia,
+                                             const int* ja, const int* perm, const int* nrhs, int* iparm,
+                                             const int* msglvl, double* b, double* x, int* error, double* dparm);
 /* The module's file name, in the directory of liblunarsite_kkt. */
 #define LUNARSITE_KKT_PARDISO_MODULE "liblunarsite_pardiso.so"
 

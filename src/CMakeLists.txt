@@ -8,9 +8,9 @@ find_package(LAPACK REQUIRED)
 find_package(MumpsSeq REQUIRED)
 add_library(lunarsite_kkt SHARED kkt/stage_ldlt.cpp kkt/mumps_ldlt.cpp kkt/pardiso_abi.cpp)
 add_library(lunarsite::kkt ALIAS lunarsite_kkt)
-# Hidden visibility: it exports its C interface (structured_kkt.h) and, for the project's tests, its
-# two classes, but no instantiation of Eigen's templates, which a program with another Eigen would
-# otherwise replace at load time, and its calls to itself bind within it.
+# Hidden visibility: it exports its C interface (structured_kkt.h) and, for the project's tests,
+# StageLdlt, MumpsLdlt and bunch_kaufman_lower, but no instantiation of Eigen's templates, which a
+# program with another Eigen would otherwise replace at load time; its calls to itself bind within it.
 set_target_properties(lunarsite_kkt PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
                       EXPORT_NAME kkt CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 target_compile_options(lunarsite_kkt PRIVATE -fno-semantic-interposition)

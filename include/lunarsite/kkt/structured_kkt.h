@@ -16,9 +16,9 @@
  *
  * Everything here is per thread (Ipopt calls the solver on the thread that runs the solve).
  */
-/* The library is built with hidden visibility: it exports these functions and nothing else (no
- * template instantiation of Eigen's, which a program linking another Eigen would otherwise
- * replace at load time). */
+/* The library is built with hidden visibility: it exports these functions (and, for the project's
+ * own tests, its internal solver classes), but no template instantiation of Eigen's, which a
+ * program linking another Eigen would otherwise replace at load time. */
 #ifndef LUNARSITE_KKT_API
 #define LUNARSITE_KKT_API __attribute__((visibility("default")))
 #endif

@@ -8,6 +8,8 @@
 #include <cstring>
 #include <map>
 #include <random>
+#include <stdexcept>
+#include <vector>
 
 #include "kkt/mumps_ldlt.hpp"
 #include "kkt/stage_ldlt.hpp"
@@ -192,6 +194,50 @@ TEST(StageLdlt, KnownInertiaAndResidualOnReachKktSystems) {
 
 // The solver's own Bunch-Kaufman against LAPACK's dsytf2 on random symmetric blocks: indefinite,
 // with zero rows (2x2 pivots and interchanges), KKT-like [H J^T; J 0], and exactly singular.
+// small_product sums each entry as Eigen's general product does, to the bit (the elimination's
+// products were Eigen's until December 23; their bits steer the hard vehicles' refinement), on
+// every shape it takes (small_product_sums_as_eigen), A and B plain or transposed, with zeros and
+// signed zeros among the entries, and into a result with a leading dimension of its own.
+TEST(StageLdlt, SmallProductSumsAsEigensProductToTheBit) {
+  std::mt19937 rng(11);
+  std::normal_distribution<double> nd;
+  std::uniform_int_distribution<int> size(0, 30);
+  std::vector<double> pack;
+  int shapes = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    const Eigen::Index m = 2 + size(rng) % 28, k = size(rng), n = 1 + size(rng) % 30;
+    const bool at = trial % 2 == 1, bt = trial % 4 >= 2;  // operands stored transposed
+    if (!kkt::small_product_sums_as_eigen(m, k, n, !at)) continue;
+    Eigen::MatrixXd a(m, k), b(k, n);
+    for (Eigen::Index j = 0; j < a.cols(); ++j)
+      for (Eigen::Index i = 0; i < a.rows(); ++i) a(i, j) = trial % 3 == 0 && (i + j) % 3 == 0 ? 0.0 : nd(rng);
+    for (Eigen::Index j = 0; j < b.cols(); ++j)
+      for (Eigen::Index i = 0; i < b.rows(); ++i) b(i, j) = trial % 5 == 0 && i % 4 == 1 ? -0.0 : nd(rng);
+    const Eigen::MatrixXd as = at ? Eigen::MatrixXd(a.transpose()) : a, bs = bt ? Eigen::MatrixXd(b.transpose()) : b;
+    Eigen::MatrixXd ref(m, n);
+    if (at && bt) {
+      ref.noalias() = as.transpose() * bs.transpose();
+    } else if (at) {
+      ref.noalias() = as.transpose() * bs;
+    } else if (bt) {
+      ref.noalias() = as * bs.transpose();
+    } else {
+      ref.noalias() = as * bs;
+    }
+    const Eigen::Index ldc = m + trial % 3;
+    std::vector<double> c(static_cast<std::size_t>(ldc * n), 7.0);
+    kkt::small_product(as.data(), at ? k : 1, at ? 1 : m, bs.data(), bt ? n : 1, bt ? 1 : k, m, k, n, c.data(), ldc,
+                       pack);
+    for (Eigen::Index j = 0; j < n; ++j) {
+      ASSERT_EQ(std::memcmp(&c[static_cast<std::size_t>(j * ldc)], ref.col(j).data(), sizeof(double) * static_cast<std::size_t>(m)), 0)
+          << "m " << m << " k " << k << " n " << n << " column " << j;
+      for (Eigen::Index i = m; i < ldc; ++i) EXPECT_EQ(c[static_cast<std::size_t>(j * ldc + i)], 7.0);  // untouched
+    }
+    ++shapes;
+  }
+  EXPECT_GT(shapes, 1500);
+}
+
 TEST(StageLdlt, BunchKaufmanMatchesLapacksDsytf2) {
   std::mt19937 rng(7);
   std::normal_distribution<double> nd;
@@ -262,6 +308,41 @@ TEST(StageLdlt, IllConditionedStagePivotIsReportedAtTheEstimatedCondition) {
       ASSERT_EQ(s.analyse(2, c.ptr.data(), c.col.data(), st.data(), o), "");
       const kkt::FactorStatus f = s.factor(c.val.data());
       EXPECT_EQ(f, margin > 1 ? kkt::FactorStatus::kIllConditioned : kkt::FactorStatus::kOk) << "d = " << d;
+    }
+  }
+}
+
+// A factorisation whose inertia the caller rejects leaves its condition test to
+// finish_condition_test(), which gives the verdict the factorisation would have given itself;
+// solve() refuses an unchecked factorisation. The same 2x2 stage as above (one negative
+// eigenvalue for d < 0), ill-conditioned at rcond_min 2 / cond, well-conditioned at 0.5 / cond.
+TEST(StageLdlt, TheConditionTestWaitsWhenTheInertiaIsRejected) {
+  for (double d : {1e-6, -1e-6}) {
+    const Csr c = to_csr(2, {{{0, 0}, 1.0}, {{0, 1}, 1.0}, {{1, 1}, 1.0 + d}});
+    const std::vector<int> st = {0, 0};
+    const int negative = d < 0 ? 1 : 0;
+    for (const double rcond_min : {1e-3, 1e-9}) {  // ill-conditioned (cond ~ 4e6), then not
+      kkt::StageLdltOptions o;
+      o.rcond_min = rcond_min;
+      const kkt::FactorStatus verdict = rcond_min > 1e-6 ? kkt::FactorStatus::kIllConditioned : kkt::FactorStatus::kOk;
+      kkt::StageLdlt now, later;
+      ASSERT_EQ(now.analyse(2, c.ptr.data(), c.col.data(), st.data(), o), "");
+      ASSERT_EQ(later.analyse(2, c.ptr.data(), c.col.data(), st.data(), o), "");
+      EXPECT_EQ(now.factor(c.val.data(), negative), verdict) << d;  // the inertia accepted: tested now
+      EXPECT_FALSE(now.condition_deferred());
+      ASSERT_EQ(later.factor(c.val.data(), 1 - negative), kkt::FactorStatus::kOk) << d;  // rejected: not yet
+      EXPECT_EQ(later.inertia().negative, negative);
+      EXPECT_TRUE(later.condition_deferred());
+      std::vector<double> b = {1.0, 2.0};
+      EXPECT_THROW(later.solve(b.data()), std::logic_error);
+      EXPECT_EQ(later.finish_condition_test(), verdict) << d;
+      EXPECT_FALSE(later.condition_deferred());
+      EXPECT_EQ(later.detail(), now.detail());
+      if (verdict != kkt::FactorStatus::kOk) continue;
+      std::vector<double> x = b;
+      now.solve(b.data());
+      later.solve(x.data());
+      EXPECT_EQ(b, x);  // the same factorisation, to the bit
     }
   }
 }
@@ -412,6 +493,31 @@ TEST(PardisoAbi, ASingularStagePivotFallsBackToMumpsWithTheRightInertia) {
   EXPECT_EQ(r.negative, 1);
   EXPECT_NEAR(r.x[0], 3.0, 1e-15);
   EXPECT_NEAR(r.x[1], 2.0, 1e-15);
+}
+
+// Through the ABI: with the layout's required count, an ill-conditioned stage whose inertia is
+// the required one falls back to MUMPS at once; one whose inertia Ipopt rejects is reported
+// structured, with its inertia, and only a solve that follows (Ipopt's Pardiso interface makes
+// none after the wrong inertia, but it is allowed) falls back, with the same note.
+TEST(PardisoAbi, AnIllConditionedStageFallsBackWhenItsInertiaIsAccepted) {
+  const double d = 1e-6;
+  const Csr c = to_csr(2, {{{0, 0}, 1.0}, {{0, 1}, 1.0}, {{1, 1}, 1.0 + d}});
+  const std::vector<int> st = {0, 0};
+  for (const int required : {0, 1}) {
+    lunarsite_kkt_layout l = layout_for(st);
+    l.rcond_min = 1e-3;
+    l.expected_negative = required;
+    ASSERT_EQ(lunarsite_kkt_set_layout(&l), 0);
+    const PardisoRun r = run_pardiso(c, Eigen::Vector2d(2.0, 3.0));
+    lunarsite_kkt_clear_layout();
+    ASSERT_EQ(r.error, 0) << required;
+    EXPECT_EQ(r.stats.mumps_factorizations, 1) << required;
+    EXPECT_EQ(r.stats.structured_factorizations, required == 0 ? 0 : 1) << required;
+    EXPECT_NE(std::string(r.stats.last_fallback).find("reciprocal condition"), std::string::npos) << r.stats.last_fallback;
+    EXPECT_EQ(r.negative, required == 0 ? 0 : 2) << required;  // too few is reported as one too many
+    EXPECT_NEAR(r.x[0], 2.0 - 1.0 / d, 1e-9 / d);
+    EXPECT_NEAR(r.x[1], 1.0 / d, 1e-9 / d);
+  }
 }
 
 TEST(PardisoAbi, ASingularMatrixIsReportedAsAZeroPivot) {
@@ -590,6 +696,30 @@ TEST(PardisoAbi, ThreadsChosenCallByCallOnTwoThreadsAreTheSameToTheBit) {
     int expected = 0;
     for (int c : {0, 3, 6, 9}) expected += (pattern >> (c % 4)) & 1;
     EXPECT_EQ(stats.threaded_factorizations, expected) << "pattern " << pattern;
+  }
+}
+
+// A deferred condition test on a split elimination (the backward chain's share on the worker
+// thread with two): the same solution to the bit as a factorisation that tested at once.
+TEST(StageLdlt, ADeferredConditionTestOnOneThreadAndTwoGivesTheSameSolution) {
+  const Kkt k = reach_kkt(20, 5, 8, 1e-8, 0.0, AttitudeFuel::kAbsolute);
+  const Eigen::VectorXd b = random_vector(k.a.n, 9);
+  const Solved now = factor_and_solve(k, b, true, 1);
+  ASSERT_EQ(now.status, kkt::FactorStatus::kOk) << now.detail;
+  ASSERT_LT(now.middle + 1, now.stages);  // split
+  for (int threads : {1, 2}) {
+    kkt::StageLdltOptions o;
+    o.middle = k.middle;
+    o.threads = threads;
+    kkt::StageLdlt s;
+    ASSERT_EQ(s.analyse(k.a.n, k.a.ptr.data(), k.a.col.data(), k.split_stage.data(), o), "");
+    ASSERT_EQ(s.factor(k.a.val.data(), now.inertia.negative + 1), kkt::FactorStatus::kOk);
+    EXPECT_TRUE(s.condition_deferred());
+    EXPECT_EQ(s.inertia().negative, now.inertia.negative);
+    EXPECT_EQ(s.finish_condition_test(), kkt::FactorStatus::kOk) << s.detail();
+    Eigen::VectorXd x = b;
+    s.solve(x.data());
+    EXPECT_EQ(std::memcmp(x.data(), now.x.data(), sizeof(double) * static_cast<std::size_t>(x.size())), 0) << threads;
   }
 }
 

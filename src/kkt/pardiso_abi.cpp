@@ -48,7 +48,7 @@ class Solver {
     if (nnz < 0 || row_ptr_.front() != 0) return kInconsistent;
     col_.assign(static_cast<std::size_t>(nnz), 0);
     for (int p = 0; p < nnz; ++p) col_[static_cast<std::size_t>(p)] = ja[p] - 1;
-    values_.assign(static_cast<std::size_t>(nnz), 0.0);
+    a_ = nullptr;
     layout_ = t_layout;
     structured_ = false;
     mumps_ready_ = false;
@@ -73,12 +73,16 @@ class Solver {
 
   // Returns a Pardiso error code; sets the inertia into iparm.
   int factor(const double* a, int* iparm) {
-    std::copy(a, a + values_.size(), values_.begin());
+    // Not copied: the caller passes the same values with every phase (Pardiso's interface), and
+    // the solve phase's are the ones its residual is measured against.
+    a_ = a;
     a_norm_ = -1;  // ||A||_inf, formed by the first residual() (which reads every entry anyway)
     on_mumps_ = false;
     if (structured_) {
       sync_threads();
-      const FactorStatus f = ldlt_.factor(values_.data());
+      // The condition tests wait when the inertia is one Ipopt rejects (it then factorises
+      // again without solving); the first solve runs them.
+      const FactorStatus f = ldlt_.factor(a_, layout_.expected_negative);
       if (f == FactorStatus::kOk) {
         ++t_stats.structured_factorizations;
         if (ldlt_.middle_stage() + 1 < ldlt_.stages()) {
@@ -93,7 +97,9 @@ class Solver {
     return factor_mumps(iparm);
   }
 
-  int solve(double* b, double* x, int nrhs, bool overwrite, int* iparm) {
+  int solve(const double* a, double* b, double* x, int nrhs, bool overwrite, int* iparm) {
+    if (a) a_ = a;
+    if (!a_) return kInconsistent;  // no values: no factorisation
     iparm[6] = 0;
     for (int r = 0; r < nrhs; ++r) {
       double* br = b + static_cast<std::ptrdiff_t>(r) * n_;
@@ -104,6 +110,14 @@ class Solver {
       rhs.assign(br, br + n_);
       z = rhs;
       ++t_stats.solves;
+      if (!on_mumps_ && ldlt_.condition_deferred()) {
+        sync_threads();
+        if (ldlt_.finish_condition_test() != FactorStatus::kOk) {
+          note_fallback("pivot: " + ldlt_.detail());
+          const int e = factor_mumps(iparm);
+          if (e != kOk) return e;
+        }
+      }
       if (!on_mumps_) {
         sync_threads();
         ldlt_.solve(z.data());
@@ -143,7 +157,7 @@ class Solver {
       if (!e.empty()) return note_fallback(e), kInternal;
       mumps_ready_ = true;
     }
-    const FactorStatus f = mumps_.factor(values_.data());
+    const FactorStatus f = mumps_.factor(a_);
     ++t_stats.mumps_factorizations;
     if (f == FactorStatus::kSingular) return kZeroPivot;
     if (f != FactorStatus::kOk) return note_fallback(mumps_.detail()), kInternal;
@@ -169,7 +183,7 @@ class Solver {
     for (int i = 0; i < n_; ++i) {
       for (int p = row_ptr_[static_cast<std::size_t>(i)]; p < row_ptr_[static_cast<std::size_t>(i) + 1]; ++p) {
         const auto j = static_cast<std::size_t>(col_[static_cast<std::size_t>(p)]);
-        const double v = values_[static_cast<std::size_t>(p)];
+        const double v = a_[p];
         r[static_cast<std::size_t>(i)] -= v * z[j];
         if (j != static_cast<std::size_t>(i)) r[j] -= v * z[static_cast<std::size_t>(i)];
         if (norm) {
@@ -195,7 +209,7 @@ class Solver {
 
   int n_ = 0;
   std::vector<int> row_ptr_, col_;
-  std::vector<double> values_;
+  const double* a_ = nullptr;  // the values of the last factorisation or solve call
   std::vector<double> row_sum_, rhs_, z_, res_;  // scratch of factor() and solve()
   double a_norm_ = 0;
   Layout layout_;
@@ -287,7 +301,7 @@ void lunarsite_kkt_pardiso(void** pt, const int* maxfct, const int* mnum, const 
       *error = s->factor(a, iparm);
       if (*error != kOk) return;
     }
-    if (ph == 13 || ph == 23 || ph == 33) *error = s->solve(b, x, *nrhs, iparm[5] == 1, iparm);
+    if (ph == 13 || ph == 23 || ph == 33) *error = s->solve(a, b, x, *nrhs, iparm[5] == 1, iparm);
     if (ph != 11 && ph != 12 && ph != 13 && ph != 22 && ph != 23 && ph != 33) *error = kInconsistent;
   } catch (const std::bad_alloc&) {
     *error = kNoMemory;

@@ -7,9 +7,12 @@
 #include <cstddef>
 #include <cmath>
 #include <cstdio>
+#include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <exception>
 #include <map>
+#include <stdexcept>
 #include <mutex>
 #include <thread>
 #include <utility>
@@ -143,6 +146,124 @@ LUNARSITE_KERNEL void ldl_upper(const Eigen::MatrixXd& f, const std::vector<int>
     }
   }
 }
+
+typedef double v4d __attribute__((vector_size(32)));
+
+}  // namespace
+
+// See the header. Every entry is summed over p in the order in which Eigen 3.4's general product
+// sums it on x86-64's SSE2 (the order that this library's solves had until these products were
+// its own, so that no solve's path moved): for C = A B with m rows, n columns and depth k, that
+// product (gebp_kernel, register blocks of 4 x 4 and 2 x 4) sums every entry from p = 0 up, except
+// in the two rows it takes as one packet after the last full block of 4 (rows m4, m4 + 1 with
+// m4 = m - m % 4, when m % 4 >= 2) and only in the columns it takes 4 at a time (j < n - n % 4):
+// there the even and the odd p below k8 = k - k % 8 are summed apart, added, and p = k8 ... k - 1
+// added in order. A product with one column (Eigen: a matrix-vector product, summed in order)
+// is a special case of this when A is stored by columns; a product with one row, or with
+// k + m + n < 20 (Eigen's product by coefficients), or with one column and A stored by rows (a
+// matrix-vector product by dot products) is left to the caller (small_product_sums_as_eigen). The result is the sum plus 0 (Eigen adds the sum to
+// a zeroed result), which makes a zero +0.
+// A is copied once into `pack` (its columns padded with zeros to a multiple of 4 rows); the
+// blocks of 8 or 4 rows by 4 columns of C are summed in registers: 4-wide vectors of GCC's
+// vector extension, which the SSE2 clone runs as two halves (the same operations, so the same
+// bits either way, without FMA).
+LUNARSITE_KERNEL void small_product(const double* a, Eigen::Index ai, Eigen::Index ap, const double* b, Eigen::Index bp,
+                                    Eigen::Index bj, Eigen::Index m, Eigen::Index k, Eigen::Index n, double* c,
+                                    Eigen::Index ldc, std::vector<double>& pack) {
+  if (m <= 0 || n <= 0) return;
+  const Eigen::Index mp = (m + 3) / 4 * 4, m4 = m - m % 4, n4 = n - n % 4, k8 = k - k % 8;
+  const auto need = static_cast<std::size_t>(mp * std::max<Eigen::Index>(k, 1)) + 4;
+  if (pack.size() < need) pack.resize(need);  // grows only
+  double* base = pack.data();
+  while (reinterpret_cast<std::uintptr_t>(base) % 32 != 0) ++base;  // the vectors' alignment
+  for (Eigen::Index p = 0; p < k; ++p) {
+    double* col = base + p * mp;
+    if (ai == 1) {
+      std::copy(a + p * ap, a + p * ap + m, col);
+    } else {
+      for (Eigen::Index i = 0; i < m; ++i) col[i] = a[i * ai + p * ap];
+    }
+    for (Eigen::Index i = m; i < mp; ++i) col[i] = 0.0;
+  }
+  const v4d zero = {0, 0, 0, 0};
+  auto store = [&](const v4d& sum, Eigen::Index i, Eigen::Index j) {
+    const v4d v = sum + zero;
+    double* cj = c + j * ldc + i;
+    if (i + 4 <= m) {
+      std::memcpy(cj, &v, sizeof v);
+    } else {
+      for (Eigen::Index r = 0; i + r < m; ++r) cj[r] = v[r];
+    }
+  };
+  auto col = [&](Eigen::Index p, Eigen::Index i) { return reinterpret_cast<const v4d*>(base + p * mp + i); };
+  Eigen::Index j = 0;
+  for (; j < n4; j += 4) {
+    const double* b0 = b + j * bj;
+    Eigen::Index i = 0;
+    for (; i + 8 <= m4; i += 8) {
+      v4d c00 = zero, c01 = zero, c02 = zero, c03 = zero, c10 = zero, c11 = zero, c12 = zero, c13 = zero;
+      for (Eigen::Index p = 0; p < k; ++p) {
+        const v4d a0 = *col(p, i), a1 = *col(p, i + 4);
+        const double* bpj = b0 + p * bp;
+        const double x0 = bpj[0], x1 = bpj[bj], x2 = bpj[2 * bj], x3 = bpj[3 * bj];
+        c00 += a0 * x0, c01 += a0 * x1, c02 += a0 * x2, c03 += a0 * x3;
+        c10 += a1 * x0, c11 += a1 * x1, c12 += a1 * x2, c13 += a1 * x3;
+      }
+      store(c00, i, j), store(c01, i, j + 1), store(c02, i, j + 2), store(c03, i, j + 3);
+      store(c10, i + 4, j), store(c11, i + 4, j + 1), store(c12, i + 4, j + 2), store(c13, i + 4, j + 3);
+    }
+    for (; i < m4; i += 4) {
+      v4d c0 = zero, c1 = zero, c2 = zero, c3 = zero;
+      for (Eigen::Index p = 0; p < k; ++p) {
+        const v4d a0 = *col(p, i);
+        const double* bpj = b0 + p * bp;
+        c0 += a0 * bpj[0], c1 += a0 * bpj[bj], c2 += a0 * bpj[2 * bj], c3 += a0 * bpj[3 * bj];
+      }
+      store(c0, i, j), store(c1, i, j + 1), store(c2, i, j + 2), store(c3, i, j + 3);
+    }
+    if (i < m) {
+      // The rows after the last block of 4: in order (s), and for the first two of them when
+      // there are two or three, the even and the odd p below k8 apart (e, o), as Eigen sums them.
+      v4d s0 = zero, s1 = zero, s2 = zero, s3 = zero, e0 = zero, e1 = zero, e2 = zero, e3 = zero;
+      v4d o0 = zero, o1 = zero, o2 = zero, o3 = zero;
+      Eigen::Index p = 0;
+      for (; p < k8; p += 2) {
+        const v4d a0 = *col(p, i), a1 = *col(p + 1, i);
+        const double* bpj = b0 + p * bp;
+        const double* bqj = bpj + bp;
+        const v4d t0 = a0 * bpj[0], t1 = a0 * bpj[bj], t2 = a0 * bpj[2 * bj], t3 = a0 * bpj[3 * bj];
+        const v4d u0 = a1 * bqj[0], u1 = a1 * bqj[bj], u2 = a1 * bqj[2 * bj], u3 = a1 * bqj[3 * bj];
+        s0 += t0, s1 += t1, s2 += t2, s3 += t3;
+        s0 += u0, s1 += u1, s2 += u2, s3 += u3;
+        e0 += t0, e1 += t1, e2 += t2, e3 += t3;
+        o0 += u0, o1 += u1, o2 += u2, o3 += u3;
+      }
+      e0 += o0, e1 += o1, e2 += o2, e3 += o3;
+      for (; p < k; ++p) {
+        const v4d a0 = *col(p, i);
+        const double* bpj = b0 + p * bp;
+        const v4d t0 = a0 * bpj[0], t1 = a0 * bpj[bj], t2 = a0 * bpj[2 * bj], t3 = a0 * bpj[3 * bj];
+        s0 += t0, s1 += t1, s2 += t2, s3 += t3;
+        e0 += t0, e1 += t1, e2 += t2, e3 += t3;
+      }
+      if (m - i >= 2) {  // lanes 0 and 1 from the split sums
+        s0[0] = e0[0], s0[1] = e0[1], s1[0] = e1[0], s1[1] = e1[1];
+        s2[0] = e2[0], s2[1] = e2[1], s3[0] = e3[0], s3[1] = e3[1];
+      }
+      store(s0, i, j), store(s1, i, j + 1), store(s2, i, j + 2), store(s3, i, j + 3);
+    }
+  }
+  for (; j < n; ++j) {
+    const double* b0 = b + j * bj;
+    for (Eigen::Index i = 0; i < mp; i += 4) {
+      v4d c0 = zero;
+      for (Eigen::Index p = 0; p < k; ++p) c0 += *col(p, i) * b0[p * bp];
+      store(c0, i, j);
+    }
+  }
+}
+
+namespace {
 
 // b <- F^-1 b.
 void ldlt_solve_vector(const Eigen::MatrixXd& f, const std::vector<int>& ipiv, const std::vector<double>& dinv,
@@ -532,8 +653,8 @@ FactorStatus StageLdlt::factor_block(Eigen::MatrixXd& a, std::vector<int>& ipiv,
 }
 
 FactorStatus StageLdlt::check_condition(const Eigen::MatrixXd& f, const std::vector<int>& ipiv,
-                                        const std::vector<double>& dinv, double inv_norm_lower, const char* what,
-                                        int index, Chain& ch) {
+                                        const std::vector<double>& dinv, double anorm, double inv_norm_lower,
+                                        const char* what, int index, Chain& ch) {
   const auto n = f.rows();
   if (n == 0) return FactorStatus::kOk;
   // A lower bound on ||F^-1||_1 that costs one solve: the columns of F^-1 the caller already has
@@ -542,7 +663,7 @@ FactorStatus StageLdlt::check_condition(const Eigen::MatrixXd& f, const std::vec
   // would have to be that far below the norm, where Hager-Higham is itself a lower bound that
   // is rarely a factor of 10 low.
   double inv_norm = std::max(inv_norm_lower, alternating_norm1_bound(f, ipiv, dinv));
-  auto rcond_of = [&](double v) { return ch.anorm > 0 && v > 0 ? 1.0 / (ch.anorm * v) : 0.0; };
+  auto rcond_of = [&](double v) { return anorm > 0 && v > 0 ? 1.0 / (anorm * v) : 0.0; };
   if (!(rcond_of(inv_norm) >= kHagerMargin * options_.rcond_min))
     inv_norm = std::max(inv_norm, hager_norm1_estimate(f, ipiv, dinv));
   const double rcond = rcond_of(inv_norm);
@@ -646,6 +767,7 @@ void StageLdlt::run_backward(Task t, const double* in, double* inout) {
     case Task::kFactor: factor_backward_chain(in); break;
     case Task::kSolveDown: solve_backward_chain_down(in); break;
     case Task::kSolveUp: solve_backward_chain_up(inout); break;
+    case Task::kCheck: check_backward_chain(); break;
   }
 }
 
@@ -695,12 +817,58 @@ FactorStatus StageLdlt::eliminate(int s, Chain& ch, Eigen::MatrixXd& border) {
     st.W(j, q) = st.scale[j];
   }
   st.W.rightCols(nb) = st.scale.asDiagonal() * st.E.transpose();
-  ch.gnorm.resize(nb);
-  for (int c = 0; c < nb; ++c) ch.gnorm[c] = st.W.col(no + c).lpNorm<1>();
+  st.anorm = ch.anorm;
+  st.gnorm.resize(nb);
+  for (int c = 0; c < nb; ++c) st.gnorm[c] = st.W.col(no + c).lpNorm<1>();
   for (Eigen::Index c = 0; c < nw; ++c) ldl_lower(st.D, st.ipiv, st.W.col(c).data());
   st.V = st.W;
   for (Eigen::Index c = 0; c < nw; ++c) ldl_diag(st.ipiv, st.dinv, st.V.col(c).data(), st.D.rows());
-  st.M.noalias() = st.W.transpose() * st.V;
+  // M = W^T V (small_product where it sums as Eigen's product, which it replaced; Eigen's
+  // where it does not: see small_product_sums_as_eigen).
+  if (small_product_sums_as_eigen(nw, st.W.rows(), nw, false)) {
+    small_product(st.W.data(), st.W.rows(), 1, st.V.data(), 1, st.V.rows(), nw, st.W.rows(), nw, st.M.data(), nw,
+                  ch.pack);
+  } else {
+    st.M.noalias() = st.W.transpose() * st.V;
+  }
+  if (st.dir != 0) {
+    // The update Ct M_11 Ct^T into the rows of the stage this one couples out to, and the
+    // border's G S^-1 C^T = M_21 Ct^T into its border block.
+    Stage& tg = stage_[static_cast<std::size_t>(s + st.dir)];
+    const std::vector<int>& in = st.dir > 0 ? tg.back : tg.fwd;
+    if (st.dir < 0) st.Cr = stage_[static_cast<std::size_t>(s) - 1].C.transpose();
+    const Eigen::MatrixXd& ct = st.dir > 0 ? st.C : st.Cr;
+    const Eigen::Index nc = ct.rows();
+    const Eigen::Index ldm = st.M.rows(), ldu = st.U.rows();
+    if (small_product_sums_as_eigen(nc, no, no, true)) {  // T = Ct M11
+      small_product(ct.data(), 1, nc, st.M.data(), 1, ldm, nc, no, no, st.T.data(), nc, ch.pack);
+    } else {
+      st.T.noalias() = ct * st.M.topLeftCorner(no, no);
+    }
+    if (small_product_sums_as_eigen(nc, no, nc, true)) {  // T Ct^T
+      small_product(st.T.data(), 1, nc, ct.data(), nc, 1, nc, no, nc, st.U.data(), ldu, ch.pack);
+    } else {
+      st.U.leftCols(nc).noalias() = st.T * ct.transpose();
+    }
+    if (small_product_sums_as_eigen(nc, no, nb, true)) {  // Ct M12
+      small_product(ct.data(), 1, nc, st.M.data() + no * ldm, 1, ldm, nc, no, nb, st.U.data() + nc * ldu, ldu, ch.pack);
+    } else {
+      st.U.rightCols(nb).noalias() = ct * st.M.topRightCorner(no, nb);
+    }
+    for (Eigen::Index b = 0; b < nc; ++b) {
+      const int jb = in[static_cast<std::size_t>(b)];
+      for (Eigen::Index a = 0; a < nc; ++a) tg.D(in[static_cast<std::size_t>(a)], jb) -= st.U(a, b);
+      for (int r = 0; r < nb; ++r) tg.E(r, jb) -= st.U(b, nc + r);
+    }
+  }
+  border.noalias() -= st.M.bottomRightCorner(nb, nb);
+  return FactorStatus::kOk;
+}
+
+FactorStatus StageLdlt::check_stage(int s, Chain& ch) {
+  const Stage& st = stage_[static_cast<std::size_t>(s)];
+  const int nb = border_rows();
+  const int no = static_cast<int>(st.out.size());
   // A lower bound on ||F^-1||_1 from what is at hand: the entries of F^-1 among the rows
   // coupling out, (F^-1)_ij = M_ij / (p_i p_j), and F^-1 P g for each border row g (one L^-T each).
   double lower = 0;
@@ -711,32 +879,12 @@ FactorStatus StageLdlt::eliminate(int s, Chain& ch, Eigen::MatrixXd& border) {
     lower = std::max(lower, sum / st.scale[j]);
   }
   for (int c = 0; c < nb; ++c) {
-    if (!(ch.gnorm[c] > 0)) continue;
+    if (!(st.gnorm[c] > 0)) continue;
     ch.work_v = st.V.col(no + c);
     ldl_upper(st.D, st.ipiv, ch.work_v.data());
-    lower = std::max(lower, ch.work_v.lpNorm<1>() / ch.gnorm[c]);
+    lower = std::max(lower, ch.work_v.lpNorm<1>() / st.gnorm[c]);
   }
-  const FactorStatus c = check_condition(st.D, st.ipiv, st.dinv, lower, "stage", s, ch);
-  if (c != FactorStatus::kOk) return c;
-  if (st.dir != 0) {
-    // The update Ct M_11 Ct^T into the rows of the stage this one couples out to, and the
-    // border's G S^-1 C^T = M_21 Ct^T into its border block.
-    Stage& tg = stage_[static_cast<std::size_t>(s + st.dir)];
-    const std::vector<int>& in = st.dir > 0 ? tg.back : tg.fwd;
-    if (st.dir < 0) st.Cr = stage_[static_cast<std::size_t>(s) - 1].C.transpose();
-    const Eigen::MatrixXd& ct = st.dir > 0 ? st.C : st.Cr;
-    const Eigen::Index nc = ct.rows();
-    st.T.noalias() = ct * st.M.topLeftCorner(no, no);
-    st.U.leftCols(nc).noalias() = st.T * ct.transpose();
-    st.U.rightCols(nb).noalias() = ct * st.M.topRightCorner(no, nb);
-    for (Eigen::Index b = 0; b < nc; ++b) {
-      const int jb = in[static_cast<std::size_t>(b)];
-      for (Eigen::Index a = 0; a < nc; ++a) tg.D(in[static_cast<std::size_t>(a)], jb) -= st.U(a, b);
-      for (int r = 0; r < nb; ++r) tg.E(r, jb) -= st.U(b, nc + r);
-    }
-  }
-  border.noalias() -= st.M.bottomRightCorner(nb, nb);
-  return FactorStatus::kOk;
+  return check_condition(st.D, st.ipiv, st.dinv, st.anorm, lower, "stage", s, ch);
 }
 
 void StageLdlt::factor_backward_chain(const double* values) {
@@ -749,7 +897,34 @@ void StageLdlt::factor_backward_chain(const double* values) {
   }
 }
 
-FactorStatus StageLdlt::factor(const double* values) {
+void StageLdlt::check_backward_chain() {
+  Chain& ch = chain_[1];
+  ch.status = FactorStatus::kOk;
+  for (int s = stages() - 1; s > mid_ && ch.status == FactorStatus::kOk; --s) ch.status = check_stage(s, ch);
+}
+
+FactorStatus StageLdlt::finish_condition_test() {
+  if (!deferred_) return FactorStatus::kOk;
+  deferred_ = false;
+  // In the order of the elimination: the forward chain, the backward chain (each stopping at its
+  // first failure), the middle stage, the border.
+  const bool split = mid_ + 1 < stages();
+  if (split) start_backward(Task::kCheck, nullptr, nullptr);
+  Chain& ch = chain_[0];
+  ch.status = FactorStatus::kOk;
+  for (int s = 0; s < mid_ && ch.status == FactorStatus::kOk; ++s) ch.status = check_stage(s, ch);
+  if (split) finish_backward();
+  for (const Chain& c : chain_)
+    if (c.status != FactorStatus::kOk) return detail_ = c.detail, c.status;
+  ch.status = check_stage(mid_, ch);
+  if (ch.status == FactorStatus::kOk)
+    ch.status = check_condition(F_, ipivF_, dinvF_, anormF_, 0.0, "border", 0, ch);
+  if (ch.status != FactorStatus::kOk) return detail_ = ch.detail, ch.status;
+  return FactorStatus::kOk;
+}
+
+FactorStatus StageLdlt::factor(const double* values, int required_negative) {
+  deferred_ = false;
   inertia_ = {};
   detail_.clear();
   for (Chain& ch : chain_) ch.inertia = {}, ch.status = FactorStatus::kOk, ch.detail.clear();
@@ -767,15 +942,18 @@ FactorStatus StageLdlt::factor(const double* values) {
   if (ch.status == FactorStatus::kOk) {
     if (split) F_ += chain_[1].F;
     ch.status = factor_block(F_, ipivF_, dinvF_, scaleF_, "border", 0, ch);
+    anormF_ = ch.anorm;
   }
-  if (ch.status == FactorStatus::kOk) ch.status = check_condition(F_, ipivF_, dinvF_, 0.0, "border", 0, ch);
   if (ch.status != FactorStatus::kOk) return detail_ = ch.detail, ch.status;
   for (const Chain& c : chain_) {
     inertia_.positive += c.inertia.positive;
     inertia_.negative += c.inertia.negative;
     inertia_.zero += c.inertia.zero;
   }
-  return FactorStatus::kOk;
+  deferred_ = true;
+  // An inertia the caller will reject needs no condition test (docs/kkt-solver.md).
+  if (required_negative >= 0 && inertia_.negative != required_negative) return FactorStatus::kOk;
+  return finish_condition_test();
 }
 
 void StageLdlt::solve_down(int s, const double* b, const Eigen::VectorXd* cz_prev, const Eigen::VectorXd* cz_next,
@@ -832,6 +1010,7 @@ void StageLdlt::solve_backward_chain_up(double* b) const {
 }
 
 void StageLdlt::solve(double* b) const {
+  if (deferred_) throw std::logic_error("StageLdlt::solve: the factorisation's condition test has not run");
   // Forward: y_k = D^-1 L^-1 P b'_k with b'_k = b_k - C_{k-1} z_{k-1}, where Q^T z_{k-1} and
   // G_{k-1} z_{k-1} are W_{k-1}^T y_{k-1}. Backward: x_k = S_k^-1 (b'_k - C_k^T x_{k+1} - G_k^T x_b)
   // = P L^-T (y_k - V_k [Ct_k^T x_{k+1}; x_b]). A split elimination runs the same from both

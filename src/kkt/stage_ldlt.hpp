@@ -64,6 +64,21 @@ enum class FactorStatus { kOk, kSingular, kIllConditioned };
 /// 1-based index of the first exactly zero pivot.
 LUNARSITE_KKT_INTERNAL int bunch_kaufman_lower(double* a, int n, int* ipiv);
 
+/// C = A B for the small products of a stage's elimination: A(i, p) = a[i * ai + p * ap],
+/// B(p, j) = b[p * bp + j * bj] (so either may be a transpose), C m x n column-major with leading
+/// dimension ldc; `pack` is scratch. Each entry summed as Eigen 3.4's general product sums it on
+/// SSE2, to the bit, where small_product_sums_as_eigen says so (tested against it; the .cpp has
+/// the order).
+LUNARSITE_KKT_INTERNAL void small_product(const double* a, Eigen::Index ai, Eigen::Index ap, const double* b,
+                                          Eigen::Index bp, Eigen::Index bj, Eigen::Index m, Eigen::Index k,
+                                          Eigen::Index n, double* c, Eigen::Index ldc, std::vector<double>& pack);
+
+/// Whether small_product sums C = A B (m x k times k x n) as Eigen's product does: m > 1,
+/// k + m + n >= 20, and not one column from an A stored by rows (`a_by_columns` false).
+inline bool small_product_sums_as_eigen(Eigen::Index m, Eigen::Index k, Eigen::Index n, bool a_by_columns) {
+  return m > 1 && k + m + n >= 20 && (n > 1 || a_by_columns);
+}
+
 struct Inertia {
   int positive = 0, negative = 0, zero = 0;
 };
@@ -80,13 +95,23 @@ class LUNARSITE_KKT_INTERNAL StageLdlt {
   /// Returns an empty string when the pattern fits the stages, else why it does not (then the
   /// object must not be factorised).
   std::string analyse(int n, const int* row_ptr, const int* col, const int* stage, const StageLdltOptions& options);
-  /// Numeric factorisation of the values, in the order of the pattern's entries.
-  FactorStatus factor(const double* values);
+  /// Numeric factorisation of the values, in the order of the pattern's entries. With
+  /// `required_negative` >= 0, the number of negative eigenvalues the caller accepts (Ipopt's
+  /// inertia test), a factorisation with another number skips the pivot blocks' condition tests:
+  /// it returns kOk with its inertia, and condition_deferred() is true until
+  /// finish_condition_test() has run them (solve() needs that). Otherwise the tests run here.
+  FactorStatus factor(const double* values, int required_negative = -1);
+  /// After factor() returned kOk: whether its condition tests are still to run.
+  bool condition_deferred() const { return deferred_; }
+  /// Runs the deferred condition tests (kOk at once when none are): kOk, or kIllConditioned
+  /// with detail(), the same verdict factor() would have given without `required_negative`.
+  FactorStatus finish_condition_test();
   /// After kOk: the matrix's inertia.
   const Inertia& inertia() const { return inertia_; }
   /// After kSingular / kIllConditioned: which pivot block, in words.
   const std::string& detail() const { return detail_; }
-  /// Solves A x = b in place (original row order). Valid after factor() returned kOk. Uses the
+  /// Solves A x = b in place (original row order). Valid after factor() returned kOk and the
+  /// condition tests have run (std::logic_error otherwise). Uses the
   /// object's scratch space: not to be called concurrently on one object.
   void solve(double* b) const;
   int stages() const { return static_cast<int>(stage_.size()); }
@@ -120,6 +145,10 @@ class LUNARSITE_KKT_INTERNAL StageLdlt {
     std::vector<int> ipiv;
     std::vector<double> dinv;  // D^-1, three entries per pivot row (diag_inverse in the .cpp)
     Eigen::VectorXd scale;  // symmetric equilibration of the pivot block: S = P^-1 (P S P) P^-1
+    // For the condition test: the 1-norm of the equilibrated pivot block, and of each column of
+    // P G_k^T (before the forward substitution).
+    double anorm = 0;
+    Eigen::VectorXd gnorm;
   };
   // What one chain of the elimination keeps: its results and its scratch.
   struct Chain {
@@ -128,7 +157,8 @@ class LUNARSITE_KKT_INTERNAL StageLdlt {
     std::string detail;
     double anorm = 0;           // 1-norm of the last equilibrated pivot block
     std::vector<double> work;   // dsytrf's workspace for large blocks
-    Eigen::VectorXd work_v, gnorm;
+    Eigen::VectorXd work_v;
+    std::vector<double> pack;  // small_product's copy of its left operand
     Eigen::MatrixXd F;          // the backward chain's share of the border's update
     // Scratch of solve(): the border's right-hand side (or the chain's share of it), the
     // coupling passed on, and the stage products.
@@ -138,11 +168,15 @@ class LUNARSITE_KKT_INTERNAL StageLdlt {
   // Equilibrates and factorises a pivot block, adds its inertia; sets ch.anorm to its 1-norm.
   FactorStatus factor_block(Eigen::MatrixXd& a, std::vector<int>& ipiv, std::vector<double>& dinv,
                             Eigen::VectorXd& scale, const char* what, int index, Chain& ch);
-  // The reciprocal condition test of the block just factorised (ch.anorm), given a lower bound
-  // on the 1-norm of its inverse.
+  // The reciprocal condition test of a factorised block whose equilibrated 1-norm is `anorm`,
+  // given a lower bound on the 1-norm of its inverse.
   FactorStatus check_condition(const Eigen::MatrixXd& f, const std::vector<int>& ipiv,
-                               const std::vector<double>& dinv, double inv_norm_lower, const char* what, int index,
-                               Chain& ch);
+                               const std::vector<double>& dinv, double anorm, double inv_norm_lower, const char* what,
+                               int index, Chain& ch);
+  // The condition test of stage s's pivot block, from a lower bound on the norm of its inverse
+  // that the elimination's own products give.
+  FactorStatus check_stage(int s, Chain& ch);
+  void check_backward_chain();
   // Eliminates stage s in its direction: its factor, its update of the stage it couples out to
   // and of `border` (F_ or the backward chain's share).
   FactorStatus eliminate(int s, Chain& ch, Eigen::MatrixXd& border);
@@ -161,7 +195,7 @@ class LUNARSITE_KKT_INTERNAL StageLdlt {
   void solve_backward_chain_up(double* b) const;
   // The backward chain's share of a factorisation or solve; start_backward runs it on the worker
   // (threads = 2) or here, finish_backward returns once it is done.
-  enum class Task { kFactor, kSolveDown, kSolveUp };
+  enum class Task { kFactor, kSolveDown, kSolveUp, kCheck };
   void run_backward(Task t, const double* in, double* inout);
   void start_backward(Task t, const double* in, double* inout) const;
   void finish_backward() const;
@@ -175,6 +209,8 @@ class LUNARSITE_KKT_INTERNAL StageLdlt {
   std::vector<int> ipivF_;
   std::vector<double> dinvF_;
   Eigen::VectorXd scaleF_;
+  double anormF_ = 0;
+  bool deferred_ = false;  // factor() left the condition tests to finish_condition_test()
   // Per part (see assemble): the pattern entries' addresses, dst[2p] and dst[2p+1] or null,
   // with the entries' places in the values.
   std::vector<double*> dst_[3];

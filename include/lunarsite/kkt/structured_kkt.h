@@ -80,6 +80,9 @@ LUNARSITE_KKT_API int lunarsite_kkt_abi_version(void);
  * (real symmetric indefinite) and phases 11, 12, 13, 22, 23, 33, 0 and -1 are supported.
  * IPARM on output: [6] refinement steps, [13] perturbed pivots (always 0), [21] positive and
  * [22] negative eigenvalues. With iparm[5] = 1 the solution overwrites b, else it goes to x.
+ * The values a are read, not copied: as with Pardiso, pass them with the solve phase too (the
+ * residual of each solution, and a fallback to MUMPS, use the values given there), and keep
+ * them alive and unchanged between a factorisation and its solves.
  *
  * Ipopt 3.11 opens its Pardiso library by the bare name "libpardiso.so" each time it builds
  * its algorithm. The module liblunarsite_pardiso.so, installed next to this library, has that

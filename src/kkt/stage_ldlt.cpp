@@ -221,36 +221,43 @@ LUNARSITE_KERNEL void small_product(const double* a, Eigen::Index ai, Eigen::Ind
       }
       store(c0, i, j), store(c1, i, j + 1), store(c2, i, j + 2), store(c3, i, j + 3);
     }
-    if (i < m) {
-      // The rows after the last block of 4: in order (s), and for the first two of them when
-      // there are two or three, the even and the odd p below k8 apart (e, o), as Eigen sums them.
-      v4d s0 = zero, s1 = zero, s2 = zero, s3 = zero, e0 = zero, e1 = zero, e2 = zero, e3 = zero;
-      v4d o0 = zero, o1 = zero, o2 = zero, o3 = zero;
+    if (i + 1 == m) {  // one row after the last block of 4: in order, as Eigen sums it
+      v4d c0 = zero, c1 = zero, c2 = zero, c3 = zero;
+      for (Eigen::Index p = 0; p < k; ++p) {
+        const v4d a0 = *col(p, i);
+        const double* bpj = b0 + p * bp;
+        c0 += a0 * bpj[0], c1 += a0 * bpj[bj], c2 += a0 * bpj[2 * bj], c3 += a0 * bpj[3 * bj];
+      }
+      store(c0, i, j), store(c1, i, j + 1), store(c2, i, j + 2), store(c3, i, j + 3);
+    } else if (i < m) {
+      // Two or three rows after it: the first two as Eigen's 2 x 4 packet sums them (the even and
+      // the odd p below k8 apart, then added, then p = k8 ... k - 1 in order; e, o), the third in
+      // order (r).
+      v4d e0 = zero, e1 = zero, e2 = zero, e3 = zero, o0 = zero, o1 = zero, o2 = zero, o3 = zero;
       Eigen::Index p = 0;
       for (; p < k8; p += 2) {
         const v4d a0 = *col(p, i), a1 = *col(p + 1, i);
         const double* bpj = b0 + p * bp;
         const double* bqj = bpj + bp;
-        const v4d t0 = a0 * bpj[0], t1 = a0 * bpj[bj], t2 = a0 * bpj[2 * bj], t3 = a0 * bpj[3 * bj];
-        const v4d u0 = a1 * bqj[0], u1 = a1 * bqj[bj], u2 = a1 * bqj[2 * bj], u3 = a1 * bqj[3 * bj];
-        s0 += t0, s1 += t1, s2 += t2, s3 += t3;
-        s0 += u0, s1 += u1, s2 += u2, s3 += u3;
-        e0 += t0, e1 += t1, e2 += t2, e3 += t3;
-        o0 += u0, o1 += u1, o2 += u2, o3 += u3;
+        e0 += a0 * bpj[0], e1 += a0 * bpj[bj], e2 += a0 * bpj[2 * bj], e3 += a0 * bpj[3 * bj];
+        o0 += a1 * bqj[0], o1 += a1 * bqj[bj], o2 += a1 * bqj[2 * bj], o3 += a1 * bqj[3 * bj];
       }
       e0 += o0, e1 += o1, e2 += o2, e3 += o3;
       for (; p < k; ++p) {
         const v4d a0 = *col(p, i);
         const double* bpj = b0 + p * bp;
-        const v4d t0 = a0 * bpj[0], t1 = a0 * bpj[bj], t2 = a0 * bpj[2 * bj], t3 = a0 * bpj[3 * bj];
-        s0 += t0, s1 += t1, s2 += t2, s3 += t3;
-        e0 += t0, e1 += t1, e2 += t2, e3 += t3;
+        e0 += a0 * bpj[0], e1 += a0 * bpj[bj], e2 += a0 * bpj[2 * bj], e3 += a0 * bpj[3 * bj];
       }
-      if (m - i >= 2) {  // lanes 0 and 1 from the split sums
-        s0[0] = e0[0], s0[1] = e0[1], s1[0] = e1[0], s1[1] = e1[1];
-        s2[0] = e2[0], s2[1] = e2[1], s3[0] = e3[0], s3[1] = e3[1];
+      if (i + 3 == m) {
+        double r0 = 0, r1 = 0, r2 = 0, r3 = 0;
+        for (Eigen::Index q = 0; q < k; ++q) {
+          const double x = base[q * mp + i + 2];
+          const double* bpj = b0 + q * bp;
+          r0 += x * bpj[0], r1 += x * bpj[bj], r2 += x * bpj[2 * bj], r3 += x * bpj[3 * bj];
+        }
+        e0[2] = r0, e1[2] = r1, e2[2] = r2, e3[2] = r3;
       }
-      store(s0, i, j), store(s1, i, j + 1), store(s2, i, j + 2), store(s3, i, j + 3);
+      store(e0, i, j), store(e1, i, j + 1), store(e2, i, j + 2), store(e3, i, j + 3);
     }
   }
   for (; j < n; ++j) {

@@ -531,8 +531,27 @@ LUNARSITE_KERNEL int bunch_kaufman_lower(double* a, int n, int* ipiv) {
     const double absakk = std::abs(at(k, k));
     int imax = k;
     double colmax = 0;
-    for (int i = k + 1; i < n; ++i)
-      if (i == k + 1 || std::abs(at(i, k)) > colmax) colmax = std::abs(at(i, k)), imax = i;
+    if (k + 1 < n) {
+      // dsytf2's idamax: the first row of the largest |entry| below the diagonal (a NaN first
+      // entry stays the maximum, a later NaN is never one). The largest in four running maxima
+      // (the compiler's vector max, since a NaN is never taken), then its first row.
+      const double* ck = &at(0, k);
+      const double first = std::abs(ck[k + 1]);
+      if (std::isnan(first)) {
+        colmax = first, imax = k + 1;
+      } else {
+        double m0 = first, m1 = first, m2 = first, m3 = first;
+        int i = k + 2;
+        for (; i + 4 <= n; i += 4) {
+          const double v0 = std::abs(ck[i]), v1 = std::abs(ck[i + 1]), v2 = std::abs(ck[i + 2]), v3 = std::abs(ck[i + 3]);
+          m0 = v0 > m0 ? v0 : m0, m1 = v1 > m1 ? v1 : m1, m2 = v2 > m2 ? v2 : m2, m3 = v3 > m3 ? v3 : m3;
+        }
+        for (; i < n; ++i) m0 = std::abs(ck[i]) > m0 ? std::abs(ck[i]) : m0;
+        colmax = std::max(std::max(m0, m1), std::max(m2, m3));
+        imax = k + 1;
+        while (std::abs(ck[imax]) != colmax) ++imax;
+      }
+    }
     if (std::max(absakk, colmax) == 0.0 || std::isnan(absakk)) {
       if (info == 0) info = k + 1;
     } else {

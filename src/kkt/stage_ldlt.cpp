@@ -12,8 +12,8 @@
 #include <cstring>
 #include <exception>
 #include <map>
-#include <stdexcept>
 #include <mutex>
+#include <stdexcept>
 #include <thread>
 #include <utility>
 
@@ -161,8 +161,8 @@ typedef double v4d __attribute__((vector_size(32)));
 // added in order. A product with one column (Eigen: a matrix-vector product, summed in order)
 // is a special case of this when A is stored by columns; a product with one row, or with
 // k + m + n < 20 (Eigen's product by coefficients), or with one column and A stored by rows (a
-// matrix-vector product by dot products) is left to the caller (small_product_sums_as_eigen). The result is the sum plus 0 (Eigen adds the sum to
-// a zeroed result), which makes a zero +0.
+// matrix-vector product by dot products) is left to the caller (small_product_sums_as_eigen).
+// The result is the sum plus 0 (Eigen adds the sum to a zeroed result), which makes a zero +0.
 // A is copied once into `pack` (its columns padded with zeros to a multiple of 4 rows); the
 // blocks of 8 or 4 rows by 4 columns of C are summed in registers: 4-wide vectors of GCC's
 // vector extension, which the SSE2 clone runs as two halves (the same operations, so the same

@@ -212,7 +212,8 @@ LUNARSITE_KERNEL void small_product(const double* a, Eigen::Index ai, Eigen::Ind
       store(c00, i, j), store(c01, i, j + 1), store(c02, i, j + 2), store(c03, i, j + 3);
       store(c10, i + 4, j), store(c11, i + 4, j + 1), store(c12, i + 4, j + 2), store(c13, i + 4, j + 3);
     }
-    for (; i < m4; i += 4) {
+    // In order: the blocks of 4, and a single row after them (as Eigen sums it).
+    for (const Eigen::Index in_order = m - m4 == 1 ? mp : m4; i < in_order; i += 4) {
       v4d c0 = zero, c1 = zero, c2 = zero, c3 = zero;
       for (Eigen::Index p = 0; p < k; ++p) {
         const v4d a0 = *col(p, i);
@@ -221,15 +222,7 @@ LUNARSITE_KERNEL void small_product(const double* a, Eigen::Index ai, Eigen::Ind
       }
       store(c0, i, j), store(c1, i, j + 1), store(c2, i, j + 2), store(c3, i, j + 3);
     }
-    if (i + 1 == m) {  // one row after the last block of 4: in order, as Eigen sums it
-      v4d c0 = zero, c1 = zero, c2 = zero, c3 = zero;
-      for (Eigen::Index p = 0; p < k; ++p) {
-        const v4d a0 = *col(p, i);
-        const double* bpj = b0 + p * bp;
-        c0 += a0 * bpj[0], c1 += a0 * bpj[bj], c2 += a0 * bpj[2 * bj], c3 += a0 * bpj[3 * bj];
-      }
-      store(c0, i, j), store(c1, i, j + 1), store(c2, i, j + 2), store(c3, i, j + 3);
-    } else if (i < m) {
+    if (i < m) {
       // Two or three rows after it: the first two as Eigen's 2 x 4 packet sums them (the even and
       // the odd p below k8 apart, then added, then p = k8 ... k - 1 in order; e, o), the third in
       // order (r).

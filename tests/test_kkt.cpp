@@ -192,8 +192,6 @@ TEST(StageLdlt, KnownInertiaAndResidualOnReachKktSystems) {
   }
 }
 
-// The solver's own Bunch-Kaufman against LAPACK's dsytf2 on random symmetric blocks: indefinite,
-// with zero rows (2x2 pivots and interchanges), KKT-like [H J^T; J 0], and exactly singular.
 // small_product sums each entry as Eigen's general product does, to the bit (the elimination's
 // products were Eigen's until December 23; their bits steer the hard vehicles' refinement), on
 // every shape it takes (small_product_sums_as_eigen), A and B plain or transposed, with zeros and
@@ -229,7 +227,8 @@ TEST(StageLdlt, SmallProductSumsAsEigensProductToTheBit) {
     kkt::small_product(as.data(), at ? k : 1, at ? 1 : m, bs.data(), bt ? n : 1, bt ? 1 : k, m, k, n, c.data(), ldc,
                        pack);
     for (Eigen::Index j = 0; j < n; ++j) {
-      ASSERT_EQ(std::memcmp(&c[static_cast<std::size_t>(j * ldc)], ref.col(j).data(), sizeof(double) * static_cast<std::size_t>(m)), 0)
+      const double* cj = &c[static_cast<std::size_t>(j * ldc)];
+      ASSERT_EQ(std::memcmp(cj, ref.col(j).data(), sizeof(double) * static_cast<std::size_t>(m)), 0)
           << "m " << m << " k " << k << " n " << n << " column " << j;
       for (Eigen::Index i = m; i < ldc; ++i) EXPECT_EQ(c[static_cast<std::size_t>(j * ldc + i)], 7.0);  // untouched
     }
@@ -238,6 +237,8 @@ TEST(StageLdlt, SmallProductSumsAsEigensProductToTheBit) {
   EXPECT_GT(shapes, 1500);
 }
 
+// The solver's own Bunch-Kaufman against LAPACK's dsytf2 on random symmetric blocks: indefinite,
+// with zero rows (2x2 pivots and interchanges), KKT-like [H J^T; J 0], and exactly singular.
 TEST(StageLdlt, BunchKaufmanMatchesLapacksDsytf2) {
   std::mt19937 rng(7);
   std::normal_distribution<double> nd;
@@ -314,8 +315,9 @@ TEST(StageLdlt, IllConditionedStagePivotIsReportedAtTheEstimatedCondition) {
 
 // A factorisation whose inertia the caller rejects leaves its condition test to
 // finish_condition_test(), which gives the verdict the factorisation would have given itself;
-// solve() refuses an unchecked factorisation. The same 2x2 stage as above (one negative
-// eigenvalue for d < 0), ill-conditioned at rcond_min 2 / cond, well-conditioned at 0.5 / cond.
+// solve() refuses an unchecked factorisation. The same 2x2 stage as above (condition number
+// about 4 / |d| = 4e6; one negative eigenvalue for d < 0), ill-conditioned at rcond_min 1e-3,
+// well-conditioned at 1e-9.
 TEST(StageLdlt, TheConditionTestWaitsWhenTheInertiaIsRejected) {
   for (double d : {1e-6, -1e-6}) {
     const Csr c = to_csr(2, {{{0, 0}, 1.0}, {{0, 1}, 1.0}, {{1, 1}, 1.0 + d}});

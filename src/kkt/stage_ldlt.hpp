@@ -111,8 +111,8 @@ class LUNARSITE_KKT_INTERNAL StageLdlt {
   /// After kSingular / kIllConditioned: which pivot block, in words.
   const std::string& detail() const { return detail_; }
   /// Solves A x = b in place (original row order). Valid after factor() returned kOk and the
-  /// condition tests have run (std::logic_error otherwise). Uses the
-  /// object's scratch space: not to be called concurrently on one object.
+  /// condition tests have run (std::logic_error otherwise). Uses the object's scratch space: not
+  /// to be called concurrently on one object.
   void solve(double* b) const;
   int stages() const { return static_cast<int>(stage_.size()); }
   int border_rows() const { return static_cast<int>(border_.size()); }

@@ -1155,3 +1155,44 @@ TEST(Reach, SmoothingEverySolveDoesNotMakeEveryProblemHardForTheMultipliers) {
   EXPECT_EQ(h.history[1].control_smoothing, 0.0);
   EXPECT_TRUE(h.history[1].warm_duals);
 }
+
+// ReachResult::first_trajectory and first_duals are the first solve's (the first mesh only gives
+// the same solve, bit for bit), `hard` says whether the refinement took the problem as hard, and
+// MeshOptions::assume_hard takes it so whatever the first solve took: on the default vehicle
+// (41 first iterations, under both triggers) every re-solve then carries the smoothing term and
+// starts from the multipliers, where without it the first re-solves do neither.
+TEST(Reach, TheFirstSolveIsKeptAndAssumeHardTakesTheHardPath) {
+  const ReachResult& base = default_solution();
+  ASSERT_EQ(base.status, ReachStatus::kConverged) << base.reason;
+  const MeshOptions m = ReachOptions{}.solve.mesh;
+  ASSERT_LE(base.history.front().iterations, m.hard_warm_duals_trigger);
+  EXPECT_FALSE(base.hard);
+  ASSERT_FALSE(base.first_trajectory.empty());
+  ASSERT_FALSE(base.first_duals.empty());
+  EXPECT_EQ(base.first_trajectory.intervals(), m.initial_intervals);
+  EXPECT_EQ(base.history[1].control_smoothing, 0.0);
+  EXPECT_FALSE(base.history[1].warm_duals);
+
+  ReachOptions first_only = generous();
+  first_only.solve.mesh.max_refinements = 0;
+  const ReachResult f = solve_reach(VehicleParams{}, first_only);
+  ASSERT_EQ(f.history.size(), 1u);
+  EXPECT_EQ(f.trajectory.node_states(), base.first_trajectory.node_states());
+  EXPECT_EQ(f.trajectory.start_controls(), base.first_trajectory.start_controls());
+  EXPECT_EQ(f.trajectory.midpoint_states(), base.first_trajectory.midpoint_states());
+  EXPECT_EQ(f.trajectory.final_time(), base.first_trajectory.final_time());
+  EXPECT_EQ(f.first_trajectory.node_states(), f.trajectory.node_states());
+
+  ReachOptions hard = generous();
+  hard.solve.mesh.assume_hard = true;
+  const ReachResult h = solve_reach(VehicleParams{}, hard);
+  ASSERT_TRUE(has_solution(h.status)) << h.reason;
+  EXPECT_TRUE(h.hard);
+  ASSERT_GE(h.history.size(), 2u);
+  EXPECT_EQ(h.history[0].iterations, base.history[0].iterations);  // the first solve is the same
+  EXPECT_EQ(h.history[0].control_smoothing, 0.0);
+  for (std::size_t i = 1; i < h.history.size(); ++i) {
+    EXPECT_EQ(h.history[i].control_smoothing, m.control_smoothing) << "round " << i;
+    EXPECT_TRUE(h.history[i].warm_duals) << "round " << i;
+  }
+}

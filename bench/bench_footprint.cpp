@@ -5,7 +5,7 @@
 //   bench_footprint [--velocity E N U] [--tolerance T] [--threads K] [--kkt-threads 1|2] [--repeat R]
 //                   [--quadratures off|warm|always] [--smoothing W] [--warm-duals-below E] [--handoff B]
 //                   [--interpolation hermite|spline] [--initial-bearings N] [--bearing-mesh-tol T]
-//                   [--planar-guess-below F] [--bearing-switch-settle S] [--checks-from-first-mesh B] [--solves]
+//                   [--planar-guess-below F] [--bearing-switch-settle S] [--solves]
 // The planar solve is timed by the fastest of R solves before the footprint and R after it (R
 // default 3); the footprint is solved once (it takes tens of seconds). Prints one JSON line.
 // --help lists the options.
@@ -69,8 +69,6 @@ int main(int argc, char** argv) {
   app.add_option("--planar-guess-below", fo.reach.planar_guess_below,
                  "ReachOptions::planar_guess_below (a fraction of sqrt(2 g h0); 0: the built-in guess)")
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--checks-from-first-mesh", fo.checks_from_first_mesh,
-                 "FootprintOptions::checks_from_first_mesh (true/false)");
   app.add_option("--bearing-switch-settle", fo.bearing_switch_settle,
                  "FootprintOptions::bearing_switch_settle (a fraction of the tolerance; 0: the reach's own, 1e-6 of r)")
       ->check(CLI::NonNegativeNumber);

@@ -186,7 +186,6 @@ SimulationCheck check_3d(const Lander3dModel& model, const OcpSpec& spec, const 
 // 3-D one, moved to spec's start x'.
 void lift(const Lander3dModel& model, const OcpSpec& spec, const ReachOptions& o, ReachResult& r) {
   r.duals = {};  // the planar multipliers do not fit the 3-D transcription
-  r.first_trajectory = {}, r.first_duals = {};  // nor its first solve the 3-D problem's
   const double shift = spec.x0[M3::kX];
   r.trajectory = lift_planar(model, r.trajectory, shift);
   r.x_max += shift;
@@ -294,7 +293,6 @@ ReachResult solve_bearing_reach(const VehicleParams& p, double bearing, const Ei
     r = solve_reach(p, *start, po);
     if (!r.trajectory.empty()) lift(model, spec, o, r);
     r.duals = {};  // the planar multipliers do not fit the 3-D transcription
-    r.first_trajectory = {}, r.first_duals = {};
     r.total_seconds = std::chrono::duration<double>(Clock::now() - t_start).count();
     return r;
   }

@@ -182,10 +182,7 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
     struct Job {
       double offset, predicted;  // predicted r (m) by the contour before the batch; NaN: an initial bearing
       const ReachResult* from;
-      // With FootprintOptions::checks_from_first_mesh: `from`'s first-mesh solution and multipliers
-      // as the trajectory and duals to start from on their mesh (empty: from `from`'s trajectory).
-      ReachResult first = {};
-      ReachResult result = {};
+      ReachResult result;
       std::optional<ReachResult> planar = {};  // a planar solve on the axis, for planar_on_axis
       std::pair<double, double> start = {};     // its start (vx, vh)
       bool reused = false;                      // lifted from planar_on_axis, no solve
@@ -232,12 +229,7 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
         const std::optional<PlanarStart> axis =
             o.reach.planar_on_axis ? planar_start_on_axis(p, psi + jb.offset, velocity, origin) : std::nullopt;
         if (!axis) {
-          if (!jb.first.trajectory.empty()) {
-            ro.solve.mesh.assume_hard = true;  // as the bearing it starts from (check_job)
-            jb.result = solve_bearing_reach(p, psi + jb.offset, velocity, ro, &jb.first, true, origin);
-          } else {
-            jb.result = solve_bearing_reach(p, psi + jb.offset, velocity, ro, jb.from, false, origin);
-          }
+          jb.result = solve_bearing_reach(p, psi + jb.offset, velocity, ro, jb.from, false, origin);
           return;
         }
         const auto t_start = Clock::now();
@@ -253,7 +245,7 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
         jb.reused = known != planar_on_axis.end();
         if (planar->trajectory.empty()) {
           jb.result = *planar;
-          jb.result.duals = {}, jb.result.first_trajectory = {}, jb.result.first_duals = {};
+          jb.result.duals = {};
         } else {
           jb.result = lift_planar_reach(p, psi + jb.offset, velocity, *planar, ro, origin);
         }
@@ -264,24 +256,14 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
         for (Job& jb : jobs) solve_one(jb);
         return;
       }
-      // The costliest first, since a batch waits for its slowest solve (the order in which a batch
-      // is solved changes no result). A check costs about what the bearing it starts from spent
-      // after its first solve when it starts from that bearing's first mesh (its own first solve
-      // takes a few iterations), else about what that bearing spent; the initial bearings: the
-      // largest offset first (behind the lander, where it first brakes against its velocity,
-      // they take 2-4 times the others). A batch holds checks only or initial bearings only.
-      auto cost = [&](const Job& jb) {
-        if (!jb.from) return jb.offset;
-        const bool skip_first = !jb.first.trajectory.empty() && !jb.from->history.empty();
-        return jb.from->total_seconds - (skip_first ? jb.from->history.front().seconds : 0.0);
-      };
+      // Largest offset first: the solves behind the lander (it first brakes against its velocity)
+      // take 2-4 times the others, and a batch waits for its slowest. (The order in which a batch
+      // is solved changes no result.)
       std::vector<std::exception_ptr> errors(workers);
       std::vector<std::size_t> order(jobs.size());
       for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
-      std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-        const double ca = cost(jobs[a]), cb = cost(jobs[b]);
-        return ca != cb ? ca > cb : jobs[a].offset > jobs[b].offset;
-      });
+      std::stable_sort(order.begin(), order.end(),
+                       [&](std::size_t a, std::size_t b) { return jobs[a].offset > jobs[b].offset; });
       auto work = [&](std::size_t w) {
         try {
           for (std::size_t k; (k = next.fetch_add(1)) < jobs.size();) solve_one(jobs[order[k]]);
@@ -297,33 +279,12 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
       for (const std::exception_ptr& e : errors)
         if (e) std::rethrow_exception(e);
     };
-    // The nearest solved bearing to offset d among those `usable` takes, and its distance.
-    auto nearest = [&](double d, const std::function<bool(const ReachResult&)>& usable) {
-      std::pair<const ReachResult*, double> best{nullptr, std::numeric_limits<double>::infinity()};
+    auto nearest = [&](double d) {
+      const ReachResult* from = nullptr;
+      double best = std::numeric_limits<double>::infinity();
       for (const auto& [od, res] : results)
-        if (std::abs(od - d) < best.second && has_solution(res.status) && usable(res)) best = {&res, std::abs(od - d)};
-      return best;
-    };
-    // A check's start: the nearest bearing's trajectory on the first mesh; with
-    // FootprintOptions::checks_from_first_mesh, when a nearest bearing (of equal distance) was a
-    // hard problem with a first-mesh solution and multipliers, from those on their mesh, on the
-    // hard path (MeshOptions::assume_hard). Only there: the first solve from the trajectory is
-    // what tells a hard bearing from an easy one, and hardness does not carry over from an easy
-    // neighbour (90 -> 135 -> 157.5 deg behind a 15 m/s lander: 525 iterations on the easy path,
-    // 260 on the hard one; docs/moving-lander.md, "Checks from the first mesh").
-    auto check_job = [&](double d, double predicted) {
-      const auto any = nearest(d, [](const ReachResult&) { return true; });
-      Job jb{d, predicted, any.first};
-      if (o.checks_from_first_mesh) {
-        const auto hard = nearest(d, [](const ReachResult& r) {
-          return r.hard && !r.first_trajectory.empty() && !r.first_duals.empty();
-        });
-        if (hard.first && hard.second <= any.second) {
-          jb.from = hard.first;
-          jb.first.trajectory = hard.first->first_trajectory, jb.first.duals = hard.first->first_duals;
-        }
-      }
-      return jb;
+        if (std::abs(od - d) < best && has_solution(res.status)) best = std::abs(od - d), from = &res;
+      return from;
     };
     // Every solve of a batch counts, also those after one that ends the footprint.
     auto count = [&](const std::vector<Job>& jobs) {
@@ -425,7 +386,7 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
           detail::footprint_contour(ctr, psi, r_by_offset, slope_by_offset, o.interpolation);
       for (std::size_t k = 0; k < take_n; ++k) {
         const double m = 0.5 * (open[k].first + open[k].second);
-        batch.push_back(check_job(m, predicted ? predicted->radius_at(psi + m) * 1000 : 0.0));
+        batch.push_back({m, predicted ? predicted->radius_at(psi + m) * 1000 : 0.0, nearest(m), {}});
       }
       solve_batch(batch);
       count(batch);

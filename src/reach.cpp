@@ -304,7 +304,6 @@ void fill_reach_result(ReachResult& r, const OcpSolveResult& sr, const OcpSolveO
   r.solver_message = sr.solver_message;
   r.history = sr.history;
   r.error_estimate = sr.error_estimate;
-  r.first_trajectory = sr.first_trajectory, r.first_duals = sr.first_duals, r.hard = sr.hard;
   switch (sr.outcome) {
     case OcpSolveResult::Outcome::kConverged:
       r.status = ReachStatus::kConverged;

@@ -715,38 +715,3 @@ TEST(Footprint, TheTimeLimitIsTheWholeFootprints) {
   }
 }
 
-
-// A footprint check from its neighbour's first-mesh solution and multipliers
-// (FootprintOptions::checks_from_first_mesh): 157.5 deg from 135 deg behind a 30 m/s lander. Its
-// first solve takes a few Ipopt iterations instead of a hundred and more, its re-solves go the
-// hard path its neighbour took (MeshOptions::assume_hard), and it ends where the check from the
-// neighbour's trajectory ends (measured: the same r to 1e-10, 120 iterations against 296).
-TEST(BearingReach, ACheckFromItsNeighboursFirstMeshEndsWhereTheCheckFromItsTrajectoryDoes) {
-  VehicleParams p;
-  const Eigen::Vector3d v(30, 0, 0);
-  const ReachResult n = solve_bearing_reach(p, 135 * units::kDeg, v, generous());
-  ASSERT_EQ(n.status, ReachStatus::kConverged) << n.reason;
-  ASSERT_TRUE(n.hard);  // its first solve: over 80 iterations
-  ASSERT_FALSE(n.first_trajectory.empty());
-  ASSERT_FALSE(n.first_duals.empty());
-  EXPECT_EQ(n.first_trajectory.intervals(), ReachOptions{}.solve.mesh.initial_intervals);
-
-  const ReachResult a = solve_bearing_reach(p, 157.5 * units::kDeg, v, generous(), &n, false);
-  ReachResult start;
-  start.trajectory = n.first_trajectory, start.duals = n.first_duals;
-  ReachOptions o = generous();
-  o.solve.mesh.assume_hard = n.hard;
-  const ReachResult b = solve_bearing_reach(p, 157.5 * units::kDeg, v, o, &start, true);
-  ASSERT_EQ(a.status, ReachStatus::kConverged) << a.reason;
-  ASSERT_EQ(b.status, ReachStatus::kConverged) << b.reason;
-  EXPECT_GT(a.history.front().iterations, 80);
-  EXPECT_LT(b.history.front().iterations, 40);
-  EXPECT_TRUE(b.history.front().warm_duals);
-  EXPECT_TRUE(b.hard);
-  ASSERT_GE(b.history.size(), 2u);
-  EXPECT_GT(b.history[1].control_smoothing, 0.0);
-  EXPECT_TRUE(b.history[1].warm_duals);
-  EXPECT_LT(b.iterations, a.iterations);
-  EXPECT_NEAR(b.x_max, a.x_max, 1e-6 * a.x_max);
-  expect_lands_within_1m_01ms(b);
-}

@@ -69,14 +69,6 @@ struct FootprintOptions {
   /// Footprint::recentred says so and Footprint::center_km is where it is. false keeps the
   /// outcome.
   bool recentre = true;
-  /// Each check starts from the nearest bearing solved before its batch that has a first-mesh
-  /// solution with multipliers (ReachResult::first_trajectory: the 3-D solves, not the planar
-  /// ones lifted ahead and behind): its first solve on that mesh from them (a few Ipopt
-  /// iterations instead of a first solve from that bearing's trajectory, whose barrier throws
-  /// most of it away), and its re-solves as that bearing's went (MeshOptions::assume_hard when it
-  /// was hard). false, or no such bearing: from the nearest bearing's trajectory on the first
-  /// mesh (docs/moving-lander.md, "Checks from the first mesh").
-  bool checks_from_first_mesh = true;
 };
 
 enum class FootprintStatus {

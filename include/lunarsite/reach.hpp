@@ -98,14 +98,6 @@ struct ReachResult {
   std::vector<MeshIteration> history;  ///< objective there is -x(tf), m
   CollocatedTrajectory trajectory;
   CollocationDuals duals;  ///< multipliers of `trajectory`, for a re-plan (solve_reach with `previous`)
-  /// The first solve's solution on the first mesh and its multipliers, and whether the refinement
-  /// took the problem as hard (OcpSolveResult): a nearby problem's first solve can start from
-  /// them (the footprint's checks: a ReachResult with these as its trajectory and duals, passed
-  /// to solve_bearing_reach as `previous` on its mesh, MeshOptions::assume_hard = `hard`).
-  /// Empty when the first solve has no solution, and for a planar solve lifted to a bearing.
-  CollocatedTrajectory first_trajectory;
-  CollocationDuals first_duals;
-  bool hard = false;
   /// d x_max / d x0_i, m per unit of the model's initial state i (SI: m/s for a velocity), at
   /// `trajectory`'s solve, for every state the problem gives at the start; NaN for free ones;
   /// empty without a trajectory. From the multipliers (the envelope theorem,

@@ -75,9 +75,7 @@ OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std:
     // shown a hard problem (MeshOptions: each has its trigger); smoothing also once a re-solve's
     // estimate rose to more than smoothing_rise_above times the tolerance (smoothing_after_rise).
     // (-1 before the first solve; both triggers are >= 0.)
-    const int first_iterations = round == 0 || r.history.empty() ? -1
-                                 : o.mesh.assume_hard     ? std::numeric_limits<int>::max()
-                                                          : r.history.front().iterations;
+    const int first_iterations = round > 0 && !r.history.empty() ? r.history.front().iterations : -1;
     if (o.mesh.smoothing_after_rise && r.history.size() >= 2 &&
         r.error_estimate > o.mesh.smoothing_rise_above * o.mesh.tolerance &&
         r.error_estimate > r.history[r.history.size() - 2].max_error)
@@ -140,10 +138,6 @@ OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std:
     r.duals = duals = hs.duals(nr.solution);
     r.initial_sensitivity = hs.initial_state_sensitivity(nr.solution);
     r.upper_bound_sensitivity = hs.upper_bound_sensitivity(nr.solution);
-    if (round == 0) {
-      r.first_trajectory = r.trajectory, r.first_duals = duals;
-      r.hard = o.mesh.assume_hard || nr.iterations > o.mesh.hard_warm_duals_trigger;
-    }
     const std::vector<double> err = interval_errors(model, r.trajectory);
     const std::vector<double> jumps = control_jumps(r.trajectory, spec.u_lo, spec.u_hi);
     double emax = 0;  // global estimate: the sum of the local ones

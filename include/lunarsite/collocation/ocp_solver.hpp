@@ -97,14 +97,6 @@ struct MeshOptions {
   /// 121 vehicles changed path; none of the benchmark grid's did.
   bool smoothing_after_rise = true;
   double smoothing_rise_above = 10.0;
-  /// Take the problem as hard whatever its first solve takes: smoothing and multipliers from
-  /// the first re-solve on (hard_warm_duals_below), as after a first solve over both triggers.
-  /// For a first solve warm-started from a nearby problem's first-mesh solution and multipliers
-  /// (OcpSolveResult::first_trajectory), which takes a few iterations where that problem's own
-  /// took a hundred: set it when that problem was hard (OcpSolveResult::hard), and the re-solves
-  /// go as they went there. The footprint's checks (docs/moving-lander.md, "Checks from the first
-  /// mesh").
-  bool assume_hard = false;
 };
 
 struct MeshIteration {
@@ -168,13 +160,6 @@ struct OcpSolveResult {
   std::vector<MeshIteration> history;
   CollocatedTrajectory trajectory;  ///< converged: the last solve's; kMeshBudget: the one with the lowest estimate
   CollocationDuals duals;           ///< the multipliers of `trajectory`, for a later warm start
-  /// The first solve's solution on its mesh and its multipliers (empty when it failed): what a
-  /// nearby problem's first solve can start from (solve_ocp with `start` and `duals`).
-  CollocatedTrajectory first_trajectory;
-  CollocationDuals first_duals;
-  /// The refinement took the problem as hard (the first solve over
-  /// MeshOptions::hard_warm_duals_trigger, or MeshOptions::assume_hard).
-  bool hard = false;
   /// d J / d x0 at `trajectory`'s solve (HermiteSimpson::initial_state_sensitivity): the
   /// objective's derivative with respect to each given initial state, NaN for free ones.
   Eigen::VectorXd initial_sensitivity;

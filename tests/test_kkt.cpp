@@ -6,6 +6,7 @@
 #include <Eigen/Sparse>
 #include <algorithm>
 #include <cstring>
+#include <limits>
 #include <map>
 #include <random>
 #include <stdexcept>
@@ -271,6 +272,48 @@ TEST(StageLdlt, BunchKaufmanMatchesLapacksDsytf2) {
   }
   EXPECT_GT(two_by_two, 50);  // the cases above exercise both pivot kinds ...
   EXPECT_GT(singular, 10);    // ... and the zero pivot
+}
+
+// Two 1x1 pivot steps in one pass over the trailing block (bunch_kaufman_lower's `fuse`) give the
+// factor and the pivots of one step at a time, bit for bit: random blocks, KKT-like ones, small
+// diagonals (2x2 pivots and interchanges between the fused steps), exact zeros in the columns
+// (the steps' skips), a NaN, and exactly singular blocks.
+TEST(StageLdlt, BunchKaufmanFusedStepsAreTheStepsToTheBit) {
+  std::mt19937 rng(11);
+  std::normal_distribution<double> nd;
+  std::uniform_int_distribution<int> coin(0, 3);
+  int fused_pairs = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const int n = 1 + trial % 50;
+    Eigen::MatrixXd a(n, n);
+    for (int j = 0; j < n; ++j)
+      for (int i = j; i < n; ++i) a(i, j) = a(j, i) = nd(rng) * (1.0 + 10.0 * (i == j));
+    const int kind = trial % 5;
+    if (kind == 1) {  // KKT-like: a zero block
+      for (int j = n / 2; j < n; ++j)
+        for (int i = n / 2; i < n; ++i) a(i, j) = 0.0;
+    } else if (kind == 2) {  // small diagonal: 2x2 pivots
+      for (int i = 0; i < n; ++i) a(i, i) *= 1e-3;
+    } else if (kind == 3) {  // sparse: exact zeros (and a signed one) skip columns in either step
+      for (int j = 0; j < n; ++j)
+        for (int i = j + 1; i < n; ++i)
+          if (coin(rng) != 0) a(i, j) = a(j, i) = coin(rng) == 0 ? -0.0 : 0.0;
+    } else if (kind == 4 && n > 3) {  // a NaN, or a zero row and column
+      if (trial % 2) a(n - 1, n / 2) = a(n / 2, n - 1) = std::numeric_limits<double>::quiet_NaN();
+      else a.row(n / 2).setZero(), a.col(n / 2).setZero();
+    }
+    Eigen::MatrixXd f = a, p = a;
+    std::vector<int> pf(static_cast<std::size_t>(n)), pp(static_cast<std::size_t>(n));
+    const int info_f = kkt::bunch_kaufman_lower(f.data(), n, pf.data(), true);
+    const int info_p = kkt::bunch_kaufman_lower(p.data(), n, pp.data(), false);
+    ASSERT_EQ(info_f, info_p) << "trial " << trial;
+    ASSERT_EQ(pf, pp) << "trial " << trial;
+    for (int j = 0; j < n; ++j)
+      for (int i = j; i < n; ++i)
+        ASSERT_EQ(std::memcmp(&f(i, j), &p(i, j), sizeof(double)), 0) << "trial " << trial << " (" << i << ", " << j << ")";
+    for (int k = 0; k + 2 < n; ++k) fused_pairs += pp[static_cast<std::size_t>(k)] > 0 && pp[static_cast<std::size_t>(k) + 1] == k + 2;
+  }
+  EXPECT_GT(fused_pairs, 1000);  // consecutive 1x1 pivots without an interchange: the fused case
 }
 
 TEST(StageLdlt, RefusesPatternsThatSkipAStage) {

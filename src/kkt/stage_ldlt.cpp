@@ -513,38 +513,51 @@ std::string StageLdlt::analyse(int n, const int* row_ptr, const int* col, const 
 // The algorithm, the pivot choices and the storage of LAPACK's dsytf2("L") (so `ipiv` and the
 // factor mean what they mean for dsytrs), in loops the compiler vectorises rather than
 // reference-BLAS calls per column, which cost more than their arithmetic on these 10-60 row
-// blocks.
-LUNARSITE_KERNEL int bunch_kaufman_lower(double* a, int n, int* ipiv) {
+// blocks. With `fuse`, a 1x1 pivot followed by a 1x1 pivot without an interchange updates the
+// trailing block in one pass for both: the next column is updated first, which is all its pivot
+// test reads; every entry then takes the two steps' operations in their order, so the factor
+// is the same to the bit (tested against fuse = false), with one load and store of the trailing
+// block instead of two.
+LUNARSITE_KERNEL int bunch_kaufman_lower(double* a, int n, int* ipiv, bool fuse) {
   const double alpha = (1.0 + std::sqrt(17.0)) / 8.0;
   const std::ptrdiff_t ld = n;
   auto at = [&](int i, int j) -> double& { return a[i + j * ld]; };
+  // dsytf2's idamax below the diagonal of column k: the largest |entry| and its first row (a NaN
+  // first entry stays the maximum, a later NaN is never one). The largest in four running maxima
+  // (the compiler's vector max, since a NaN is never taken), then its first row. 0 and k when
+  // k is the last column.
+  auto column_max = [&](int k, int& imax) {
+    imax = k;
+    if (k + 1 >= n) return 0.0;
+    const double* ck = &at(0, k);
+    const double first = std::abs(ck[k + 1]);
+    imax = k + 1;
+    if (std::isnan(first)) return first;
+    double m0 = first, m1 = first, m2 = first, m3 = first;
+    int i = k + 2;
+    for (; i + 4 <= n; i += 4) {
+      const double v0 = std::abs(ck[i]), v1 = std::abs(ck[i + 1]), v2 = std::abs(ck[i + 2]), v3 = std::abs(ck[i + 3]);
+      m0 = v0 > m0 ? v0 : m0, m1 = v1 > m1 ? v1 : m1, m2 = v2 > m2 ? v2 : m2, m3 = v3 > m3 ? v3 : m3;
+    }
+    for (; i < n; ++i) m0 = std::abs(ck[i]) > m0 ? std::abs(ck[i]) : m0;
+    const double colmax = std::max(std::max(m0, m1), std::max(m2, m3));
+    while (std::abs(ck[imax]) != colmax) ++imax;
+    return colmax;
+  };
+  // Column j from row j down, the 1x1 step on column k with multiplier t = -d11 x_j.
+  auto update_1x1 = [&](int k, int j, double d11) {
+    const double xj = at(j, k);
+    if (xj == 0.0) return;
+    const double t = -d11 * xj;
+    double* cj = &at(0, j);
+    const double* ck = &at(0, k);
+    for (int i = j; i < n; ++i) cj[i] += ck[i] * t;
+  };
   int info = 0;
   for (int k = 0; k < n;) {
-    int kstep = 1, kp = k;
+    int kstep = 1, kp = k, imax = k;
     const double absakk = std::abs(at(k, k));
-    int imax = k;
-    double colmax = 0;
-    if (k + 1 < n) {
-      // dsytf2's idamax: the first row of the largest |entry| below the diagonal (a NaN first
-      // entry stays the maximum, a later NaN is never one). The largest in four running maxima
-      // (the compiler's vector max, since a NaN is never taken), then its first row.
-      const double* ck = &at(0, k);
-      const double first = std::abs(ck[k + 1]);
-      if (std::isnan(first)) {
-        colmax = first, imax = k + 1;
-      } else {
-        double m0 = first, m1 = first, m2 = first, m3 = first;
-        int i = k + 2;
-        for (; i + 4 <= n; i += 4) {
-          const double v0 = std::abs(ck[i]), v1 = std::abs(ck[i + 1]), v2 = std::abs(ck[i + 2]), v3 = std::abs(ck[i + 3]);
-          m0 = v0 > m0 ? v0 : m0, m1 = v1 > m1 ? v1 : m1, m2 = v2 > m2 ? v2 : m2, m3 = v3 > m3 ? v3 : m3;
-        }
-        for (; i < n; ++i) m0 = std::abs(ck[i]) > m0 ? std::abs(ck[i]) : m0;
-        colmax = std::max(std::max(m0, m1), std::max(m2, m3));
-        imax = k + 1;
-        while (std::abs(ck[imax]) != colmax) ++imax;
-      }
-    }
+    const double colmax = column_max(k, imax);
     if (std::max(absakk, colmax) == 0.0 || std::isnan(absakk)) {
       if (info == 0) info = k + 1;
     } else {
@@ -567,16 +580,38 @@ LUNARSITE_KERNEL int bunch_kaufman_lower(double* a, int n, int* ipiv) {
         std::swap(at(kk, kk), at(kp, kp));
         if (kstep == 2) std::swap(at(k + 1, k), at(kp, k));
       }
-      if (kstep == 1) {
+      if (kstep == 1) {  // A22 -= d11 x x^T (lower), x = A(k+1:n, k)
         const double d11 = 1.0 / at(k, k);
-        for (int j = k + 1; j < n; ++j) {  // A22 -= d11 x x^T (lower), x = A(k+1:n, k)
-          const double xj = at(j, k);
-          if (xj == 0.0) continue;
-          const double t = -d11 * xj;
-          double* cj = &at(0, j);
-          const double* ck = &at(0, k);
-          for (int i = j; i < n; ++i) cj[i] += ck[i] * t;
+        int j = k + 1;
+        if (fuse && k + 2 < n) {
+          update_1x1(k, k + 1, d11);  // the next column first: its pivot test reads only it
+          int imax1 = 0;
+          const double absakk1 = std::abs(at(k + 1, k + 1)), colmax1 = column_max(k + 1, imax1);
+          const bool plain = !(std::max(absakk1, colmax1) == 0.0 || std::isnan(absakk1)) && absakk1 >= alpha * colmax1;
+          if (plain) {  // step k + 1 is a 1x1 pivot on k + 1 itself: both steps in one pass
+            const double d11b = 1.0 / at(k + 1, k + 1);
+            const double *c0 = &at(0, k), *c1 = &at(0, k + 1);
+            for (int jj = k + 2; jj < n; ++jj) {
+              const double x0 = c0[jj], x1 = c1[jj];
+              const double t0 = -d11 * x0, t1 = -d11b * x1;
+              double* cj = &at(0, jj);
+              if (x0 != 0.0 && x1 != 0.0) {
+                for (int i = jj; i < n; ++i) cj[i] = (cj[i] + c0[i] * t0) + c1[i] * t1;
+              } else if (x0 != 0.0) {
+                for (int i = jj; i < n; ++i) cj[i] += c0[i] * t0;
+              } else if (x1 != 0.0) {
+                for (int i = jj; i < n; ++i) cj[i] += c1[i] * t1;
+              }
+            }
+            for (int i = k + 1; i < n; ++i) at(i, k) *= d11;
+            for (int i = k + 2; i < n; ++i) at(i, k + 1) *= d11b;
+            ipiv[k] = kp + 1, ipiv[k + 1] = k + 2;
+            k += 2;
+            continue;
+          }
+          j = k + 2;  // column k + 1 has its update; step k + 1 then as usual
         }
+        for (; j < n; ++j) update_1x1(k, j, d11);
         for (int i = k + 1; i < n; ++i) at(i, k) *= d11;
       } else if (k + 2 < n) {
         double d21 = at(k + 1, k);

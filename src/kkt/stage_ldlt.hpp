@@ -61,8 +61,10 @@ enum class FactorStatus { kOk, kSingular, kIllConditioned };
 
 /// Bunch-Kaufman LDL^T of the lower triangle of a column-major n x n block, in place, with the
 /// pivoting, storage and `ipiv` of LAPACK's dsytf2("L") (tested against it). Returns 0, or the
-/// 1-based index of the first exactly zero pivot.
-LUNARSITE_KKT_INTERNAL int bunch_kaufman_lower(double* a, int n, int* ipiv);
+/// 1-based index of the first exactly zero pivot. `fuse`: two consecutive 1x1 pivot steps without
+/// an interchange in one pass over the trailing block; the same factor to the bit either way
+/// (false: one step at a time, the reference the test compares it with).
+LUNARSITE_KKT_INTERNAL int bunch_kaufman_lower(double* a, int n, int* ipiv, bool fuse = true);
 
 /// C = A B for the small products of a stage's elimination: A(i, p) = a[i * ai + p * ap],
 /// B(p, j) = b[p * bp + j * bj] (so either may be a transpose), C m x n column-major with leading

@@ -593,14 +593,12 @@ LUNARSITE_KERNEL int bunch_kaufman_lower(double* a, int n, int* ipiv, bool fuse)
             const double *c0 = &at(0, k), *c1 = &at(0, k + 1);
             for (int jj = k + 2; jj < n; ++jj) {
               const double x0 = c0[jj], x1 = c1[jj];
-              const double t0 = -d11 * x0, t1 = -d11b * x1;
-              double* cj = &at(0, jj);
               if (x0 != 0.0 && x1 != 0.0) {
+                const double t0 = -d11 * x0, t1 = -d11b * x1;
+                double* cj = &at(0, jj);
                 for (int i = jj; i < n; ++i) cj[i] = (cj[i] + c0[i] * t0) + c1[i] * t1;
-              } else if (x0 != 0.0) {
-                for (int i = jj; i < n; ++i) cj[i] += c0[i] * t0;
-              } else if (x1 != 0.0) {
-                for (int i = jj; i < n; ++i) cj[i] += c1[i] * t1;
+              } else {  // one step or none (each skips a zero multiplier)
+                update_1x1(k, jj, d11), update_1x1(k + 1, jj, d11b);
               }
             }
             for (int i = k + 1; i < n; ++i) at(i, k) *= d11;

@@ -122,6 +122,23 @@ LUNARSITE_KERNEL void ldl_diag(const std::vector<int>& ipiv, const std::vector<d
   }
 }
 
+// v <- D^-1 w: ldl_diag out of place (the same operations).
+LUNARSITE_KERNEL void ldl_diag_to(const std::vector<int>& ipiv, const std::vector<double>& dinv, const double* w,
+                                  double* v, Eigen::Index n) {
+  for (Eigen::Index k = 0; k < n;) {
+    const double* d = dinv.data() + 3 * k;
+    if (ipiv[static_cast<std::size_t>(k)] > 0) {
+      v[k] = w[k] * d[0];
+      k += 1;
+    } else {
+      const double b0 = w[k], b1 = w[k + 1];
+      v[k] = d[0] * b0 + d[1] * b1;
+      v[k + 1] = d[1] * b0 + d[2] * b1;
+      k += 2;
+    }
+  }
+}
+
 // b <- L^-T b (with the interchanges undone), from the last pivot up.
 LUNARSITE_KERNEL void ldl_upper(const Eigen::MatrixXd& f, const std::vector<int>& ipiv, double* b) {
   const Eigen::Index n = f.rows();
@@ -863,7 +880,7 @@ FactorStatus StageLdlt::eliminate(int s, Chain& ch, Eigen::MatrixXd& border) {
   // With S_k = P^-1 F P^-1 and F = L D L^T: W = L^-1 P [Q_k  G_k^T], V = D^-1 W, and
   // M = W^T V = [Q_k  G_k^T]^T S_k^-1 [Q_k  G_k^T]. No back substitution: the update needs
   // only M, and solve() applies L^-T once per stage to a combination of V's columns.
-  st.W.setZero();
+  st.W.leftCols(no).setZero();  // the border columns are written whole below
   for (int q = 0; q < no; ++q) {
     const int j = st.out[static_cast<std::size_t>(q)];
     st.W(j, q) = st.scale[j];
@@ -873,8 +890,7 @@ FactorStatus StageLdlt::eliminate(int s, Chain& ch, Eigen::MatrixXd& border) {
   st.gnorm.resize(nb);
   for (int c = 0; c < nb; ++c) st.gnorm[c] = st.W.col(no + c).lpNorm<1>();
   for (Eigen::Index c = 0; c < nw; ++c) ldl_lower(st.D, st.ipiv, st.W.col(c).data());
-  st.V = st.W;
-  for (Eigen::Index c = 0; c < nw; ++c) ldl_diag(st.ipiv, st.dinv, st.V.col(c).data(), st.D.rows());
+  for (Eigen::Index c = 0; c < nw; ++c) ldl_diag_to(st.ipiv, st.dinv, st.W.col(c).data(), st.V.col(c).data(), st.D.rows());
   // M = W^T V (small_product where it sums as Eigen's product, which it replaced; Eigen's
   // where it does not: see small_product_sums_as_eigen).
   if (small_product_sums_as_eigen(nw, st.W.rows(), nw, false)) {

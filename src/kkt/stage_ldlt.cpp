@@ -122,18 +122,23 @@ LUNARSITE_KERNEL void ldl_diag(const std::vector<int>& ipiv, const std::vector<d
   }
 }
 
-// v <- D^-1 w: ldl_diag out of place (the same operations).
-LUNARSITE_KERNEL void ldl_diag_to(const std::vector<int>& ipiv, const std::vector<double>& dinv, const double* w,
-                                  double* v, Eigen::Index n) {
+// V <- D^-1 W for the m columns of W and V (leading dimension n): ldl_diag on each column, by
+// pivot rows across the columns (the same operations on each entry).
+LUNARSITE_KERNEL void ldl_diag_cols(const std::vector<int>& ipiv, const std::vector<double>& dinv, const double* w,
+                                    double* v, Eigen::Index n, Eigen::Index m) {
   for (Eigen::Index k = 0; k < n;) {
     const double* d = dinv.data() + 3 * k;
     if (ipiv[static_cast<std::size_t>(k)] > 0) {
-      v[k] = w[k] * d[0];
+      const double d0 = d[0];
+      for (Eigen::Index c = 0; c < m; ++c) v[c * n + k] = w[c * n + k] * d0;
       k += 1;
     } else {
-      const double b0 = w[k], b1 = w[k + 1];
-      v[k] = d[0] * b0 + d[1] * b1;
-      v[k + 1] = d[1] * b0 + d[2] * b1;
+      const double d0 = d[0], d1 = d[1], d2 = d[2];
+      for (Eigen::Index c = 0; c < m; ++c) {
+        const double b0 = w[c * n + k], b1 = w[c * n + k + 1];
+        v[c * n + k] = d0 * b0 + d1 * b1;
+        v[c * n + k + 1] = d1 * b0 + d2 * b1;
+      }
       k += 2;
     }
   }
@@ -890,7 +895,7 @@ FactorStatus StageLdlt::eliminate(int s, Chain& ch, Eigen::MatrixXd& border) {
   st.gnorm.resize(nb);
   for (int c = 0; c < nb; ++c) st.gnorm[c] = st.W.col(no + c).lpNorm<1>();
   for (Eigen::Index c = 0; c < nw; ++c) ldl_lower(st.D, st.ipiv, st.W.col(c).data());
-  for (Eigen::Index c = 0; c < nw; ++c) ldl_diag_to(st.ipiv, st.dinv, st.W.col(c).data(), st.V.col(c).data(), st.D.rows());
+  ldl_diag_cols(st.ipiv, st.dinv, st.W.data(), st.V.data(), st.D.rows(), nw);
   // M = W^T V (small_product where it sums as Eigen's product, which it replaced; Eigen's
   // where it does not: see small_product_sums_as_eigen).
   if (small_product_sums_as_eigen(nw, st.W.rows(), nw, false)) {

@@ -89,6 +89,7 @@ int main(int argc, char** argv) {
   add_ipopt_option(app, o.solve.ipopt.extra);
   add_form_option(app, o.solve.form);
   add_kkt_option(app, o.solve.ipopt.kkt_solver);
+  add_kkt_early_stop_option(app, o.solve.ipopt.kkt_early_stop);
   CLI11_PARSE(app, argc, argv);
   if (!vel.empty()) v = {vel[0], vel[1], vel[2]};
   if (no_axis) o.planar_on_axis = false;

@@ -44,6 +44,7 @@ int main(int argc, char** argv) {
   app.add_option("--repeat", repeat, "planar solves; the fastest is the reference")->check(CLI::PositiveNumber);
   add_quadrature_option(app, fo.reach.solve.quadratures);  // for both
   add_form_option(app, fo.reach.solve.form);             // for both
+  add_kkt_early_stop_option(app, fo.reach.solve.ipopt.kkt_early_stop);  // for both
   app.add_option("--smoothing-after-rise", fo.reach.solve.mesh.smoothing_after_rise,
                  "MeshOptions::smoothing_after_rise (true/false)");
   app.add_option("--smoothing", fo.reach.solve.mesh.control_smoothing,

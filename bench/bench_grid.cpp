@@ -120,6 +120,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 2));
   app.add_option("--kkt-split", o.solve.ipopt.kkt_split, "structured KKT solver: split elimination (true/false)");
   add_kkt_option(app, o.solve.ipopt.kkt_solver);
+  add_kkt_early_stop_option(app, o.solve.ipopt.kkt_early_stop);
   add_form_option(app, o.solve.form);
   CLI11_PARSE(app, argc, argv);
   if (verbose)

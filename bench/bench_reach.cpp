@@ -62,6 +62,8 @@ int main(int argc, char** argv) {
   app.add_option("--concurrent", concurrent, "K copies of each solve on K threads at once (wall time of all)")
       ->check(CLI::PositiveNumber);
   add_kkt_option(app, kkt);
+  bool kkt_early_stop = IpoptOptions{}.kkt_early_stop;
+  add_kkt_early_stop_option(app, kkt_early_stop);
   app.add_option("--kkt-threads", kkt_threads, "structured KKT solver's threads (1 or 2)")->check(CLI::Range(1, 2));
   app.add_option("--kkt-split", kkt_split, "structured KKT solver: split elimination (true/false)");
   add_form_option(app, form);
@@ -77,6 +79,7 @@ int main(int argc, char** argv) {
     o.solve.ipopt.extra = extra;
     o.solve.ipopt.kkt_solver = kkt;
     o.solve.ipopt.kkt_threads = kkt_threads;
+    o.solve.ipopt.kkt_early_stop = kkt_early_stop;
     o.solve.ipopt.kkt_split = kkt_split;
     o.solve.form = form;
     o.solve.quadratures = quadratures;
@@ -100,9 +103,9 @@ int main(int argc, char** argv) {
       rounds.push_back({it.intervals, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
                         -it.objective / 1e3});
       if (verbose)
-        std::fprintf(stderr, "  %4d intervals: %4d iterations %.3f s, objective %.6f, estimate %.2e, KKT %s %ld/%ld %s\n",
+        std::fprintf(stderr, "  %4d intervals: %4d iterations %.3f s, objective %.17g, estimate %.2e, KKT %s %ld/%ld (%ld stopped early) %s\n",
                      it.intervals, it.iterations, it.seconds, it.objective, it.max_error, it.linear_solver.c_str(),
-                     it.structured_factorizations, it.mumps_factorizations, it.kkt_note.c_str());
+                     it.structured_factorizations, it.mumps_factorizations, it.early_stops, it.kkt_note.c_str());
     };
     if (run != "refined") {
       o.solve.mesh.refine = false;

@@ -1,6 +1,6 @@
 #pragma once
-// --form compressed|separated and --kkt auto|structured|mumps for the benches:
-// OcpSolveOptions::form and IpoptOptions::kkt_solver.
+// --form compressed|separated, --kkt auto|structured|mumps and --kkt-early-stop true|false for the
+// benches: OcpSolveOptions::form, IpoptOptions::kkt_solver and IpoptOptions::kkt_early_stop.
 #include <CLI/CLI.hpp>
 #include <string>
 
@@ -19,4 +19,9 @@ inline void add_kkt_option(CLI::App& app, lunarsite::KktSolver& kkt) {
               : k == "structured" ? lunarsite::KktSolver::kStructured
                                   : lunarsite::KktSolver::kAuto;
       }, "KKT solver")->check(CLI::IsMember({"auto", "structured", "mumps"}));
+}
+
+inline void add_kkt_early_stop_option(CLI::App& app, bool& early_stop) {
+  app.add_option("--kkt-early-stop", early_stop,
+                 "structured KKT solver: stop a factorisation Ipopt will reject once it is proven (true/false)");
 }

@@ -486,6 +486,40 @@ TEST(PardisoAbi, InertiaResidualAndSolutionOnRandomIndefiniteReachSystems) {
   EXPECT_GE(structured, cases - 4);  // the stage LDL^T itself, not its fallback, nearly always
 }
 
+// Through the ABI with the layout's early_stop: a system of the wrong inertia reports
+// expected_negative + 1 negative eigenvalues from a factorisation that stopped early, and a
+// solve with it (Ipopt never asks for one when it tests the inertia) completes the
+// factorisation first: the solution of the system, refined to the tolerance.
+TEST(PardisoAbi, AnEarlyStoppedFactorisationReportsTooManyNegativeEigenvaluesAndStillSolves) {
+  int cases = 0;
+  for (unsigned seed = 60; seed < 84 && cases < 4; ++seed) {
+    const double delta_w = seed % 4 == 0 ? 0.0 : std::pow(10.0, -static_cast<double>(seed % 7));
+    const Kkt k = reach_kkt(16 + static_cast<int>(seed % 5) * 4, seed, static_cast<double>(seed % 3) * 2, 0.0, delta_w,
+                            seed % 2 ? AttitudeFuel::kAbsolute : AttitudeFuel::kSigned);
+    kkt::StageLdlt whole;
+    kkt::StageLdltOptions o;
+    o.middle = k.middle;
+    o.early_stop = false;
+    ASSERT_EQ(whole.analyse(k.a.n, k.a.ptr.data(), k.a.col.data(), k.split_stage.data(), o), "");
+    if (whole.factor(k.a.val.data(), k.dual) != kkt::FactorStatus::kOk || whole.inertia().negative == k.dual) continue;
+    lunarsite_kkt_layout l = layout_for(k.split_stage);
+    l.middle = k.middle;
+    l.expected_negative = k.dual;
+    l.early_stop = 1;
+    ASSERT_EQ(lunarsite_kkt_set_layout(&l), 0);
+    const Eigen::VectorXd b = random_vector(k.a.n, seed);
+    const PardisoRun s = run_pardiso(k.a, b);
+    lunarsite_kkt_clear_layout();
+    ASSERT_EQ(s.error, 0);
+    if (s.stats.early_stops == 0) continue;  // proven only at the end: the whole factorisation
+    ++cases;
+    EXPECT_EQ(s.negative, k.dual + 1) << "seed " << seed;
+    EXPECT_EQ(s.stats.mumps_factorizations, 0);
+    EXPECT_LE(relative_residual(k.a.dense(), s.x, b), 1e-10) << "seed " << seed;
+  }
+  EXPECT_EQ(cases, 4);
+}
+
 TEST(PardisoAbi, StructuredWithALayoutMumpsWithoutOneSameAnswer) {
   const Kkt k = reach_kkt(20, 7, 8, 1e-8, 0.0, AttitudeFuel::kAbsolute);
   const Eigen::VectorXd b = random_vector(k.a.n, 3);
@@ -769,6 +803,68 @@ TEST(StageLdlt, ADeferredConditionTestOnOneThreadAndTwoGivesTheSameSolution) {
 }
 
 // A singular pivot in the backward chain is reported, naming its stage, on one thread and two.
+// Stopping a factorisation the caller will reject (StageLdltOptions::early_stop,
+// docs/kkt-solver.md): on the reach transcription's KKT systems with Hessians of every sign
+// (random multipliers, barrier diagonals over 0-8 decades, delta_w from 0 to 1e2), both forms,
+// one-sided and split, on one thread and two. A factorisation stops only when the whole one
+// has a wrong inertia, then reports required + 1 negative eigenvalues and cannot solve; one
+// that does not stop is the whole factorisation to the bit. And it does stop: on most of the
+// systems the whole factorisation rejects, before its end.
+TEST(StageLdlt, AFactorisationStopsEarlyOnlyWhenItsInertiaIsProvenWrong) {
+  int wrong = 0, stopped = 0, right = 0;
+  for (unsigned seed = 60; seed < 84; ++seed) {
+    const auto form = seed % 3 == 0 ? HermiteSimpsonForm::kCompressed : HermiteSimpsonForm::kSeparated;
+    const double delta_w = seed % 4 == 0 ? 0.0 : std::pow(10.0, -static_cast<double>(seed % 7));
+    const double delta_c = seed % 5 == 0 ? 1e-9 : 0.0;  // then no row has a zero diagonal: no stop
+    const Kkt k = reach_kkt(16 + static_cast<int>(seed % 5) * 4, seed, static_cast<double>(seed % 3) * 2, delta_c, delta_w,
+                            seed % 2 ? AttitudeFuel::kAbsolute : AttitudeFuel::kSigned, form);
+    const Eigen::VectorXd b = random_vector(k.a.n, seed);
+    for (const bool split : {false, true}) {
+      for (const int threads : {1, 2}) {
+        if (!split && threads == 2) continue;
+        kkt::StageLdltOptions o;
+        o.middle = split ? k.middle : -1;
+        o.threads = threads;
+        const std::vector<int>& st = split ? k.split_stage : k.stage;
+        kkt::StageLdlt whole, early;
+        o.early_stop = false;
+        ASSERT_EQ(whole.analyse(k.a.n, k.a.ptr.data(), k.a.col.data(), st.data(), o), "");
+        o.early_stop = true;
+        ASSERT_EQ(early.analyse(k.a.n, k.a.ptr.data(), k.a.col.data(), st.data(), o), "");
+        const kkt::FactorStatus fw = whole.factor(k.a.val.data(), k.dual);
+        const kkt::FactorStatus fe = early.factor(k.a.val.data(), k.dual);
+        ASSERT_EQ(fw, kkt::FactorStatus::kOk) << "seed " << seed << ": " << whole.detail();
+        ASSERT_EQ(fe, kkt::FactorStatus::kOk) << "seed " << seed << ": " << early.detail();
+        EXPECT_FALSE(whole.stopped());
+        const bool rejected = whole.inertia().negative != k.dual || whole.inertia().zero != 0;
+        if (early.stopped()) {
+          EXPECT_TRUE(rejected) << "seed " << seed << " split " << split << ": stopped on an inertia the caller accepts";
+          EXPECT_EQ(early.inertia().negative, k.dual + 1);
+          EXPECT_EQ(early.inertia().positive, k.a.n - k.dual - 1);
+          EXPECT_FALSE(early.condition_deferred());
+          std::vector<double> x(b.data(), b.data() + b.size());
+          EXPECT_THROW(early.solve(x.data()), std::logic_error);
+          ++stopped;
+        } else {
+          EXPECT_EQ(early.inertia().negative, whole.inertia().negative) << "seed " << seed;
+          EXPECT_EQ(early.inertia().positive, whole.inertia().positive) << "seed " << seed;
+          ASSERT_EQ(early.finish_condition_test(), whole.finish_condition_test()) << "seed " << seed;
+          if (whole.detail().empty()) {
+            Eigen::VectorXd xw = b, xe = b;
+            whole.solve(xw.data());
+            early.solve(xe.data());
+            EXPECT_EQ(xw, xe) << "seed " << seed;  // the whole factorisation, to the bit
+          }
+        }
+        (rejected ? wrong : right) += 1;
+      }
+    }
+  }
+  EXPECT_GE(right, 10);  // both kinds of system are among them
+  EXPECT_GE(wrong, 20);
+  EXPECT_GE(stopped, wrong / 2) << stopped << " of " << wrong << " rejected factorisations stopped early";
+}
+
 TEST(StageLdlt, ASingularPivotInTheBackwardChainIsReported) {
   Kkt k = reach_kkt(20, 3, 0, 1e-9, 1e4, AttitudeFuel::kAbsolute);
   kkt::StageLdltOptions o;

@@ -118,6 +118,7 @@ OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std:
     it.structured_factorizations = nr.structured_factorizations, it.mumps_factorizations = nr.mumps_factorizations;
     it.split_factorizations = nr.split_factorizations;
     it.threaded_factorizations = nr.threaded_factorizations;
+    it.early_stops = nr.early_stops;
     it.control_smoothing = w;
     it.warm_duals = warm_round;
     const bool ok = (nr.status == NlpStatus::kSolved || nr.status == NlpStatus::kSolvedAcceptable) &&

@@ -23,6 +23,7 @@ struct Layout {
   int expected_negative = -1;
   int middle = -1;
   int threads = 1;
+  bool early_stop = true;
   int (*threads_now)(void*) = nullptr;
   void* threads_context = nullptr;
 };
@@ -64,6 +65,7 @@ class Solver {
       o.rcond_min = layout_.rcond_min;
       o.middle = layout_.middle;
       o.threads = layout_.threads;
+      o.early_stop = layout_.early_stop;
       why = ldlt_.analyse(n, row_ptr_.data(), col_.data(), layout_.stage.data(), o);
       structured_ = why.empty();
     }
@@ -89,6 +91,7 @@ class Solver {
           ++t_stats.split_factorizations;
           if (ldlt_.threads() >= 2) ++t_stats.threaded_factorizations;
         }
+        if (ldlt_.stopped()) ++t_stats.early_stops;
         report_inertia(ldlt_.inertia().positive, ldlt_.inertia().negative, iparm);
         return kOk;
       }
@@ -110,6 +113,17 @@ class Solver {
       rhs.assign(br, br + n_);
       z = rhs;
       ++t_stats.solves;
+      if (!on_mumps_ && ldlt_.stopped()) {
+        // Ipopt solves with a factorisation of the wrong inertia only when it does not test
+        // the inertia; this one stopped early, so it is completed first (tests included).
+        sync_threads();
+        const FactorStatus f = ldlt_.factor(a_);
+        if (f != FactorStatus::kOk) {
+          note_fallback("pivot: " + ldlt_.detail());
+          const int e = factor_mumps(iparm);
+          if (e != kOk) return e;
+        }
+      }
       if (!on_mumps_ && ldlt_.condition_deferred()) {
         sync_threads();
         if (ldlt_.finish_condition_test() != FactorStatus::kOk) {
@@ -241,6 +255,7 @@ int lunarsite_kkt_set_layout(const lunarsite_kkt_layout* layout) {
     t.expected_negative = layout->expected_negative;
     t.middle = layout->middle;
     t.threads = layout->threads;
+    t.early_stop = layout->early_stop != 0;
     t.threads_now = layout->threads_now;
     t.threads_context = layout->threads_context;
     t.set = true;

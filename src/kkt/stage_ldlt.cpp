@@ -44,6 +44,10 @@ namespace {
 #define LUNARSITE_KERNEL
 #endif
 
+// Early stop: the shift of an update's M_11 before its negative eigenvalues are counted, relative
+// to the largest |W_i| |V_j| of its products (which bounds their rounding and, with
+// Bunch-Kaufman's growth on so small a block, that of its factorisation: docs/kkt-solver.md).
+constexpr double kEarlyStopShift = 1e-9;
 constexpr int kUnblockedRows = 64;  // blocks below this size: bunch_kaufman_lower (dsytf2's algorithm)
 constexpr double kHagerMargin = 1e4;  // see StageLdlt::check_condition
 
@@ -519,6 +523,33 @@ std::string StageLdlt::analyse(int n, const int* row_ptr, const int* col, const 
       }
     }
   }
+  // Early stop: a set of stage rows no two of which share a pattern entry, chosen from the last
+  // row down (Ipopt orders its constraint rows last), and each one's diagonal entry. Those whose
+  // diagonal is zero in a factorisation have a zero block among them (docs/kkt-solver.md).
+  {
+    std::vector<std::vector<int>> adj(static_cast<std::size_t>(n));
+    std::vector<int> diag(static_cast<std::size_t>(n), -1), ndiag(static_cast<std::size_t>(n), 0);
+    for (int i = 0; i < n; ++i) {
+      for (int p = row_ptr[i]; p < row_ptr[i + 1]; ++p) {
+        const int j = col[p];
+        if (j == i) {
+          diag[static_cast<std::size_t>(i)] = p, ++ndiag[static_cast<std::size_t>(i)];
+        } else {
+          adj[static_cast<std::size_t>(i)].push_back(j), adj[static_cast<std::size_t>(j)].push_back(i);
+        }
+      }
+    }
+    std::vector<char> in_set(static_cast<std::size_t>(n), 0);
+    for (int i = n - 1; i >= 0; --i) {
+      const auto u = static_cast<std::size_t>(i);
+      if (sl[u] < 0 || ndiag[u] > 1) continue;  // border rows; a diagonal given twice (summed)
+      bool free = true;
+      for (int j : adj[u]) free = free && !in_set[static_cast<std::size_t>(j)];
+      if (!free) continue;
+      in_set[u] = 1;
+      stage_[static_cast<std::size_t>(sl[u])].zdiag.push_back(diag[u]);
+    }
+  }
   // The matrices keep their storage from here on (factor() never resizes them), so each entry's
   // place is an address.
   for (std::size_t p = 0; p < first.size(); ++p) {
@@ -965,9 +996,64 @@ void StageLdlt::factor_backward_chain(const double* values) {
   assemble(1, values);
   ch.F.setZero(border_rows(), border_rows());
   for (int s = stages() - 1; s > mid_; --s) {
+    if (early_ && early_stop_.load(std::memory_order_relaxed)) return;
     ch.status = eliminate(s, ch, ch.F);
     if (ch.status != FactorStatus::kOk) return;
+    if (early_ && wrong_inertia_proven(1, s)) return;
   }
+}
+
+int StageLdlt::hidden_negative(int s, Chain& ch) const {
+  const Stage& st = stage_[static_cast<std::size_t>(s)];
+  const int no = static_cast<int>(st.out.size());
+  if (no == 0) return 0;
+  // The update is Ct M_11 Ct^T with M_11 = W_o^T D^-1 W_o = Q^T S^-1 Q: it has at most as many
+  // negative eigenvalues as M_11, and M_11 at most as many as M_11 - tau I has, counted by its
+  // Bunch-Kaufman pivots (Sylvester). tau covers the rounding of M_11's products and of that
+  // factorisation (docs/kkt-solver.md).
+  double w = 0, v = 0;
+  for (int q = 0; q < no; ++q) w = std::max(w, st.W.col(q).norm()), v = std::max(v, st.V.col(q).norm());
+  const double tau = kEarlyStopShift * w * v;
+  if (!(tau > 0) || !std::isfinite(tau)) return no;
+  ch.early_m.resize(static_cast<std::size_t>(no) * static_cast<std::size_t>(no));
+  ch.early_ipiv.resize(static_cast<std::size_t>(no));
+  for (int j = 0; j < no; ++j)
+    for (int i = j; i < no; ++i)
+      ch.early_m[static_cast<std::size_t>(j) * static_cast<std::size_t>(no) + static_cast<std::size_t>(i)] =
+          st.M(i, j) - (i == j ? tau : 0.0);
+  if (bunch_kaufman_lower(ch.early_m.data(), no, ch.early_ipiv.data()) != 0) return no;
+  const auto m = [&](int i, int j) { return ch.early_m[static_cast<std::size_t>(j) * static_cast<std::size_t>(no) + static_cast<std::size_t>(i)]; };
+  int negative = 0;
+  for (int k = 0; k < no;) {
+    if (ch.early_ipiv[static_cast<std::size_t>(k)] > 0) {
+      negative += m(k, k) > 0 ? 0 : 1;
+      k += 1;
+    } else {
+      const double a = m(k, k), b = m(k + 1, k), c = m(k + 1, k + 1);
+      const double det = a * c - b * b;
+      negative += det < 0 ? 1 : (det > 0 && a + c > 0 ? 0 : 2);
+      k += 2;
+    }
+  }
+  return negative;
+}
+
+bool StageLdlt::wrong_inertia_proven(int c, int s) {
+  Chain& ch = chain_[c];
+  ch.zeros_done += stage_[static_cast<std::size_t>(s)].zeros;
+  // The stages not yet eliminated hold zero-block rows Z: their Schur complement's Z x Z block
+  // is zero but where this chain's last update reached, and it has at least |Z| minus that
+  // update's negative eigenvalues negative or zero ones (docs/kkt-solver.md). With the
+  // negative pivots already counted, the whole matrix then has more than the required number.
+  // The eigenvalues are computed only when the rest of the bound leaves room for them.
+  const int other = early_share_[1 - c].load(std::memory_order_relaxed);
+  const int counted = ch.zeros_done - ch.inertia.negative;
+  int share = counted + static_cast<int>(stage_[static_cast<std::size_t>(s)].out.size());  // the most it can hide
+  if (early_base_ + counted + other < 0) share = counted + hidden_negative(s, ch);
+  early_share_[c].store(share, std::memory_order_relaxed);
+  if (early_base_ + share + other >= 0) return false;
+  early_stop_.store(true, std::memory_order_relaxed);
+  return true;
 }
 
 void StageLdlt::check_backward_chain() {
@@ -998,19 +1084,52 @@ FactorStatus StageLdlt::finish_condition_test() {
 
 FactorStatus StageLdlt::factor(const double* values, int required_negative) {
   deferred_ = false;
+  stopped_ = false;
   inertia_ = {};
   detail_.clear();
-  for (Chain& ch : chain_) ch.inertia = {}, ch.status = FactorStatus::kOk, ch.detail.clear();
+  for (Chain& ch : chain_) ch.inertia = {}, ch.status = FactorStatus::kOk, ch.detail.clear(), ch.zeros_done = 0;
   const bool split = mid_ + 1 < stages();
-  // The middle stage and the border first: both chains update them.
+  // Early stop: the zero-block rows of this factorisation (those of analyse's set whose diagonal
+  // is zero), and the bound's constant part.
+  early_ = options_.early_stop && required_negative >= 0;
+  if (early_) {
+    int zeros = 0;
+    for (Stage& st : stage_) {
+      st.zeros = 0;
+      for (int p : st.zdiag) st.zeros += p < 0 || values[p] == 0.0 ? 1 : 0;
+      zeros += st.zeros;
+    }
+    early_base_ = required_negative - zeros;
+    early_share_[0].store(0, std::memory_order_relaxed), early_share_[1].store(0, std::memory_order_relaxed);
+    early_stop_.store(early_base_ < 0, std::memory_order_relaxed);
+  }
+  // The middle stage and the border first: both chains update them. On one thread the forward
+  // chain runs first (the same results in either order: the chains share nothing they write).
   assemble(2, values);
-  if (split) start_backward(Task::kFactor, values, nullptr);
+  const bool threaded = split && options_.threads >= 2;
+  if (threaded) start_backward(Task::kFactor, values, nullptr);
   Chain& ch = chain_[0];
   assemble(0, values);
-  for (int s = 0; s < mid_ && ch.status == FactorStatus::kOk; ++s) ch.status = eliminate(s, ch, F_);
-  if (split) finish_backward();
+  for (int s = 0; s < mid_ && ch.status == FactorStatus::kOk; ++s) {
+    if (early_ && early_stop_.load(std::memory_order_relaxed)) break;
+    ch.status = eliminate(s, ch, F_);
+    if (early_ && ch.status == FactorStatus::kOk && wrong_inertia_proven(0, s)) break;
+  }
+  if (threaded) {
+    finish_backward();
+  } else if (split && !(early_ && early_stop_.load(std::memory_order_relaxed)) && ch.status == FactorStatus::kOk) {
+    run_backward(Task::kFactor, values, nullptr);
+  }
   for (const Chain& c : chain_)
     if (c.status != FactorStatus::kOk) return detail_ = c.detail, c.status;
+  if (early_ && early_stop_.load(std::memory_order_relaxed)) {
+    // Proven: at least required_negative + 1 eigenvalues are negative or zero. The count
+    // reported is that bound, the same on one thread or two.
+    stopped_ = true;
+    inertia_.negative = required_negative + 1;
+    inertia_.positive = n_ - inertia_.negative;
+    return FactorStatus::kOk;
+  }
   ch.status = eliminate(mid_, ch, F_);
   if (ch.status == FactorStatus::kOk) {
     if (split) F_ += chain_[1].F;
@@ -1083,6 +1202,7 @@ void StageLdlt::solve_backward_chain_up(double* b) const {
 }
 
 void StageLdlt::solve(double* b) const {
+  if (stopped_) throw std::logic_error("StageLdlt::solve: the factorisation stopped early (wrong inertia)");
   if (deferred_) throw std::logic_error("StageLdlt::solve: the factorisation's condition test has not run");
   // Forward: y_k = D^-1 L^-1 P b'_k with b'_k = b_k - C_{k-1} z_{k-1}, where Q^T z_{k-1} and
   // G_{k-1} z_{k-1} are W_{k-1}^T y_{k-1}. Backward: x_k = S_k^-1 (b'_k - C_k^T x_{k+1} - G_k^T x_b)

@@ -31,6 +31,7 @@
 // sums, which are combined in a fixed order: the result is the same to the bit on one thread or
 // two (StageLdltOptions::threads = 2 runs the backward chain on a worker thread).
 #include <Eigen/Dense>
+#include <atomic>
 #include <memory>
 #include <string>
 #include <vector>
@@ -55,6 +56,10 @@ struct StageLdltOptions {
   /// thread of this object, which spins for `spin_seconds` after each task before it sleeps.
   int threads = 1;
   double spin_seconds = 2e-3;
+  /// With factor()'s `required_negative`: stop a factorisation as soon as the stages eliminated
+  /// prove its inertia wrong (docs/kkt-solver.md, "Stopping a factorisation the caller will
+  /// reject"). Ipopt sees the same verdict it would have seen at the end.
+  bool early_stop = true;
 };
 
 enum class FactorStatus { kOk, kSingular, kIllConditioned };
@@ -102,7 +107,13 @@ class LUNARSITE_KKT_INTERNAL StageLdlt {
   /// inertia test), a factorisation with another number skips the pivot blocks' condition tests:
   /// it returns kOk with its inertia, and condition_deferred() is true until
   /// finish_condition_test() has run them (solve() needs that). Otherwise the tests run here.
+  /// With StageLdltOptions::early_stop, a factorisation whose eliminated stages already prove
+  /// more than `required_negative` negative (or zero) eigenvalues stops there: kOk, stopped()
+  /// true, and inertia() reports required_negative + 1 negative eigenvalues (a lower bound);
+  /// such a factorisation cannot solve.
   FactorStatus factor(const double* values, int required_negative = -1);
+  /// After kOk: whether the factorisation stopped early with a proven wrong inertia.
+  bool stopped() const { return stopped_; }
   /// After factor() returned kOk: whether its condition tests are still to run.
   bool condition_deferred() const { return deferred_; }
   /// Runs the deferred condition tests (kOk at once when none are): kOk, or kIllConditioned
@@ -151,6 +162,10 @@ class LUNARSITE_KKT_INTERNAL StageLdlt {
     // P G_k^T (before the forward substitution).
     double anorm = 0;
     Eigen::VectorXd gnorm;
+    // Early stop: the diagonal entries (places in the values, -1 if not in the pattern) of the
+    // stage's rows in the zero-block set (analyse), and how many of them are zero now.
+    std::vector<int> zdiag;
+    int zeros = 0;
   };
   // What one chain of the elimination keeps: its results and its scratch.
   struct Chain {
@@ -162,6 +177,9 @@ class LUNARSITE_KKT_INTERNAL StageLdlt {
     Eigen::VectorXd work_v;
     std::vector<double> pack;  // small_product's copy of its left operand
     Eigen::MatrixXd F;          // the backward chain's share of the border's update
+    int zeros_done = 0;         // early stop: zero-block rows in the stages eliminated so far
+    std::vector<double> early_m;  // early stop: hidden_negative's copy of M_11 (shifted)
+    std::vector<int> early_ipiv;
     // Scratch of solve(): the border's right-hand side (or the chain's share of it), the
     // coupling passed on, and the stage products.
     Eigen::VectorXd rb, cz, wz, c, xb;
@@ -182,6 +200,11 @@ class LUNARSITE_KKT_INTERNAL StageLdlt {
   // Eliminates stage s in its direction: its factor, its update of the stage it couples out to
   // and of `border` (F_ or the backward chain's share).
   FactorStatus eliminate(int s, Chain& ch, Eigen::MatrixXd& border);
+  // Early stop: after chain c eliminated stage s, publishes the chain's share of the bound and
+  // returns whether the stages both chains have eliminated prove the inertia wrong.
+  bool wrong_inertia_proven(int c, int s);
+  // At most how many negative eigenvalues the update stage s passes on can hide from the bound.
+  int hidden_negative(int s, Chain& ch) const;
   // Zeroes the matrices of part p (0 forward chain, 1 backward chain, 2 middle stage and
   // border) and adds in the values that belong to it.
   void assemble(int part, const double* values);
@@ -213,6 +236,14 @@ class LUNARSITE_KKT_INTERNAL StageLdlt {
   Eigen::VectorXd scaleF_;
   double anormF_ = 0;
   bool deferred_ = false;  // factor() left the condition tests to finish_condition_test()
+  bool stopped_ = false;   // factor() stopped early with a proven wrong inertia
+  // Early stop (docs/kkt-solver.md): whether this factorisation may stop, the required count
+  // minus the zero-block rows, each chain's share of the bound (published for the other
+  // chain's thread), and the verdict.
+  bool early_ = false;
+  int early_base_ = 0;
+  std::atomic<int> early_share_[2] = {{0}, {0}};
+  std::atomic<bool> early_stop_{false};
   // Per part (see assemble): the pattern entries' addresses, dst[2p] and dst[2p+1] or null,
   // with the entries' places in the values.
   std::vector<double*> dst_[3];

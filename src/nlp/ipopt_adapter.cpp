@@ -257,6 +257,7 @@ NlpResult solve_with_ipopt(NlpProblem& problem, const IpoptOptions& o) {
     res.split_factorizations = ks.split_factorizations;
     res.threaded_factorizations = ks.threaded_factorizations;
     res.mumps_factorizations = ks.mumps_factorizations;
+    res.early_stops = ks.early_stops;
     if (ks.mumps_factorizations > 0)
       res.note = "structured KKT solver fell back to MUMPS for " + std::to_string(ks.mumps_factorizations) + " of " +
                  std::to_string(ks.mumps_factorizations + ks.structured_factorizations) +

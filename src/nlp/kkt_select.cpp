@@ -83,6 +83,7 @@ bool use_structured(const NlpProblem& problem, const IpoptOptions& o, std::strin
   layout.expected_negative = problem.num_constraints();  // Ipopt's required count: c and d rows
   layout.middle = middle;
   layout.threads = o.kkt_threads;
+  layout.early_stop = o.kkt_early_stop ? 1 : 0;
   if (o.kkt_threads_now) {
     layout.threads_now = [](void* f) -> int {
       try {

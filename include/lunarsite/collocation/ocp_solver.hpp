@@ -112,6 +112,7 @@ struct MeshIteration {
   long split_factorizations = 0;       ///< of those, split toward a middle stage
   long threaded_factorizations = 0;    ///< of those, on two threads (IpoptOptions::kkt_threads or kkt_threads_now)
   long mumps_factorizations = 0;       ///< by the structured solver's MUMPS fallback
+  long early_stops = 0;                ///< structured factorisations stopped early (NlpResult::early_stops)
   double control_smoothing = 0.0;      ///< the smoothing weight of this solve (MeshOptions)
   /// This solve started from multipliers (a primal-dual warm start: MeshOptions::warm_duals_below,
   /// hard_warm_duals_below, or the duals given to solve_ocp), not from states and controls alone.

@@ -27,7 +27,7 @@
 extern "C" {
 #endif
 
-#define LUNARSITE_KKT_ABI_VERSION 4
+#define LUNARSITE_KKT_ABI_VERSION 5
 
 typedef struct lunarsite_kkt_layout {
   int n;              /* KKT dimension the layout is for */
@@ -50,6 +50,9 @@ typedef struct lunarsite_kkt_layout {
                        * anything else on one, in place of `threads`. The same results either way,
                        * so a caller can give a solve the second core once it runs alone. */
   void* threads_context;  /* passed to threads_now */
+  int early_stop;     /* nonzero: a factorisation whose eliminated stages already prove more than
+                       * expected_negative negative eigenvalues stops there and reports
+                       * expected_negative + 1 (docs/kkt-solver.md). The same verdict for Ipopt. */
 } lunarsite_kkt_layout;
 
 typedef struct lunarsite_kkt_stats {
@@ -60,6 +63,7 @@ typedef struct lunarsite_kkt_stats {
   long solves;                    /* right-hand sides solved */
   long refinement_steps;          /* iterative refinement steps taken */
   long residual_fallbacks;        /* solves handed to MUMPS for their residual */
+  long early_stops;               /* structured factorisations stopped early (wrong inertia) */
   char last_fallback[200];        /* why the last fallback happened ("" if none) */
 } lunarsite_kkt_stats;
 

@@ -43,6 +43,10 @@ struct IpoptOptions {
   bool kkt_split = true;
   /// 1, or 2: the split elimination's second chain on a thread of its own (the same results).
   int kkt_threads = 1;
+  /// The structured solver stops a factorisation Ipopt will reject once its first stages prove
+  /// the inertia wrong (docs/kkt-solver.md, "Stopping a factorisation the caller will reject"):
+  /// the same iterations and answers; false: every factorisation to its end (for comparisons).
+  bool kkt_early_stop = true;
   /// When set, asked on the solving thread before every factorisation and solve of the
   /// structured KKT solver, in place of kkt_threads: 2 gives that call the second chain's
   /// thread, anything else one. The results are the same bits either way (docs/kkt-solver.md),
@@ -100,6 +104,7 @@ struct NlpResult {
   long split_factorizations = 0;       ///< of those, split toward a middle stage
   long threaded_factorizations = 0;    ///< of those, on two threads (kkt_threads, kkt_threads_now)
   long mumps_factorizations = 0;       ///< by MUMPS (inside the structured solver, or Ipopt's own)
+  long early_stops = 0;  ///< structured factorisations stopped early with a proven wrong inertia (kkt_early_stop)
   NlpSolution solution;  ///< Ipopt's final point (also of a failed solve, when Ipopt gives one)
 };
 

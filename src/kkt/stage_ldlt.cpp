@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <exception>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <stdexcept>
@@ -1017,12 +1018,21 @@ int StageLdlt::hidden_negative(int s, Chain& ch) const {
   if (!(tau > 0) || !std::isfinite(tau)) return no;
   ch.early_m.resize(static_cast<std::size_t>(no) * static_cast<std::size_t>(no));
   ch.early_ipiv.resize(static_cast<std::size_t>(no));
+  const auto at = [no](int i, int j) { return static_cast<std::size_t>(j) * static_cast<std::size_t>(no) + static_cast<std::size_t>(i); };
+  double mmax = 0;
   for (int j = 0; j < no; ++j)
-    for (int i = j; i < no; ++i)
-      ch.early_m[static_cast<std::size_t>(j) * static_cast<std::size_t>(no) + static_cast<std::size_t>(i)] =
-          st.M(i, j) - (i == j ? tau : 0.0);
+    for (int i = j; i < no; ++i) mmax = std::max(mmax, std::abs(ch.early_m[at(i, j)] = st.M(i, j) - (i == j ? tau : 0.0)));
   if (bunch_kaufman_lower(ch.early_m.data(), no, ch.early_ipiv.data()) != 0) return no;
-  const auto m = [&](int i, int j) { return ch.early_m[static_cast<std::size_t>(j) * static_cast<std::size_t>(no) + static_cast<std::size_t>(i)]; };
+  const auto m = [&](int i, int j) { return ch.early_m[at(i, j)]; };
+  // The factorisation's backward error, from its growth (Bunch-Kaufman's multipliers are below
+  // 2.6 in magnitude; Higham, Accuracy and Stability, 11.1.1): it must stay well inside tau.
+  double dmax = 0;
+  for (int k = 0; k < no; ++k) {
+    dmax = std::max(dmax, std::abs(m(k, k)));
+    if (k + 1 < no && ch.early_ipiv[static_cast<std::size_t>(k)] < 0) dmax = std::max(dmax, std::abs(m(k + 1, k)));
+  }
+  const double unit = std::numeric_limits<double>::epsilon();
+  if (!(4.0 * no * no * unit * (mmax + 7.0 * no * dmax) < 0.5 * tau)) return no;
   int negative = 0;
   for (int k = 0; k < no;) {
     if (ch.early_ipiv[static_cast<std::size_t>(k)] > 0) {

@@ -113,20 +113,11 @@ class Solver {
       rhs.assign(br, br + n_);
       z = rhs;
       ++t_stats.solves;
-      if (!on_mumps_ && ldlt_.stopped()) {
-        // Ipopt solves with a factorisation of the wrong inertia only when it does not test
-        // the inertia; this one stopped early, so it is completed first (tests included).
+      if (!on_mumps_ && (ldlt_.stopped() || ldlt_.condition_deferred())) {
+        // A factorisation whose condition tests waited runs them; one that stopped early (Ipopt
+        // solves with a wrong inertia only when it does not test the inertia) is completed first.
         sync_threads();
-        const FactorStatus f = ldlt_.factor(a_);
-        if (f != FactorStatus::kOk) {
-          note_fallback("pivot: " + ldlt_.detail());
-          const int e = factor_mumps(iparm);
-          if (e != kOk) return e;
-        }
-      }
-      if (!on_mumps_ && ldlt_.condition_deferred()) {
-        sync_threads();
-        if (ldlt_.finish_condition_test() != FactorStatus::kOk) {
+        if ((ldlt_.stopped() ? ldlt_.factor(a_) : ldlt_.finish_condition_test()) != FactorStatus::kOk) {
           note_fallback("pivot: " + ldlt_.detail());
           const int e = factor_mumps(iparm);
           if (e != kOk) return e;

@@ -92,6 +92,30 @@ LUNARSITE_KERNEL void ldl_lower(const Eigen::MatrixXd& f, const std::vector<int>
   }
 }
 
+// Adds the inertia of a Bunch-Kaufman factor's block diagonal (column-major n x n, dsytf2's
+// ipiv): 1x1 pivots where ipiv > 0, 2x2 where two consecutive entries are equal and negative.
+void add_pivot_inertia(const double* a, int n, const int* ipiv, Inertia& in) {
+  const auto at = [a, n](int i, int j) { return a[static_cast<std::ptrdiff_t>(j) * n + i]; };
+  for (int i = 0; i < n; ++i) {
+    if (ipiv[i] > 0) {
+      const double d = at(i, i);
+      (d > 0 ? in.positive : d < 0 ? in.negative : in.zero) += 1;
+    } else {
+      const double p = at(i, i), q = at(i + 1, i), r = at(i + 1, i + 1);
+      const double det = p * r - q * q;
+      if (det < 0) {
+        ++in.positive, ++in.negative;
+      } else if (det > 0) {
+        (p + r > 0 ? in.positive : in.negative) += 2;
+      } else {
+        ++in.zero;
+        (p + r > 0 ? in.positive : in.negative) += 1;
+      }
+      ++i;
+    }
+  }
+}
+
 // The inverse of D, three entries per pivot row k: a 1x1 pivot's 1/d at 3k; a 2x2 pivot's
 // inverse (i00, i10, i11) at 3k (dsytrs's formula with the divisions done once).
 void diag_inverse(const Eigen::MatrixXd& f, const std::vector<int>& ipiv, std::vector<double>& dinv) {
@@ -730,27 +754,8 @@ FactorStatus StageLdlt::factor_block(Eigen::MatrixXd& a, std::vector<int>& ipiv,
   }
   ch.anorm = anorm;
   diag_inverse(a, ipiv, dinv);
-  // Inertia of the block diagonal factor: 1x1 pivots where ipiv > 0, 2x2 where two
-  // consecutive entries are equal and negative (lower storage).
   Inertia& in = ch.inertia;
-  for (int i = 0; i < n; ++i) {
-    if (ipiv[static_cast<std::size_t>(i)] > 0) {
-      const double d = a(i, i);
-      (d > 0 ? in.positive : d < 0 ? in.negative : in.zero) += 1;
-    } else {
-      const double p = a(i, i), q = a(i + 1, i), r = a(i + 1, i + 1);
-      const double det = p * r - q * q;
-      if (det < 0) {
-        ++in.positive, ++in.negative;
-      } else if (det > 0) {
-        (p + r > 0 ? in.positive : in.negative) += 2;
-      } else {
-        ++in.zero;
-        (p + r > 0 ? in.positive : in.negative) += 1;
-      }
-      ++i;
-    }
-  }
+  add_pivot_inertia(a.data(), n, ipiv.data(), in);
   if (in.zero > 0) {
     ch.detail = std::string(what) + " " + std::to_string(index) + ": zero eigenvalue";
     return FactorStatus::kSingular;
@@ -1016,35 +1021,23 @@ int StageLdlt::hidden_negative(int s, Chain& ch) const {
   for (int q = 0; q < no; ++q) w = std::max(w, st.W.col(q).norm()), v = std::max(v, st.V.col(q).norm());
   const double tau = kEarlyStopShift * w * v;
   if (!(tau > 0) || !std::isfinite(tau)) return no;
-  ch.early_m.resize(static_cast<std::size_t>(no) * static_cast<std::size_t>(no));
+  ch.early_m = st.M.topLeftCorner(no, no);
+  ch.early_m.diagonal().array() -= tau;
   ch.early_ipiv.resize(static_cast<std::size_t>(no));
-  const auto at = [no](int i, int j) { return static_cast<std::size_t>(j) * static_cast<std::size_t>(no) + static_cast<std::size_t>(i); };
-  double mmax = 0;
-  for (int j = 0; j < no; ++j)
-    for (int i = j; i < no; ++i) mmax = std::max(mmax, std::abs(ch.early_m[at(i, j)] = st.M(i, j) - (i == j ? tau : 0.0)));
   if (bunch_kaufman_lower(ch.early_m.data(), no, ch.early_ipiv.data()) != 0) return no;
-  const auto m = [&](int i, int j) { return ch.early_m[at(i, j)]; };
   // The factorisation's backward error, from its growth (Bunch-Kaufman's multipliers are below
   // 2.6 in magnitude; Higham, Accuracy and Stability, 11.1.1): it must stay well inside tau.
+  const double mmax = (st.M.topLeftCorner(no, no).cwiseAbs().maxCoeff() + tau);
   double dmax = 0;
   for (int k = 0; k < no; ++k) {
-    dmax = std::max(dmax, std::abs(m(k, k)));
-    if (k + 1 < no && ch.early_ipiv[static_cast<std::size_t>(k)] < 0) dmax = std::max(dmax, std::abs(m(k + 1, k)));
+    dmax = std::max(dmax, std::abs(ch.early_m(k, k)));
+    if (k + 1 < no && ch.early_ipiv[static_cast<std::size_t>(k)] < 0) dmax = std::max(dmax, std::abs(ch.early_m(k + 1, k)));
   }
   const double unit = std::numeric_limits<double>::epsilon();
   if (!(4.0 * no * no * unit * (mmax + 7.0 * no * dmax) < 0.5 * tau)) return no;
-  int negative = 0;
-  for (int k = 0; k < no;) {
-    if (ch.early_ipiv[static_cast<std::size_t>(k)] > 0) {
-      negative += m(k, k) > 0 ? 0 : 1;
-      k += 1;
-    } else {
-      const double a = m(k, k), b = m(k + 1, k), c = m(k + 1, k + 1);
-      const double det = a * c - b * b;
-      negative += det < 0 ? 1 : (det > 0 && a + c > 0 ? 0 : 2);
-      k += 2;
-    }
-  }
+  Inertia shifted;  // a zero eigenvalue of M_11 - tau I is none of M_11's negative ones; counted all the same
+  add_pivot_inertia(ch.early_m.data(), no, ch.early_ipiv.data(), shifted);
+  const int negative = shifted.negative + shifted.zero;
   return negative;
 }
 

@@ -178,7 +178,7 @@ class LUNARSITE_KKT_INTERNAL StageLdlt {
     std::vector<double> pack;  // small_product's copy of its left operand
     Eigen::MatrixXd F;          // the backward chain's share of the border's update
     int zeros_done = 0;         // early stop: zero-block rows in the stages eliminated so far
-    std::vector<double> early_m;  // early stop: hidden_negative's copy of M_11 (shifted)
+    Eigen::MatrixXd early_m;    // early stop: hidden_negative's copy of M_11 (shifted)
     std::vector<int> early_ipiv;
     // Scratch of solve(): the border's right-hand side (or the chain's share of it), the
     // coupling passed on, and the stage products.

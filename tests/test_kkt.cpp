@@ -802,15 +802,14 @@ TEST(StageLdlt, ADeferredConditionTestOnOneThreadAndTwoGivesTheSameSolution) {
   }
 }
 
-// A singular pivot in the backward chain is reported, naming its stage, on one thread and two.
 // Stopping a factorisation the caller will reject (StageLdltOptions::early_stop,
 // docs/kkt-solver.md): on the reach transcription's KKT systems with Hessians of every sign
-// (random multipliers, barrier diagonals over 0-8 decades, delta_w from 0 to 1e2), both forms,
-// one-sided and split, on one thread and two. A factorisation stops only when the whole one
-// has a wrong inertia, then reports required + 1 negative eigenvalues and cannot solve; one
-// that does not stop is the whole factorisation to the bit. And it does stop: on most of the
-// systems the whole factorisation rejects, before its end.
-TEST(StageLdlt, AFactorisationStopsEarlyOnlyWhenItsInertiaIsProvenWrong) {
+// (random multipliers, barrier diagonals over 0-4 decades, delta_w 0 or 1e-6 to 1, delta_c 0
+// or 1e-9), both forms, one-sided and split, on one thread and two. A factorisation stops only
+// when the whole one has a wrong inertia, then reports required + 1 negative eigenvalues and
+// cannot solve; one that does not stop is the whole factorisation to the bit. And it does stop:
+// on most of the systems the whole factorisation rejects, before its end.
+TEST(StageLdlt, AFactorisationStopsEarlyOnlyOnAProvenWrongInertiaOnOneThreadAndOnTwoThreads) {
   int wrong = 0, stopped = 0, right = 0;
   for (unsigned seed = 60; seed < 84; ++seed) {
     const auto form = seed % 3 == 0 ? HermiteSimpsonForm::kCompressed : HermiteSimpsonForm::kSeparated;
@@ -865,6 +864,7 @@ TEST(StageLdlt, AFactorisationStopsEarlyOnlyWhenItsInertiaIsProvenWrong) {
   EXPECT_GE(stopped, wrong / 2) << stopped << " of " << wrong << " rejected factorisations stopped early";
 }
 
+// A singular pivot in the backward chain is reported, naming its stage, on one thread and two.
 TEST(StageLdlt, ASingularPivotInTheBackwardChainIsReported) {
   Kkt k = reach_kkt(20, 3, 0, 1e-9, 1e4, AttitudeFuel::kAbsolute);
   kkt::StageLdltOptions o;

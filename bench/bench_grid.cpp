@@ -126,9 +126,11 @@ int main(int argc, char** argv) {
   if (verbose)
     o.solve.on_iteration = [](const MeshIteration& it) {
       std::fprintf(stderr,
-                   "  %4d intervals: %4d iterations %.3f s, objective %.6f, estimate %.2e, smoothing %g, %s, KKT %ld/%ld\n",
+                   "  %4d intervals: %4d iterations %.3f s, objective %.6f, estimate %.2e, smoothing %g, %s, KKT %ld/%ld "
+                   "(%ld stopped early)\n",
                    it.intervals, it.iterations, it.seconds, it.objective, it.max_error, it.control_smoothing,
-                   it.warm_duals ? "duals" : "primal", it.structured_factorizations, it.mumps_factorizations);
+                   it.warm_duals ? "duals" : "primal", it.structured_factorizations, it.mumps_factorizations,
+                   it.early_stops);
     };
   // Each vehicle's time is taken over the nominal vehicle's solved beside it: before each of the
   // vehicle's solves, one solve of the nominal vehicle, and the ratio is the fastest of the

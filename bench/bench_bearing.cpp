@@ -9,7 +9,8 @@
 //   reach from the velocity's along-track part. --max-refinements K, --mesh-tol T: MeshOptions';
 //   --sweep-refinements K: with --sweep, max_refinements for every bearing after the first (0: each
 //   on its predecessor's mesh alone). --m0, --m-min, --h0: another vehicle (a campaign's case:
-//   docs/vertical-descent.md, "Moving starts"). The JSON line ends with the result's reason.
+//   docs/vertical-descent.md, "Moving starts"). --kkt-split B: IpoptOptions::kkt_split. The JSON line ends
+//   with the result's reason.
 //   --help lists the options.
 // --csv writes the solution in the bearing's frame at the mesh's nodes and midpoints (or, with
 // --samples M, at M + 1 equal steps of time): t, the 11 states, the 5 controls;
@@ -90,6 +91,7 @@ int main(int argc, char** argv) {
   add_form_option(app, o.solve.form);
   add_kkt_option(app, o.solve.ipopt.kkt_solver);
   add_kkt_early_stop_option(app, o.solve.ipopt.kkt_early_stop);
+  add_kkt_split_option(app, o.solve.ipopt.kkt_split);
   CLI11_PARSE(app, argc, argv);
   if (!vel.empty()) v = {vel[0], vel[1], vel[2]};
   if (no_axis) o.planar_on_axis = false;

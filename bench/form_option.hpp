@@ -21,6 +21,10 @@ inline void add_kkt_option(CLI::App& app, lunarsite::KktSolver& kkt) {
       }, "KKT solver")->check(CLI::IsMember({"auto", "structured", "mumps"}));
 }
 
+inline void add_kkt_split_option(CLI::App& app, bool& split) {
+  app.add_option("--kkt-split", split, "structured KKT solver: split elimination (true/false)");
+}
+
 inline void add_kkt_early_stop_option(CLI::App& app, bool& early_stop) {
   app.add_option("--kkt-early-stop", early_stop,
                  "structured KKT solver: stop a factorisation Ipopt will reject once it is proven (true/false)");

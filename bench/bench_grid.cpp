@@ -118,7 +118,7 @@ int main(int argc, char** argv) {
                                   "each vehicle's time limit, s")->check(CLI::PositiveNumber);
   app.add_option("--kkt-threads", o.solve.ipopt.kkt_threads, "structured KKT solver's threads (1 or 2)")
       ->check(CLI::Range(1, 2));
-  app.add_option("--kkt-split", o.solve.ipopt.kkt_split, "structured KKT solver: split elimination (true/false)");
+  add_kkt_split_option(app, o.solve.ipopt.kkt_split);
   add_kkt_option(app, o.solve.ipopt.kkt_solver);
   add_kkt_early_stop_option(app, o.solve.ipopt.kkt_early_stop);
   add_form_option(app, o.solve.form);

@@ -65,7 +65,7 @@ int main(int argc, char** argv) {
   bool kkt_early_stop = IpoptOptions{}.kkt_early_stop;
   add_kkt_early_stop_option(app, kkt_early_stop);
   app.add_option("--kkt-threads", kkt_threads, "structured KKT solver's threads (1 or 2)")->check(CLI::Range(1, 2));
-  app.add_option("--kkt-split", kkt_split, "structured KKT solver: split elimination (true/false)");
+  add_kkt_split_option(app, kkt_split);
   add_form_option(app, form);
   lunarsite::QuadratureElimination quadratures = OcpSolveOptions{}.quadratures;
   add_quadrature_option(app, quadratures);

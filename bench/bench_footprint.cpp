@@ -6,7 +6,7 @@
 //                   [--quadratures off|warm|always] [--smoothing W] [--warm-duals-below E] [--handoff B]
 //                   [--interpolation hermite|spline] [--initial-bearings N] [--bearing-mesh-tol T]
 //                   [--planar-guess-below F] [--bearing-switch-settle S] [--kkt-split B]
-//                   [--bearing-kkt-split 0|1] [--solves]
+//                   [--bearing-kkt-split true|false] [--solves]
 // The planar solve is timed by the fastest of R solves before the footprint and R after it (R
 // default 3); the footprint is solved once (it takes tens of seconds). Prints one JSON line.
 // --help lists the options.
@@ -75,10 +75,10 @@ int main(int argc, char** argv) {
   app.add_option("--bearing-switch-settle", fo.bearing_switch_settle,
                  "FootprintOptions::bearing_switch_settle (a fraction of the tolerance; 0: the reach's own, 1e-6 of r)")
       ->check(CLI::NonNegativeNumber);
-  int bearing_kkt_split = -1;
-  app.add_option("--bearing-kkt-split", bearing_kkt_split,
-                 "IpoptOptions::kkt_split of the footprint's solves only (1/0; default: the planar solve's)")
-      ->check(CLI::Range(0, 1));
+  bool bearing_kkt_split = true;
+  const CLI::Option* bearing_kkt_split_given = app.add_option(
+      "--bearing-kkt-split", bearing_kkt_split,
+      "IpoptOptions::kkt_split of the footprint's solves only (true/false; default: the planar solve's)");
   bool per_solve = false;
   app.add_flag("--solves", per_solve, "also one JSON line per bearing solve, in solving order, before the summary");
   CLI11_PARSE(app, argc, argv);
@@ -105,7 +105,7 @@ int main(int argc, char** argv) {
   const double planar_before_s = planar_round();
   if (!handoff) fo.reach.solve.ipopt.kkt_threads_now = [] { return 1; };  // after the planar solves
   if (bearing_mesh_tol > 0) fo.reach.solve.mesh.tolerance = bearing_mesh_tol;
-  if (bearing_kkt_split >= 0) fo.reach.solve.ipopt.kkt_split = bearing_kkt_split == 1;
+  if (bearing_kkt_split_given->count() > 0) fo.reach.solve.ipopt.kkt_split = bearing_kkt_split;
   const lunarsite::Footprint f = lunarsite::solve_footprint(p, {0, 0}, Eigen::Vector3d(vel[0], vel[1], vel[2]), fo);
   const double planar_after_s = planar_round();
   const double planar_s = std::min(planar_before_s, planar_after_s);

@@ -59,6 +59,7 @@ int main(int argc, char** argv) {
                  "MeshOptions::smoothing_after_rise (true/false)");
   app.add_option("--smoothing-trigger", o.solve.mesh.smoothing_trigger, "MeshOptions::smoothing_trigger")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--warm-mu", o.solve.ipopt.warm_mu_init, "IpoptOptions::warm_mu_init")->check(CLI::PositiveNumber);
   app.add_option("--warm-dual-mu", o.solve.ipopt.warm_dual_mu_init, "IpoptOptions::warm_dual_mu_init")
       ->check(CLI::PositiveNumber);
   app.add_option("--warm-duals-below", o.solve.mesh.warm_duals_below, "MeshOptions::warm_duals_below")

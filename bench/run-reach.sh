@@ -13,7 +13,8 @@
 #     path (structured KKT solver off; on the same transcription, and on the issue's, the full
 #     one without the quadrature reduction of the warm rounds), N = 100 against CasADi, time to 1e-4 against CasADi,
 #     the two reference answers (default vehicle, the paper's setting), and with GRID=1 the
-#     vehicle grid (bench_grid: converged, median and worst time over nominal; ~5 minutes).
+#     vehicle grid (bench_grid: converged, median and worst time over nominal), on one KKT thread
+#     and on two (~5 minutes).
 # usage: bench/run-reach.sh [BUILD_DIR]   (default build/release)
 #        FULL=1 bench/run-reach.sh        also runs CasADi at N = 1600 (minutes)
 #        GRID=1 bench/run-reach.sh        also runs the vehicle grid
@@ -46,7 +47,12 @@ for round in $(seq "$rounds"); do
   "$build/bench/bench_reach" --repeat 2 --kkt mumps --quadratures off refined >>"$tmp/refined_mumps_full"
 done
 "$build/bench/bench_reach" --repeat 1 --variant signed --g 1.625 refined >"$tmp/paper"
-if [ "${GRID:-0}" = 1 ]; then "$build/bench/bench_grid" >"$tmp/grid"; fi
+# The grid on one KKT thread, then on two (the CLI's setting on a 2-core machine: each solve,
+# the default vehicle's beside it too, puts the KKT solver's second chain on the second core).
+if [ "${GRID:-0}" = 1 ]; then
+  "$build/bench/bench_grid" >"$tmp/grid"
+  "$build/bench/bench_grid" --kkt-threads 2 >"$tmp/grid_t2"
+fi
 "$py" - "$tmp" $Ns <<'PY'
 import json, os, sys
 d, Ns = sys.argv[1], sys.argv[2:]
@@ -109,11 +115,13 @@ row("time to 1e-4, CasADi / lunarsite", f"{tta_op} {tta:.0f}", ">= 300", tta >= 
 for name, f, want in (("default vehicle x_max (km)", "refined", 10.9205), ("the paper's setting x_max (km)", "paper", 11.014)):
     x = load(f)["x_tf_km"]
     row(name, f"{x:.6f} (rel. {abs(x - want) / want:.1e} from {want})", "<= 1e-4 rel.", abs(x - want) / want <= 1e-4)
-if os.path.exists(os.path.join(d, "grid")):
-    lines = [json.loads(l) for l in open(os.path.join(d, "grid")) if l.startswith("{")]
+for f, label in (("grid", "grid"), ("grid_t2", "  grid, 2 threads")):
+    if not os.path.exists(os.path.join(d, f)):
+        continue
+    lines = [json.loads(l) for l in open(os.path.join(d, f)) if l.startswith("{")]
     s = next(l for l in lines if l.get("summary"))
     can = s["vehicles"] - s["cannot_land"]
-    row("grid: converged of those that can land", f"{s['converged']} of {can}", "all", s["converged"] == can)
-    row("grid: median / worst time over nominal", f"{s['median_ratio']:.2f} / {s['worst_ratio']:.1f} ({s.get('worst_vehicle', '?')})",
+    row(f"{label}: converged of those that can land", f"{s['converged']} of {can}", "all", s["converged"] == can)
+    row(f"{label}: median / worst time over nominal", f"{s['median_ratio']:.2f} / {s['worst_ratio']:.1f} ({s.get('worst_vehicle', '?')})",
         "worst <= 10", s["worst_ratio"] <= 10)
 PY

@@ -14,7 +14,7 @@
 #     one without the quadrature reduction of the warm rounds), N = 100 against CasADi, time to 1e-4 against CasADi,
 #     the two reference answers (default vehicle, the paper's setting), and with GRID=1 the
 #     vehicle grid (bench_grid: converged, median and worst time over nominal), on one KKT thread
-#     and on two (~5 minutes).
+#     and on two (~5 minutes for both).
 # usage: bench/run-reach.sh [BUILD_DIR]   (default build/release)
 #        FULL=1 bench/run-reach.sh        also runs CasADi at N = 1600 (minutes)
 #        GRID=1 bench/run-reach.sh        also runs the vehicle grid

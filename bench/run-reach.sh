@@ -95,23 +95,26 @@ else:
 print("\n3. issue 11's targets (ratios in this run)")
 def row(name, value, target, ok):
     print(f"  {name:<52} {value:<28} target {target:<14} {'met' if ok else 'NOT MET'}")
-m = load("refined_mumps")
-rr = m["t_wall_min_s"] / r["t_wall_min_s"]
-row("refined, MUMPS path / default", f"{rr:.2f} ({m['t_wall_min_s']:.3f} / {r['t_wall_min_s']:.3f} s)", ">= 5", rr >= 5)
-mf = load("refined_mumps_full")
-rf = mf["t_wall_min_s"] / r["t_wall_min_s"]
-row("refined, the issue's MUMPS path (full transcription)", f"{rf:.2f} ({mf['t_wall_min_s']:.3f} / {r['t_wall_min_s']:.3f} s)", ">= 5", rf >= 5)
-r2 = load("refined_t2")
-same = r2["iter"] == r["iter"] and r2["x_tf_km"] == r["x_tf_km"]
+def info(name, value):  # a stricter comparison than the issue's, beside it: no target of its own
+    print(f"  {name:<52} {value:<28} (stricter than the issue's line above; not a target)")
+m, mf, r2 = load("refined_mumps"), load("refined_mumps_full"), load("refined_t2")
+rr, rf = m["t_wall_min_s"] / r["t_wall_min_s"], mf["t_wall_min_s"] / r["t_wall_min_s"]
 r2r, r2f = m["t_wall_min_s"] / r2["t_wall_min_s"], mf["t_wall_min_s"] / r2["t_wall_min_s"]
-row("  the same on 2 threads (--kkt-threads 2): MUMPS path", f"{r2r:.2f} ({r2['t_wall_min_s']:.3f} s)", ">= 5", r2r >= 5)
-row("  the same on 2 threads: the issue's MUMPS path", f"{r2f:.2f}", ">= 5", r2f >= 5)
+same = r2["iter"] == r["iter"] and r2["x_tf_km"] == r["x_tf_km"]
+row("refined, the issue's MUMPS path (full transcription)", f"{rf:.2f} ({mf['t_wall_min_s']:.3f} / {r['t_wall_min_s']:.3f} s)", ">= 5", rf >= 5)
+info("  against MUMPS on the same transcription", f"{rr:.2f} ({m['t_wall_min_s']:.3f} / {r['t_wall_min_s']:.3f} s)")
+row("  the same on 2 threads (--kkt-threads 2)", f"{r2f:.2f} ({r2['t_wall_min_s']:.3f} s)", ">= 5", r2f >= 5)
+info("  2 threads, against MUMPS on the same transcription", f"{r2r:.2f}")
 row("  2 threads: the same iterations and x_max", f"{r2['iter']} / {r2['x_tf_km']:.7f} km", "= 1 thread's", same)
 if "100" in Ns:
     c100, l100 = load("c100"), load("l100")
     q = c100["t_wall_min_s"] / l100["t_wall_min_s"]
     row("uniform N = 100, CasADi / lunarsite", f"{q:.2f} ({c100['t_wall_min_s']:.3f} / {l100['t_wall_min_s']:.3f} s)", ">= 3", q >= 3)
-row("time to 1e-4, CasADi / lunarsite", f"{tta_op} {tta:.0f}", ">= 300", tta >= 300)
+if tta_op == ">" and tta < 300:  # CasADi's N <= 400 give only a lower bound, which proves nothing here
+    print(f"  {'time to 1e-4, CasADi / lunarsite':<52} {'> ' + format(tta, '.0f'):<28} target {'>= 300':<14} "
+          "not measured (a lower bound: FULL=1 runs CasADi's N = 1600)")
+else:
+    row("time to 1e-4, CasADi / lunarsite", f"{tta_op} {tta:.0f}", ">= 300", tta >= 300)
 for name, f, want in (("default vehicle x_max (km)", "refined", 10.9205), ("the paper's setting x_max (km)", "paper", 11.014)):
     x = load(f)["x_tf_km"]
     row(name, f"{x:.6f} (rel. {abs(x - want) / want:.1e} from {want})", "<= 1e-4 rel.", abs(x - want) / want <= 1e-4)

@@ -93,8 +93,8 @@ else:
     print(f"time to accuracy, CasADi / lunarsite > {tta:.1f}")
 
 print("\n3. issue 11's targets (ratios in this run)")
-def row(name, value, target, ok):
-    print(f"  {name:<52} {value:<28} target {target:<14} {'met' if ok else 'NOT MET'}")
+def row(name, value, target, ok, verdict=None):
+    print(f"  {name:<52} {value:<28} target {target:<14} {verdict or ('met' if ok else 'NOT MET')}")
 def info(name, value):  # a stricter comparison than the issue's, beside it: no target of its own
     print(f"  {name:<52} {value:<28} (stricter than the issue's line above; not a target)")
 m, mf, r2 = load("refined_mumps"), load("refined_mumps_full"), load("refined_t2")
@@ -110,11 +110,9 @@ if "100" in Ns:
     c100, l100 = load("c100"), load("l100")
     q = c100["t_wall_min_s"] / l100["t_wall_min_s"]
     row("uniform N = 100, CasADi / lunarsite", f"{q:.2f} ({c100['t_wall_min_s']:.3f} / {l100['t_wall_min_s']:.3f} s)", ">= 3", q >= 3)
-if tta_op == ">" and tta < 300:  # CasADi's N <= 400 give only a lower bound, which proves nothing here
-    print(f"  {'time to 1e-4, CasADi / lunarsite':<52} {'> ' + format(tta, '.0f'):<28} target {'>= 300':<14} "
-          "not measured (a lower bound: FULL=1 runs CasADi's N = 1600)")
-else:
-    row("time to 1e-4, CasADi / lunarsite", f"{tta_op} {tta:.0f}", ">= 300", tta >= 300)
+# Without FULL=1 a ratio under the target is CasADi's N <= 400 lower bound, which proves nothing.
+row("time to 1e-4, CasADi / lunarsite", f"{tta_op} {tta:.0f}", ">= 300", tta >= 300,
+    "not measured (a lower bound: FULL=1 runs CasADi's N = 1600)" if tta_op == ">" and tta < 300 else None)
 for name, f, want in (("default vehicle x_max (km)", "refined", 10.9205), ("the paper's setting x_max (km)", "paper", 11.014)):
     x = load(f)["x_tf_km"]
     row(name, f"{x:.6f} (rel. {abs(x - want) / want:.1e} from {want})", "<= 1e-4 rel.", abs(x - want) / want <= 1e-4)

@@ -209,8 +209,21 @@ void second_opinion_on_infeasible(const DynamicsModel& model, const OcpSpec& spe
                                   const OcpSolveOptions& so, double seconds_spent, ReachResult& r) {
   const auto t0 = Clock::now();
   auto left = [&] { return so.time_limit - seconds_spent - std::chrono::duration<double>(Clock::now() - t0).count(); };
+  // Ipopt's verdict is a local one. When the time budget or the caller stops its check, or the solve
+  // from the landing the check found, whether the lander can land is not known: the outcome is that
+  // stop (kTimeLimit, kCancelled), with the verdict and how far the check got in the reason.
+  auto stop_as = [&r](ReachStatus st, const std::string& detail) {
+    r.status = st;
+    r.reason = (st == ReachStatus::kTimeLimit ? "wall-clock time budget exhausted: " : "cancelled by the caller: ") + detail;
+  };
+  auto budget_stop = [](const OcpSolveResult& s) {
+    const ReachStatus st = map_status(s.last_status);
+    const bool stopped = s.outcome == OcpSolveResult::Outcome::kSolverStopped &&
+                         (st == ReachStatus::kTimeLimit || st == ReachStatus::kCancelled);
+    return stopped ? st : ReachStatus::kConverged;  // kConverged: not stopped by a budget
+  };
   if (!(left() > 0)) {
-    r.reason += "; not checked by a least-fuel landing: the time budget is spent";
+    stop_as(ReachStatus::kTimeLimit, r.reason + "; not checked by a least-fuel landing: the time budget is spent");
     return;
   }
   // The same problem with the fuel limit lifted and the most mass at touchdown as its objective.
@@ -245,8 +258,11 @@ void second_opinion_on_infeasible(const DynamicsModel& model, const OcpSpec& spe
     if (s2.has_solution() && s2.outcome != OcpSolveResult::Outcome::kSolverStopped) sr = std::move(s2);
   }
   if (!sr.has_solution() || sr.outcome == OcpSolveResult::Outcome::kSolverStopped) {
-    r.reason += "; not confirmed: a least-fuel landing with the fuel limit lifted, solved as a check, ended with " +
-                (sr.solver_message.empty() ? std::string("no solution") : sr.solver_message);
+    const std::string detail =
+        r.reason + "; not confirmed: a least-fuel landing with the fuel limit lifted, solved as a check, ended with " +
+        (sr.solver_message.empty() ? std::string("no solution") : sr.solver_message);
+    if (budget_stop(sr) != ReachStatus::kConverged) stop_as(budget_stop(sr), detail);
+    else r.reason = detail;
     return;
   }
   const double margin = m_final(sr) - m_min;
@@ -272,7 +288,7 @@ void second_opinion_on_infeasible(const DynamicsModel& model, const OcpSpec& spe
     return s.solver_message.empty() ? std::string("no solution") : s.solver_message;
   };
   std::string how = "this solve started from it", first_end;
-  if (!solved(s2) && left() > 0) {
+  if (!solved(s2) && budget_stop(s2) == ReachStatus::kConverged && left() > 0) {
     first_end = message(s2);
     how += " on its own mesh, after a start on the first mesh ended with " + first_end;
     r.iterations += s2.iterations, r.solve_seconds += s2.solve_seconds;
@@ -290,11 +306,17 @@ void second_opinion_on_infeasible(const DynamicsModel& model, const OcpSpec& spe
     return;
   }
   r.iterations += s2.iterations, r.solve_seconds += s2.solve_seconds;
-  r.status = ReachStatus::kSolverFailure;
-  r.reason = found + ": a soft landing exists, and " +
-             (first_end.empty() ? "a solve for the farthest one started from it ended with " + message(s2)
-                                : "solves for the farthest one started from it ended with " + first_end +
-                                      " (on the first mesh) and " + message(s2) + " (on its own mesh)");
+  const std::string detail =
+      found + ": a soft landing exists, and " +
+      (first_end.empty() ? "a solve for the farthest one started from it ended with " + message(s2)
+                         : "solves for the farthest one started from it ended with " + first_end +
+                               " (on the first mesh) and " + message(s2) + " (on its own mesh)");
+  if (budget_stop(s2) != ReachStatus::kConverged) {
+    stop_as(budget_stop(s2), detail);
+  } else {
+    r.status = ReachStatus::kSolverFailure;
+    r.reason = detail;
+  }
 }
 
 void fill_reach_result(ReachResult& r, const OcpSolveResult& sr, const OcpSolveOptions& so, int x_index, int m_index,

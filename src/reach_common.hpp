@@ -46,8 +46,11 @@ std::function<std::vector<double>(const HermiteSimpson&)> guess_from(const Dynam
 /// - When it converges with m(tf) >= m_min, a soft landing exists: the maximum-downrange problem is
 ///   solved again from it. If that solve has a solution, it replaces `r` (its reason says how it was
 ///   found); otherwise `r` becomes kSolverFailure saying that a landing exists.
-/// - Otherwise (that solve failed, or no time is left of options.time_limit after `seconds_spent`)
-///   the reason says the verdict is not confirmed.
+/// - Otherwise (that solve failed) the reason says the verdict is not confirmed.
+/// When no time is left of options.time_limit after `seconds_spent`, or the time budget or
+/// options.ipopt.cancel stops the check or the solve from its landing, it is not known whether
+/// the lander can land: `r` becomes kTimeLimit or kCancelled, the verdict and how far the check
+/// got in its reason.
 /// The iterations and solve time of every solve are added to r's.
 void second_opinion_on_infeasible(const DynamicsModel& model, const OcpSpec& spec, int x_index, int m_index,
                                   double m0, double m_min,

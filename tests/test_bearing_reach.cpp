@@ -308,15 +308,36 @@ TEST(BearingReach, AWrongInfeasibleVerdictGivesWayToASolveFromTheLeastFuelLandin
   // The same farthest landing, to within the spread of the bearing's nearby local optima (8e-5 of r
   // here, docs/moving-lander.md).
   EXPECT_NEAR(r.x_max, direct.x_max, 2e-4 * direct.x_max);
-  // With no time left the verdict stands, and says it was not checked.
+  // With no time left for the check, whether it can land is not known: the time limit is the
+  // outcome, and the reason keeps the verdict and says it was not checked.
   ReachResult late;
   late.status = ReachStatus::kCannotLand;
   late.reason = "cannot land softly";
   detail::second_opinion_on_infeasible(model, spec, Lander3dModel::kX, Lander3dModel::kM, p.m0, p.m_min,
                                        detail::guess_from(model, spec, direct.trajectory), o.solve,
                                        o.solve.time_limit, late);
-  EXPECT_EQ(late.status, ReachStatus::kCannotLand);
+  EXPECT_EQ(late.status, ReachStatus::kTimeLimit) << late.reason;
+  EXPECT_EQ(late.reason.rfind("wall-clock time budget exhausted: cannot land softly", 0), 0u) << late.reason;
   EXPECT_NE(late.reason.find("not checked by a least-fuel landing: the time budget is spent"), std::string::npos);
+  // A cancel during the check (at its first iteration), and one during the solve from the landing
+  // it found (after that solve's first mesh round, which the check's rounds do not report): the
+  // outcome is the cancel, not the verdict or a solver failure.
+  for (const bool in_resolve : {false, true}) {
+    OcpSolveOptions so = o.solve;
+    bool resolve_started = false;
+    so.on_iteration = [&](const MeshIteration&) { resolve_started = true; };
+    so.ipopt.cancel = [&] { return !in_resolve || resolve_started; };
+    ReachResult c;
+    c.status = ReachStatus::kCannotLand;
+    c.reason = "cannot land softly (a verdict made up by the test)";
+    detail::second_opinion_on_infeasible(model, spec, Lander3dModel::kX, Lander3dModel::kM, p.m0, p.m_min,
+                                         detail::guess_from(model, spec, direct.trajectory), so, 0.0, c);
+    EXPECT_EQ(c.status, ReachStatus::kCancelled) << in_resolve << ": " << c.reason;
+    EXPECT_EQ(c.reason.rfind("cancelled by the caller: ", 0), 0u) << c.reason;
+    EXPECT_EQ(resolve_started, in_resolve) << c.reason;
+    EXPECT_NE(c.reason.find(in_resolve ? "a soft landing exists" : "not confirmed: a least-fuel landing"),
+              std::string::npos) << c.reason;
+  }
 }
 
 // A landing with little fuel to spare can be infeasible on the coarse first mesh, where the solve

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
 #include "lunarsite/collocation/hermite_simpson.hpp"
 #include "lunarsite/dynamics.hpp"
@@ -216,11 +217,12 @@ void second_opinion_on_infeasible(const DynamicsModel& model, const OcpSpec& spe
     r.status = st;
     r.reason = (st == ReachStatus::kTimeLimit ? "wall-clock time budget exhausted: " : "cancelled by the caller: ") + detail;
   };
-  auto budget_stop = [](const OcpSolveResult& s) {
+  auto budget_stop = [](const OcpSolveResult& s) -> std::optional<ReachStatus> {
     const ReachStatus st = map_status(s.last_status);
-    const bool stopped = s.outcome == OcpSolveResult::Outcome::kSolverStopped &&
-                         (st == ReachStatus::kTimeLimit || st == ReachStatus::kCancelled);
-    return stopped ? st : ReachStatus::kConverged;  // kConverged: not stopped by a budget
+    if (s.outcome == OcpSolveResult::Outcome::kSolverStopped &&
+        (st == ReachStatus::kTimeLimit || st == ReachStatus::kCancelled))
+      return st;
+    return std::nullopt;
   };
   if (!(left() > 0)) {
     stop_as(ReachStatus::kTimeLimit, r.reason + "; not checked by a least-fuel landing: the time budget is spent");
@@ -261,7 +263,7 @@ void second_opinion_on_infeasible(const DynamicsModel& model, const OcpSpec& spe
     const std::string detail =
         r.reason + "; not confirmed: a least-fuel landing with the fuel limit lifted, solved as a check, ended with " +
         (sr.solver_message.empty() ? std::string("no solution") : sr.solver_message);
-    if (budget_stop(sr) != ReachStatus::kConverged) stop_as(budget_stop(sr), detail);
+    if (const auto st = budget_stop(sr)) stop_as(*st, detail);
     else r.reason = detail;
     return;
   }
@@ -288,7 +290,7 @@ void second_opinion_on_infeasible(const DynamicsModel& model, const OcpSpec& spe
     return s.solver_message.empty() ? std::string("no solution") : s.solver_message;
   };
   std::string how = "this solve started from it", first_end;
-  if (!solved(s2) && budget_stop(s2) == ReachStatus::kConverged && left() > 0) {
+  if (!solved(s2) && !budget_stop(s2) && left() > 0) {
     first_end = message(s2);
     how += " on its own mesh, after a start on the first mesh ended with " + first_end;
     r.iterations += s2.iterations, r.solve_seconds += s2.solve_seconds;
@@ -311,8 +313,8 @@ void second_opinion_on_infeasible(const DynamicsModel& model, const OcpSpec& spe
       (first_end.empty() ? "a solve for the farthest one started from it ended with " + message(s2)
                          : "solves for the farthest one started from it ended with " + first_end +
                                " (on the first mesh) and " + message(s2) + " (on its own mesh)");
-  if (budget_stop(s2) != ReachStatus::kConverged) {
-    stop_as(budget_stop(s2), detail);
+  if (const auto st = budget_stop(s2)) {
+    stop_as(*st, detail);
   } else {
     r.status = ReachStatus::kSolverFailure;
     r.reason = detail;

@@ -81,6 +81,8 @@ int main(int argc, char** argv) {
       "IpoptOptions::kkt_split of the footprint's solves only (true/false; default: the planar solve's)");
   bool per_solve = false;
   app.add_flag("--solves", per_solve, "also one JSON line per bearing solve, in solving order, before the summary");
+  bool verbose = false;
+  app.add_flag("--verbose", verbose, "one line per mesh round of the bearing solves on stderr (in finishing order)");
   CLI11_PARSE(app, argc, argv);
   fo.reach.solve.ipopt.kkt_threads = kkt_threads;
   fo.interpolation = interpolation == "spline" ? lunarsite::FootprintInterpolation::kSpline
@@ -105,6 +107,11 @@ int main(int argc, char** argv) {
   const double planar_before_s = planar_round();
   if (!handoff) fo.reach.solve.ipopt.kkt_threads_now = [] { return 1; };  // after the planar solves
   if (bearing_mesh_tol > 0) fo.reach.solve.mesh.tolerance = bearing_mesh_tol;
+  if (verbose)
+    fo.reach.solve.on_iteration = [](const lunarsite::MeshIteration& it) {
+      std::fprintf(stderr, "  %5d intervals %4d iterations %6.3f s, objective %.6f, estimate %.2e%s\n", it.intervals,
+                   it.iterations, it.seconds, it.objective, it.max_error, it.warm_duals ? ", warm duals" : "");
+    };
   if (bearing_kkt_split_given->count() > 0) fo.reach.solve.ipopt.kkt_split = bearing_kkt_split;
   const lunarsite::Footprint f = lunarsite::solve_footprint(p, {0, 0}, Eigen::Vector3d(vel[0], vel[1], vel[2]), fo);
   const double planar_after_s = planar_round();

@@ -197,6 +197,11 @@ namespace {
 constexpr double kLeastFuelCheckTolerance = 1e-3;
 constexpr double kLeastFuelCheckSettle = 1e-4;
 
+// How the reason of a budget stop (kTimeLimit or kCancelled) begins: spelled here only.
+const char* budget_stop_reason(ReachStatus st) {
+  return st == ReachStatus::kTimeLimit ? "wall-clock time budget exhausted" : "cancelled by the caller";
+}
+
 std::string kg(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.3f kg", v);
@@ -215,7 +220,7 @@ void second_opinion_on_infeasible(const DynamicsModel& model, const OcpSpec& spe
   // stop (kTimeLimit, kCancelled), with the verdict and how far the check got in the reason.
   auto stop_as = [&r](ReachStatus st, const std::string& detail) {
     r.status = st;
-    r.reason = (st == ReachStatus::kTimeLimit ? "wall-clock time budget exhausted: " : "cancelled by the caller: ") + detail;
+    r.reason = std::string(budget_stop_reason(st)) + ": " + detail;
   };
   auto budget_stop = [](const OcpSolveResult& s) -> std::optional<ReachStatus> {
     const ReachStatus st = map_status(s.last_status);
@@ -346,8 +351,8 @@ void fill_reach_result(ReachResult& r, const OcpSolveResult& sr, const OcpSolveO
           r.reason = "cannot land softly: Ipopt finds the soft-landing conditions infeasible with this fuel and thrust";
           break;
         case ReachStatus::kIterationLimit: r.reason = "Ipopt iteration budget exhausted"; break;
-        case ReachStatus::kTimeLimit: r.reason = "wall-clock time budget exhausted"; break;
-        case ReachStatus::kCancelled: r.reason = "cancelled by the caller"; break;
+        case ReachStatus::kTimeLimit:
+        case ReachStatus::kCancelled: r.reason = budget_stop_reason(r.status); break;
         default: r.reason = "Ipopt failed: " + sr.solver_message; break;
       }
       break;

@@ -56,7 +56,8 @@ int main(int argc, char** argv) {
   app.add_flag("--planar", planar, "the planar reach from the velocity's along-track part instead");
   app.add_option("--smoothing", o.solve.mesh.control_smoothing, "control smoothing weight")->check(CLI::NonNegativeNumber);
   app.add_option("--smoothing-after-rise", o.solve.mesh.smoothing_after_rise,
-                 "MeshOptions::smoothing_after_rise (true/false)");
+                 "MeshOptions::smoothing_after_rise (true/false)")
+      ->check(true_or_false());
   app.add_option("--smoothing-trigger", o.solve.mesh.smoothing_trigger, "MeshOptions::smoothing_trigger")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--warm-mu", o.solve.ipopt.warm_mu_init, "IpoptOptions::warm_mu_init")->check(CLI::PositiveNumber);

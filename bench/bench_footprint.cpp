@@ -48,7 +48,8 @@ int main(int argc, char** argv) {
   add_kkt_early_stop_option(app, fo.reach.solve.ipopt.kkt_early_stop);  // for both
   add_kkt_split_option(app, fo.reach.solve.ipopt.kkt_split);            // for both
   app.add_option("--smoothing-after-rise", fo.reach.solve.mesh.smoothing_after_rise,
-                 "MeshOptions::smoothing_after_rise (true/false)");
+                 "MeshOptions::smoothing_after_rise (true/false)")
+      ->check(true_or_false());
   app.add_option("--smoothing", fo.reach.solve.mesh.control_smoothing,
                  "MeshOptions::control_smoothing (the planar solve at rest never triggers it)")
       ->check(CLI::NonNegativeNumber);
@@ -59,7 +60,8 @@ int main(int argc, char** argv) {
   bool handoff = true;
   app.add_option("--handoff", handoff,
                  "a solve left alone at the end of a batch takes the KKT's second thread (true/false; false also "
-                 "keeps a batch of one solve on one thread)");
+                 "keeps a batch of one solve on one thread)")
+      ->check(true_or_false());
   std::string interpolation = "hermite";
   app.add_option("--interpolation", interpolation, "FootprintOptions::interpolation: hermite (r and dr/dphi) or spline (r)")
       ->check(CLI::IsMember({"hermite", "spline"}));
@@ -78,7 +80,8 @@ int main(int argc, char** argv) {
   bool bearing_kkt_split = true;
   const CLI::Option* bearing_kkt_split_given = app.add_option(
       "--bearing-kkt-split", bearing_kkt_split,
-      "IpoptOptions::kkt_split of the footprint's solves only (true/false; default: the planar solve's)");
+      "IpoptOptions::kkt_split of the footprint's solves only (true/false; default: the planar solve's)")
+      ->check(true_or_false());
   bool per_solve = false;
   app.add_flag("--solves", per_solve, "also one JSON line per bearing solve, in solving order, before the summary");
   bool verbose = false;

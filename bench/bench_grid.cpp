@@ -107,7 +107,8 @@ int main(int argc, char** argv) {
   app.add_option("--smoothing-trigger", o.solve.mesh.smoothing_trigger, "MeshOptions::smoothing_trigger")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--smoothing-after-rise", o.solve.mesh.smoothing_after_rise,
-                 "MeshOptions::smoothing_after_rise (true/false)");
+                 "MeshOptions::smoothing_after_rise (true/false)")
+      ->check(true_or_false());
   app.add_option("--smoothing-rise-above", o.solve.mesh.smoothing_rise_above, "MeshOptions::smoothing_rise_above");
   app.add_option("--jump-tol", o.solve.mesh.jump_tolerance, "control-jump tolerance")->check(CLI::PositiveNumber);
   app.add_option("--jump-parts", o.solve.mesh.jump_parts, "parts a jump interval is split into")->check(CLI::PositiveNumber);

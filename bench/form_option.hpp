@@ -21,11 +21,15 @@ inline void add_kkt_option(CLI::App& app, lunarsite::KktSolver& kkt) {
       }, "KKT solver")->check(CLI::IsMember({"auto", "structured", "mumps"}));
 }
 
+// A bool option's value: CLI11 alone reads any number as a bool (2 as true).
+inline CLI::Validator true_or_false() { return CLI::IsMember({"true", "false"}); }
+
 inline void add_kkt_split_option(CLI::App& app, bool& split) {
-  app.add_option("--kkt-split", split, "structured KKT solver: split elimination (true/false)");
+  app.add_option("--kkt-split", split, "structured KKT solver: split elimination (true/false)")->check(true_or_false());
 }
 
 inline void add_kkt_early_stop_option(CLI::App& app, bool& early_stop) {
   app.add_option("--kkt-early-stop", early_stop,
-                 "structured KKT solver: stop a factorisation Ipopt will reject once it is proven (true/false)");
+                 "structured KKT solver: stop a factorisation Ipopt will reject once it is proven (true/false)")
+      ->check(true_or_false());
 }

@@ -310,7 +310,7 @@ ReachResult solve_bearing_reach(const VehicleParams& p, double bearing, const Ei
     po.simulate = false;
     const ReachResult planar = solve_reach(p, along_track_start(spec), po);
     guess_iterations = planar.iterations, guess_seconds = planar.solve_seconds;
-    if (planar.status == ReachStatus::kCancelled || planar.status == ReachStatus::kTimeLimit) {
+    if (detail::budget_stopped(planar.status)) {
       r.status = planar.status;
       r.reason = "stopped in the planar solve for the first guess: " + planar.reason;
       r.solver_message = planar.solver_message;

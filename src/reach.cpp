@@ -224,9 +224,7 @@ void second_opinion_on_infeasible(const DynamicsModel& model, const OcpSpec& spe
   };
   auto budget_stop = [](const OcpSolveResult& s) -> std::optional<ReachStatus> {
     const ReachStatus st = map_status(s.last_status);
-    if (s.outcome == OcpSolveResult::Outcome::kSolverStopped &&
-        (st == ReachStatus::kTimeLimit || st == ReachStatus::kCancelled))
-      return st;
+    if (s.outcome == OcpSolveResult::Outcome::kSolverStopped && budget_stopped(st)) return st;
     return std::nullopt;
   };
   if (!(left() > 0)) {

@@ -17,6 +17,10 @@ namespace lunarsite::detail {
 void fill_reach_result(ReachResult& r, const OcpSolveResult& sr, const OcpSolveOptions& so, int x_index, int m_index,
                        double m0);
 
+/// A stop by the wall-clock time budget or the caller's cancel (kTimeLimit, kCancelled): whether
+/// the lander can land is then not known.
+inline bool budget_stopped(ReachStatus st) { return st == ReachStatus::kTimeLimit || st == ReachStatus::kCancelled; }
+
 /// When the fuel cannot give the delta-v a soft landing needs (soft_landing_delta_v), sets
 /// r to kCannotLand with both figures in the reason and returns true.
 bool fuel_too_short(const VehicleParams& p, double v_horizontal, double v_up, ReachResult& r);

@@ -6,7 +6,7 @@
 //                   [--quadratures off|warm|always] [--smoothing W] [--warm-duals-below E] [--handoff B]
 //                   [--interpolation hermite|spline] [--initial-bearings N] [--bearing-mesh-tol T]
 //                   [--planar-guess-below F] [--bearing-switch-settle S] [--kkt-split B]
-//                   [--bearing-kkt-split true|false] [--solves]
+//                   [--bearing-kkt-split true|false] [--bearing-ipopt NAME=VALUE ...] [--solves]
 // The planar solve is timed by the fastest of R solves before the footprint and R after it (R
 // default 3); the footprint is solved once (it takes tens of seconds). Prints one JSON line.
 // --help lists the options.
@@ -23,6 +23,7 @@
 #include "lunarsite/footprint.hpp"
 #include "lunarsite/reach.hpp"
 #include "form_option.hpp"
+#include "ipopt_option.hpp"
 #include "quadrature_option.hpp"
 
 int main(int argc, char** argv) {
@@ -82,6 +83,9 @@ int main(int argc, char** argv) {
       "--bearing-kkt-split", bearing_kkt_split,
       "IpoptOptions::kkt_split of the footprint's solves only (true/false; default: the planar solve's)")
       ->check(true_or_false());
+  std::vector<std::pair<std::string, std::string>> bearing_ipopt;
+  add_ipopt_option(app, bearing_ipopt, "--bearing-ipopt",
+                   "an Ipopt option NAME=VALUE of the footprint's solves only (repeatable)");
   bool per_solve = false;
   app.add_flag("--solves", per_solve, "also one JSON line per bearing solve, in solving order, before the summary");
   bool verbose = false;
@@ -116,6 +120,7 @@ int main(int argc, char** argv) {
                    it.iterations, it.seconds, it.objective, it.max_error, it.warm_duals ? ", warm duals" : "");
     };
   if (bearing_kkt_split_given->count() > 0) fo.reach.solve.ipopt.kkt_split = bearing_kkt_split;
+  for (const auto& kv : bearing_ipopt) fo.reach.solve.ipopt.extra.push_back(kv);
   const lunarsite::Footprint f = lunarsite::solve_footprint(p, {0, 0}, Eigen::Vector3d(vel[0], vel[1], vel[2]), fo);
   const double planar_after_s = planar_round();
   const double planar_s = std::min(planar_before_s, planar_after_s);

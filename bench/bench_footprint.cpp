@@ -1,14 +1,17 @@
 // bench_footprint: issue 14's performance figure in one run. The moving lander's whole
 // footprint (solve_footprint, interpolation tolerance 1e-4 by default) against one converged
 // planar solve of the same vehicle at rest (the circle the footprint replaces), timed in the
-// same process: the ratio is the footprint's cost in planar solves (target: at most 10).
+// same process: the ratio is the footprint's cost in planar solves (target: at most 10). With
+// --moving-planar, also against the planar solve from the lander's own start along its velocity.
 //   bench_footprint [--velocity E N U] [--tolerance T] [--threads K] [--kkt-threads 1|2] [--repeat R]
 //                   [--quadratures off|warm|always] [--smoothing W] [--warm-duals-below E] [--handoff B]
 //                   [--interpolation hermite|spline] [--initial-bearings N] [--bearing-mesh-tol T]
 //                   [--planar-guess-below F] [--bearing-switch-settle S] [--kkt-split B]
 //                   [--bearing-kkt-split true|false] [--bearing-ipopt NAME=VALUE ...] [--solves]
+//                   [--moving-planar]
 // The planar solve is timed by the fastest of R solves before the footprint and R after it (R
-// default 3); the footprint is solved once (it takes tens of seconds). Prints one JSON line.
+// default 3); the footprint is solved once (it takes tens of seconds). Prints one JSON line (after
+// --solves' lines).
 // --help lists the options.
 #include <CLI/CLI.hpp>
 #include <algorithm>
@@ -88,6 +91,10 @@ int main(int argc, char** argv) {
                    "an Ipopt option NAME=VALUE of the footprint's solves only (repeatable)");
   bool per_solve = false;
   app.add_flag("--solves", per_solve, "also one JSON line per bearing solve, in solving order, before the summary");
+  bool moving_planar = false;
+  app.add_flag("--moving-planar", moving_planar,
+               "also time the planar solve from the lander's own start along its velocity (the footprint's solve "
+               "ahead) as a second reference, the same way, and print the footprint's ratio to it");
   bool verbose = false;
   app.add_flag("--verbose", verbose, "one line per mesh round of the bearing solves on stderr (in finishing order)");
   CLI11_PARSE(app, argc, argv);
@@ -102,12 +109,21 @@ int main(int argc, char** argv) {
   int planar_iterations = 0;
   const char* planar_status = "";
   const lunarsite::ReachOptions planar_options = fo.reach;
+  // With --moving-planar, the planar solve from the lander's own start (its horizontal speed along
+  // its velocity, its vertical velocity) too, timed the same way.
+  lunarsite::PlanarStart moving_start;
+  moving_start.vx = std::hypot(vel[0], vel[1]), moving_start.vh = vel[2];
+  int moving_iterations = 0;
+  double moving_best = INFINITY;
   auto planar_round = [&] {
     double best = INFINITY;
     for (int k = 0; k < repeat; ++k) {
       const lunarsite::ReachResult r = lunarsite::solve_reach(p, planar_options);
       best = std::min(best, r.total_seconds);
       planar_iterations = r.iterations, planar_status = lunarsite::to_string(r.status);
+      if (!moving_planar) continue;
+      const lunarsite::ReachResult m = lunarsite::solve_reach(p, moving_start, planar_options);
+      moving_best = std::min(moving_best, m.total_seconds), moving_iterations = m.iterations;
     }
     return best;
   };
@@ -135,14 +151,19 @@ int main(int argc, char** argv) {
                 b.offset * 180 / 3.14159265358979323846, b.r_m / 1e3, lunarsite::to_string(b.status), b.iterations,
                 b.seconds, check, slope);
   }
+  char moving[160] = "";  // --moving-planar: the second reference, in the same line
+  if (moving_planar)
+    std::snprintf(moving, sizeof moving,
+                  "\"planar_moving_s\": %.4f, \"planar_moving_iterations\": %d, \"footprint_over_planar_moving\": %.1f, ",
+                  moving_best, moving_iterations, f.seconds / moving_best);
   std::printf("{\"velocity_m_s\": [%g, %g, %g], \"tolerance\": %g, \"threads\": %u, \"kkt_threads\": %d, \"planar_s\": %.4f, "
               "\"planar_before_s\": %.4f, \"planar_after_s\": %.4f, \"planar_iterations\": %d, \"planar_status\": \"%s\", \"footprint_s\": %.3f, \"footprint_status\": \"%s\", "
               "\"solves\": %zu, \"iterations\": %d, \"max_interpolation_error\": %.3g, \"ahead_km\": %.6f, "
               "\"across_km\": %.6f, \"behind_km\": %.6f, \"interpolation\": \"%s\", \"footprint_over_planar\": %.1f, "
-              "\"target\": 10}\n",
+              "%s\"target\": 10}\n",
               vel[0], vel[1], vel[2], fo.tolerance, fo.threads, kkt_threads, planar_s, planar_before_s, planar_after_s,
               planar_iterations, planar_status, f.seconds,
               lunarsite::to_string(f.status), f.solves.size(), f.iterations, f.max_interpolation_error, f.ahead_km,
-              f.across_km, f.behind_km, interpolation.c_str(), f.seconds / planar_s);
+              f.across_km, f.behind_km, interpolation.c_str(), f.seconds / planar_s, moving);
   return f.status == lunarsite::FootprintStatus::kSolved ? 0 : 1;
 }

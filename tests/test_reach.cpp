@@ -3,6 +3,8 @@
 // typed outcomes for bad parameters and for too little fuel.
 #include <gtest/gtest.h>
 
+#include <functional>
+
 #include <memory>
 
 #include <chrono>
@@ -130,11 +132,64 @@ TEST(IpoptOptionsReachIpopt, AnInvalidOrderingIsRefusedNotIgnored) {
   HermiteSimpson hs(m, double_integrator_spec(), {0.0, 0.5, 1.0});
   IpoptOptions io;
   io.mumps_pivot_order = 99;
+  testing::internal::CaptureStdout();
   const NlpResult nr = solve_with_ipopt(hs, io);
+  EXPECT_EQ(testing::internal::GetCapturedStdout(), "");  // refused before Ipopt could print it
   EXPECT_EQ(nr.status, NlpStatus::kFailed);
-  EXPECT_NE(nr.solver_message.find("mumps_pivot_order"), std::string::npos) << nr.solver_message;
+  EXPECT_NE(nr.solver_message.find("mumps_pivot_order = 99: out of its range"), std::string::npos) << nr.solver_message;
   io.mumps_pivot_order = 0;  // AMD: a valid choice solves
   EXPECT_EQ(solve_with_ipopt(hs, io).status, NlpStatus::kSolved);
+}
+
+// IpoptOptions::extra: each option is set as Ipopt registered it (a real given as "100" too), and
+// one Ipopt does not have, or a value it would refuse, ends the solve kFailed naming the option,
+// with nothing printed: Ipopt prints its complaint about a refused value on stdout, then keeps its
+// default. The same for IpoptOptions' own fields.
+TEST(IpoptOptionsReachIpopt, ExtraOptionsAreSetByTheirTypeAndRefusedSilently) {
+  const DoubleIntegrator m;
+  HermiteSimpson hs(m, double_integrator_spec(), {0.0, 0.5, 1.0});
+  auto solve = [&](std::vector<std::pair<std::string, std::string>> extra, std::string* printed,
+                   const std::function<void(IpoptOptions&)>& edit = nullptr) {
+    IpoptOptions io;
+    if (edit) edit(io);
+    io.extra = std::move(extra);
+    testing::internal::CaptureStdout();
+    const NlpResult r = solve_with_ipopt(hs, io);
+    *printed = testing::internal::GetCapturedStdout();
+    return r;
+  };
+  std::string printed;
+  const NlpResult ok =
+      solve({{"barrier_tol_factor", "100"}, {"max_soc", "2"}, {"alpha_for_y", "full"}, {"mu_min", "1e-12"}}, &printed);
+  EXPECT_EQ(ok.status, NlpStatus::kSolved) << ok.solver_message;
+  EXPECT_EQ(printed, "");
+  const struct {
+    const char* name;
+    const char* value;
+    const char* why;
+  } bad[] = {{"no_such_option", "1", "no such option"},
+             {"max_soc", "2.5", "takes an integer"},
+             {"max_soc", "-1", "out of its range"},
+             {"barrier_tol_factor", "fast", "takes a real number"},
+             {"barrier_tol_factor", "-1", "out of its range"},
+             {"alpha_for_y", "sideways", "not one of its values"}};
+  for (const auto& b : bad) {
+    const NlpResult r = solve({{b.name, b.value}}, &printed);
+    EXPECT_EQ(r.status, NlpStatus::kFailed) << b.name << " = " << b.value;
+    EXPECT_NE(r.solver_message.find(std::string("option ") + b.name + " = " + b.value + ": "), std::string::npos)
+        << r.solver_message;
+    EXPECT_NE(r.solver_message.find(b.why), std::string::npos) << r.solver_message;
+    EXPECT_EQ(printed, "") << b.name << " = " << b.value;
+  }
+  const NlpResult strategy = solve({}, &printed, [](IpoptOptions& io) { io.mu_strategy = "fast"; });
+  EXPECT_EQ(strategy.status, NlpStatus::kFailed);
+  EXPECT_NE(strategy.solver_message.find("mu_strategy = fast: not one of its values"), std::string::npos)
+      << strategy.solver_message;
+  EXPECT_EQ(printed, "");
+  const NlpResult tol = solve({}, &printed, [](IpoptOptions& io) { io.tol = -1; });
+  EXPECT_EQ(tol.status, NlpStatus::kFailed);
+  EXPECT_NE(tol.solver_message.find("tol = -1: out of its range"), std::string::npos) << tol.solver_message;
+  EXPECT_EQ(printed, "");
 }
 
 TEST(MinimumTimeDoubleIntegrator, MeshBudgetReturnsTheBestSolutionWithTheReason) {

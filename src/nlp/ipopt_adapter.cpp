@@ -3,9 +3,12 @@
 #include <IpTNLP.hpp>
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <mutex>
 #include <string>
+#include <type_traits>
 
 #include "lunarsite/kkt/structured_kkt.h"
 #include "lunarsite/nlp/ipopt_solver.hpp"
@@ -146,6 +149,63 @@ struct MumpsLock {
     if (held) lunarsite_kkt_mumps_unlock();
   }
 };
+
+// Every option is set through these, its value checked against Ipopt's registration first:
+// Ipopt prints its complaint about a refused value on stdout and then keeps its default, and the
+// library neither prints nor guesses. Each returns empty when set, else why not.
+Ipopt::SmartPtr<const Ipopt::RegisteredOption> registered(Ipopt::IpoptApplication& app, const std::string& name) {
+  return app.RegOptions()->GetOption(name);
+}
+std::string set_checked(Ipopt::IpoptApplication& app, const std::string& name, Index value) {
+  const auto reg = registered(app, name);
+  if (!Ipopt::IsValid(reg)) return "Ipopt has no such option";
+  if (reg->Type() != Ipopt::OT_Integer) return "it does not take an integer";
+  if (!reg->IsValidIntegerSetting(value)) return "out of its range";
+  return app.Options()->SetIntegerValue(name, value) ? "" : "refused";
+}
+std::string set_checked(Ipopt::IpoptApplication& app, const std::string& name, Number value) {
+  const auto reg = registered(app, name);
+  if (!Ipopt::IsValid(reg)) return "Ipopt has no such option";
+  if (reg->Type() != Ipopt::OT_Number) return "it does not take a real number";
+  if (!std::isfinite(value) || !reg->IsValidNumberSetting(value)) return "out of its range";
+  return app.Options()->SetNumericValue(name, value) ? "" : "refused";
+}
+std::string set_checked(Ipopt::IpoptApplication& app, const std::string& name, const std::string& value) {
+  const auto reg = registered(app, name);
+  if (!Ipopt::IsValid(reg)) return "Ipopt has no such option";
+  if (reg->Type() != Ipopt::OT_String) return "it does not take a string";
+  if (!reg->IsValidStringSetting(value)) return "not one of its values";
+  return app.Options()->SetStringValue(name, value) ? "" : "refused";
+}
+
+// An IpoptOptions::extra option: its text read as the type Ipopt registered the option with.
+std::string set_extra_option(Ipopt::IpoptApplication& app, const std::string& name, const std::string& value) {
+  const auto reg = registered(app, name);
+  if (!Ipopt::IsValid(reg)) return "Ipopt has no such option";
+  char* end = nullptr;
+  switch (reg->Type()) {
+    case Ipopt::OT_Integer: {
+      const bool whole = !value.empty() && value.find_first_not_of("0123456789+-") == std::string::npos;
+      const long iv = std::strtol(value.c_str(), &end, 10);
+      if (!whole || *end != '\0' || iv != static_cast<Index>(iv)) return "it takes an integer";
+      return set_checked(app, name, static_cast<Index>(iv));
+    }
+    case Ipopt::OT_Number: {
+      const double dv = std::strtod(value.c_str(), &end);
+      if (value.empty() || *end != '\0') return "it takes a real number";
+      return set_checked(app, name, static_cast<Number>(dv));
+    }
+    case Ipopt::OT_String: return set_checked(app, name, value);
+    default: return "of an unknown type";
+  }
+}
+std::string text(Index v) { return std::to_string(v); }
+std::string text(Number v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+std::string text(const std::string& v) { return v; }
 }  // namespace
 
 NlpResult solve_with_ipopt(NlpProblem& problem, const IpoptOptions& o) {
@@ -155,15 +215,25 @@ NlpResult solve_with_ipopt(NlpProblem& problem, const IpoptOptions& o) {
   NlpResult res;
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   app->RethrowNonIpoptException(false);
-  auto opts = app->Options();
-  opts->SetNumericValue("tol", o.tol);
-  opts->SetNumericValue("acceptable_tol", o.acceptable_tol);
-  opts->SetIntegerValue("max_iter", o.max_iter);
+  // The first option refused ("name = value: why"); the solve then fails with it.
+  std::string refused;
+  auto set = [&](const std::string& name, const auto& value) {
+    if (!refused.empty()) return;
+    using V = std::decay_t<decltype(value)>;
+    using As = std::conditional_t<std::is_integral_v<V>, Index,
+                                  std::conditional_t<std::is_floating_point_v<V>, Number, std::string>>;
+    const As v(value);
+    const std::string why = set_checked(*app, name, v);
+    if (!why.empty()) refused = name + " = " + text(v) + ": " + why;
+  };
+  set("tol", o.tol);
+  set("acceptable_tol", o.acceptable_tol);
+  set("max_iter", o.max_iter);
   // The budget is wall-clock time, kept by the adapter; Ipopt's own CPU-time limit is off (it
   // counts every thread of the process).
-  opts->SetNumericValue("max_cpu_time", 1e6);
-  opts->SetIntegerValue("print_level", o.print_level);
-  opts->SetStringValue("sb", "yes");
+  set("max_cpu_time", 1e6);
+  set("print_level", o.print_level);
+  set("sb", "yes");
   const bool structured = detail::use_structured(problem, o, res.note);
   if (!structured) mumps.lock();
   // Cleared on every return below: no layout outlives this call on this thread.
@@ -171,12 +241,8 @@ NlpResult solve_with_ipopt(NlpProblem& problem, const IpoptOptions& o) {
     ~LayoutGuard() { lunarsite_kkt_clear_layout(); }
   } layout_guard;
   lunarsite_kkt_reset_stats();
-  opts->SetStringValue("linear_solver", structured ? "pardiso" : "mumps");
-  if (!opts->SetIntegerValue("mumps_pivot_order", o.mumps_pivot_order)) {
-    res.status = NlpStatus::kFailed;
-    res.solver_message = "Ipopt rejected option mumps_pivot_order = " + std::to_string(o.mumps_pivot_order);
-    return res;
-  }
+  set("linear_solver", structured ? "pardiso" : "mumps");
+  set("mumps_pivot_order", o.mumps_pivot_order);
   if (!(o.max_wall_time > 0)) {
     res.status = NlpStatus::kFailed;
     res.solver_message = "max_wall_time must be > 0";
@@ -188,41 +254,34 @@ NlpResult solve_with_ipopt(NlpProblem& problem, const IpoptOptions& o) {
     return res;
   }
   const int min_refine = o.min_refinement_steps >= 0 ? o.min_refinement_steps : structured ? 0 : 1;
-  opts->SetIntegerValue("min_refinement_steps", min_refine);
-  opts->SetStringValue("mu_strategy", o.mu_strategy);
+  set("min_refinement_steps", min_refine);
+  set("mu_strategy", o.mu_strategy);
   if (o.warm_start) {
     // The adaptive strategy ignores mu_init: a warm start uses the monotone one.
-    opts->SetStringValue("mu_strategy", "monotone");
-    opts->SetNumericValue("mu_init", o.warm_mu_init);
-    opts->SetNumericValue("bound_push", o.warm_bound_push);
-    opts->SetNumericValue("bound_frac", o.warm_bound_push);
+    set("mu_strategy", "monotone");
+    set("mu_init", o.warm_mu_init);
+    set("bound_push", o.warm_bound_push);
+    set("bound_frac", o.warm_bound_push);
     if (problem.has_initial_multipliers()) {
       // Primal-dual warm start: Ipopt's warm-start pushes default to 1e-3, which would move
       // a converged point far off its active bounds.
-      opts->SetStringValue("warm_start_init_point", "yes");
-      opts->SetNumericValue("mu_init", o.warm_dual_mu_init);
+      set("warm_start_init_point", "yes");
+      set("mu_init", o.warm_dual_mu_init);
       for (const char* name : {"warm_start_bound_push", "warm_start_bound_frac", "warm_start_slack_bound_push",
                                "warm_start_slack_bound_frac"})
-        opts->SetNumericValue(name, o.warm_bound_push);
-      opts->SetNumericValue("warm_start_mult_bound_push", o.warm_mult_push);
+        set(name, o.warm_bound_push);
+      set("warm_start_mult_bound_push", o.warm_mult_push);
     }
   }
   for (const auto& [k, v] : o.extra) {
-    // Integer, then real, then string: Ipopt refuses a value of the wrong kind.
-    char* end = nullptr;
-    const long iv = std::strtol(v.c_str(), &end, 10);
-    bool ok = false;
-    if (end && *end == '\0' && !v.empty()) ok = opts->SetIntegerValue(k, static_cast<Index>(iv));
-    if (!ok) {
-      const double dv = std::strtod(v.c_str(), &end);
-      if (end && *end == '\0' && !v.empty()) ok = opts->SetNumericValue(k, dv);
-    }
-    if (!ok) ok = opts->SetStringValue(k, v);
-    if (!ok) {
-      res.status = NlpStatus::kFailed;
-      res.solver_message = "Ipopt rejected option " + k + " = " + v;
-      return res;
-    }
+    if (!refused.empty()) break;
+    const std::string why = set_extra_option(*app, k, v);
+    if (!why.empty()) refused = k + " = " + v + ": " + why;
+  }
+  if (!refused.empty()) {
+    res.status = NlpStatus::kFailed;
+    res.solver_message = "Ipopt rejected option " + refused;
+    return res;
   }
   if (app->Initialize() != Ipopt::Solve_Succeeded) {
     res.status = NlpStatus::kFailed;

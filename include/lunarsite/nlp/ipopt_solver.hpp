@@ -76,7 +76,10 @@ struct IpoptOptions {
   double warm_mult_push = 1e-9;
   /// Polled after every Ipopt iteration; true stops the solve (NlpStatus::kCancelled).
   std::function<bool()> cancel;
-  /// Extra options, passed as they are: (name, value) strings.
+  /// Extra options, (name, value) strings, each set as the type Ipopt registered it with (integer,
+  /// real or string) after its value is checked against the option's range or values: an unknown
+  /// name or a value it refuses ends the solve kFailed, the message naming the option and why
+  /// (Ipopt itself is never handed a value it would complain about on stdout).
   std::vector<std::pair<std::string, std::string>> extra;
 };
 

@@ -2,14 +2,15 @@
 // the errata, forward simulation, a bang-bang problem with an analytic answer, and
 // typed outcomes for bad parameters and for too little fuel.
 #include <gtest/gtest.h>
-
-#include <functional>
-
-#include <memory>
+#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <memory>
 
 #include "lunarsite/collocation/mesh_refinement.hpp"
 #include "lunarsite/units.hpp"
@@ -190,6 +191,35 @@ TEST(IpoptOptionsReachIpopt, ExtraOptionsAreSetByTheirTypeAndRefusedSilently) {
   EXPECT_EQ(tol.status, NlpStatus::kFailed);
   EXPECT_NE(tol.solver_message.find("tol = -1: out of its range"), std::string::npos) << tol.solver_message;
   EXPECT_EQ(printed, "");
+}
+
+// An ipopt.opt in the working directory changes no solve: Ipopt reads one there by default.
+// Named by extra "option_file_name", a file is read.
+TEST(IpoptOptionsReachIpopt, AnOptionsFileInTheWorkingDirectoryIsReadOnlyWhenNamed) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("lunarsite-ipopt-opt-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "ipopt.opt") << "max_iter 0\n";
+  const fs::path before = fs::current_path();
+  struct Back {
+    fs::path to, made;
+    ~Back() {
+      fs::current_path(to);
+      fs::remove_all(made);
+    }
+  } back{before, dir};
+  fs::current_path(dir);
+  const DoubleIntegrator m;
+  HermiteSimpson hs(m, double_integrator_spec(), {0.0, 0.5, 1.0});
+  IpoptOptions io;
+  const NlpResult plain = solve_with_ipopt(hs, io);
+  EXPECT_EQ(plain.status, NlpStatus::kSolved) << plain.solver_message;
+  EXPECT_GT(plain.iterations, 0);
+  io.extra = {{"option_file_name", (dir / "ipopt.opt").string()}};
+  testing::internal::CaptureStdout();
+  const NlpResult named = solve_with_ipopt(hs, io);
+  testing::internal::GetCapturedStdout();  // Ipopt names the file it reads
+  EXPECT_EQ(named.status, NlpStatus::kIterationLimit) << named.solver_message;
 }
 
 TEST(MinimumTimeDoubleIntegrator, MeshBudgetReturnsTheBestSolutionWithTheReason) {

@@ -234,6 +234,9 @@ NlpResult solve_with_ipopt(NlpProblem& problem, const IpoptOptions& o) {
   set("max_cpu_time", 1e6);
   set("print_level", o.print_level);
   set("sb", "yes");
+  // No options file unless asked for (extra "option_file_name"): Ipopt would otherwise read an
+  // ipopt.opt in the working directory, and a file lying there would change every solve.
+  set("option_file_name", "");
   const bool structured = detail::use_structured(problem, o, res.note);
   if (!structured) mumps.lock();
   // Cleared on every return below: no layout outlives this call on this thread.

@@ -1,6 +1,8 @@
 #pragma once
-// --ipopt NAME=VALUE (repeatable; or another option's name) for the benches: extra Ipopt options, passed as they are
-// (IpoptOptions::extra). A value without '=' or with an empty name is refused by the parser.
+// --ipopt NAME=VALUE (repeatable; or an option of another name) for the benches: extra Ipopt
+// options (IpoptOptions::extra, each set as the type Ipopt registered it with; a name Ipopt does
+// not have or a value it refuses fails the solve). A value without '=' or with an empty name is
+// refused by the parser.
 #include <CLI/CLI.hpp>
 #include <string>
 #include <utility>

@@ -1,6 +1,7 @@
 #include "lunarsite/scenario.hpp"
 
 #include "lunarsite/decision.hpp"
+#include "lunarsite/geometry/tolerance.hpp"
 #include "lunarsite/units.hpp"
 
 #include <yaml-cpp/eventhandler.h>
@@ -92,8 +93,17 @@ class Parser {
       }
     }
     if (!n.IsSequence() || n.size() != 2) fail(n, key, "must be a point [x, y] in km, or {lat, lon} in degrees");
-    return Vec2{number(n[0], key + "[0]"), number(n[1], key + "[1]")};
+    return Vec2{coordinate(n[0], key + "[0]"), coordinate(n[1], key + "[1]")};
   }
+
+  // A map coordinate or length, km: the planner refuses anything beyond kMaxCoordinateKm
+  // (geometry/tolerance.hpp), so the file is refused here, where the value is.
+  double coordinate(const YAML::Node& n, const std::string& key) const {
+    const double v = number(n, key);
+    if (std::abs(v) > Tolerance::kMaxCoordinateKm) fail(n, key, kBeyondBound);
+    return v;
+  }
+  static constexpr const char* kBeyondBound = "lies beyond the documented bound of 1e9 km from the map's origin";
 
   SourceRef ref(const YAML::Node& n, const std::string& key) const {
     const YAML::Mark m = n.Mark();
@@ -217,6 +227,7 @@ class Parser {
     if (reach["radius"] && !reach["radius"].IsNull()) {
       const double r = number(reach["radius"], "reachable.radius");
       if (!(r > 0)) fail(reach["radius"], "reachable.radius", "must be > 0 km");
+      if (r > Tolerance::kMaxCoordinateKm) fail(reach["radius"], "reachable.radius", "must be at most 1e9 km");
       if (sc.lander_velocity != std::array<double, 3>{0.0, 0.0, 0.0})
         fail(reach["radius"], "reachable.radius",
              "a radius describes a lander at rest; a moving lander's footprint is solved (remove the radius or "
@@ -263,6 +274,9 @@ class Parser {
       if (!c["radius"]) fail(c, ck + ".radius", "required key is missing");
       Circle circle{point(c["center"], ck + ".center"), number(c["radius"], ck + ".radius")};
       if (!(circle.radius > 0)) fail(c["radius"], ck + ".radius", "must be > 0 km");
+      const double m = Tolerance::kMaxCoordinateKm;
+      if (std::abs(circle.center.x) + circle.radius > m || std::abs(circle.center.y) + circle.radius > m)
+        fail(c["radius"], ck + ".radius", std::string("the circle ") + kBeyondBound);
       o = circle;
     } else {
       const YAML::Node p = n["polygon"];

@@ -55,6 +55,11 @@ CLI::Validator whole(const std::string& what, long lo, long hi) {
       what);
 }
 
+// A file name: an empty one (an unset shell variable, `--json "$OUT"`) is refused, not taken as
+// "no output".
+const CLI::Validator kFileName(
+    [](std::string& s) -> std::string { return s.empty() ? "an empty file name; expected FILE or '-'" : ""; }, "FILE");
+
 const char* kFooter =
     "Indices are 0-based: candidate k sits at bearing 360 k / K degrees, counter-clockwise from +x.\n"
     "Exit codes: 0 a site was chosen; 1 usage error; 2 invalid scenario; 3 no feasible or reachable\n"
@@ -70,15 +75,15 @@ std::optional<int> parse_args(int argc, char** argv, Args& a) {
   CLI::App app{"site_decider: choose a new lunar landing site when the original one is out of reach"};
   app.footer(kFooter);
   app.set_version_flag("-V,--version", std::string("site_decider ") + lunarsite::version());
-  app.add_option("--map", a.map, "scenario file (YAML, docs/scenario-format.md); '-' reads stdin")->required();
-  auto* svg = app.add_option("--svg", a.svg, "write the map figure (SVG) to FILE");
-  app.add_option("--json", a.json, "write the JSON report (docs/output.schema.json) to FILE");
+  app.add_option("--map", a.map, "scenario file (YAML, docs/scenario-format.md); '-' reads stdin")->required()->check(kFileName);
+  auto* svg = app.add_option("--svg", a.svg, "write the map figure (SVG) to FILE")->check(kFileName);
+  app.add_option("--json", a.json, "write the JSON report (docs/output.schema.json) to FILE")->check(kFileName);
   app.add_flag("--show-graph", a.show_graph, "draw the visibility graph's edges in the map figure")->needs(svg);
-  app.add_option("--trajectory-csv", a.csv, "write the trajectory samples (CSV; solves the reach) to FILE");
-  app.add_option("--trajectory-svg", a.tsvg, "write the trajectory panels (SVG; solves the reach) to FILE");
-  app.add_option("--geojson", a.geojson, "write obstacles, contour, candidates and path as GeoJSON (the map's km frame)");
+  app.add_option("--trajectory-csv", a.csv, "write the trajectory samples (CSV; solves the reach) to FILE")->check(kFileName);
+  app.add_option("--trajectory-svg", a.tsvg, "write the trajectory panels (SVG; solves the reach) to FILE")->check(kFileName);
+  app.add_option("--geojson", a.geojson, "write obstacles, contour, candidates and path as GeoJSON (the map's km frame)")->check(kFileName);
   app.add_option("--gpkg", a.gpkg, "write the same layers as a GeoPackage in the scenario's lunar frame "
-                                   "(needs 'frame' and the terrain component; docs/terrain.md)");
+                                   "(needs 'frame' and the terrain component; docs/terrain.md)")->check(kFileName);
   app.add_option("--radius", a.radius, "reachable radius in km; replaces the scenario's and skips the reach solve "
                                        "unless a trajectory output is asked for")
       ->check(number("a number of km > 0", 0, true));
@@ -97,10 +102,10 @@ std::optional<int> parse_args(int argc, char** argv, Args& a) {
   app.add_flag("--reproducible", a.reproducible,
                "write the JSON without timings (null), so that the same run gives the same bytes");
   auto* disp = app.add_option("--dispersions", a.dispersions,
-                              "run a dispersion campaign over the map (docs/campaigns.md): one JSON line per case");
+                              "run a dispersion campaign over the map (docs/campaigns.md): one JSON line per case")->check(kFileName);
   app.add_option("--cases", a.cases, "the campaign's cases to run, A-B (inclusive) or A; default all the spec's")
       ->needs(disp);
-  auto* jsonl = app.add_option("--jsonl", a.jsonl, "write the campaign's JSON lines to FILE")->needs(disp);
+  auto* jsonl = app.add_option("--jsonl", a.jsonl, "write the campaign's JSON lines to FILE")->needs(disp)->check(kFileName);
   disp->needs(jsonl);
   auto* q = app.add_flag("-q,--quiet", a.quiet, "print nothing but errors and warnings");
   app.add_flag("-v,--verbose", a.verbose, "report every stage and mesh round on stderr")->excludes(q);

@@ -111,6 +111,13 @@ bool settle_radius(const Mission& m, PlanResult& r) {
     r.reason = std::string("the reach solve ended ") + to_string(t.status) + ": " + t.reason;
     return false;
   }
+  if (!(t.x_max > 0.0)) {  // no circle to put candidates on (an unconverged best estimate, or a degenerate vehicle)
+    char b[160];
+    std::snprintf(b, sizeof b, "the reach solve ended %s with its farthest landing at x(tf) = %.6g m: not ahead of "
+                  "the lander's ground point, so there is no reachable circle", to_string(t.status), t.x_max);
+    r.status = PlanStatus::kReachFailed, r.reason = b;
+    return false;
+  }
   r.solved_radius_km = units::m_to_km(t.x_max);
   if (r.given_radius_km && *r.given_radius_km > *r.solved_radius_km * (1.0 + 1e-9)) {
     r.status = PlanStatus::kRadiusBeyondReach;

@@ -17,7 +17,10 @@ void VehicleParams::validate() const {
   need(m0 > 0, "m0", "must be > 0");
   need(m_min > 0, "m_min", "must be > 0");
   need(m_min < m0, "m_min", "must be < m0 (no fuel otherwise)");
-  need(h0 > 0, "h0", "must be > 0");
+  // The reach's scales, time bounds and first guess follow h0 (reach.cpp); below 1 m they fail
+  // (docs/scenario-format.md): 1e-2 m did not converge, 1e-6 m hit the iteration limit, and 1e-12 m
+  // "converged" on a reach of 3e-26 m where this lander hops 14 km from 1 m up.
+  need(h0 >= 1.0, "h0", "must be at least 1 m (a hovering lander; below 1 m the reach solve is not dependable)");
   need(td_min >= 0, "td_min", "must be >= 0");
   need(td_max > 0, "td_max", "maximum thrust must be > 0");
   need(td_max > td_min, "td_max", "must exceed td_min");

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <iterator>
 #include <random>
@@ -575,4 +576,43 @@ TEST(PreparedMap, QueriesThatDoNotFitAreRefused) {
   q.target = {5000, 0};
   EXPECT_FALSE(map.covers(q.contour, q.target));
   EXPECT_THROW(decide_site(map, q), InvalidParameter);  // beyond the prepared extent
+}
+
+// The reach's scales, time bounds and first guess follow h0, and below 1 m they fail: at 1e-12 m
+// the reach "converged" on 3e-26 m (this lander hops 14 km from 1 m up), at 1e-300 m its best
+// estimate was negative and the plan ended in an internal error. Such a vehicle is refused, and
+// a lander 1 m up solves the hop.
+TEST(Plan, AVehicleBelowOneMetreIsRefusedAndOneMetreUpHops) {
+  for (const double h0 : {1e-300, 1e-12, 0.5}) {
+    char text[200];
+    std::snprintf(text, sizeof text, "lander: {position: [0, 0]}\ntarget: [-30, 0]\nreachable: {candidates: 12}\n"
+                  "vehicle: {h0: %.17g}\n", h0);
+    try {
+      parse_scenario(text, "low");
+      ADD_FAILURE() << h0 << " was not refused by the scenario";
+    } catch (const ScenarioError& e) {
+      EXPECT_EQ(e.line(), 4);
+      EXPECT_EQ(e.key(), "vehicle.h0");
+      EXPECT_NE(std::string(e.what()).find("at least 1 m"), std::string::npos) << e.what();
+    }
+    Mission m = mission_with_radius(5);
+    m.scenario.vehicle.h0 = h0;
+    m.options.solve_reach = true;
+    try {
+      plan(m);
+      ADD_FAILURE() << h0 << " was not refused by plan()";
+    } catch (const InvalidParameter& e) {
+      EXPECT_EQ(e.field(), "h0");
+      EXPECT_NE(std::string(e.what()).find("at least 1 m"), std::string::npos) << e.what();
+    }
+  }
+  Mission m;
+  m.scenario = parse_scenario("lander: {position: [0, 0]}\ntarget: [-30, 0]\nreachable: {candidates: 12}\n"
+                              "vehicle: {h0: 1.0}\n", "hop");
+  m.options.reach.solve.mesh.max_refinements = 0;  // the first mesh is enough to see the hop
+  const PlanResult r = plan(m);
+  ASSERT_TRUE(r.reach);
+  EXPECT_EQ(r.reach->status, ReachStatus::kMeshBudgetExhausted);
+  EXPECT_GT(r.reach->x_max, 10e3);  // 12.6 km on the first mesh, 14.5 km refined
+  EXPECT_EQ(r.status, PlanStatus::kChosenUnconverged);
 }

@@ -92,6 +92,15 @@ if group == "broken":
         code, out, err = run(*FAST, flag, val)
         check(f"{flag} {val}: exit 1 with a readable message", code == 1 and words in err and len(err) < 300
               and "paper_scenario" not in err, f"{code} {err}")
+    # An empty file name (an unset shell variable, --json "$OUT") is refused, not taken as "no output":
+    # it was, and the run ended 0 with nothing written.
+    for flag in ("--json", "--svg", "--geojson", "--trajectory-csv", "--trajectory-svg", "--gpkg"):
+        code, out, err = run(*FAST, flag, "")
+        check(f"{flag} '': exit 1, the empty name refused", code == 1 and "empty file name" in err, f"{code} {err}")
+    code, out, err = run("--map", "")
+    check("--map '': exit 1, the empty name refused", code == 1 and "empty file name" in err, f"{code} {err}")
+    code, out, err = run("--map", PAPER, "--dispersions", os.path.join(src, "data/dispersions.yaml"), "--jsonl", "")
+    check("--jsonl '': exit 1, the empty name refused", code == 1 and "empty file name" in err, f"{code} {err}")
     code, out, err = run(*FAST, "--show-graph")
     check("--show-graph without --svg is a usage error", code == 1 and "--svg" in err, f"{code} {err}")
     # No obstacle: the rover drives straight, one piece.

@@ -7,54 +7,22 @@
 #include <string>
 #include <thread>
 
+#include "number_checks.hpp"
+
 #include "lunarsite/decision.hpp"
 #include "lunarsite/lunarsite.hpp"
 #include "lunarsite/reach.hpp"
 
 namespace site_decider {
 namespace {
+using cli_checks::number;
+using cli_checks::whole;
+
 std::string g(double v) {
   char b[32];
   std::snprintf(b, sizeof b, "%g", v);
   return b;
 }
-// A strict number check on the option's text, with a readable message (CLI11's own range
-// check prints the whole double range).
-CLI::Validator number(const std::string& what, double lo, bool lo_open) {
-  return CLI::Validator(
-      [=](std::string& s) -> std::string {
-        std::size_t used = 0;
-        double v = 0;
-        try {
-          v = std::stod(s, &used);
-        } catch (const std::exception&) {
-          used = 0;
-        }
-        if (used != s.size() || s.empty()) return "'" + s + "' is not a number; expected " + what;
-        if (!std::isfinite(v)) return "'" + s + "' is not finite; expected " + what;
-        if (lo_open ? !(v > lo) : !(v >= lo)) return s + " is out of range; expected " + what;
-        return {};
-      },
-      what);
-}
-
-CLI::Validator whole(const std::string& what, long lo, long hi) {
-  return CLI::Validator(
-      [=](std::string& s) -> std::string {
-        std::size_t used = 0;
-        long v = 0;
-        try {
-          v = std::stol(s, &used);
-        } catch (const std::exception&) {
-          used = 0;
-        }
-        if (used != s.size() || s.empty()) return "'" + s + "' is not a whole number; expected " + what;
-        if (v < lo || v > hi) return s + " is out of range; expected " + what;
-        return {};
-      },
-      what);
-}
-
 // A file name: an empty one (an unset shell variable, `--json "$OUT"`) is refused, not taken as
 // "no output".
 const CLI::Validator kFileName(

@@ -17,6 +17,8 @@
 // casadi_3d_ref.py --guess starts from it. --mesh
 // writes the converged mesh, one node time per line as a fraction of tf (casadi_3d_ref.py --mesh).
 #include <CLI/CLI.hpp>
+
+#include "number_checks.hpp"
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -47,48 +49,48 @@ int main(int argc, char** argv) {
   app.add_option("--velocity", vel, "the lander's velocity east, north, up, m/s (default 30 0 0)")->expected(3);
   app.add_option("--bearing", bearing_deg, "bearing, degrees counter-clockwise from east (default 90)");
   app.add_option("--csv", csv, "write the solution in the bearing's frame");
-  app.add_option("--samples", samples, "with --csv: M + 1 equal steps of time instead of the nodes")->check(CLI::PositiveNumber);
+  app.add_option("--samples", samples, "with --csv: M + 1 equal steps of time instead of the nodes")->check(cli_checks::kPositive);
   app.add_option("--mesh", mesh, "write the converged mesh (node times over tf)");
   app.add_option("--from", from_deg, "first solve this bearing, then the bearing warm-started from it");
   app.add_flag("--reuse-mesh", reuse_mesh, "with --from or --sweep: on its mesh with its multipliers");
   app.add_option("--sweep", sweep_deg, "from --bearing to 180 in these steps, each from the one before")
-      ->check(CLI::PositiveNumber);
+      ->check(cli_checks::kPositive);
   app.add_flag("--planar", planar, "the planar reach from the velocity's along-track part instead");
-  app.add_option("--smoothing", o.solve.mesh.control_smoothing, "control smoothing weight")->check(CLI::NonNegativeNumber);
+  app.add_option("--smoothing", o.solve.mesh.control_smoothing, "control smoothing weight")->check(cli_checks::kNonNegative);
   app.add_option("--smoothing-after-rise", o.solve.mesh.smoothing_after_rise,
                  "MeshOptions::smoothing_after_rise (true/false)")
       ->check(true_or_false());
   app.add_option("--smoothing-trigger", o.solve.mesh.smoothing_trigger, "MeshOptions::smoothing_trigger")
-      ->check(CLI::NonNegativeNumber);
-  app.add_option("--warm-mu", o.solve.ipopt.warm_mu_init, "IpoptOptions::warm_mu_init")->check(CLI::PositiveNumber);
+      ->check(cli_checks::kNonNegative);
+  app.add_option("--warm-mu", o.solve.ipopt.warm_mu_init, "IpoptOptions::warm_mu_init")->check(cli_checks::kPositive);
   app.add_option("--warm-dual-mu", o.solve.ipopt.warm_dual_mu_init, "IpoptOptions::warm_dual_mu_init")
-      ->check(CLI::PositiveNumber);
+      ->check(cli_checks::kPositive);
   app.add_option("--warm-duals-below", o.solve.mesh.warm_duals_below, "MeshOptions::warm_duals_below")
-      ->check(CLI::NonNegativeNumber);
+      ->check(cli_checks::kNonNegative);
   app.add_option("--hard-warm-duals-below", o.solve.mesh.hard_warm_duals_below,
                  "MeshOptions::hard_warm_duals_below (after a hard first solve; default: every re-solve)");
   app.add_option("--max-refinements", o.solve.mesh.max_refinements, "MeshOptions::max_refinements")
-      ->check(CLI::NonNegativeNumber);
+      ->check(cli_checks::kNonNegative);
   int from_refinements = -1;
   app.add_option("--from-refinements", from_refinements,
                  "with --from: max_refinements of the --from solve (0: its first mesh only), as a 3-D solve")
-      ->check(CLI::NonNegativeNumber);
+      ->check(cli_checks::kNonNegative);
   int sweep_refinements = -1;
   app.add_option("--sweep-refinements", sweep_refinements, "with --sweep: max_refinements after the first bearing")
-      ->check(CLI::NonNegativeNumber);
-  app.add_option("--mesh-tol", o.solve.mesh.tolerance, "MeshOptions::tolerance")->check(CLI::PositiveNumber);
+      ->check(cli_checks::kNonNegative);
+  app.add_option("--mesh-tol", o.solve.mesh.tolerance, "MeshOptions::tolerance")->check(cli_checks::kPositive);
   app.add_option("--initial", o.solve.mesh.initial_intervals, "MeshOptions::initial_intervals (the first mesh)")
-      ->check(CLI::PositiveNumber);
+      ->check(cli_checks::kPositive);
   app.add_flag("--verbose", verbose, "one line per mesh round");
   bool no_axis = false;
   app.add_flag("--no-planar-on-axis", no_axis, "the 3-D solve also with no cross-track velocity (ReachOptions::planar_on_axis off)");
   app.add_option("--planar-guess-below", o.planar_guess_below,
                  "ReachOptions::planar_guess_below (a fraction of sqrt(2 g h0); 0: the built-in guess)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(cli_checks::kNonNegative);
   lunarsite::VehicleParams p;
-  app.add_option("--m0", p.m0, "the vehicle's start mass, kg (default 400)")->check(CLI::PositiveNumber);
-  app.add_option("--m-min", p.m_min, "its dry mass, kg (default 100)")->check(CLI::PositiveNumber);
-  app.add_option("--h0", p.h0, "its start altitude, m (default 20000)")->check(CLI::PositiveNumber);
+  app.add_option("--m0", p.m0, "the vehicle's start mass, kg (default 400)")->check(cli_checks::kPositive);
+  app.add_option("--m-min", p.m_min, "its dry mass, kg (default 100)")->check(cli_checks::kPositive);
+  app.add_option("--h0", p.h0, "its start altitude, m (default 20000)")->check(cli_checks::kPositive);
   add_ipopt_option(app, o.solve.ipopt.extra);
   add_form_option(app, o.solve.form);
   add_kkt_option(app, o.solve.ipopt.kkt_solver);

@@ -14,6 +14,8 @@
 // --solves' lines).
 // --help lists the options.
 #include <CLI/CLI.hpp>
+
+#include "number_checks.hpp"
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -41,12 +43,12 @@ int main(int argc, char** argv) {
   CLI::App app{"bench_footprint: the moving lander's footprint against one planar solve at rest, same run"};
   app.add_option("--velocity", vel, "the lander's velocity east, north, up, m/s (default -24 18 0)")->expected(3);
   app.add_option("--tolerance", fo.tolerance, "the footprint's interpolation tolerance, relative to r")
-      ->check(CLI::PositiveNumber);
+      ->check(cli_checks::kPositive);
   app.add_option("--threads", fo.threads, "threads for the bearing solves (default: the hardware's)")
-      ->check(CLI::PositiveNumber);
+      ->check(cli_checks::kPositive);
   app.add_option("--kkt-threads", kkt_threads, "the KKT solver's threads of a solve that runs alone (1 or 2)")
       ->check(CLI::Range(1, 2));
-  app.add_option("--repeat", repeat, "planar solves; the fastest is the reference")->check(CLI::PositiveNumber);
+  app.add_option("--repeat", repeat, "planar solves; the fastest is the reference")->check(cli_checks::kPositive);
   add_quadrature_option(app, fo.reach.solve.quadratures);  // for both
   add_form_option(app, fo.reach.solve.form);             // for both
   add_kkt_early_stop_option(app, fo.reach.solve.ipopt.kkt_early_stop);  // for both
@@ -56,9 +58,9 @@ int main(int argc, char** argv) {
       ->check(true_or_false());
   app.add_option("--smoothing", fo.reach.solve.mesh.control_smoothing,
                  "MeshOptions::control_smoothing (the planar solve at rest never triggers it)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(cli_checks::kNonNegative);
   app.add_option("--warm-duals-below", fo.reach.solve.mesh.warm_duals_below, "MeshOptions::warm_duals_below (both)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(cli_checks::kNonNegative);
   app.add_option("--hard-warm-duals-below", fo.reach.solve.mesh.hard_warm_duals_below,
                  "MeshOptions::hard_warm_duals_below (after a hard first solve; default: every re-solve)");
   bool handoff = true;
@@ -74,13 +76,13 @@ int main(int argc, char** argv) {
   double bearing_mesh_tol = 0;
   app.add_option("--bearing-mesh-tol", bearing_mesh_tol,
                  "MeshOptions::tolerance of the footprint's bearing solves only (default: the planar solve's)")
-      ->check(CLI::PositiveNumber);
+      ->check(cli_checks::kPositive);
   app.add_option("--planar-guess-below", fo.reach.planar_guess_below,
                  "ReachOptions::planar_guess_below (a fraction of sqrt(2 g h0); 0: the built-in guess)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(cli_checks::kNonNegative);
   app.add_option("--bearing-switch-settle", fo.bearing_switch_settle,
                  "FootprintOptions::bearing_switch_settle (a fraction of the tolerance; 0: the reach's own, 1e-6 of r)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(cli_checks::kNonNegative);
   bool bearing_kkt_split = true;
   const CLI::Option* bearing_kkt_split_given = app.add_option(
       "--bearing-kkt-split", bearing_kkt_split,

@@ -13,6 +13,8 @@
 #include <algorithm>
 #include <chrono>
 #include <CLI/CLI.hpp>
+
+#include "number_checks.hpp"
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -90,33 +92,33 @@ int main(int argc, char** argv) {
   app.add_option("--vehicle", custom,
                  "one vehicle of your own instead of the grid: m0,m_min,h0,td_max,tatt_max,isp,g,abs|signed[,v_up]");
   app.add_option("--repeat", repeat, "solves per vehicle, timed by the fastest (the nominal at least 3)")
-      ->check(CLI::PositiveNumber);
-  app.add_option("--switch-settle", o.solve.mesh.switch_settle, "MeshOptions::switch_settle")->check(CLI::PositiveNumber);
+      ->check(cli_checks::kPositive);
+  app.add_option("--switch-settle", o.solve.mesh.switch_settle, "MeshOptions::switch_settle")->check(cli_checks::kPositive);
   app.add_option("--warm-duals-below", o.solve.mesh.warm_duals_below, "MeshOptions::warm_duals_below")
-      ->check(CLI::NonNegativeNumber);
+      ->check(cli_checks::kNonNegative);
   app.add_option("--hard-warm-duals-below", o.solve.mesh.hard_warm_duals_below,
                  "MeshOptions::hard_warm_duals_below (after a hard first solve; default: every re-solve)");
-  app.add_option("--warm-mu", o.solve.ipopt.warm_mu_init, "IpoptOptions::warm_mu_init")->check(CLI::PositiveNumber);
+  app.add_option("--warm-mu", o.solve.ipopt.warm_mu_init, "IpoptOptions::warm_mu_init")->check(cli_checks::kPositive);
   app.add_option("--warm-dual-mu", o.solve.ipopt.warm_dual_mu_init, "IpoptOptions::warm_dual_mu_init")
-      ->check(CLI::PositiveNumber);
-  app.add_option("--even-out-after", o.solve.mesh.even_out_after, "MeshOptions::even_out_after")->check(CLI::NonNegativeNumber);
+      ->check(cli_checks::kPositive);
+  app.add_option("--even-out-after", o.solve.mesh.even_out_after, "MeshOptions::even_out_after")->check(cli_checks::kNonNegative);
   app.add_option("--even-out-above", o.solve.mesh.even_out_above, "MeshOptions::even_out_above");
-  app.add_option("--even-out-length", o.solve.mesh.even_out_length, "MeshOptions::even_out_length")->check(CLI::PositiveNumber);
-  app.add_option("--initial", o.solve.mesh.initial_intervals, "first mesh's intervals")->check(CLI::PositiveNumber);
-  app.add_option("--smoothing", o.solve.mesh.control_smoothing, "control smoothing weight")->check(CLI::NonNegativeNumber);
+  app.add_option("--even-out-length", o.solve.mesh.even_out_length, "MeshOptions::even_out_length")->check(cli_checks::kPositive);
+  app.add_option("--initial", o.solve.mesh.initial_intervals, "first mesh's intervals")->check(cli_checks::kPositive);
+  app.add_option("--smoothing", o.solve.mesh.control_smoothing, "control smoothing weight")->check(cli_checks::kNonNegative);
   app.add_option("--smoothing-trigger", o.solve.mesh.smoothing_trigger, "MeshOptions::smoothing_trigger")
-      ->check(CLI::NonNegativeNumber);
+      ->check(cli_checks::kNonNegative);
   app.add_option("--smoothing-after-rise", o.solve.mesh.smoothing_after_rise,
                  "MeshOptions::smoothing_after_rise (true/false)")
       ->check(true_or_false());
   app.add_option("--smoothing-rise-above", o.solve.mesh.smoothing_rise_above, "MeshOptions::smoothing_rise_above");
-  app.add_option("--jump-tol", o.solve.mesh.jump_tolerance, "control-jump tolerance")->check(CLI::PositiveNumber);
-  app.add_option("--jump-parts", o.solve.mesh.jump_parts, "parts a jump interval is split into")->check(CLI::PositiveNumber);
+  app.add_option("--jump-tol", o.solve.mesh.jump_tolerance, "control-jump tolerance")->check(cli_checks::kPositive);
+  app.add_option("--jump-parts", o.solve.mesh.jump_parts, "parts a jump interval is split into")->check(cli_checks::kPositive);
   add_ipopt_option(app, o.solve.ipopt.extra);
   app.add_flag("--verbose", verbose, "one line per mesh round on stderr");
   add_quadrature_option(app, o.solve.quadratures);
   app.add_option_function<double>("--time-limit", [&](double t) { o.solve.time_limit = o.solve.ipopt.max_wall_time = t; },
-                                  "each vehicle's time limit, s")->check(CLI::PositiveNumber);
+                                  "each vehicle's time limit, s")->check(cli_checks::kPositive);
   app.add_option("--kkt-threads", o.solve.ipopt.kkt_threads, "structured KKT solver's threads (1 or 2)")
       ->check(CLI::Range(1, 2));
   add_kkt_split_option(app, o.solve.ipopt.kkt_split);

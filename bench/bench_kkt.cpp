@@ -9,6 +9,8 @@
 // third session").
 // usage: bench_kkt [--model planar|3d] [--intervals N] [--reps K] [--full] [--separated] [--no-split]
 #include <CLI/CLI.hpp>
+
+#include "number_checks.hpp"
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -50,8 +52,8 @@ int main(int argc, char** argv) {
   bool full = false, separated = false, no_split = false;
   app.add_option("--model", model_name, "planar (the default vehicle's reach) or 3d (a bearing at 30 m/s)")
       ->check(CLI::IsMember({"planar", "3d"}));
-  app.add_option("--intervals", intervals, "uniform mesh intervals")->check(CLI::PositiveNumber);
-  app.add_option("--reps", reps, "factorisations and solves timed per solver")->check(CLI::PositiveNumber);
+  app.add_option("--intervals", intervals, "uniform mesh intervals")->check(cli_checks::kPositive);
+  app.add_option("--reps", reps, "factorisations and solves timed per solver")->check(cli_checks::kPositive);
   app.add_flag("--full", full, "keep the quadrature states (the cold rounds' system)");
   app.add_flag("--separated", separated, "the separated Hermite-Simpson form (always for 3d: its path constraint needs it)");
   app.add_flag("--no-split", no_split, "structured solver: one-sided elimination");

@@ -8,6 +8,8 @@
 //                --form compressed|separated --smoothing W --quadratures off|warm|always
 //                --concurrent K: K copies of each solve on K threads at once (wall time of all)
 #include <CLI/CLI.hpp>
+
+#include "number_checks.hpp"
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -43,24 +45,24 @@ int main(int argc, char** argv) {
         const long n = std::strtol(r.c_str(), &end, 10);
         return end && *end == '\0' && n >= 1 ? std::string() : "a run is a number of intervals >= 1 or 'refined', not " + r;
       });
-  app.add_option("--repeat", repeat, "solves per run; the fastest is reported")->check(CLI::PositiveNumber);
+  app.add_option("--repeat", repeat, "solves per run; the fastest is reported")->check(cli_checks::kPositive);
   app.add_option("--variant", variant, "attitude fuel model")->check(CLI::IsMember({"abs", "signed"}));
   app.add_option_function<double>("--g", [&](double g) { p.g = p.g0 = g; }, "lunar gravity (and g0), m/s^2")
-      ->check(CLI::PositiveNumber);
+      ->check(cli_checks::kPositive);
   add_ipopt_option(app, extra);
   app.add_flag("--verbose", verbose, "one line per mesh round on stderr");
-  app.add_option("--initial", initial, "first mesh's intervals")->check(CLI::PositiveNumber);
-  app.add_option("--mesh-tol", mesh_tol, "mesh tolerance")->check(CLI::PositiveNumber);
-  app.add_option("--jump-tol", jump_tol, "control-jump tolerance")->check(CLI::PositiveNumber);
-  app.add_option("--jump-parts", jump_parts, "parts a jump interval is split into")->check(CLI::PositiveNumber);
-  app.add_option("--warm-mu", warm_mu, "Ipopt mu_init of a primal warm start")->check(CLI::PositiveNumber);
-  app.add_option("--warm-push", warm_push, "bound push of a warm start")->check(CLI::PositiveNumber);
+  app.add_option("--initial", initial, "first mesh's intervals")->check(cli_checks::kPositive);
+  app.add_option("--mesh-tol", mesh_tol, "mesh tolerance")->check(cli_checks::kPositive);
+  app.add_option("--jump-tol", jump_tol, "control-jump tolerance")->check(cli_checks::kPositive);
+  app.add_option("--jump-parts", jump_parts, "parts a jump interval is split into")->check(cli_checks::kPositive);
+  app.add_option("--warm-mu", warm_mu, "Ipopt mu_init of a primal warm start")->check(cli_checks::kPositive);
+  app.add_option("--warm-push", warm_push, "bound push of a warm start")->check(cli_checks::kPositive);
   app.add_option("--warm-duals-below", warm_duals_below, "multipliers carried once the estimate is below this")
-      ->check(CLI::NonNegativeNumber);
-  app.add_option("--warm-dual-mu", warm_dual_mu, "Ipopt mu_init of a primal-dual warm start")->check(CLI::PositiveNumber);
-  app.add_option("--smoothing", smoothing, "control smoothing weight")->check(CLI::NonNegativeNumber);
+      ->check(cli_checks::kNonNegative);
+  app.add_option("--warm-dual-mu", warm_dual_mu, "Ipopt mu_init of a primal-dual warm start")->check(cli_checks::kPositive);
+  app.add_option("--smoothing", smoothing, "control smoothing weight")->check(cli_checks::kNonNegative);
   app.add_option("--concurrent", concurrent, "K copies of each solve on K threads at once (wall time of all)")
-      ->check(CLI::PositiveNumber);
+      ->check(cli_checks::kPositive);
   add_kkt_option(app, kkt);
   bool kkt_early_stop = IpoptOptions{}.kkt_early_stop;
   add_kkt_early_stop_option(app, kkt_early_stop);

@@ -138,7 +138,7 @@ bool fuel_too_short(const VehicleParams& p, double v_horizontal, double v_up, Re
   const double dv_need = soft_landing_delta_v(p, v_horizontal, v_up);
   if (dv_have >= dv_need) return false;
   r.status = ReachStatus::kCannotLand;
-  char b[160];  // %.1f printed 150 digits for an absurd h0
+  char b[160];  // std::to_string (%f) printed 150 digits for an absurd h0
   std::snprintf(b, sizeof b, "cannot land softly: fuel exhausted before touchdown (needs at least %.7g m/s of delta-v, "
                 "the fuel gives %.7g m/s)", dv_need, dv_have);
   r.reason = b;

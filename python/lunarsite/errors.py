@@ -14,8 +14,9 @@ class Error(RuntimeError):
 class ScenarioError(Error):
     """A malformed or invalid scenario, catalog or dispersion spec.
 
-    ``file``, ``line`` and ``column`` (1-based; 0 when no position applies), and ``key``, the
-    dotted path of the offending key such as ``obstacles[2].circle.radius``.
+    ``file``, ``line`` and ``column`` (1-based; 0 when no position applies, as for a dict, whose
+    ``file`` is ``<dict>`` or ``<vehicle>``), and ``key``, the dotted path of the offending key
+    such as ``obstacles[2].circle.radius``.
     """
 
     def __init__(self, message: str, file: str = "", line: int = 0, column: int = 0, key: str = ""):

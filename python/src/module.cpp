@@ -197,6 +197,10 @@ py::dict spec_info(const std::string& spec_text, const std::string& spec_name) {
 
 }  // namespace
 
+// The names of the texts the package writes from a dict (lunarsite/__init__.py, campaign.py) and
+// from a vehicle dict (vehicle_from).
+bool generated_text(const std::string& name) { return name == "<dict>" || name == "<vehicle>"; }
+
 PYBIND11_MODULE(_lunarsite, m) {
   m.doc() = "lunarsite's C++ core; use the lunarsite package, not this module";
   m.attr("__version__") = lunarsite::kVersion;
@@ -216,6 +220,15 @@ PYBIND11_MODULE(_lunarsite, m) {
     try {
       std::rethrow_exception(p);
     } catch (const ScenarioError& e) {
+      // A dict (scenario, vehicle or spec) reaches the core as text the package wrote: its lines
+      // and columns point into that text, which the caller never sees. The key names the place.
+      const std::string pos = e.file() + ":" + std::to_string(e.line()) + ":" + std::to_string(e.column()) + ": ";
+      std::string what = e.what();
+      if (generated_text(e.file()) && what.rfind(pos, 0) == 0) {
+        what = e.file() + ": " + what.substr(pos.size());
+        raise("ScenarioError", errors.attr("ScenarioError")(what, e.file(), 0, 0, e.key()));
+        return;
+      }
       raise("ScenarioError", errors.attr("ScenarioError")(e.what(), e.file(), e.line(), e.column(), e.key()));
     } catch (const InvalidParameter& e) {
       raise("InvalidParameter", errors.attr("InvalidParameter")(e.what(), e.field()));

@@ -103,7 +103,10 @@ def test_errors_are_typed_with_the_fields(root):
     assert isinstance(e.value, lunarsite.Error)
     with pytest.raises(lunarsite.ScenarioError) as e:
         lunarsite.plan({"lander": {"position": [0, 0]}, "target": [1, 1], "reachable": {"candidates": "many"}})
-    assert e.value.file == "<dict>" and e.value.key == "reachable.candidates" and e.value.line > 0
+    # A dict has no lines: the key names the place (the line and column of the text the package wrote did not).
+    assert e.value.file == "<dict>" and e.value.key == "reachable.candidates"
+    assert e.value.line == 0 and e.value.column == 0
+    assert str(e.value).startswith("<dict>: 'reachable.candidates': must be a number"), str(e.value)
     with pytest.raises(lunarsite.ScenarioError) as e:
         lunarsite.plan(str(root / "no/such/file.yaml"))
     assert "No such file" in str(e.value) and e.value.line == 0
@@ -112,7 +115,8 @@ def test_errors_are_typed_with_the_fields(root):
     assert "clearance" in e.value.field
     with pytest.raises(lunarsite.ScenarioError) as e:
         lunarsite.solve_reach({"m_min": 500})
-    assert e.value.key == "vehicle.m_min" and e.value.file == "<vehicle>"
+    assert e.value.key == "vehicle.m_min" and e.value.file == "<vehicle>" and e.value.line == 0
+    assert str(e.value).startswith("<vehicle>: 'vehicle.m_min': "), str(e.value)
     with pytest.raises(TypeError):
         lunarsite.plan(42)
 

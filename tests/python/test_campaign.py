@@ -142,3 +142,10 @@ def test_a_moving_landers_line_carries_its_footprint_and_its_cost(root, tmp_path
     assert set(got) == {"status", "recentred", "ahead_km", "behind_km", "across_km", "bearing_solves", "iterations"}
     assert got == {k: fp[k] for k in got}
     assert got["bearing_solves"] >= 3 and got["iterations"] > got["bearing_solves"] and got["recentred"] is False
+
+
+def test_a_spec_dicts_errors_name_the_key_not_a_line():
+    with pytest.raises(lunarsite.ScenarioError) as e:
+        campaign.spec_info({"seed": 1, "cases": 10, "variables": {"m0": {"normal": {"mean": 400, "sd": -1}}}})
+    assert e.value.file == "<dict>" and e.value.key == "variables.m0.normal.sd" and e.value.line == 0
+    assert str(e.value).startswith("<dict>: 'variables.m0.normal.sd': must be >= 0"), str(e.value)

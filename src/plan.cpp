@@ -206,6 +206,14 @@ void settle_divert(const Mission& m, PlanResult& r) {
 }  // namespace
 
 void apply_front_end(const FrontEndOptions& f, MissionOptions& o) {
+  // Checked here, not only by the solve that uses them: with a given radius no reach is solved,
+  // and a time limit of -1 went unnoticed.
+  if (f.mesh_tolerance && !(std::isfinite(*f.mesh_tolerance) && *f.mesh_tolerance > 0))
+    throw InvalidParameter("mesh_tolerance", "must be a finite number > 0");
+  if (f.time_limit && !(std::isfinite(*f.time_limit) && *f.time_limit > 0))
+    throw InvalidParameter("time_limit", "must be a finite number of seconds > 0");
+  if (f.candidates < 0 || f.candidates > kMaxCandidates)
+    throw InvalidParameter("candidates", "must be 0 (the scenario's) or between 1 and " + std::to_string(kMaxCandidates));
   o.radius_km = f.radius_km, o.clearance_km = f.clearance_km, o.candidates = f.candidates;
   o.solve_reach = f.solve_reach;
   if (f.mesh_tolerance) o.reach.solve.mesh.tolerance = *f.mesh_tolerance;

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <random>
 
 #include "lunarsite/errors.hpp"
@@ -434,6 +435,43 @@ TEST(Plan, GivenRadiusAndOverrides) {
   EXPECT_EQ(r.contour->center(), m.scenario.lander);
   m.options.radius_km = -1;
   EXPECT_THROW(plan(m), InvalidParameter);
+}
+
+// The front ends' options are checked where they are mapped, whether or not a reach is solved
+// (with a given radius a time limit of -1 went unnoticed).
+TEST(Plan, FrontEndOptionsOutOfRangeAreRefusedWithTheirField) {
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  auto field_of = [](const FrontEndOptions& f) -> std::string {
+    MissionOptions o;
+    try {
+      apply_front_end(f, o);
+    } catch (const InvalidParameter& e) {
+      return e.field();
+    }
+    return "";
+  };
+  for (double t : {0.0, -1.0, nan, inf}) {
+    FrontEndOptions f;
+    f.time_limit = t;
+    EXPECT_EQ(field_of(f), "time_limit") << t;
+    f = {};
+    f.mesh_tolerance = t;
+    EXPECT_EQ(field_of(f), "mesh_tolerance") << t;
+  }
+  for (int k : {-1, kMaxCandidates + 1}) {
+    FrontEndOptions f;
+    f.candidates = k;
+    EXPECT_EQ(field_of(f), "candidates") << k;
+  }
+  FrontEndOptions ok;
+  ok.time_limit = 0.5, ok.mesh_tolerance = 1e-3, ok.candidates = kMaxCandidates, ok.threads = 3;
+  MissionOptions o;
+  apply_front_end(ok, o);
+  EXPECT_EQ(o.reach.solve.time_limit, 0.5);
+  EXPECT_EQ(o.reach.solve.mesh.tolerance, 1e-3);
+  EXPECT_EQ(o.candidates, kMaxCandidates);
+  EXPECT_EQ(o.planner.threads, 3u);
+  EXPECT_EQ(o.footprint.threads, 3u);
 }
 
 TEST(Plan, OutcomesAreValuesAndRender) {

@@ -53,7 +53,9 @@ struct FrontEndOptions {
   /// structured KKT solver of a solve that runs alone; 0: the machine's hardware threads.
   unsigned threads = 0;
 };
-/// Sets those options of `o`; leaves the rest (callbacks, exports) alone.
+/// Sets those options of `o`; leaves the rest (callbacks, exports) alone. Throws InvalidParameter
+/// (field mesh_tolerance, time_limit or candidates) for a mesh tolerance or time limit that is not
+/// a finite number > 0, or candidates outside 0..kMaxCandidates, whether or not a reach is solved.
 void apply_front_end(const FrontEndOptions& f, MissionOptions& o);
 
 /// A mission: the scenario data (map, lander, target, vehicle) and how to plan it.

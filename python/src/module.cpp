@@ -39,19 +39,40 @@ bool python_interrupted() {
 
 using Options = FrontEndOptions;
 
+// The keyword options, checked as the CLI checks its flags: a wrong type is a TypeError naming
+// the option (pybind11's cast error named none), a value out of range InvalidParameter. None is
+// "not given"; candidates 0, which the library reads as "the scenario's", is refused.
 Options options_from(const py::dict& d) {
   Options o;
   for (auto item : d) {
     const std::string k = py::cast<std::string>(item.first);
     const py::handle v = item.second;
     if (v.is_none()) continue;
-    if (k == "radius_km") o.radius_km = py::cast<double>(v);
-    else if (k == "clearance_km") o.clearance_km = py::cast<double>(v);
-    else if (k == "time_limit") o.time_limit = py::cast<double>(v);
-    else if (k == "mesh_tolerance") o.mesh_tolerance = py::cast<double>(v);
-    else if (k == "candidates") o.candidates = py::cast<int>(v);
-    else if (k == "solve_reach") o.solve_reach = py::cast<bool>(v);
-    else if (k == "threads") o.threads = py::cast<unsigned>(v);
+    const std::string type = py::str(py::type::handle_of(v).attr("__name__"));
+    auto real = [&]() {
+      if (py::isinstance<py::bool_>(v) || !(py::isinstance<py::float_>(v) || py::isinstance<py::int_>(v)))
+        throw py::type_error("option '" + k + "' must be a number, not " + type);
+      return py::cast<double>(v);
+    };
+    auto whole = [&](long long lo, long long hi, const std::string& range) {
+      if (py::isinstance<py::bool_>(v) || !py::isinstance<py::int_>(v))
+        throw py::type_error("option '" + k + "' must be an int, not " + type);
+      int overflow = 0;
+      const long long x = PyLong_AsLongLongAndOverflow(v.ptr(), &overflow);
+      if (overflow != 0 || x < lo || x > hi) throw InvalidParameter(k, "must be " + range);
+      return x;
+    };
+    if (k == "radius_km") o.radius_km = real();
+    else if (k == "clearance_km") o.clearance_km = real();
+    else if (k == "time_limit") o.time_limit = real();
+    else if (k == "mesh_tolerance") o.mesh_tolerance = real();
+    else if (k == "candidates")
+      o.candidates = static_cast<int>(whole(1, kMaxCandidates, "between 1 and " + std::to_string(kMaxCandidates)));
+    else if (k == "solve_reach") {
+      if (!py::isinstance<py::bool_>(v)) throw py::type_error("option 'solve_reach' must be a bool, not " + type);
+      o.solve_reach = py::cast<bool>(v);
+    } else if (k == "threads")
+      o.threads = static_cast<unsigned>(whole(0, 256, "between 0 (the machine's hardware threads) and 256"));
     else throw InvalidParameter(k, "is not an option of plan()");
   }
   return o;

@@ -121,6 +121,26 @@ def test_errors_are_typed_with_the_fields(root):
         lunarsite.plan(42)
 
 
+def test_keyword_options_are_checked_with_their_names(root):
+    # Each was accepted silently (candidates=0 took the scenario's, time_limit=-1 went unnoticed with a
+    # given radius) or failed with pybind11's "Unable to cast ... to C++ type '?'".
+    paper = str(root / "data/paper_scenario.yaml")
+    for kw, field in [({"candidates": 0}, "candidates"), ({"candidates": 100001}, "candidates"),
+                      ({"threads": -1}, "threads"), ({"threads": 10**20}, "threads"), ({"threads": 257}, "threads"),
+                      ({"time_limit": -1.0}, "time_limit"), ({"time_limit": float("nan")}, "time_limit"),
+                      ({"mesh_tolerance": 0.0}, "mesh_tolerance")]:
+        with pytest.raises(lunarsite.InvalidParameter) as e:
+            lunarsite.plan(paper, radius_km=11.01, **kw)
+        assert e.value.field == field, (kw, str(e.value))
+    for kw, name in [({"candidates": 2.5}, "candidates"), ({"radius_km": "11"}, "radius_km"),
+                     ({"threads": True}, "threads"), ({"solve_reach": 1}, "solve_reach")]:
+        with pytest.raises(TypeError) as e:
+            lunarsite.plan(paper, **({"radius_km": 11.01} | kw))
+        assert f"'{name}'" in str(e.value) and "Unable to cast" not in str(e.value), str(e.value)
+    r = lunarsite.plan(paper, radius_km=11.01, candidates=12, threads=0, time_limit=5.0)
+    assert r.status == "chosen" and len(r.candidates.status) == 12
+
+
 def test_solve_reach_and_replan():
     r = lunarsite.solve_reach({"attitude_fuel": "signed", "g": 1.625})
     assert r.status == "converged" and abs(r.radius_km - 11.014) < 1e-3

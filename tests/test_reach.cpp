@@ -236,9 +236,20 @@ TEST(MinimumTimeDoubleIntegrator, MeshBudgetReturnsTheBestSolutionWithTheReason)
   };
   const OcpSolveResult r = solve_ocp(m, s, guess, o);
   ASSERT_EQ(r.outcome, OcpSolveResult::Outcome::kMeshBudget);
-  EXPECT_EQ(r.stop_reason, "max_refinements reached");
+  // The estimate is within the tolerance (the dynamics are polynomial); the switch kept it open,
+  // and the reason says so.
+  EXPECT_LE(r.error_estimate, o.mesh.tolerance);
+  EXPECT_EQ(r.stop_reason,
+            "max_refinements reached with the estimate within the tolerance but the control switches not resolved");
   ASSERT_TRUE(r.has_solution());
   EXPECT_EQ(r.history.size(), 3u);
+  {  // Above a tolerance it cannot meet, the budget alone.
+    OcpSolveOptions tight = o;
+    tight.mesh.tolerance = 1e-300;
+    const OcpSolveResult t = solve_ocp(m, s, guess, tight);
+    ASSERT_EQ(t.outcome, OcpSolveResult::Outcome::kMeshBudget);
+    EXPECT_EQ(t.stop_reason, "max_refinements reached");
+  }
   double best = INFINITY;
   for (const auto& h : r.history) best = std::min(best, h.max_error);
   EXPECT_EQ(r.error_estimate, best);  // the solution kept is the one with the lowest estimate

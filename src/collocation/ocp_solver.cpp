@@ -173,6 +173,9 @@ OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std:
     else if (stalled >= o.mesh.stall_rounds) stop = "refinement stalled";
     if (!stop.empty()) {
       r.outcome = OcpSolveResult::Outcome::kMeshBudget;
+      // Below the tolerance only the switches kept it open; without this the reason read as a
+      // contradiction ("best error estimate 3e-07 (tolerance 1e-06)").
+      if (met) stop += " with the estimate within the tolerance but the control switches not resolved";
       r.stop_reason = stop;
       return_best();
       return r;

@@ -216,11 +216,11 @@ py::dict spec_info(const std::string& spec_text, const std::string& spec_name) {
   return d;
 }
 
-}  // namespace
-
 // The names of the texts the package writes from a dict (lunarsite/__init__.py, campaign.py) and
 // from a vehicle dict (vehicle_from).
 bool generated_text(const std::string& name) { return name == "<dict>" || name == "<vehicle>"; }
+
+}  // namespace
 
 PYBIND11_MODULE(_lunarsite, m) {
   m.doc() = "lunarsite's C++ core; use the lunarsite package, not this module";

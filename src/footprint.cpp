@@ -20,6 +20,7 @@
 #include "lunarsite/errors.hpp"
 #include "lunarsite/units.hpp"
 #include "footprint_common.hpp"
+#include "reach_common.hpp"
 
 namespace lunarsite {
 
@@ -43,6 +44,7 @@ const char* to_string(FootprintInterpolation i) {
 
 namespace {
 using Clock = std::chrono::steady_clock;
+using detail::g3;
 
 // The footprint's end when a bearing's solve (or, at rest, the planar one) has no solution and
 // the footprint does not go on without it.
@@ -53,13 +55,6 @@ FootprintStatus footprint_status(ReachStatus s) {
     case ReachStatus::kTimeLimit: return FootprintStatus::kTimeLimit;
     default: return FootprintStatus::kFailed;
   }
-}
-
-// A relative error or tolerance in a reason: 3 significant digits (std::to_string prints 1e-7 as 0.000000).
-std::string g3(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.3g", v);
-  return b;
 }
 
 // The base of the footprint's spline: the ellipse through the solves ahead (offset 0) and behind

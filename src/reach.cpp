@@ -18,14 +18,6 @@ namespace {
 constexpr double kHalfPi = 1.5707963267948966;
 using Clock = std::chrono::steady_clock;
 
-// An error estimate or tolerance in a reason: std::to_string's %f printed an estimate of 9e-7
-// against a tolerance of 1e-6 as "0.000001 <= 0.000001", and a best estimate above it as 0.000000.
-std::string sci(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.3g", v);
-  return b;
-}
-
 }  // namespace
 
 double soft_landing_delta_v(const VehicleParams& p, double v_horizontal, double v_up) {
@@ -344,13 +336,13 @@ void fill_reach_result(ReachResult& r, const OcpSolveResult& sr, const OcpSolveO
   switch (sr.outcome) {
     case OcpSolveResult::Outcome::kConverged:
       r.status = ReachStatus::kConverged;
-      r.reason = "converged: mesh error estimate " + sci(sr.error_estimate) + " <= " + sci(so.mesh.tolerance) +
+      r.reason = "converged: mesh error estimate " + g3(sr.error_estimate) + " <= " + g3(so.mesh.tolerance) +
                  " and control switches resolved";
       break;
     case OcpSolveResult::Outcome::kMeshBudget:
       r.status = ReachStatus::kMeshBudgetExhausted;
-      r.reason = "mesh budget exhausted: " + sr.stop_reason + "; best error estimate " + sci(sr.error_estimate) +
-                 " (tolerance " + sci(so.mesh.tolerance) + ")";
+      r.reason = "mesh budget exhausted: " + sr.stop_reason + "; best error estimate " + g3(sr.error_estimate) +
+                 " (tolerance " + g3(so.mesh.tolerance) + ")";
       break;
     case OcpSolveResult::Outcome::kSolverStopped:
       r.status = map_status(sr.last_status);

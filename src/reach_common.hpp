@@ -1,7 +1,8 @@
 #pragma once
 // Internal pieces shared by the planar reach (reach.cpp) and the 3-D reach at a bearing
 // (bearing_reach.cpp): the ReachResult of a finished solve_ocp, and the built-in guess's
-// common shape.
+// common shape; and the reasons' number format, which the footprint (footprint.cpp) uses too.
+#include <cstdio>
 #include <functional>
 #include <string>
 #include <vector>
@@ -10,6 +11,15 @@
 #include "lunarsite/reach.hpp"
 
 namespace lunarsite::detail {
+
+/// An error estimate, tolerance or relative error in a reason: 3 significant digits.
+/// (std::to_string's %f printed an estimate of 1e-7 against a tolerance of 1e-6 as
+/// "0.000001 <= 0.000001", and a best estimate above it as 0.000000.)
+inline std::string g3(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g", v);
+  return b;
+}
 
 /// Status, reason, iteration counts, history and (when there is one) the trajectory, its
 /// multipliers, x_max and the fuel used (from the states at indices x_index and m_index, and the

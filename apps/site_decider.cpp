@@ -51,19 +51,24 @@ int exit_code(lunarsite::PlanStatus s) {
 #ifdef LUNARSITE_HAVE_TERRAIN
 std::vector<std::string> terrain_summary(const lunarsite::terrain::TerrainReport& t) {
   std::vector<std::string> lines;
-  char b[512];
+  char b[8192];  // the DEM's path and CRS name are the long parts
   for (const auto& c : t.catalogs) {
     std::snprintf(b, sizeof b, "terrain: catalog %s: %zu rows, %zu craters kept (%zu below the minimum diameter, %zu too far), %.2f s",
                   c.file.c_str(), c.rows, c.kept, c.below_min_diameter, c.beyond_distance, c.seconds);
     lines.emplace_back(b);
   }
   if (const auto& d = t.dem) {
+    // The rare parts only when they apply: scaled heights, and cells too isolated to fit a plane.
+    char scaled[64] = "", unfit[64] = "";
+    if (d->height_scale_m != 1.0) std::snprintf(scaled, sizeof scaled, ", heights in steps of %.6g m", d->height_scale_m);
+    if (d->unfit_cells) std::snprintf(unfit, sizeof unfit, ", %zu with too few neighbours to fit", d->unfit_cells);
     std::snprintf(b, sizeof b,
-                  "terrain: DEM %s (%dx%d, %.3g m/px, %d-cell window, CRS %s%s%s): %zu of %zu cells hazardous (%zu steep, %zu rough, %zu "
-                  "without data) -> %zu polygons, %zu vertices, within %.3g m, %zu safe islands filled, %.2f s",
-                  d->file.c_str(), d->width, d->height, d->pixel_m, d->window, d->crs.c_str(), d->crs_id.empty() ? "" : " = ",
-                  d->crs_id.c_str(), d->hazard_cells, d->cells, d->steep_cells, d->rough_cells, d->nodata_cells,
-                  d->polygons, d->vertices, d->tolerance_m, d->holes_filled, d->seconds);
+                  "terrain: DEM %s (%dx%d, %.3g m/px%s, %d-cell window, CRS %s%s%s): %zu of %zu cells hazardous (%zu steep, %zu rough, %zu "
+                  "without data%s) -> %zu polygons, %zu vertices, within %.3g m, %zu safe islands filled, %.2f s",
+                  d->file.c_str(), d->width, d->height, d->pixel_m, scaled, d->window, d->crs.c_str(),
+                  d->crs_id.empty() ? "" : " = ", d->crs_id.c_str(), d->hazard_cells, d->cells, d->steep_cells,
+                  d->rough_cells, d->nodata_cells, unfit, d->polygons, d->vertices, d->tolerance_m, d->holes_filled,
+                  d->seconds);
     lines.emplace_back(b);
   }
   return lines;

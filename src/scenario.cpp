@@ -192,7 +192,13 @@ class Parser {
       if (src.max_slope_deg >= 90) fail(d["max_slope_deg"], key + ".max_slope_deg", "must be below 90 degrees");
       src.max_roughness_m = positive(d, key, "max_roughness_m", true, 0.0);
       src.baseline_m = positive(d, key, "baseline_m", true, 0.0);
-      if (d["tolerance_m"]) src.tolerance_m = positive(d, key, "tolerance_m", true, 0.0);
+      src.baseline_at = ref(d["baseline_m"], key + ".baseline_m");
+      if (d["tolerance_m"]) {
+        src.tolerance_m = positive(d, key, "tolerance_m", true, 0.0);
+        // The obstacles grow by 2/3 of it: beyond the map's bound they could not be planned on.
+        if (*src.tolerance_m > Tolerance::kMaxCoordinateKm * 1000.0)
+          fail(d["tolerance_m"], key + ".tolerance_m", "must be at most 1e12 m (the map's bound of 1e9 km)");
+      }
       sc.terrain.dem = src;
     }
   }

@@ -169,6 +169,11 @@ TEST(ScenarioFrame, ErrorsNameTheLineAndKey) {
   expect_error("frame: {lat: 1, lon: 0}\nlander: {position: [0, 0]}\n" + tail +
                    "terrain:\n  dem: {file: d.tif, max_slope_deg: 95, max_roughness_m: 1, baseline_m: 10}\n",
                6, "terrain.dem.max_slope_deg", "below 90");
+  // The obstacles grow by 2/3 of the simplification tolerance: not beyond the map's bound.
+  expect_error("frame: {lat: 1, lon: 0}\nlander: {position: [0, 0]}\n" + tail +
+                   "terrain:\n  dem: {file: d.tif, max_slope_deg: 9, max_roughness_m: 1, baseline_m: 10,\n"
+                   "        tolerance_m: 1e300}\n",
+               7, "terrain.dem.tolerance_m", "at most 1e12 m");
   // Without the terrain component (no projection factory) the keys say what is missing.
   expect_error("frame: {lat: 1, lon: 0}\nlander: {position: [0, 0]}\n" + tail, 1, "frame", "terrain component", {});
 }
@@ -536,6 +541,105 @@ TEST(DemHazards, ADemThatIsNotOnTheMoonOrHasNoCrsIsRefused) {
   expect(write_dem("geo.tif", 10, 10, 0.001, 0, 0, "IAU_2015:30100", flat), "geographic");
   expect(temp_dir() + "/absent.tif", "cannot be read");
   expect(write_file("text.tif", "not a raster\n"), "cannot be read");
+}
+
+// Sets a DEM's band scale, offset and unit, as GDAL reads them back (GeoTIFF metadata).
+void set_band(const std::string& path, double scale, double offset, const std::string& unit) {
+  GDALDatasetUniquePtr ds(GDALDataset::Open(path.c_str(), GDAL_OF_RASTER | GDAL_OF_UPDATE));
+  ASSERT_TRUE(ds);
+  GDALRasterBand* b = ds->GetRasterBand(1);
+  b->SetScale(scale);
+  b->SetOffset(offset);
+  b->SetUnitType(unit.c_str());
+}
+
+// A height is raw x scale (+ offset) in the band's unit: the scale and the unit change the
+// slopes and the roughness, the offset (which cancels in a plane fit) changes nothing. Raw
+// heights tilt by tan 8 degrees per metre, with a raw step of 3 at column 20.
+TEST(DemHazards, TheBandsScaleAndUnitMakeTheHeightsMetres) {
+  const double px = 5.0;
+  auto z = [&](int c, int) { return std::tan(8 * kDeg) * c * px + (c >= 20 ? 3.0 : 0.0); };
+  struct Case {
+    double scale, offset;
+    std::string unit;
+    double metres_per_step;
+  };
+  for (const Case& k : {Case{1, 0, "", 1}, Case{1, 1737400, "metre", 1}, Case{2, 0, "m", 2},
+                        Case{-2, 5, "Meters", 2}, Case{0.5, 1737400, "m", 0.5}, Case{0.001, 0, "KILOMETERS", 1}}) {
+    const std::string path = write_dem("scaled.tif", 40, 10, px, -100, 25, dem_frame_srs(), z);
+    set_band(path, k.scale, k.offset, k.unit);
+    lt::DemReport rep;
+    const lt::HazardGrid g = lt::hazard_grid(dem_source(path, 12.0, 1.2, 15.0), rep);
+    EXPECT_DOUBLE_EQ(rep.height_scale_m, k.metres_per_step) << k.scale << " " << k.unit;
+    // The tilt in metres is tan 8 deg x the step: steep (above 12 degrees) from 1.52 m per step.
+    // A 3-cell fit across the raw step of 3 leaves a residual of 1 step: rough (above 1.2 m) from
+    // 1.2 m per step.
+    const bool steep = std::tan(8 * kDeg) * k.metres_per_step > std::tan(12 * kDeg);
+    const bool rough = k.metres_per_step > 1.2;
+    for (int c = 0; c < 40; ++c) {
+      const unsigned char f = g.flags[static_cast<std::size_t>(5) * g.width + c];
+      const std::string what = std::to_string(k.scale) + " '" + k.unit + "' col " + std::to_string(c);
+      if (c < 18 || c > 21) {
+        EXPECT_EQ((f & lt::HazardGrid::kSteep) != 0, steep) << what;
+        EXPECT_EQ(f & lt::HazardGrid::kRough, 0) << what;
+      }
+      if (c == 19 || c == 20) {
+        EXPECT_EQ((f & lt::HazardGrid::kRough) != 0, rough) << what;
+      }
+    }
+  }
+  // A unit that is not a length lunarsite knows, and a zero scale, are refused by name.
+  for (const auto& [scale, unit, words] : {std::tuple{1.0, std::string("ft"), "a unit lunarsite does not know"},
+                                           std::tuple{0.0, std::string("m"), "band scale of 0"}}) {
+    const std::string path = write_dem("badunit.tif", 10, 10, px, -100, 25, dem_frame_srs(), z);
+    set_band(path, scale, 0, unit);
+    lt::DemReport rep;
+    try {
+      lt::hazard_grid(dem_source(path, 12.0, 1.0, 15.0), rep);
+      ADD_FAILURE() << unit;
+    } catch (const ScenarioError& e) {
+      EXPECT_EQ(e.key(), "terrain.dem.file");
+      EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
+    }
+  }
+}
+
+// A baseline wider than the DEM is refused at the baseline's own key (one of 1e12 m once
+// overflowed into a silent 3-cell window), and a lone cell, which no plane fits, is a hazard
+// counted as such.
+TEST(DemHazards, ABaselineWiderThanTheDemIsRefusedAndALoneCellIsUnfit) {
+  auto flat = [](int, int) { return 0.0; };
+  const std::string path = write_dem("narrow.tif", 8, 4, 5.0, -100, 25, dem_frame_srs(), flat);
+  lt::DemReport rep;
+  EXPECT_NO_THROW(lt::hazard_grid(dem_source(path, 10, 1, 40.0), rep));  // exactly the 8 cells across
+  EXPECT_EQ(rep.window, 9);  // 7 and 9 are as near to 8: the larger, clipped at the edges
+  for (const double baseline : {40.001, 1e12, 1e300, std::numeric_limits<double>::infinity()}) {
+    lunarsite::DemSource s = dem_source(path, 10, 1, baseline);
+    s.baseline_at = {"s.yaml", 14, 17, "terrain.dem.baseline_m"};
+    try {
+      lt::hazard_grid(s, rep);
+      ADD_FAILURE() << baseline;
+    } catch (const ScenarioError& e) {
+      EXPECT_EQ(e.line(), 14);
+      EXPECT_EQ(e.column(), 17);
+      EXPECT_EQ(e.key(), "terrain.dem.baseline_m");
+      EXPECT_NE(std::string(e.what()).find("8 x 4 cells of 5 m: 40 m across"), std::string::npos) << e.what();
+    }
+  }
+  // Without the baseline's own position, the dem map's, with the key spelled out.
+  try {
+    lt::hazard_grid(dem_source(path, 10, 1, 1e12), rep);
+    ADD_FAILURE();
+  } catch (const ScenarioError& e) {
+    EXPECT_EQ(e.line(), 12);
+    EXPECT_EQ(e.key(), "terrain.dem.baseline_m");
+  }
+  const std::string one = write_dem("one.tif", 1, 1, 5.0, -100, 25, dem_frame_srs(), flat);
+  const lt::HazardGrid g = lt::hazard_grid(dem_source(one, 10, 1, 5.0), rep);
+  EXPECT_EQ(g.flags[0], lt::HazardGrid::kNoData);
+  EXPECT_EQ(rep.hazard_cells, 1u);
+  EXPECT_EQ(rep.nodata_cells, 0u);
+  EXPECT_EQ(rep.unfit_cells, 1u);
 }
 
 // ---- a plan written as a GeoPackage --------------------------------------------------------------

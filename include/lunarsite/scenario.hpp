@@ -58,9 +58,10 @@ struct DemSource {
   std::string file;  ///< as given, resolved against the scenario file's directory
   double max_slope_deg = 0.0;
   double max_roughness_m = 0.0;
-  double baseline_m = 0.0;                ///< side of the plane-fit window
+  double baseline_m = 0.0;                ///< side of the plane-fit window, at most the DEM's extent
   std::optional<double> tolerance_m;      ///< polygon simplification error; default one pixel
-  SourceRef at;
+  SourceRef at;                           ///< the `dem` map
+  SourceRef baseline_at;                  ///< its `baseline_m` (refused when wider than the DEM)
 };
 
 /// Terrain data named by the scenario; lunarsite::terrain::load_terrain turns it into obstacles.

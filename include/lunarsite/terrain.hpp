@@ -47,6 +47,8 @@ struct DemReport {
   double pixel_m = 0.0;      ///< pixel size (square pixels)
   int window = 0;            ///< plane-fit window side, pixels (odd)
   std::size_t cells = 0, hazard_cells = 0, nodata_cells = 0, steep_cells = 0, rough_cells = 0;
+  std::size_t unfit_cells = 0;  ///< cells with data where fewer than three non-collinear cells fit a plane
+  double height_scale_m = 1.0;  ///< metres per raw height step: the band's unit and |scale| (its offset cancels)
   std::size_t polygons = 0, vertices = 0;
   std::size_t holes_filled = 0;  ///< safe islands inside hazard polygons (no rover path enters them)
   double tolerance_m = 0.0;      ///< every obstacle lies within this of a hazard cell

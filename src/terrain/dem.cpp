@@ -9,7 +9,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <memory>
 #include <mutex>
@@ -25,6 +27,17 @@ namespace {
 [[noreturn]] void dem_error(const DemSource& src, const std::string& msg) {
   throw ScenarioError(src.at.file, src.at.line, src.at.column, src.at.key + ".file",
                       "'" + src.at.key + ".file': the DEM '" + src.file + "' " + msg);
+}
+
+// Metres per unit of the band's heights: GDAL's unit names for metres and kilometres, in any
+// case; 0 for a unit lunarsite does not know (refused, never guessed to be metres).
+double metres_per_height_unit(std::string unit) {
+  std::transform(unit.begin(), unit.end(), unit.begin(), [](unsigned char c) { return std::tolower(c); });
+  for (const char* m : {"", "m", "metre", "metres", "meter", "meters"})
+    if (unit == m) return 1.0;
+  for (const char* km : {"km", "kilometre", "kilometres", "kilometer", "kilometers"})
+    if (unit == km) return 1000.0;
+  return 0.0;
 }
 
 // Fits z = a + b u + c v over the valid cells of the window around (col, row) and flags the cell.
@@ -114,7 +127,19 @@ HazardGrid hazard_grid(const DemSource& src, DemReport& report) {
   int has_nodata = 0;
   const double nodata = band->GetNoDataValue(&has_nodata);
   const std::string unit = band->GetUnitType() ? band->GetUnitType() : "";
-  const double z_to_m = (unit == "km" || unit == "kilometre" || unit == "kilometer") ? 1000.0 : 1.0;
+  const double unit_m = metres_per_height_unit(unit);
+  if (unit_m == 0.0)
+    dem_error(src, "has heights in '" + unit + "', a unit lunarsite does not know (m or km; a DEM in other units "
+                   "must be converted first, e.g. gdal_translate -scale)");
+  // A height is raw x scale + offset (GDAL's band scaling, e.g. a PDS3 LOLA product's 0.5 m
+  // steps): the scale applies; the offset cancels in every plane fit and is not added, which
+  // keeps float32's resolution (an offset of 1737.4 km would leave 0.125 m).
+  int has_scale = 0;
+  const double z_scale = band->GetScale(&has_scale);
+  if (!std::isfinite(z_scale) || z_scale == 0.0)
+    dem_error(src, "has a band scale of " + std::to_string(z_scale) + ": its heights would all be equal");
+  const double z_to_m = unit_m * std::abs(z_scale);
+  report.height_scale_m = z_to_m;
   const std::size_t cells = static_cast<std::size_t>(g.width) * g.height;
   std::vector<float> z(cells);
   if (band->RasterIO(GF_Read, 0, 0, g.width, g.height, z.data(), g.width, g.height, GDT_Float32, 0, 0, nullptr) !=
@@ -129,6 +154,18 @@ HazardGrid hazard_grid(const DemSource& src, DemReport& report) {
   const double dx = gt[1] * to_m, dy = gt[5] * to_m;
   report.width = g.width, report.height = g.height;
   report.pixel_m = std::max(std::abs(dx), std::abs(dy));
+  // A baseline wider than the raster would fit one plane to all of it: refused, which also keeps
+  // the window's side within the raster's (and an int).
+  const double extent_m = std::max(g.width * std::abs(dx), g.height * std::abs(dy));
+  if (!(src.baseline_m <= extent_m)) {
+    const SourceRef at = src.baseline_at.key.empty()
+                             ? SourceRef{src.at.file, src.at.line, src.at.column, src.at.key + ".baseline_m"}
+                             : src.baseline_at;
+    char msg[512];
+    std::snprintf(msg, sizeof msg, "'%s': %.6g m is wider than the DEM '%s' (%d x %d cells of %.6g m: %.6g m across)",
+                  at.key.c_str(), src.baseline_m, src.file.c_str(), g.width, g.height, report.pixel_m, extent_m);
+    throw ScenarioError(at.file, at.line, at.column, at.key, msg);
+  }
   // The odd window side nearest the baseline, three cells at least.
   const int half = std::max(1, static_cast<int>(std::lround((src.baseline_m / report.pixel_m - 1.0) / 2.0)));
   report.window = 2 * half + 1;
@@ -149,6 +186,7 @@ HazardGrid hazard_grid(const DemSource& src, DemReport& report) {
     const unsigned char f = g.flags[i];
     report.hazard_cells += f != 0;
     report.nodata_cells += !valid[i];
+    report.unfit_cells += valid[i] && (f & HazardGrid::kNoData) != 0;
     report.steep_cells += (f & HazardGrid::kSteep) != 0;
     report.rough_cells += (f & HazardGrid::kRough) != 0;
   }

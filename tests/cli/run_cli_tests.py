@@ -580,6 +580,15 @@ elif group == "terrain":
         code, out, err = run("--map", sc)
         check("a DEM that cannot be read: exit 2, the scenario's line and key", code == 2 and
               err.startswith(sc + ":6:8: 'terrain.dem.file': the DEM") and "none.tif" in err, f"{code} {err}")
+        dem = os.path.join(src, "data/terrain/south_pole_dem.tif")
+        line = "  dem: {file: %s, max_slope_deg: 10, max_roughness_m: 1, baseline_m: 1e12}\n" % dem
+        with open(sc, "w") as f:
+            f.write(base + "terrain:\n" + line)
+        code, out, err = run("--map", sc)
+        check("a baseline wider than the DEM: exit 2 at the baseline's line and column, with the DEM's extent",
+              code == 2 and err.startswith(f"{sc}:6:{line.index('1e12') + 1}: 'terrain.dem.baseline_m': 1e+12 m is "
+                                           "wider than the DEM") and "1000 x 1000 cells of 20 m: 20000 m across" in err,
+              f"{code} {err}")
         code, out, err = run("--map", "-", stdin=base.replace("lat: -88.5", "lat: -98.5"))
         check("a frame off the Moon: exit 2 at its line", code == 2 and err.startswith("<stdin>:1:") and "frame.lat" in err,
               f"{code} {err}")

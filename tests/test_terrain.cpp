@@ -282,6 +282,11 @@ TEST(CraterCatalog, MalformedRowsNameFileLineAndColumn) {
   expect_catalog_error("e7.csv", "Diameter (m),Lat,Lon\n1,2,3\n", 1, "Diameter (m)", "in km",
                        lunarsite::CraterCatalogSource::Format::kTable);
   expect_catalog_error("e8.csv", h + "\"a,1,2,3\n", 2, "", "unterminated");
+  // A rim around to the frame's antipode (here the centre is the antipode itself, which has no
+  // map point: an internal error until 24 December).
+  expect_catalog_error("e9.csv", h + "a,1,2,3\nb,0,180,11000\n", 3, "DIAM_CIRC_IMG",
+                       "a crater 11000 km across, 5458 km from the frame's centre, reaches around the Moon");
+  expect_catalog_error("e10.csv", h + "b,0,-179.9,10900\n", 2, "DIAM_CIRC_IMG", "to its antipode");
   // A file that cannot be opened names the scenario's key.
   const auto proj = lt::make_map_projection({0.0, 0.0});
   lt::CatalogReport rep;

@@ -19,6 +19,10 @@
 namespace lunarsite::terrain {
 namespace {
 
+// The farthest a crater's rim may reach from the frame's centre, as an angle: 0.999 pi, 5.5 km short
+// of the antipode, where the map stretches lengths across the radius by c / sin c = 1000.
+constexpr double kMaxRimAngle = 0.999 * units::kPi;
+
 // One CSV record's fields (RFC 4180 quoting: "a, b" and "" inside quotes), as views into
 // `line` or into `scratch` for the quoted ones (a deque: growing it keeps the earlier fields'
 // strings where they are). Returns false for an unterminated quote.
@@ -198,7 +202,14 @@ std::vector<Circle> read_crater_catalog(const CraterCatalogSource& src, const Ma
     }
     // The aeqd map stretches lengths across the radial direction by c/sin(c), c the angular
     // distance from the centre: the largest over the rim enlarges the circle so it covers the crater.
-    const double c = std::min((d + r) / R, 0.999 * units::kPi);
+    // A rim that reaches around to the frame's antipode (where the stretch is unbounded, and the
+    // centre may have no map point) cannot be drawn as a covering circle: refused, not clipped.
+    if ((d + r) / R >= kMaxRimAngle)
+      fail(line_no, starts[idiam], cols.diam_name,
+           "a crater " + std::to_string(static_cast<long long>(std::lround(diam))) + " km across, " +
+               std::to_string(static_cast<long long>(std::lround(d))) +
+               " km from the frame's centre, reaches around the Moon to its antipode: the map cannot hold its rim");
+    const double c = (d + r) / R;
     const double k = c > 1e-8 ? c / std::sin(c) : 1.0;
     Circle circle{projection.to_map(GeoPoint{lat, lon}), r * k};
     out.push_back(circle);

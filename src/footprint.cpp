@@ -46,6 +46,16 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using detail::g3;
 
+// A bearing in a reason, in degrees in [0, 360) with two decimals, as the planner prints them
+// (std::to_string printed "90.000000", and offsets from the velocity could pass 360).
+std::string bearing_deg(double rad) {
+  double d = std::fmod(rad / units::kDeg, 360.0);
+  if (d < 0) d += 360.0;
+  char b[32];
+  std::snprintf(b, sizeof b, "%.2f", d >= 359.995 ? 0.0 : d);
+  return b;
+}
+
 // The footprint's end when a bearing's solve (or, at rest, the planar one) has no solution and
 // the footprint does not go on without it.
 FootprintStatus footprint_status(ReachStatus s) {
@@ -309,14 +319,14 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
       ReachResult& r = jb.result;
       const double slope = record(jb).slope_m_per_rad;
       if (!has_solution(r.status)) {
-        const std::string at = "bearing " + std::to_string((psi + d) / units::kDeg) + " deg";
+        const std::string at = "bearing " + bearing_deg(psi + d) + " deg";
         if (r.status == ReachStatus::kCannotLand && !results.empty()) {
           // Another bearing lands: no landing on this ray means the region misses the ray.
           f.status = FootprintStatus::kGroundPointOutside;
           char lands[48];
           std::snprintf(lands, sizeof lands, " deg lands (%.3f km out)", results.begin()->second.x_max / 1000);
           f.reason = "no soft landing on the ray at " + at + " (" + r.reason + "), while bearing " +
-                     std::to_string((psi + results.begin()->first) / units::kDeg) + lands +
+                     bearing_deg(psi + results.begin()->first) + lands +
                      ": " + about + " lies outside the footprint, or the footprint is not star-shaped about it";
         } else {
           f.status = footprint_status(r.status);
@@ -326,8 +336,10 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
       }
       if (r.x_max <= 0) {
         f.status = FootprintStatus::kGroundPointOutside;
-        f.reason = "the farthest soft landing along bearing " + std::to_string((psi + d) / units::kDeg) +
-                   " deg is " + std::to_string(-r.x_max) + " m behind " + about + ": it lies outside the footprint";
+        char behind[32];
+        std::snprintf(behind, sizeof behind, "%.1f", -r.x_max);
+        f.reason = "the farthest soft landing along bearing " + bearing_deg(psi + d) + " deg is " + behind +
+                   " m behind " + about + ": it lies outside the footprint";
         return false;
       }
       r_by_offset[d] = r.x_max;
@@ -419,7 +431,7 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
     } else if (!unresolved.empty()) {
       f.status = FootprintStatus::kToleranceNotMet;
       std::string at;
-      for (double d : unresolved) at += (at.empty() ? "" : ", ") + std::to_string((psi + d) / units::kDeg);
+      for (double d : unresolved) at += (at.empty() ? "" : ", ") + bearing_deg(psi + d);
       f.reason = "the check at bearing(s) " + at + " deg misses the tolerance " + g3(o.tolerance) +
                  " (interpolation error up to " + g3(f.max_interpolation_error) + ") where a further split would put " +
                  "solved bearings closer than min_spacing (" + g3(o.min_spacing / units::kDeg) +

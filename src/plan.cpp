@@ -44,6 +44,24 @@ bool unconverged(const Footprint& f) {
          std::any_of(f.solves.begin(), f.solves.end(), [](const BearingSolve& s) { return s.status != ReachStatus::kConverged; });
 }
 
+// What plan() needs of a scenario built or edited in code, beyond what the planner and the
+// solves check of their own inputs: a lander on the map, its terrain read, its frame's
+// projection.
+void check_scenario(const Scenario& sc) {
+  if (!std::isfinite(sc.lander.x) || !std::isfinite(sc.lander.y)) throw InvalidParameter("lander", "must be finite");
+  if (!sc.terrain.empty())
+    throw InvalidParameter("terrain", "names crater catalogs or a DEM that have not been read: their obstacles are "
+                                      "missing (lunarsite::terrain::load_terrain, or terrain::load_scenario, reads them)");
+  if (sc.frame.has_value() != (sc.projection != nullptr))
+    throw InvalidParameter("projection", sc.frame ? "is missing for the scenario's frame (terrain::make_map_projection)"
+                                                  : "is set without the scenario's frame");
+  if (sc.frame) {
+    const MapFrame p = sc.projection->frame();
+    if (p.lat_deg != sc.frame->lat_deg || std::remainder(p.lon_deg - sc.frame->lon_deg, 360.0) != 0.0)
+      throw InvalidParameter("projection", "is centred elsewhere than the scenario's frame");
+  }
+}
+
 // Step 1 for a moving lander: its footprint is the contour. Returns false when the plan ends here.
 bool settle_footprint(const Mission& m, PlanResult& r) {
   const MissionOptions& o = m.options;
@@ -228,6 +246,7 @@ void apply_front_end(const FrontEndOptions& f, MissionOptions& o) {
 
 PlanResult plan(const Mission& m) {
   const auto t0 = Clock::now();
+  check_scenario(m.scenario);
   PlanResult r;
   if (m.options.cancel && m.options.cancel()) {
     r.status = PlanStatus::kCancelled, r.reason = "cancelled before the plan started";

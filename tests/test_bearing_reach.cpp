@@ -668,8 +668,7 @@ TEST(Footprint, AMissAtTheMinimumSpacingEndsTheSweepThere) {
   EXPECT_GT(rounds_one, 5);
   ASSERT_EQ(f.status, FootprintStatus::kToleranceNotMet) << f.reason;
   EXPECT_EQ(f.solves.size(), 5u);  // 3 bearings and the 2 checks, no more
-  EXPECT_NE(f.reason.find("45.0"), std::string::npos) << f.reason;
-  EXPECT_NE(f.reason.find("135.0"), std::string::npos) << f.reason;
+  EXPECT_NE(f.reason.find("the check at bearing(s) 45.00, 135.00 deg misses"), std::string::npos) << f.reason;
   EXPECT_NE(f.reason.find("not smooth"), std::string::npos) << f.reason;
   EXPECT_GT(f.max_interpolation_error, o.tolerance);
   ASSERT_TRUE(f.contour.has_value());

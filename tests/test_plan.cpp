@@ -616,6 +616,54 @@ TEST(PreparedMap, QueriesThatDoNotFitAreRefused) {
   EXPECT_THROW(decide_site(map, q), InvalidParameter);  // beyond the prepared extent
 }
 
+// A scenario built or edited in code is checked before any solve: a lander off the map, terrain
+// sources never read (the plan went on without their obstacles until 24 December), and a frame
+// and a projection that do not go together each name their field.
+namespace {
+struct FakeProjection final : MapProjection {
+  MapFrame f;
+  explicit FakeProjection(MapFrame fr) : f(fr) {}
+  const MapFrame& frame() const override { return f; }
+  Vec2 to_map(GeoPoint) const override { return {0, 0}; }
+  GeoPoint to_geo(Vec2) const override { return {}; }
+  std::string crs_wkt() const override { return ""; }
+  std::string proj_string() const override { return ""; }
+};
+}  // namespace
+
+TEST(Plan, AScenarioEditedInCodeIsCheckedBeforeAnySolve) {
+  auto field_of = [](const Mission& m) -> std::string {
+    try {
+      plan(m);
+    } catch (const InvalidParameter& e) {
+      return e.field() + ": " + e.what();
+    }
+    return "(planned)";
+  };
+  Mission ok;
+  ok.scenario.lander = {0, 0}, ok.scenario.target = {5, 5}, ok.scenario.radius = 3.0, ok.scenario.candidates = 8;
+  ASSERT_EQ(field_of(ok), "(planned)");
+  Mission m = ok;
+  m.scenario.lander.y = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(field_of(m).rfind("lander: ", 0), 0u) << field_of(m);
+  m = ok;
+  m.scenario.terrain.dem = DemSource{};
+  EXPECT_EQ(field_of(m).rfind("terrain: ", 0), 0u) << field_of(m);
+  EXPECT_NE(field_of(m).find("have not been read"), std::string::npos) << field_of(m);
+  m = ok;
+  m.scenario.terrain.craters.emplace_back();
+  EXPECT_EQ(field_of(m).rfind("terrain: ", 0), 0u) << field_of(m);
+  m = ok;
+  m.scenario.frame = MapFrame{-85, 30};
+  EXPECT_NE(field_of(m).find("projection: invalid parameter 'projection': is missing"), std::string::npos) << field_of(m);
+  m.scenario.projection = std::make_shared<FakeProjection>(MapFrame{-85, 31});
+  EXPECT_NE(field_of(m).find("centred elsewhere"), std::string::npos) << field_of(m);
+  m.scenario.projection = std::make_shared<FakeProjection>(MapFrame{-85, 30 - 360});  // the same meridian
+  EXPECT_EQ(field_of(m), "(planned)");
+  m.scenario.frame.reset();
+  EXPECT_NE(field_of(m).find("is set without the scenario's frame"), std::string::npos) << field_of(m);
+}
+
 // The reach's scales, time bounds and first guess follow h0, and below 1 m they fail: at 1e-12 m
 // the reach "converged" on 3e-26 m (this lander hops 14 km from 1 m up), at 1e-300 m its best
 // estimate was negative and the plan ended in an internal error. Such a vehicle is refused, and

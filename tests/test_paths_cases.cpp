@@ -152,6 +152,14 @@ TEST(PathsCases, InvalidObstaclesAreRefusedWithTheirIndex) {
   EXPECT_EQ(idx({Polygon{{{0, 0}, {NAN, 0}, {0, 1}}}}), 0);                                   // NaN
   EXPECT_EQ(idx({Circle{{INFINITY, 0}, 1}}), 0);                                              // inf
   EXPECT_EQ(idx({Polygon{{{0, 0}, {2, 0}, {1, 0}, {1, 1}}}}), 0);                             // folds back
+  // The radius in the message is the one given, to the last digit.
+  try {
+    shortest_path({Circle{{5, 5}, -1e-9}}, {0, 0}, {1, 1});
+    ADD_FAILURE();
+  } catch (const InvalidObstacle& e) {
+    EXPECT_NE(std::string(e.what()).find("circle radius must be > 0, got -1.0000000000000001e-09"), std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(Decision, EnclosedTargetIsATypedOutcome) {

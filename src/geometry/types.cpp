@@ -1,6 +1,7 @@
 #include "lunarsite/geometry/types.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <string>
 
 #include "geometry/predicates.hpp"
@@ -55,7 +56,11 @@ void validate_obstacles(const std::vector<Obstacle>& obstacles) {
     if (const auto* c = std::get_if<Circle>(&obstacles[i])) {
       if (!finite(c->center)) throw InvalidObstacle(i, "circle centre is not a finite number");
       if (!std::isfinite(c->radius)) throw InvalidObstacle(i, "circle radius is not a finite number");
-      if (c->radius <= 0.0) throw InvalidObstacle(i, "circle radius must be > 0, got " + std::to_string(c->radius));
+      if (c->radius <= 0.0) {
+        char got[40];
+        std::snprintf(got, sizeof got, "%.17g", c->radius);  // std::to_string printed -1e-9 as -0.000000
+        throw InvalidObstacle(i, std::string("circle radius must be > 0, got ") + got);
+      }
     } else {
       validate_polygon(i, std::get<Polygon>(obstacles[i]).vertices);
     }

@@ -34,10 +34,30 @@ __all__ = ["plan", "solve_reach", "PlanResult", "Reach", "Site", "Candidates", "
 Scenario = Union[str, "os.PathLike[str]", Dict[str, Any]]
 
 
+def _plain(value: Any) -> Any:
+    """A numpy scalar or 0-d array as the Python number it holds (np.int64(12) is an int, np.float32
+    a float, np.bool_ a bool), so that options and dicts from numpy code are read as the numbers they are."""
+    if isinstance(value, np.generic) or (isinstance(value, np.ndarray) and value.ndim == 0):
+        return value.item()
+    return value
+
+
+def _json_default(value: Any) -> Any:
+    """json.dumps's hook for a dict scenario, vehicle or spec: numpy scalars and arrays as numbers and lists."""
+    if isinstance(value, (np.generic, np.ndarray)):
+        return value.tolist()
+    raise TypeError(f"a scenario, vehicle or spec dict holds a {type(value).__name__} ({value!r:.60}), which is not a "
+                    "number, a string, a bool, None, a list or a dict")
+
+
+def _dumps(d: Dict[str, Any], **kw: Any) -> str:
+    return json.dumps(d, default=_json_default, **kw)
+
+
 def _source(scenario: Scenario) -> Tuple[str, bool, str]:
     """(source, is_path, name) for the core: a file's path, or a dict as YAML (JSON is YAML)."""
     if isinstance(scenario, dict):
-        return json.dumps(scenario, indent=1), False, "<dict>"
+        return _dumps(scenario, indent=1), False, "<dict>"
     if isinstance(scenario, (str, os.PathLike)):
         path = os.fspath(scenario)
         return path, True, path
@@ -45,7 +65,7 @@ def _source(scenario: Scenario) -> Tuple[str, bool, str]:
 
 
 def _options(**kw: Any) -> Dict[str, Any]:
-    return {k: v for k, v in kw.items() if v is not None}
+    return {k: _plain(v) for k, v in kw.items() if v is not None}
 
 
 def _trajectory(csv_text: Optional[str]) -> Optional[Dict[str, np.ndarray]]:
@@ -221,6 +241,6 @@ def solve_reach(vehicle_dict: Optional[Dict[str, Any]] = None, previous: Optiona
     """Solves the reach for a vehicle given as the scenario's ``vehicle`` section (same keys, units
     and checks: ``{"m0": 400, "g": 1.625, "attitude_fuel": "signed"}``). With ``previous`` (an earlier
     :class:`Reach`) it re-plans from that solution: trajectory, mesh and multipliers."""
-    text = json.dumps(vehicle_dict or {})
+    text = _dumps(vehicle_dict or {})
     return Reach(_lunarsite.solve_reach(text, previous._impl if previous is not None else None,
                                         _options(time_limit=time_limit, mesh_tolerance=mesh_tolerance)))

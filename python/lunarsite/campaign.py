@@ -24,7 +24,7 @@ from typing import Any, Dict, Iterable, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
-from . import _lunarsite, _source
+from . import _dumps, _lunarsite, _options, _source
 
 Spec = Union[str, "os.PathLike[str]", Dict[str, Any]]
 Cases = Union[None, str, range, Sequence[int]]
@@ -33,7 +33,7 @@ Cases = Union[None, str, range, Sequence[int]]
 def _spec_source(spec: Spec) -> Tuple[str, str]:
     """(text, name) of a dispersion spec given as a path or a dict."""
     if isinstance(spec, dict):
-        return json.dumps(spec, indent=1), "<dict>"
+        return _dumps(spec, indent=1), "<dict>"
     path = os.fspath(spec)
     with open(path, encoding="utf-8") as f:
         return f.read(), path
@@ -196,7 +196,8 @@ def run_serial(mission: Any, dispersions: Spec, cases: Cases = None, **options: 
     spec_text, spec_name = _spec_source(dispersions)
     todo = _case_list(cases, _lunarsite.spec_info(spec_text, spec_name)["cases"])
     t0 = time.perf_counter()
-    lines = [_one_case(source, is_path, name, spec_text, spec_name, k, dict(options))[2] for k in todo]
+    opts = _options(**options)
+    lines = [_one_case(source, is_path, name, spec_text, spec_name, k, opts)[2] for k in todo]
     return Campaign(lines, time.perf_counter() - t0, 1)
 
 
@@ -211,7 +212,7 @@ def run(mission: Any, dispersions: Spec, cases: Cases = None, client: Any = None
         source = os.path.abspath(source)  # workers may run elsewhere on a shared file system
     spec_text, spec_name = _spec_source(dispersions)
     todo = _case_list(cases, _lunarsite.spec_info(spec_text, spec_name)["cases"])
-    opts = dict(options)
+    opts = _options(**options)
     opts.setdefault("threads", 1)  # one core per worker process; the answer is the same for any
     own = client is None
     cluster = None

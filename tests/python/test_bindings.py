@@ -141,6 +141,31 @@ def test_keyword_options_are_checked_with_their_names(root):
     assert r.status == "chosen" and len(r.candidates.status) == 12
 
 
+def test_numpy_numbers_are_the_numbers_they_hold(root):
+    # np.int64 candidates and np.float32 radii were TypeErrors ("must be an int, not int64"), and a
+    # dict holding numpy values failed in json ("Object of type int64 is not JSON serializable").
+    paper = str(root / "data/paper_scenario.yaml")
+    plain = lunarsite.plan(paper, radius_km=11.0, candidates=12)
+    for kw in [{"radius_km": np.float32(11.0), "candidates": np.int64(12)},
+               {"radius_km": np.array(11.0), "candidates": np.int32(12), "threads": np.uint8(1)}]:
+        r = lunarsite.plan(paper, **kw)
+        assert r.to_json(timings=False) == plain.to_json(timings=False), kw
+    with pytest.raises(TypeError) as e:
+        lunarsite.plan(paper, radius_km=11.0, candidates=np.bool_(True))
+    assert "'candidates' must be an int, not bool" in str(e.value)
+    d = {"lander": {"position": np.zeros(2)}, "target": np.array([-68.0, -2.0]),
+         "reachable": {"radius": np.float64(11.0), "candidates": np.int64(12)},
+         "obstacles": [{"circle": {"center": np.array([-5, 0], dtype=np.int16), "radius": np.float32(1.5)}}]}
+    lists = {"lander": {"position": [0.0, 0.0]}, "target": [-68.0, -2.0], "reachable": {"radius": 11.0, "candidates": 12},
+             "obstacles": [{"circle": {"center": [-5, 0], "radius": 1.5}}]}
+    assert (lunarsite.plan(d).to_json(timings=False).replace("<dict>", "")
+            == lunarsite.plan(lists).to_json(timings=False).replace("<dict>", ""))
+    with pytest.raises(TypeError) as e:
+        lunarsite.plan({"lander": {"position": {0.0, 1.0}}})
+    assert "holds a set" in str(e.value)
+    assert lunarsite.solve_reach({"m0": np.float32(400.0)}, mesh_tolerance=np.float32(1e-3)).status == "converged"
+
+
 def test_solve_reach_and_replan():
     r = lunarsite.solve_reach({"attitude_fuel": "signed", "g": 1.625})
     assert r.status == "converged" and abs(r.radius_km - 11.014) < 1e-3

@@ -17,6 +17,7 @@
 #include "lunarsite/errors.hpp"
 #include "lunarsite/footprint.hpp"
 #include "lunarsite/reach.hpp"
+#include "lunarsite/simulate.hpp"
 #include "lunarsite/units.hpp"
 #include "lunarsite/vertical_descent.hpp"
 #include "footprint_common.hpp"
@@ -345,17 +346,34 @@ TEST(BearingReach, AWrongInfeasibleVerdictGivesWayToASolveFromTheLeastFuelLandin
 // 150 m/s lands only 26.35-27.13 km ahead on its velocity's line; across the middle of that
 // stretch Ipopt first finds no landing, the least-fuel landing spares about 1.3 kg, and the solve
 // from it on the first mesh ends infeasible (it ended the footprint `failed` until 23 December).
+// solve_bearing_reach takes this path after Ipopt's verdict on the first mesh, 1377 iterations
+// (24 December: 38 s of the 56 s, and 5 of the 6.5 minutes under AddressSanitizer); the test
+// starts from that verdict, with the same built-in guess solve_bearing_reach hands the check.
 TEST(BearingReach, ALandingWithLittleFuelToSpareIsSolvedOnItsOwnMesh) {
   const VehicleParams p;
   const Eigen::Vector3d v(150, 0, 0);
   const Eigen::Vector2d centre(26739.156078610126, 0.0);
-  const ReachResult r = solve_bearing_reach(p, units::kPi / 2, v, generous(), nullptr, false, centre);
+  const Lander3dModel model(p);
+  const OcpSpec spec = bearing_ocp_spec(model, units::kPi / 2, v, centre);
+  const ReachOptions o = generous();
+  ReachResult r;
+  r.status = ReachStatus::kCannotLand;
+  r.reason = "cannot land softly (Ipopt's verdict on the first mesh)";
+  detail::second_opinion_on_infeasible(
+      model, spec, Lander3dModel::kX, Lander3dModel::kM, p.m0, p.m_min,
+      [&](const HermiteSimpson& hs) { return detail::bearing_guess(hs, spec, p); }, o.solve, 0.0, r);
   ASSERT_TRUE(has_solution(r.status)) << r.reason;
+  EXPECT_NE(r.reason.find("leaves 1.2"), std::string::npos) << r.reason;  // kg of fuel to spare
   EXPECT_NE(r.reason.find("on its own mesh, after a start on the first mesh ended with"), std::string::npos)
       << r.reason;
-  expect_lands(r);
   EXPECT_GT(r.x_max, 2000.0);
   EXPECT_LT(r.x_max, 3000.0);
+  // Its controls, simulated in the 3-D model, land softly at x_max on the ray.
+  const Simulation sim = simulate(model, spec.x0, r.trajectory);
+  const Eigen::VectorXd xf = sim.final_state();
+  EXPECT_LT(std::abs(xf[Lander3dModel::kH]), 1.0);
+  EXPECT_LT(std::abs(xf[Lander3dModel::kX] - r.x_max), 1.0);
+  for (const int k : {Lander3dModel::kVx, Lander3dModel::kVy, Lander3dModel::kVh}) EXPECT_LT(std::abs(xf[k]), 0.1) << k;
 }
 
 // The planar reach from a moving start has the same check. Nearly at rest (0.5 m/s downrange) the

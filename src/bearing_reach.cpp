@@ -94,6 +94,36 @@ void cross_track_guess(const OcpSpec& s, double tf, double sn, double& y, double
   vy = vy0 * r * (1 - 3 * sn) - s.x0[M3::kY] / tf;
 }
 
+// The planar built-in guess's shape (reach.cpp) on the bearing's ray: descent from h0, an
+// initial along-track velocity decaying as (1 - s)^2, the cross-track one too (so y' returns
+// to 0 as (1 - s)^2 s), upright, the main engine at 0.6 of its maximum.
+std::vector<double> bearing_guess(const HermiteSimpson& hs, const OcpSpec& s, const VehicleParams& p) {
+  const double tf = 1.3 * std::sqrt(2 * p.h0 / p.g) * 1.2;
+  const double xg = 0.5 * p.h0, vx0 = s.x0[M3::kVx];
+  std::vector<double> z(static_cast<std::size_t>(hs.num_variables()), 0.0);
+  auto fill = [&](int off, double sn) {
+    const double r = 1 - sn;
+    double x[11] = {};
+    // From the start position (the ground point, from the ray's origin): x' shifted, y' brought
+    // to the ray (both zero about the ground point).
+    x[M3::kX] = s.x0[M3::kX] + xg * sn + vx0 * tf * (1 - r * r * r) / 3;
+    cross_track_guess(s, tf, sn, x[M3::kY], x[M3::kVy]);
+    x[M3::kH] = p.h0 * (1 - sn);
+    x[M3::kVx] = 1.5 * xg / tf * std::sin(units::kPi * sn) + vx0 * r * r;
+    x[M3::kVh] = -p.h0 / tf;
+    x[M3::kM] = p.m0 - 0.5 * (p.m0 - p.m_min) * sn;
+    for (int i = 0; i < 11; ++i) z[static_cast<std::size_t>(off + i)] = x[i] / s.x_scale[i];
+  };
+  detail::for_each_state_point(hs, fill);
+  const int nu = static_cast<int>(s.u_scale.size());
+  for (int k = 0; k <= hs.intervals(); ++k) {
+    z[static_cast<std::size_t>(hs.iu(k))] = 0.6 * p.td_max / s.u_scale[0];
+    for (int j = 1; j < nu; ++j)
+      z[static_cast<std::size_t>(hs.iu(k) + j)] = (nu == 5 ? 0.02 * p.tatt_max : 0.0) / s.u_scale[j];
+  }
+  z.back() = tf / s.t_scale;
+  return z;
+}
 
 // The planar lander's trajectory as the 3-D one along its bearing (docs/lander-3d.md): beta = 0,
 // no cross-track motion, alpha = 90 deg - theta, q_alpha = -q, T_alpha = -T_att (absolute fuel:
@@ -190,37 +220,6 @@ std::optional<PlanarStart> on_axis(const OcpSpec& spec) {
 }
 }  // namespace
 
-// The planar built-in guess's shape (reach.cpp) on the bearing's ray: descent from h0, an
-// initial along-track velocity decaying as (1 - s)^2, the cross-track one too (so y' returns
-// to 0 as (1 - s)^2 s), upright, the main engine at 0.6 of its maximum.
-std::vector<double> detail::bearing_guess(const HermiteSimpson& hs, const OcpSpec& s, const VehicleParams& p) {
-  const double tf = 1.3 * std::sqrt(2 * p.h0 / p.g) * 1.2;
-  const double xg = 0.5 * p.h0, vx0 = s.x0[M3::kVx];
-  std::vector<double> z(static_cast<std::size_t>(hs.num_variables()), 0.0);
-  auto fill = [&](int off, double sn) {
-    const double r = 1 - sn;
-    double x[11] = {};
-    // From the start position (the ground point, from the ray's origin): x' shifted, y' brought
-    // to the ray (both zero about the ground point).
-    x[M3::kX] = s.x0[M3::kX] + xg * sn + vx0 * tf * (1 - r * r * r) / 3;
-    cross_track_guess(s, tf, sn, x[M3::kY], x[M3::kVy]);
-    x[M3::kH] = p.h0 * (1 - sn);
-    x[M3::kVx] = 1.5 * xg / tf * std::sin(units::kPi * sn) + vx0 * r * r;
-    x[M3::kVh] = -p.h0 / tf;
-    x[M3::kM] = p.m0 - 0.5 * (p.m0 - p.m_min) * sn;
-    for (int i = 0; i < 11; ++i) z[static_cast<std::size_t>(off + i)] = x[i] / s.x_scale[i];
-  };
-  detail::for_each_state_point(hs, fill);
-  const int nu = static_cast<int>(s.u_scale.size());
-  for (int k = 0; k <= hs.intervals(); ++k) {
-    z[static_cast<std::size_t>(hs.iu(k))] = 0.6 * p.td_max / s.u_scale[0];
-    for (int j = 1; j < nu; ++j)
-      z[static_cast<std::size_t>(hs.iu(k) + j)] = (nu == 5 ? 0.02 * p.tatt_max : 0.0) / s.u_scale[j];
-  }
-  z.back() = tf / s.t_scale;
-  return z;
-}
-
 std::optional<PlanarStart> planar_start_on_axis(const VehicleParams& p, double bearing, const Eigen::Vector3d& velocity,
                                                 const Eigen::Vector2d& origin) {
   p.validate();
@@ -297,7 +296,7 @@ ReachResult solve_bearing_reach(const VehicleParams& p, double bearing, const Ei
     r.total_seconds = std::chrono::duration<double>(Clock::now() - t_start).count();
     return r;
   }
-  auto builtin = [&](const HermiteSimpson& hs) { return detail::bearing_guess(hs, spec, p); };
+  auto builtin = [&](const HermiteSimpson& hs) { return bearing_guess(hs, spec, p); };
   // The previous solution on the first mesh, or near rest the planar one lifted, or the built-in guess.
   std::function<std::vector<double>(const HermiteSimpson&)> first_point =
       previous ? detail::guess_from(model, spec, previous->trajectory) : builtin;

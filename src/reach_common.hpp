@@ -50,9 +50,6 @@ void for_each_state_point(const HermiteSimpson& hs, const std::function<void(int
 std::function<std::vector<double>(const HermiteSimpson&)> guess_from(const DynamicsModel& model, const OcpSpec& spec,
                                                                      const CollocatedTrajectory& tr);
 
-/// The built-in first guess of the 3-D reach at a bearing (bearing_reach.cpp), scaled, on `hs`.
-std::vector<double> bearing_guess(const HermiteSimpson& hs, const OcpSpec& spec, const VehicleParams& p);
-
 /// A second opinion on Ipopt's infeasibility verdict (`r` a kCannotLand from Ipopt, of the
 /// maximum-downrange problem `spec` started from `guess`), for the starts where no closed form
 /// applies (a moving lander; docs/vertical-descent.md, "Moving starts"): the least-fuel soft

@@ -17,7 +17,6 @@
 #include "lunarsite/errors.hpp"
 #include "lunarsite/footprint.hpp"
 #include "lunarsite/reach.hpp"
-#include "lunarsite/simulate.hpp"
 #include "lunarsite/units.hpp"
 #include "lunarsite/vertical_descent.hpp"
 #include "footprint_common.hpp"
@@ -344,36 +343,23 @@ TEST(BearingReach, AWrongInfeasibleVerdictGivesWayToASolveFromTheLeastFuelLandin
 // A landing with little fuel to spare can be infeasible on the coarse first mesh, where the solve
 // from the least-fuel landing starts: then it starts again on that landing's own mesh. A lander at
 // 150 m/s lands only 26.35-27.13 km ahead on its velocity's line; across the middle of that
-// stretch Ipopt first finds no landing, the least-fuel landing spares about 1.3 kg, and the solve
-// from it on the first mesh ends infeasible (it ended the footprint `failed` until 23 December).
-// solve_bearing_reach takes this path after Ipopt's verdict on the first mesh, 1377 iterations
-// (24 December: 38 s of the 56 s, and 5 of the 6.5 minutes under AddressSanitizer); the test
-// starts from that verdict, with the same built-in guess solve_bearing_reach hands the check.
+// stretch (26.74 km) Ipopt first finds no landing, the least-fuel landing spares about 1.3 kg, and
+// the solve from it on the first mesh ends infeasible (it ended the footprint `failed` until 23
+// December). So it does from 26.8 to 27.12 km. The test takes 27.05 km, where the least-fuel
+// landing spares 0.26 kg and the whole solve takes 23 s (1773 iterations): at the middle it took
+// 56 s, 38 of them on Ipopt's first verdict (1377 iterations), and 6.5 minutes under ASan.
 TEST(BearingReach, ALandingWithLittleFuelToSpareIsSolvedOnItsOwnMesh) {
   const VehicleParams p;
   const Eigen::Vector3d v(150, 0, 0);
-  const Eigen::Vector2d centre(26739.156078610126, 0.0);
-  const Lander3dModel model(p);
-  const OcpSpec spec = bearing_ocp_spec(model, units::kPi / 2, v, centre);
-  const ReachOptions o = generous();
-  ReachResult r;
-  r.status = ReachStatus::kCannotLand;
-  r.reason = "cannot land softly (Ipopt's verdict on the first mesh)";
-  detail::second_opinion_on_infeasible(
-      model, spec, Lander3dModel::kX, Lander3dModel::kM, p.m0, p.m_min,
-      [&](const HermiteSimpson& hs) { return detail::bearing_guess(hs, spec, p); }, o.solve, 0.0, r);
+  const Eigen::Vector2d centre(27050.0, 0.0);
+  const ReachResult r = solve_bearing_reach(p, units::kPi / 2, v, generous(), nullptr, false, centre);
   ASSERT_TRUE(has_solution(r.status)) << r.reason;
-  EXPECT_NE(r.reason.find("leaves 1.2"), std::string::npos) << r.reason;  // kg of fuel to spare
   EXPECT_NE(r.reason.find("on its own mesh, after a start on the first mesh ended with"), std::string::npos)
       << r.reason;
-  EXPECT_GT(r.x_max, 2000.0);
-  EXPECT_LT(r.x_max, 3000.0);
-  // Its controls, simulated in the 3-D model, land softly at x_max on the ray.
-  const Simulation sim = simulate(model, spec.x0, r.trajectory);
-  const Eigen::VectorXd xf = sim.final_state();
-  EXPECT_LT(std::abs(xf[Lander3dModel::kH]), 1.0);
-  EXPECT_LT(std::abs(xf[Lander3dModel::kX] - r.x_max), 1.0);
-  for (const int k : {Lander3dModel::kVx, Lander3dModel::kVy, Lander3dModel::kVh}) EXPECT_LT(std::abs(xf[k]), 0.1) << k;
+  EXPECT_NE(r.reason.find("leaves 0.2"), std::string::npos) << r.reason;  // kg of fuel to spare
+  expect_lands(r);
+  EXPECT_GT(r.x_max, 1000.0);  // 1461 m
+  EXPECT_LT(r.x_max, 2000.0);
 }
 
 // The planar reach from a moving start has the same check. Nearly at rest (0.5 m/s downrange) the

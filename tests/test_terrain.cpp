@@ -545,6 +545,13 @@ TEST(DemHazards, ADemThatIsNotOnTheMoonOrHasNoCrsIsRefused) {
   expect(write_dem("nocrs.tif", 10, 10, 5, 0, 0, "", flat), "has no CRS");
   expect(write_dem("geo.tif", 10, 10, 0.001, 0, 0, "IAU_2015:30100", flat), "geographic");
   expect(temp_dir() + "/absent.tif", "cannot be read");
+  // A geotransform whose pixels have no width (a VRT can say so): refused, not polygonized into slivers.
+  const std::string tif = write_dem("flat.tif", 2, 2, 5, 0, 0, "IAU_2015:30135", flat);
+  expect(write_file("zero.vrt", "<VRTDataset rasterXSize=\"2\" rasterYSize=\"2\"><SRS>IAU_2015:30135</SRS>"
+                                "<GeoTransform>0, 0, 0, 0, 0, -5</GeoTransform><VRTRasterBand dataType=\"Float32\" "
+                                "band=\"1\"><SimpleSource><SourceFilename>" + tif + "</SourceFilename><SourceBand>1"
+                                "</SourceBand></SimpleSource></VRTRasterBand></VRTDataset>\n"),
+         "has a degenerate pixel size (0 x -5 m)");
   expect(write_file("text.tif", "not a raster\n"), "cannot be read");
 }
 

@@ -152,6 +152,11 @@ HazardGrid hazard_grid(const DemSource& src, DemReport& report) {
     if (ok) z[i] = static_cast<float>(z[i] * z_to_m);
   }
   const double dx = gt[1] * to_m, dy = gt[5] * to_m;
+  if (!(std::isfinite(dx) && std::isfinite(dy) && dx != 0.0 && dy != 0.0)) {
+    char b[96];
+    std::snprintf(b, sizeof b, "has a degenerate pixel size (%.6g x %.6g m)", dx, dy);
+    dem_error(src, b);
+  }
   report.width = g.width, report.height = g.height;
   report.pixel_m = std::max(std::abs(dx), std::abs(dy));
   // A baseline wider than the raster would fit one plane to all of it: refused, which also keeps

@@ -13,6 +13,7 @@
 #include <fstream>
 #include <functional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "lunarsite/plan.hpp"
@@ -652,6 +653,47 @@ TEST(DemHazards, ABaselineWiderThanTheDemIsRefusedAndALoneCellIsUnfit) {
   EXPECT_EQ(rep.hazard_cells, 1u);
   EXPECT_EQ(rep.nodata_cells, 0u);
   EXPECT_EQ(rep.unfit_cells, 1u);
+}
+
+// A cancel stops the classification within a few rows, polled on the calling thread alone (a
+// Python signal check needs it); load_terrain then leaves the scenario as it was, its catalog
+// craters not appended either.
+TEST(DemHazards, ACancelStopsTheClassificationOnTheCallingThread) {
+  auto tilt = [](int c, int r) { return 0.1 * c + 0.05 * r; };
+  const std::string path = write_dem("cancel.tif", 200, 400, 5.0, -100, 25, dem_frame_srs(), tilt);
+  const std::thread::id caller = std::this_thread::get_id();
+  int polls = 0;
+  bool elsewhere = false;
+  auto after = [&](int n) {
+    return [&, n] {
+      elsewhere = elsewhere || std::this_thread::get_id() != caller;
+      return ++polls >= n;
+    };
+  };
+  lt::DemReport rep;
+  EXPECT_THROW(lt::hazard_grid(dem_source(path, 10, 1, 15), rep, after(3)), lunarsite::Cancelled);
+  EXPECT_EQ(polls, 3);
+  EXPECT_FALSE(elsewhere);
+  polls = 0;
+  EXPECT_NO_THROW(lt::hazard_grid(dem_source(path, 10, 1, 15), rep, after(1000000)));
+  EXPECT_GE(polls, 400 / 4);  // every row of the calling thread's share
+  EXPECT_FALSE(elsewhere);
+
+  lunarsite::Scenario sc = lunarsite::parse_scenario(
+      "frame: {lat: -85, lon: 30}\nlander: {position: [0, 0]}\ntarget: [1, 1]\nreachable: {radius: 2, candidates: 8}\n"
+      "obstacles:\n  - circle: {center: [5, 5], radius: 1}\n",
+      "s.yaml", lt::read_options());
+  sc.terrain.craters.push_back(catalog(write_file("one.csv", "CRATER_ID,LAT_CIRC_IMG,LON_CIRC_IMG,DIAM_CIRC_IMG\n"
+                                                              "a,-85,30,2\n"),
+                                       lunarsite::CraterCatalogSource::Format::kRobbins, 0, 50));
+  sc.terrain.dem = dem_source(path, 10, 1, 15);
+  polls = 0;
+  EXPECT_THROW(lt::load_terrain(sc, after(2)), lunarsite::Cancelled);
+  EXPECT_EQ(sc.obstacles.size(), 1u);
+  EXPECT_FALSE(sc.terrain.empty());
+  const lt::TerrainReport done = lt::load_terrain(sc);
+  EXPECT_EQ(sc.obstacles.size(), 2u + done.dem->polygons);
+  EXPECT_TRUE(sc.terrain.empty());
 }
 
 // ---- a plan written as a GeoPackage --------------------------------------------------------------

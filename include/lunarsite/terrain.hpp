@@ -8,6 +8,7 @@
 /// Errors in a catalog or a DEM are ScenarioErrors that name the data file, the row's line
 /// (for a catalog) and the column or the scenario key.
 #include <array>
+#include <functional>
 #include <cstddef>
 #include <memory>
 #include <optional>
@@ -64,9 +65,14 @@ struct TerrainReport {
   std::vector<std::string> origins;
 };
 
+/// Polled on the calling thread while a DEM is classified (every few rows; a long baseline at a
+/// fine pixel takes minutes): true throws lunarsite::Cancelled. Empty: never.
+using TerrainCancel = std::function<bool()>;
+
 /// Reads the scenario's terrain sources into obstacles appended to sc.obstacles, and clears
-/// them. Needs sc.projection. Throws ScenarioError (FILE:LINE for a malformed catalog row).
-TerrainReport load_terrain(Scenario& sc);
+/// them. Needs sc.projection. Throws ScenarioError (FILE:LINE for a malformed catalog row), and
+/// Cancelled when `cancel` asks (sc is then unchanged).
+TerrainReport load_terrain(Scenario& sc, const TerrainCancel& cancel = {});
 
 /// lunarsite::load_scenario with the map projection, then load_terrain.
 Scenario load_scenario(const std::string& path, TerrainReport* report = nullptr);
@@ -91,8 +97,8 @@ struct HazardGrid {
 /// the baseline window (clipped at the edges, cells without data left out), roughness the
 /// largest residual from that plane, and no data (or fewer than three non-collinear cells) a
 /// hazard. Throws ScenarioError for a DEM that cannot be read, has no CRS, is not on the Moon,
-/// is not projected or not north-up.
-HazardGrid hazard_grid(const DemSource& source, DemReport& report);
+/// is not projected or not north-up. Throws Cancelled when `cancel` asks.
+HazardGrid hazard_grid(const DemSource& source, DemReport& report, const TerrainCancel& cancel = {});
 
 /// The hazard cells as polygons in map km, holes filled: polygonize, reproject into the map
 /// frame, grow by 2/3 of the tolerance, simplify by 1/3 (topology preserved). Each polygon
@@ -102,7 +108,8 @@ std::vector<Polygon> hazard_polygons(const HazardGrid& grid, const DemSource& so
 
 /// hazard_grid then hazard_polygons.: each contains the hazard cells near it and lies within
 /// report.tolerance_m of one (docs/terrain.md).
-std::vector<Polygon> dem_hazards(const DemSource& source, const MapProjection& projection, DemReport& report);
+std::vector<Polygon> dem_hazards(const DemSource& source, const MapProjection& projection, DemReport& report,
+                                 const TerrainCancel& cancel = {});
 
 /// The plan as a GeoPackage (bytes), in the frame's CRS in metres: layers obstacles, contour,
 /// candidates, path and sites. Needs mission.scenario.projection; origins may be empty.

@@ -92,7 +92,20 @@ Loaded load(const std::string& source, bool is_path, const std::string& name, co
   Loaded l;
   l.mission.scenario = is_path ? load_scenario(source, read) : parse_scenario(source, name, read);
 #ifdef LUNARSITE_HAVE_TERRAIN
-  l.origins = terrain::load_terrain(l.mission.scenario).origins;
+  // Without the GIL (a DEM can take minutes), and Ctrl-C stops it as it stops a solve.
+  bool cancelled = false;
+  {
+    py::gil_scoped_release release;
+    try {
+      l.origins = terrain::load_terrain(l.mission.scenario, python_interrupted).origins;
+    } catch (const Cancelled&) {
+      cancelled = true;
+    }
+  }
+  if (cancelled) {
+    PyErr_SetNone(PyExc_KeyboardInterrupt);
+    throw py::error_already_set();
+  }
 #endif
   MissionOptions& m = l.mission.options;
   apply_front_end(o, m);

@@ -8,6 +8,7 @@
 #include <ogrsf_frmts.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cctype>
 #include <cmath>
@@ -17,6 +18,7 @@
 #include <mutex>
 #include <thread>
 
+#include "lunarsite/errors.hpp"
 #include "lunarsite/terrain.hpp"
 #include "lunarsite/units.hpp"
 #include "terrain/gdal_common.hpp"
@@ -91,7 +93,7 @@ struct Classifier {
 
 }  // namespace
 
-HazardGrid hazard_grid(const DemSource& src, DemReport& report) {
+HazardGrid hazard_grid(const DemSource& src, DemReport& report, const TerrainCancel& cancel) {
   const auto t0 = std::chrono::steady_clock::now();
   register_gdal();
   report = DemReport{};
@@ -177,15 +179,23 @@ HazardGrid hazard_grid(const DemSource& src, DemReport& report) {
   const Classifier cls{z, valid, g.width, g.height, half, dx, dy,
                        std::tan(src.max_slope_deg * units::kDeg), src.max_roughness_m};
   g.flags.assign(cells, 0);
+  // Rows interleaved over the threads, the calling one among them: it alone polls `cancel` (which
+  // may need it, as Python's signal check does), and a cancel stops every thread at its next row.
   const unsigned threads = std::max(1u, std::min(4u, std::thread::hardware_concurrency()));
+  std::atomic<bool> stop{false};
+  auto rows = [&](unsigned t) {
+    for (int row = static_cast<int>(t); row < g.height && !stop.load(std::memory_order_relaxed);
+         row += static_cast<int>(threads)) {
+      for (int col = 0; col < g.width; ++col)
+        g.flags[static_cast<std::size_t>(row) * g.width + col] = cls.classify(col, row);
+      if (t == 0 && cancel && cancel()) stop = true;
+    }
+  };
   std::vector<std::thread> pool;
-  for (unsigned t = 0; t < threads; ++t)
-    pool.emplace_back([&, t] {
-      for (int row = static_cast<int>(t); row < g.height; row += static_cast<int>(threads))
-        for (int col = 0; col < g.width; ++col)
-          g.flags[static_cast<std::size_t>(row) * g.width + col] = cls.classify(col, row);
-    });
+  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(rows, t);
+  rows(0);
   for (auto& th : pool) th.join();
+  if (stop) throw Cancelled();
   report.cells = cells;
   for (std::size_t i = 0; i < cells; ++i) {
     const unsigned char f = g.flags[i];
@@ -276,8 +286,9 @@ std::vector<Polygon> hazard_polygons(const HazardGrid& g, const DemSource& src, 
   return out;
 }
 
-std::vector<Polygon> dem_hazards(const DemSource& source, const MapProjection& projection, DemReport& report) {
-  const HazardGrid g = hazard_grid(source, report);
+std::vector<Polygon> dem_hazards(const DemSource& source, const MapProjection& projection, DemReport& report,
+                                 const TerrainCancel& cancel) {
+  const HazardGrid g = hazard_grid(source, report, cancel);
   return hazard_polygons(g, source, projection, report);
 }
 

@@ -213,3 +213,26 @@ def test_ctrl_c_cancels_a_solve(root, tmp_path):
     out, err = p.communicate(timeout=30)
     assert p.returncode == 9 and "interrupted" in out, (p.returncode, out, err)
     assert time.time() - t0 < 2.0
+
+
+@pytest.mark.skipif(not lunarsite.has_terrain, reason="no terrain component")
+def test_ctrl_c_stops_a_long_dem_classification(root, tmp_path):
+    # A 2 km baseline on the bundled DEM's 20 m cells: a 101-cell window, about 30 s of classification,
+    # which held the GIL and ignored Ctrl-C until it ended.
+    text = (root / "data/south_pole_terrain.yaml").read_text()
+    assert "baseline_m: 60" in text
+    slow = tmp_path / "slow_dem.yaml"
+    slow.write_text(text.replace("baseline_m: 60", "baseline_m: 2000").replace("file: terrain/",
+                                                                               f"file: {root}/data/terrain/"))
+    code = ("import lunarsite, sys, threading, time\n"
+            "ticks = []\n"
+            "threading.Thread(target=lambda: [ticks.append(time.sleep(0.05)) for _ in range(20)], daemon=True).start()\n"
+            "try:\n lunarsite.plan(sys.argv[1])\nexcept KeyboardInterrupt:\n print('interrupted', len(ticks)); sys.exit(9)\n")
+    p = subprocess.Popen([sys.executable, "-c", code, str(slow)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(2.0)
+    t0 = time.time()
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=60)
+    assert p.returncode == 9 and "interrupted" in out, (p.returncode, out, err)
+    assert time.time() - t0 < 1.0
+    assert out.split()[-1] == "20", out  # the other thread ran during the classification: the GIL was released

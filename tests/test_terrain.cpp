@@ -529,18 +529,24 @@ TEST(DemHazards, ADemInThePolarStereographicCrsIsReprojected) {
   EXPECT_LT(area, 70.0 * 70.0);
 }
 
+// hazard_grid refuses the DEM `src` names with a ScenarioError at the scenario's terrain.dem.file
+// key, whose message holds `words`.
+void expect_dem_refused(const lunarsite::DemSource& src, const std::string& words) {
+  lt::DemReport rep;
+  try {
+    lt::hazard_grid(src, rep);
+    ADD_FAILURE() << src.file;
+  } catch (const ScenarioError& e) {
+    EXPECT_EQ(e.file(), "s.yaml");
+    EXPECT_EQ(e.key(), "terrain.dem.file");
+    EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
+  }
+}
+
 TEST(DemHazards, ADemThatIsNotOnTheMoonOrHasNoCrsIsRefused) {
   auto flat = [](int, int) { return 0.0; };
   auto expect = [](const std::string& path, const std::string& words) {
-    lt::DemReport rep;
-    try {
-      lt::hazard_grid(dem_source(path, 10, 1, 10), rep);
-      ADD_FAILURE() << path;
-    } catch (const ScenarioError& e) {
-      EXPECT_EQ(e.file(), "s.yaml");
-      EXPECT_EQ(e.key(), "terrain.dem.file");
-      EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
-    }
+    expect_dem_refused(dem_source(path, 10, 1, 10), words);
   };
   expect(write_dem("earth.tif", 10, 10, 5, 500000, 4000000, "EPSG:32633", flat), "is not on the Moon");
   expect(write_dem("nocrs.tif", 10, 10, 5, 0, 0, "", flat), "has no CRS");
@@ -606,14 +612,7 @@ TEST(DemHazards, TheBandsScaleAndUnitMakeTheHeightsMetres) {
                                            std::tuple{0.0, std::string("m"), "band scale of 0"}}) {
     const std::string path = write_dem("badunit.tif", 10, 10, px, -100, 25, dem_frame_srs(), z);
     set_band(path, scale, 0, unit);
-    lt::DemReport rep;
-    try {
-      lt::hazard_grid(dem_source(path, 12.0, 1.0, 15.0), rep);
-      ADD_FAILURE() << unit;
-    } catch (const ScenarioError& e) {
-      EXPECT_EQ(e.key(), "terrain.dem.file");
-      EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
-    }
+    expect_dem_refused(dem_source(path, 12.0, 1.0, 15.0), words);
   }
 }
 

@@ -195,6 +195,23 @@ def test_the_gil_is_released_during_a_solve():
     assert len(during) >= 0.25 * (t1 - t0) / 0.01, (len(during), t1 - t0)  # the other thread ran throughout
 
 
+def _interrupted_plan(scenario, after):
+    """Plans `scenario` in a child interpreter, with a thread ticking 20 times beside it, and sends it
+    SIGINT `after` seconds in: (exit code, stdout, stderr, seconds from the signal to the exit). On
+    KeyboardInterrupt the child prints 'interrupted' and the ticks so far, and exits 9."""
+    code = ("import lunarsite, sys, threading, time\n"
+            "ticks = []\n"
+            "threading.Thread(target=lambda: [ticks.append(time.sleep(0.05)) for _ in range(20)], daemon=True).start()\n"
+            "try:\n lunarsite.plan(sys.argv[1])\nexcept KeyboardInterrupt:\n print('interrupted', len(ticks)); sys.exit(9)\n")
+    p = subprocess.Popen([sys.executable, "-c", code, str(scenario)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                         text=True)
+    time.sleep(after)
+    t0 = time.time()
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=60)
+    return p.returncode, out, err, time.time() - t0
+
+
 def test_ctrl_c_cancels_a_solve(root, tmp_path):
     # The grid's slowest vehicle (m_min 150 kg from 15 km: seconds even with control smoothing), so that the
     # signal lands during the solve however fast the engine gets; the paper's reach now ends within 1.5 s.
@@ -203,16 +220,9 @@ def test_ctrl_c_cancels_a_solve(root, tmp_path):
     assert "vehicle:\n  attitude_fuel: signed\n  g: 1.625\n" in text
     slow.write_text(text.replace("vehicle:\n  attitude_fuel: signed\n  g: 1.625\n",
                                  "vehicle:\n  m_min: 150\n  h0: 15000\n"))
-    code = ("import lunarsite, sys\n"
-            "try:\n lunarsite.plan(sys.argv[1])\nexcept KeyboardInterrupt:\n print('interrupted'); sys.exit(9)\n")
-    p = subprocess.Popen([sys.executable, "-c", code, str(slow)], stdout=subprocess.PIPE,
-                         stderr=subprocess.PIPE, text=True)
-    time.sleep(1.5)
-    t0 = time.time()
-    p.send_signal(signal.SIGINT)
-    out, err = p.communicate(timeout=30)
-    assert p.returncode == 9 and "interrupted" in out, (p.returncode, out, err)
-    assert time.time() - t0 < 2.0
+    code, out, err, seconds = _interrupted_plan(slow, after=1.5)
+    assert code == 9 and "interrupted" in out, (code, out, err)
+    assert seconds < 2.0
 
 
 @pytest.mark.skipif(not lunarsite.has_terrain, reason="no terrain component")
@@ -224,15 +234,7 @@ def test_ctrl_c_stops_a_long_dem_classification(root, tmp_path):
     slow = tmp_path / "slow_dem.yaml"
     slow.write_text(text.replace("baseline_m: 60", "baseline_m: 2000").replace("file: terrain/",
                                                                                f"file: {root}/data/terrain/"))
-    code = ("import lunarsite, sys, threading, time\n"
-            "ticks = []\n"
-            "threading.Thread(target=lambda: [ticks.append(time.sleep(0.05)) for _ in range(20)], daemon=True).start()\n"
-            "try:\n lunarsite.plan(sys.argv[1])\nexcept KeyboardInterrupt:\n print('interrupted', len(ticks)); sys.exit(9)\n")
-    p = subprocess.Popen([sys.executable, "-c", code, str(slow)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(2.0)
-    t0 = time.time()
-    p.send_signal(signal.SIGINT)
-    out, err = p.communicate(timeout=60)
-    assert p.returncode == 9 and "interrupted" in out, (p.returncode, out, err)
-    assert time.time() - t0 < 1.0
+    code, out, err, seconds = _interrupted_plan(slow, after=2.0)
+    assert code == 9 and "interrupted" in out, (code, out, err)
+    assert seconds < 1.0
     assert out.split()[-1] == "20", out  # the other thread ran during the classification: the GIL was released

@@ -88,7 +88,7 @@ lunarsite::Mission mission_of(const Args& a, std::vector<std::string>& summary_l
     m.scenario = lunarsite::load_scenario(a.map, read);
   }
 #ifdef LUNARSITE_HAVE_TERRAIN
-  const lunarsite::terrain::TerrainReport t = lunarsite::terrain::load_terrain(m.scenario);
+  const lunarsite::terrain::TerrainReport t = lunarsite::terrain::load_terrain(m.scenario, [] { return g_signal != 0; });
   summary_lines = terrain_summary(t);
   origins = t.origins;
 #else
@@ -109,6 +109,32 @@ lunarsite::Mission mission_of(const Args& a, std::vector<std::string>& summary_l
       else std::cerr << "\r\033[K" << stage << ": " << detail.substr(0, 100) << std::flush;
     };
   return m;
+}
+
+// Ctrl-C or SIGTERM ends the run from here on with its exit code and nothing written: during the
+// terrain's reading (polled by its DEM classification) and the plan (polled by every solve).
+void catch_signals() { std::signal(SIGINT, on_signal), std::signal(SIGTERM, on_signal), std::signal(SIGPIPE, SIG_IGN); }
+
+int interrupted(const char* when) {
+  std::cerr << "site_decider: interrupted (" << (g_signal == SIGTERM ? "SIGTERM" : "SIGINT") << ")" << when
+            << ": nothing written\n";
+  return g_signal == SIGTERM ? kSigterm : kSigint;
+}
+
+// The mission (mission_of) with the signals caught first; a scenario error is printed. Returns 0,
+// or the exit code.
+int read_mission(const Args& a, lunarsite::Mission& m, std::vector<std::string>& summary_lines,
+                 std::vector<std::string>& origins) {
+  catch_signals();
+  try {
+    m = mission_of(a, summary_lines, origins);
+  } catch (const lunarsite::ScenarioError& e) {
+    std::cerr << e.what() << "\n";
+    return kBadScenario;
+  } catch (const lunarsite::Cancelled&) {
+    return interrupted(" while reading the terrain");
+  }
+  return 0;
 }
 
 // "A-B" (inclusive) or "A" into [first, last]; false when malformed.
@@ -144,8 +170,8 @@ int run_campaign(const Args& a) {
   lunarsite::Mission m;
   lunarsite::DispersionSpec spec;
   std::vector<std::string> terrain_lines, origins;
+  if (const int code = read_mission(a, m, terrain_lines, origins)) return code;
   try {
-    m = mission_of(a, terrain_lines, origins);
     spec = lunarsite::load_dispersions(a.dispersions);
   } catch (const lunarsite::ScenarioError& e) {
     std::cerr << e.what() << "\n";
@@ -163,7 +189,6 @@ int run_campaign(const Args& a) {
               << "\n";
     return kUsage;
   }
-  std::signal(SIGINT, on_signal), std::signal(SIGTERM, on_signal), std::signal(SIGPIPE, SIG_IGN);
   const auto progress = m.options.progress;
   m.options.progress = nullptr;
   // The cases run on --threads threads at once, each case on one (the structured KKT solver's
@@ -276,12 +301,7 @@ int run(int argc, char** argv) {
   }
   lunarsite::Mission m;
   std::vector<std::string> terrain_lines, origins;
-  try {
-    m = mission_of(a, terrain_lines, origins);
-  } catch (const lunarsite::ScenarioError& e) {
-    std::cerr << e.what() << "\n";
-    return kBadScenario;
-  }
+  if (const int code = read_mission(a, m, terrain_lines, origins)) return code;
   if (!a.gpkg.empty() && !m.scenario.projection) {
     std::cerr << "site_decider: --gpkg: the scenario has no 'frame': a GeoPackage is written in lunar coordinates "
                  "(docs/terrain.md)\n";
@@ -293,7 +313,6 @@ int run(int argc, char** argv) {
     return kUsage;
   }
   if (moving) m.options.solve_reach = false;  // its trajectory is the divert, solved with the site
-  std::signal(SIGINT, on_signal), std::signal(SIGTERM, on_signal), std::signal(SIGPIPE, SIG_IGN);
   lunarsite::PlanResult r;
   try {
     r = lunarsite::plan(m);
@@ -302,10 +321,7 @@ int run(int argc, char** argv) {
     return kBudget;
   }
   if (m.options.progress && !a.verbose) std::cerr << "\r\033[K" << std::flush;
-  if (g_signal != 0 || r.status == lunarsite::PlanStatus::kCancelled) {
-    std::cerr << "site_decider: interrupted (" << (g_signal == SIGTERM ? "SIGTERM" : "SIGINT") << "): nothing written\n";
-    return g_signal == SIGTERM ? kSigterm : kSigint;
-  }
+  if (g_signal != 0 || r.status == lunarsite::PlanStatus::kCancelled) return interrupted("");
   // Every outcome renders the map and the JSON; the trajectory needs a solved reach, or a moving
   // lander's solved divert.
   const bool has_divert = r.divert && !r.divert->reach.trajectory.empty();

@@ -589,6 +589,23 @@ elif group == "terrain":
               code == 2 and err.startswith(f"{sc}:6:{line.index('1e12') + 1}: 'terrain.dem.baseline_m': 1e+12 m is "
                                            "wider than the DEM") and "1000 x 1000 cells of 20 m: 20000 m across" in err,
               f"{code} {err}")
+        # Ctrl-C while a long DEM classification runs (a 2 km baseline on 20 m cells: a 101-cell window,
+        # half a minute): exit 130 within a second, nothing written (it was the signal's default action).
+        slow = os.path.join(tmp, "slow_dem.yaml")
+        with open(slow, "w") as f:
+            f.write(open(SOUTH).read().replace("baseline_m: 60", "baseline_m: 2000")
+                    .replace("file: terrain/", "file: " + os.path.join(src, "data/terrain") + "/"))
+        out_j = os.path.join(tmp, "slow_dem.json")
+        p = subprocess.Popen([exe, "--map", slow, "--json", out_j], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                             text=True)
+        time.sleep(2.0)
+        t0 = time.time()
+        p.send_signal(signal.SIGINT)
+        o, e = p.communicate(timeout=60)
+        dt = time.time() - t0
+        check("SIGINT while the DEM is classified exits 130 within 1 s, says so and writes nothing",
+              p.returncode == 130 and dt < 1.0 and "interrupted (SIGINT) while reading the terrain: nothing written" in e
+              and not os.path.exists(out_j), f"{p.returncode} {dt:.2f} s {e}")
         code, out, err = run("--map", "-", stdin=base.replace("lat: -88.5", "lat: -98.5"))
         check("a frame off the Moon: exit 2 at its line", code == 2 and err.startswith("<stdin>:1:") and "frame.lat" in err,
               f"{code} {err}")

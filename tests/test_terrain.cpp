@@ -677,6 +677,9 @@ TEST(DemHazards, ACancelStopsTheClassificationOnTheCallingThread) {
   EXPECT_NO_THROW(lt::hazard_grid(dem_source(path, 10, 1, 15), rep, after(1000000)));
   EXPECT_GE(polls, 400 / 4);  // every row of the calling thread's share
   EXPECT_FALSE(elsewhere);
+  // A cancel that throws: its exception, once the other threads are joined (not std::terminate).
+  EXPECT_THROW(lt::hazard_grid(dem_source(path, 10, 1, 15), rep, [] () -> bool { throw std::runtime_error("x"); }),
+               std::runtime_error);
 
   lunarsite::Scenario sc = lunarsite::parse_scenario(
       "frame: {lat: -85, lon: 30}\nlander: {position: [0, 0]}\ntarget: [1, 1]\nreachable: {radius: 2, candidates: 8}\n"

@@ -125,6 +125,14 @@ HazardGrid hazard_grid(const DemSource& src, DemReport& report, const TerrainCan
   g.crs_wkt = wkt ? wkt : "";
   CPLFree(wkt);
 
+  // Before any cell is read.
+  const double dx = gt[1] * to_m, dy = gt[5] * to_m;
+  if (!(std::isfinite(dx) && std::isfinite(dy) && dx != 0.0 && dy != 0.0)) {
+    char b[96];
+    std::snprintf(b, sizeof b, "has a degenerate pixel size (%.6g x %.6g m)", dx, dy);
+    dem_error(src, b);
+  }
+
   GDALRasterBand* band = ds->GetRasterBand(1);
   int has_nodata = 0;
   const double nodata = band->GetNoDataValue(&has_nodata);
@@ -138,8 +146,11 @@ HazardGrid hazard_grid(const DemSource& src, DemReport& report, const TerrainCan
   // keeps float32's resolution (an offset of 1737.4 km would leave 0.125 m).
   int has_scale = 0;
   const double z_scale = band->GetScale(&has_scale);
-  if (!std::isfinite(z_scale) || z_scale == 0.0)
-    dem_error(src, "has a band scale of " + std::to_string(z_scale) + ": its heights would all be equal");
+  if (!std::isfinite(z_scale) || z_scale == 0.0) {
+    char b[64];
+    std::snprintf(b, sizeof b, "%.6g", z_scale);  // std::to_string would print 0.000000
+    dem_error(src, std::string("has a band scale of ") + b + ": its heights would all be equal");
+  }
   const double z_to_m = unit_m * std::abs(z_scale);
   report.height_scale_m = z_to_m;
   const std::size_t cells = static_cast<std::size_t>(g.width) * g.height;
@@ -152,12 +163,6 @@ HazardGrid hazard_grid(const DemSource& src, DemReport& report, const TerrainCan
     const bool ok = std::isfinite(z[i]) && !(has_nodata && static_cast<double>(z[i]) == static_cast<double>(static_cast<float>(nodata)));
     valid[i] = ok;
     if (ok) z[i] = static_cast<float>(z[i] * z_to_m);
-  }
-  const double dx = gt[1] * to_m, dy = gt[5] * to_m;
-  if (!(std::isfinite(dx) && std::isfinite(dy) && dx != 0.0 && dy != 0.0)) {
-    char b[96];
-    std::snprintf(b, sizeof b, "has a degenerate pixel size (%.6g x %.6g m)", dx, dy);
-    dem_error(src, b);
   }
   report.width = g.width, report.height = g.height;
   report.pixel_m = std::max(std::abs(dx), std::abs(dy));
@@ -193,7 +198,13 @@ HazardGrid hazard_grid(const DemSource& src, DemReport& report, const TerrainCan
   };
   std::vector<std::thread> pool;
   for (unsigned t = 1; t < threads; ++t) pool.emplace_back(rows, t);
-  rows(0);
+  try {
+    rows(0);
+  } catch (...) {  // a cancel that throws: the other threads stop and are joined before it goes on
+    stop = true;
+    for (auto& th : pool) th.join();
+    throw;
+  }
   for (auto& th : pool) th.join();
   if (stop) throw Cancelled();
   report.cells = cells;

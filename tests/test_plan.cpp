@@ -511,6 +511,10 @@ TEST(Reports, ARecentredFootprintShowsItsCentre) {
   const std::string gj = to_geojson(m, r);
   EXPECT_NE(gj.find("\"kind\":\"footprint_center\""), std::string::npos);
   EXPECT_NE(gj.find("\"recentred\":true"), std::string::npos);
+  // Whole measures stay real numbers, so that a GIS types the fields Real on every run.
+  EXPECT_NE(gj.find("\"ahead_km\":4.0,"), std::string::npos);
+  EXPECT_NE(gj.find("\"speed_m_s\":80.0,"), std::string::npos);
+  EXPECT_NE(gj.find("\"radius_km\":4.0}"), std::string::npos);
   r.footprint->recentred = false;  // a footprint about the ground point has no centre marker
   EXPECT_EQ(map_svg(m, r).find("footprint centre"), std::string::npos);
   EXPECT_EQ(to_geojson(m, r).find("footprint_center"), std::string::npos);

@@ -20,6 +20,14 @@ inline std::string fmtg(double v) {
   std::snprintf(b, sizeof b, "%.10g", v);
   return b;
 }
+/// fmtg that always reads back as a real number: "30" becomes "30.0". A GeoJSON reader
+/// (OGR, QGIS) types a field from its values, so a measure that happens to be whole would
+/// otherwise make the field Integer in one run and Real in the next.
+inline std::string fmtreal(double v) {
+  std::string s = fmtg(v);
+  if (s.find_first_of(".eEni") == std::string::npos) s += ".0";  // not 1.5, 1e+20, inf, nan
+  return s;
+}
 /// A "nice" tick step (1, 2 or 5 times a power of ten) for about `n` ticks over `span`.
 double nice_step(double span, int n);
 

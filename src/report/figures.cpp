@@ -486,7 +486,7 @@ std::string to_geojson(const Mission& m, const PlanResult& r) {
       for (const auto& part : clearance_zone(sc.obstacles[i], r.clearance_km))
         parts += (parts.empty() ? "[" : ",[") + ring_text(ccw_ring(part)) + "]";
       feats.push_back("{\"type\":\"Feature\",\"properties\":{\"kind\":\"clearance\",\"index\":" + std::to_string(i) +
-                      ",\"clearance_km\":" + fmtg(r.clearance_km) +
+                      ",\"clearance_km\":" + report::fmtreal(r.clearance_km) +
                       "},\"geometry\":{\"type\":\"MultiPolygon\",\"coordinates\":[" + parts + "]}}");
     }
   }
@@ -494,15 +494,15 @@ std::string to_geojson(const Mission& m, const PlanResult& r) {
     std::vector<Vec2> pts;
     for (int k = 0; k < 360; ++k) pts.push_back(r.contour->point_at(2 * report::kPi * k / 360));
     feats.push_back("{\"type\":\"Feature\",\"properties\":{\"kind\":\"reachable_contour\",\"radius_km\":" +
-                    fmtg(r.contour->max_radius()) + "},\"geometry\":{\"type\":\"LineString\",\"coordinates\":" +
+                    report::fmtreal(r.contour->max_radius()) + "},\"geometry\":{\"type\":\"LineString\",\"coordinates\":" +
                     ring_text(ccw_ring(pts)) + "}}");
   }
   if (r.footprint && r.contour) {  // a moving lander: the footprint as the region it bounds
     std::vector<Vec2> pts;
     for (int k = 0; k < 360; ++k) pts.push_back(r.contour->point_at(2 * report::kPi * k / 360));
     feats.push_back("{\"type\":\"Feature\",\"properties\":{\"kind\":\"reachable_footprint\",\"ahead_km\":" +
-                    fmtg(r.footprint->ahead_km) + ",\"behind_km\":" + fmtg(r.footprint->behind_km) + ",\"across_km\":" +
-                    fmtg(r.footprint->across_km) + ",\"speed_m_s\":" + fmtg(r.footprint->speed) +
+                    report::fmtreal(r.footprint->ahead_km) + ",\"behind_km\":" + report::fmtreal(r.footprint->behind_km) + ",\"across_km\":" +
+                    report::fmtreal(r.footprint->across_km) + ",\"speed_m_s\":" + report::fmtreal(r.footprint->speed) +
                     ",\"recentred\":" + (r.footprint->recentred ? "true" : "false") +
                     "},\"geometry\":{\"type\":\"Polygon\",\"coordinates\":[" + ring_text(ccw_ring(pts)) + "]}}");
     if (r.footprint->recentred)  // the point its bearings and extents are measured from
@@ -511,7 +511,7 @@ std::string to_geojson(const Mission& m, const PlanResult& r) {
   }
   if (r.divert && r.divert->ground_track_km.size() > 1)
     feats.push_back("{\"type\":\"Feature\",\"properties\":{\"kind\":\"divert_ground_track\",\"tf_s\":" +
-                    fmtg(r.divert->reach.tf) + "},\"geometry\":{\"type\":\"LineString\",\"coordinates\":" +
+                    report::fmtreal(r.divert->reach.tf) + "},\"geometry\":{\"type\":\"LineString\",\"coordinates\":" +
                     ring_text(r.divert->ground_track_km) + "}}");
   if (d)
     for (const auto& c : d->candidates) {
@@ -519,7 +519,7 @@ std::string to_geojson(const Mission& m, const PlanResult& r) {
                              : c.status == CandidateStatus::kInsideObstacle ? "inside_obstacle" : "unreachable";
       feats.push_back("{\"type\":\"Feature\",\"properties\":{\"kind\":\"candidate\",\"index\":" + std::to_string(c.index) +
                       ",\"status\":\"" + st + "\",\"path_length_km\":" +
-                      (std::isfinite(c.path_length) ? fmtg(c.path_length) : "null") +
+                      (std::isfinite(c.path_length) ? report::fmtreal(c.path_length) : "null") +
                       "},\"geometry\":{\"type\":\"Point\",\"coordinates\":" + xy(c.position) + "}}");
     }
   feats.push_back("{\"type\":\"Feature\",\"properties\":{\"kind\":\"target\"},\"geometry\":{\"type\":\"Point\","
@@ -527,13 +527,13 @@ std::string to_geojson(const Mission& m, const PlanResult& r) {
   feats.push_back("{\"type\":\"Feature\",\"properties\":{\"kind\":\"lander\"},\"geometry\":{\"type\":\"Point\","
                   "\"coordinates\":" + xy(sc.lander) + "}}");
   if (const Candidate* best = view.chosen) {
-    feats.push_back("{\"type\":\"Feature\",\"properties\":{\"kind\":\"path\",\"length_km\":" + fmtg(d->best_path.length) +
+    feats.push_back("{\"type\":\"Feature\",\"properties\":{\"kind\":\"path\",\"length_km\":" + report::fmtreal(d->best_path.length) +
                     "},\"geometry\":{\"type\":\"LineString\",\"coordinates\":" + ring_text(sample(d->best_path)) + "}}");
     feats.push_back("{\"type\":\"Feature\",\"properties\":{\"kind\":\"chosen_site\",\"index\":" + std::to_string(best->index) +
                     "},\"geometry\":{\"type\":\"Point\",\"coordinates\":" + xy(best->position) + "}}");
     if (d->refined)
       feats.push_back("{\"type\":\"Feature\",\"properties\":{\"kind\":\"refined_site\",\"path_length_km\":" +
-                      fmtg(d->refined->path_length) + "},\"geometry\":{\"type\":\"Point\",\"coordinates\":" +
+                      report::fmtreal(d->refined->path_length) + "},\"geometry\":{\"type\":\"Point\",\"coordinates\":" +
                       xy(d->refined->position) + "}}");
   }
   // With a map frame the CRS is the frame's projection on the Moon (docs/terrain.md), in km.

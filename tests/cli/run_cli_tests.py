@@ -186,6 +186,15 @@ elif group == "outputs":
                 r = subprocess.run(["ogrinfo", "-al", "-so", g], capture_output=True, text=True)
                 check(f"{scen} ogrinfo reads the local km frame, not WGS 84", "ENGCRS" in r.stdout and "kilometre" in r.stdout
                       and "WGS 84" not in r.stdout, r.stdout[-600:] + r.stderr)
+        if shutil.which("ogrinfo"):  # whole measures are still Real fields (OGR types a field from its values)
+            g = os.path.join(tmp, "whole.geojson")
+            code, out, err = run("--map", os.path.join(src, "data", "paper_scenario.yaml"), "--radius", "11",
+                                 "--clearance", "1", "--geojson", g)
+            r = subprocess.run(["ogrinfo", "-al", "-so", g], capture_output=True, text=True)
+            types = dict(re.findall(r"^(\w+): (\w+)", r.stdout, re.M))
+            check("GeoJSON measures are Real fields even when whole (--radius 11 --clearance 1)", code == 0 and
+                  all(types.get(k) == "Real" for k in ("radius_km", "clearance_km", "length_km", "path_length_km")),
+                  f"{code} {types} {err}")
         # JSON to stdout stays parseable: the summary goes to stderr.
         # The map figure: what is drawn is what the legend lists, in an order that keeps it visible.
         m = os.path.join(tmp, "fig.svg")

@@ -196,7 +196,7 @@ int run_campaign(const Args& a) {
   // any number of threads.
   const long n_cases = last - first + 1;
   const unsigned workers = static_cast<unsigned>(std::min<long>(std::max(1u, a.threads), n_cases));
-  if (workers > 1) m.options.planner.threads = m.options.footprint.threads = 1;
+  if (workers > 1) lunarsite::set_threads(1, m.options);  // each case on one thread, its KKT solver's too
   std::vector<lunarsite::CaseResult> results(static_cast<std::size_t>(n_cases));
   std::vector<std::exception_ptr> errors(static_cast<std::size_t>(n_cases));  // what a case threw
   std::atomic<long> next{first}, done{0};

@@ -236,7 +236,11 @@ void apply_front_end(const FrontEndOptions& f, MissionOptions& o) {
   o.solve_reach = f.solve_reach;
   if (f.mesh_tolerance) o.reach.solve.mesh.tolerance = *f.mesh_tolerance;
   if (f.time_limit) o.reach.solve.time_limit = *f.time_limit;  // each Ipopt run gets what is left of it
-  const unsigned threads = f.threads ? f.threads : std::max(1u, std::thread::hardware_concurrency());
+  set_threads(f.threads, o);
+}
+
+void set_threads(unsigned threads, MissionOptions& o) {
+  if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
   o.planner.threads = threads;
   o.footprint.threads = threads;
   // A solve that runs alone puts the KKT solver's second chain on a second core (the same

@@ -2,6 +2,7 @@
 // limits, cancellation, field names) and the reports' refusal of unfinished results.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -9,6 +10,7 @@
 #include <iterator>
 #include <limits>
 #include <random>
+#include <thread>
 
 #include "lunarsite/errors.hpp"
 #include "lunarsite/plan.hpp"
@@ -472,6 +474,25 @@ TEST(Plan, FrontEndOptionsOutOfRangeAreRefusedWithTheirField) {
   EXPECT_EQ(o.candidates, kMaxCandidates);
   EXPECT_EQ(o.planner.threads, 3u);
   EXPECT_EQ(o.footprint.threads, 3u);
+  EXPECT_EQ(o.reach.solve.ipopt.kkt_threads, 2);  // a plan alone: the KKT solver's second chain on
+}
+
+// Plans side by side (a campaign's cases) take one thread each, their KKT solves' included: the
+// second chain spins between tasks, and two per core tripled a two-thread campaign's time.
+TEST(Plan, SetThreadsCoversTheGraphTheFootprintAndTheKktSolver) {
+  MissionOptions o;
+  set_threads(4, o);
+  EXPECT_EQ(o.planner.threads, 4u);
+  EXPECT_EQ(o.footprint.threads, 4u);
+  EXPECT_EQ(o.reach.solve.ipopt.kkt_threads, 2);
+  set_threads(1, o);
+  EXPECT_EQ(o.planner.threads, 1u);
+  EXPECT_EQ(o.footprint.threads, 1u);
+  EXPECT_EQ(o.reach.solve.ipopt.kkt_threads, 1);
+  set_threads(0, o);  // the machine's hardware threads
+  const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
+  EXPECT_EQ(o.planner.threads, hw);
+  EXPECT_EQ(o.reach.solve.ipopt.kkt_threads, hw >= 2 ? 2 : 1);
 }
 
 TEST(Plan, OutcomesAreValuesAndRender) {

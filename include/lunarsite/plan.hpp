@@ -57,6 +57,12 @@ struct FrontEndOptions {
 /// (field mesh_tolerance, time_limit or candidates) for a mesh tolerance or time limit that is not
 /// a finite number > 0, or candidates outside 0..kMaxCandidates, whether or not a reach is solved.
 void apply_front_end(const FrontEndOptions& f, MissionOptions& o);
+/// The threads one plan may use (0: the machine's hardware threads): the visibility graph's,
+/// the footprint's, and at 2 or more the structured KKT solver's second chain. Plans that run
+/// side by side (a campaign's cases) need set_threads(1, ...): the KKT solver's second chain
+/// spins between tasks, and two of them per core cost a campaign on two threads three times
+/// its time on one.
+void set_threads(unsigned threads, MissionOptions& o);
 
 /// A mission: the scenario data (map, lander, target, vehicle) and how to plan it.
 struct Mission {

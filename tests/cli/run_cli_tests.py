@@ -7,7 +7,7 @@ GeoJSON, CSV), exit codes, option values, output destinations (symlinks, FIFOs, 
 usage: run_cli_tests.py SITE_DECIDER SOURCE_DIR GROUP    (GROUP: broken | data | outputs | trajectory | moving | terrain | campaign)
 Prints one line per case and closes with 'N passed, N failed'.
 """
-import csv, glob, io, json, math, os, re, shutil, signal, stat, subprocess, sys, tempfile, threading, time
+import csv, glob, io, json, math, os, re, resource, shutil, signal, stat, subprocess, sys, tempfile, threading, time
 import xml.etree.ElementTree as ET
 
 exe, src, group = sys.argv[1], sys.argv[2], sys.argv[3]
@@ -27,6 +27,14 @@ def check(name, ok, detail=""):
 def run(*args, timeout=900, stdin=None, pass_fds=()):
     p = subprocess.run([exe, *args], capture_output=True, text=True, timeout=timeout, input=stdin, pass_fds=pass_fds)
     return p.returncode, p.stdout, p.stderr
+
+
+def cpu_seconds(*args):
+    """Runs site_decider once and returns (exit code, its user + system CPU seconds)."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    code = run(*args)[0]
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return code, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
 
 
 PAPER = os.path.join(src, "data/paper_scenario.yaml")
@@ -641,6 +649,16 @@ elif group == "campaign":
               code == 0 and open(one).read() == open(out).read() and run("--map", FIELD, "--dispersions", SPEC,
               "--cases", "3-4", "--jsonl", "-", "--quiet", "--mesh-tolerance", "1e-3", "--threads", "2")[1]
               == open(out).read(), f"{code} {err}")
+        # Cases side by side run their KKT solves on one thread each: with the solver's second
+        # chain left on (it spins between tasks), two cases at once took six times the CPU of the
+        # same cases on one thread, three times the wall-clock time. CPU time, not wall-clock: a
+        # ratio of the same work, robust to a loaded machine.
+        shard = ("--map", FIELD, "--dispersions", SPEC, "--cases", "3-6", "--jsonl", "-", "--quiet",
+                 "--mesh-tolerance", "1e-3")
+        c1, cpu1 = cpu_seconds(*shard, "--threads", "1")
+        c2, cpu2 = cpu_seconds(*shard, "--threads", "2")
+        check("four cases on two threads use no more than 1.6x the CPU time of one thread",
+              c1 == 0 and c2 == 0 and cpu2 < 1.6 * cpu1, f"{c1} {c2}: {cpu1:.2f} s vs {cpu2:.2f} s")
         code, o, err = run("--map", FIELD, "--dispersions", SPEC, "--cases", "4", "--jsonl", "-", "--quiet",
                            "--mesh-tolerance", "1e-3")
         check("--cases 4 alone to stdout: the same line", code == 0 and o == lines[1] + "\n", f"{code} {err}")

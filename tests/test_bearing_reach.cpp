@@ -21,6 +21,7 @@
 #include "lunarsite/vertical_descent.hpp"
 #include "footprint_common.hpp"
 #include "reach_common.hpp"
+#include "kkt_cores.hpp"
 
 using namespace lunarsite;
 
@@ -684,7 +685,10 @@ TEST(Footprint, AMissAtTheMinimumSpacingEndsTheSweepThere) {
   // (the behind bearing outlasts the others), which changes no bit either.
   o.threads = 2;
   o.reach.solve.ipopt.kkt_threads = 2;
-  const Footprint two = solve_footprint(p, {0, 0}, Eigen::Vector3d(30, 0, 0), o);
+  const Footprint two = [&] {
+    const test_support::PinKktCores cores(2);  // the lone solve's second chain, on any machine
+    return solve_footprint(p, {0, 0}, Eigen::Vector3d(30, 0, 0), o);
+  }();
   EXPECT_GT(threaded.load(), 0);
   EXPECT_EQ(two.status, f.status);
   EXPECT_EQ(two.reason, f.reason);

@@ -20,6 +20,7 @@
 #include "lunarsite/kkt/structured_kkt.h"
 #include "lunarsite/nlp/kkt_layout.hpp"
 #include "lunarsite/reach.hpp"
+#include "kkt_cores.hpp"
 #include "reach_kkt.hpp"
 
 extern "C" void dsytf2_(const char* uplo, const int* n, double* a, const int* lda, int* ipiv, int* info,
@@ -713,6 +714,7 @@ TEST(StageLdlt, SplitOnTwoThreadsIsTheSameToTheBitAsOnOne) {
 // runs alone): factorisations and solves on one thread and on two, mixed in every order, give
 // the bits of one thread, and the stats count the factorisations that ran on two.
 TEST(PardisoAbi, ThreadsChosenCallByCallOnTwoThreadsAreTheSameToTheBit) {
+  const test_support::PinKktCores cores(2);  // one live solve: two threads whenever asked
   const Kkt k = reach_kkt(24, 7, 6, 1e-9, 0.0, AttitudeFuel::kAbsolute, HermiteSimpsonForm::kCompressed);
   ASSERT_GE(k.middle, 0);
   std::vector<int> ia(k.a.ptr), ja(k.a.col);
@@ -776,6 +778,87 @@ TEST(PardisoAbi, ThreadsChosenCallByCallOnTwoThreadsAreTheSameToTheBit) {
     for (int c : {0, 3, 6, 9}) expected += (pattern >> (c % 4)) & 1;
     EXPECT_EQ(stats.threaded_factorizations, expected) << "pattern " << pattern;
   }
+}
+
+// Solves side by side share the process's cores: one asked for two threads runs a call on two
+// only while 2 x the live solves <= the cores (lunarsite_kkt_set_cores), since the second chains
+// spin between tasks. Two solves alive on two cores take one thread each; on four, two each; once
+// one is released the other takes two; on one core, one. Every solution is the same to the bit.
+TEST(PardisoAbi, TheSecondThreadOnlyWhileEveryLiveSolveCanHaveOne) {
+  const Kkt k = reach_kkt(24, 7, 6, 1e-9, 0.0, AttitudeFuel::kAbsolute, HermiteSimpsonForm::kCompressed);
+  ASSERT_GE(k.middle, 0);
+  std::vector<int> ia(k.a.ptr), ja(k.a.col);
+  for (int& v : ia) ++v;
+  for (int& v : ja) ++v;
+  lunarsite_kkt_layout l = layout_for(k.split_stage);
+  l.middle = k.middle;
+  l.threads = 2;
+  ASSERT_EQ(lunarsite_kkt_set_layout(&l), 0);
+  struct Handle {
+    void* pt[64];
+    int iparm[64];
+    double dparm[64];
+  };
+  const int mtype = -2, solver = 0, one = 1, msglvl = 0;
+  int idum = 0;
+  double ddum = 0;
+  auto call = [&](Handle& h, int phase, double* b) {
+    int error = 0;
+    lunarsite_kkt_pardiso(h.pt, &one, &one, &mtype, &phase, &k.a.n, k.a.val.data(), ia.data(), ja.data(), &idum, &one,
+                          h.iparm, &msglvl, b ? b : &ddum, &ddum, &error, h.dparm);
+    return error;
+  };
+  auto open = [&](Handle& h) {
+    int error = 0;
+    lunarsite_kkt_pardisoinit(h.pt, &mtype, &solver, h.iparm, h.dparm, &error);
+    h.iparm[5] = 1;
+    return error == 0 ? call(h, 11, nullptr) : error;
+  };
+  const Eigen::VectorXd b = random_vector(k.a.n, 17);
+  std::vector<Eigen::VectorXd> xs;
+  // Factorises and solves on h; returns how many factorisations ran on two threads.
+  auto threaded = [&](Handle& h) {
+    lunarsite_kkt_reset_stats();
+    EXPECT_EQ(call(h, 22, nullptr), 0);
+    Eigen::VectorXd x = b;
+    EXPECT_EQ(call(h, 33, x.data()), 0);
+    xs.push_back(x);
+    lunarsite_kkt_stats s{};
+    lunarsite_kkt_get_stats(&s);
+    EXPECT_EQ(s.split_factorizations, 1);
+    return s.threaded_factorizations;
+  };
+  const int before = lunarsite_kkt_live_solvers();
+  Handle a{}, c{};
+  ASSERT_EQ(open(a), 0);
+  ASSERT_EQ(open(c), 0);
+  EXPECT_EQ(lunarsite_kkt_live_solvers(), before + 2);
+  {
+    const test_support::PinKktCores cores(2 * (before + 2) - 1);
+    EXPECT_EQ(threaded(a), 0);  // two live solves (and any before) on too few cores: one thread
+  }
+  {
+    const test_support::PinKktCores cores(2 * (before + 2));
+    EXPECT_EQ(lunarsite_kkt_cores(), 2 * (before + 2));
+    EXPECT_EQ(threaded(a), 1);  // a core for each one's second chain
+  }
+  EXPECT_EQ(call(c, -1, nullptr), 0);  // released
+  EXPECT_EQ(lunarsite_kkt_live_solvers(), before + 1);
+  {
+    const test_support::PinKktCores cores(2 * (before + 1));
+    EXPECT_EQ(threaded(a), 1);  // alone again: two threads
+  }
+  {
+    const test_support::PinKktCores cores(1);
+    EXPECT_EQ(threaded(a), 0);
+  }
+  EXPECT_EQ(call(a, -1, nullptr), 0);
+  EXPECT_EQ(lunarsite_kkt_live_solvers(), before);
+  lunarsite_kkt_clear_layout();
+  ASSERT_EQ(xs.size(), 4u);
+  for (std::size_t q = 1; q < xs.size(); ++q)
+    EXPECT_EQ(std::memcmp(xs[q].data(), xs[0].data(), sizeof(double) * static_cast<std::size_t>(b.size())), 0) << q;
+  EXPECT_GE(lunarsite_kkt_cores(), 1);  // back to the process's own
 }
 
 // A deferred condition test on a split elimination (the backward chain's share on the worker

@@ -22,6 +22,7 @@
 #include "lunarsite/dynamics.hpp"
 #include "lunarsite/report.hpp"
 #include "lunarsite/simulate.hpp"
+#include "kkt_cores.hpp"
 
 using namespace lunarsite;
 namespace {
@@ -939,6 +940,7 @@ TEST(StructuredKkt, TwoThreadsGiveTheSameRefinedSolveToTheBit) {
     for (const MeshIteration& h : r.history) n += h.threaded_factorizations, all += h.structured_factorizations;
     return std::make_pair(n, all);
   };
+  const test_support::PinKktCores cores(2);  // a solve alone: two threads whenever asked, on any machine
   const ReachResult one = solve_reach(VehicleParams{}, o);
   const ReachResult one3 = solve_bearing_reach(VehicleParams{}, units::kPi / 2, Eigen::Vector3d(30, 0, 0), o);
   EXPECT_EQ(threaded(one).first, 0);

@@ -59,9 +59,9 @@ struct FrontEndOptions {
 void apply_front_end(const FrontEndOptions& f, MissionOptions& o);
 /// The threads one plan may use (0: the machine's hardware threads): the visibility graph's,
 /// the footprint's, and at 2 or more the structured KKT solver's second chain. Plans that run
-/// side by side (a campaign's cases) need set_threads(1, ...): the KKT solver's second chain
-/// spins between tasks, and two of them per core cost a campaign on two threads three times
-/// its time on one.
+/// side by side (a campaign's cases) take set_threads(1, ...) each. The KKT solver's second
+/// chain spins between tasks, so it also keeps to the process's cores by itself: a solve runs
+/// it only while every live solve could have one (lunarsite_kkt_set_cores, docs/kkt-solver.md).
 void set_threads(unsigned threads, MissionOptions& o);
 
 /// A mission: the scenario data (map, lander, target, vehicle) and how to plan it.

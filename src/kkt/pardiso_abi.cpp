@@ -1,9 +1,13 @@
 // The Pardiso ABI over the stage LDL^T, with the MUMPS fallback and the per-thread side channel.
+#include <sched.h>
+
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <new>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "kkt/mumps_ldlt.hpp"
@@ -31,6 +35,35 @@ struct Layout {
 thread_local Layout t_layout;
 thread_local lunarsite_kkt_stats t_stats{};
 
+// Process-wide: the solver objects alive (one per Ipopt solve on this library, from its symbolic
+// phase to its release) and the cores the process's solves share. A solve runs its second chain
+// on a thread of its own only while every live solve could have one too (2 x live <= cores):
+// the chains spin between tasks, and more of them than cores cost several times the time
+// (a campaign's two cases on two cores: 3x; two plans from two Python threads: 4.5x).
+std::atomic<int> g_live{0};
+std::atomic<int> g_cores{0};  // lunarsite_kkt_set_cores; 0: detected_cores()
+
+int detected_cores() {
+  static const int n = [] {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    if (sched_getaffinity(0, sizeof set, &set) == 0 && CPU_COUNT(&set) > 0) return CPU_COUNT(&set);
+    const unsigned h = std::thread::hardware_concurrency();
+    return h > 0 ? static_cast<int>(h) : 2;  // unknown: as asked
+  }();
+  return n;
+}
+
+int cores() {
+  const int c = g_cores.load(std::memory_order_relaxed);
+  return c > 0 ? c : detected_cores();
+}
+
+// The threads a call runs on, for `requested` (1 or 2): 2 only while the cores allow it.
+int allowed_threads(int requested) {
+  return requested >= 2 && 2 * g_live.load(std::memory_order_relaxed) <= cores() ? 2 : 1;
+}
+
 void note_fallback(const std::string& why) {
   std::strncpy(t_stats.last_fallback, why.c_str(), sizeof t_stats.last_fallback - 1);
   t_stats.last_fallback[sizeof t_stats.last_fallback - 1] = '\0';
@@ -41,6 +74,11 @@ constexpr int kOk = 0, kInconsistent = -1, kNoMemory = -2, kZeroPivot = -4, kInt
 
 class Solver {
  public:
+  Solver() { g_live.fetch_add(1, std::memory_order_relaxed); }
+  ~Solver() { g_live.fetch_sub(1, std::memory_order_relaxed); }
+  Solver(const Solver&) = delete;
+  Solver& operator=(const Solver&) = delete;
+
   int analyse(int n, const int* ia, const int* ja) {
     n_ = n;
     row_ptr_.assign(static_cast<std::size_t>(n) + 1, 0);
@@ -64,7 +102,7 @@ class Solver {
       StageLdltOptions o;
       o.rcond_min = layout_.rcond_min;
       o.middle = layout_.middle;
-      o.threads = layout_.threads;
+      o.threads = allowed_threads(layout_.threads);
       o.early_stop = layout_.early_stop;
       why = ldlt_.analyse(n, row_ptr_.data(), col_.data(), layout_.stage.data(), o);
       structured_ = why.empty();
@@ -152,9 +190,11 @@ class Solver {
   }
 
  private:
-  // The caller's thread count for the next call into the stage LDL^T (lunarsite_kkt_layout).
+  // The thread count for the next call into the stage LDL^T: the caller's (lunarsite_kkt_layout's
+  // threads, or threads_now), as far as the process's other live solves leave a core for it.
   void sync_threads() {
-    if (layout_.threads_now) ldlt_.set_threads(layout_.threads_now(layout_.threads_context) >= 2 ? 2 : 1);
+    const int asked = layout_.threads_now ? layout_.threads_now(layout_.threads_context) : layout_.threads;
+    ldlt_.set_threads(allowed_threads(asked));
   }
   int factor_mumps(int* iparm) {
     if (!mumps_ready_) {
@@ -265,6 +305,12 @@ void lunarsite_kkt_get_stats(lunarsite_kkt_stats* stats) {
 void lunarsite_kkt_reset_stats(void) { lunarsite::kkt::t_stats = lunarsite_kkt_stats{}; }
 
 int lunarsite_kkt_abi_version(void) { return LUNARSITE_KKT_ABI_VERSION; }
+
+void lunarsite_kkt_set_cores(int cores) { lunarsite::kkt::g_cores.store(cores > 0 ? cores : 0); }
+
+int lunarsite_kkt_cores(void) { return lunarsite::kkt::cores(); }
+
+int lunarsite_kkt_live_solvers(void) { return lunarsite::kkt::g_live.load(); }
 
 void lunarsite_kkt_pardisoinit(void* pt, const int* mtype, const int* solver, int* iparm, double* dparm, int* error) {
   (void)solver;

@@ -14,7 +14,8 @@
  * too large after refinement falls back to the library's own call of Debian's MUMPS. The
  * layout only orders the elimination: a wrong one costs speed, never accuracy.
  *
- * Everything here is per thread (Ipopt calls the solver on the thread that runs the solve).
+ * Everything here is per thread (Ipopt calls the solver on the thread that runs the solve), but
+ * the cores the solves share (lunarsite_kkt_set_cores) and the MUMPS lock.
  */
 /* The library is built with hidden visibility: it exports these functions (and, for the project's
  * own tests, its internal solver classes), but no template instantiation of Eigen's, which a
@@ -44,7 +45,8 @@ typedef struct lunarsite_kkt_layout {
                        * stage by stage from the first. The stages after it must be grouped for
                        * an elimination from the last. */
   int threads;        /* 1, or 2: a split elimination's backward chain on a worker thread that
-                       * spins for 2 ms after each task. The same results either way. */
+                       * spins for 2 ms after each task. The same results either way. Two only
+                       * while the process's live solves leave a core for it (lunarsite_kkt_set_cores). */
   int (*threads_now)(void* context);  /* or NULL. Else called on the solving thread at the start of
                        * every factorisation and solve: 2 (or more) runs that call on two threads,
                        * anything else on one, in place of `threads`. The same results either way,
@@ -79,6 +81,15 @@ LUNARSITE_KKT_API void lunarsite_kkt_mumps_unlock(void);
 LUNARSITE_KKT_API void lunarsite_kkt_get_stats(lunarsite_kkt_stats* stats);
 LUNARSITE_KKT_API void lunarsite_kkt_reset_stats(void);
 LUNARSITE_KKT_API int lunarsite_kkt_abi_version(void);
+/* Process-wide. A solve asked for two threads (threads or threads_now above) runs a call on two
+ * only while 2 x (the solves alive in this library, lunarsite_kkt_live_solvers) <= the cores the
+ * process's solves share: the worker threads spin between tasks, and more of them than cores
+ * cost several times the time. One thread or two, the results are the same bits. The cores are
+ * those of the process's affinity mask at the first call, unless set here (0: back to that);
+ * a process under a CPU quota that its mask does not show should set them. */
+LUNARSITE_KKT_API void lunarsite_kkt_set_cores(int cores);
+LUNARSITE_KKT_API int lunarsite_kkt_cores(void);
+LUNARSITE_KKT_API int lunarsite_kkt_live_solvers(void);
 
 /* The Pardiso ABI (Basel >= 4.0, as Ipopt 3.11's PardisoLoader calls it). Only mtype -2
  * (real symmetric indefinite) and phases 11, 12, 13, 22, 23, 33, 0 and -1 are supported.

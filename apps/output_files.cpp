@@ -124,6 +124,26 @@ int prepare_outputs(std::vector<Output>& outs, std::string& error) {
   return 0;
 }
 
+int check_outputs_spare_inputs(const std::vector<Output>& outs, const std::vector<Input>& inputs, std::string& error) {
+  for (const Output& o : outs) {
+    struct stat os {};
+    const bool exists = o.kind == Output::kStdout ? fstat(STDOUT_FILENO, &os) == 0
+                        : o.kind == Output::kFile ? stat(o.real.c_str(), &os) == 0
+                                                  : stat(o.path.c_str(), &os) == 0;
+    if (!exists) continue;  // a new file is no input
+    for (const Input& in : inputs) {
+      struct stat is {};
+      if (in.path.empty() || in.path == "-" || stat(in.path.c_str(), &is) != 0) continue;
+      if (is.st_dev == os.st_dev && is.st_ino == os.st_ino) {
+        error = o.flag + " '" + o.path + "'" + (o.kind == Output::kStdout ? " (stdout)" : "") + " is " + in.what +
+                (in.path == o.path ? "" : " ('" + in.path + "')") + ": writing it would overwrite an input";
+        return 1;
+      }
+    }
+  }
+  return 0;
+}
+
 bool write_outputs(const std::vector<Output>& outs, std::string& error) {
   std::vector<std::string> temps(outs.size());
   auto discard = [&] {

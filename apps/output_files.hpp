@@ -27,6 +27,18 @@ struct Output {
 /// fine. `error` gets the message, with the OS's reason.
 int prepare_outputs(std::vector<Output>& outputs, std::string& error);
 
+/// A file the run reads: the scenario, the dispersion spec, a crater catalog, a DEM.
+struct Input {
+  std::string what;  // "the scenario (--map)", for messages
+  std::string path;
+};
+
+/// An output that is one of the inputs (the same file through any path or symlink, stdout
+/// redirected to it included) is a usage error: returns 1 with `error` naming both, else 0.
+/// Checked once the inputs are read and before any output is written, so that a mistyped
+/// `--json mission.yaml` cannot overwrite the mission.
+int check_outputs_spare_inputs(const std::vector<Output>& outputs, const std::vector<Input>& inputs, std::string& error);
+
 /// Writes every output. Returns false with `error` set when one fails.
 bool write_outputs(const std::vector<Output>& outputs, std::string& error);
 

@@ -76,7 +76,8 @@ std::vector<std::string> terrain_summary(const lunarsite::terrain::TerrainReport
 #endif
 
 // The scenario, with its terrain read into obstacles where the terrain component is built.
-lunarsite::Mission mission_of(const Args& a, std::vector<std::string>& summary_lines, std::vector<std::string>& origins) {
+lunarsite::Mission mission_of(const Args& a, std::vector<std::string>& summary_lines, std::vector<std::string>& origins,
+                              std::vector<Input>& inputs) {
   lunarsite::Mission m;
   lunarsite::ScenarioReadOptions read;
 #ifdef LUNARSITE_HAVE_TERRAIN
@@ -86,7 +87,10 @@ lunarsite::Mission mission_of(const Args& a, std::vector<std::string>& summary_l
     m.scenario = lunarsite::parse_scenario(std::string(std::istreambuf_iterator<char>(std::cin), {}), "<stdin>", read);
   } else {
     m.scenario = lunarsite::load_scenario(a.map, read);
+    inputs.push_back(Input{"the scenario (--map)", a.map});
   }
+  for (const auto& c : m.scenario.terrain.craters) inputs.push_back(Input{"a crater catalog of the scenario (" + c.at.key + ")", c.file});
+  if (m.scenario.terrain.dem) inputs.push_back(Input{"the scenario's DEM (" + m.scenario.terrain.dem->at.key + ")", m.scenario.terrain.dem->file});
 #ifdef LUNARSITE_HAVE_TERRAIN
   const lunarsite::terrain::TerrainReport t = lunarsite::terrain::load_terrain(m.scenario, [] { return g_signal != 0; });
   summary_lines = terrain_summary(t);
@@ -124,10 +128,10 @@ int interrupted(const char* when) {
 // The mission (mission_of) with the signals caught first; a scenario error is printed. Returns 0,
 // or the exit code.
 int read_mission(const Args& a, lunarsite::Mission& m, std::vector<std::string>& summary_lines,
-                 std::vector<std::string>& origins) {
+                 std::vector<std::string>& origins, std::vector<Input>& inputs) {
   catch_signals();
   try {
-    m = mission_of(a, summary_lines, origins);
+    m = mission_of(a, summary_lines, origins, inputs);
   } catch (const lunarsite::ScenarioError& e) {
     std::cerr << e.what() << "\n";
     return kBadScenario;
@@ -170,12 +174,18 @@ int run_campaign(const Args& a) {
   lunarsite::Mission m;
   lunarsite::DispersionSpec spec;
   std::vector<std::string> terrain_lines, origins;
-  if (const int code = read_mission(a, m, terrain_lines, origins)) return code;
+  std::vector<Input> inputs;
+  if (const int code = read_mission(a, m, terrain_lines, origins, inputs)) return code;
   try {
     spec = lunarsite::load_dispersions(a.dispersions);
   } catch (const lunarsite::ScenarioError& e) {
     std::cerr << e.what() << "\n";
     return kBadScenario;
+  }
+  inputs.push_back(Input{"the dispersion spec (--dispersions)", a.dispersions});
+  if (check_outputs_spare_inputs(outs, inputs, err)) {
+    std::cerr << "site_decider: " << err << "\n";
+    return kUsage;
   }
   try {
     lunarsite::check_campaign(m, spec);
@@ -301,7 +311,12 @@ int run(int argc, char** argv) {
   }
   lunarsite::Mission m;
   std::vector<std::string> terrain_lines, origins;
-  if (const int code = read_mission(a, m, terrain_lines, origins)) return code;
+  std::vector<Input> inputs;
+  if (const int code = read_mission(a, m, terrain_lines, origins, inputs)) return code;
+  if (check_outputs_spare_inputs(outs, inputs, err)) {
+    std::cerr << "site_decider: " << err << "\n";
+    return kUsage;
+  }
   if (!a.gpkg.empty() && !m.scenario.projection) {
     std::cerr << "site_decider: --gpkg: the scenario has no 'frame': a GeoPackage is written in lunar coordinates "
                  "(docs/terrain.md)\n";

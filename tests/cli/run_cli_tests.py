@@ -299,6 +299,22 @@ elif group == "outputs":
         check("'-' and /dev/stdout are the same destination", code == 1 and "same destination" in err, f"{code} {err}")
         code, out, err = run(*FAST, "--json", "/dev/null", "--svg", "/dev/null")
         check("/dev/null twice is the same destination", code == 1, f"{code} {err}")
+        # An output that is an input: a usage error, and the input is left as it was.
+        mission = os.path.join(tmp, "mission.yaml")
+        shutil.copy(PAPER, mission)
+        os.symlink(mission, os.path.join(tmp, "mission_link.yaml"))
+        for flag, dest in [("--json", mission), ("--svg", os.path.join(tmp, "mission_link.yaml")),
+                           ("--geojson", os.path.join(tmp, ".", "mission.yaml"))]:
+            code, out, err = run("--map", mission, "--radius", "11", flag, dest)
+            check(f"{flag} onto the scenario (as {os.path.basename(dest)}): usage error, the scenario intact",
+                  code == 1 and "is the scenario (--map)" in err and "overwrite an input" in err
+                  and open(mission).read() == open(PAPER).read(), f"{code} {err}")
+        with open(mission, "a") as appended:
+            p = subprocess.run([exe, "--map", mission, "--radius", "11", "--json", "-"], stdout=appended,
+                               stderr=subprocess.PIPE, text=True, timeout=60)
+        check("--json - with stdout appended to the scenario: usage error, the scenario intact",
+              p.returncode == 1 and "(stdout) is the scenario" in p.stderr and open(mission).read() == open(PAPER).read(),
+              f"{p.returncode} {p.stderr}")
         # Outcomes are answers: exit 3 writes the JSON and the map with the outcome.
         j, m = os.path.join(tmp, "enclosed.json"), os.path.join(tmp, "enclosed.svg")
         code, out, err = run("--map", os.path.join(src, "data/enclosed_target.yaml"), "--json", j, "--svg", m)
@@ -623,6 +639,18 @@ elif group == "terrain":
         check("SIGINT while the DEM is classified exits 130 within 1 s, says so and writes nothing",
               p.returncode == 130 and dt < 1.0 and "interrupted (SIGINT) while reading the terrain: nothing written" in e
               and not os.path.exists(out_j), f"{p.returncode} {dt:.2f} s {e}")
+        # An output onto the scenario's catalog or DEM: a usage error, the data file intact.
+        data = os.path.join(tmp, "data_copy")
+        shutil.copytree(os.path.join(src, "data/terrain"), data)
+        own = os.path.join(tmp, "own_terrain.yaml")
+        with open(own, "w") as f:
+            f.write(open(SOUTH).read().replace("file: terrain/", "file: data_copy/"))
+        for flag, name, what in [("--gpkg", "south_pole_dem.tif", "is the scenario's DEM (terrain.dem)"),
+                                 ("--geojson", "synthetic_craters.csv", "is a crater catalog of the scenario (terrain.craters[0])")]:
+            dest = os.path.join(data, name)
+            code, out, err = run("--map", own, "--radius", "11", flag, dest)
+            check(f"{flag} onto the scenario's {name}: usage error, the file intact", code == 1 and what in err
+                  and open(dest, "rb").read() == open(os.path.join(src, "data/terrain", name), "rb").read(), f"{code} {err}")
         code, out, err = run("--map", "-", stdin=base.replace("lat: -88.5", "lat: -98.5"))
         check("a frame off the Moon: exit 2 at its line", code == 2 and err.startswith("<stdin>:1:") and "frame.lat" in err,
               f"{code} {err}")
@@ -682,6 +710,12 @@ elif group == "campaign":
                   and not os.path.exists(os.path.join(tmp, "u.jsonl")), f"{code} {err}")
         code, o, err = run("--map", FIELD, "--dispersions", SPEC)
         check("--dispersions without --jsonl: usage error", code == 1, f"{code} {err}")
+        spec_copy = os.path.join(tmp, "spec.yaml")
+        shutil.copy(SPEC, spec_copy)
+        code, o, err = run("--map", FIELD, "--dispersions", spec_copy, "--jsonl", spec_copy)
+        check("--jsonl onto the dispersion spec: usage error, the spec intact", code == 1
+              and "is the dispersion spec (--dispersions)" in err and open(spec_copy).read() == open(SPEC).read(),
+              f"{code} {err}")
         code, o, err = run("--map", os.path.join(src, "data/dense_craters.yaml"), "--dispersions", SPEC, "--jsonl", out + "2")
         check("a mission with a given radius: exit 2, says why", code == 2 and "reachable.radius" in err
               and not os.path.exists(out + "2"), f"{code} {err}")

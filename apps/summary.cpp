@@ -60,7 +60,9 @@ void print_summary(std::ostream& out, const lunarsite::Mission& m, const lunarsi
   if (r.decision) {
     int feasible = 0;
     for (const auto& c : r.decision->candidates) feasible += c.status == CandidateStatus::kReachable;
-    out << "candidates: " << feasible << " feasible / " << r.decision->candidates.size() << " total\n";
+    out << "candidates: " << feasible << " feasible / " << r.decision->candidates.size() << " total";
+    if (r.clearance_km > 0) out << " (obstacles grown by the rover clearance, " << f("%.6g", r.clearance_km) << " km)";
+    out << "\n";
   }
   if (const Candidate* c = r.chosen()) {
     const SiteDecision& d = *r.decision;

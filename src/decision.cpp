@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
+#include <string>
 
 #include "geometry/obstacle_set.hpp"
 #include "graph/visibility_graph.hpp"
@@ -317,6 +319,14 @@ SiteDecision decide_site(const PreparedMap& map, const SiteQuery& q) {
 }
 
 namespace {
+// " grown by the rover clearance (3 km)" when there is one: the obstacles a verdict speaks of.
+std::string grown_by(double clearance_km) {
+  if (!(clearance_km > 0)) return "";
+  char b[64];
+  std::snprintf(b, sizeof b, " grown by the rover clearance (%.6g km)", clearance_km);
+  return b;
+}
+
 // The decision on a prepared map, for a query already checked against it.
 SiteDecision decide_on(const PreparedMap& map, const SiteQuery& q) {
   SiteDecision out;
@@ -333,10 +343,10 @@ SiteDecision decide_on(const PreparedMap& map, const SiteQuery& q) {
   if (const auto hit = obs.strictly_inside(target, s)) {
     out.outcome = SiteOutcome::kTargetInsideObstacle;
     out.target_obstacle = obs.piece(*hit).source;
-    out.reason = "the target lies inside obstacle #" + std::to_string(*out.target_obstacle);
+    out.reason = "the target lies inside obstacle #" + std::to_string(*out.target_obstacle) + grown_by(q.options.clearance);
   } else if (!pl.any_free) {
     out.outcome = SiteOutcome::kNoFeasibleCandidate;
-    out.reason = "every candidate lies on an obstacle";
+    out.reason = "every candidate lies on an obstacle" + grown_by(q.options.clearance);
   }
   out.stats.prepare_seconds = since(t0);
   if (out.outcome != SiteOutcome::kChosen) {

@@ -184,6 +184,26 @@ TEST(Decision, TargetInsideAnObstacle) {
   }
 }
 
+// With a rover clearance the verdicts speak of the grown obstacles, and say so: a target 1.5 km
+// from a crater's rim is not "inside" it, but inside it grown by 2 km.
+TEST(Decision, VerdictsUnderAClearanceNameIt) {
+  SiteQuery q = lander_at_20km(120);
+  q.obstacles = {Circle{{0, 2.5}, 1}};  // the target (0, 0) is 1.5 km from its rim
+  EXPECT_EQ(decide_site(q).outcome, SiteOutcome::kChosen);
+  q.options.clearance = 2;
+  const SiteDecision d = decide_site(q);
+  EXPECT_EQ(d.outcome, SiteOutcome::kTargetInsideObstacle);
+  EXPECT_EQ(d.reason, "the target lies inside obstacle #0 grown by the rover clearance (2 km)");
+  q.options.clearance = 0;
+  EXPECT_EQ(decide_site(q).reason.find("clearance"), std::string::npos);
+  q = lander_at_20km(8);
+  q.obstacles = {Circle{{20, 0}, 3}};  // every candidate within 3 km of its rim
+  q.options.clearance = 3.5;
+  const SiteDecision e = decide_site(q);
+  EXPECT_EQ(e.outcome, SiteOutcome::kNoFeasibleCandidate);
+  EXPECT_EQ(e.reason, "every candidate lies on an obstacle grown by the rover clearance (3.5 km)");
+}
+
 TEST(Decision, TargetOnABoundaryIsFree) {
   SiteQuery q = lander_at_20km(4);
   q.obstacles = {Circle{{0, 1}, 1}};

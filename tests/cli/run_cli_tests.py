@@ -203,6 +203,15 @@ elif group == "outputs":
             check("GeoJSON measures are Real fields even when whole (--radius 11 --clearance 1)", code == 0 and
                   all(types.get(k) == "Real" for k in ("radius_km", "clearance_km", "length_km", "path_length_km")),
                   f"{code} {types} {err}")
+        # The summary says when the obstacles are grown by a rover clearance, and the verdict says so too.
+        code, out, err = run(*FAST, "--clearance", "1")
+        check("the summary names the clearance (--clearance 1)", code == 0 and re.search(
+              r"^candidates: \d+ feasible / 120 total \(obstacles grown by the rover clearance, 1 km\)$", out, re.M), out)
+        code, out, err = run(*FAST)
+        check("no clearance, no word of it", code == 0 and "clearance" not in out, out)
+        code, out, err = run(*FAST, "--clearance", "30")
+        check("a target within the clearance of a crater: exit 3, the verdict names the clearance", code == 3 and
+              "target_inside_obstacle" in err and "grown by the rover clearance (30 km)" in err, f"{code} {err}")
         # JSON to stdout stays parseable: the summary goes to stderr.
         # The map figure: what is drawn is what the legend lists, in an order that keeps it visible.
         m = os.path.join(tmp, "fig.svg")

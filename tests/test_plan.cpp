@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <iterator>
 #include <limits>
@@ -539,6 +540,36 @@ TEST(Reports, ARecentredFootprintShowsItsCentre) {
   r.footprint->recentred = false;  // a footprint about the ground point has no centre marker
   EXPECT_EQ(map_svg(m, r).find("footprint centre"), std::string::npos);
   EXPECT_EQ(to_geojson(m, r).find("footprint_center"), std::string::npos);
+}
+
+// A moving lander's map shows its horizontal velocity: an arrow from the ground point along it
+// (40 px), the speed at its tip, the full velocity in its tooltip, and a legend entry. A lander
+// at rest, or moving only vertically, has none.
+TEST(Reports, AMovingLandersVelocityIsAnArrow) {
+  Mission m = mission_with_radius(5);
+  const PlanResult r = plan(m);
+  ASSERT_EQ(r.status, PlanStatus::kChosen);
+  EXPECT_EQ(map_svg(m, r).find("lander velocity"), std::string::npos);
+  m.scenario.lander_velocity = {0.0, 0.0, -20.0};
+  EXPECT_EQ(map_svg(m, r).find("lander velocity"), std::string::npos);
+  m.scenario.lander_velocity = {-24.0, 18.0, 0.0};  // 30 m/s toward 143.13 deg
+  const std::string svg = map_svg(m, r);
+  EXPECT_NE(svg.find("<title>lander velocity: 30.0 m/s toward 143.1 deg, 0.0 m/s up</title>"), std::string::npos);
+  EXPECT_NE(svg.find(">lander velocity</text>"), std::string::npos);  // the legend
+  EXPECT_NE(svg.find(">30.0 m/s</text>"), std::string::npos);
+  // The shaft runs from the lander's dot toward the velocity: -0.8 px east and -0.6 px north (up
+  // the screen) per px, 31 px to the head's base.
+  const auto dot = svg.find("r=\"3.5\" fill=\"#1f4e9e\"");
+  ASSERT_NE(dot, std::string::npos);
+  const auto cx = svg.rfind("cx=\"", dot), cy = svg.rfind("cy=\"", dot);
+  const double X = std::stod(svg.substr(cx + 4)), Y = std::stod(svg.substr(cy + 4));
+  const auto line = svg.find("<line x1=\"", svg.find("<title>lander velocity"));
+  ASSERT_NE(line, std::string::npos);
+  auto attr = [&](const char* name) { return std::stod(svg.substr(svg.find(name, line) + std::strlen(name))); };
+  EXPECT_NEAR(attr("x1=\""), X, 0.01);
+  EXPECT_NEAR(attr("y1=\""), Y, 0.01);
+  EXPECT_NEAR(attr("x2=\""), X - 0.8 * 31, 0.01);
+  EXPECT_NEAR(attr("y2=\""), Y - 0.6 * 31, 0.01);
 }
 
 TEST(Reports, ACandidateIndexGivesWayToASiteLabel) {

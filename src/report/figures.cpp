@@ -158,6 +158,20 @@ SiteMark cross_mark(double x, double y, const std::string& title, Label l) {
     << kContour << "\" stroke-width=\"2\"><title>" << title << "</title></path>\n";
   return {o.str(), square(x, y, 6), std::move(l)};
 }
+// An arrow (40 px, 2 px wide, with a filled head) from (x, y) along the unit screen direction
+// (ux, uy), with a tooltip: a moving lander's horizontal velocity.
+SiteMark arrow_mark(double x, double y, double ux, double uy, const std::string& title, Label l) {
+  constexpr double kLength = 40, kHead = 9, kHalf = 4.5;
+  const double tx = x + kLength * ux, ty = y + kLength * uy;  // the tip
+  const double bx = tx - kHead * ux, by = ty - kHead * uy;    // the middle of the head's base
+  std::ostringstream o;
+  o << "<g stroke=\"" << kContour << "\" fill=\"" << kContour << "\"><title>" << title << "</title><line x1=\"" << fmt(x, 2)
+    << "\" y1=\"" << fmt(y, 2) << "\" x2=\"" << fmt(bx, 2) << "\" y2=\"" << fmt(by, 2) << "\" stroke-width=\"2\"/><polygon points=\""
+    << fmt(tx, 2) << "," << fmt(ty, 2) << " " << fmt(bx - kHalf * uy, 2) << "," << fmt(by + kHalf * ux, 2) << " "
+    << fmt(bx + kHalf * uy, 2) << "," << fmt(by - kHalf * ux, 2) << "\" stroke-width=\"1\"/></g>\n";
+  const double m = kHalf + kMarkMargin;
+  return {o.str(), {std::min(x, tx) - m, std::min(y, ty) - m, std::max(x, tx) + m, std::max(y, ty) + m}, std::move(l)};
+}
 }  // namespace
 
 namespace {
@@ -221,7 +235,7 @@ void svg_obstacles(std::ostringstream& o, const Frame& f, const std::vector<Obst
 
 struct LegendItem {
   std::string label;
-  const char* kind;  // box, dash, line, ring, cross, dot, big
+  const char* kind;  // box, dash, line, ring, cross, arrow, dot, big
   const char* color;
 };
 void svg_legend(std::ostringstream& o, const std::vector<LegendItem>& items, double lx, double ly, double legend_w) {
@@ -236,6 +250,10 @@ void svg_legend(std::ostringstream& o, const std::vector<LegendItem>& items, dou
     else if (k == "dash" || k == "line")
       o << "<line x1=\"" << lx + 8 << "\" y1=\"" << y << "\" x2=\"" << lx + 26 << "\" y2=\"" << y << "\" stroke=\"" << it.color
         << "\" stroke-width=\"2\"" << (k == "dash" ? " stroke-dasharray=\"4,2\"" : "") << "/>";
+    else if (k == "arrow")
+      o << "<path d=\"M" << lx + 8 << "," << y << "h12\" stroke=\"" << it.color << "\" stroke-width=\"2\"/><polygon points=\""
+        << lx + 27 << "," << y << " " << lx + 19 << "," << y - 4 << " " << lx + 19 << "," << y + 4 << "\" fill=\"" << it.color
+        << "\"/>";
     else if (k == "cross")
       o << "<path d=\"M" << lx + 11 << "," << y << "h12M" << lx + 17 << "," << y - 6 << "v12\" stroke=\"" << it.color
         << "\" stroke-width=\"2\"/>";
@@ -369,7 +387,21 @@ std::string map_svg(const Mission& m, const PlanResult& r, const MapFigureOption
     const double X = f.X(p.x), Y = f.Y(p.y);
     marks.push_back(dot_mark(X, Y, rad, fill, {X + 9, Y - 9, text, "start", 13}));
   };
-  site(sc.lander, kContour, "lander", 3.5);
+  // A moving lander: its horizontal velocity as an arrow from its ground point, the lander's label
+  // on the other side.
+  const double ve = sc.lander_velocity[0], vn = sc.lander_velocity[1], speed = std::hypot(ve, vn);
+  if (speed > 0) {
+    const double ux = ve / speed, uy = -vn / speed;  // screen y points down
+    const double X = f.X(sc.lander.x), Y = f.Y(sc.lander.y);
+    const double heading = std::fmod(std::atan2(vn, ve) / units::kDeg + 360.0, 360.0);
+    marks.push_back(arrow_mark(X, Y, ux, uy,
+                               "lander velocity: " + fmt(speed, 1) + " m/s toward " + fmt(heading, 1) + " deg, " +
+                                   fmt(sc.lander_velocity[2], 1) + " m/s up",
+                               {X + 50 * ux, Y + 50 * uy + 4, fmt(speed, 1) + " m/s", ux >= 0 ? "start" : "end", 12}));
+    marks.push_back(dot_mark(X, Y, 3.5, kContour, {X - 9 * ux, Y - 12 * uy + 4, "lander", ux > 0 ? "end" : "start", 13}));
+  } else {
+    site(sc.lander, kContour, "lander", 3.5);
+  }
   site(sc.target, "#ffd400", "target", 6);
   if (best) site(best->position, kChosen, "chosen site " + std::to_string(best->index), 5.5);
   if (show_refined) {
@@ -401,6 +433,7 @@ std::string map_svg(const Mission& m, const PlanResult& r, const MapFigureOption
   if (best) items.push_back({"optimal path", "line", kChosen});
   if (show_refined) items.push_back({"refined site and its path", "ring", kRefined});
   if (recentred) items.push_back({"footprint centre", "cross", kContour});
+  if (speed > 0) items.push_back({"lander velocity", "arrow", kContour});
   items.push_back({"lander", "big", kContour});
   items.push_back({"target", "big", "#ffd400"});
   if (best) items.push_back({"chosen site", "big", kChosen});

@@ -9,8 +9,8 @@ in ``site_decider --dispersions``, on any worker.
 >>> c = campaign.run("data/campaign_crater_field.yaml", "data/dispersions.yaml", range(20))  # local Dask cluster
 >>> c.site_probability()        # {candidate index: share of the cases that chose it}
 
-``client=None`` starts a local ``dask.distributed`` cluster with one worker *process* per core
-(Ipopt and MUMPS are serialised inside a process), and closes it afterwards; a ``Client``
+``client=None`` starts a local ``dask.distributed`` cluster with one worker *process* per core,
+each case on one thread, and closes it afterwards; a ``Client``
 connected to any scheduler (e.g. dask-jobqueue's SLURMCluster) runs the cases there instead.
 ``run_serial`` runs them in this process. Both give the same lines.
 """
@@ -18,6 +18,8 @@ from __future__ import annotations
 
 import json
 import os
+import stat
+import tempfile
 import time
 from dataclasses import dataclass, field
 from typing import Any, Dict, Iterable, List, Optional, Sequence, Tuple, Union
@@ -77,9 +79,35 @@ class Campaign:
         return len(self.lines) / self.seconds if self.seconds > 0 else float("nan")
 
     def to_jsonl(self, path: Union[str, "os.PathLike[str]"]) -> None:
-        """Writes the lines as ``site_decider --jsonl`` does."""
-        with open(path, "w", encoding="utf-8") as f:
-            f.writelines(self.lines)
+        """Writes the lines as ``site_decider --jsonl`` does: a regular file through a temporary file
+        beside it, renamed over it once complete (an interrupted write leaves the old file; a
+        symlink stays a link and its target gets the lines; an existing file keeps its mode), a FIFO
+        or a device straight through."""
+        path = os.fspath(path)
+        text = "".join(self.lines)
+        real = os.path.realpath(path)
+        if os.path.exists(real) and not os.path.isfile(real):  # a FIFO, /dev/stdout, ...
+            with open(real, "w", encoding="utf-8") as f:
+                f.write(text)
+            return
+        folder, name = os.path.split(real)
+        fd, tmp = tempfile.mkstemp(dir=folder, prefix="." + name + ".")
+        try:
+            with os.fdopen(fd, "w", encoding="utf-8") as f:
+                f.write(text)
+                f.flush()
+                os.fsync(f.fileno())
+            if os.path.exists(real):
+                os.chmod(tmp, stat.S_IMODE(os.stat(real).st_mode))
+            else:
+                umask = os.umask(0)
+                os.umask(umask)
+                os.chmod(tmp, 0o666 & ~umask)
+            os.replace(tmp, real)
+        except BaseException:
+            if os.path.exists(tmp):
+                os.remove(tmp)
+            raise
 
     def site_probability(self) -> Dict[int, float]:
         """The share of all cases that chose each candidate (cases without a site choose none)."""

@@ -63,6 +63,39 @@ def test_the_cli_writes_the_same_lines_and_shards_make_the_whole(site_decider, m
     assert cli_lines(site_decider, mission, spec_file, "12", tmp_path) == serial.lines[12]
 
 
+def test_to_jsonl_writes_the_clis_bytes_whole_through_links_and_fifos(serial, tmp_path, monkeypatch):
+    import stat
+    import threading
+    c = campaign.Campaign(serial.lines[:3])
+    out = tmp_path / "c.jsonl"
+    out.write_text("old")
+    os.chmod(out, 0o640)
+    c.to_jsonl(out)
+    assert out.read_text() == "".join(serial.lines[:3])
+    assert stat.S_IMODE(os.stat(out).st_mode) == 0o640  # the file's mode kept
+    link = tmp_path / "link.jsonl"
+    os.symlink(out, link)
+    campaign.Campaign(serial.lines[:1]).to_jsonl(link)
+    assert os.path.islink(link) and out.read_text() == serial.lines[0]  # the link stays, its target is written
+    fifo = tmp_path / "fifo"
+    os.mkfifo(fifo)
+    got = {}
+    reader = threading.Thread(target=lambda: got.update(text=open(fifo).read()))
+    reader.start()
+    c.to_jsonl(fifo)
+    reader.join(timeout=30)
+    assert stat.S_ISFIFO(os.stat(fifo).st_mode) and got["text"] == "".join(serial.lines[:3])
+    # A write that fails (the disk full at its fsync) leaves the old file and no temporary file behind.
+    def full(fd):
+        raise OSError(28, "No space left on device")
+    monkeypatch.setattr(os, "fsync", full)
+    with pytest.raises(OSError):
+        c.to_jsonl(out)
+    monkeypatch.undo()
+    assert out.read_text() == serial.lines[0]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["c.jsonl", "fifo", "link.jsonl"]
+
+
 def test_twenty_cases_on_a_local_dask_cluster_equal_the_serial_run(mission, spec_file, serial):
     dask = campaign.run(mission, spec_file, range(20), **OPTS)
     assert dask.workers == (os.cpu_count() or 1)

@@ -256,6 +256,7 @@ double PreparedMap::clearance_km() const { return data_->clearance; }
 Vec2 PreparedMap::origin() const { return data_->frame.origin; }
 double PreparedMap::extent_km() const { return data_->extent; }
 double PreparedMap::tolerance_km() const { return data_->set.tolerance().abs; }
+const std::vector<std::size_t>& PreparedMap::unresolved_obstacles() const { return data_->set.unresolved(); }
 bool PreparedMap::covers(const Contour& contour, Vec2 target) const {
   const Vec2 c = data_->frame.in(contour.center()), t = data_->frame.in(target);
   const double reach = std::max(std::abs(c.x), std::abs(c.y)) + contour.max_radius();
@@ -339,6 +340,7 @@ SiteDecision decide_on(const PreparedMap& map, const SiteQuery& q) {
   geom::QueryScratch s = obs.make_scratch();
   out.stats.obstacle_pieces = obs.size();
   out.stats.tolerance_km = obs.tolerance().abs;
+  out.unresolved_obstacles = obs.unresolved();
   const Placement pl = place_candidates(q, contour, target, obs, s, out.candidates);
   if (const auto hit = obs.strictly_inside(target, s)) {
     out.outcome = SiteOutcome::kTargetInsideObstacle;

@@ -152,6 +152,20 @@ bool settle_radius(const Mission& m, PlanResult& r) {
   return true;
 }
 
+// Obstacles the geometry cannot resolve: a path crosses them unseen.
+std::string unresolved_warning(const SiteDecision& d, double clearance_km) {
+  const auto& u = d.unresolved_obstacles;
+  std::string list;
+  for (std::size_t i = 0; i < u.size() && i < 10; ++i) list += (i ? ", #" : "#") + std::to_string(u[i]);
+  if (u.size() > 10) list += " and " + std::to_string(u.size() - 10) + " more";
+  char b[240];
+  std::snprintf(b, sizeof b, " no thicker than the geometry's tolerance on this map (%.3g km, 1e-9 of its extent)%s",
+                d.stats.tolerance_km, clearance_km > 0 ? ", even grown by the rover clearance" : "");
+  return std::string(u.size() == 1 ? "obstacle " : "obstacles ") + list + (u.size() == 1 ? " is" : " are") + b +
+         ": " + (u.size() == 1 ? "it blocks" : "they block") + " no path and contain" + (u.size() == 1 ? "s" : "") +
+         " no point (docs/scenario-format.md)";
+}
+
 // Step 2: candidates, paths and the decision on the contour.
 void decide(const Mission& m, PlanResult& r) {
   const Scenario& sc = m.scenario;
@@ -173,6 +187,7 @@ void decide(const Mission& m, PlanResult& r) {
     return;
   }
   const SiteDecision& d = *r.decision;
+  if (!d.unresolved_obstacles.empty()) r.warnings.push_back(unresolved_warning(d, r.clearance_km));
   // The paper's premise is a target out of reach. A target inside the reachable region and on no
   // obstacle could be landed on itself: the decision still follows the paper (a site on the
   // contour), and a warning says so. Within the footprint's interpolation tolerance of its edge the

@@ -204,6 +204,24 @@ TEST(Decision, VerdictsUnderAClearanceNameIt) {
   EXPECT_EQ(e.reason, "every candidate lies on an obstacle grown by the rover clearance (3.5 km)");
 }
 
+// A crater of 1e-12 km on the straight route is no thicker than the map's tolerance (1e-9 of
+// its 25 km extent): the route crosses it, and the decision names it. A 1 m crater blocks.
+TEST(Decision, ObstaclesNoThickerThanTheToleranceAreNamed) {
+  SiteQuery q = lander_at_20km(8);
+  q.obstacles = {Circle{{10, 3}, 1}, Circle{{7.5, 0}, 1e-12}};
+  SiteDecision d = decide_site(q);
+  ASSERT_EQ(d.outcome, SiteOutcome::kChosen);
+  EXPECT_EQ(d.unresolved_obstacles, (std::vector<std::size_t>{1}));
+  EXPECT_NEAR(d.candidates[static_cast<std::size_t>(*d.best)].path_length, 15.0, 1e-12);
+  q.obstacles[1] = Circle{{7.5, 0}, 1e-3};
+  d = decide_site(q);
+  EXPECT_TRUE(d.unresolved_obstacles.empty());
+  EXPECT_GT(d.candidates[static_cast<std::size_t>(*d.best)].path_length, 15.0 + 1e-8);
+  EXPECT_EQ(PreparedMap({Circle{{0, 0}, 1e-12}}, 0.0, {0, 0}, 25.0).unresolved_obstacles(),
+            (std::vector<std::size_t>{0}));
+  EXPECT_TRUE(PreparedMap({Circle{{0, 0}, 1e-12}}, 1e-3, {0, 0}, 25.0).unresolved_obstacles().empty());
+}
+
 TEST(Decision, TargetOnABoundaryIsFree) {
   SiteQuery q = lander_at_20km(4);
   q.obstacles = {Circle{{0, 1}, 1}};

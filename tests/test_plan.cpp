@@ -254,6 +254,29 @@ TEST(Plan, AMovingLanderThatCannotLandIsReported) {
   }
 }
 
+// An obstacle the geometry cannot resolve is said, in the warnings and the JSON report.
+TEST(Plan, ObstaclesNoThickerThanTheToleranceAreAWarning) {
+  Mission m = mission_with_radius(5);
+  m.scenario.obstacles.push_back(Circle{{-10, 0}, 1e-12});
+  m.scenario.obstacles.push_back(Polygon{{{-20, 5}, {-19, 5}, {-19.5, 5 + 1e-12}}});  // a wall: not named
+  m.scenario.obstacles.push_back(Circle{{-20, -4}, 2e-8});
+  PlanResult r = plan(m);
+  ASSERT_EQ(r.status, PlanStatus::kChosen);
+  const std::string w = "obstacles #1, #3 are no thicker than the geometry's tolerance on this map (3e-08 km, 1e-9 of "
+                        "its extent): they block no path and contain no point (docs/scenario-format.md)";
+  EXPECT_EQ(r.warnings, std::vector<std::string>{w});
+  EXPECT_NE(to_json(m, r).find(w), std::string::npos);
+  m.scenario.obstacles.resize(2);
+  m.options.clearance_km = 1e-8;
+  r = plan(m);
+  EXPECT_EQ(r.warnings, std::vector<std::string>{"obstacle #1 is no thicker than the geometry's tolerance on this map "
+                                                 "(3e-08 km, 1e-9 of its extent), even grown by the rover clearance: it "
+                                                 "blocks no path and contains no point (docs/scenario-format.md)"});
+  m.options.clearance_km = 0.0;
+  m.scenario.obstacles.pop_back();
+  EXPECT_TRUE(plan(m).warnings.empty());
+}
+
 // The paper's premise is a target out of reach: a target inside the circle (and on no obstacle)
 // is reachable itself, which the plan says in a warning; on the circle or outside it, nothing.
 TEST(Plan, ATargetWithinReachIsAWarning) {

@@ -71,6 +71,31 @@ TEST(ObstacleSetPolicy, ConstructedPointsWithinToleranceAreOnTheBoundary) {
   EXPECT_TRUE(s.segment_blocked({2.2, 0.5}, {2.8, 0.5}, q));
 }
 
+// A circle no thicker than the tolerance blocks nothing (tolerance.hpp): the set names it, and a
+// segment through it passes. One just thicker is not named, and blocks. A polygon is never
+// named: one thinner than the tolerance contains no point, but a segment across it is blocked.
+TEST(ObstacleSetPolicy, CirclesNoThickerThanTheToleranceBlockNothingAndAreNamed) {
+  const Tolerance tol{1e-9};
+  const Polygon sliver{{{0, 0}, {1, 0}, {0.5, 1e-10}}};
+  EXPECT_TRUE(blocks_nothing(Circle{{0, 0}, 1e-9}, 0.0, tol));
+  EXPECT_FALSE(blocks_nothing(Circle{{0, 0}, 2e-9}, 0.0, tol));
+  EXPECT_TRUE(blocks_nothing(Circle{{0, 0}, 5e-10}, 5e-10, tol));
+  EXPECT_FALSE(blocks_nothing(Circle{{0, 0}, 5e-10}, 6e-10, tol));
+  EXPECT_FALSE(blocks_nothing(sliver, 0.0, tol));
+
+  const ObstacleSet s({Circle{{0, 0}, 1e-9}, Circle{{10, 0}, 2e-9}, sliver, Circle{{20, 0}, 1e-300}}, 0.0, tol);
+  EXPECT_EQ(s.unresolved(), (std::vector<std::size_t>{0, 3}));
+  QueryScratch q = s.make_scratch();
+  EXPECT_FALSE(s.segment_blocked({-1, 0}, {-1e-3, 0}, q));  // into the tiny circle's centre
+  EXPECT_FALSE(s.segment_blocked({-1, 1e-10}, {1, 1e-10}, q, 2));  // through it, the sliver skipped
+  EXPECT_FALSE(s.strictly_inside({0, 0}, q));
+  EXPECT_FALSE(s.strictly_inside({20, 0}, q));
+  EXPECT_FALSE(s.segment_blocked({19, 0}, {21, 0}, q));
+  EXPECT_TRUE(s.segment_blocked({9, 0}, {11, 0}, q));  // the one just thicker
+  EXPECT_FALSE(s.strictly_inside({0.5, 5e-11}, q));     // the sliver holds no point...
+  EXPECT_TRUE(s.segment_blocked({0.5, -1}, {0.5, 1}, q, 0));  // ...but is a wall
+}
+
 TEST(Dijkstra, MatchesBellmanFordOnRandomGraphs) {
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> U(0, 1);

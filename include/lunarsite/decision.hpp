@@ -103,6 +103,9 @@ struct SiteDecision {
   std::optional<std::size_t> target_obstacle;  ///< for kTargetInsideObstacle
   PlannerStats stats;
   std::vector<PathPrimitive> graph_edges;  ///< when options.export_graph
+  /// Obstacles (indices into the query's list) too small to block anything at the map's
+  /// tolerance, the clearance included (PreparedMap::unresolved_obstacles).
+  std::vector<std::size_t> unresolved_obstacles;
 };
 
 /// A map prepared once for many queries: the obstacles validated, inflated by the rover
@@ -120,6 +123,11 @@ class PreparedMap {
   /// How far from the origin queries may reach (km): the prepared tolerance fits them.
   double extent_km() const;
   double tolerance_km() const;
+  /// Obstacles that block nothing at tolerance_km(): circles whose radius plus the clearance
+  /// is at most the tolerance (geometry/tolerance.hpp). A path may cross them, and a point
+  /// inside one is on its boundary. Indices into obstacles(), in order. (A polygon however
+  /// thin blocks the paths that cross it.)
+  const std::vector<std::size_t>& unresolved_obstacles() const;
   /// True when the contour and the target lie within extent_km() of the origin.
   bool covers(const Contour& contour, Vec2 target) const;
 

@@ -25,8 +25,14 @@ Box ring_box(const std::vector<Vec2>& v) {
 Box grow(Box b, double d) { return {b.x0 - d, b.y0 - d, b.x1 + d, b.y1 + d}; }
 }  // namespace
 
+bool blocks_nothing(const Obstacle& o, double clearance, Tolerance tol) {
+  const auto* c = std::get_if<Circle>(&o);
+  return c && c->radius + clearance <= tol.abs;
+}
+
 ObstacleSet::ObstacleSet(const std::vector<Obstacle>& obstacles, double clearance, Tolerance tol) : tol_(tol) {
   for (std::size_t i = 0; i < obstacles.size(); ++i) {
+    if (blocks_nothing(obstacles[i], clearance, tol)) unresolved_.push_back(i);
     if (const auto* c = std::get_if<Circle>(&obstacles[i])) {
       Piece p;
       p.is_circle = true;

@@ -33,6 +33,12 @@ struct QueryScratch {
   std::uint32_t current = 0;
 };
 
+/// True when obstacle `o`, grown by `clearance`, can block no segment and contain no point at
+/// tolerance `tol` (tolerance.hpp): a circle whose radius plus the clearance is at most
+/// tol.abs. A polygon always can: a segment that crosses one of its sides is blocked however
+/// thin it is (a wall).
+bool blocks_nothing(const Obstacle& o, double clearance, Tolerance tol);
+
 class ObstacleSet {
  public:
   /// `obstacles` must be valid (validate_obstacles). With clearance c > 0 a circle's radius
@@ -43,6 +49,8 @@ class ObstacleSet {
   std::size_t size() const { return pieces_.size(); }
   const Piece& piece(std::size_t i) const { return pieces_[i]; }
   const Tolerance& tolerance() const { return tol_; }
+  /// Input obstacles that block nothing at this tolerance (blocks_nothing), in order.
+  const std::vector<std::size_t>& unresolved() const { return unresolved_; }
   /// Bounding box of every piece (empty map: a unit box at the origin).
   const Box& bounds() const { return bounds_; }
   QueryScratch make_scratch() const;
@@ -79,6 +87,7 @@ class ObstacleSet {
   void build_grid();
 
   std::vector<Piece> pieces_;
+  std::vector<std::size_t> unresolved_;
   Tolerance tol_;
   Box bounds_{-1, -1, 1, 1};
   // uniform grid

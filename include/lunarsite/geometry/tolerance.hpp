@@ -13,7 +13,12 @@
 ///  - "strictly inside" an obstacle means inside by more than `abs`
 ///    (a constructed point within `abs` of a boundary is *on* it: free);
 ///  - a segment is blocked by a circle when it passes closer than r - abs to the
-///    centre, and by a polygon when a piece of it lies inside by more than abs;
+///    centre, and by a polygon when it crosses a side more than abs from its own ends or
+///    a piece of it lies inside by more than abs (a polygon thinner than abs holds no
+///    point but is still a wall);
+///  - so a circle whose radius, grown by the clearance, is at most abs blocks nothing and
+///    holds nothing: the decision names it (SiteDecision::unresolved_obstacles) and
+///    plan() warns;
 ///  - two circles whose gap is at most `abs` touch (their inner tangent exists);
 ///  - a candidate within `abs` of a boundary is on it (infeasible).
 /// `abs` is relative to the map's extent: 1e-9 of the largest coordinate

@@ -66,7 +66,7 @@ lunarsite_component(lunarsite_ocp ocp
 add_dependencies(lunarsite_ocp lunarsite_pardiso)
 target_link_libraries(lunarsite_ocp PUBLIC Eigen3::Eigen PRIVATE Ipopt::Ipopt lunarsite_kkt ${CMAKE_DL_LIBS})
 
-lunarsite_component(lunarsite_io io scenario.cpp report/json.cpp report/figures.cpp)
+lunarsite_component(lunarsite_io io scenario.cpp yaml_input.cpp report/json.cpp report/figures.cpp)
 target_link_libraries(lunarsite_io PUBLIC lunarsite_geometry lunarsite_ocp PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
 
 lunarsite_component(lunarsite lunarsite version.cpp plan.cpp footprint.cpp dispersion.cpp)

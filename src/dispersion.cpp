@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "lunarsite/units.hpp"
+#include "yaml_input.hpp"
 
 namespace lunarsite {
 namespace {
@@ -58,43 +59,13 @@ double normal_mass(const Distribution& d) {
   return cdf(d.high) - cdf(d.low);
 }
 
-class SpecParser {
+class SpecParser : yaml_input::Fields {
  public:
-  explicit SpecParser(std::string file) : file_(std::move(file)) {}
-  [[noreturn]] void fail(const YAML::Node& n, const std::string& key, const std::string& msg) const {
-    const YAML::Mark m = n.Mark();
-    throw ScenarioError(file_, m.line >= 0 ? m.line + 1 : 1, m.column >= 0 ? m.column + 1 : 1, key,
-                        "'" + key + "': " + msg);
-  }
-  void only(const YAML::Node& map, const std::string& where, const std::set<std::string>& allowed) const {
-    std::set<std::string> seen;
-    for (const auto& kv : map) {
-      const std::string k = kv.first.as<std::string>();
-      const std::string path = where.empty() ? k : where + "." + k;
-      if (!seen.insert(k).second) fail(kv.first, path, "duplicate key");
-      if (!allowed.count(k)) {
-        std::string list;
-        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-        fail(kv.first, path, "unknown key (allowed: " + list + ")");
-      }
-    }
-  }
-  double number(const YAML::Node& n, const std::string& key) const {
-    if (!n || !n.IsScalar() || n.Tag() == "!") fail(n ? n : YAML::Node(), key, "must be a number");
-    const std::string s = n.Scalar();
-    try {
-      std::size_t used = 0;
-      const double v = std::stod(s, &used);
-      if (used != s.size() || !std::isfinite(v)) throw std::invalid_argument(s);
-      return v;
-    } catch (const std::exception&) {
-      fail(n, key, "must be a finite number, got '" + s + "'");
-    }
-  }
+  explicit SpecParser(std::string file) : Fields(std::move(file)) {}
   Distribution distribution(const YAML::Node& n, const std::string& key) const {
     if (!n.IsMap() || n.size() != 1) fail(n, key, "must be one of {normal: {mean, sd}}, {uniform: {low, high}} or "
                                                   "{truncated_normal: {mean, sd, low, high}}");
-    only(n, key, {"normal", "uniform", "truncated_normal"});
+    only_keys(n, key, {"normal", "uniform", "truncated_normal"});
     Distribution d;
     auto need = [&](const YAML::Node& m, const std::string& k, const char* name) {
       if (!m[name]) fail(m, k + "." + name, "required key is missing");
@@ -103,20 +74,20 @@ class SpecParser {
     if (const YAML::Node m = n["normal"]) {
       const std::string k = key + ".normal";
       if (!m.IsMap()) fail(m, k, "must be {mean, sd}");
-      only(m, k, {"mean", "sd"});
+      only_keys(m, k, {"mean", "sd"});
       d.kind = Distribution::Kind::kNormal, d.mean = need(m, k, "mean"), d.sd = need(m, k, "sd");
       if (!(d.sd >= 0)) fail(m["sd"], k + ".sd", "must be >= 0");
     } else if (const YAML::Node u = n["uniform"]) {
       const std::string k = key + ".uniform";
       if (!u.IsMap()) fail(u, k, "must be {low, high}");
-      only(u, k, {"low", "high"});
+      only_keys(u, k, {"low", "high"});
       d.kind = Distribution::Kind::kUniform, d.low = need(u, k, "low"), d.high = need(u, k, "high");
       if (!(d.low <= d.high)) fail(u["high"], k + ".high", "must be >= low");
     } else {
       const YAML::Node t = n["truncated_normal"];
       const std::string k = key + ".truncated_normal";
       if (!t.IsMap()) fail(t, k, "must be {mean, sd, low, high}");
-      only(t, k, {"mean", "sd", "low", "high"});
+      only_keys(t, k, {"mean", "sd", "low", "high"});
       d.kind = Distribution::Kind::kTruncatedNormal;
       d.mean = need(t, k, "mean"), d.sd = need(t, k, "sd"), d.low = need(t, k, "low"), d.high = need(t, k, "high");
       if (!(d.sd > 0)) fail(t["sd"], k + ".sd", "must be > 0");
@@ -128,9 +99,9 @@ class SpecParser {
   }
   DispersionSpec parse(const YAML::Node& root) {
     DispersionSpec s;
-    s.source = file_;
+    s.source = file();
     if (!root.IsMap()) fail(root, "(document)", "a dispersion spec is a mapping with seed, cases and variables");
-    only(root, "", {"seed", "cases", "variables"});
+    only_keys(root, "", {"seed", "cases", "variables"});
     if (!root["seed"]) fail(root, "seed", "required key is missing");
     const YAML::Node seed = root["seed"];
     if (!seed.IsScalar() || seed.Tag() == "!") fail(seed, "seed", "must be a whole number from 0 to 2^64-1");
@@ -150,26 +121,18 @@ class SpecParser {
     if (!root["variables"]) fail(root, "variables", "required key is missing");
     const YAML::Node v = root["variables"];
     if (!v.IsMap()) fail(v, "variables", "must be a mapping of variable: distribution");
-    only(v, "variables", std::set<std::string>(std::begin(kDispersionVariables), std::end(kDispersionVariables)));
+    only_keys(v, "variables", std::set<std::string>(std::begin(kDispersionVariables), std::end(kDispersionVariables)));
     for (const char* name : kDispersionVariables)
       if (v[name]) s.variables.emplace_back(name, distribution(v[name], std::string("variables.") + name));
     return s;
   }
-
- private:
-  std::string file_;
 };
 
 
 }  // namespace
 
 DispersionSpec parse_dispersions(const std::string& text, const std::string& name) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw ScenarioError(name, e.mark.line + 1, e.mark.column + 1, "", "YAML syntax error: " + e.msg);
-  }
+  const YAML::Node root = yaml_input::load_one_document(text, name, "a dispersion spec");
   if (!root.IsDefined() || root.IsNull()) throw ScenarioError(name, 1, 1, "", "empty dispersion spec");
   try {
     return SpecParser(name).parse(root);

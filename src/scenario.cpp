@@ -4,8 +4,9 @@
 #include "lunarsite/geometry/tolerance.hpp"
 #include "lunarsite/units.hpp"
 
-#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
+
+#include "yaml_input.hpp"
 
 #include <cerrno>
 #include <cmath>
@@ -19,55 +20,14 @@
 namespace lunarsite {
 namespace {
 
-class Parser {
+class Parser : yaml_input::Fields {
  public:
   Parser(std::string file, const ScenarioReadOptions& options, std::string base_dir)
-      : file_(std::move(file)), options_(options), base_dir_(std::move(base_dir)) {}
-
-  [[noreturn]] void fail(const YAML::Node& n, const std::string& key, const std::string& msg) const {
-    const YAML::Mark m = n.Mark();
-    const int line = m.line >= 0 ? m.line + 1 : 1, col = m.column >= 0 ? m.column + 1 : 1;
-    throw ScenarioError(file_, line, col, key, "'" + key + "': " + msg);
-  }
-
-  void only_keys(const YAML::Node& map, const std::string& where, const std::set<std::string>& allowed) const {
-    std::map<std::string, int> seen;  // key -> line of its first occurrence
-    for (const auto& kv : map) {
-      const std::string k = kv.first.as<std::string>();
-      const std::string path = where.empty() ? k : where + "." + k;
-      if (const auto it = seen.find(k); it != seen.end())
-        fail(kv.first, path, "duplicate key (first given on line " + std::to_string(it->second) + ")");
-      seen.emplace(k, kv.first.Mark().line + 1);
-      if (!allowed.count(k)) {
-        std::string list;
-        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-        fail(kv.first, where.empty() ? k : where + "." + k, "unknown key (allowed: " + list + ")");
-      }
-    }
-  }
+      : Fields(std::move(file)), options_(options), base_dir_(std::move(base_dir)) {}
 
   YAML::Node need_map(const YAML::Node& n, const std::string& key) const {
     if (!n.IsMap()) fail(n, key, "must be a mapping");
     return n;
-  }
-
-  double number(const YAML::Node& n, const std::string& key) const {
-    if (!n.IsScalar()) fail(n, key, "must be a number");
-    double v = 0;
-    const std::string s = n.Scalar();
-    if (n.Tag() == "!") fail(n, key, "must be a number, got the quoted string \"" + s + "\"");
-    if (s == ".nan" || s == ".NaN" || s == ".NAN") fail(n, key, "must be a finite number, got " + s);
-    if (s == ".inf" || s == "-.inf" || s == "+.inf" || s == ".Inf" || s == "-.Inf")
-      fail(n, key, "must be a finite number, got " + s);
-    try {
-      std::size_t used = 0;
-      v = std::stod(s, &used);
-      if (used != s.size()) throw std::invalid_argument(s);
-    } catch (const std::exception&) {
-      fail(n, key, "must be a number, got '" + s + "'");
-    }
-    if (!std::isfinite(v)) fail(n, key, "must be a finite number, got " + s);
-    return v;
   }
 
   int integer(const YAML::Node& n, const std::string& key) const {
@@ -107,7 +67,7 @@ class Parser {
 
   SourceRef ref(const YAML::Node& n, const std::string& key) const {
     const YAML::Mark m = n.Mark();
-    return {file_, m.line >= 0 ? m.line + 1 : 1, m.column >= 0 ? m.column + 1 : 1, key};
+    return {file(), m.line >= 0 ? m.line + 1 : 1, m.column >= 0 ? m.column + 1 : 1, key};
   }
 
   double positive(const YAML::Node& map, const std::string& where, const char* name, bool required,
@@ -205,9 +165,9 @@ class Parser {
 
   Scenario parse(const YAML::Node& root) {
     Scenario sc;
-    sc.source = file_;
+    sc.source = file();
     if (!root.IsDefined() || root.IsNull()) {
-      throw ScenarioError(file_, 1, 1, "", "empty scenario: 'lander', 'target' and 'reachable' are required");
+      throw ScenarioError(file(), 1, 1, "", "empty scenario: 'lander', 'target' and 'reachable' are required");
     }
     need_map(root, "(document)");
     only_keys(root, "", {"lander", "target", "reachable", "obstacles", "vehicle", "rover", "frame", "terrain"});
@@ -331,45 +291,15 @@ class Parser {
     }
   }
 
-  std::string file_;
   const ScenarioReadOptions& options_;
   std::string base_dir_;
   const MapProjection* projection_ = nullptr;
-};
-// Records where each document starts, and ignores the rest.
-struct DocumentStarts : YAML::EventHandler {
-  std::vector<YAML::Mark> marks;
-  void OnDocumentStart(const YAML::Mark& m) override { marks.push_back(m); }
-  void OnDocumentEnd() override {}
-  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
-  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
-  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
-  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
-  void OnSequenceEnd() override {}
-  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
-  void OnMapEnd() override {}
 };
 }  // namespace
 
 static Scenario parse_text(const std::string& text, const std::string& name, const ScenarioReadOptions& options,
                     const std::string& base_dir) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-    // A second document is an error. Debian's yaml-cpp 0.7 LoadAll can loop forever on some
-    // malformed input (fixed upstream in yaml-cpp PR #1319), so the documents are counted with
-    // the parser directly, two at most.
-    std::istringstream in(text);
-    YAML::Parser parser(in);
-    DocumentStarts starts;
-    if (parser.HandleNextDocument(starts) && parser.HandleNextDocument(starts) && starts.marks.size() > 1) {
-      const YAML::Mark m = starts.marks[1];
-      throw ScenarioError(name, m.line >= 0 ? m.line + 1 : 1, m.column >= 0 ? m.column + 1 : 1, "",
-                          "a second YAML document, or text the first one does not take: a scenario file holds exactly one document");
-    }
-  } catch (const YAML::Exception& e) {
-    throw ScenarioError(name, e.mark.line + 1, e.mark.column + 1, "", "YAML syntax error: " + e.msg);
-  }
+  const YAML::Node root = yaml_input::load_one_document(text, name, "a scenario file");
   try {
     return Parser(name, options, base_dir).parse(root);
   } catch (const YAML::Exception& e) {  // e.g. a key that is not a scalar

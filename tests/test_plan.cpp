@@ -13,6 +13,7 @@
 #include <random>
 #include <thread>
 
+#include "lunarsite/dispersion.hpp"
 #include "lunarsite/errors.hpp"
 #include "lunarsite/plan.hpp"
 #include "lunarsite/report.hpp"
@@ -780,4 +781,34 @@ TEST(Plan, AVehicleBelowOneMetreIsRefusedAndOneMetreUpHops) {
   EXPECT_EQ(r.reach->status, ReachStatus::kMeshBudgetExhausted);
   EXPECT_GT(r.reach->x_max, 10e3);  // 12.6 km on the first mesh, 14.5 km refined
   EXPECT_EQ(r.status, PlanStatus::kChosenUnconverged);
+}
+
+// The scenario and the dispersion spec share their YAML rules (src/yaml_input.hpp): one document,
+// duplicate keys named with the first one's line, numbers that are numbers. The spec used to take
+// the first of two documents silently.
+TEST(InputFiles, TheDispersionSpecAndTheScenarioReadAlike) {
+  auto error = [](auto&& parse) {
+    try {
+      parse();
+    } catch (const ScenarioError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string spec = "seed: 1\ncases: 4\nvariables:\n  m0: {normal: {mean: 400.0, sd: 4.0}}\n";
+  EXPECT_EQ(parse_dispersions(spec, "s.yaml").cases, 4);
+  EXPECT_EQ(error([&] { parse_dispersions(spec + "---\nseed: 2\n", "s.yaml"); }),
+            "s.yaml:5:1: a second YAML document, or text the first one does not take: a dispersion spec holds exactly "
+            "one document");
+  EXPECT_EQ(error([&] { parse_dispersions("seed: 1\ncases: 4\nseed: 2\nvariables: {}\n", "s.yaml"); }),
+            "s.yaml:3:1: 'seed': duplicate key (first given on line 1)");
+  EXPECT_EQ(error([&] { parse_dispersions("seed: 1\ncases: !!str 4\nvariables: {}\n", "s.yaml"); }),
+            "s.yaml:2:8: 'cases': must be a number, got the string !!str 4");
+  const std::string scenario = "lander: {position: [0, 0]}\ntarget: [-30, 0]\nreachable: {radius: !!float 10, candidates: !!int 12}\n";
+  EXPECT_EQ(parse_scenario(scenario, "m.yaml").radius, 10.0);
+  EXPECT_EQ(error([&] { parse_scenario(scenario + "---\n", "m.yaml"); }),
+            "m.yaml:4:1: a second YAML document, or text the first one does not take: a scenario file holds exactly one "
+            "document");
+  EXPECT_EQ(error([&] { parse_scenario("lander: {position: [0, !m 0]}\ntarget: [-30, 0]\nreachable: {}\n", "m.yaml"); }),
+            "m.yaml:1:24: 'lander.position[1]': must be a number, got a value tagged !m");
 }

@@ -5,6 +5,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <array>
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -104,15 +105,23 @@ class SpecParser : yaml_input::Fields {
     only_keys(root, "", {"seed", "cases", "variables"});
     if (!root["seed"]) fail(root, "seed", "required key is missing");
     const YAML::Node seed = root["seed"];
-    if (!seed.IsScalar() || seed.Tag() == "!") fail(seed, "seed", "must be a whole number from 0 to 2^64-1");
+    const char* seed_rule =
+        "must be a whole number from 0 to 2^64-1, in decimal without a leading zero or in hexadecimal after 0x";
+    if (!seed.IsScalar() || (seed.Tag() != "?" && seed.Tag() != "tag:yaml.org,2002:int")) fail(seed, "seed", seed_rule);
     try {
       std::size_t used = 0;
       const std::string t = seed.Scalar();
-      if (t.empty() || t[0] == '-') throw std::invalid_argument(t);
-      s.seed = std::stoull(t, &used, 0);
+      // Decimal, or hexadecimal after 0x; a leading zero would be octal to std::stoull (and to
+      // YAML 1.1), so 017 is refused rather than read as 15.
+      const bool hex = t.size() > 2 && t[0] == '0' && (t[1] == 'x' || t[1] == 'X');
+      if (t.empty() || !std::isdigit(static_cast<unsigned char>(t[0])) || (!hex && t.size() > 1 && t[0] == '0') ||
+          (hex && !std::isxdigit(static_cast<unsigned char>(t[2]))))
+        throw std::invalid_argument(t);
+      s.seed = std::stoull(hex ? t.substr(2) : t, &used, hex ? 16 : 10);
+      if (hex) used += 2;
       if (used != t.size()) throw std::invalid_argument(t);
     } catch (const std::exception&) {
-      fail(seed, "seed", "must be a whole number from 0 to 2^64-1");
+      fail(seed, "seed", seed_rule);
     }
     if (!root["cases"]) fail(root, "cases", "required key is missing");
     const double n = number(root["cases"], "cases");

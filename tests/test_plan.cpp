@@ -804,6 +804,17 @@ TEST(InputFiles, TheDispersionSpecAndTheScenarioReadAlike) {
             "s.yaml:3:1: 'seed': duplicate key (first given on line 1)");
   EXPECT_EQ(error([&] { parse_dispersions("seed: 1\ncases: !!str 4\nvariables: {}\n", "s.yaml"); }),
             "s.yaml:2:8: 'cases': must be a number, got the string !!str 4");
+  // The seed: decimal, or hexadecimal after 0x. 017 was read as octal 15.
+  auto seed = [](const std::string& v) {
+    return parse_dispersions("seed: " + v + "\ncases: 1\nvariables: {}\n", "s.yaml").seed;
+  };
+  EXPECT_EQ(seed("17"), 17u);
+  EXPECT_EQ(seed("0x11"), 17u);
+  EXPECT_EQ(seed("0"), 0u);
+  EXPECT_EQ(seed("18446744073709551615"), 18446744073709551615u);
+  for (const char* bad : {"017", "00", "0x-5", "-1", "+5", "0x", "1e3", "18446744073709551616", "!!str 5", "'5'"})
+    EXPECT_EQ(error([&] { seed(bad); }), "s.yaml:1:7: 'seed': must be a whole number from 0 to 2^64-1, in decimal "
+                                         "without a leading zero or in hexadecimal after 0x") << bad;
   const std::string scenario = "lander: {position: [0, 0]}\ntarget: [-30, 0]\nreachable: {radius: !!float 10, candidates: !!int 12}\n";
   EXPECT_EQ(parse_scenario(scenario, "m.yaml").radius, 10.0);
   EXPECT_EQ(error([&] { parse_scenario(scenario + "---\n", "m.yaml"); }),

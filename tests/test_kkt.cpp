@@ -14,6 +14,7 @@
 
 #include "kkt/mumps_ldlt.hpp"
 #include "kkt/stage_ldlt.hpp"
+#include "kkt/thread_choice.hpp"
 #include "lunarsite/collocation/hermite_simpson.hpp"
 #include "lunarsite/collocation/quadrature_reduction.hpp"
 #include "lunarsite/dynamics.hpp"
@@ -968,3 +969,57 @@ TEST(StageLdlt, ASingularPivotInTheBackwardChainIsReported) {
 }
 
 }  // namespace lunarsite
+
+// ThreadChoice on synthetic times (src/kkt/thread_choice.hpp): probes of four factorisations (two on
+// two threads, two on one) at a process's first factorisation and once per period after it; two
+// threads only where they took at most 95 % of one thread's time; a period twice as long after each
+// choice of one thread (to 1024), back to 64 after a choice of two; the memory shared by solvers.
+TEST(ThreadChoice, ProbesDecideAndThePeriodFollowsTheChoice) {
+  using lunarsite::kkt::ThreadChoice;
+  using lunarsite::kkt::ThreadChoiceMemory;
+  ThreadChoiceMemory memory;
+  // t1, t2: one factorisation's time on one and two threads. Returns the threads each of n
+  // factorisations ran on.
+  auto run = [&](ThreadChoice& c, int n, double t1, double t2) {
+    std::vector<int> used;
+    for (int k = 0; k < n; ++k) {
+      const int t = c.next();
+      used.push_back(t);
+      c.record(t, t >= 2 ? t2 : t1);
+    }
+    return used;
+  };
+  ThreadChoice a(memory);
+  EXPECT_EQ(run(a, 6, 1.0, 0.7), (std::vector<int>{2, 2, 1, 1, 2, 2}));  // the first probe, then two
+  EXPECT_EQ(memory.period.load(), 64);
+  std::vector<int> u = run(a, 62, 1.0, 0.7);  // 64 after the probe: the next one starts
+  EXPECT_EQ(std::count(u.begin(), u.end(), 1), 0);
+  EXPECT_EQ(run(a, 4, 1.0, 3.0), (std::vector<int>{2, 2, 1, 1}));  // others took the cores
+  EXPECT_EQ(memory.choice.load(), 1);
+  EXPECT_EQ(memory.period.load(), 128);
+  ThreadChoice b(memory);  // a new solver goes on from what the process measured
+  u = run(b, 128, 1.0, 3.0);
+  EXPECT_EQ(std::count(u.begin(), u.end(), 2), 0);
+  EXPECT_EQ(run(b, 4, 1.0, 3.0), (std::vector<int>{2, 2, 1, 1}));
+  EXPECT_EQ(memory.period.load(), 256);
+  for (int period : {512, 1024, 1024}) {
+    u = run(b, memory.period.load() + 4, 1.0, 3.0);
+    EXPECT_EQ(std::count(u.begin(), u.end(), 2), 2);  // only the probe's
+    EXPECT_EQ(memory.period.load(), period);
+  }
+  // The others left: the next probe gives two threads back, and the period its shortest.
+  u = run(b, 1024 + 4, 1.0, 0.7);
+  EXPECT_EQ(memory.choice.load(), 2);
+  EXPECT_EQ(memory.period.load(), 64);
+  // At the margin: 95 % of one thread's time is two threads' to keep; more is not. The faster of
+  // each pair decides.
+  ThreadChoiceMemory m2;
+  ThreadChoice c(m2);
+  for (double t : {1.3, 0.95}) c.record(c.next(), t);
+  for (double t : {1.0, 1.2}) c.record(c.next(), t);
+  EXPECT_EQ(m2.choice.load(), 2);
+  u = run(c, 64, 1.0, 0.7);
+  for (double t : {0.9501, 0.96}) c.record(c.next(), t);
+  for (double t : {1.0, 1.0}) c.record(c.next(), t);
+  EXPECT_EQ(m2.choice.load(), 1);
+}

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <new>
@@ -12,6 +13,7 @@
 
 #include "kkt/mumps_ldlt.hpp"
 #include "kkt/stage_ldlt.hpp"
+#include "kkt/thread_choice.hpp"
 #include "lunarsite/kkt/structured_kkt.h"
 
 namespace lunarsite::kkt {
@@ -63,6 +65,11 @@ int cores() {
 int allowed_threads(int requested) {
   return requested >= 2 && 2 * g_live.load(std::memory_order_relaxed) <= cores() ? 2 : 1;
 }
+
+// Cores set by lunarsite_kkt_set_cores are the process's own: the solvers then do not measure
+// whether the second chain pays (ThreadChoice), they take it whenever allowed.
+bool measuring() { return g_cores.load(std::memory_order_relaxed) == 0; }
+ThreadChoiceMemory g_choice;  // what the solvers measured last
 
 void note_fallback(const std::string& why) {
   std::strncpy(t_stats.last_fallback, why.c_str(), sizeof t_stats.last_fallback - 1);
@@ -119,10 +126,14 @@ class Solver {
     a_norm_ = -1;  // ||A||_inf, formed by the first residual() (which reads every entry anyway)
     on_mumps_ = false;
     if (structured_) {
-      sync_threads();
+      const bool timed = sync_threads();
+      const int threads = ldlt_.threads();
+      const auto t0 = std::chrono::steady_clock::now();
       // The condition tests wait when the inertia is one Ipopt rejects (it then factorises
       // again without solving); the first solve runs them.
       const FactorStatus f = ldlt_.factor(a_, layout_.expected_negative);
+      if (timed && f == FactorStatus::kOk && !ldlt_.stopped() && !ldlt_.condition_deferred())
+        choice_.record(threads, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
       if (f == FactorStatus::kOk) {
         ++t_stats.structured_factorizations;
         if (ldlt_.middle_stage() + 1 < ldlt_.stages()) {
@@ -191,10 +202,15 @@ class Solver {
 
  private:
   // The thread count for the next call into the stage LDL^T: the caller's (lunarsite_kkt_layout's
-  // threads, or threads_now), as far as the process's other live solves leave a core for it.
-  void sync_threads() {
+  // threads, or threads_now), as far as the process's other live solves leave a core for it and,
+  // unless the cores are set, as far as two threads were measured to pay (ThreadChoice). True
+  // when a factorisation on these threads is to be timed for that measurement.
+  bool sync_threads() {
     const int asked = layout_.threads_now ? layout_.threads_now(layout_.threads_context) : layout_.threads;
-    ldlt_.set_threads(allowed_threads(asked));
+    const int allowed = allowed_threads(asked);
+    const bool timed = allowed >= 2 && measuring();
+    ldlt_.set_threads(timed ? choice_.next() : allowed);
+    return timed;
   }
   int factor_mumps(int* iparm) {
     if (!mumps_ready_) {
@@ -261,6 +277,7 @@ class Solver {
   bool structured_ = false, mumps_ready_ = false, on_mumps_ = false;
   StageLdlt ldlt_;
   MumpsLdlt mumps_;
+  ThreadChoice choice_{g_choice};
 };
 
 }  // namespace

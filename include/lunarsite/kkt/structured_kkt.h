@@ -86,7 +86,11 @@ LUNARSITE_KKT_API int lunarsite_kkt_abi_version(void);
  * process's solves share: the worker threads spin between tasks, and more of them than cores
  * cost several times the time. One thread or two, the results are the same bits. The cores are
  * those of the process's affinity mask at the first call, unless set here (0: back to that);
- * a process under a CPU quota that its mask does not show should set them. */
+ * a process under a CPU quota that its mask does not show should set them. Other processes are
+ * not counted: with the cores not set, a solve allowed two threads also times probes of its
+ * factorisations on one thread and on two, and keeps the second only while it pays
+ * (docs/kkt-solver.md, "Other processes"). Cores set here are taken as the process's own: no
+ * probes. */
 LUNARSITE_KKT_API void lunarsite_kkt_set_cores(int cores);
 LUNARSITE_KKT_API int lunarsite_kkt_cores(void);
 LUNARSITE_KKT_API int lunarsite_kkt_live_solvers(void);

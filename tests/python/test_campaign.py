@@ -1,7 +1,9 @@
 """Dispersion campaigns: reproducible seeds, shards, the CLI's lines, a local Dask cluster, aggregation."""
 import json
 import os
+import stat
 import subprocess
+import threading
 
 import pytest
 
@@ -64,8 +66,6 @@ def test_the_cli_writes_the_same_lines_and_shards_make_the_whole(site_decider, m
 
 
 def test_to_jsonl_writes_the_clis_bytes_whole_through_links_and_fifos(serial, tmp_path, monkeypatch):
-    import stat
-    import threading
     c = campaign.Campaign(serial.lines[:3])
     out = tmp_path / "c.jsonl"
     out.write_text("old")

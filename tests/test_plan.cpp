@@ -617,6 +617,37 @@ TEST(Reports, ACandidateIndexGivesWayToASiteLabel) {
   EXPECT_NE(map_svg(m, r).find(index0), std::string::npos);
 }
 
+// Candidate dots shrink where they crowd, so that the contour under them shows: 2.6 px where their
+// neighbours are far, 0.4 of the gap to the nearer one where closer, 1 px at least. Checked on the
+// dots' own positions in the figure.
+TEST(Reports, CandidateDotsShrinkWhereTheyCrowd) {
+  struct Dot {
+    double x, y, r;
+  };
+  auto dots = [](const std::string& svg) {
+    std::vector<Dot> out;
+    auto attr = [&](std::size_t at, const char* name) {
+      const auto p = svg.rfind(std::string(" ") + name + "=\"", at) + std::strlen(name) + 3;
+      return std::stod(svg.substr(p, svg.find('"', p) - p));
+    };
+    for (auto at = svg.find("<title>candidate "); at != std::string::npos; at = svg.find("<title>candidate ", at + 1))
+      out.push_back({attr(at, "cx"), attr(at, "cy"), attr(at, "r")});
+    return out;
+  };
+  Mission m = mission_with_radius(5);
+  for (int k : {8, 360}) {  // 3.8 km apart (about 80 px), and 87 m (under 2 px)
+    m.scenario.candidates = k;
+    const std::vector<Dot> d = dots(map_svg(m, plan(m)));
+    ASSERT_EQ(d.size(), static_cast<std::size_t>(k));
+    for (std::size_t i = 0; i < d.size(); ++i) {
+      const Dot &p = d[(i + d.size() - 1) % d.size()], &q = d[(i + 1) % d.size()];
+      const double gap = std::min(std::hypot(d[i].x - p.x, d[i].y - p.y), std::hypot(d[i].x - q.x, d[i].y - q.y));
+      EXPECT_NEAR(d[i].r, std::clamp(0.4 * gap, 1.0, 2.6), 0.06) << k << " candidates, dot " << i;
+    }
+    EXPECT_EQ(d[0].r, k == 8 ? 2.6 : 1.0);
+  }
+}
+
 TEST(Plan, CancelledBeforeItStarts) {
   Mission m = mission_with_radius(5);
   m.options.cancel = [] { return true; };

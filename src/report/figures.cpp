@@ -1,5 +1,6 @@
 // Map figure (paper Fig. 4), trajectory panels (Fig. 3), GeoJSON and CSV.
 #include <algorithm>
+#include <limits>
 #include <cmath>
 #include <sstream>
 #include <vector>
@@ -339,14 +340,23 @@ std::string map_svg(const Mission& m, const PlanResult& r, const MapFigureOption
       << "\" stroke-width=\"1.6\" stroke-dasharray=\"6,4\"><title>refined site's path, " << fmt(d->refined->path_length, 4)
       << " km</title></path>\n";
   // Candidates, then the reachable contour above them.
+  // A dot is 2.6 px across at most, and 0.4 of the gap to its nearer neighbour where they crowd
+  // (a moving lander's candidates bunch behind it and hid the contour), 1 px at least.
   bool drawn[3] = {false, false, false};
   if (d) {
-    for (const auto& c : d->candidates) {
+    const auto& cs = d->candidates;
+    for (std::size_t i = 0; i < cs.size(); ++i) {
+      const Candidate& c = cs[i];
       const int k = c.status == CandidateStatus::kReachable ? 0 : c.status == CandidateStatus::kInsideObstacle ? 1 : 2;
       drawn[k] = true;
       const char* col = k == 0 ? kFeasible : k == 1 ? kBlocked : kUnreachable;
-      o << "<circle cx=\"" << fmt(f.X(c.position.x), 2) << "\" cy=\"" << fmt(f.Y(c.position.y), 2)
-        << "\" r=\"2.6\" fill=\"" << col << "\"><title>candidate " << c.index << "</title></circle>\n";
+      double gap = std::numeric_limits<double>::infinity();
+      if (cs.size() > 1)
+        for (std::size_t j : {(i + 1) % cs.size(), (i + cs.size() - 1) % cs.size()})
+          gap = std::min(gap, distance(c.position, cs[j].position) * s);
+      const double radius = std::clamp(0.4 * gap, 1.0, 2.6);
+      o << "<circle cx=\"" << fmt(f.X(c.position.x), 2) << "\" cy=\"" << fmt(f.Y(c.position.y), 2) << "\" r=\""
+        << fmt(radius, 1) << "\" fill=\"" << col << "\"><title>candidate " << c.index << "</title></circle>\n";
     }
   }
   if (r.contour) {

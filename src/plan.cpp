@@ -27,9 +27,15 @@ ReachOptions reach_options(const MissionOptions& o) {
   if (o.cancel) ro.solve.ipopt.cancel = o.cancel;
   if (o.progress)
     ro.solve.on_iteration = [&o, user = o.reach.solve.on_iteration](const MeshIteration& h) {
-      char b[200];
-      std::snprintf(b, sizeof b, "mesh %d intervals: %d Ipopt iterations, x(tf) = %.3f m, error estimate %.3g",
-                    h.intervals, h.iterations, -h.objective, h.max_error);
+      char b[260];
+      int n = std::snprintf(b, sizeof b, "mesh %d intervals: %d Ipopt iterations, x(tf) = %.3f m, error estimate %.3g",
+                            h.intervals, h.iterations, -h.objective, h.max_error);
+      // The KKT solver's threads, where it had a second chain for some factorisations: a run
+      // beside others keeps it only while it pays (docs/kkt-solver.md, "Other processes").
+      if ((o.reach.solve.ipopt.kkt_threads >= 2 || h.threaded_factorizations > 0) && h.split_factorizations > 0 && n > 0 &&
+          n < static_cast<int>(sizeof b))
+        std::snprintf(b + n, sizeof b - static_cast<std::size_t>(n), "; KKT on two threads in %ld of %ld factorisations",
+                      h.threaded_factorizations, h.split_factorizations);
       o.progress("reach", b);
       if (user) user(h);
     };

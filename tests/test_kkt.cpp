@@ -989,7 +989,7 @@ TEST(ThreadChoice, ProbesDecideAndThePeriodFollowsTheChoice) {
     }
     return used;
   };
-  ThreadChoice a(memory);
+  ThreadChoice a(memory, 1000);
   EXPECT_EQ(run(a, 6, 1.0, 0.7), (std::vector<int>{2, 2, 1, 1, 2, 2}));  // the first probe, then two
   EXPECT_EQ(memory.period.load(), 64);
   std::vector<int> u = run(a, 62, 1.0, 0.7);  // 64 after the probe: the next one starts
@@ -997,7 +997,7 @@ TEST(ThreadChoice, ProbesDecideAndThePeriodFollowsTheChoice) {
   EXPECT_EQ(run(a, 4, 1.0, 3.0), (std::vector<int>{2, 2, 1, 1}));  // others took the cores
   EXPECT_EQ(memory.choice.load(), 1);
   EXPECT_EQ(memory.period.load(), 128);
-  ThreadChoice b(memory);  // a new solver goes on from what the process measured
+  ThreadChoice b(memory, 1999);  // a new solver goes on from what the process measured
   u = run(b, 128, 1.0, 3.0);
   EXPECT_EQ(std::count(u.begin(), u.end(), 2), 0);
   EXPECT_EQ(run(b, 4, 1.0, 3.0), (std::vector<int>{2, 2, 1, 1}));
@@ -1011,10 +1011,19 @@ TEST(ThreadChoice, ProbesDecideAndThePeriodFollowsTheChoice) {
   u = run(b, 1024 + 4, 1.0, 0.7);
   EXPECT_EQ(memory.choice.load(), 2);
   EXPECT_EQ(memory.period.load(), 64);
+  // One thread chosen on a matrix less than half the size of a new solver's: probed again at once.
+  run(b, 4 + memory.period.load(), 1.0, 3.0);
+  EXPECT_EQ(memory.choice.load(), 1);
+  EXPECT_EQ(memory.n.load(), 1999);
+  ThreadChoice same(memory, 3997);
+  EXPECT_EQ(same.next(), 1);
+  ThreadChoice larger(memory, 3998);
+  EXPECT_EQ(run(larger, 5, 1.0, 0.7), (std::vector<int>{2, 2, 1, 1, 2}));
+  EXPECT_EQ(memory.n.load(), 3998);
   // At the margin: 95 % of one thread's time is two threads' to keep; more is not. The faster of
   // each pair decides.
   ThreadChoiceMemory m2;
-  ThreadChoice c(m2);
+  ThreadChoice c(m2, 1000);
   for (double t : {1.3, 0.95}) c.record(c.next(), t);
   for (double t : {1.0, 1.2}) c.record(c.next(), t);
   EXPECT_EQ(m2.choice.load(), 2);

@@ -95,6 +95,7 @@ class Solver {
     col_.assign(static_cast<std::size_t>(nnz), 0);
     for (int p = 0; p < nnz; ++p) col_[static_cast<std::size_t>(p)] = ja[p] - 1;
     a_ = nullptr;
+    choice_ = ThreadChoice(g_choice, n);
     layout_ = t_layout;
     structured_ = false;
     mumps_ready_ = false;
@@ -277,7 +278,7 @@ class Solver {
   bool structured_ = false, mumps_ready_ = false, on_mumps_ = false;
   StageLdlt ldlt_;
   MumpsLdlt mumps_;
-  ThreadChoice choice_{g_choice};
+  ThreadChoice choice_{g_choice, 0};  // made again for each matrix (analyse)
 };
 
 }  // namespace

@@ -152,6 +152,22 @@ elif group == "data":
     check("-v reports progress", code == 0 and "visibility graph" in err, err)
     code, out, err = run(*FAST, "--quiet", "--verbose")
     check("--quiet and --verbose exclude each other", code == 1, f"{code} {err}")
+    # A crater below the geometry's resolution on the route: the path crosses it, and a warning names it
+    # on stderr and in the JSON (exit 0); grown by a clearance it blocks, and nothing is said.
+    with tempfile.TemporaryDirectory() as tmp:
+        tiny = os.path.join(tmp, "tiny.yaml")
+        with open(tiny, "w") as f:
+            f.write("lander:\n  position: [0.0, 0.0]\ntarget: [-30.0, 0.0]\nreachable: {radius: 10.0, candidates: 8}\n"
+                    "obstacles:\n  - circle: {center: [-20.0, 0.0], radius: 1.0e-12}\n")
+        js = os.path.join(tmp, "tiny.json")
+        code, out, err = run("--map", tiny, "--json", js)
+        words = "obstacle #0 is no thicker than the geometry's tolerance on this map"
+        check("a crater below the resolution: exit 0, a warning naming it, in the JSON too",
+              code == 0 and words in err and "rover path 20.0000 km" in out and
+              any(words in w for w in json.load(open(js))["warnings"]), f"{code} {out} {err}")
+        code, out, err = run("--map", tiny, "--clearance", "0.5")
+        check("grown by a clearance it blocks, without a warning", code == 0 and "warning" not in err and
+              "rover path 20.0000 km" not in out, f"{code} {out} {err}")
     # Candidates are sinks: the documented maximum finishes in seconds.
     t0 = time.time()
     code, out, err = run(*FAST, "--candidates", "100000", timeout=120)

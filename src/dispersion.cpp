@@ -62,7 +62,8 @@ double normal_mass(const Distribution& d) {
 
 class SpecParser : yaml_input::Fields {
  public:
-  explicit SpecParser(std::string file) : Fields(std::move(file)) {}
+  SpecParser(std::string file, std::vector<yaml_input::Anchored> anchored)
+      : Fields(std::move(file), std::move(anchored)) {}
   Distribution distribution(const YAML::Node& n, const std::string& key) const {
     if (!n.IsMap() || n.size() != 1) fail(n, key, "must be one of {normal: {mean, sd}}, {uniform: {low, high}} or "
                                                   "{truncated_normal: {mean, sd, low, high}}");
@@ -141,10 +142,11 @@ class SpecParser : yaml_input::Fields {
 }  // namespace
 
 DispersionSpec parse_dispersions(const std::string& text, const std::string& name) {
-  const YAML::Node root = yaml_input::load_one_document(text, name, "a dispersion spec");
+  yaml_input::Document doc = yaml_input::load_one_document(text, name, "a dispersion spec");
+  const YAML::Node root = doc.root;
   if (!root.IsDefined() || root.IsNull()) throw ScenarioError(name, 1, 1, "", "empty dispersion spec");
   try {
-    return SpecParser(name).parse(root);
+    return SpecParser(name, std::move(doc.anchored)).parse(root);
   } catch (const YAML::Exception& e) {
     throw ScenarioError(name, e.mark.line + 1, e.mark.column + 1, "", "malformed dispersion spec: " + e.msg);
   }

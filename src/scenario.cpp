@@ -22,8 +22,9 @@ namespace {
 
 class Parser : yaml_input::Fields {
  public:
-  Parser(std::string file, const ScenarioReadOptions& options, std::string base_dir)
-      : Fields(std::move(file)), options_(options), base_dir_(std::move(base_dir)) {}
+  Parser(std::string file, const ScenarioReadOptions& options, std::string base_dir,
+         std::vector<yaml_input::Anchored> anchored)
+      : Fields(std::move(file), std::move(anchored)), options_(options), base_dir_(std::move(base_dir)) {}
 
   YAML::Node need_map(const YAML::Node& n, const std::string& key) const {
     if (!n.IsMap()) fail(n, key, "must be a mapping");
@@ -299,9 +300,10 @@ class Parser : yaml_input::Fields {
 
 static Scenario parse_text(const std::string& text, const std::string& name, const ScenarioReadOptions& options,
                     const std::string& base_dir) {
-  const YAML::Node root = yaml_input::load_one_document(text, name, "a scenario file");
+  yaml_input::Document doc = yaml_input::load_one_document(text, name, "a scenario file");
+  const YAML::Node root = doc.root;
   try {
-    return Parser(name, options, base_dir).parse(root);
+    return Parser(name, options, base_dir, std::move(doc.anchored)).parse(root);
   } catch (const YAML::Exception& e) {  // e.g. a key that is not a scalar
     throw ScenarioError(name, e.mark.line + 1, e.mark.column + 1, "", "malformed scenario: " + e.msg);
   }

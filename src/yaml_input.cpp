@@ -14,37 +14,51 @@ namespace lunarsite::yaml_input {
 namespace {
 int one_based(int v) { return v >= 0 ? v + 1 : 1; }
 
-// Records where each document starts, and ignores the rest.
-struct DocumentStarts : YAML::EventHandler {
+// Records where each document starts, and the first document's anchors and aliases.
+struct DocumentEvents : YAML::EventHandler {
   std::vector<YAML::Mark> marks;
+  std::map<YAML::anchor_t, Anchored> anchors;
+  void anchor(const YAML::Mark& m, YAML::anchor_t a) {
+    if (a != YAML::NullAnchor && marks.size() == 1) anchors[a] = Anchored{m.line, m.column, {}};
+  }
   void OnDocumentStart(const YAML::Mark& m) override { marks.push_back(m); }
   void OnDocumentEnd() override {}
-  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
-  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
-  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
-  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnNull(const YAML::Mark& m, YAML::anchor_t a) override { anchor(m, a); }
+  void OnAlias(const YAML::Mark& m, YAML::anchor_t a) override {
+    if (const auto it = anchors.find(a); it != anchors.end() && marks.size() == 1)
+      it->second.alias_lines.push_back(one_based(m.line));
+  }
+  void OnScalar(const YAML::Mark& m, const std::string&, YAML::anchor_t a, const std::string&) override { anchor(m, a); }
+  void OnSequenceStart(const YAML::Mark& m, const std::string&, YAML::anchor_t a, YAML::EmitterStyle::value) override {
+    anchor(m, a);
+  }
   void OnSequenceEnd() override {}
-  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnMapStart(const YAML::Mark& m, const std::string&, YAML::anchor_t a, YAML::EmitterStyle::value) override {
+    anchor(m, a);
+  }
   void OnMapEnd() override {}
 };
 }  // namespace
 
-YAML::Node load_one_document(const std::string& text, const std::string& name, const std::string& what) {
+Document load_one_document(const std::string& text, const std::string& name, const std::string& what) {
   try {
-    YAML::Node root = YAML::Load(text);
+    Document d;
+    d.root = YAML::Load(text);
     // A second document is an error. Debian's yaml-cpp 0.7 LoadAll can loop forever on some
     // malformed input (fixed upstream in yaml-cpp PR #1319), so the documents are counted with
     // the parser directly, two at most.
     std::istringstream in(text);
     YAML::Parser parser(in);
-    DocumentStarts starts;
-    if (parser.HandleNextDocument(starts) && parser.HandleNextDocument(starts) && starts.marks.size() > 1) {
-      const YAML::Mark m = starts.marks[1];
+    DocumentEvents events;
+    if (parser.HandleNextDocument(events) && parser.HandleNextDocument(events) && events.marks.size() > 1) {
+      const YAML::Mark m = events.marks[1];
       throw ScenarioError(name, one_based(m.line), one_based(m.column), "",
                           "a second YAML document, or text the first one does not take: " + what +
                               " holds exactly one document");
     }
-    return root;
+    for (auto& [a, n] : events.anchors)
+      if (!n.alias_lines.empty()) d.anchored.push_back(std::move(n));
+    return d;
   } catch (const YAML::Exception& e) {
     throw ScenarioError(name, e.mark.line + 1, e.mark.column + 1, "", "YAML syntax error: " + e.msg);
   }
@@ -52,7 +66,16 @@ YAML::Node load_one_document(const std::string& text, const std::string& name, c
 
 void Fields::fail(const YAML::Node& n, const std::string& key, const std::string& msg) const {
   const YAML::Mark m = n.Mark();
-  throw ScenarioError(file_, one_based(m.line), one_based(m.column), key, "'" + key + "': " + msg);
+  std::string where;
+  for (const Anchored& a : anchored_)
+    if (a.line == m.line && a.column == m.column) {
+      where = " (the value anchored here, which aliases repeat on line";
+      where += a.alias_lines.size() > 1 ? "s " : " ";
+      for (std::size_t i = 0; i < a.alias_lines.size(); ++i)
+        where += (i == 0 ? "" : i + 1 == a.alias_lines.size() ? " and " : ", ") + std::to_string(a.alias_lines[i]);
+      where += ": the key names the use)";
+    }
+  throw ScenarioError(file_, one_based(m.line), one_based(m.column), key, "'" + key + "': " + msg + where);
 }
 
 void Fields::only_keys(const YAML::Node& map, const std::string& where, const std::set<std::string>& allowed) const {

@@ -4,19 +4,33 @@
 // numbers. The scenario and the dispersion spec read their fields through these.
 #include <set>
 #include <string>
+#include <vector>
 
 #include <yaml-cpp/yaml.h>
 
 namespace lunarsite::yaml_input {
 
+/// A node given an anchor (&a) that aliases (*a) repeat. yaml-cpp gives a repeated node the
+/// anchor's position, so a message about one of its uses says so (Fields::fail).
+struct Anchored {
+  int line = 0, column = 0;      ///< 0-based, as YAML::Mark
+  std::vector<int> alias_lines;  ///< 1-based
+};
+
+struct Document {
+  YAML::Node root;
+  std::vector<Anchored> anchored;
+};
+
 /// The text's one YAML document. Throws ScenarioError at the position: a syntax error, or a
 /// second document (or text after the first); `what` names the file's kind ("a scenario file").
-YAML::Node load_one_document(const std::string& text, const std::string& name, const std::string& what);
+Document load_one_document(const std::string& text, const std::string& name, const std::string& what);
 
 /// Field access with errors "FILE:LINE:COLUMN: 'key': message" (ScenarioError).
 class Fields {
  public:
-  explicit Fields(std::string file) : file_(std::move(file)) {}
+  explicit Fields(std::string file, std::vector<Anchored> anchored = {})
+      : file_(std::move(file)), anchored_(std::move(anchored)) {}
   const std::string& file() const { return file_; }
 
   [[noreturn]] void fail(const YAML::Node& n, const std::string& key, const std::string& msg) const;
@@ -28,6 +42,7 @@ class Fields {
 
  private:
   std::string file_;
+  std::vector<Anchored> anchored_;
 };
 
 }  // namespace lunarsite::yaml_input

@@ -853,4 +853,16 @@ TEST(InputFiles, TheDispersionSpecAndTheScenarioReadAlike) {
             "document");
   EXPECT_EQ(error([&] { parse_scenario("lander: {position: [0, !m 0]}\ntarget: [-30, 0]\nreachable: {}\n", "m.yaml"); }),
             "m.yaml:1:24: 'lander.position[1]': must be a number, got a value tagged !m");
+  // A value repeated through aliases: yaml-cpp gives each use the anchor's position, and the message says so.
+  EXPECT_EQ(error([&] {
+              parse_scenario("lander: {position: [0, 0]}\ntarget: [-30, 0]\nreachable: {candidates: 4}\n"
+                             "obstacles:\n  - circle: &c {center: [-20, 0], radius: 2.0}\n  - *c\n  - *c\n", "m.yaml");
+            }),
+            "m.yaml:5:13: 'obstacles[1]': must be one of {circle: {...}} or {polygon: [...]} (the value anchored here, "
+            "which aliases repeat on lines 6 and 7: the key names the use)");
+  EXPECT_EQ(parse_scenario("lander: {position: &p [0, 0]}\ntarget: [-30, 0]\nreachable: {candidates: 4}\n"
+                           "obstacles:\n  - circle: {center: *p, radius: 1.0}\n", "m.yaml").obstacles.size(), 1u);
+  EXPECT_EQ(error([&] { parse_dispersions("seed: &s 1\ncases: 4\nvariables: {m0: {normal: {mean: 1, sd: *s}}}\n"
+                                          "x: *s\n", "s.yaml"); }),
+            "s.yaml:4:1: 'x': unknown key (allowed: cases, seed, variables)");
 }

@@ -69,7 +69,6 @@ class ThreadChoice {
     memory_->n.store(n_, std::memory_order_relaxed);
     memory_->since.store(0, std::memory_order_relaxed);
   }
-  bool probing() const { return probe_ >= 0; }
 
  private:
   bool due() const {

@@ -39,17 +39,21 @@ void print_summary(std::ostream& out, const lunarsite::Mission& m, const lunarsi
     }
   } else if (r.footprint) {
     const Footprint& fp = *r.footprint;
-    if (fp.contour)
-      out << f("footprint:    ahead %.4f km, across %.4f km, behind %.4f km%s (%s; %.1f m/s toward %.1f deg; %d bearing "
+    const std::string motion = describe_motion(fp);
+    if (fp.status == FootprintStatus::kCircle)  // no sweep: a lander at rest, or moving only vertically
+      out << f("footprint:    circle of %.4f km (%s: the planar reach; %d Ipopt iterations, %.1f s)\n", fp.ahead_km,
+               motion.c_str(), fp.iterations, fp.seconds);
+    else if (fp.contour)
+      out << f("footprint:    ahead %.4f km, across %.4f km, behind %.4f km%s (%s; %s; %d bearing "
                "solves, %d Ipopt iterations, interpolation error %.2g, %.1f s)\n",
                fp.ahead_km, fp.across_km, fp.behind_km,
                fp.recentred ? f(" about (%.4f, %.4f) km, the ground point outside", fp.center_km.x, fp.center_km.y).c_str()
                             : "",
-               to_string(fp.status), fp.speed, fp.velocity_bearing * 180 / 3.14159265358979323846, fp.bearing_solves,
-               fp.iterations, fp.max_interpolation_error, fp.seconds);
+               to_string(fp.status), motion.c_str(), fp.bearing_solves, fp.iterations, fp.max_interpolation_error,
+               fp.seconds);
     else
-      out << f("footprint:    none (%s; %d bearing solves, %d Ipopt iterations, %.1f s)\n", to_string(fp.status),
-               fp.bearing_solves, fp.iterations, fp.seconds);
+      out << f("footprint:    none (%s; %s; %d bearing solves, %d Ipopt iterations, %.1f s)\n", to_string(fp.status),
+               motion.c_str(), fp.bearing_solves, fp.iterations, fp.seconds);
   } else {
     out << "solved reach: not solved (a radius is given)\n";
   }

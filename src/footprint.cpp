@@ -27,7 +27,7 @@ namespace lunarsite {
 const char* to_string(FootprintStatus s) {
   switch (s) {
     case FootprintStatus::kSolved: return "solved";
-    case FootprintStatus::kAtRest: return "at_rest";
+    case FootprintStatus::kCircle: return "circle";
     case FootprintStatus::kToleranceNotMet: return "tolerance_not_met";
     case FootprintStatus::kGroundPointOutside: return "ground_point_outside";
     case FootprintStatus::kCannotLand: return "cannot_land";
@@ -40,6 +40,27 @@ const char* to_string(FootprintStatus s) {
 
 const char* to_string(FootprintInterpolation i) {
   return i == FootprintInterpolation::kHermite ? "hermite" : "spline";
+}
+
+namespace {
+// A speed in m/s: one decimal, or two significant digits under 0.1 (never "0.0" for a motion).
+std::string speed_text(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, std::abs(v) >= 0.1 ? "%.1f" : "%.2g", std::abs(v));
+  return b;
+}
+}  // namespace
+
+std::string describe_motion(const Footprint& f) {
+  const double vz = f.vertical_velocity;
+  const std::string vertical = speed_text(vz) + (vz < 0 ? " m/s down" : " m/s up");
+  if (f.speed == 0.0 || f.planar)  // horizontal speed at most rest_speed: no sweep
+    return vz == 0.0 ? "at rest" : "no horizontal velocity, " + vertical;
+  char b[64];
+  double d = std::fmod(f.velocity_bearing / units::kDeg, 360.0);
+  if (d < 0) d += 360.0;
+  std::snprintf(b, sizeof b, " m/s toward %.1f deg", d >= 359.95 ? 0.0 : d);
+  return speed_text(f.speed) + b + (vz == 0.0 ? std::string() : ", " + vertical);
 }
 
 namespace {
@@ -146,6 +167,7 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
   Footprint f;
   f.speed = velocity.head<2>().norm();
   f.velocity_bearing = f.speed > 0 ? std::atan2(velocity[1], velocity[0]) : 0.0;
+  f.vertical_velocity = velocity[2];
   f.center_km = center;
 
   if (f.speed <= o.rest_speed) {  // the paper's circle
@@ -156,12 +178,15 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
     if (!has_solution(r.status)) {
       f.status = footprint_status(r.status);
     } else {
-      f.status = FootprintStatus::kAtRest;
+      f.status = FootprintStatus::kCircle;
       f.contour = Contour::circle(center, r.x_max / 1000);
       f.ahead_km = f.behind_km = f.across_km = r.x_max / 1000;
     }
-    f.reason = r.reason;
+    // Says why there is no sweep: a lander falling at 50 m/s is not at rest, but its footprint
+    // is still the circle (the status and speed alone read as a lander at rest).
     f.planar = std::move(r);
+    f.reason = describe_motion(f) + (f.contour ? ": the footprint is the planar reach's circle; " : ": the planar reach: ") +
+               f.planar->reason;
     return done(f);
   }
 
@@ -505,7 +530,7 @@ Divert solve_divert(const VehicleParams& p, Vec2 ground_point_km, const Eigen::V
     for (const auto& [od, res] : f.results)
       if (std::abs(od - off) < best && has_solution(res.status)) best = std::abs(od - off), from = &res;
   }
-  const bool reuse = f.status == FootprintStatus::kAtRest && options.planar_on_axis && f.planar &&
+  const bool reuse = f.status == FootprintStatus::kCircle && options.planar_on_axis && f.planar &&
                      !f.planar->trajectory.empty() && velocity[0] == 0.0 && velocity[1] == 0.0;
   if (reuse) {  // a vertical velocity only: every bearing is the footprint's planar problem
     d.reach = lift_planar_reach(p, bearing, velocity, *f.planar, options);

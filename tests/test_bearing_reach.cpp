@@ -386,13 +386,22 @@ TEST(Reach, AnInfeasibleVerdictFromAMovingStartIsConfirmedByTheLeastFuelLanding)
 // reach from that vertical velocity, and the divert to a site on it is that solve lifted onto
 // the site's bearing: to the bit what solving the bearing gives, and its 3-D forward simulation
 // lands at the site.
-TEST(Footprint, AtRestIsThePlanarCircle) {
+// The status and reason say what it is: a circle because nothing moves horizontally, for a lander
+// that is not at rest ("at_rest" with a speed of 0 read as a lander at rest).
+TEST(Footprint, NoHorizontalVelocityIsThePlanarCircle) {
   VehicleParams p;
   FootprintOptions o;
   o.reach = generous();
   const Eigen::Vector3d v(0, 0, -2);
   const Footprint f = solve_footprint(p, {2.0, -1.0}, v, o);
-  ASSERT_EQ(f.status, FootprintStatus::kAtRest) << f.reason;
+  ASSERT_EQ(f.status, FootprintStatus::kCircle) << f.reason;
+  EXPECT_STREQ(to_string(f.status), "circle");
+  EXPECT_EQ(f.speed, 0.0);
+  EXPECT_EQ(f.vertical_velocity, -2.0);
+  EXPECT_EQ(describe_motion(f), "no horizontal velocity, 2.0 m/s down");
+  EXPECT_EQ(f.reason.rfind("no horizontal velocity, 2.0 m/s down: the footprint is the planar reach's circle; converged", 0),
+            0u)
+      << f.reason;
   ASSERT_TRUE(f.contour && f.contour->is_circle());
   ASSERT_TRUE(f.planar.has_value());
   EXPECT_DOUBLE_EQ(f.contour->radius_at(1.0), f.planar->x_max / 1000);
@@ -422,6 +431,29 @@ TEST(Footprint, AtRestIsThePlanarCircle) {
 // Moving at 30 m/s: a coarse footprint (checks against a loose tolerance) passes through every
 // solved bearing with its slope (the Hermite contour, by default), is mirror-symmetric about the
 // velocity, and reports its extremes and checks.
+// describe_motion, which the summary, the map's caption and a circle's reason share: no motion reads
+// as at rest unless there is none, no speed prints as 0.0, bearings are in [0, 360).
+TEST(Footprint, DescribeMotionNamesWhatMoves) {
+  Footprint f;
+  EXPECT_EQ(describe_motion(f), "at rest");
+  f.vertical_velocity = 50;
+  EXPECT_EQ(describe_motion(f), "no horizontal velocity, 50.0 m/s up");
+  f.vertical_velocity = -0.04;
+  EXPECT_EQ(describe_motion(f), "no horizontal velocity, 0.04 m/s down");
+  f.planar = ReachResult{};  // a circle's: the horizontal speed was at most rest_speed
+  f.speed = 1e-10;
+  EXPECT_EQ(describe_motion(f), "no horizontal velocity, 0.04 m/s down");
+  f.planar.reset();
+  EXPECT_EQ(describe_motion(f), "1e-10 m/s toward 0.0 deg, 0.04 m/s down");
+  f.speed = 30;
+  f.velocity_bearing = -units::kPi / 2;
+  f.vertical_velocity = 0;
+  EXPECT_EQ(describe_motion(f), "30.0 m/s toward 270.0 deg");
+  f.velocity_bearing = -1e-9;  // just below east: 360.0 would be printed
+  f.vertical_velocity = -5;
+  EXPECT_EQ(describe_motion(f), "30.0 m/s toward 0.0 deg, 5.0 m/s down");
+}
+
 TEST(Footprint, MovingLanderContourThroughSolvedBearingsMirroredAboutTheVelocity) {
   VehicleParams p;
   FootprintOptions o;

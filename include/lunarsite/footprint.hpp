@@ -7,8 +7,8 @@
 /// behind: by default the piecewise cubic through each solved bearing's r and its slope dr/dphi,
 /// which every solve gives from its multipliers (bearing_derivative; Contour::hermite), or the
 /// periodic cubic spline through r alone (Contour::spline). Its error is checked by direct
-/// solves between solved bearings. A lander at rest has the planar circle: one planar solve, no
-/// sweep.
+/// solves between solved bearings. A lander with no horizontal velocity (at rest, or moving only
+/// up or down) has the planar circle: one planar solve, no sweep.
 #include <Eigen/Dense>
 #include <map>
 #include <optional>
@@ -54,7 +54,8 @@ struct FootprintOptions {
   /// that much more (the CLI test's recentred lander at a tolerance of 0.05: 2.3 m on 10.2 km).
   /// 0 (or the reach's switch_settle at 0, the rule off): the reach options' own.
   double bearing_switch_settle = 0.1;
-  /// Below this horizontal speed (m/s) the lander counts as at rest: the footprint is the circle.
+  /// At or below this horizontal speed (m/s) the lander has no horizontal velocity: the footprint
+  /// is the circle of the planar reach from its vertical velocity (kCircle).
   double rest_speed = 1e-9;
   /// Threads for the bearing solves (1: none are started; 0: one per hardware thread). The
   /// bearings are solved in batches whose solves depend only on earlier batches, so the
@@ -73,7 +74,10 @@ struct FootprintOptions {
 
 enum class FootprintStatus {
   kSolved,              ///< every check met the tolerance
-  kAtRest,              ///< horizontal speed below rest_speed: the planar circle
+  /// No horizontal velocity (horizontal speed at most rest_speed): the planar reach from the
+  /// lander's vertical velocity, the same along every bearing, so the footprint is its circle.
+  /// At rest, or moving only up or down (the status was "at_rest" until 25 December 2026).
+  kCircle,
   kToleranceNotMet,     ///< the bearing budget ran out, or a check at the minimum spacing missed the tolerance
   kGroundPointOutside,  ///< some bearing's farthest landing is behind the ground point (r <= 0)
   kCannotLand,          ///< no soft landing (fuel)
@@ -84,7 +88,7 @@ enum class FootprintStatus {
 const char* to_string(FootprintStatus s);
 /// True when the footprint carries a contour.
 inline bool has_contour(FootprintStatus s) {
-  return s == FootprintStatus::kSolved || s == FootprintStatus::kAtRest || s == FootprintStatus::kToleranceNotMet;
+  return s == FootprintStatus::kSolved || s == FootprintStatus::kCircle || s == FootprintStatus::kToleranceNotMet;
 }
 
 struct BearingSolve {
@@ -119,6 +123,7 @@ struct Footprint {
   bool recentred = false;
   double velocity_bearing = 0.0;   ///< rad, counter-clockwise from east
   double speed = 0.0;              ///< horizontal, m/s
+  double vertical_velocity = 0.0;  ///< the lander's velocity up when it decides, m/s (< 0: descending)
   /// In solving order (a batch's in the batch's order). In a batch that ended the footprint,
   /// the solves after the one that ended it are listed too: they ran.
   std::vector<BearingSolve> solves;
@@ -133,11 +138,19 @@ struct Footprint {
   int bearing_solves = 0;
   int iterations = 0;
   double seconds = 0.0;
-  std::optional<ReachResult> planar;  ///< kAtRest: the planar reach
+  std::optional<ReachResult> planar;  ///< kCircle: the planar reach
   /// The solved bearings' 3-D reach results by offset from the velocity's bearing (rad, in
   /// [0, pi]), about center_km: the divert's warm starts.
   std::map<double, ReachResult> results;
 };
+
+/// The lander's motion when it decides, as the summary, the map's caption and a circle's reason
+/// state it: "at rest"; "no horizontal velocity, 50.0 m/s down" (or up); "30.0 m/s toward
+/// 143.1 deg" (counter-clockwise from east), with ", 5.0 m/s down" when it also moves vertically.
+/// A footprint from the planar solve (`planar` set: horizontal speed at most rest_speed) has no
+/// horizontal velocity. Speeds under 0.1 m/s are given to two significant digits, so that none
+/// reads as 0.0.
+std::string describe_motion(const Footprint& footprint);
 
 /// The divert to a chosen site: the 3-D reach along its bearing (docs/moving-lander.md), whose
 /// landing point is the footprint's extent there, and its ground track on the map.
@@ -152,7 +165,7 @@ struct Divert {
   /// lander's ground point, or a recentred footprint's centre (then `from_center`).
   Vec2 origin_km{};
   bool from_center = false;
-  /// The footprint is at rest and the lander has no horizontal velocity: every bearing's 3-D
+  /// The footprint is a circle (kCircle) and the lander has no horizontal velocity: every bearing's 3-D
   /// problem is the planar one, so `reach` is the footprint's planar solve lifted onto the
   /// bearing (lift_planar_reach) and no solve of its own (its iterations and times are that solve's).
   bool from_footprint = false;
@@ -160,8 +173,8 @@ struct Divert {
 
 /// Solves the divert along `bearing` (about the footprint's center_km) to `site_km` (a candidate
 /// on the footprint), warm-started
-/// from the footprint's nearest solved bearing on the same side of the velocity. A footprint at
-/// rest for a lander with no horizontal velocity (a vertical one only) is not solved again: its
+/// from the footprint's nearest solved bearing on the same side of the velocity. A circle (kCircle)
+/// for a lander with no horizontal velocity (a vertical one only) is not solved again: its
 /// planar solve is lifted onto the bearing (Divert::from_footprint; the same trajectory, to the
 /// bit, that solving it would give with ReachOptions::planar_on_axis). Throws InvalidParameter
 /// as solve_bearing_reach does, and ("footprint.center_offset_m") when the footprint's centre in

@@ -292,8 +292,10 @@ std::string map_svg(const Mission& m, const PlanResult& r, const MapFigureOption
   if (r.radius_km > 0) cap = "R = " + fmt(r.radius_km, 4) + " km (" + to_string(r.radius_source) + ")";
   if (r.solved_radius_km && r.radius_source != RadiusSource::kSolved) cap += ", solved reach " + fmt(*r.solved_radius_km, 4) + " km";
   if (r.footprint && r.footprint->contour)
-    cap = "footprint at " + fmt(r.footprint->speed, 1) + " m/s: ahead " + fmt(r.footprint->ahead_km, 3) + " km, behind " +
-          fmt(r.footprint->behind_km, 3) + " km" +
+    cap = r.footprint->status == FootprintStatus::kCircle
+              ? "footprint: circle of " + fmt(r.footprint->ahead_km, 3) + " km (" + describe_motion(*r.footprint) + ")"
+              : "footprint at " + describe_motion(*r.footprint) + ": ahead " + fmt(r.footprint->ahead_km, 3) +
+                    " km, behind " + fmt(r.footprint->behind_km, 3) + " km" +
           (r.footprint->recentred ? " about (" + fmt(r.footprint->center_km.x, 2) + ", " + fmt(r.footprint->center_km.y, 2) +
                                         "), the ground point outside"
                                   : std::string());
@@ -546,6 +548,7 @@ std::string to_geojson(const Mission& m, const PlanResult& r) {
     feats.push_back("{\"type\":\"Feature\",\"properties\":{\"kind\":\"reachable_footprint\",\"ahead_km\":" +
                     report::fmtreal(r.footprint->ahead_km) + ",\"behind_km\":" + report::fmtreal(r.footprint->behind_km) + ",\"across_km\":" +
                     report::fmtreal(r.footprint->across_km) + ",\"speed_m_s\":" + report::fmtreal(r.footprint->speed) +
+                    ",\"vertical_velocity_m_s\":" + report::fmtreal(r.footprint->vertical_velocity) +
                     ",\"recentred\":" + (r.footprint->recentred ? "true" : "false") +
                     "},\"geometry\":{\"type\":\"Polygon\",\"coordinates\":[" + ring_text(ccw_ring(pts)) + "]}}");
     if (r.footprint->recentred)  // the point its bearings and extents are measured from

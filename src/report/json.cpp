@@ -225,6 +225,7 @@ std::string to_json(const Mission& m, const PlanResult& r, const JsonOptions& jo
                         {"center", pt(f.center_km)},
                         {"recentred", f.recentred},
                         {"speed_m_s", f.speed},
+                        {"vertical_velocity_m_s", f.vertical_velocity},
                         {"ahead_km", c ? json(f.ahead_km) : json(nullptr)},
                         {"behind_km", c ? json(f.behind_km) : json(nullptr)},
                         {"across_km", c ? json(f.across_km) : json(nullptr)},

@@ -363,14 +363,19 @@ elif group == "trajectory":
         # divert is that solve lifted onto the site's bearing (no horizontal velocity: every bearing is planar).
         code, out, err = run("--map", "-", "--json", j, "--svg", s, "--trajectory-csv", tc, "--trajectory-svg", ts,
                              "--mesh-tolerance", "1e-4", stdin=text)
-        check("a vertically moving lander chooses a site on its footprint", code == 0 and "footprint:    ahead 1" in out
-              and "at_rest" in out and "chosen site" in out, f"{code} {out} {err}")
+        # It is not at rest: the summary, the JSON's reason and the map's caption say why the footprint is a
+        # circle (until 25 December they said "at_rest" and "footprint at 0.0 m/s").
+        check("a vertically moving lander chooses a site on its footprint", code == 0
+              and "footprint:    circle of 1" in out and "(no horizontal velocity, 5.0 m/s down: the planar reach;" in out
+              and "at_rest" not in out and "chosen site" in out, f"{code} {out} {err}")
         doc = json.load(open(j)) if os.path.exists(j) else {}
         validate_schema(doc, json.load(open(os.path.join(src, "docs/output.schema.json"))))
         check("the moving lander's JSON matches the schema", True)
         fp = doc.get("footprint") or {}
         check("the JSON reports the footprint", doc["radius"]["source"] == "footprint" and doc["radius"]["km"] is None
-              and fp.get("status") == "at_rest" and fp["ahead_km"] == fp["behind_km"] and 10 < fp["ahead_km"] < 12
+              and fp.get("status") == "circle" and fp["ahead_km"] == fp["behind_km"] and 10 < fp["ahead_km"] < 12
+              and fp["speed_m_s"] == 0.0 and fp["vertical_velocity_m_s"] == -5.0
+              and fp["reason"].startswith("no horizontal velocity, 5.0 m/s down: the footprint is the planar reach's circle; ")
               and fp["solves"] == [] and doc["input"]["lander"]["velocity"] == [0.0, 0.0, -5.0], str(fp)[:400])
         c = doc["chosen"]
         check("the chosen site lies on the footprint", abs(math.hypot(*c["position"]) - fp["ahead_km"]) < 1e-9,
@@ -396,7 +401,10 @@ elif group == "trajectory":
         check_svg("the divert's trajectory panels", ts, tmp)
         check("the divert's panels have the cross-track channel", "cross-track" in open(ts).read()
               and "divert along" in open(ts).read())
-        check("the SVG caption names the footprint", "footprint at 0.0 m/s" in open(s).read())
+        svg = open(s).read()
+        check("the SVG caption names the footprint and why it is a circle",
+              "footprint: circle of 1" in svg and "(no horizontal velocity, 5.0 m/s down)" in svg
+              and "at 0.0 m/s" not in svg, re.findall(r"footprint[^<]*", svg)[:2])
         # Out of time: an unconverged footprint (or none) never exits 0.
         code, out, err = run("--map", "-", "--time-limit", "0.4", stdin=text)
         check("a moving lander out of time exits 4", code == 4 and ("warning:" in err or "reach_failed" in err), f"{code} {err}")
@@ -477,7 +485,7 @@ elif group == "trajectory":
         doc = json.load(open(j)) if os.path.exists(j) else {}
         fp = doc.get("footprint") or {}
         check("a moving lander's time limit exits 4: footprint time_limit", code == 4 and fp.get("status") == "time_limit"
-              and "the footprint ended time_limit" in err and "footprint:    none (time_limit; 3 bearing solves" in out,
+              and "the footprint ended time_limit" in err and "footprint:    none (time_limit; 30.0 m/s toward 143.1 deg; 3 bearing solves" in out,
               f"{code} {fp.get('status')} {out} {err}")
         if doc:
             validate_schema(doc, json.load(open(os.path.join(src, "docs/output.schema.json"))))

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 
 #include <cmath>
+#include <stdexcept>
 #include <string>
 
 namespace cli_checks {
@@ -18,6 +19,8 @@ inline CLI::Validator number(const std::string& what, double lo, bool lo_open, c
         double v = 0;
         try {
           v = std::stod(s, &used);
+        } catch (const std::out_of_range&) {  // 1e400, 1e-400: a number no double holds
+          return "'" + s + "' is beyond a double's range (magnitude 2.2e-308 to 1.8e308, or 0); expected " + what;
         } catch (const std::exception&) {
           used = 0;
         }
@@ -37,6 +40,8 @@ inline CLI::Validator whole(const std::string& what, long lo, long hi) {
         long v = 0;
         try {
           v = std::stol(s, &used);
+        } catch (const std::out_of_range&) {  // a whole number, but too long for any bound
+          return s + " is out of range; expected " + what;
         } catch (const std::exception&) {
           used = 0;
         }

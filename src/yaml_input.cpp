@@ -111,6 +111,8 @@ double Fields::number(const YAML::Node& n, const std::string& key) const {
     std::size_t used = 0;
     v = std::stod(s, &used);
     if (used != s.size()) throw std::invalid_argument(s);
+  } catch (const std::out_of_range&) {  // 1e400, 1e-400: a number, but not one a double holds
+    fail(n, key, "must be a number within a double's range (magnitude 2.2e-308 to 1.8e308, or 0), got '" + s + "'");
   } catch (const std::exception&) {
     fail(n, key, "must be a number, got '" + s + "'");
   }

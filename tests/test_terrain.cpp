@@ -280,6 +280,10 @@ TEST(CraterCatalog, MalformedRowsNameFileLineAndColumn) {
   expect_catalog_error("e4.csv", h + "a,1,2\n", 2, "", "has 3 fields");
   expect_catalog_error("e5.csv", "ID,LAT,LON,D\n1,2,3,4\n", 1, "", "lacks the column(s) LAT_CIRC_IMG LON_CIRC_IMG");
   expect_catalog_error("e6.csv", h + "a,,2,3\n", 2, "LAT_CIRC_IMG", "is empty");
+  // A number no double holds is not "not a number" (until 25 December it read "must be a number").
+  expect_catalog_error("e6b.csv", h + "a,1,2,1e400\n", 2, "DIAM_CIRC_IMG",
+                       "must be a number within a double's range (magnitude 2.2e-308 to 1.8e308, or 0), got '1e400'");
+  expect_catalog_error("e6c.csv", h + "a,1e-400,2,3\n", 2, "LAT_CIRC_IMG", "within a double's range");
   expect_catalog_error("e7.csv", "Diameter (m),Lat,Lon\n1,2,3\n", 1, "Diameter (m)", "in km",
                        lunarsite::CraterCatalogSource::Format::kTable);
   expect_catalog_error("e8.csv", h + "\"a,1,2,3\n", 2, "", "unterminated");

@@ -142,6 +142,9 @@ std::vector<Circle> read_crater_catalog(const CraterCatalogSource& src, const Ma
     const char* e = f.data() + f.size();
     if (!f.empty() && *b == '+') ++b;
     const auto r = std::from_chars(b, e, v);
+    if (r.ec == std::errc::result_out_of_range && r.ptr == e)  // 1e400, 1e-400
+      fail(line_no, starts[k], name,
+           "must be a number within a double's range (magnitude 2.2e-308 to 1.8e308, or 0), got '" + std::string(f) + "'");
     if (f.empty() || r.ec != std::errc() || r.ptr != e || !std::isfinite(v))
       fail(line_no, starts[k], name, f.empty() ? "is empty" : "must be a number, got '" + std::string(f) + "'");
     return v;

@@ -64,8 +64,9 @@ if group == "broken":
     check("corpus has at least 30 broken scenarios", len(files) >= 30, str(len(files)))
     for f in files:
         head = open(f, encoding="utf-8", errors="replace").readline()
-        m = re.match(r"# expect: exit=(\d+) line=(\d+) key=(\S*)", head)
-        want_exit, want_line, want_key = int(m.group(1)), int(m.group(2)), m.group(3)
+        # An optional says="..." is a phrase the message must hold.
+        m = re.match(r'# expect: exit=(\d+) line=(\d+) key=(\S*)(?: says="([^"]*)")?', head)
+        want_exit, want_line, want_key, want_words = int(m.group(1)), int(m.group(2)), m.group(3), m.group(4)
         code, out, err = run("--map", f)
         name = os.path.basename(f)
         check(name + " exit code", code == want_exit, f"got {code}: {err.strip()}")
@@ -75,6 +76,8 @@ if group == "broken":
             check(name + " names the line", int(mm.group(1)) == want_line, f"line {mm.group(1)} != {want_line}: {err.strip()}")
             if want_key:
                 check(name + " names the key", f"'{want_key}'" in mm.group(3), err.strip())
+            if want_words:
+                check(name + " says why", want_words in mm.group(3), err.strip())
         check(name + " prints nothing on stdout", out == "", out)
     code, out, err = run("--map", os.path.join(src, "does/not/exist.yaml"))
     check("missing file is refused", code == 2 and "exist.yaml" in err, err)
@@ -96,7 +99,10 @@ if group == "broken":
                              ("--radius", "nan", "not finite"), ("--clearance", "-1", "out of range"),
                              ("--time-limit", "inf", "not finite"), ("--candidates", "2.5", "not a whole number"),
                              ("--candidates", "100001", "out of range"), ("--threads", "0", "out of range"),
-                             ("--mesh-tolerance", "-1e-3", "out of range")]:
+                             ("--mesh-tolerance", "-1e-3", "out of range"),
+                             # numbers no double or long holds are numbers, not "not a number" (until 25 December)
+                             ("--radius", "1e400", "beyond a double's range"), ("--clearance", "1e-400", "beyond a double's range"),
+                             ("--candidates", "99999999999999999999", "out of range")]:
         code, out, err = run(*FAST, flag, val)
         check(f"{flag} {val}: exit 1 with a readable message", code == 1 and words in err and len(err) < 300
               and "paper_scenario" not in err, f"{code} {err}")

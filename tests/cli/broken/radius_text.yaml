@@ -1,4 +1,4 @@
-# expect: exit=2 line=6 key=reachable.radius
+# expect: exit=2 line=6 key=reachable.radius says="must be a number, got 'eleven'"
 lander:
   position: [0.0, 0.0]
 target: [-68.0, 50.0]

@@ -62,10 +62,21 @@ void print_summary(std::ostream& out, const lunarsite::Mission& m, const lunarsi
              m.options.radius_km ? "--radius option" : "scenario");
   if (r.radius_km > 0) out << f("radius used:  %.4f km (%s)\n", r.radius_km, to_string(r.radius_source));
   if (r.decision) {
-    int feasible = 0;
-    for (const auto& c : r.decision->candidates) feasible += c.status == CandidateStatus::kReachable;
+    // Why the others are not: "0 feasible / 120 total" alone did not say whether they lay on
+    // obstacles or were cut off from the target.
+    int feasible = 0, inside = 0, cut_off = 0;
+    for (const auto& c : r.decision->candidates) {
+      feasible += c.status == CandidateStatus::kReachable;
+      inside += c.status == CandidateStatus::kInsideObstacle;
+      cut_off += c.status == CandidateStatus::kUnreachable;
+    }
     out << "candidates: " << feasible << " feasible / " << r.decision->candidates.size() << " total";
-    if (r.clearance_km > 0) out << " (obstacles grown by the rover clearance, " << f("%.6g", r.clearance_km) << " km)";
+    std::string why;
+    if (inside > 0) why = f("%d on an obstacle", inside);
+    if (cut_off > 0) why += (why.empty() ? "" : ", ") + f("%d with no path to the target", cut_off);
+    if (r.clearance_km > 0)
+      why += (why.empty() ? "" : "; ") + f("obstacles grown by the rover clearance, %.6g km", r.clearance_km);
+    if (!why.empty()) out << " (" << why << ")";
     out << "\n";
   }
   if (const Candidate* c = r.chosen()) {

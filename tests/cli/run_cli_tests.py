@@ -142,11 +142,17 @@ elif group == "data":
     check("paper scenario solves the reach: 11.014 km", re.search(r"solved reach: 11\.01[34]\d km \(converged", out)
           and re.search(r"radius used: +11\.01[34]\d km \(solved\)", out), out)
     check("paper scenario chooses candidate 61", "chosen site: candidate 61 at (-10.99" in out, out)
+    check("... and counts the candidates on obstacles", "candidates: 100 feasible / 120 total (20 on an obstacle)\n" in out, out)
     code, out, err = run(*FAST)
     check("with the paper's radius: candidate 61 at (-10.9949, -0.5762)", "candidate 61 at (-10.9949, -0.5762) km" in out
           and "given radius: 11.0100 km (from the --radius option)" in out and "not solved" in out, out)
     code, out, err = run("--map", os.path.join(src, "data/enclosed_target.yaml"))
     check("enclosed target says so", "target_enclosed" in err, err)
+    # The summary says why no candidate is feasible: on obstacles, or cut off from the target.
+    mm = re.search(r"^candidates: 0 feasible / 120 total \((?:(\d+) on an obstacle, )?(\d+) with no path to the target\)$",
+                   out, re.M)
+    check("the enclosed target's summary counts the candidates on obstacles and those cut off",
+          mm is not None and int(mm.group(1) or 0) + int(mm.group(2)) == 120 and int(mm.group(2)) > 0, out)
     code, out, err = run(*FAST, "--quiet")
     check("--quiet prints nothing", code == 0 and out == "" and err == "", out + err)
     code, out, err = run(*FAST, "-q")
@@ -228,7 +234,8 @@ elif group == "outputs":
         # The summary says when the obstacles are grown by a rover clearance, and the verdict says so too.
         code, out, err = run(*FAST, "--clearance", "1")
         check("the summary names the clearance (--clearance 1)", code == 0 and re.search(
-              r"^candidates: \d+ feasible / 120 total \(obstacles grown by the rover clearance, 1 km\)$", out, re.M), out)
+              r"^candidates: \d+ feasible / 120 total \(\d+ on an obstacle; obstacles grown by the rover clearance, 1 km\)$",
+              out, re.M), out)
         code, out, err = run(*FAST)
         check("no clearance, no word of it", code == 0 and "clearance" not in out, out)
         code, out, err = run(*FAST, "--clearance", "30")

@@ -62,7 +62,7 @@ std::optional<int> parse_args(int argc, char** argv, Args& a) {
                  "mesh-refinement tolerance of the reach solve (default " + g(reach_defaults.solve.mesh.tolerance) + ")")
       ->check(number("a number > 0", 0, true));
   app.add_option("--time-limit", a.time_limit,
-                 "wall-clock budget of the reach solve, s (default " + g(reach_defaults.solve.time_limit) + ")")
+                 "wall-clock budget of the reach solve, or of a moving lander's footprint and divert together, s (default " + g(reach_defaults.solve.time_limit) + ")")
       ->check(number("a number of seconds > 0", 0, true));
   app.add_option("--threads", a.threads, "threads for the visibility-graph build, the footprint's bearing solves and the KKT solver; with --dispersions, the cases run at once. The answer is the same for any number")
       ->check(whole("a whole number in 1..256", 1, 256))

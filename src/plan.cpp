@@ -222,19 +222,36 @@ void decide(const Mission& m, PlanResult& r) {
   r.status = not_converged ? PlanStatus::kChosenUnconverged : PlanStatus::kChosen;
   r.reason = not_converged ? "a site on the unconverged reach: " + d.reason : d.reason;
 }
-// Step 4 for a moving lander with a site: the divert trajectory to it, along its bearing.
-void settle_divert(const Mission& m, PlanResult& r) {
+// Step 4 for a moving lander with a site: the divert trajectory to it, along its bearing. The
+// time limit is the plan's, counted from `t0`: the divert gets what the footprint left of it
+// (until 25 December 2026 it had the whole limit again, and a run could take twice it).
+void settle_divert(const Mission& m, PlanResult& r, Clock::time_point t0) {
   const Candidate* c = r.chosen();
   if (!c) return;
   if (m.options.progress) m.options.progress("divert", "the 3-D trajectory to the chosen site");
   const auto& v = m.scenario.lander_velocity;
+  ReachOptions ro = reach_options(m.options);
+  const double limit = ro.solve.time_limit, spent = std::chrono::duration<double>(Clock::now() - t0).count();
+  ro.solve.time_limit = std::max(1e-3, limit - spent);  // a lifted planar solve needs none
   Divert d = solve_divert(m.scenario.vehicle, m.scenario.lander, Eigen::Vector3d(v[0], v[1], v[2]), *r.footprint,
-                          c->bearing_deg * units::kDeg, c->position, reach_options(m.options));
+                          c->bearing_deg * units::kDeg, c->position, ro);
   if (d.reach.status == ReachStatus::kCancelled) {
     r.status = PlanStatus::kCancelled, r.reason = "cancelled during the divert trajectory's solve";
+  } else if (d.reach.status == ReachStatus::kTimeLimit) {
+    char b[200];
+    std::snprintf(b, sizeof b,
+                  "the time limit of %g s ran out during the divert trajectory's solve (%.2f s of it had gone to the "
+                  "footprint and the decision)",
+                  limit, spent);
+    r.warnings.push_back(std::string(b) + ": the site stands on the footprint, without its trajectory");
   } else if (!has_solution(d.reach.status)) {
     r.warnings.push_back("the divert trajectory to the chosen site did not solve (" + std::string(to_string(d.reach.status)) +
                          ": " + d.reach.reason + "): the site stands on the footprint, without its trajectory");
+  } else if (d.reach.status != ReachStatus::kConverged) {  // a best estimate: say so (nothing did)
+    char b[120];
+    std::snprintf(b, sizeof b, ": it is the best estimate found, and lands %.1f m from the chosen site", d.miss_km * 1000);
+    r.warnings.push_back("the divert trajectory did not converge (" + std::string(to_string(d.reach.status)) + ": " +
+                         d.reach.reason + ")" + b);
   } else if (d.miss_km > 2 * m.scenario.footprint_tolerance * distance(m.scenario.lander, c->position)) {
     // The site is on the interpolated footprint, within its tolerance of the direct solve.
     r.warnings.push_back("the divert trajectory lands " + std::to_string(d.miss_km * 1000) +
@@ -279,7 +296,7 @@ PlanResult plan(const Mission& m) {
   }
   r.clearance_km = m.options.clearance_km ? *m.options.clearance_km : m.scenario.clearance;
   if (moving(m.scenario) ? settle_footprint(m, r) : settle_radius(m, r)) decide(m, r);
-  if (r.footprint && m.options.divert) settle_divert(m, r);
+  if (r.footprint && m.options.divert) settle_divert(m, r, t0);
   r.total_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return r;
 }

@@ -255,6 +255,40 @@ TEST(Plan, AMovingLanderThatCannotLandIsReported) {
   }
 }
 
+// The time limit is the plan's: the divert gets what the footprint and the decision left of it.
+// Until 25 December it had the whole limit again, and `--time-limit 60` could run 120 s. The
+// progress callback spends the budget before the divert (deterministically, whatever the
+// machine); with planar_on_axis off the divert of a vertically moving lander is a 3-D solve (2-3 s
+// on the default vehicle), not the footprint's planar solve lifted.
+TEST(Plan, TheDivertGetsWhatTheFootprintLeftOfTheTimeLimit) {
+  Mission m;
+  m.scenario = parse_scenario("lander: {position: [0, 0], velocity: [0, 0, -2]}\ntarget: [-30, 20]\n"
+                              "reachable: {candidates: 12}\n",
+                              "moving");
+  m.options.reach.planar_on_axis = false;
+  m.options.reach.solve.mesh.tolerance = 1e-3;  // the footprint's planar solve in a fraction of a second
+  const double limit = 4.0;
+  m.options.reach.solve.time_limit = limit;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto since = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  m.options.progress = [&](const std::string& stage, const std::string&) {
+    if (stage == "divert") std::this_thread::sleep_for(std::chrono::duration<double>(limit + 0.05 - since()));
+  };
+  const PlanResult r = plan(m);
+  ASSERT_TRUE(r.footprint);
+  ASSERT_EQ(r.footprint->status, FootprintStatus::kCircle) << r.footprint->reason;  // within the limit
+  ASSERT_EQ(r.status, PlanStatus::kChosen) << r.reason;  // the site stands on the footprint
+  ASSERT_TRUE(r.divert);
+  EXPECT_FALSE(r.divert->from_footprint);
+  EXPECT_NE(r.divert->reach.status, ReachStatus::kConverged) << r.divert->reach.reason;
+  bool said = false;
+  for (const std::string& w : r.warnings)
+    said = said || w.find("the time limit of 4 s ran out during the divert trajectory's solve") != std::string::npos ||
+           w.find("the divert trajectory did not converge") != std::string::npos;
+  EXPECT_TRUE(said) << (r.warnings.empty() ? std::string("no warning") : r.warnings.front());
+  EXPECT_LT(r.total_seconds, limit + 3.0);  // the divert's first Ipopt iteration, with room for the sanitizers
+}
+
 // An obstacle the geometry cannot resolve is said, in the warnings and the JSON report.
 TEST(Plan, ObstaclesNoThickerThanTheToleranceAreAWarning) {
   Mission m = mission_with_radius(5);

@@ -30,7 +30,9 @@ struct MissionOptions {
   /// A moving lander's footprint (its reach options are `reach`'s, its tolerance the scenario's).
   FootprintOptions footprint;
   /// A moving lander with a chosen site: solve the 3-D divert trajectory to it (one more bearing
-  /// solve, warm-started from the footprint's nearest), PlanResult::divert.
+  /// solve, warm-started from the footprint's nearest), PlanResult::divert. Its time limit is
+  /// what is left of reach.solve.time_limit, counted from plan()'s start: the limit bounds the
+  /// whole plan. A divert that runs out, or ends unconverged, is a warning; the site stands.
   bool divert = true;
   PlannerOptions planner;  ///< its clearance is taken from the scenario (or clearance_km)
   /// Polled by the reach solve (every Ipopt iteration; it replaces reach.solve.ipopt.cancel)
@@ -48,7 +50,9 @@ struct FrontEndOptions {
   int candidates = 0;                              ///< as MissionOptions' (0: the scenario's)
   bool solve_reach = false;                        ///< as MissionOptions'
   std::optional<double> mesh_tolerance;            ///< the reach's mesh tolerance
-  std::optional<double> time_limit;                ///< s: the reach's wall-clock budget and Ipopt's CPU budget
+  /// s: the reach's wall-clock budget and Ipopt's CPU budget; a moving lander's footprint and its
+  /// divert share it (plan() gives the divert what is left)
+  std::optional<double> time_limit;
   /// The visibility graph's and the footprint's threads, and (at 2 or more) a second thread for the
   /// structured KKT solver of a solve that runs alone; 0: the machine's hardware threads.
   unsigned threads = 0;

@@ -86,6 +86,10 @@ void Fields::only_keys(const YAML::Node& map, const std::string& where, const st
     if (const auto it = seen.find(k); it != seen.end())
       fail(kv.first, path, "duplicate key (first given on line " + std::to_string(it->second) + ")");
     seen.emplace(k, kv.first.Mark().line + 1);
+    if (k == "<<" && kv.first.Tag() != "!" && !allowed.count(k))  // YAML 1.1's merge key, unquoted
+      fail(kv.first, path,
+           "a YAML merge key ('<<: *anchor') is not supported by the YAML reader (yaml-cpp takes '<<' for an "
+           "ordinary key): write the keys out; an alias of a whole value ('circle: *anchor') works");
     if (!allowed.count(k)) {
       std::string list;
       for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;

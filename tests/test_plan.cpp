@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -654,6 +655,52 @@ TEST(Reports, ACandidateIndexGivesWayToASiteLabel) {
 // Candidate dots shrink where they crowd, so that the contour under them shows: 2.6 px where their
 // neighbours are far, 0.4 of the gap to the nearer one where closer, 1 px at least. Checked on the
 // dots' own positions in the figure.
+// The chosen and the refined site's labels stand on the sides of their marks away from each other.
+// With the refined site up and right of the chosen one, "chosen site 15" stood (up and right of
+// its dot) beside the refined ring, and "refined" (down and left of the ring) beside the chosen dot.
+TEST(Reports, TheChosenAndRefinedLabelsStandAwayFromEachOther) {
+  Mission m = mission_with_radius(10.59);
+  m.scenario.target = {-30, 20};
+  m.scenario.obstacles.clear();
+  const PlanResult r = plan(m);
+  ASSERT_EQ(r.status, PlanStatus::kChosen);
+  ASSERT_TRUE(r.decision->refined);
+  ASSERT_EQ(r.chosen()->index, 15);  // at 150 deg; the refined site at 146.3 deg, up and right of it
+  const std::string svg = map_svg(m, r);
+  // A mark's centre, and a label's box by the figure's own rule (0.6 em a character, 0.85 em above
+  // the baseline, 0.2 em below).
+  auto number_after = [&](std::size_t at, const std::string& key) {
+    const auto p = svg.find(key, at);
+    EXPECT_NE(p, std::string::npos) << key;
+    return std::stod(svg.substr(p + key.size()));
+  };
+  auto centre = [&](const std::string& r_attr) {
+    const auto at = svg.rfind("<circle cx=\"", svg.find(r_attr));
+    return std::array<double, 2>{number_after(at, "cx=\""), number_after(at, "cy=\"")};
+  };
+  struct B { double x0, y0, x1, y1; };
+  auto label_box = [&](const std::string& text) {
+    const auto end = svg.find(">" + text + "</text>");
+    EXPECT_NE(end, std::string::npos) << text;
+    const auto at = svg.rfind("<text x=\"", end);
+    const double x = number_after(at, "x=\""), y = number_after(at, "y=\""), w = 0.6 * 13 * static_cast<double>(text.size());
+    const bool end_anchor = svg.compare(svg.find("text-anchor=\"", at) + 13, 3, "end") == 0;
+    const double left = end_anchor ? x - w : x;
+    return B{left, y - 0.85 * 13, left + w, y + 0.2 * 13};
+  };
+  auto overlaps = [](B a, B b) { return a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1 && b.y0 < a.y1; };
+  const auto chosen = centre("r=\"5.5\" fill=\"#e6007e\""), refined = centre("r=\"7.5\"");
+  ASSERT_GT(refined[0], chosen[0]);  // right of it on the figure
+  ASSERT_LT(refined[1], chosen[1]);  // and above
+  const B ring{refined[0] - 10.5, refined[1] - 10.5, refined[0] + 10.5, refined[1] + 10.5};
+  const B dot{chosen[0] - 8, chosen[1] - 8, chosen[0] + 8, chosen[1] + 8};
+  const B chosen_label = label_box("chosen site 15"), refined_label = label_box("refined");
+  EXPECT_FALSE(overlaps(chosen_label, ring));
+  EXPECT_FALSE(overlaps(refined_label, dot));
+  EXPECT_LT(chosen_label.x1, chosen[0]);   // left of its dot: away from the refined site
+  EXPECT_GT(refined_label.x0, refined[0]);  // right of its ring
+}
+
 TEST(Reports, CandidateDotsShrinkWhereTheyCrowd) {
   struct Dot {
     double x, y, r;

@@ -415,10 +415,29 @@ std::string map_svg(const Mission& m, const PlanResult& r, const MapFigureOption
     site(sc.lander, kContour, "lander", 3.5);
   }
   site(sc.target, "#ffd400", "target", 6);
-  if (best) site(best->position, kChosen, "chosen site " + std::to_string(best->index), 5.5);
+  // The chosen and the refined site are often a few pixels apart. Each label goes on the side of
+  // its mark away from the other mark (by default the chosen one up and right, the refined one down
+  // and left): with the refined site up and right of the chosen one, "chosen site N" had stood
+  // beside the refined ring.
+  double cx = 1, cy = -1;  // the chosen label's side: right (+1) or left, up (-1) or down
+  if (best && show_refined) {
+    const double dx = f.X(d->refined->position.x) - f.X(best->position.x);
+    const double dy = f.Y(d->refined->position.y) - f.Y(best->position.y);
+    if (std::hypot(dx, dy) < 120) {  // near enough for their labels to meet
+      if (dx > 0) cx = -1;
+      if (dy < 0) cy = 1;
+    }
+  }
+  if (best) {
+    const double X = f.X(best->position.x), Y = f.Y(best->position.y);
+    marks.push_back(dot_mark(X, Y, 5.5, kChosen,
+                             {X + 9 * cx, cy < 0 ? Y - 9 : Y + 18, "chosen site " + std::to_string(best->index),
+                              cx > 0 ? "start" : "end", 13}));
+  }
   if (show_refined) {
     const double X = f.X(d->refined->position.x), Y = f.Y(d->refined->position.y);
-    marks.push_back(ring_mark(X, Y, 7.5, kRefined, "refined site", {X - 10, Y + 20, "refined", "end", 13}));
+    marks.push_back(ring_mark(X, Y, 7.5, kRefined, "refined site",
+                              {X - 10 * cx, cy < 0 ? Y + 20 : Y - 11, "refined", cx > 0 ? "end" : "start", 13}));
   }
   // Candidate indices, about every 30 degrees, outside the contour.
   if (d && r.contour && !d->candidates.empty()) {

@@ -63,6 +63,9 @@ int main(int argc, char** argv) {
       ->check(cli_checks::kNonNegative);
   app.add_option("--hard-warm-duals-below", fo.reach.solve.mesh.hard_warm_duals_below,
                  "MeshOptions::hard_warm_duals_below (after a hard first solve; default: every re-solve)");
+  app.add_option("--first-warm-duals-cap", fo.reach.solve.mesh.first_warm_duals_cap,
+                 "MeshOptions::first_warm_duals_cap (a multiple of the first solve's iterations; 0: no cap)")
+      ->check(cli_checks::kNonNegative);
   bool handoff = true;
   app.add_option("--handoff", handoff,
                  "a solve left alone at the end of a batch takes the KKT's second thread (true/false; false also "
@@ -99,11 +102,13 @@ int main(int argc, char** argv) {
                "ahead) as a second reference, the same way, and print the footprint's ratio to it");
   bool verbose = false;
   app.add_flag("--verbose", verbose, "one line per mesh round of the bearing solves on stderr (in finishing order)");
+  lunarsite::VehicleParams p;
+  app.add_option("--h0", p.h0, "the vehicle's start altitude, m (default 20000; the planar reference's too)")
+      ->check(cli_checks::kPositive);
   CLI11_PARSE(app, argc, argv);
   fo.reach.solve.ipopt.kkt_threads = kkt_threads;
   fo.interpolation = interpolation == "spline" ? lunarsite::FootprintInterpolation::kSpline
                                                : lunarsite::FootprintInterpolation::kHermite;
-  const lunarsite::VehicleParams p;
 
   // The planar reference is solved R times before the footprint and R times after it, and is the
   // fastest of those: the footprint takes tens of seconds, over which this machine's speed moves

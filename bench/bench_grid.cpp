@@ -98,6 +98,9 @@ int main(int argc, char** argv) {
       ->check(cli_checks::kNonNegative);
   app.add_option("--hard-warm-duals-below", o.solve.mesh.hard_warm_duals_below,
                  "MeshOptions::hard_warm_duals_below (after a hard first solve; default: every re-solve)");
+  app.add_option("--first-warm-duals-cap", o.solve.mesh.first_warm_duals_cap,
+                 "MeshOptions::first_warm_duals_cap (a multiple of the first solve's iterations; 0: no cap)")
+      ->check(cli_checks::kNonNegative);
   app.add_option("--warm-mu", o.solve.ipopt.warm_mu_init, "IpoptOptions::warm_mu_init")->check(cli_checks::kPositive);
   app.add_option("--warm-dual-mu", o.solve.ipopt.warm_dual_mu_init, "IpoptOptions::warm_dual_mu_init")
       ->check(cli_checks::kPositive);

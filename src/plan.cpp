@@ -28,8 +28,12 @@ ReachOptions reach_options(const MissionOptions& o) {
   if (o.progress)
     ro.solve.on_iteration = [&o, user = o.reach.solve.on_iteration](const MeshIteration& h) {
       char b[260];
-      int n = std::snprintf(b, sizeof b, "mesh %d intervals: %d Ipopt iterations, x(tf) = %.3f m, error estimate %.3g",
-                            h.intervals, h.iterations, -h.objective, h.max_error);
+      int n = std::snprintf(b, sizeof b, "mesh %d intervals: %d Ipopt iterations%s, x(tf) = %.3f m, error estimate %.3g",
+                            h.intervals, h.iterations,
+                            h.abandoned_iterations > 0
+                                ? (" (" + std::to_string(h.abandoned_iterations) + " from multipliers, abandoned)").c_str()
+                                : "",
+                            -h.objective, h.max_error);
       // The KKT solver's threads, where it had a second chain for some factorisations: a run
       // beside others keeps it only while it pays (docs/kkt-solver.md, "Other processes").
       if ((o.reach.solve.ipopt.kkt_threads >= 2 || h.threaded_factorizations > 0) && h.split_factorizations > 0 && n > 0 &&

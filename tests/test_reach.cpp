@@ -1234,6 +1234,55 @@ TEST(Reach, AHardProblemsReSolvesTakeTheMultipliersBelowTheirOwnThreshold) {
   EXPECT_THROW(solve_reach(VehicleParams{}, b), InvalidParameter);
 }
 
+// MeshOptions::first_warm_duals_cap: a first re-solve from the first mesh's multipliers that runs
+// past its cap is abandoned and solved from states and controls alone, which is then the solve
+// without multipliers to the bit, its iterations counted on top. Here the default vehicle's first
+// re-solve is made to start from the multipliers (warm_duals_below 1 instead of the rule's 1e-2,
+// above its first estimate of 2.7e-2) with a cap of one iteration; the reference takes the
+// multipliers from the second re-solve on, as the capped run does after its fallback.
+TEST(Reach, AFirstReSolveFromMultipliersPastItsCapIsTheSolveWithout) {
+  const VehicleParams p;
+  ReachOptions ref;
+  ref.solve.mesh.max_refinements = 2;
+  ref.solve.mesh.warm_duals_below = 0.02;
+  const ReachResult a = solve_reach(p, ref);
+  ASSERT_EQ(a.history.size(), 3u) << a.reason;
+  ASSERT_GT(a.history[0].max_error, 0.02);
+  ASSERT_LT(a.history[1].max_error, 0.02);
+  EXPECT_FALSE(a.history[1].warm_duals);
+  EXPECT_TRUE(a.history[2].warm_duals);
+
+  ReachOptions capped = ref;
+  capped.solve.mesh.warm_duals_below = 1.0;
+  capped.solve.mesh.first_warm_duals_cap = 0.01;  // ceil(0.01 x 41 first iterations) = 1
+  const ReachResult c = solve_reach(p, capped);
+  ASSERT_EQ(c.history.size(), 3u) << c.reason;
+  EXPECT_EQ(c.history[0].abandoned_iterations, 0);
+  EXPECT_EQ(c.history[1].abandoned_iterations, 1);
+  EXPECT_FALSE(c.history[1].warm_duals);
+  EXPECT_EQ(c.history[1].iterations, 1 + a.history[1].iterations);
+  EXPECT_GT(c.history[1].structured_factorizations, a.history[1].structured_factorizations);
+  EXPECT_EQ(c.history[2].abandoned_iterations, 0);  // the cap is the first re-solve's only
+  EXPECT_EQ(c.history[2].iterations, a.history[2].iterations);
+  EXPECT_EQ(c.iterations, a.iterations + 1);
+  EXPECT_EQ(c.x_max, a.x_max);
+  EXPECT_EQ(c.trajectory.node_states(), a.trajectory.node_states());
+
+  // Without the cap the same run keeps the multipliers of its first re-solve: another path.
+  capped.solve.mesh.first_warm_duals_cap = 0;
+  const ReachResult u = solve_reach(p, capped);
+  ASSERT_GE(u.history.size(), 2u) << u.reason;
+  EXPECT_TRUE(u.history[1].warm_duals);
+  EXPECT_EQ(u.history[1].abandoned_iterations, 0);
+  EXPECT_NE(u.history[1].iterations, a.history[1].iterations);
+
+  for (double bad : {-1.0, std::nan(""), std::numeric_limits<double>::infinity()}) {
+    ReachOptions b;
+    b.solve.mesh.first_warm_duals_cap = bad;
+    EXPECT_THROW(solve_reach(VehicleParams{}, b), InvalidParameter) << bad;
+  }
+}
+
 // The two triggers are separate: control smoothing on every solve (smoothing_trigger = 0) leaves
 // the default vehicle's multiplier rule as it was (its first re-solve from states and controls
 // only), and a zero hard_warm_duals_trigger makes every problem hard for that rule alone.

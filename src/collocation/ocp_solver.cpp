@@ -19,6 +19,8 @@ void validate(const OcpSolveOptions& o) {
   if (!(o.mesh.hard_warm_duals_below >= 0))
     throw InvalidParameter("mesh.hard_warm_duals_below", "must be >= 0 (infinity: every re-solve)");
   if (o.mesh.hard_warm_duals_trigger < 0) throw InvalidParameter("mesh.hard_warm_duals_trigger", "must be >= 0");
+  if (!(o.mesh.first_warm_duals_cap >= 0 && std::isfinite(o.mesh.first_warm_duals_cap)))
+    throw InvalidParameter("mesh.first_warm_duals_cap", "must be a finite number >= 0 (0: no cap)");
   if (!(o.mesh.control_smoothing >= 0 && std::isfinite(o.mesh.control_smoothing)))
     throw InvalidParameter("mesh.control_smoothing", "must be >= 0");
   if (o.mesh.smoothing_trigger < 0) throw InvalidParameter("mesh.smoothing_trigger", "must be >= 0");
@@ -90,7 +92,7 @@ OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std:
     // is close (its estimate below warm_duals_below): far from convergence the mesh changes too
     // much for them to help, except on a hard problem (hard_warm_duals_below).
     const double duals_below = hard ? o.mesh.hard_warm_duals_below : o.mesh.warm_duals_below;
-    const bool warm_round = round == 0 ? first_has_duals : r.error_estimate < duals_below;
+    bool warm_round = round == 0 ? first_has_duals : r.error_estimate < duals_below;
     if (round == 0) {
       first(hs, io);
     } else {
@@ -98,27 +100,48 @@ OcpSolveResult refine_loop(const DynamicsModel& model, const OcpSpec& spec, std:
       io.warm_start = true;
     }
     NlpResult nr;  // on the reduced NLP as OcpSolveOptions::quadratures says
-    const bool reduce = !quadratures.empty() && (o.quadratures == QuadratureElimination::kAlways ||
-                                                 (o.quadratures == QuadratureElimination::kWarmRounds && warm_round));
-    if (!reduce) {
-      nr = solve_with_ipopt(hs, io);
-    } else {
+    auto solve_round = [&](bool with_duals, const IpoptOptions& opts) {
+      const bool reduce = !quadratures.empty() && (o.quadratures == QuadratureElimination::kAlways ||
+                                                   (o.quadratures == QuadratureElimination::kWarmRounds && with_duals));
+      if (!reduce) return solve_with_ipopt(hs, opts);
       QuadratureReduction reduced(hs, quadratures);
-      nr = solve_with_ipopt(reduced, io);
-      nr.solution = reduced.expand(nr.solution);
+      NlpResult out = solve_with_ipopt(reduced, opts);
+      out.solution = reduced.expand(out.solution);
+      return out;
+    };
+    // The first re-solve from the first mesh's multipliers is capped (MeshOptions::
+    // first_warm_duals_cap); past the cap it is the solve from states and controls alone.
+    const int cap = static_cast<int>(std::ceil(o.mesh.first_warm_duals_cap * std::max(first_iterations, 0)));
+    NlpResult abandoned;
+    if (round == 1 && warm_round && cap > 0 && cap < io.max_iter) {
+      IpoptOptions capped = io;
+      capped.max_iter = cap;
+      nr = solve_round(true, capped);
+      if (nr.status == NlpStatus::kIterationLimit) {
+        abandoned = std::move(nr);
+        hs.set_initial_guess(r.trajectory, nullptr);
+        io.max_wall_time = std::max(1e-3, std::min(o.ipopt.max_wall_time, o.time_limit - elapsed()));
+        warm_round = false;
+        nr = solve_round(false, io);
+      }
+    } else {
+      nr = solve_round(warm_round, io);
     }
-    r.iterations += nr.iterations;
-    r.solve_seconds += nr.seconds;
+    r.iterations += abandoned.iterations + nr.iterations;
+    r.solve_seconds += abandoned.seconds + nr.seconds;
     r.last_status = nr.status;
     r.solver_message = nr.solver_message;
     MeshIteration it;
-    it.intervals = hs.intervals(), it.iterations = nr.iterations, it.seconds = nr.seconds;
+    it.intervals = hs.intervals(), it.iterations = abandoned.iterations + nr.iterations;
+    it.seconds = abandoned.seconds + nr.seconds;
+    it.abandoned_iterations = abandoned.iterations;
     it.solver_message = nr.solver_message;
     it.linear_solver = nr.linear_solver, it.kkt_note = nr.note;
-    it.structured_factorizations = nr.structured_factorizations, it.mumps_factorizations = nr.mumps_factorizations;
-    it.split_factorizations = nr.split_factorizations;
-    it.threaded_factorizations = nr.threaded_factorizations;
-    it.early_stops = nr.early_stops;
+    it.structured_factorizations = abandoned.structured_factorizations + nr.structured_factorizations;
+    it.mumps_factorizations = abandoned.mumps_factorizations + nr.mumps_factorizations;
+    it.split_factorizations = abandoned.split_factorizations + nr.split_factorizations;
+    it.threaded_factorizations = abandoned.threaded_factorizations + nr.threaded_factorizations;
+    it.early_stops = abandoned.early_stops + nr.early_stops;
     it.control_smoothing = w;
     it.warm_duals = warm_round;
     const bool ok = (nr.status == NlpStatus::kSolved || nr.status == NlpStatus::kSolvedAcceptable) &&

@@ -69,6 +69,18 @@ struct MeshOptions {
   /// optimum.
   double hard_warm_duals_below = std::numeric_limits<double>::infinity();
   int hard_warm_duals_trigger = 80;
+  /// The first re-solve, when it starts from the first solve's multipliers (by either rule
+  /// above), may take at most this many times the first solve's Ipopt iterations. Past them it
+  /// is abandoned and solved again from the states and controls alone, as without multipliers
+  /// (the same solve, to the bit; MeshIteration::abandoned_iterations counts the iterations
+  /// spent). The first mesh's multipliers can be far off: low over the ground the first solve's
+  /// objective moves 3-9 % in the re-solve, and from its multipliers the re-solves of a lander
+  /// 500 m up at 30 m/s took 287-686 iterations where the first took 43-88. Measured
+  /// (docs/reach-performance.md, "25 December, second session"): that lander's footprint to 1e-3 in 5 662 Ipopt
+  /// iterations instead of 8 470 (28 s instead of 43 s), 2 km up 4 729 instead of 6 326, the
+  /// same extremes; the grid, 24 random vehicles and the footprints from 20 km (1 mm/s to
+  /// 30 m/s) never reach the cap, and keep their paths. 0: no cap.
+  double first_warm_duals_cap = 3.0;
   /// Control smoothing: re-solves add w = `control_smoothing` times the summed squared change
   /// of each scaled control across each interval to the scaled objective (HermiteSimpson's
   /// constructor) once the first solve has taken more than `smoothing_trigger` Ipopt
@@ -117,6 +129,10 @@ struct MeshIteration {
   /// This solve started from multipliers (a primal-dual warm start: MeshOptions::warm_duals_below,
   /// hard_warm_duals_below, or the duals given to solve_ocp), not from states and controls alone.
   bool warm_duals = false;
+  /// Ipopt iterations (and factorisations, in the counts above) of a first re-solve from
+  /// multipliers abandoned at MeshOptions::first_warm_duals_cap; `iterations` and `seconds`
+  /// include them, and warm_duals is then false (the solve that counts started without).
+  int abandoned_iterations = 0;
 };
 
 enum class QuadratureElimination {

@@ -43,37 +43,23 @@ const char* to_string(FootprintInterpolation i) {
 }
 
 namespace {
+using Clock = std::chrono::steady_clock;
+using detail::g3;
+
+// A bearing in a reason, in degrees in [0, 360) with two decimals (or `decimals`), as the planner
+// prints them (std::to_string printed "90.000000", and offsets from the velocity could pass 360).
+std::string bearing_deg(double rad, int decimals = 2) {
+  double d = std::fmod(rad / units::kDeg, 360.0);
+  if (d < 0) d += 360.0;
+  char b[32];
+  std::snprintf(b, sizeof b, "%.*f", decimals, d >= 360.0 - 0.5 * std::pow(10.0, -decimals) ? 0.0 : d);
+  return b;
+}
+
 // A speed in m/s: one decimal, or two significant digits under 0.1 (never "0.0" for a motion).
 std::string speed_text(double v) {
   char b[32];
   std::snprintf(b, sizeof b, std::abs(v) >= 0.1 ? "%.1f" : "%.2g", std::abs(v));
-  return b;
-}
-}  // namespace
-
-std::string describe_motion(const Footprint& f) {
-  const double vz = f.vertical_velocity;
-  const std::string vertical = speed_text(vz) + (vz < 0 ? " m/s down" : " m/s up");
-  if (f.speed == 0.0 || f.planar)  // horizontal speed at most rest_speed: no sweep
-    return vz == 0.0 ? "at rest" : "no horizontal velocity, " + vertical;
-  char b[64];
-  double d = std::fmod(f.velocity_bearing / units::kDeg, 360.0);
-  if (d < 0) d += 360.0;
-  std::snprintf(b, sizeof b, " m/s toward %.1f deg", d >= 359.95 ? 0.0 : d);
-  return speed_text(f.speed) + b + (vz == 0.0 ? std::string() : ", " + vertical);
-}
-
-namespace {
-using Clock = std::chrono::steady_clock;
-using detail::g3;
-
-// A bearing in a reason, in degrees in [0, 360) with two decimals, as the planner prints them
-// (std::to_string printed "90.000000", and offsets from the velocity could pass 360).
-std::string bearing_deg(double rad) {
-  double d = std::fmod(rad / units::kDeg, 360.0);
-  if (d < 0) d += 360.0;
-  char b[32];
-  std::snprintf(b, sizeof b, "%.2f", d >= 359.995 ? 0.0 : d);
   return b;
 }
 
@@ -132,6 +118,15 @@ Contour mirrored_contour(Vec2 center, double psi, const std::map<double, double>
   return slopes ? Contour::hermite(center, b, v, s, base) : Contour::spline(center, b, v, base);
 }
 }  // namespace
+
+std::string describe_motion(const Footprint& f) {
+  const double vz = f.vertical_velocity;
+  const std::string vertical = speed_text(vz) + (vz < 0 ? " m/s down" : " m/s up");
+  if (f.speed == 0.0 || f.planar)  // horizontal speed at most rest_speed: no sweep
+    return vz == 0.0 ? "at rest" : "no horizontal velocity, " + vertical;
+  return speed_text(f.speed) + " m/s toward " + bearing_deg(f.velocity_bearing, 1) + " deg" +
+         (vz == 0.0 ? std::string() : ", " + vertical);
+}
 
 std::optional<Contour> detail::footprint_contour(Vec2 center, double psi, const std::map<double, double>& r_by_offset,
                                                  const std::map<double, double>& slope_by_offset,

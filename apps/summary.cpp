@@ -93,7 +93,7 @@ void print_summary(std::ostream& out, const lunarsite::Mission& m, const lunarsi
     const Divert& dv = *r.divert;
     if (has_solution(dv.reach.status))
       out << f("divert:       along %.2f deg, lands %.1f m from the site (%stf %.2f s, fuel %.2f kg, %d intervals",
-               dv.bearing / units::kDeg, dv.miss_km * 1000,
+               units::bearing_deg(dv.bearing), dv.miss_km * 1000,
                dv.reach.status == ReachStatus::kConverged ? "" : (std::string(to_string(dv.reach.status)) + "; ").c_str(),
                dv.reach.tf, dv.reach.fuel_used, dv.reach.intervals)
           << (dv.from_footprint ? std::string(": the footprint's planar solve, no solve of its own)\n")

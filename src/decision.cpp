@@ -139,7 +139,7 @@ Placement place_candidates(const SiteQuery& q, const Contour& local, Vec2 target
     Candidate c;
     c.index = k;
     const double a = candidate_bearing(k, q.candidates);
-    c.bearing_deg = units::rad_to_deg(a);
+    c.bearing_deg = 360.0 * k / q.candidates;  // exactly 360 k / K, as documented
     c.position = local.point_at(a);
     c.path_length = kInf;
     if (const auto hit = obs.inside_or_on(c.position, s)) {
@@ -205,7 +205,7 @@ RefinedSite refine(const SiteQuery& q, const Contour& local, const geom::Obstacl
   for (const auto& [a, v] : {std::pair{x1, f1}, std::pair{x2, f2}})
     if (Tolerance::shorter(v, best_v)) best_v = v, best_a = a;
   RefinedSite r;
-  r.bearing_deg = units::rad_to_deg(best_a);
+  r.bearing_deg = units::bearing_deg(best_a);
   r.position = local.point_at(best_a);
   Path p;
   if (best_a == a_k) {

@@ -49,8 +49,7 @@ using detail::g3;
 // A bearing in a reason, in degrees in [0, 360) with two decimals (or `decimals`), as the planner
 // prints them (std::to_string printed "90.000000", and offsets from the velocity could pass 360).
 std::string bearing_deg(double rad, int decimals = 2) {
-  double d = std::fmod(rad / units::kDeg, 360.0);
-  if (d < 0) d += 360.0;
+  const double d = units::bearing_deg(rad);
   char b[32];
   std::snprintf(b, sizeof b, "%.*f", decimals, d >= 360.0 - 0.5 * std::pow(10.0, -decimals) ? 0.0 : d);
   return b;
@@ -119,13 +118,23 @@ Contour mirrored_contour(Vec2 center, double psi, const std::map<double, double>
 }
 }  // namespace
 
-std::string describe_motion(const Footprint& f) {
-  const double vz = f.vertical_velocity;
+namespace {
+std::string motion_text(double speed, double bearing, double vz) {
   const std::string vertical = speed_text(vz) + (vz < 0 ? " m/s down" : " m/s up");
-  if (f.speed == 0.0 || f.planar)  // horizontal speed at most rest_speed: no sweep
-    return vz == 0.0 ? "at rest" : "no horizontal velocity, " + vertical;
-  return speed_text(f.speed) + " m/s toward " + bearing_deg(f.velocity_bearing, 1) + " deg" +
+  if (speed == 0.0) return vz == 0.0 ? "at rest" : "no horizontal velocity, " + vertical;
+  return speed_text(speed) + " m/s toward " + bearing_deg(bearing, 1) + " deg" +
          (vz == 0.0 ? std::string() : ", " + vertical);
+}
+}  // namespace
+
+std::string describe_motion(const Footprint& f) {
+  // horizontal speed at most rest_speed (planar): no sweep, no horizontal velocity
+  return motion_text(f.planar ? 0.0 : f.speed, f.velocity_bearing, f.vertical_velocity);
+}
+
+std::string describe_velocity(double east, double north, double up) {
+  const double speed = std::hypot(east, north);
+  return motion_text(speed, speed > 0 ? std::atan2(north, east) : 0.0, up);
 }
 
 std::optional<Contour> detail::footprint_contour(Vec2 center, double psi, const std::map<double, double>& r_by_offset,

@@ -452,6 +452,11 @@ TEST(Footprint, DescribeMotionNamesWhatMoves) {
   f.velocity_bearing = -1e-9;  // just below east: 360.0 would be printed
   f.vertical_velocity = -5;
   EXPECT_EQ(describe_motion(f), "30.0 m/s toward 0.0 deg, 5.0 m/s down");
+  // The map's tooltip from the scenario's velocity: the same words (it said "0.0 m/s up").
+  EXPECT_EQ(describe_velocity(-24, 18, 0), "30.0 m/s toward 143.1 deg");
+  EXPECT_EQ(describe_velocity(0, -3, 2.5), "3.0 m/s toward 270.0 deg, 2.5 m/s up");
+  EXPECT_EQ(describe_velocity(0, 0, -50), "no horizontal velocity, 50.0 m/s down");
+  EXPECT_EQ(describe_velocity(0, 0, 0), "at rest");
 }
 
 TEST(Footprint, MovingLanderContourThroughSolvedBearingsMirroredAboutTheVelocity) {

@@ -264,6 +264,26 @@ TEST(Decision, TiesGoToTheLowerIndex) {
   EXPECT_EQ(*d.best, 0);
 }
 
+// Bearings are reported in [0, 360): candidate k exactly at 360 k / K, and a refined site just
+// below east at 359.x, not -0.x (it was rad_to_deg of an angle from -pi/K).
+TEST(Decision, BearingsAreInZeroTo360) {
+  SiteQuery q;
+  q.contour = Contour::circle({0, 0}, 11);
+  q.target = {50, -0.3};
+  q.candidates = 120;
+  const SiteDecision d = decide_site(q);
+  ASSERT_EQ(d.outcome, SiteOutcome::kChosen);
+  for (const Candidate& c : d.candidates) EXPECT_EQ(c.bearing_deg, 360.0 * c.index / 120) << c.index;
+  EXPECT_EQ(d.candidates[60].bearing_deg, 180.0);
+  ASSERT_EQ(*d.best, 0);
+  ASSERT_TRUE(d.refined);
+  EXPECT_NEAR(d.refined->bearing_deg, 360.0 + std::atan2(-0.3, 50.0) * 180 / kPi, 1e-5);
+  EXPECT_LT(d.refined->bearing_deg, 360.0);
+  EXPECT_EQ(units::bearing_deg(-1e-18), 0.0);  // -5.7e-17 deg + 360 rounds to 360
+  EXPECT_EQ(units::bearing_deg(-kPi / 2), 270.0);
+  EXPECT_EQ(units::bearing_deg(5 * kPi), 180.0);
+}
+
 TEST(Decision, RefinedSiteIsTheExactMinimizerOnTheContour) {
   // No obstacles: the nearest contour point to the target is on the lander-target line.
   SiteQuery q;

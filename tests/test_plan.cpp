@@ -613,7 +613,7 @@ TEST(Reports, AMovingLandersVelocityIsAnArrow) {
   EXPECT_EQ(map_svg(m, r).find("lander velocity"), std::string::npos);
   m.scenario.lander_velocity = {-24.0, 18.0, 0.0};  // 30 m/s toward 143.13 deg
   const std::string svg = map_svg(m, r);
-  EXPECT_NE(svg.find("<title>lander velocity: 30.0 m/s toward 143.1 deg, 0.0 m/s up</title>"), std::string::npos);
+  EXPECT_NE(svg.find("<title>lander velocity: 30.0 m/s toward 143.1 deg</title>"), std::string::npos);
   EXPECT_NE(svg.find(">lander velocity</text>"), std::string::npos);  // the legend
   EXPECT_NE(svg.find(">30.0 m/s</text>"), std::string::npos);
   // The shaft runs from the lander's dot toward the velocity: -0.8 px east and -0.6 px north (up
@@ -629,6 +629,11 @@ TEST(Reports, AMovingLandersVelocityIsAnArrow) {
   EXPECT_NEAR(attr("y1=\""), Y, 0.01);
   EXPECT_NEAR(attr("x2=\""), X - 0.8 * 31, 0.01);
   EXPECT_NEAR(attr("y2=\""), Y - 0.6 * 31, 0.01);
+  // The tooltip names a vertical motion only when there is one, in the summary's words (it always
+  // said ", 0.0 m/s up").
+  m.scenario.lander_velocity = {-24.0, 18.0, -5.0};
+  EXPECT_NE(map_svg(m, r).find("<title>lander velocity: 30.0 m/s toward 143.1 deg, 5.0 m/s down</title>"),
+            std::string::npos);
 }
 
 TEST(Reports, ACandidateIndexGivesWayToASiteLabel) {

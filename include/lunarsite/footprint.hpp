@@ -152,6 +152,10 @@ struct Footprint {
 /// reads as 0.0.
 std::string describe_motion(const Footprint& footprint);
 
+/// A velocity (m/s east, north, up) in the same words, for a figure's tooltip: "30.0 m/s toward
+/// 143.1 deg, 5.0 m/s down", "no horizontal velocity, 50.0 m/s down", "at rest".
+std::string describe_velocity(double east, double north, double up);
+
 /// The divert to a chosen site: the 3-D reach along its bearing (docs/moving-lander.md), whose
 /// landing point is the footprint's extent there, and its ground track on the map.
 struct Divert {

@@ -405,10 +405,7 @@ std::string map_svg(const Mission& m, const PlanResult& r, const MapFigureOption
   if (speed > 0) {
     const double ux = ve / speed, uy = -vn / speed;  // screen y points down
     const double X = f.X(sc.lander.x), Y = f.Y(sc.lander.y);
-    const double heading = std::fmod(std::atan2(vn, ve) / units::kDeg + 360.0, 360.0);
-    marks.push_back(arrow_mark(X, Y, ux, uy,
-                               "lander velocity: " + fmt(speed, 1) + " m/s toward " + fmt(heading, 1) + " deg, " +
-                                   fmt(sc.lander_velocity[2], 1) + " m/s up",
+    marks.push_back(arrow_mark(X, Y, ux, uy, "lander velocity: " + describe_velocity(ve, vn, sc.lander_velocity[2]),
                                {X + 50 * ux, Y + 50 * uy + 4, fmt(speed, 1) + " m/s", ux >= 0 ? "start" : "end", 12}));
     marks.push_back(dot_mark(X, Y, 3.5, kContour, {X - 9 * ux, Y - 12 * uy + 4, "lander", ux > 0 ? "end" : "start", 13}));
   } else {
@@ -833,7 +830,7 @@ std::string divert_svg(const Divert& d, const VehicleParams& vp) {
   const std::string from = d.from_center ? " from the footprint's centre (" + fmt(d.origin_km.x, 2) + ", " +
                                                fmt(d.origin_km.y, 2) + ") km"
                                          : std::string();
-  const std::string heading = "divert along " + fmt(d.bearing / report::kDeg, 2) + " deg" + from + ": r = " +
+  const std::string heading = "divert along " + fmt(units::bearing_deg(d.bearing), 2) + " deg" + from + ": r = " +
                               fmt(d.reach.x_max / 1e3, 4) + " km, t_f = " + fmt(d.reach.tf, 2) + " s, fuel " +
                               fmt(d.reach.fuel_used, 2) + " kg (" + to_string(d.reach.status) + ")";
   return panels_svg(heading, d.t, panels);

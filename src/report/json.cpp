@@ -206,9 +206,12 @@ std::string to_json(const Mission& m, const PlanResult& r, const JsonOptions& jo
   if (r.footprint) {
     const Footprint& f = *r.footprint;
     json solves = json::array();
-    for (const BearingSolve& s : f.solves)
-      solves.push_back({{"bearing_deg", (f.velocity_bearing + s.offset) / units::kDeg},
-                        {"mirrored_deg", (f.velocity_bearing - s.offset) / units::kDeg},
+    for (const BearingSolve& s : f.solves) {
+      // ahead and behind (offsets 0 and pi) are their own mirror images, to the bit
+      const double bearing = units::bearing_deg(f.velocity_bearing + s.offset);
+      const bool on_axis = s.offset == 0.0 || std::abs(s.offset - units::kPi) < 1e-12;  // as solve_footprint
+      solves.push_back({{"bearing_deg", bearing},
+                        {"mirrored_deg", on_axis ? bearing : units::bearing_deg(f.velocity_bearing - s.offset)},
                         {"r_km", has_solution(s.status) ? json(s.r_m / 1000) : json(nullptr)},
                         {"status", to_string(s.status)},
                         {"iterations", s.iterations},
@@ -218,10 +221,11 @@ std::string to_json(const Mission& m, const PlanResult& r, const JsonOptions& jo
                         {"slope_km_per_rad", has_solution(s.status) && std::isfinite(s.slope_m_per_rad)
                                                  ? json(s.slope_m_per_rad / 1000)
                                                  : json(nullptr)}});
+    }
     const bool c = f.contour.has_value();
     out["footprint"] = {{"status", to_string(f.status)},
                         {"reason", f.reason},
-                        {"velocity_bearing_deg", f.velocity_bearing / units::kDeg},
+                        {"velocity_bearing_deg", units::bearing_deg(f.velocity_bearing)},
                         {"center", pt(f.center_km)},
                         {"recentred", f.recentred},
                         {"speed_m_s", f.speed},
@@ -245,7 +249,7 @@ std::string to_json(const Mission& m, const PlanResult& r, const JsonOptions& jo
     const bool ok = has_solution(t.status);
     json track = json::array();
     for (Vec2 p : dv.ground_track_km) track.push_back(pt(p));
-    json div = {{"bearing_deg", dv.bearing / units::kDeg},
+    json div = {{"bearing_deg", units::bearing_deg(dv.bearing)},
                 {"origin", pt(dv.origin_km)},
                 {"status", to_string(t.status)},
                 {"reason", t.reason},

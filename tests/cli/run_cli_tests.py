@@ -579,7 +579,13 @@ elif group == "moving":
               and abs(math.atan2(ctr[1], ctr[0]) - vel) < 1e-9, str(ctr))
         check("ahead and behind the centre are equal (it is midway)", abs(fp["ahead_km"] - fp["behind_km"]) < 1e-9 * fp["ahead_km"],
               f"{fp['ahead_km']} {fp['behind_km']}")
-        axis = [b for b in fp["solves"] if b["bearing_deg"] == b["mirrored_deg"] or abs(abs(b["bearing_deg"] - b["mirrored_deg"]) - 360) < 1e-9]
+        bearings = ([fp["velocity_bearing_deg"], c["bearing_deg"], doc["refined"]["bearing_deg"], dv["bearing_deg"]]
+                    + [b[k] for b in fp["solves"] for k in ("bearing_deg", "mirrored_deg")] + [e["bearing_deg"] for e in doc["candidates"]])
+        check("every bearing in the JSON is in [0, 360), the velocity's too (143.13 deg here)", all(0 <= b < 360 for b in bearings)
+              and abs(fp["velocity_bearing_deg"] - math.degrees(math.atan2(48.0, -64.0))) < 1e-12, str(bearings))
+        check("candidate k's bearing is exactly 360 k / K", all(e["bearing_deg"] == 360 * e["index"] / 24 for e in doc["candidates"]),
+              str([e["bearing_deg"] for e in doc["candidates"]]))
+        axis = [b for b in fp["solves"] if b["bearing_deg"] == b["mirrored_deg"]]
         check("ahead and behind are the first sweep's solves, reused", len(axis) == 2
               and all(b["reused"] and b["iterations"] == 0 for b in axis)
               and not any(b["reused"] for b in fp["solves"] if b not in axis), str(axis))

@@ -2,14 +2,11 @@
 // whose KKT systems go through the installed structured solver (liblunarsite_kkt and its
 // Pardiso module, found with no environment variable), and plan() on a scenario parsed from
 // text, rendered as JSON: Ipopt, CGAL, yaml-cpp and nlohmann/json are all exercised through
-// the exported link dependencies.
+// the exported link dependencies. The umbrella header alone declares all of it.
 #include <cstring>
 #include <iostream>
 
 #include "lunarsite/lunarsite.hpp"
-#include "lunarsite/plan.hpp"
-#include "lunarsite/reach.hpp"
-#include "lunarsite/report.hpp"
 
 int main() {
   std::cout << "lunarsite " << lunarsite::version() << "\n";

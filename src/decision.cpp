@@ -103,17 +103,22 @@ graph::BuildLimits limits_of(const PlannerOptions& o) {
   return graph::BuildLimits{o.max_graph_nodes, o.max_graph_edges, o.threads, o.cancel ? &o.cancel : nullptr};
 }
 
+// A query's target, candidate count and clearance.
+void validate_scalars(const SiteQuery& q) {
+  check_coordinate(q.target, "target");
+  if (q.candidates < 1 || q.candidates > kMaxCandidates)
+    throw InvalidParameter("candidates", "must be between 1 and " + std::to_string(kMaxCandidates));
+  if (!std::isfinite(q.options.clearance) || q.options.clearance < 0.0)
+    throw InvalidParameter("options.clearance", "must be a finite number >= 0");
+}
+
 // Everything of a query but its obstacles (PreparedMap checks those).
 void validate_request(const SiteQuery& q) {
   if (!q.contour.valid()) throw InvalidParameter("contour", "must be a circle or polar contour with finite radii > 0 km");
   check_coordinate(q.contour.center(), "contour.center");
   if (q.contour.max_radius() > Tolerance::kMaxCoordinateKm)
     throw InvalidParameter("contour", "radius beyond the documented bound of 1e9 km");
-  check_coordinate(q.target, "target");
-  if (q.candidates < 1 || q.candidates > kMaxCandidates)
-    throw InvalidParameter("candidates", "must be between 1 and " + std::to_string(kMaxCandidates));
-  if (!std::isfinite(q.options.clearance) || q.options.clearance < 0.0)
-    throw InvalidParameter("options.clearance", "must be a finite number >= 0");
+  validate_scalars(q);
 }
 
 // Step 1, placement: candidate k at bearing 2 pi k / K on the contour; free unless inside or on
@@ -300,6 +305,11 @@ std::optional<Path> shortest_path(const std::vector<Obstacle>& obstacles, Vec2 f
 namespace {
 SiteDecision decide_on(const PreparedMap& map, const SiteQuery& q);
 }  // namespace
+
+void validate_site_inputs(const SiteQuery& q) {
+  validate_scalars(q);
+  check_obstacles(q.obstacles);
+}
 
 SiteDecision decide_site(const SiteQuery& q) {
   validate_request(q);

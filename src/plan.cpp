@@ -121,8 +121,6 @@ bool settle_radius(const Mission& m, PlanResult& r) {
   const MissionOptions& o = m.options;
   if (o.radius_km) r.given_radius_km = o.radius_km, r.radius_source = RadiusSource::kOverride;
   else if (m.scenario.radius) r.given_radius_km = m.scenario.radius, r.radius_source = RadiusSource::kScenario;
-  if (r.given_radius_km && !(std::isfinite(*r.given_radius_km) && *r.given_radius_km > 0.0))
-    throw InvalidParameter("options.radius_km", "must be a finite number > 0");
   if (r.given_radius_km && !o.solve_reach) {
     r.radius_km = *r.given_radius_km;
     return true;
@@ -176,19 +174,42 @@ std::string unresolved_warning(const SiteDecision& d, double clearance_km) {
          " no point (docs/scenario-format.md)";
 }
 
+// The decision's query, its contour aside.
+SiteQuery site_query(const Mission& m, double clearance_km) {
+  const MissionOptions& o = m.options;
+  SiteQuery q;
+  q.target = m.scenario.target;
+  q.candidates = o.candidates > 0 ? o.candidates : m.scenario.candidates;
+  q.obstacles = m.scenario.obstacles;
+  q.options = o.planner;
+  q.options.clearance = clearance_km;
+  if (o.cancel) q.options.cancel = o.cancel;
+  return q;
+}
+
+// What the decision and the radius would refuse, refused before the reach solve (a moving
+// lander's footprint takes tens of seconds), named as the mission's fields.
+void check_decision_inputs(const Mission& m, double clearance_km) {
+  const MissionOptions& o = m.options;
+  if (!(std::isfinite(clearance_km) && clearance_km >= 0.0))
+    throw InvalidParameter(o.clearance_km ? "options.clearance_km" : "clearance", "must be a finite number >= 0");
+  const int k = o.candidates > 0 ? o.candidates : m.scenario.candidates;
+  if (k < 1 || k > kMaxCandidates)
+    throw InvalidParameter(o.candidates > 0 ? "options.candidates" : "candidates",
+                           "must be between 1 and " + std::to_string(kMaxCandidates));
+  const std::optional<double> radius = o.radius_km ? o.radius_km : m.scenario.radius;
+  if (radius && !(std::isfinite(*radius) && *radius > 0.0))
+    throw InvalidParameter(o.radius_km ? "options.radius_km" : "radius", "must be a finite number > 0");
+  validate_site_inputs(site_query(m, clearance_km));  // the target and the obstacles
+}
+
 // Step 2: candidates, paths and the decision on the contour.
 void decide(const Mission& m, PlanResult& r) {
   const Scenario& sc = m.scenario;
   const MissionOptions& o = m.options;
-  SiteQuery q;
   if (!r.contour) r.contour = Contour::circle(sc.lander, r.radius_km);
+  SiteQuery q = site_query(m, r.clearance_km);
   q.contour = *r.contour;
-  q.target = sc.target;
-  q.candidates = o.candidates > 0 ? o.candidates : sc.candidates;
-  q.obstacles = sc.obstacles;
-  q.options = o.planner;
-  q.options.clearance = r.clearance_km;
-  if (o.cancel) q.options.cancel = o.cancel;
   if (o.progress) o.progress("graph", "building the tangent visibility graph and searching");
   try {
     r.decision = decide_site(q);
@@ -299,6 +320,7 @@ PlanResult plan(const Mission& m) {
     return r;
   }
   r.clearance_km = m.options.clearance_km ? *m.options.clearance_km : m.scenario.clearance;
+  check_decision_inputs(m, r.clearance_km);
   if (moving(m.scenario) ? settle_footprint(m, r) : settle_radius(m, r)) decide(m, r);
   if (r.footprint && m.options.divert) settle_divert(m, r, t0);
   r.total_seconds = std::chrono::duration<double>(Clock::now() - t0).count();

@@ -861,6 +861,53 @@ TEST(Plan, AScenarioEditedInCodeIsCheckedBeforeAnySolve) {
   EXPECT_NE(field_of(m).find("is set without the scenario's frame"), std::string::npos) << field_of(m);
 }
 
+// What the decision would refuse is refused before the reach solve, named as the mission's fields:
+// candidates 0, a NaN target or clearance, a bad obstacle were found only once the reach (or a
+// moving lander's footprint, tens of seconds) was solved, and a scenario's NaN radius was named
+// 'options.radius_km'.
+TEST(Plan, BadDecisionDataIsRefusedBeforeTheReachSolve) {
+  std::vector<std::string> stages;
+  Mission ok;
+  ok.scenario.lander = {0, 0}, ok.scenario.target = {30, 5}, ok.scenario.candidates = 8;
+  ok.scenario.lander_velocity = {30, 0, 0};  // a footprint to solve first
+  ok.options.progress = [&](const std::string& stage, const std::string&) { stages.push_back(stage); };
+  auto refused = [&](const Mission& m) -> std::string {
+    stages.clear();
+    try {
+      plan(m);
+    } catch (const InvalidParameter& e) {
+      return (stages.empty() ? "" : "after a solve: ") + e.field();
+    } catch (const InvalidObstacle& e) {
+      return (stages.empty() ? "" : "after a solve: ") + std::string("obstacle ") + std::to_string(e.index());
+    }
+    return "(planned)";
+  };
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  Mission m = ok;
+  m.scenario.candidates = 0;
+  EXPECT_EQ(refused(m), "candidates");
+  m = ok, m.options.candidates = kMaxCandidates + 1;
+  EXPECT_EQ(refused(m), "options.candidates");
+  m = ok, m.scenario.target = {nan, 0};
+  EXPECT_EQ(refused(m), "target");
+  m = ok, m.scenario.target = {2e9, 0};
+  EXPECT_EQ(refused(m), "target");
+  m = ok, m.scenario.clearance = nan;
+  EXPECT_EQ(refused(m), "clearance");
+  m = ok, m.options.clearance_km = -1.0;
+  EXPECT_EQ(refused(m), "options.clearance_km");
+  m = ok, m.scenario.obstacles = {Circle{{5, 5}, 1}, Polygon{{{0, 0}, {1, 0}, {2, 0}}}};
+  EXPECT_EQ(refused(m), "obstacle 1");
+  m = ok, m.scenario.lander_velocity = {0, 0, 0};  // at rest: the radius is checked as the scenario's
+  m.scenario.radius = nan;
+  EXPECT_EQ(refused(m), "radius");
+  m.scenario.radius = 5.0, m.options.radius_km = -2.0;
+  EXPECT_EQ(refused(m), "options.radius_km");
+  m.options.radius_km.reset();
+  EXPECT_EQ(refused(m), "(planned)");
+  EXPECT_EQ(std::count(stages.begin(), stages.end(), "reach"), 0);  // a given radius: no solve
+}
+
 // The reach's scales, time bounds and first guess follow h0, and below 1 m they fail: at 1e-12 m
 // the reach "converged" on 3e-26 m (this lander hops 14 km from 1 m up), at 1e-300 m its best
 // estimate was negative and the plan ended in an internal error. Such a vehicle is refused, and

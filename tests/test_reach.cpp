@@ -779,6 +779,33 @@ TEST(Reach, BudgetsAreTypedOutcomes) {
   EXPECT_FALSE(has_solution(r.status));
 }
 
+// Mesh options out of range are refused with their field, before any solve: max_refinements -1
+// ran as 0 (one mesh, ending mesh_budget_exhausted), stall_rounds 0 stopped at once, a jump
+// tolerance of 0 split every interval with any control change until min_interval.
+TEST(Reach, MeshOptionsOutOfRangeAreRefusedWithTheirField) {
+  auto field = [](const ReachOptions& o) {
+    try {
+      solve_reach(VehicleParams{}, o);
+    } catch (const InvalidParameter& e) {
+      return e.field();
+    }
+    return std::string("solved");
+  };
+  ReachOptions o;
+  o.solve.mesh.max_refinements = -1;
+  EXPECT_EQ(field(o), "mesh.max_refinements");
+  o = {}, o.solve.mesh.stall_rounds = 0;
+  EXPECT_EQ(field(o), "mesh.stall_rounds");
+  for (const double t : {0.0, -0.05, std::numeric_limits<double>::quiet_NaN()}) {
+    o = {}, o.solve.mesh.jump_tolerance = t;
+    EXPECT_EQ(field(o), "mesh.jump_tolerance") << t;
+  }
+  o = {}, o.solve.mesh.initial_intervals = 0;
+  EXPECT_EQ(field(o), "mesh.initial_intervals");
+  o = {}, o.solve.mesh.tolerance = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(field(o), "mesh.tolerance");
+}
+
 TEST(VehicleParams, ValidationNamesTheField) {
   auto field = [](VehicleParams p) {
     try {

@@ -154,6 +154,12 @@ double candidate_bearing(int k, int count);
 std::optional<Path> shortest_path(const std::vector<Obstacle>& obstacles, Vec2 from, Vec2 to,
                                   const PlannerOptions& options = {});
 
+/// What decide_site(query) refuses before any work, the contour aside: the target, the
+/// candidate count, the clearance and the obstacles (InvalidParameter / InvalidObstacle, named
+/// as decide_site names them). plan() calls it before its reach solve, so that data the
+/// decision would refuse is refused at once, not after the solve.
+void validate_site_inputs(const SiteQuery& query);
+
 /// Decides the site. Throws InvalidObstacle / InvalidParameter for malformed input (fields
 /// named as in SiteQuery: "contour", "target", "candidates", "options.clearance"),
 /// LimitExceeded when the graph would exceed the size guard and Cancelled when

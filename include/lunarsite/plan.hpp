@@ -134,8 +134,10 @@ struct PlanResult {
 };
 
 /// Plans the mission. Throws InvalidParameter / InvalidObstacle for invalid data (the
-/// parser's checks make that rare for a loaded scenario) and LimitExceeded for the size
-/// guard; every other outcome is a PlanResult.
+/// parser's checks make that rare for a loaded scenario), before any solve and named as the
+/// mission's fields ("candidates", "target", "clearance", "radius"; "options.candidates",
+/// "options.clearance_km", "options.radius_km"), and LimitExceeded for the size guard;
+/// every other outcome is a PlanResult.
 PlanResult plan(const Mission& mission);
 
 }  // namespace lunarsite

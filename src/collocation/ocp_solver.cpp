@@ -13,6 +13,9 @@ namespace lunarsite {
 
 void validate(const OcpSolveOptions& o) {
   if (o.mesh.initial_intervals < 1) throw InvalidParameter("mesh.initial_intervals", "must be >= 1");
+  if (o.mesh.max_refinements < 0) throw InvalidParameter("mesh.max_refinements", "must be >= 0 (0: the first mesh only)");
+  if (o.mesh.stall_rounds < 1) throw InvalidParameter("mesh.stall_rounds", "must be >= 1");
+  if (!(o.mesh.jump_tolerance > 0)) throw InvalidParameter("mesh.jump_tolerance", "must be > 0");
   if (!(o.mesh.tolerance > 0)) throw InvalidParameter("mesh.tolerance", "must be > 0");
   if (!(o.mesh.min_interval > 0 && o.mesh.min_interval < 1)) throw InvalidParameter("mesh.min_interval", "must be in (0, 1)");
   if (!(o.mesh.warm_duals_below >= 0)) throw InvalidParameter("mesh.warm_duals_below", "must be >= 0");

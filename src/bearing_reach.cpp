@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <functional>
+#include <tuple>
 
 #include "lunarsite/collocation/hermite_simpson.hpp"
 #include "lunarsite/errors.hpp"
@@ -16,7 +17,11 @@ namespace lunarsite {
 using M3 = Lander3dModel;
 
 double TiltCone::half_angle(const VehicleParams& p) {
-  return std::min(units::kPi / 2 - p.theta_min, p.theta_max - units::kPi / 2);
+  return std::max(units::kPi / 2 - p.theta_min, p.theta_max - units::kPi / 2);
+}
+
+std::pair<double, double> TiltCone::alpha_limits(const VehicleParams& p) {
+  return {units::kPi / 2 - p.theta_max, units::kPi / 2 - p.theta_min};
 }
 
 void TiltCone::eval(const double* x, double* c) const { c[0] = std::cos(x[M3::kAlpha]) * std::cos(x[M3::kBeta]); }
@@ -50,7 +55,9 @@ OcpSpec bearing_ocp_spec(const Lander3dModel& model, double bearing, const Eigen
   s.x_lo = Eigen::VectorXd::Constant(11, -inf), s.x_hi = Eigen::VectorXd::Constant(11, inf);
   s.x_lo[M3::kH] = 0.0;
   s.x_lo[M3::kM] = p.m_min, s.x_hi[M3::kM] = p.m0;
-  for (int i : {M3::kAlpha, M3::kBeta}) s.x_lo[i] = -c, s.x_hi[i] = c;  // implied by the cone; they help
+  // The planar pitch limits on alpha; beta's box is implied by the cone and helps the solver.
+  std::tie(s.x_lo[M3::kAlpha], s.x_hi[M3::kAlpha]) = TiltCone::alpha_limits(p);
+  s.x_lo[M3::kBeta] = -c, s.x_hi[M3::kBeta] = c;
   for (int i : {M3::kQa, M3::kQb}) s.x_lo[i] = -p.q_max, s.x_hi[i] = p.q_max;
   s.u_lo = Eigen::VectorXd::Zero(nu);
   s.u_hi = Eigen::VectorXd::Constant(nu, p.tatt_max);
@@ -173,10 +180,13 @@ SimulationCheck check_3d(const Lander3dModel& model, const OcpSpec& spec, const 
   c.steps = static_cast<int>(sim.t.size()) - 1;
   c.min_altitude = p.h0;
   const double theta_min = units::kPi / 2 - TiltCone::half_angle(p);
+  const auto [alpha_lo, alpha_hi] = TiltCone::alpha_limits(p);
   for (std::size_t i = 0; i + 1 < sim.x.size(); ++i) {
     const Eigen::VectorXd& x = sim.x[i];
     c.min_altitude = std::min(c.min_altitude, x[M3::kH]);
-    c.max_theta_violation = std::max(c.max_theta_violation, theta_min - elevation(x));
+    // the cone, and the pitch limits in the bearing's plane
+    c.max_theta_violation = std::max({c.max_theta_violation, theta_min - elevation(x), alpha_lo - x[M3::kAlpha],
+                                      x[M3::kAlpha] - alpha_hi});
     c.max_q_violation = std::max({c.max_q_violation, std::abs(x[M3::kQa]) - p.q_max, std::abs(x[M3::kQb]) - p.q_max});
     c.max_mass_violation = std::max(c.max_mass_violation, p.m_min - x[M3::kM]);
   }

@@ -195,6 +195,51 @@ TEST(BearingReach, VelocityAlongTheBearingIsThePlanarReachFromThatVelocity) {
   }
 }
 
+// Pitch limits asymmetric about the vertical (65 and 100 deg: the thrust may tilt 25 deg forward
+// and 10 deg back in the planar model) hold in the bearing's plane, so that along the velocity
+// the 3-D reach is still the planar one. The cone was the tighter 10 deg all round: the 3-D
+// solves were cut short of the planar ones on the axis (a random vehicle's footprint 15 % inside
+// its planar ahead and behind, interpolation error 0.17, 25 solves and tolerance_not_met).
+TEST(BearingReach, AsymmetricPitchLimitsAreThePlanarOnesAlongTheVelocity) {
+  VehicleParams p;
+  p.theta_min = 65 * units::kDeg, p.theta_max = 100 * units::kDeg;
+  const auto [alpha_lo, alpha_hi] = TiltCone::alpha_limits(p);
+  EXPECT_NEAR(alpha_lo, -10 * units::kDeg, 1e-15);
+  EXPECT_NEAR(alpha_hi, 25 * units::kDeg, 1e-15);
+  EXPECT_NEAR(TiltCone::half_angle(p), 25 * units::kDeg, 1e-15);
+  const Lander3dModel model(p);
+  const OcpSpec spec = bearing_ocp_spec(model, 0.3, Eigen::Vector3d(5, 1, 0));
+  EXPECT_EQ(spec.x_lo[Lander3dModel::kAlpha], alpha_lo);
+  EXPECT_EQ(spec.x_hi[Lander3dModel::kAlpha], alpha_hi);
+  EXPECT_EQ(spec.x_lo[Lander3dModel::kBeta], -alpha_hi);
+  EXPECT_EQ(spec.x_hi[Lander3dModel::kBeta], alpha_hi);
+  const double v = 30.0, phi = 2.0;
+  const Eigen::Vector3d along(v * std::cos(phi), v * std::sin(phi), 0.0);
+  double widest = 0;
+  for (double sign : {1.0, -1.0}) {
+    PlanarStart start;
+    start.vx = sign * v;
+    const ReachResult planar = solve_reach(p, start, generous());
+    ReachOptions o3 = generous();
+    o3.planar_on_axis = false;  // the 3-D solve itself, from the planar solve lifted (feasible only
+    o3.planar_guess_below = 1e9;  // with alpha's planar limits): it stays at the planar optimum
+    const ReachResult r = solve_bearing_reach(p, phi, sign * along, o3);
+    ASSERT_EQ(planar.status, ReachStatus::kConverged) << planar.reason;
+    ASSERT_EQ(r.status, ReachStatus::kConverged) << r.reason;
+    EXPECT_NEAR(r.x_max, planar.x_max, 1e-5 * planar.x_max) << "sign " << sign;
+    const auto alpha = r.trajectory.node_states().row(Lander3dModel::kAlpha);
+    EXPECT_GE(alpha.minCoeff(), alpha_lo - 1e-9) << "sign " << sign;
+    EXPECT_LE(alpha.maxCoeff(), alpha_hi + 1e-9) << "sign " << sign;
+    widest = std::max(widest, alpha.maxCoeff());
+    expect_lands(r);
+    ASSERT_TRUE(r.simulation);
+    EXPECT_LT(r.simulation->max_theta_violation, 1e-3) << "sign " << sign;  // the cone and alpha's limits
+  }
+  EXPECT_GT(widest, 15 * units::kDeg);  // it uses the forward tilt beyond the backward limit
+  // (From the built-in guess the solve behind takes the hard path to another local optimum,
+  // 2.8e-4 lower, 6.228565 against 6.230332 km; ahead it agrees to 1.5e-6.)
+}
+
 // Mirror symmetry about the velocity's bearing, and a cross-track divert that lands on its ray.
 TEST(BearingReach, MirrorSymmetricAboutTheVelocity) {
   VehicleParams p;

@@ -9,6 +9,7 @@
 #include <Eigen/Dense>
 #include <memory>
 #include <optional>
+#include <utility>
 
 #include "lunarsite/collocation/ocp.hpp"
 #include "lunarsite/dynamics.hpp"
@@ -17,14 +18,20 @@
 
 namespace lunarsite {
 
-/// The attitude limit of the 3-D model: the thrust axis within a cone about the vertical,
-/// cos(alpha) cos(beta) >= cos(c). Its half-angle c is the tighter of the planar pitch limits,
-/// 90 deg - theta_min and theta_max - 90 deg, so that with beta = 0 it is the planar limit
-/// when those are symmetric about the vertical (the default 70 and 110 deg give 20 deg).
+/// The attitude limits of the 3-D model (docs/moving-lander.md): the thrust axis within a cone
+/// about the vertical, cos(alpha) cos(beta) >= cos(c), and, in the bearing's vertical plane, the
+/// planar pitch limits on alpha = 90 deg - theta: alpha in [90 deg - theta_max, 90 deg - theta_min]
+/// (alpha_limits). The cone's half-angle c is the larger of 90 deg - theta_min and theta_max -
+/// 90 deg, the largest tilt those allow, so that with beta = 0 the limits are the planar ones
+/// for any pitch limits (the default 70 and 110 deg give 20 deg and alpha in [-20, 20] deg). It
+/// was the tighter of the two until 25 December 2026, which cut a vehicle with asymmetric
+/// limits short of its planar reach on the velocity's axis.
 class TiltCone final : public StateConstraint {
  public:
   explicit TiltCone(double half_angle) : cos_c_(std::cos(half_angle)), half_angle_(half_angle) {}
   static double half_angle(const VehicleParams& p);
+  /// alpha's bounds, rad: {90 deg - theta_max, 90 deg - theta_min}.
+  static std::pair<double, double> alpha_limits(const VehicleParams& p);
   double half_angle() const { return half_angle_; }
   int size() const override { return 1; }
   Eigen::VectorXd lower() const override { return Eigen::VectorXd::Constant(1, cos_c_); }

@@ -802,6 +802,10 @@ std::string divert_svg(const Divert& d, const VehicleParams& vp) {
   auto ta = [&](std::size_t i) { return absolute ? u[i][1] - u[i][2] : u[i][1]; };
   auto tb = [&](std::size_t i) { return absolute ? u[i][3] - u[i][4] : u[i][2]; };
   const double c = TiltCone::half_angle(vp) / report::kDeg, dq = vp.q_max / report::kDeg;
+  const auto [alpha_lo, alpha_hi] = TiltCone::alpha_limits(vp);
+  std::vector<Bound> attitude_limits = {{-c, "−c"}, {c, "c"}};
+  if (alpha_lo / report::kDeg != -c) attitude_limits.push_back({alpha_lo / report::kDeg, "α min"});
+  if (alpha_hi / report::kDeg != c) attitude_limits.push_back({alpha_hi / report::kDeg, "α max"});
   const std::vector<Panel> panels = {
       {"along-track x′ and altitude h [km]",
        {{"x′", col([&](std::size_t i) { return x[i][0] / 1e3; }), "#1f4e9e"},
@@ -817,7 +821,7 @@ std::string divert_svg(const Divert& d, const VehicleParams& vp) {
       {"attitude α, β [deg] (the tilt cone: cos α cos β ≥ cos c)",
        {{"α", col([&](std::size_t i) { return x[i][7] / report::kDeg; }), "#1f4e9e"},
         {"β", col([&](std::size_t i) { return x[i][8] / report::kDeg; }), "#2a7d2a"}},
-       {{-c, "−c"}, {c, "c"}}},
+       attitude_limits},
       {"attitude rates [deg/s]",
        {{"q" + sub("α"), col([&](std::size_t i) { return x[i][9] / report::kDeg; }), "#1f4e9e"},
         {"q" + sub("β"), col([&](std::size_t i) { return x[i][10] / report::kDeg; }), "#2a7d2a"}},

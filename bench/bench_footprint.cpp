@@ -8,7 +8,7 @@
 //                   [--interpolation hermite|spline] [--initial-bearings N] [--bearing-mesh-tol T]
 //                   [--planar-guess-below F] [--bearing-switch-settle S] [--kkt-split B]
 //                   [--bearing-kkt-split true|false] [--bearing-ipopt NAME=VALUE ...] [--solves]
-//                   [--moving-planar]
+//                   [--moving-planar] [--base auto|ellipse|circle] [--map SCENARIO]
 // The planar solve is timed by the fastest of R solves before the footprint and R after it (R
 // default 3); the footprint is solved once (it takes tens of seconds). Prints one JSON line (after
 // --solves' lines).
@@ -27,6 +27,7 @@
 
 #include "lunarsite/footprint.hpp"
 #include "lunarsite/reach.hpp"
+#include "lunarsite/scenario.hpp"
 #include "form_option.hpp"
 #include "ipopt_option.hpp"
 #include "quadrature_option.hpp"
@@ -105,7 +106,24 @@ int main(int argc, char** argv) {
   lunarsite::VehicleParams p;
   app.add_option("--h0", p.h0, "the vehicle's start altitude, m (default 20000; the planar reference's too)")
       ->check(cli_checks::kPositive);
+  std::string base = "auto";
+  app.add_option("--base", base, "FootprintOptions::base: auto (chosen by the first checks), ellipse or circle")
+      ->check(CLI::IsMember({"auto", "ellipse", "circle"}));
+  std::string map;
+  app.add_option("--map", map,
+                 "a scenario: its vehicle and lander.velocity (and footprint_tolerance unless --tolerance) instead "
+                 "of the defaults; the planar reference is that vehicle at rest")
+      ->check(CLI::ExistingFile);
   CLI11_PARSE(app, argc, argv);
+  if (!map.empty()) {
+    const lunarsite::Scenario sc = lunarsite::load_scenario(map);
+    const double h0 = p.h0;
+    p = sc.vehicle;
+    if (app.count("--h0") > 0) p.h0 = h0;
+    if (app.count("--velocity") == 0) vel = {sc.lander_velocity[0], sc.lander_velocity[1], sc.lander_velocity[2]};
+    if (app.count("--tolerance") == 0) fo.tolerance = sc.footprint_tolerance;
+  }
+  if (base != "auto") fo.base = base == "circle" ? lunarsite::FootprintBase::kCircle : lunarsite::FootprintBase::kEllipse;
   fo.reach.solve.ipopt.kkt_threads = kkt_threads;
   fo.interpolation = interpolation == "spline" ? lunarsite::FootprintInterpolation::kSpline
                                                : lunarsite::FootprintInterpolation::kHermite;
@@ -166,11 +184,11 @@ int main(int argc, char** argv) {
   std::printf("{\"velocity_m_s\": [%g, %g, %g], \"tolerance\": %g, \"threads\": %u, \"kkt_threads\": %d, \"planar_s\": %.4f, "
               "\"planar_before_s\": %.4f, \"planar_after_s\": %.4f, \"planar_iterations\": %d, \"planar_status\": \"%s\", \"footprint_s\": %.3f, \"footprint_status\": \"%s\", "
               "\"solves\": %zu, \"iterations\": %d, \"max_interpolation_error\": %.3g, \"ahead_km\": %.6f, "
-              "\"across_km\": %.6f, \"behind_km\": %.6f, \"interpolation\": \"%s\", \"footprint_over_planar\": %.1f, "
+              "\"across_km\": %.6f, \"behind_km\": %.6f, \"interpolation\": \"%s\", \"base\": \"%s\", \"footprint_over_planar\": %.1f, "
               "%s\"target\": 10}\n",
               vel[0], vel[1], vel[2], fo.tolerance, fo.threads, kkt_threads, planar_s, planar_before_s, planar_after_s,
               planar_iterations, planar_status, f.seconds,
               lunarsite::to_string(f.status), f.solves.size(), f.iterations, f.max_interpolation_error, f.ahead_km,
-              f.across_km, f.behind_km, interpolation.c_str(), f.seconds / planar_s, moving);
+              f.across_km, f.behind_km, interpolation.c_str(), lunarsite::to_string(f.base), f.seconds / planar_s, moving);
   return f.status == lunarsite::FootprintStatus::kSolved ? 0 : 1;
 }

@@ -42,6 +42,8 @@ const char* to_string(FootprintInterpolation i) {
   return i == FootprintInterpolation::kHermite ? "hermite" : "spline";
 }
 
+const char* to_string(FootprintBase b) { return b == FootprintBase::kEllipse ? "ellipse" : "circle"; }
+
 namespace {
 using Clock = std::chrono::steady_clock;
 using detail::g3;
@@ -96,7 +98,7 @@ Ellipse footprint_base(double psi, const std::map<double, double>& r_by_offset) 
 // `used` says which.
 Contour mirrored_contour(Vec2 center, double psi, const std::map<double, double>& r_by_offset,
                          const std::map<double, double>& slope_by_offset, FootprintInterpolation how,
-                         FootprintInterpolation* used = nullptr) {
+                         FootprintInterpolation* used, FootprintBase base_kind) {
   struct Point {
     double bearing, r, slope;
   };
@@ -112,7 +114,9 @@ Contour mirrored_contour(Vec2 center, double psi, const std::map<double, double>
   std::sort(pts.begin(), pts.end(), [](const Point& a, const Point& b) { return a.bearing < b.bearing; });
   std::vector<double> b, v, s;
   for (const Point& p : pts) b.push_back(p.bearing), v.push_back(p.r), s.push_back(p.slope);
-  const Ellipse base = footprint_base(psi, r_by_offset);
+  Ellipse base = footprint_base(psi, r_by_offset);
+  if (base_kind == FootprintBase::kCircle)  // a constant base: the interpolation is of r itself
+    base.offset = 0, base.along = base.across = r_by_offset.begin()->second / 1000;
   if (used) *used = slopes ? FootprintInterpolation::kHermite : FootprintInterpolation::kSpline;
   return slopes ? Contour::hermite(center, b, v, s, base) : Contour::spline(center, b, v, base);
 }
@@ -139,9 +143,10 @@ std::string describe_velocity(double east, double north, double up) {
 
 std::optional<Contour> detail::footprint_contour(Vec2 center, double psi, const std::map<double, double>& r_by_offset,
                                                  const std::map<double, double>& slope_by_offset,
-                                                 FootprintInterpolation how, FootprintInterpolation* used) {
+                                                 FootprintInterpolation how, FootprintInterpolation* used,
+                                                 FootprintBase base) {
   try {
-    return mirrored_contour(center, psi, r_by_offset, slope_by_offset, how, used);
+    return mirrored_contour(center, psi, r_by_offset, slope_by_offset, how, used, base);
   } catch (const InvalidParameter& e) {
     if (e.field() != "contour.radii") throw;
     return std::nullopt;
@@ -213,6 +218,9 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
     // and multipliers carried over cost more, docs/moving-lander.md; the initial bearings from
     // the built-in guess), so they run on `threads` threads at once, and their results are taken
     // in the batch's order: the footprint is the same for any number of threads.
+    // The interpolation's base: FootprintOptions::base, or chosen by the first checks.
+    FootprintBase base = o.base.value_or(FootprintBase::kEllipse);
+    bool base_chosen = o.base.has_value();
     struct Job {
       double offset, predicted;  // predicted r (m) by the contour before the batch; NaN: an initial bearing
       const ReachResult* from;
@@ -220,6 +228,7 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
       std::optional<ReachResult> planar = {};  // a planar solve on the axis, for planar_on_axis
       std::pair<double, double> start = {};     // its start (vx, vh)
       bool reused = false;                      // lifted from planar_on_axis, no solve
+      double predicted_circle = NAN;            // the first checks: predicted about the circle base
     };
     const unsigned threads = o.threads == 0 ? std::max(1u, std::thread::hardware_concurrency()) : o.threads;
     // The caller's per-round callback is never entered by two solves at once (it may be from
@@ -419,13 +428,31 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
       // thinner across its centre than along it does that at first (a lander at 150 m/s: 0.39 km
       // ahead and behind the middle of its landings, 2.6 km across).
       const std::optional<Contour> predicted =
-          detail::footprint_contour(ctr, psi, r_by_offset, slope_by_offset, o.interpolation);
+          detail::footprint_contour(ctr, psi, r_by_offset, slope_by_offset, o.interpolation, nullptr, base);
+      const std::optional<Contour> circle =
+          base_chosen ? std::nullopt
+                      : detail::footprint_contour(ctr, psi, r_by_offset, slope_by_offset, o.interpolation, nullptr,
+                                                  FootprintBase::kCircle);
       for (std::size_t k = 0; k < take_n; ++k) {
         const double m = 0.5 * (open[k].first + open[k].second);
         batch.push_back({m, predicted ? predicted->radius_at(psi + m) * 1000 : 0.0, nearest(m), {}});
+        if (!base_chosen) batch.back().predicted_circle = circle ? circle->radius_at(psi + m) * 1000 : 0.0;
       }
       solve_batch(batch);
       count(batch);
+      if (!base_chosen) {  // the base that predicted these first checks better, from here on
+        double worst_ellipse = 0, worst_circle = 0;
+        for (const Job& jb : batch)
+          if (has_solution(jb.result.status) && jb.result.x_max > 0) {
+            worst_ellipse = std::max(worst_ellipse, std::abs(jb.predicted - jb.result.x_max) / jb.result.x_max);
+            worst_circle = std::max(worst_circle, std::abs(jb.predicted_circle - jb.result.x_max) / jb.result.x_max);
+          }
+        if (worst_circle < worst_ellipse) {
+          base = FootprintBase::kCircle;
+          for (Job& jb : batch) jb.predicted = jb.predicted_circle;
+        }
+        base_chosen = true;
+      }
       if (!take_all(batch)) return;
       std::vector<std::pair<double, double>> next(open.begin() + static_cast<std::ptrdiff_t>(take_n), open.end());
       const std::size_t listed = f.solves.size() - take_n;  // the batch's first entry in f.solves
@@ -441,7 +468,9 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
       }
       open.swap(next);
     }
-    f.contour = detail::footprint_contour(ctr, psi, r_by_offset, slope_by_offset, o.interpolation, &f.interpolation);
+    f.contour =
+        detail::footprint_contour(ctr, psi, r_by_offset, slope_by_offset, o.interpolation, &f.interpolation, base);
+    f.base = base;
     if (!f.contour) {
       f.status = FootprintStatus::kFailed;
       f.reason = "the curve through the " + std::to_string(r_by_offset.size()) +

@@ -541,6 +541,7 @@ TEST(Footprint, MovingLanderContourThroughSolvedBearingsMirroredAboutTheVelocity
   EXPECT_GT(f.across_km, f.behind_km);
   EXPECT_LT(f.across_km, f.ahead_km);
   for (double d : {0.3, 1.1, 2.0, 2.9}) EXPECT_NEAR(f.contour->radius_at(psi + d), f.contour->radius_at(psi - d), 1e-12);
+  EXPECT_EQ(f.base, FootprintBase::kEllipse);  // the ellipse predicts its first checks better
 
   // The divert to a site on the footprint between solved bearings, warm-started from the
   // nearest: it lands on the footprint (within its interpolation tolerance), on the ray, softly,
@@ -562,6 +563,59 @@ TEST(Footprint, MovingLanderContourThroughSolvedBearingsMirroredAboutTheVelocity
 // the Hermite one has each solve's slope there. (Which one checks closer depends on r's accuracy:
 // with this coarse mesh the spline's checks were, with the default mesh the Hermite's at 15, 30
 // and 40 m/s from 20 km; docs/moving-lander.md.)
+// A teardrop footprint (a random vehicle 18 km up at 9.2 m/s: 4.08 km ahead, 2.13 across, 0.18
+// behind) is no offset ellipse: about the ellipse through those three the first checks miss by
+// 0.13 and 1.9 of r, about a circle (r itself) by 0.006 and 0.03. The footprint keeps the base
+// that predicted its first checks better: to 0.05 in 5 solves (15 about the ellipse; to 1e-3, 11
+// against 33, docs/moving-lander.md, "The base").
+TEST(Footprint, TheBaseThatPredictsTheFirstChecksBetterIsKept) {
+  VehicleParams p;
+  p.m0 = 1086.701, p.m_min = 526.804, p.h0 = 18431.3, p.td_min = 0, p.td_max = 5603.18, p.tatt_max = 89.944;
+  p.izz = 209.649, p.arm = 1.04, p.theta_min = 83.84 * units::kDeg, p.theta_max = 127.14 * units::kDeg;
+  p.q_max = 11.21 * units::kDeg, p.isp = 312.73, p.g0 = p.g;
+  const Eigen::Vector3d v(-7.257, 5.683, 1.359);
+  FootprintOptions o;
+  o.reach = generous();
+  o.reach.solve.mesh.tolerance = 1e-4;
+  o.tolerance = 0.05;
+  o.threads = 2;
+  const Footprint f = solve_footprint(p, {0, 0}, v, o);
+  ASSERT_EQ(f.status, FootprintStatus::kSolved) << f.reason;
+  EXPECT_EQ(f.base, FootprintBase::kCircle);
+  ASSERT_GE(f.solves.size(), 5u);
+  EXPECT_LE(f.solves.size(), 7u);
+  EXPECT_NEAR(f.behind_km / f.ahead_km, 0.045, 0.01);
+  // The first checks against both bases, from the three first solves: the circle's errors are the
+  // ones recorded, and the smaller.
+  std::map<double, double> r, slope;
+  for (int k = 0; k < 3; ++k) r[f.solves[k].offset] = f.solves[k].r_m, slope[f.solves[k].offset] = f.solves[k].slope_m_per_rad;
+  const auto ellipse = detail::footprint_contour({0, 0}, f.velocity_bearing, r, slope, FootprintInterpolation::kHermite,
+                                                 nullptr, FootprintBase::kEllipse);
+  const auto circle = detail::footprint_contour({0, 0}, f.velocity_bearing, r, slope, FootprintInterpolation::kHermite,
+                                                nullptr, FootprintBase::kCircle);
+  ASSERT_TRUE(ellipse && circle);
+  double worst_ellipse = 0, worst_circle = 0;
+  for (int k = 3; k < 5; ++k) {
+    const BearingSolve& s = f.solves[k];
+    const double at = f.velocity_bearing + s.offset, rk = s.r_m / 1000;
+    const double e = std::abs(ellipse->radius_at(at) - rk) / rk, c = std::abs(circle->radius_at(at) - rk) / rk;
+    EXPECT_NEAR(s.check_error, c, 1e-12) << s.offset;
+    worst_ellipse = std::max(worst_ellipse, e), worst_circle = std::max(worst_circle, c);
+  }
+  EXPECT_GT(worst_ellipse, 0.1);
+  EXPECT_LT(worst_circle, o.tolerance);
+  for (const BearingSolve& s : f.solves) EXPECT_NEAR(f.contour->radius_at(f.velocity_bearing + s.offset), s.r_m / 1000, 1e-9);
+  // Forced, the ellipse takes its own path from the same first solves.
+  o.base = FootprintBase::kEllipse;
+  o.max_bearings = 7;
+  const Footprint e = solve_footprint(p, {0, 0}, v, o);
+  EXPECT_EQ(e.base, FootprintBase::kEllipse);
+  ASSERT_GE(e.solves.size(), 5u);
+  for (int k = 0; k < 5; ++k) EXPECT_EQ(e.solves[k].r_m, f.solves[k].r_m) << k;
+  EXPECT_NEAR(std::max(e.solves[3].check_error, e.solves[4].check_error), worst_ellipse, 1e-12);
+  EXPECT_EQ(e.status, FootprintStatus::kToleranceNotMet) << e.reason;  // 7 solves do not do about the ellipse
+}
+
 TEST(Footprint, HermiteAndSplineContoursThroughTheSameBearings) {
   VehicleParams p;
   p.h0 = 5000;  // a short descent: a faster footprint

@@ -29,6 +29,19 @@ enum class FootprintInterpolation {
 
 const char* to_string(FootprintInterpolation i);
 
+/// What the footprint's interpolation is about (docs/moving-lander.md, "The base"): it
+/// interpolates r minus the base's r, then adds it back.
+enum class FootprintBase {
+  /// The ellipse through the solves ahead, across and behind, with its axis on the velocity: a
+  /// lander's footprint is close to its reach at rest carried along by its velocity.
+  kEllipse,
+  /// A circle about the centre (r itself is interpolated): for footprints the ellipse does not
+  /// fit, such as a teardrop whose ground point lies near its rear edge.
+  kCircle,
+};
+
+const char* to_string(FootprintBase b);
+
 struct FootprintOptions {
   /// Every solve's mesh, Ipopt and cancellation options; its time limit is the whole footprint's
   /// (a bearing that runs out of it ends the footprint kFailed, with the reason).
@@ -44,6 +57,11 @@ struct FootprintOptions {
   /// spend the budget there: the footprint ends kToleranceNotMet and names those bearings.
   double min_spacing = 0.04908738521234052;
   FootprintInterpolation interpolation = FootprintInterpolation::kHermite;
+  /// The interpolation's base. Unset (the default): whichever of the ellipse and the circle
+  /// predicts the first checks better (the smaller largest error; the ellipse on a tie), chosen
+  /// once from those checks, which cost no extra solve; the other levels and the contour use it.
+  /// Set: that base throughout.
+  std::optional<FootprintBase> base;
   /// The bearing solves stop sharpening control switches (MeshOptions::switch_settle) once two
   /// rounds in a row meet the mesh tolerance and move r by at most this fraction of `tolerance`
   /// (1e-5 of r at the default 1e-4), or by the reach options' own switch_settle where that is
@@ -129,6 +147,7 @@ struct Footprint {
   std::vector<BearingSolve> solves;
   /// How `contour` interpolates: the options' choice, or kSpline when a solve gave no slope.
   FootprintInterpolation interpolation = FootprintInterpolation::kHermite;
+  FootprintBase base = FootprintBase::kEllipse;  ///< the contour's base (FootprintOptions::base)
   /// The largest relative interpolation error of the last check in every final interval.
   double max_interpolation_error = 0.0;
   double ahead_km = 0.0, behind_km = 0.0, across_km = 0.0;  ///< r at the velocity, against it, at 90 deg

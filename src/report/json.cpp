@@ -234,6 +234,7 @@ std::string to_json(const Mission& m, const PlanResult& r, const JsonOptions& jo
                         {"behind_km", c ? json(f.behind_km) : json(nullptr)},
                         {"across_km", c ? json(f.across_km) : json(nullptr)},
                         {"interpolation", c ? json(to_string(f.interpolation)) : json(nullptr)},
+                        {"interpolation_base", c ? json(to_string(f.base)) : json(nullptr)},
                         {"max_interpolation_error", c ? json(f.max_interpolation_error) : json(nullptr)},
                         {"tolerance", sc.footprint_tolerance},
                         {"solves", solves},

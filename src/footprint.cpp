@@ -94,8 +94,8 @@ Ellipse footprint_base(double psi, const std::map<double, double>& r_by_offset) 
 
 // The contour through the half-plane's solves (r and slope dr/dphi, m and m/rad, by offset),
 // mirrored about the velocity's bearing psi (r(psi - d) = r(psi + d), so the slope changes
-// sign), about the base ellipse: Hermite when asked and every slope is known, else the spline;
-// `used` says which.
+// sign), about the base ellipse or, for kCircle, a circle (a constant: r itself is interpolated):
+// Hermite when asked and every slope is known, else the spline; `used` says which.
 Contour mirrored_contour(Vec2 center, double psi, const std::map<double, double>& r_by_offset,
                          const std::map<double, double>& slope_by_offset, FootprintInterpolation how,
                          FootprintInterpolation* used, FootprintBase base_kind) {

@@ -352,19 +352,23 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
       return f.solves.back();
     };
     // Takes a solved job into the footprint; false (with the status set) when the footprint ends.
-    auto take = [&](Job& jb) {
+    // `landed` is a solve of the same batch with a solution, if any (taken or not).
+    auto take = [&](Job& jb, const Job* landed) {
       const double d = jb.offset;
       ReachResult& r = jb.result;
       const double slope = record(jb).slope_m_per_rad;
       if (!has_solution(r.status)) {
         const std::string at = "bearing " + bearing_deg(psi + d) + " deg";
-        if (r.status == ReachStatus::kCannotLand && !results.empty()) {
-          // Another bearing lands: no landing on this ray means the region misses the ray.
+        if (r.status == ReachStatus::kCannotLand && (!results.empty() || landed)) {
+          // Another bearing lands (before this batch or in it, whatever the batch's order): no
+          // landing on this ray means the region misses the ray.
           f.status = FootprintStatus::kGroundPointOutside;
+          const double other = results.empty() ? landed->offset : results.begin()->first;
+          const double out = results.empty() ? landed->result.x_max : results.begin()->second.x_max;
           char lands[48];
-          std::snprintf(lands, sizeof lands, " deg lands (%.3f km out)", results.begin()->second.x_max / 1000);
+          std::snprintf(lands, sizeof lands, " deg lands (%.3f km out)", out / 1000);
           f.reason = "no soft landing on the ray at " + at + " (" + r.reason + "), while bearing " +
-                     bearing_deg(psi + results.begin()->first) + lands +
+                     bearing_deg(psi + other) + lands +
                      ": " + about + " lies outside the footprint, or the footprint is not star-shaped about it";
         } else {
           f.status = footprint_status(r.status);
@@ -388,8 +392,11 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
     // Takes a batch in its order; when one of its solves ends the footprint, the solves after it
     // are still listed (they ran), and false is returned.
     auto take_all = [&](std::vector<Job>& jobs) {
+      const Job* landed = nullptr;
+      for (const Job& jb : jobs)
+        if (!landed && has_solution(jb.result.status)) landed = &jb;
       for (std::size_t k = 0; k < jobs.size(); ++k)
-        if (!take(jobs[k])) {
+        if (!take(jobs[k], landed)) {
           for (std::size_t j = k + 1; j < jobs.size(); ++j) record(jobs[j]);
           return false;
         }

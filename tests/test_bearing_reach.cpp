@@ -616,6 +616,31 @@ TEST(Footprint, TheBaseThatPredictsTheFirstChecksBetterIsKept) {
   EXPECT_EQ(e.status, FootprintStatus::kToleranceNotMet) << e.reason;  // 7 solves do not do about the ellipse
 }
 
+// A bearing that cannot land while another of the same batch lands means the footprint misses
+// that ray (kGroundPointOutside), whatever the batch's order. A random vehicle 1.6 km up, 27 m/s
+// toward 100.6 deg and 17 m/s down, its pitch limits 66.9-101.2 deg (it brakes at 11 deg facing
+// its velocity, 23 deg facing away): it cannot land facing ahead, but facing behind it lands
+// 0.88 km ahead of its ground point. The batch's first solve (ahead) made it kCannotLand.
+TEST(Footprint, ALandingInTheSameBatchMakesANoLandingRayGroundPointOutside) {
+  VehicleParams p;
+  p.m0 = 988.988, p.m_min = 817.363, p.h0 = 1587.1, p.td_min = 0, p.td_max = 7509.604, p.tatt_max = 57.036;
+  p.izz = 137.044, p.arm = 1.222, p.theta_min = 66.86 * units::kDeg, p.theta_max = 101.19 * units::kDeg;
+  p.q_max = 28.04 * units::kDeg, p.isp = 312.29, p.g0 = p.g;
+  FootprintOptions o;
+  o.reach = generous();
+  o.reach.solve.mesh.tolerance = 1e-4;
+  o.threads = 2;
+  const Footprint f = solve_footprint(p, {0, 0}, Eigen::Vector3d(-4.978, 26.613, -17.047), o);
+  EXPECT_EQ(f.status, FootprintStatus::kGroundPointOutside) << f.reason;
+  ASSERT_EQ(f.solves.size(), 3u);
+  EXPECT_EQ(f.solves[0].status, ReachStatus::kCannotLand);
+  EXPECT_TRUE(has_solution(f.solves[2].status));
+  EXPECT_NEAR(f.solves[2].r_m, -878, 5);
+  EXPECT_NE(f.reason.find("no soft landing on the ray at bearing 100.59 deg"), std::string::npos) << f.reason;
+  EXPECT_NE(f.reason.find("while bearing 280.59 deg lands (-0.8"), std::string::npos) << f.reason;
+  EXPECT_FALSE(f.contour.has_value());
+}
+
 TEST(Footprint, HermiteAndSplineContoursThroughTheSameBearings) {
   VehicleParams p;
   p.h0 = 5000;  // a short descent: a faster footprint

@@ -107,8 +107,8 @@ int main(int argc, char** argv) {
   app.add_option("--h0", p.h0, "the vehicle's start altitude, m (default 20000; the planar reference's too)")
       ->check(cli_checks::kPositive);
   std::string base = "auto";
-  app.add_option("--base", base, "FootprintOptions::base: auto (chosen by the first checks), ellipse or circle")
-      ->check(CLI::IsMember({"auto", "ellipse", "circle"}));
+  app.add_option("--base", base, "FootprintOptions::base: auto (chosen by the first checks), ellipse, ellipse_ratio or circle")
+      ->check(CLI::IsMember({"auto", "ellipse", "ellipse_ratio", "circle"}));
   std::string map;
   app.add_option("--map", map,
                  "a scenario: its vehicle and lander.velocity (and footprint_tolerance unless --tolerance) instead "
@@ -123,7 +123,10 @@ int main(int argc, char** argv) {
     if (app.count("--velocity") == 0) vel = {sc.lander_velocity[0], sc.lander_velocity[1], sc.lander_velocity[2]};
     if (app.count("--tolerance") == 0) fo.tolerance = sc.footprint_tolerance;
   }
-  if (base != "auto") fo.base = base == "circle" ? lunarsite::FootprintBase::kCircle : lunarsite::FootprintBase::kEllipse;
+  if (base != "auto")
+    fo.base = base == "circle"          ? lunarsite::FootprintBase::kCircle
+              : base == "ellipse_ratio" ? lunarsite::FootprintBase::kEllipseRatio
+                                        : lunarsite::FootprintBase::kEllipse;
   fo.reach.solve.ipopt.kkt_threads = kkt_threads;
   fo.interpolation = interpolation == "spline" ? lunarsite::FootprintInterpolation::kSpline
                                                : lunarsite::FootprintInterpolation::kHermite;

@@ -147,6 +147,25 @@ Contour Contour::hermite(Vec2 center, std::vector<double> bearings, std::vector<
   return c;
 }
 
+Contour Contour::hermite_ratio(Vec2 center, std::vector<double> bearings, std::vector<double> radii,
+                               const std::vector<double>& slopes, const Ellipse& base) {
+  check_samples(center, bearings, radii);
+  base.validate();
+  if (slopes.size() != radii.size() || !std::all_of(slopes.begin(), slopes.end(), [](double s) { return std::isfinite(s); }))
+    throw InvalidParameter("contour.slopes", "needs one finite slope per sample");
+  Contour c;
+  c.center_ = center, c.has_base_ = true, c.base_factor_ = true, c.base_ = base;
+  c.knots_.resize(radii.size()), c.slopes_.resize(radii.size());
+  for (std::size_t i = 0; i < radii.size(); ++i) {
+    const double b = base.radius_at(bearings[i]), db = base.slope_at(bearings[i]);
+    c.knots_[i] = radii[i] / b;
+    c.slopes_[i] = (slopes[i] * b - radii[i] * db) / (b * b);
+  }
+  c.radii_ = std::move(radii), c.bearings_ = std::move(bearings);
+  if (!(c.min_radius() > 0.0)) throw InvalidParameter("contour.radii", "the curve through them reaches r <= 0");
+  return c;
+}
+
 Contour Contour::with_center(Vec2 center) const {
   if (!finite(center)) throw InvalidParameter("contour.center", "must be finite");
   Contour c = *this;
@@ -172,7 +191,7 @@ double Contour::radius_at(double bearing_rad) const {
             ? A * knots_[i] + B * knots_[j] + ((A * A * A - A) * second_[i] + (B * B * B - B) * second_[j]) * h * h / 6
             : A * A * (1 + 2 * B) * knots_[i] + B * B * (1 + 2 * A) * knots_[j] +
                   h * A * B * (A * slopes_[i] - B * slopes_[j]);  // the cubic Hermite basis
-    return has_base_ ? v + base_.radius_at(phi) : v;
+    return !has_base_ ? v : base_factor_ ? v * base_.radius_at(phi) : v + base_.radius_at(phi);
   }
   const double n = static_cast<double>(radii_.size());
   double u = bearing_rad / units::kTwoPi;

@@ -42,7 +42,14 @@ const char* to_string(FootprintInterpolation i) {
   return i == FootprintInterpolation::kHermite ? "hermite" : "spline";
 }
 
-const char* to_string(FootprintBase b) { return b == FootprintBase::kEllipse ? "ellipse" : "circle"; }
+const char* to_string(FootprintBase b) {
+  switch (b) {
+    case FootprintBase::kEllipse: return "ellipse";
+    case FootprintBase::kEllipseRatio: return "ellipse_ratio";
+    case FootprintBase::kCircle: return "circle";
+  }
+  return "unknown";
+}
 
 namespace {
 using Clock = std::chrono::steady_clock;
@@ -118,6 +125,7 @@ Contour mirrored_contour(Vec2 center, double psi, const std::map<double, double>
   if (base_kind == FootprintBase::kCircle)  // a constant base: the interpolation is of r itself
     base.offset = 0, base.along = base.across = r_by_offset.begin()->second / 1000;
   if (used) *used = slopes ? FootprintInterpolation::kHermite : FootprintInterpolation::kSpline;
+  if (slopes && base_kind == FootprintBase::kEllipseRatio) return Contour::hermite_ratio(center, b, v, s, base);
   return slopes ? Contour::hermite(center, b, v, s, base) : Contour::spline(center, b, v, base);
 }
 }  // namespace
@@ -228,7 +236,7 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
       std::optional<ReachResult> planar = {};  // a planar solve on the axis, for planar_on_axis
       std::pair<double, double> start = {};     // its start (vx, vh)
       bool reused = false;                      // lifted from planar_on_axis, no solve
-      double predicted_circle = NAN;            // the first checks: predicted about the circle base
+      double predicted_by_base[3] = {NAN, NAN, NAN};  // the first checks: predicted about each base
     };
     const unsigned threads = o.threads == 0 ? std::max(1u, std::thread::hardware_concurrency()) : o.threads;
     // The caller's per-round callback is never entered by two solves at once (it may be from
@@ -436,28 +444,33 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
       // ahead and behind the middle of its landings, 2.6 km across).
       const std::optional<Contour> predicted =
           detail::footprint_contour(ctr, psi, r_by_offset, slope_by_offset, o.interpolation, nullptr, base);
-      const std::optional<Contour> circle =
-          base_chosen ? std::nullopt
-                      : detail::footprint_contour(ctr, psi, r_by_offset, slope_by_offset, o.interpolation, nullptr,
-                                                  FootprintBase::kCircle);
+      // The first checks are predicted about every base (kBases' order breaks ties).
+      constexpr FootprintBase kBases[] = {FootprintBase::kEllipse, FootprintBase::kEllipseRatio, FootprintBase::kCircle};
+      std::optional<Contour> alternatives[3];
+      if (!base_chosen)
+        for (int b = 0; b < 3; ++b)
+          alternatives[b] =
+              detail::footprint_contour(ctr, psi, r_by_offset, slope_by_offset, o.interpolation, nullptr, kBases[b]);
       for (std::size_t k = 0; k < take_n; ++k) {
         const double m = 0.5 * (open[k].first + open[k].second);
         batch.push_back({m, predicted ? predicted->radius_at(psi + m) * 1000 : 0.0, nearest(m), {}});
-        if (!base_chosen) batch.back().predicted_circle = circle ? circle->radius_at(psi + m) * 1000 : 0.0;
+        if (!base_chosen)
+          for (int b = 0; b < 3; ++b)
+            batch.back().predicted_by_base[b] = alternatives[b] ? alternatives[b]->radius_at(psi + m) * 1000 : 0.0;
       }
       solve_batch(batch);
       count(batch);
-      if (!base_chosen) {  // the base that predicted these first checks better, from here on
-        double worst_ellipse = 0, worst_circle = 0;
+      if (!base_chosen) {  // the base that predicted these first checks best, from here on
+        double worst[3] = {0, 0, 0};
         for (const Job& jb : batch)
-          if (has_solution(jb.result.status) && jb.result.x_max > 0) {
-            worst_ellipse = std::max(worst_ellipse, std::abs(jb.predicted - jb.result.x_max) / jb.result.x_max);
-            worst_circle = std::max(worst_circle, std::abs(jb.predicted_circle - jb.result.x_max) / jb.result.x_max);
-          }
-        if (worst_circle < worst_ellipse) {
-          base = FootprintBase::kCircle;
-          for (Job& jb : batch) jb.predicted = jb.predicted_circle;
-        }
+          if (has_solution(jb.result.status) && jb.result.x_max > 0)
+            for (int b = 0; b < 3; ++b)
+              worst[b] = std::max(worst[b], std::abs(jb.predicted_by_base[b] - jb.result.x_max) / jb.result.x_max);
+        int best = 0;
+        for (int b = 1; b < 3; ++b)
+          if (worst[b] < worst[best]) best = b;
+        base = kBases[best];
+        for (Job& jb : batch) jb.predicted = jb.predicted_by_base[best];
         base_chosen = true;
       }
       if (!take_all(batch)) return;

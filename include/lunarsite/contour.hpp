@@ -63,6 +63,12 @@ class Contour {
   /// spline() does, and unless there is one finite slope per sample.
   static Contour hermite(Vec2 center, std::vector<double> bearings_rad, std::vector<double> radii_km,
                          const std::vector<double>& slopes_km_per_rad, const Ellipse& base);
+  /// The same with the base as a factor: the cubic through q = r / base.radius_at and its slope
+  /// (dr/dphi base - r dbase/dphi) / base^2 at both ends; r(phi) = base.radius_at(phi) * that
+  /// cubic. C1, exact at the samples in value and slope, the ellipse on its own samples. Throws
+  /// as hermite() does.
+  static Contour hermite_ratio(Vec2 center, std::vector<double> bearings_rad, std::vector<double> radii_km,
+                               const std::vector<double>& slopes_km_per_rad, const Ellipse& base);
   /// The same contour about another centre.
   Contour with_center(Vec2 center) const;
 
@@ -89,6 +95,7 @@ class Contour {
   // Hermite: the same bearings and values, and their slopes (dr/dphi - base's) instead
   std::vector<double> bearings_, knots_, second_, slopes_;
   bool has_base_ = false;
+  bool base_factor_ = false;  // hermite_ratio: the values are r / base, and r = base * the cubic
   Ellipse base_;
 };
 

@@ -35,6 +35,9 @@ enum class FootprintBase {
   /// The ellipse through the solves ahead, across and behind, with its axis on the velocity: a
   /// lander's footprint is close to its reach at rest carried along by its velocity.
   kEllipse,
+  /// The same ellipse as a factor: r / the ellipse's r is interpolated (Contour::hermite_ratio;
+  /// with the spline, when a solve gives no slope, the ellipse).
+  kEllipseRatio,
   /// A circle about the centre (r itself is interpolated): for footprints the ellipse does not
   /// fit, such as a teardrop whose ground point lies near its rear edge.
   kCircle,
@@ -57,8 +60,8 @@ struct FootprintOptions {
   /// spend the budget there: the footprint ends kToleranceNotMet and names those bearings.
   double min_spacing = 0.04908738521234052;
   FootprintInterpolation interpolation = FootprintInterpolation::kHermite;
-  /// The interpolation's base. Unset (the default): whichever of the ellipse and the circle
-  /// predicts the first checks better (the smaller largest error; the ellipse on a tie), chosen
+  /// The interpolation's base. Unset (the default): whichever of the ellipse, its ratio and the
+  /// circle predicts the first checks better (the smaller largest error; in that order on a tie), chosen
   /// once from those checks, which cost no extra solve; the other levels and the contour use it.
   /// Set: that base throughout.
   std::optional<FootprintBase> base;

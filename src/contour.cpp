@@ -131,35 +131,28 @@ Contour Contour::spline(Vec2 center, std::vector<double> bearings, std::vector<d
 
 Contour Contour::hermite(Vec2 center, std::vector<double> bearings, std::vector<double> radii,
                          const std::vector<double>& slopes, const Ellipse& base) {
-  check_samples(center, bearings, radii);
-  base.validate();
-  if (slopes.size() != radii.size() || !std::all_of(slopes.begin(), slopes.end(), [](double s) { return std::isfinite(s); }))
-    throw InvalidParameter("contour.slopes", "needs one finite slope per sample");
-  Contour c;
-  c.center_ = center, c.has_base_ = true, c.base_ = base;
-  c.knots_.resize(radii.size()), c.slopes_.resize(radii.size());
-  for (std::size_t i = 0; i < radii.size(); ++i) {
-    c.knots_[i] = radii[i] - base.radius_at(bearings[i]);
-    c.slopes_[i] = slopes[i] - base.slope_at(bearings[i]);
-  }
-  c.radii_ = std::move(radii), c.bearings_ = std::move(bearings);
-  if (!(c.min_radius() > 0.0)) throw InvalidParameter("contour.radii", "the curve through them reaches r <= 0");
-  return c;
+  return hermite_about(center, std::move(bearings), std::move(radii), slopes, base, false);
 }
 
 Contour Contour::hermite_ratio(Vec2 center, std::vector<double> bearings, std::vector<double> radii,
                                const std::vector<double>& slopes, const Ellipse& base) {
+  return hermite_about(center, std::move(bearings), std::move(radii), slopes, base, true);
+}
+
+Contour Contour::hermite_about(Vec2 center, std::vector<double> bearings, std::vector<double> radii,
+                               const std::vector<double>& slopes, const Ellipse& base, bool factor) {
   check_samples(center, bearings, radii);
   base.validate();
   if (slopes.size() != radii.size() || !std::all_of(slopes.begin(), slopes.end(), [](double s) { return std::isfinite(s); }))
     throw InvalidParameter("contour.slopes", "needs one finite slope per sample");
   Contour c;
-  c.center_ = center, c.has_base_ = true, c.base_factor_ = true, c.base_ = base;
+  c.center_ = center, c.has_base_ = true, c.base_factor_ = factor, c.base_ = base;
   c.knots_.resize(radii.size()), c.slopes_.resize(radii.size());
   for (std::size_t i = 0; i < radii.size(); ++i) {
     const double b = base.radius_at(bearings[i]), db = base.slope_at(bearings[i]);
-    c.knots_[i] = radii[i] / b;
-    c.slopes_[i] = (slopes[i] * b - radii[i] * db) / (b * b);
+    // about the base: r - b and its slope; as a factor: r / b and (r' b - r b') / b^2
+    c.knots_[i] = factor ? radii[i] / b : radii[i] - b;
+    c.slopes_[i] = factor ? (slopes[i] * b - radii[i] * db) / (b * b) : slopes[i] - db;
   }
   c.radii_ = std::move(radii), c.bearings_ = std::move(bearings);
   if (!(c.min_radius() > 0.0)) throw InvalidParameter("contour.radii", "the curve through them reaches r <= 0");

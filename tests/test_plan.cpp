@@ -154,19 +154,12 @@ TEST(Contour, SplineAboutAnEllipseIsExactOnTheEllipse) {
   EXPECT_THROW(Contour::spline({0, 0}, b, v, Ellipse{0.0, 0.0, 1.0, NAN}), InvalidParameter);
 }
 
-// The ellipse's slope against central differences of its radius; the Hermite contour about it:
-// through samples of the ellipse (values and slopes) it is the ellipse; through samples of another
-// smooth periodic curve it matches them in value and slope, and its error falls as h^4 (16 times
-// from 12 to 24 samples in theory; measured 14.1).
-TEST(Contour, HermiteAboutAnEllipseMatchesValuesAndSlopes) {
-  for (const Ellipse& e : {Ellipse{0.5, 3.0, 10.0, 7.0}, Ellipse{-1.0, -2.0, 5.0, 9.0}, Ellipse{0.0, 0.0, 4.0, 4.0}})
-    for (int k = 0; k < 72; ++k) {
-      const double phi = 5 * kPi * k / 180, h = 1e-6;
-      EXPECT_NEAR(e.slope_at(phi), (e.radius_at(phi + h) - e.radius_at(phi - h)) / (2 * h), 1e-7) << k;
-    }
-  const Ellipse e{0.5, 3.0, 10.0, 7.0};
-  auto curve = [&](double phi) { return e.radius_at(phi) + 0.2 * std::cos(2 * phi) + 0.1 * std::sin(3 * phi); };
-  auto curve_slope = [&](double phi) { return e.slope_at(phi) - 0.4 * std::sin(2 * phi) + 0.3 * std::cos(3 * phi); };
+// The checks both Hermite forms about an ellipse pass, `make` building one from (bearings, radii,
+// slopes, base): the ellipse itself on its own samples, exact in value and slope at every sample
+// (central differences), fourth order on `curve` (the error falls 13-19 times from 12 to 24
+// samples), periodic, and refused without one finite slope per sample.
+template <class Make, class Curve, class Slope>
+void expect_hermite_about(const Ellipse& e, Make make, Curve curve, Slope curve_slope) {
   auto samples = [&](int n, bool on) {
     std::vector<double> b, v, s;
     for (int i = 0; i < n; ++i) {
@@ -174,7 +167,7 @@ TEST(Contour, HermiteAboutAnEllipseMatchesValuesAndSlopes) {
       v.push_back(on ? e.radius_at(b.back()) : curve(b.back()));
       s.push_back(on ? e.slope_at(b.back()) : curve_slope(b.back()));
     }
-    return Contour::hermite({1, 2}, b, v, s, e);
+    return make(b, v, s, e);
   };
   const Contour on = samples(5, true);
   for (int k = 0; k < 100; ++k) EXPECT_NEAR(on.radius_at(0.0628 * k), e.radius_at(0.0628 * k), 1e-12);
@@ -194,9 +187,26 @@ TEST(Contour, HermiteAboutAnEllipseMatchesValuesAndSlopes) {
   EXPECT_LT(ratio, 19.0);
   EXPECT_NEAR(c12.radius_at(1.0 + units::kTwoPi), c12.radius_at(1.0), 1e-12);
   const std::vector<double> b{0.0, 2.0, 4.0}, v{5.0, 6.0, 7.0};
-  EXPECT_THROW(Contour::hermite({0, 0}, b, v, {0.0, 1.0}, e), InvalidParameter);
-  EXPECT_THROW(Contour::hermite({0, 0}, b, v, {0.0, NAN, 1.0}, e), InvalidParameter);
-  EXPECT_THROW(Contour::hermite({0, 0}, b, v, {0.0, 0.0, 0.0}, Ellipse{0.0, 0.0, -1.0, 4.0}), InvalidParameter);
+  EXPECT_THROW(make(b, v, {0.0, 1.0}, e), InvalidParameter);
+  EXPECT_THROW(make(b, v, {0.0, NAN, 1.0}, e), InvalidParameter);
+  EXPECT_THROW(make(b, v, {0.0, 0.0, 0.0}, Ellipse{0.0, 0.0, -1.0, 4.0}), InvalidParameter);
+}
+
+// The ellipse's slope against central differences of its radius; the Hermite contour about it:
+// through samples of the ellipse (values and slopes) it is the ellipse; through samples of another
+// smooth periodic curve it matches them in value and slope, and its error falls as h^4 (16 times
+// from 12 to 24 samples in theory; measured 14.1).
+TEST(Contour, HermiteAboutAnEllipseMatchesValuesAndSlopes) {
+  for (const Ellipse& e : {Ellipse{0.5, 3.0, 10.0, 7.0}, Ellipse{-1.0, -2.0, 5.0, 9.0}, Ellipse{0.0, 0.0, 4.0, 4.0}})
+    for (int k = 0; k < 72; ++k) {
+      const double phi = 5 * kPi * k / 180, h = 1e-6;
+      EXPECT_NEAR(e.slope_at(phi), (e.radius_at(phi + h) - e.radius_at(phi - h)) / (2 * h), 1e-7) << k;
+    }
+  const Ellipse e{0.5, 3.0, 10.0, 7.0};
+  expect_hermite_about(
+      e, [](std::vector<double> b, std::vector<double> v, const std::vector<double>& s, const Ellipse& base) { return Contour::hermite({1, 2}, b, v, s, base); },
+      [&](double phi) { return e.radius_at(phi) + 0.2 * std::cos(2 * phi) + 0.1 * std::sin(3 * phi); },
+      [&](double phi) { return e.slope_at(phi) - 0.4 * std::sin(2 * phi) + 0.3 * std::cos(3 * phi); });
 }
 
 // The ellipse as a factor (Contour::hermite_ratio): the ellipse itself on its own samples, exact
@@ -207,38 +217,11 @@ TEST(Contour, HermiteRatioAboutAnEllipseMatchesValuesAndSlopes) {
   const Ellipse e{0.5, 3.0, 10.0, 7.0};
   auto factor = [](double phi) { return 1 + 0.05 * std::cos(2 * phi) + 0.02 * std::sin(3 * phi); };
   auto factor_slope = [](double phi) { return -0.1 * std::sin(2 * phi) + 0.06 * std::cos(3 * phi); };
-  auto curve = [&](double phi) { return e.radius_at(phi) * factor(phi); };
-  auto curve_slope = [&](double phi) { return e.slope_at(phi) * factor(phi) + e.radius_at(phi) * factor_slope(phi); };
-  auto samples = [&](int n, bool on) {
-    std::vector<double> b, v, s;
-    for (int i = 0; i < n; ++i) {
-      b.push_back(units::kTwoPi * i / n + 0.1);
-      v.push_back(on ? e.radius_at(b.back()) : curve(b.back()));
-      s.push_back(on ? e.slope_at(b.back()) : curve_slope(b.back()));
-    }
-    return Contour::hermite_ratio({1, 2}, b, v, s, e);
-  };
-  const Contour on = samples(5, true);
-  for (int k = 0; k < 100; ++k) EXPECT_NEAR(on.radius_at(0.0628 * k), e.radius_at(0.0628 * k), 1e-12);
-  auto max_error = [&](const Contour& c) {
-    double m = 0;
-    for (int k = 0; k < 1000; ++k) m = std::max(m, std::abs(c.radius_at(0.00628 * k) - curve(0.00628 * k)));
-    return m;
-  };
-  const Contour c12 = samples(12, false), c24 = samples(24, false);
-  for (std::size_t i = 0; i < c12.sample_bearings().size(); ++i) {
-    const double b = c12.sample_bearings()[i], h = 1e-6;
-    EXPECT_NEAR(c12.radius_at(b), curve(b), 1e-12);
-    EXPECT_NEAR((c12.radius_at(b + h) - c12.radius_at(b - h)) / (2 * h), curve_slope(b), 1e-6);
-  }
-  const double ratio = max_error(c12) / max_error(c24);
-  EXPECT_GT(ratio, 13.0) << ratio;
-  EXPECT_LT(ratio, 19.0);
-  EXPECT_NEAR(c12.center().x, 1.0, 0.0);
-  const std::vector<double> b{0.0, 2.0, 4.0}, v{5.0, 6.0, 7.0};
-  EXPECT_THROW(Contour::hermite_ratio({0, 0}, b, v, {0.0, 1.0}, e), InvalidParameter);
-  EXPECT_THROW(Contour::hermite_ratio({0, 0}, b, v, {0.0, NAN, 1.0}, e), InvalidParameter);
-  EXPECT_THROW(Contour::hermite_ratio({0, 0}, b, {5.0, -6.0, 7.0}, {0.0, 0.0, 0.0}, e), InvalidParameter);
+  expect_hermite_about(
+      e, [](std::vector<double> b, std::vector<double> v, const std::vector<double>& s, const Ellipse& base) { return Contour::hermite_ratio({1, 2}, b, v, s, base); },
+      [&](double phi) { return e.radius_at(phi) * factor(phi); },
+      [&](double phi) { return e.slope_at(phi) * factor(phi) + e.radius_at(phi) * factor_slope(phi); });
+  EXPECT_THROW(Contour::hermite_ratio({0, 0}, {0.0, 2.0, 4.0}, {5.0, -6.0, 7.0}, {0.0, 0.0, 0.0}, e), InvalidParameter);
 }
 
 // A moving lander: a radius override contradicts its footprint and is refused before any solve.

@@ -89,6 +89,8 @@ class Contour {
   bool valid() const;
 
  private:
+  static Contour hermite_about(Vec2 center, std::vector<double> bearings_rad, std::vector<double> radii_km,
+                               const std::vector<double>& slopes_km_per_rad, const Ellipse& base, bool factor);
   Vec2 center_;
   std::vector<double> radii_{0.0};
   // spline: bearings, the interpolated values there (r, or r - base) and their second derivatives;

@@ -101,8 +101,9 @@ Ellipse footprint_base(double psi, const std::map<double, double>& r_by_offset) 
 
 // The contour through the half-plane's solves (r and slope dr/dphi, m and m/rad, by offset),
 // mirrored about the velocity's bearing psi (r(psi - d) = r(psi + d), so the slope changes
-// sign), about the base ellipse or, for kCircle, a circle (a constant: r itself is interpolated):
-// Hermite when asked and every slope is known, else the spline; `used` says which.
+// sign), about the base ellipse (added back, or for kEllipseRatio with Hermite a factor) or, for
+// kCircle, a circle (a constant: r itself is interpolated): Hermite when asked and every slope is
+// known, else the spline; `used` says which.
 Contour mirrored_contour(Vec2 center, double psi, const std::map<double, double>& r_by_offset,
                          const std::map<double, double>& slope_by_offset, FootprintInterpolation how,
                          FootprintInterpolation* used, FootprintBase base_kind) {
@@ -442,15 +443,16 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
       // check is then against r = 0 (error 1), and every open interval is split. A footprint far
       // thinner across its centre than along it does that at first (a lander at 150 m/s: 0.39 km
       // ahead and behind the middle of its landings, 2.6 km across).
-      const std::optional<Contour> predicted =
-          detail::footprint_contour(ctr, psi, r_by_offset, slope_by_offset, o.interpolation, nullptr, base);
-      // The first checks are predicted about every base (kBases' order breaks ties).
+      // The first checks are predicted about every base (kBases' order breaks ties; the first is
+      // the default's), the others about the chosen one.
       constexpr FootprintBase kBases[] = {FootprintBase::kEllipse, FootprintBase::kEllipseRatio, FootprintBase::kCircle};
       std::optional<Contour> alternatives[3];
-      if (!base_chosen)
-        for (int b = 0; b < 3; ++b)
-          alternatives[b] =
-              detail::footprint_contour(ctr, psi, r_by_offset, slope_by_offset, o.interpolation, nullptr, kBases[b]);
+      for (int b = 0; b < (base_chosen ? 0 : 3); ++b)
+        alternatives[b] =
+            detail::footprint_contour(ctr, psi, r_by_offset, slope_by_offset, o.interpolation, nullptr, kBases[b]);
+      const std::optional<Contour> predicted =
+          base_chosen ? detail::footprint_contour(ctr, psi, r_by_offset, slope_by_offset, o.interpolation, nullptr, base)
+                      : alternatives[0];
       for (std::size_t k = 0; k < take_n; ++k) {
         const double m = 0.5 * (open[k].first + open[k].second);
         batch.push_back({m, predicted ? predicted->radius_at(psi + m) * 1000 : 0.0, nearest(m), {}});

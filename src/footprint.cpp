@@ -355,8 +355,7 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
       const bool solved = has_solution(r.status);
       s.check_error = std::isnan(jb.predicted) || !solved ? nan : std::abs(jb.predicted - r.x_max) / r.x_max;
       // Ahead and behind the slope is zero by the mirror symmetry (the solves give it to rounding).
-      const bool on_axis = d == 0.0 || std::abs(d - units::kPi) < 1e-12;
-      s.slope_m_per_rad = !solved ? nan : on_axis ? 0.0 : bearing_derivative(r, psi + d, velocity, origin);
+      s.slope_m_per_rad = !solved ? nan : s.on_axis() ? 0.0 : bearing_derivative(r, psi + d, velocity, origin);
       f.solves.push_back(s);
       return f.solves.back();
     };

@@ -10,6 +10,7 @@
 /// solves between solved bearings. A lander with no horizontal velocity (at rest, or moving only
 /// up or down) has the planar circle: one planar solve, no sweep.
 #include <Eigen/Dense>
+#include <cmath>
 #include <map>
 #include <optional>
 #include <string>
@@ -17,6 +18,7 @@
 
 #include "lunarsite/contour.hpp"
 #include "lunarsite/reach.hpp"
+#include "lunarsite/units.hpp"
 #include "lunarsite/vehicle.hpp"
 
 namespace lunarsite {
@@ -128,6 +130,8 @@ struct BearingSolve {
   /// Relative error of the contour through the bearings solved before this one, at this
   /// bearing (a check); NaN for the initial bearings and for a solve without a solution.
   double check_error = 0.0;
+  /// Ahead or behind (offset 0 or pi, to rounding): on the velocity's axis, its own mirror image.
+  bool on_axis() const { return offset == 0.0 || std::abs(offset - units::kPi) < 1e-12; }
 };
 
 struct Footprint {

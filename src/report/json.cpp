@@ -209,9 +209,8 @@ std::string to_json(const Mission& m, const PlanResult& r, const JsonOptions& jo
     for (const BearingSolve& s : f.solves) {
       // ahead and behind (offsets 0 and pi) are their own mirror images, to the bit
       const double bearing = units::bearing_deg(f.velocity_bearing + s.offset);
-      const bool on_axis = s.offset == 0.0 || std::abs(s.offset - units::kPi) < 1e-12;  // as solve_footprint
       solves.push_back({{"bearing_deg", bearing},
-                        {"mirrored_deg", on_axis ? bearing : units::bearing_deg(f.velocity_bearing - s.offset)},
+                        {"mirrored_deg", s.on_axis() ? bearing : units::bearing_deg(f.velocity_bearing - s.offset)},
                         {"r_km", has_solution(s.status) ? json(s.r_m / 1000) : json(nullptr)},
                         {"status", to_string(s.status)},
                         {"iterations", s.iterations},

@@ -45,12 +45,12 @@ void print_summary(std::ostream& out, const lunarsite::Mission& m, const lunarsi
                motion.c_str(), fp.iterations, fp.seconds);
     else if (fp.contour)
       out << f("footprint:    ahead %.4f km, across %.4f km, behind %.4f km%s (%s; %s; %d bearing "
-               "solves, %d Ipopt iterations, interpolation error %.2g, %.1f s)\n",
+               "solves, %d Ipopt iterations, interpolation error %.2g (%.2g m), %.1f s)\n",
                fp.ahead_km, fp.across_km, fp.behind_km,
                fp.recentred ? f(" about (%.4f, %.4f) km, the ground point outside", fp.center_km.x, fp.center_km.y).c_str()
                             : "",
                to_string(fp.status), motion.c_str(), fp.bearing_solves, fp.iterations, fp.max_interpolation_error,
-               fp.seconds);
+               fp.max_interpolation_error_m, fp.seconds);
     else
       out << f("footprint:    none (%s; %s; %d bearing solves, %d Ipopt iterations, %.1f s)\n", to_string(fp.status),
                motion.c_str(), fp.bearing_solves, fp.iterations, fp.seconds);

@@ -7,6 +7,7 @@ foreach(b bench_paths bench_reach bench_paths_scenario bench_grid bench_bearing 
   target_include_directories(${b} PRIVATE ${PROJECT_SOURCE_DIR}/apps)  # number_checks.hpp
   lunarsite_warnings(${b})
 endforeach()
+target_include_directories(bench_bearing PRIVATE ${PROJECT_SOURCE_DIR}/src)  # footprint_common.hpp: the warped start
 # The KKT solver's own benchmark: its internal header and the tests' KKT systems.
 add_executable(bench_kkt bench_kkt.cpp)
 target_link_libraries(bench_kkt PRIVATE lunarsite::lunarsite lunarsite::kkt CLI11::CLI11)

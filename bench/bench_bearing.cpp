@@ -11,6 +11,9 @@
 //   on its predecessor's mesh alone). --m0, --m-min, --h0: another vehicle (a campaign's case:
 //   docs/vertical-descent.md, "Moving starts"). --kkt-split B: IpoptOptions::kkt_split. The JSON line ends
 //   with the result's reason.
+//   --warp-from A --warp-other B: solves A and B, then --bearing from A or B moved in time as the
+//   footprint's warped checks start (FootprintOptions::warp_below). --map SCENARIO: its vehicle
+//   and velocity.
 //   --help lists the options.
 // --csv writes the solution in the bearing's frame at the mesh's nodes and midpoints (or, with
 // --samples M, at M + 1 equal steps of time): t, the 11 states, the 5 controls;
@@ -22,6 +25,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -31,6 +35,8 @@
 #include "ipopt_option.hpp"
 #include "lunarsite/bearing_reach.hpp"
 #include "lunarsite/errors.hpp"
+#include "footprint_common.hpp"
+#include "lunarsite/scenario.hpp"
 #include "lunarsite/units.hpp"
 
 int main(int argc, char** argv) {
@@ -42,6 +48,7 @@ int main(int argc, char** argv) {
   bool verbose = false;
   bool reuse_mesh = false;
   double sweep_deg = 0;
+  double warp_deg = NAN, warp_other_deg = NAN;
   bool planar = false;
   lunarsite::ReachOptions o;
   std::vector<double> vel;
@@ -53,6 +60,10 @@ int main(int argc, char** argv) {
   app.add_option("--mesh", mesh, "write the converged mesh (node times over tf)");
   app.add_option("--from", from_deg, "first solve this bearing, then the bearing warm-started from it");
   app.add_flag("--reuse-mesh", reuse_mesh, "with --from or --sweep: on its mesh with its multipliers");
+  app.add_option("--warp-from", warp_deg,
+                 "with --warp-other: solve these two bearings, then --bearing between them started as the "
+                 "footprint's warped checks are (detail::warped_start; prints all three)");
+  app.add_option("--warp-other", warp_other_deg, "the other neighbour of --warp-from");
   app.add_option("--sweep", sweep_deg, "from --bearing to 180 in these steps, each from the one before")
       ->check(cli_checks::kPositive);
   app.add_flag("--planar", planar, "the planar reach from the velocity's along-track part instead");
@@ -99,7 +110,15 @@ int main(int argc, char** argv) {
   add_kkt_option(app, o.solve.ipopt.kkt_solver);
   add_kkt_early_stop_option(app, o.solve.ipopt.kkt_early_stop);
   add_kkt_split_option(app, o.solve.ipopt.kkt_split);
+  std::string map;
+  app.add_option("--map", map, "a scenario: its vehicle and lander.velocity instead of the defaults")
+      ->check(CLI::ExistingFile);
   CLI11_PARSE(app, argc, argv);
+  if (!map.empty()) {
+    const lunarsite::Scenario sc = lunarsite::load_scenario(map);
+    p = sc.vehicle;
+    v = {sc.lander_velocity[0], sc.lander_velocity[1], sc.lander_velocity[2]};
+  }
   if (!vel.empty()) v = {vel[0], vel[1], vel[2]};
   if (no_axis) o.planar_on_axis = false;
   try {
@@ -133,6 +152,26 @@ int main(int argc, char** argv) {
     const double b = bearing_deg * lunarsite::units::kDeg;
     st.vx = std::cos(b) * v[0] + std::sin(b) * v[1], st.vh = v[2];
     const lunarsite::ReachResult r = lunarsite::solve_reach(p, st, o);
+    print(r, bearing_deg);
+    rounds(r);
+    return 0;
+  }
+  if (!std::isnan(warp_deg)) {
+    // The check between two solved bearings as the footprint starts it when it warps
+    // (FootprintOptions::warp_below): the two neighbours solved cold, then --bearing from
+    // detail::warped_start.
+    if (std::isnan(warp_other_deg)) return std::fprintf(stderr, "bench_bearing: --warp-from needs --warp-other\n"), 2;
+    lunarsite::ReachOptions of = o;
+    of.planar_on_axis = false;
+    const lunarsite::ReachResult a = lunarsite::solve_bearing_reach(p, warp_deg * lunarsite::units::kDeg, v, of);
+    print(a, warp_deg);
+    const lunarsite::ReachResult b = lunarsite::solve_bearing_reach(p, warp_other_deg * lunarsite::units::kDeg, v, of);
+    print(b, warp_other_deg);
+    const double share = (bearing_deg - warp_deg) / (warp_other_deg - warp_deg);
+    const std::optional<lunarsite::ReachResult> w = lunarsite::detail::warped_start(p, a, b, share);
+    if (!w) return std::fprintf(stderr, "bench_bearing: no warped start (no multipliers, or the two burn unlike)\n"), 1;
+    const lunarsite::ReachResult r = lunarsite::solve_bearing_reach(p, bearing_deg * lunarsite::units::kDeg, v,
+                                                                    lunarsite::detail::warped_check_options(of, *w), &*w, true);
     print(r, bearing_deg);
     rounds(r);
     return 0;

@@ -84,6 +84,10 @@ int main(int argc, char** argv) {
   app.add_option("--planar-guess-below", fo.reach.planar_guess_below,
                  "ReachOptions::planar_guess_below (a fraction of sqrt(2 g h0); 0: the built-in guess)")
       ->check(cli_checks::kNonNegative);
+  app.add_option("--warp-below", fo.warp_below,
+                 "FootprintOptions::warp_below (checks halving an interval whose check missed by at most this start "
+                 "from a neighbour moved in time; 0: never)")
+      ->check(cli_checks::kNonNegative);
   app.add_option("--bearing-switch-settle", fo.bearing_switch_settle,
                  "FootprintOptions::bearing_switch_settle (a fraction of the tolerance; 0: the reach's own, 1e-6 of r)")
       ->check(cli_checks::kNonNegative);
@@ -186,12 +190,12 @@ int main(int argc, char** argv) {
                   moving_best, moving_iterations, f.seconds / moving_best);
   std::printf("{\"velocity_m_s\": [%g, %g, %g], \"tolerance\": %g, \"threads\": %u, \"kkt_threads\": %d, \"planar_s\": %.4f, "
               "\"planar_before_s\": %.4f, \"planar_after_s\": %.4f, \"planar_iterations\": %d, \"planar_status\": \"%s\", \"footprint_s\": %.3f, \"footprint_status\": \"%s\", "
-              "\"solves\": %zu, \"iterations\": %d, \"max_interpolation_error\": %.3g, \"ahead_km\": %.6f, "
+              "\"solves\": %zu, \"iterations\": %d, \"max_interpolation_error\": %.3g, \"max_interpolation_error_m\": %.3g, \"ahead_km\": %.6f, "
               "\"across_km\": %.6f, \"behind_km\": %.6f, \"interpolation\": \"%s\", \"base\": \"%s\", \"footprint_over_planar\": %.1f, "
               "%s\"target\": 10}\n",
               vel[0], vel[1], vel[2], fo.tolerance, fo.threads, kkt_threads, planar_s, planar_before_s, planar_after_s,
               planar_iterations, planar_status, f.seconds,
-              lunarsite::to_string(f.status), f.solves.size(), f.iterations, f.max_interpolation_error, f.ahead_km,
+              lunarsite::to_string(f.status), f.solves.size(), f.iterations, f.max_interpolation_error, f.max_interpolation_error_m, f.ahead_km,
               f.across_km, f.behind_km, interpolation.c_str(), lunarsite::to_string(f.base), f.seconds / planar_s, moving);
   return f.status == lunarsite::FootprintStatus::kSolved ? 0 : 1;
 }

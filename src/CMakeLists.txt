@@ -61,7 +61,7 @@ lunarsite_component(lunarsite_ocp ocp
   collocation/trajectory.cpp collocation/hermite_simpson.cpp collocation/hermite_simpson_defects.cpp
   collocation/hermite_simpson_compressed.cpp
   collocation/hermite_simpson_warm_start.cpp collocation/mesh_refinement.cpp collocation/ocp_solver.cpp
-  collocation/quadrature_reduction.cpp
+  collocation/quadrature_reduction.cpp collocation/time_warp.cpp
   nlp/ipopt_adapter.cpp nlp/kkt_layout.cpp nlp/kkt_select.cpp)
 add_dependencies(lunarsite_ocp lunarsite_pardiso)
 target_link_libraries(lunarsite_ocp PUBLIC Eigen3::Eigen PRIVATE Ipopt::Ipopt lunarsite_kkt ${CMAKE_DL_LIBS})

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "lunarsite/bearing_reach.hpp"
+#include "lunarsite/collocation/time_warp.hpp"
 #include "lunarsite/errors.hpp"
 #include "lunarsite/units.hpp"
 #include "footprint_common.hpp"
@@ -168,6 +169,9 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
   if (!velocity.allFinite()) throw InvalidParameter("velocity", "must be finite");
   if (!std::isfinite(center.x) || !std::isfinite(center.y)) throw InvalidParameter("ground_point", "must be finite");
   if (!(o.tolerance > 0)) throw InvalidParameter("footprint.tolerance", "must be > 0");
+  if (!(o.warp_below >= 0)) throw InvalidParameter("footprint.warp_below", "must be >= 0 (0: never)");
+  if (!(o.warp_knots >= 0) || !std::isfinite(o.warp_knots))
+    throw InvalidParameter("footprint.warp_knots", "must be finite and >= 0");
   if (o.initial_bearings < 3) throw InvalidParameter("footprint.initial_bearings", "must be >= 3");
   if (o.max_bearings < o.initial_bearings) throw InvalidParameter("footprint.max_bearings", "must be >= initial_bearings");
   if (!(o.rest_speed >= 0)) throw InvalidParameter("footprint.rest_speed", "must be >= 0");
@@ -237,6 +241,7 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
       std::optional<ReachResult> planar = {};  // a planar solve on the axis, for planar_on_axis
       std::pair<double, double> start = {};     // its start (vx, vh)
       bool reused = false;                      // lifted from planar_on_axis, no solve
+      std::optional<ReachResult> warped = {};   // a neighbour moved in time (warp_below): its start
       double predicted_by_base[3] = {NAN, NAN, NAN};  // the first checks: predicted about each base
     };
     const unsigned threads = o.threads == 0 ? std::max(1u, std::thread::hardware_concurrency()) : o.threads;
@@ -281,7 +286,12 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
         const std::optional<PlanarStart> axis =
             o.reach.planar_on_axis ? planar_start_on_axis(p, psi + jb.offset, velocity, origin) : std::nullopt;
         if (!axis) {
-          jb.result = solve_bearing_reach(p, psi + jb.offset, velocity, ro, jb.from, false, origin);
+          if (jb.warped) {
+            jb.result = solve_bearing_reach(p, psi + jb.offset, velocity, detail::warped_check_options(ro, *jb.warped),
+                                            &*jb.warped, true, origin);
+          } else {
+            jb.result = solve_bearing_reach(p, psi + jb.offset, velocity, ro, jb.from, false, origin);
+          }
           return;
         }
         const auto t_start = Clock::now();
@@ -351,6 +361,7 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
       BearingSolve s;
       s.offset = d, s.r_m = r.x_max, s.status = r.status, s.seconds = r.total_seconds;
       s.reused = jb.reused, s.iterations = jb.reused ? 0 : r.iterations;
+      s.warped = jb.warped.has_value();
       const double nan = std::numeric_limits<double>::quiet_NaN();
       const bool solved = has_solution(r.status);
       s.check_error = std::isnan(jb.predicted) || !solved ? nan : std::abs(jb.predicted - r.x_max) / r.x_max;
@@ -427,6 +438,7 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
 
     // Check every interval at its middle; split it while the check misses the tolerance.
     std::vector<std::pair<double, double>> open;
+    std::map<std::pair<double, double>, double> parent_error;  // an open interval's by its ends: the check it halves
     for (int i = 0; i + 1 < n0; ++i) open.emplace_back(units::kPi * i / (n0 - 1), units::kPi * (i + 1) / (n0 - 1));
     bool budget = false;
     std::vector<double> unresolved;  // offsets of checks that missed at the minimum spacing
@@ -455,6 +467,14 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
       for (std::size_t k = 0; k < take_n; ++k) {
         const double m = 0.5 * (open[k].first + open[k].second);
         batch.push_back({m, predicted ? predicted->radius_at(psi + m) * 1000 : 0.0, nearest(m), {}});
+        const auto parent = parent_error.find(open[k]);
+        if (parent != parent_error.end() && parent->second <= o.warp_below) {
+          const auto a = results.find(open[k].first), b = results.find(open[k].second);
+          if (a != results.end() && b != results.end()) {
+            const double share = (m - a->first) / (b->first - a->first);
+            batch.back().warped = detail::warped_start(p, a->second, b->second, share, o.warp_knots);
+          }
+        }
         if (!base_chosen)
           for (int b = 0; b < 3; ++b)
             batch.back().predicted_by_base[b] = alternatives[b] ? alternatives[b]->radius_at(psi + m) * 1000 : 0.0;
@@ -482,9 +502,11 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
         const double m = batch[k].offset, err = f.solves[listed + k].check_error;
         if (err > o.tolerance && 0.5 * (b - a) >= o.min_spacing) {
           next.emplace_back(a, m), next.emplace_back(m, b);
+          parent_error[{a, m}] = parent_error[{m, b}] = err;
         } else {
           if (err > o.tolerance) unresolved.push_back(m);
           f.max_interpolation_error = std::max(f.max_interpolation_error, err);
+          f.max_interpolation_error_m = std::max(f.max_interpolation_error_m, err * f.solves[listed + k].r_m);
         }
       }
       open.swap(next);
@@ -512,12 +534,14 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
       std::string at;
       for (double d : unresolved) at += (at.empty() ? "" : ", ") + bearing_deg(psi + d);
       f.reason = "the check at bearing(s) " + at + " deg misses the tolerance " + g3(o.tolerance) +
-                 " (interpolation error up to " + g3(f.max_interpolation_error) + ") where a further split would put " +
+                 " (interpolation error up to " + g3(f.max_interpolation_error) + ", " +
+                 g3(f.max_interpolation_error_m) + " m) where a further split would put " +
                  "solved bearings closer than min_spacing (" + g3(o.min_spacing / units::kDeg) +
                  " deg): r is not smooth there (nearby local optima of the bearing solves)";
     } else {
       f.status = FootprintStatus::kSolved;
-      f.reason = "interpolation error at most " + g3(f.max_interpolation_error) + " of r (tolerance " +
+      f.reason = "interpolation error at most " + g3(f.max_interpolation_error) + " of r, " +
+                 g3(f.max_interpolation_error_m) + " m (tolerance " +
                  g3(o.tolerance) + ")";
     }
   };
@@ -611,5 +635,47 @@ Divert solve_divert(const VehicleParams& p, Vec2 ground_point_km, const Eigen::V
   }
   return d;
 }
+
+namespace detail {
+
+std::optional<ReachResult> warped_start(const VehicleParams& p, const ReachResult& a, const ReachResult& b, double share,
+                                        double knots) {
+  const ReachResult* src = nullptr;
+  for (const ReachResult* r : {&a, &b})
+    if (!r->trajectory.empty() && !r->duals.empty() &&
+        (!src || r->trajectory.intervals() < src->trajectory.intervals()))
+      src = r;
+  if (!src || a.trajectory.empty() || b.trajectory.empty()) return std::nullopt;
+  const std::optional<BurnShape> sa = burn_shape(a.trajectory, 0, p.td_min, p.td_max);
+  const std::optional<BurnShape> sb = burn_shape(b.trajectory, 0, p.td_min, p.td_max);
+  const std::optional<BurnShape> ss = src == &a ? sa : sb;
+  if (!sa || !sb) return std::nullopt;
+  const double ta = a.trajectory.final_time(), tb = b.trajectory.final_time();
+  // The same structure on both sides: every knot within `knots` of the horizon of the other's.
+  const double horizon = std::max(ta, tb);
+  for (const auto& [x, y] : {std::pair{sa->on, sb->on}, {sa->off, sb->off}, {sa->coast_end, sb->coast_end}})
+    if (std::abs(x * ta - y * tb) > knots * horizon) return std::nullopt;
+  const double tf = (1 - share) * ta + share * tb;
+  auto lerp = [&](double x, double y) { return ((1 - share) * x * ta + share * y * tb) / tf; };
+  std::vector<double> from{0.0, ss->on, ss->off}, to{0.0, lerp(sa->on, sb->on), lerp(sa->off, sb->off)};
+  if (ss->coast_end < 1.0) from.push_back(ss->coast_end), to.push_back(lerp(sa->coast_end, sb->coast_end));
+  from.push_back(1.0), to.push_back(1.0);
+  for (std::size_t i = 1; i < from.size(); ++i)
+    if (!(from[i] > from[i - 1]) || !(to[i] > to[i - 1])) return std::nullopt;
+  const Lander3dModel model(p);
+  WarpedStart w = warp_time(model, src->trajectory, src->duals, from, to, tf);
+  ReachResult out;
+  out.trajectory = std::move(w.trajectory);
+  out.duals = std::move(w.duals);
+  out.history = src->history;
+  return out;
+}
+
+ReachOptions warped_check_options(ReachOptions o, const ReachResult& start) {
+  const bool smoothed = !start.history.empty() && start.history.back().control_smoothing > 0;
+  o.solve.mesh.smoothing_trigger = smoothed ? 0 : std::numeric_limits<int>::max();
+  return o;
+}
+}  // namespace detail
 
 }  // namespace lunarsite

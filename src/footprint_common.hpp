@@ -20,4 +20,20 @@ std::optional<Contour> footprint_contour(Vec2 center, double psi, const std::map
                                          FootprintInterpolation* used = nullptr,
                                          FootprintBase base = FootprintBase::kEllipse);
 
+/// The start of a check between the solves `a` and `b` at `share` of the way from a to b
+/// (FootprintOptions::warp_below): the one of the two with multipliers (a 3-D solve; the planar
+/// solves lifted onto the axis have none) and the smaller mesh, moved in time (warp_time) so
+/// that its main engine's first burn and longest coast (burn_shape, control 0 between td_min and
+/// td_max) fall where a's and b's interpolate to, linearly in the bearing, in seconds; its
+/// history is the source's (whose smoothing the check keeps: warped_check_options). nullopt when
+/// neither has multipliers, either has no such burn, a's and b's knots differ by more than
+/// `knots` of the longer horizon (FootprintOptions::warp_knots), or the knots do not increase.
+std::optional<ReachResult> warped_start(const VehicleParams& p, const ReachResult& a, const ReachResult& b,
+                                        double share, double knots = 0.1);
+
+/// The options of a check solved from `start` (warped_start): smoothed from its first solve when
+/// the source's last solve was smoothed, never otherwise (the warm first solve's iterations say
+/// nothing about how hard the problem is, which is what MeshOptions::smoothing_trigger reads).
+ReachOptions warped_check_options(ReachOptions o, const ReachResult& start);
+
 }  // namespace lunarsite::detail

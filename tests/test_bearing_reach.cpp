@@ -20,6 +20,7 @@
 #include "lunarsite/units.hpp"
 #include "lunarsite/vertical_descent.hpp"
 #include "footprint_common.hpp"
+#include "lunarsite/collocation/time_warp.hpp"
 #include "reach_common.hpp"
 #include "kkt_cores.hpp"
 
@@ -536,6 +537,15 @@ TEST(Footprint, MovingLanderContourThroughSolvedBearingsMirroredAboutTheVelocity
   }
   EXPECT_LE(f.max_interpolation_error, o.tolerance);
   EXPECT_LE(f.max_interpolation_error, worst_check);
+  // In metres: one of the final checks' miss, err r, and no final check's relative error above
+  // the one reported.
+  EXPECT_GT(f.max_interpolation_error_m, 0.0);
+  bool found = false;
+  for (const BearingSolve& s : f.solves)
+    if (!std::isnan(s.check_error) && s.check_error * s.r_m == f.max_interpolation_error_m)
+      found = s.check_error <= f.max_interpolation_error;
+  EXPECT_TRUE(found) << f.max_interpolation_error_m;
+  EXPECT_NE(f.reason.find(" m (tolerance"), std::string::npos) << f.reason;
   EXPECT_NEAR(f.ahead_km, 17.56, 0.05);
   EXPECT_NEAR(f.behind_km, 3.88, 0.05);
   EXPECT_GT(f.across_km, f.behind_km);
@@ -621,6 +631,83 @@ TEST(Footprint, TheBaseThatPredictsTheFirstChecksBetterIsKept) {
 // toward 100.6 deg and 17 m/s down, its pitch limits 66.9-101.2 deg (it brakes at 11 deg facing
 // its velocity, 23 deg facing away): it cannot land facing ahead, but facing behind it lands
 // 0.88 km ahead of its ground point. The batch's first solve (ahead) made it kCannotLand.
+// A check from a neighbour moved in time (FootprintOptions::warp_below): the default vehicle at
+// 30 m/s, the check at 112.5 deg between 90 and 135 deg. Started on 90 deg's refined mesh with its
+// multipliers as they are, the solve keeps 90 deg's first burn (6 s) and ends 3.5e-4 short; moved
+// onto the burn the two neighbours interpolate to (13 s), it reaches the footprint's own start
+// (135 deg's trajectory on the first mesh) to within the bearings' spread, in a fraction of its
+// iterations, and lands (docs/moving-lander.md, "Checks from a warped neighbour").
+TEST(Footprint, ACheckFromANeighbourMovedOntoTheInterpolatedBurnReachesTheFirstMeshStart) {
+  VehicleParams p;
+  const Eigen::Vector3d v(30, 0, 0);
+  const ReachOptions o = generous();
+  const ReachResult a = solve_bearing_reach(p, 90 * units::kDeg, v, o);
+  const ReachResult b = solve_bearing_reach(p, 135 * units::kDeg, v, o);
+  ASSERT_EQ(a.status, ReachStatus::kConverged);
+  ASSERT_EQ(b.status, ReachStatus::kConverged);
+  const std::optional<ReachResult> w = detail::warped_start(p, a, b, 0.5);
+  ASSERT_TRUE(w.has_value());
+  // The source is 90 deg (the smaller mesh), its burn moved to the two's middle, in seconds.
+  EXPECT_EQ(w->trajectory.intervals(), std::min(a.trajectory.intervals(), b.trajectory.intervals()));
+  const auto sa = burn_shape(a.trajectory, 0, p.td_min, p.td_max), sb = burn_shape(b.trajectory, 0, p.td_min, p.td_max),
+             sw = burn_shape(w->trajectory, 0, p.td_min, p.td_max);
+  ASSERT_TRUE(sa && sb && sw);
+  const double tf = 0.5 * (a.trajectory.final_time() + b.trajectory.final_time());
+  EXPECT_NEAR(w->trajectory.final_time(), tf, 1e-9);
+  EXPECT_NEAR(sw->on * tf, 0.5 * (sa->on * a.trajectory.final_time() + sb->on * b.trajectory.final_time()), 0.05);
+  EXPECT_NEAR(sw->off * tf, 0.5 * (sa->off * a.trajectory.final_time() + sb->off * b.trajectory.final_time()), 0.05);
+  EXPECT_GT(sw->on * tf - sa->on * a.trajectory.final_time(), 5.0);  // moved by seconds
+  const double at = 112.5 * units::kDeg;
+  const ReachResult warped = solve_bearing_reach(p, at, v, o, &*w, true);
+  const ReachResult unwarped = solve_bearing_reach(p, at, v, o, &a, true);
+  const ReachResult first_mesh = solve_bearing_reach(p, at, v, o, &b, false);
+  ASSERT_EQ(warped.status, ReachStatus::kConverged) << warped.reason;
+  ASSERT_EQ(first_mesh.status, ReachStatus::kConverged) << first_mesh.reason;
+  expect_lands(warped);
+  EXPECT_NEAR(warped.x_max / first_mesh.x_max, 1.0, 5e-5);
+  EXPECT_LT(unwarped.x_max / first_mesh.x_max, 1.0 - 2e-4);
+  EXPECT_LT(warped.iterations, first_mesh.iterations / 2);
+  // No multipliers, or nothing that burns: no warped start.
+  ReachResult primal = a;
+  primal.duals = {};
+  ReachResult other = b;
+  other.duals = {};
+  EXPECT_FALSE(detail::warped_start(p, primal, other, 0.5).has_value());
+  FootprintOptions bad;
+  bad.warp_below = -1e-3;
+  EXPECT_THROW(solve_footprint(p, {0, 0}, v, bad), InvalidParameter);
+  bad.warp_below = NAN;
+  EXPECT_THROW(solve_footprint(p, {0, 0}, v, bad), InvalidParameter);
+  bad.warp_below = 1e-3;
+  bad.warp_knots = -0.1;
+  EXPECT_THROW(solve_footprint(p, {0, 0}, v, bad), InvalidParameter);
+  bad.warp_knots = INFINITY;
+  EXPECT_THROW(solve_footprint(p, {0, 0}, v, bad), InvalidParameter);
+}
+
+// In the footprint: the default vehicle at 30 m/s to 3e-4. Its first checks (45 and 135 deg)
+// miss by 4e-4 and 6e-4, within warp_below: the four checks that halve their intervals start
+// warped, the first checks and the initial bearings do not, and the footprint is solved.
+TEST(Footprint, ChecksHalvingAnIntervalWhoseCheckMissedByLittleStartWarped) {
+  VehicleParams p;
+  FootprintOptions o;
+  o.reach = generous();
+  o.tolerance = 3e-4;
+  o.threads = 2;
+  const Footprint f = solve_footprint(p, {0, 0}, Eigen::Vector3d(30, 0, 0), o);
+  ASSERT_EQ(f.status, FootprintStatus::kSolved) << f.reason;
+  ASSERT_EQ(f.solves.size(), 9u);
+  int warped = 0;
+  for (const BearingSolve& s : f.solves) {
+    const double deg = s.offset / units::kDeg;
+    const bool second_level = std::abs(std::remainder(deg - 22.5, 45.0)) < 1e-9;
+    EXPECT_EQ(s.warped, second_level) << deg;
+    EXPECT_EQ(s.status, ReachStatus::kConverged) << deg;
+    warped += s.warped;
+  }
+  EXPECT_EQ(warped, 4);
+}
+
 TEST(Footprint, ALandingInTheSameBatchMakesANoLandingRayGroundPointOutside) {
   VehicleParams p;
   p.m0 = 988.988, p.m_min = 817.363, p.h0 = 1587.1, p.td_min = 0, p.td_max = 7509.604, p.tatt_max = 57.036;

@@ -13,6 +13,7 @@
 #include "lunarsite/units.hpp"
 #include "lunarsite/bearing_reach.hpp"
 #include "lunarsite/collocation/mesh_refinement.hpp"
+#include "lunarsite/collocation/time_warp.hpp"
 #include "lunarsite/dynamics.hpp"
 #include "lunarsite/errors.hpp"
 #include "collocation/assembly_sinks.hpp"
@@ -559,6 +560,73 @@ TEST(Trajectory, ControlJumpAtANodeHasBothLimitsAndAContinuousState) {
       EXPECT_LT((xd - (xp - xm) / (2 * ds * h)).lpNorm<Eigen::Infinity>(), 1e-5 * (1 + xd.lpNorm<Eigen::Infinity>()));
       EXPECT_LT((tr.state(t[static_cast<std::size_t>(k)] + s * h) - x).norm(), 1e-9);
     }
+}
+
+// A bang-bang main engine on a mesh of 10 s intervals over 100 s: off to 10 s, on to 40 s, off
+// to 80 s, on to the end, each switch a jump at a node.
+static CollocatedTrajectory burn_coast_burn(const DynamicsModel& m, double tf = 100.0) {
+  const int N = 10;
+  std::vector<double> t;
+  for (int k = 0; k <= N; ++k) t.push_back(tf * k / N);
+  Eigen::MatrixXd X(7, N + 1), Xm(7, N), Ua = Eigen::MatrixXd::Zero(3, N), Ub = Eigen::MatrixXd::Zero(3, N);
+  for (int k = 0; k <= N; ++k) X.col(k) << 10.0 * k, 2e4 - 50.0 * k, 1.0, -5.0, 1.5, 0.0, 400.0 - 2.0 * k;
+  for (int k = 0; k < N; ++k) {
+    Xm.col(k) = 0.5 * (X.col(k) + X.col(k + 1));
+    const double th = (k >= 1 && k < 4) || k >= 8 ? 1000.0 : 0.0;
+    Ua(0, k) = Ub(0, k) = th;
+  }
+  return CollocatedTrajectory(m, t, X, Ua, Ub, Xm);
+}
+
+// The shape of the profile, to the sampling step; a control that never coasts after burning
+// has none; bad arguments are typed errors.
+TEST(TimeWarp, BurnShapeFindsTheFirstBurnAndTheLongestCoast) {
+  const LanderModel m(VehicleParams{});
+  const CollocatedTrajectory tr = burn_coast_burn(m);
+  const std::optional<BurnShape> s = burn_shape(tr, 0, 0.0, 1000.0, 1000);
+  ASSERT_TRUE(s.has_value());
+  EXPECT_NEAR(s->on, 0.1, 2e-3);
+  EXPECT_NEAR(s->off, 0.4, 2e-3);
+  EXPECT_NEAR(s->coast_end, 0.8, 2e-3);
+  EXPECT_FALSE(burn_shape(tr, 1, 0.0, 1000.0).has_value());  // control 1 never burns
+  EXPECT_THROW(burn_shape(tr, 3, 0.0, 1.0), InvalidParameter);
+  EXPECT_THROW(burn_shape(tr, 0, 1.0, 1.0), InvalidParameter);
+  EXPECT_THROW(burn_shape(CollocatedTrajectory{}, 0, 0.0, 1.0), InvalidParameter);
+}
+
+// Time moved piecewise linearly: every node where the map sends it, values kept, the
+// multipliers' times with them, the shape moved onto the new knots; malformed knots refused.
+TEST(TimeWarp, WarpMovesNodesOntoTheKnotsAndKeepsTheValues) {
+  const LanderModel m(VehicleParams{});
+  const CollocatedTrajectory tr = burn_coast_burn(m);
+  CollocationDuals d;
+  d.t = tr.node_times();
+  d.simpson = Eigen::MatrixXd::Constant(7, 10, 2.0);
+  const std::vector<double> from{0.0, 0.1, 0.4, 0.8, 1.0}, to{0.0, 0.2, 0.45, 0.7, 1.0};
+  const WarpedStart w = warp_time(m, tr, d, from, to, 120.0);
+  ASSERT_EQ(w.trajectory.intervals(), 10);
+  EXPECT_DOUBLE_EQ(w.trajectory.final_time(), 120.0);
+  // [0, .1] -> [0, .2], [.1, .4] -> [.2, .45], [.4, .8] -> [.45, .7], [.8, 1] -> [.7, 1], times 120 s.
+  const std::vector<double> expect{0, 24, 34, 44, 54, 61.5, 69, 76.5, 84, 102, 120};
+  for (std::size_t k = 0; k < expect.size(); ++k) {
+    EXPECT_NEAR(w.trajectory.node_times()[k], expect[k], 1e-9) << k;
+    EXPECT_NEAR(w.duals.t[k], expect[k], 1e-9) << k;
+  }
+  EXPECT_EQ(w.trajectory.node_states(), tr.node_states());
+  EXPECT_EQ(w.trajectory.start_controls(), tr.start_controls());
+  EXPECT_EQ(w.duals.simpson, d.simpson);
+  const std::optional<BurnShape> s = burn_shape(w.trajectory, 0, 0.0, 1000.0, 1000);
+  ASSERT_TRUE(s.has_value());
+  EXPECT_NEAR(s->on, 0.2, 2e-3);
+  EXPECT_NEAR(s->off, 0.45, 2e-3);
+  EXPECT_NEAR(s->coast_end, 0.7, 2e-3);
+  EXPECT_THROW(warp_time(m, tr, d, {0.0, 0.5, 0.5, 1.0}, {0.0, 0.2, 0.4, 1.0}, 100.0), InvalidParameter);
+  EXPECT_THROW(warp_time(m, tr, d, {0.0, 1.0}, {0.0, 0.5, 1.0}, 100.0), InvalidParameter);
+  EXPECT_THROW(warp_time(m, tr, d, {0.0, 0.9}, {0.0, 1.0}, 100.0), InvalidParameter);
+  EXPECT_THROW(warp_time(m, tr, d, from, to, 0.0), InvalidParameter);
+  CollocationDuals bad = d;
+  bad.t.pop_back();
+  EXPECT_THROW(warp_time(m, tr, bad, from, to, 100.0), InvalidParameter);
 }
 
 // Evening out (the remedy for a stalling estimate): intervals longer than the ratio times the

@@ -77,6 +77,26 @@ struct FootprintOptions {
   /// that much more (the CLI test's recentred lander at a tolerance of 0.05: 2.3 m on 10.2 km).
   /// 0 (or the reach's switch_settle at 0, the rule off): the reach options' own.
   double bearing_switch_settle = 0.1;
+  /// A check in an interval that halves an earlier check's interval, where that check missed by at
+  /// most this (relative to r; 0: never), starts from a neighbour's refined solution and
+  /// multipliers on its own mesh, moved in time (warp_time) so that its main engine's first burn
+  /// and longest coast fall where the two neighbours' interpolate linearly to, instead of from
+  /// the nearest neighbour's trajectory on the first uniform mesh (detail::warped_start: the
+  /// interval end with multipliers and the smaller mesh; both ends must burn alike: warp_knots).
+  /// The check keeps that neighbour's control
+  /// smoothing. A warm-started solve keeps the switches of its start (docs/moving-lander.md,
+  /// "What the bearings' spread is"), so the start must have them where the check's optimum
+  /// does, which the interpolation gives only where r, and with it the trajectories, change
+  /// little across the interval: the first checks (across 90 deg) have no earlier check and start
+  /// as before. Measured (docs/moving-lander.md, "Checks from a warped neighbour"): issue 14's
+  /// footprint in 1 632 Ipopt iterations instead of 2 893; at 80 m/s, where the earlier checks
+  /// missed by 4e-3 to 5.2e-2, warped checks took up to 1 112 iterations instead of 323.
+  double warp_below = 1e-3;
+  /// ... and only when the two neighbours burn alike: each of their knots (first burn's start
+  /// and end, longest coast's end) within this fraction of the longer horizon of the other's.
+  /// A teardrop footprint's solve behind the lander coasts first where its neighbour at 135 deg
+  /// burns; moved halfway between the two, the check took 857 Ipopt iterations on its first mesh.
+  double warp_knots = 0.1;
   /// At or below this horizontal speed (m/s) the lander has no horizontal velocity: the footprint
   /// is the circle of the planar reach from its vertical velocity (kCircle).
   double rest_speed = 1e-9;
@@ -126,6 +146,9 @@ struct BearingSolve {
   /// Not solved again: a recentred footprint's bearing ahead or behind is the first sweep's
   /// planar solve on the velocity's axis (the same problem), lifted about the new centre.
   bool reused = false;
+  /// A check started from a neighbour's refined solution moved in time
+  /// (FootprintOptions::warp_below).
+  bool warped = false;
   double seconds = 0.0;
   /// Relative error of the contour through the bearings solved before this one, at this
   /// bearing (a check); NaN for the initial bearings and for a solve without a solution.
@@ -157,6 +180,10 @@ struct Footprint {
   FootprintBase base = FootprintBase::kEllipse;  ///< the contour's base (FootprintOptions::base)
   /// The largest relative interpolation error of the last check in every final interval.
   double max_interpolation_error = 0.0;
+  /// The largest error of the same checks in metres (each check's relative error times its r):
+  /// the tolerance is a fraction of r at each check, so where r is small a large relative miss
+  /// can be a small distance (docs/moving-lander.md, "A lander near its footprint's edge").
+  double max_interpolation_error_m = 0.0;
   double ahead_km = 0.0, behind_km = 0.0, across_km = 0.0;  ///< r at the velocity, against it, at 90 deg
   /// Bearing solves run and their Ipopt iterations, every one: when `recentred`, both sweeps'
   /// (`solves` lists the last sweep's, whose `reused` ones are not solves), and in a batch that

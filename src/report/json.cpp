@@ -215,6 +215,7 @@ std::string to_json(const Mission& m, const PlanResult& r, const JsonOptions& jo
                         {"status", to_string(s.status)},
                         {"iterations", s.iterations},
                         {"reused", s.reused},
+                        {"warped", s.warped},
                         {"seconds", secs(s.seconds)},
                         {"check_error", std::isnan(s.check_error) ? json(nullptr) : json(s.check_error)},
                         {"slope_km_per_rad", has_solution(s.status) && std::isfinite(s.slope_m_per_rad)
@@ -235,6 +236,7 @@ std::string to_json(const Mission& m, const PlanResult& r, const JsonOptions& jo
                         {"interpolation", c ? json(to_string(f.interpolation)) : json(nullptr)},
                         {"interpolation_base", c ? json(to_string(f.base)) : json(nullptr)},
                         {"max_interpolation_error", c ? json(f.max_interpolation_error) : json(nullptr)},
+                        {"max_interpolation_error_m", c ? json(f.max_interpolation_error_m) : json(nullptr)},
                         {"tolerance", sc.footprint_tolerance},
                         {"solves", solves},
                         {"bearing_solves", f.bearing_solves},

@@ -592,6 +592,12 @@ elif group == "moving":
         check("the bearing solves of both sweeps are counted", fp["bearing_solves"] == len(fp["solves"]) - 2 + 3
               and fp["iterations"] > sum(b["iterations"] for b in fp["solves"])
               and f"{fp['bearing_solves']} bearing solves" in out, f"{fp['bearing_solves']} {len(fp['solves'])} {out}")
+        finals = [b["check_error"] * b["r_km"] * 1000 for b in fp["solves"] if b["check_error"] is not None
+                  and b["check_error"] <= fp["max_interpolation_error"]]
+        check("the interpolation error in metres is the largest final check's miss, err r, and the summary shows it",
+              fp["max_interpolation_error_m"] > 0 and any(abs(m - fp["max_interpolation_error_m"]) <= 1e-9 * m for m in finals)
+              and f"interpolation error {fp['max_interpolation_error']:.2g} ({fp['max_interpolation_error_m']:.2g} m)" in out,
+              f"{fp['max_interpolation_error_m']} {finals} {out}")
         bearing = math.degrees(math.atan2(c["position"][1] - ctr[1], c["position"][0] - ctr[0])) % 360
         check("the candidates' bearings are about the centre", abs(bearing - c["bearing_deg"] % 360) < 1e-9,
               f"{bearing} {c['bearing_deg']}")

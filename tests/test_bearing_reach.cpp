@@ -615,15 +615,16 @@ TEST(Footprint, TheBaseThatPredictsTheFirstChecksBetterIsKept) {
   EXPECT_GT(worst_ellipse, 0.1);
   EXPECT_LT(worst_circle, o.tolerance);
   for (const BearingSolve& s : f.solves) EXPECT_NEAR(f.contour->radius_at(f.velocity_bearing + s.offset), s.r_m / 1000, 1e-9);
-  // Forced, the ellipse takes its own path from the same first solves.
+  // Forced, the ellipse keeps its own first checks' errors from the same first solves, and the
+  // first checks' 5 solves do not do about it (it takes 15).
   o.base = FootprintBase::kEllipse;
-  o.max_bearings = 7;
+  o.max_bearings = 5;
   const Footprint e = solve_footprint(p, {0, 0}, v, o);
   EXPECT_EQ(e.base, FootprintBase::kEllipse);
-  ASSERT_GE(e.solves.size(), 5u);
+  ASSERT_EQ(e.solves.size(), 5u);
   for (int k = 0; k < 5; ++k) EXPECT_EQ(e.solves[k].r_m, f.solves[k].r_m) << k;
   EXPECT_NEAR(std::max(e.solves[3].check_error, e.solves[4].check_error), worst_ellipse, 1e-12);
-  EXPECT_EQ(e.status, FootprintStatus::kToleranceNotMet) << e.reason;  // 7 solves do not do about the ellipse
+  EXPECT_EQ(e.status, FootprintStatus::kToleranceNotMet) << e.reason;
 }
 
 // A bearing that cannot land while another of the same batch lands means the footprint misses
@@ -728,6 +729,10 @@ TEST(Footprint, ALandingInTheSameBatchMakesANoLandingRayGroundPointOutside) {
   EXPECT_FALSE(f.contour.has_value());
 }
 
+// The spline footprint is solved on two threads: the bearings are solved in batches whose solves
+// depend only on earlier batches, so on two threads every solve is the one on one thread, bit for
+// bit. A solve left running alone at the end of a batch takes the KKT solver's second thread from
+// then on (the behind bearing outlasts the others), which changes no bit either.
 TEST(Footprint, HermiteAndSplineContoursThroughTheSameBearings) {
   VehicleParams p;
   p.h0 = 5000;  // a short descent: a faster footprint
@@ -735,10 +740,25 @@ TEST(Footprint, HermiteAndSplineContoursThroughTheSameBearings) {
   o.reach = generous();
   o.reach.solve.mesh.tolerance = 1e-3;  // a coarse r: the contours are what is compared
   o.initial_bearings = 3, o.tolerance = 1.0, o.max_bearings = 5;  // the first two checks, then stop
+  std::atomic<int> rounds{0};
+  std::atomic<long> threaded{0};  // KKT factorisations on two threads
+  o.reach.solve.on_iteration = [&](const MeshIteration& m) {
+    ++rounds;
+    threaded += m.threaded_factorizations;
+  };
   const Eigen::Vector3d v(15, 0, 0);
   const Footprint h = solve_footprint(p, {0, 0}, v, o);
+  const int rounds_one = rounds.exchange(0);
+  EXPECT_EQ(threaded.load(), 0);
   o.interpolation = FootprintInterpolation::kSpline;
-  const Footprint s = solve_footprint(p, {0, 0}, v, o);
+  o.threads = 2;
+  o.reach.solve.ipopt.kkt_threads = 2;
+  const Footprint s = [&] {
+    const test_support::PinKktCores cores(2);  // the lone solve's second chain, on any machine
+    return solve_footprint(p, {0, 0}, v, o);
+  }();
+  EXPECT_GT(threaded.load(), 0);
+  EXPECT_EQ(rounds.load(), rounds_one);
   ASSERT_EQ(h.status, FootprintStatus::kSolved) << h.reason;
   ASSERT_EQ(s.status, FootprintStatus::kSolved) << s.reason;
   EXPECT_EQ(h.interpolation, FootprintInterpolation::kHermite);
@@ -746,7 +766,11 @@ TEST(Footprint, HermiteAndSplineContoursThroughTheSameBearings) {
   ASSERT_EQ(h.solves.size(), 5u);
   ASSERT_EQ(s.solves.size(), 5u);
   for (std::size_t k = 0; k < 5; ++k) {
-    EXPECT_EQ(h.solves[k].r_m, s.solves[k].r_m) << k;  // the same solves: the checks come after them
+    // The same solves: the checks come after them, and the threads change no bit.
+    EXPECT_EQ(h.solves[k].offset, s.solves[k].offset) << k;
+    EXPECT_EQ(h.solves[k].r_m, s.solves[k].r_m) << k;
+    EXPECT_EQ(h.solves[k].slope_m_per_rad, s.solves[k].slope_m_per_rad) << k;
+    EXPECT_EQ(h.solves[k].iterations, s.solves[k].iterations) << k;
     const double d = h.solves[k].offset, eps = 1e-6;
     EXPECT_NEAR(h.contour->radius_at(d), h.solves[k].r_m / 1000, 1e-9);
     EXPECT_NEAR(s.contour->radius_at(d), s.solves[k].r_m / 1000, 1e-9);
@@ -901,8 +925,8 @@ TEST(Footprint, AboutAnotherCentreWhenTheGroundPointIsOutside) {
 
 // A check that misses the tolerance where the solved bearings are already min_spacing apart is
 // not split again: the footprint ends kToleranceNotMet, names the bearing, and keeps its contour.
-// On two threads it is the same footprint.
 // (An unreachable tolerance and a spacing just above the first checks' make that happen at once.)
+// The footprint on two threads: HermiteAndSplineContoursThroughTheSameBearings.
 TEST(Footprint, AMissAtTheMinimumSpacingEndsTheSweepThere) {
   VehicleParams p;
   FootprintOptions o;
@@ -927,33 +951,6 @@ TEST(Footprint, AMissAtTheMinimumSpacingEndsTheSweepThere) {
   ASSERT_TRUE(f.contour.has_value());
   for (const BearingSolve& s : f.solves) EXPECT_NEAR(f.contour->radius_at(s.offset), s.r_m / 1000, 1e-9);
 
-  // The bearings are solved in batches whose solves depend only on earlier batches: on two
-  // threads the footprint is the one on one thread, solve for solve and bit for bit. A solve
-  // left running alone at the end of a batch takes the KKT solver's second thread from then on
-  // (the behind bearing outlasts the others), which changes no bit either.
-  o.threads = 2;
-  o.reach.solve.ipopt.kkt_threads = 2;
-  const Footprint two = [&] {
-    const test_support::PinKktCores cores(2);  // the lone solve's second chain, on any machine
-    return solve_footprint(p, {0, 0}, Eigen::Vector3d(30, 0, 0), o);
-  }();
-  EXPECT_GT(threaded.load(), 0);
-  EXPECT_EQ(two.status, f.status);
-  EXPECT_EQ(two.reason, f.reason);
-  ASSERT_EQ(two.solves.size(), f.solves.size());
-  for (std::size_t k = 0; k < f.solves.size(); ++k) {
-    EXPECT_EQ(two.solves[k].offset, f.solves[k].offset) << k;
-    EXPECT_EQ(two.solves[k].r_m, f.solves[k].r_m) << k;
-    EXPECT_EQ(two.solves[k].iterations, f.solves[k].iterations) << k;
-    if (!std::isnan(f.solves[k].check_error)) {
-      EXPECT_EQ(two.solves[k].check_error, f.solves[k].check_error) << k;
-    }
-  }
-  ASSERT_TRUE(two.contour.has_value());
-  for (double b = 0; b < 6.28; b += 0.1) EXPECT_EQ(two.contour->radius_at(b), f.contour->radius_at(b));
-  EXPECT_EQ(rounds.load(), rounds_one);
-  o.threads = 1;
-  o.reach.solve.ipopt.kkt_threads = 1;
   o.min_spacing = 0;
   EXPECT_THROW(solve_footprint(p, {0, 0}, Eigen::Vector3d(30, 0, 0), o), InvalidParameter);
 }

@@ -33,7 +33,8 @@ const char* kFooter =
     "Exit codes: 0 a site was chosen; 1 usage error; 2 invalid scenario; 3 no feasible or reachable\n"
     "site; 4 the reach solve failed or did not converge (a site on an unconverged reach is still\n"
     "written); 5 an output cannot be written; 6 planner size guard; 7 the given radius exceeds the\n"
-    "solved reach; 70 internal error; 130/143 interrupted by SIGINT/SIGTERM (nothing is written).\n"
+    "solved reach; 8 the lander cannot land softly (the reach's or the footprint's verdict); 70\n"
+    "internal error; 130/143 interrupted by SIGINT/SIGTERM (nothing is written).\n"
     "Every output accepts '-' (stdout) for one of them; the summary then goes to stderr.";
 }  // namespace
 

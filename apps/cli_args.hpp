@@ -11,10 +11,11 @@ enum Exit {
   kUsage = 1,            // bad flags or option values
   kBadScenario = 2,      // the scenario file is invalid or cannot be read
   kNoSite = 3,           // no feasible or reachable candidate
-  kReach = 4,            // the reach solve failed or did not converge (cannot land, limits)
+  kReach = 4,            // the reach solve failed or did not converge (limits, solver failure)
   kOutput = 5,           // an output cannot be written
   kBudget = 6,           // the planner's size guard
   kRadiusBeyondReach = 7,  // the given radius exceeds the solved reach
+  kCannotLand = 8,       // no soft landing exists (the reach's or the footprint's cannot_land)
   kInternal = 70,
   kSigint = 130,
   kSigterm = 143,

@@ -36,12 +36,20 @@ extern "C" void on_signal(int sig) {
   std::signal(sig, SIG_DFL);  // a second one ends the process at once
 }
 
-int exit_code(lunarsite::PlanStatus s) {
-  switch (s) {
+// A reach that failed because no soft landing exists (a verdict, confirmed by the least-fuel
+// landing: docs/vertical-descent.md) is told apart from one whose solver or budget gave out: a
+// script's next step differs (another contingency, against a retry with more budget).
+bool cannot_land(const lunarsite::PlanResult& r) {
+  return (r.reach && r.reach->status == lunarsite::ReachStatus::kCannotLand) ||
+         (r.footprint && r.footprint->status == lunarsite::FootprintStatus::kCannotLand);
+}
+
+int exit_code(const lunarsite::PlanResult& r) {
+  switch (r.status) {
     case lunarsite::PlanStatus::kChosen: return kOk;
     case lunarsite::PlanStatus::kChosenUnconverged: return kReach;
     case lunarsite::PlanStatus::kNoSite: return kNoSite;
-    case lunarsite::PlanStatus::kReachFailed: return kReach;
+    case lunarsite::PlanStatus::kReachFailed: return cannot_land(r) ? kCannotLand : kReach;
     case lunarsite::PlanStatus::kRadiusBeyondReach: return kRadiusBeyondReach;
     case lunarsite::PlanStatus::kCancelled: return g_signal == SIGTERM ? kSigterm : kSigint;
   }
@@ -375,7 +383,7 @@ int run(int argc, char** argv) {
   for (const auto& w : r.warnings) std::cerr << "site_decider: warning: " << w << "\n";
   if (r.status != lunarsite::PlanStatus::kChosen)
     std::cerr << "site_decider: " << lunarsite::to_string(r.status) << ": " << r.reason << "\n";
-  return exit_code(r.status);
+  return exit_code(r);
 }
 }  // namespace
 

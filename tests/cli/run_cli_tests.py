@@ -88,7 +88,8 @@ if group == "broken":
     check("unknown flag is a usage error (exit 1)", code == 1, f"{code} {err}")
     code, out, err = run("--help")
     check("--help exits 0", code == 0 and "--map" in out, err)
-    check("--help lists the exit codes", "Exit codes" in out and "130/143" in out, out)
+    check("--help lists the exit codes", "Exit codes" in out and "130/143" in out
+          and "8 the lander cannot land softly" in out, out)
     check("--help shows the defaults", "default 300" in out and "default 1e-06" in out and re.search(r"--threads.*=\d+", out),
           out)
     for flag in ("--version", "-V"):
@@ -464,7 +465,8 @@ elif group == "trajectory":
         open(bad, "w").write(text + "vehicle:\n  m_min: 390\n")
         code, out, err = run("--map", bad, "--json", j, "--svg", os.path.join(tmp, "no_fuel.svg"))
         doc = json.load(open(j))
-        check("too little fuel exits 4 with the reason", code == 4 and "fuel exhausted" in err, f"{code} {err}")
+        check("too little fuel exits 8 (cannot land, not a solver's failure) with the reason",
+              code == 8 and "fuel exhausted" in err, f"{code} {err}")
         check("cannot land writes the JSON and the map", doc["status"] == "reach_failed" and "fuel exhausted" in doc["reason"]
               and os.path.exists(os.path.join(tmp, "no_fuel.svg")), str(doc.get("status")))
         validate_schema(doc, json.load(open(os.path.join(src, "docs/output.schema.json"))))
@@ -483,7 +485,7 @@ elif group == "trajectory":
             check(f"... and says why it writes no trajectory ({vel})", "--trajectory-csv not written: the plan has no divert "
                   "trajectory (reach_failed)" in err and not os.path.exists(os.path.join(tmp, "no_fuel_moving.csv")), err)
             doc = json.load(open(j)) if os.path.exists(j) else {}
-            check(f"a moving lander ({vel}) without the fuel exits 4 with the footprint's reason", code == 4
+            check(f"a moving lander ({vel}) without the fuel exits 8 with the footprint's reason", code == 8
                   and "the footprint ended cannot_land" in err and "internal error" not in err, f"{code} {err}")
             if doc:
                 validate_schema(doc, json.load(open(os.path.join(src, "docs/output.schema.json"))))

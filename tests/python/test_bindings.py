@@ -81,7 +81,7 @@ def test_dict_scenarios_plan_like_files(root):
 
 def test_a_moving_lander_that_cannot_land_is_a_result_not_an_error(root, site_decider):
     # Without the fuel (m_min 398 of 400 kg) the footprint ends cannot_land before any solve: the plan is
-    # reach_failed, with the footprint and no reach, the same JSON as the CLI's (which exits 4).
+    # reach_failed, with the footprint and no reach, the same JSON as the CLI's (which exits 8: cannot land).
     d = {"lander": {"position": [0.0, 0.0], "velocity": [-24.0, 18.0, 0.0]}, "target": [-68.0, 50.0],
          "reachable": {"candidates": 24}, "vehicle": {"m_min": 398.0}}
     r = lunarsite.plan(d)
@@ -89,7 +89,7 @@ def test_a_moving_lander_that_cannot_land_is_a_result_not_an_error(root, site_de
     assert "fuel exhausted" in r.report["reason"] and r.trajectory is None
     p = subprocess.run([site_decider, "--map", "-", "--reproducible", "--json", "-", "--quiet"], input=json.dumps(d),
                        capture_output=True, text=True, timeout=60)
-    assert p.returncode == 4, p.stderr
+    assert p.returncode == 8, p.stderr
     cli, lib = json.loads(p.stdout), json.loads(r.to_json(timings=False))
     assert cli["input"]["file"] == "<stdin>" and lib["input"]["file"] == "<dict>"
     assert {k: v for k, v in cli.items() if k != "input"} == {k: v for k, v in lib.items() if k != "input"}

@@ -102,22 +102,32 @@ int main(int argc, char** argv) {
                  "ReachOptions::planar_guess_below (a fraction of sqrt(2 g h0); 0: the built-in guess)")
       ->check(cli_checks::kNonNegative);
   lunarsite::VehicleParams p;
-  app.add_option("--m0", p.m0, "the vehicle's start mass, kg (default 400)")->check(cli_checks::kPositive);
-  app.add_option("--m-min", p.m_min, "its dry mass, kg (default 100)")->check(cli_checks::kPositive);
-  app.add_option("--h0", p.h0, "its start altitude, m (default 20000)")->check(cli_checks::kPositive);
+  CLI::Option* m0 = app.add_option("--m0", p.m0, "the vehicle's start mass, kg (default 400)")->check(cli_checks::kPositive);
+  CLI::Option* m_min = app.add_option("--m-min", p.m_min, "its dry mass, kg (default 100)")->check(cli_checks::kPositive);
+  CLI::Option* h0 = app.add_option("--h0", p.h0, "its start altitude, m (default 20000)")->check(cli_checks::kPositive);
   add_ipopt_option(app, o.solve.ipopt.extra);
   add_form_option(app, o.solve.form);
   add_kkt_option(app, o.solve.ipopt.kkt_solver);
   add_kkt_early_stop_option(app, o.solve.ipopt.kkt_early_stop);
   add_kkt_split_option(app, o.solve.ipopt.kkt_split);
   std::string map;
+  // The scenario's vehicle replaces the whole of p: the vehicle flags would be overwritten, so they
+  // are refused beside it (--velocity still overrides the scenario's).
   app.add_option("--map", map, "a scenario: its vehicle and lander.velocity instead of the defaults")
-      ->check(CLI::ExistingFile);
+      ->check(CLI::ExistingFile)
+      ->excludes(m0)
+      ->excludes(m_min)
+      ->excludes(h0);
   CLI11_PARSE(app, argc, argv);
   if (!map.empty()) {
-    const lunarsite::Scenario sc = lunarsite::load_scenario(map);
-    p = sc.vehicle;
-    v = {sc.lander_velocity[0], sc.lander_velocity[1], sc.lander_velocity[2]};
+    try {
+      const lunarsite::Scenario sc = lunarsite::load_scenario(map);
+      p = sc.vehicle;
+      v = {sc.lander_velocity[0], sc.lander_velocity[1], sc.lander_velocity[2]};
+    } catch (const lunarsite::Error& e) {
+      std::fprintf(stderr, "bench_bearing: %s\n", e.what());
+      return 2;
+    }
   }
   if (!vel.empty()) v = {vel[0], vel[1], vel[2]};
   if (no_axis) o.planar_on_axis = false;

@@ -27,6 +27,7 @@
 
 #include "lunarsite/footprint.hpp"
 #include "lunarsite/reach.hpp"
+#include "lunarsite/errors.hpp"
 #include "lunarsite/scenario.hpp"
 #include "form_option.hpp"
 #include "ipopt_option.hpp"
@@ -120,7 +121,13 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   CLI11_PARSE(app, argc, argv);
   if (!map.empty()) {
-    const lunarsite::Scenario sc = lunarsite::load_scenario(map);
+    lunarsite::Scenario sc;
+    try {
+      sc = lunarsite::load_scenario(map);
+    } catch (const lunarsite::Error& e) {
+      std::fprintf(stderr, "bench_footprint: %s\n", e.what());
+      return 2;
+    }
     const double h0 = p.h0;
     p = sc.vehicle;
     if (app.count("--h0") > 0) p.h0 = h0;

@@ -92,6 +92,9 @@ int main(int argc, char** argv) {
   app.add_option("--bearing-switch-settle", fo.bearing_switch_settle,
                  "FootprintOptions::bearing_switch_settle (a fraction of the tolerance; 0: the reach's own, 1e-6 of r)")
       ->check(cli_checks::kNonNegative);
+  app.add_option("--bearing-switch-resolution", fo.bearing_switch_resolution,
+                 "FootprintOptions::bearing_switch_resolution (the bearings' min_interval as a multiple of the tolerance; 0: the reach's own, 5e-5)")
+      ->check(cli_checks::kNonNegative);
   bool bearing_kkt_split = true;
   const CLI::Option* bearing_kkt_split_given = app.add_option(
       "--bearing-kkt-split", bearing_kkt_split,

@@ -3,7 +3,7 @@
 # toward the original site, when it decides. Its reachable region is the footprint: about
 # 17.6 km ahead, 8.3 km to either side and 3.9 km behind, instead of the 10.9 km circle at
 # rest. The footprint's interpolation tolerance is loosened to 1e-3 of r so that the bundled
-# run takes 5 bearing solves (7-15 s on two cores) instead of 13 (20-40 s); the library's
+# run takes 5 bearing solves (3-8 s on two cores) instead of 13 (6-15 s); the library's
 # default is 1e-4.
 lander:
   position: [0.0, 0.0]

@@ -178,6 +178,8 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
   if (!(o.min_spacing > 0 && o.min_spacing < units::kPi)) throw InvalidParameter("footprint.min_spacing", "must be in (0, pi)");
   if (!(o.bearing_switch_settle >= 0) || !std::isfinite(o.bearing_switch_settle))
     throw InvalidParameter("footprint.bearing_switch_settle", "must be finite and >= 0");
+  if (!(o.bearing_switch_resolution >= 0) || !std::isfinite(o.bearing_switch_resolution))
+    throw InvalidParameter("footprint.bearing_switch_resolution", "must be finite and >= 0");
   validate(o.reach.solve);
   const auto t0 = Clock::now();
   std::map<double, ReachResult> results;  // the solved bearings, for warm starts
@@ -259,10 +261,8 @@ Footprint solve_footprint(const VehicleParams& p, Vec2 center, const Eigen::Vect
       std::atomic<unsigned> running{0};  // solves under way
       auto solve_one = [&](Job& jb) {
         // The reach options' time limit is the whole footprint's: each solve gets what is left.
-        ReachOptions ro = o.reach;
+        ReachOptions ro = detail::bearing_options(o);
         ro.solve.on_iteration = on_iteration;
-        if (ro.solve.mesh.switch_settle > 0)
-          ro.solve.mesh.switch_settle = std::max(ro.solve.mesh.switch_settle, o.bearing_switch_settle * o.tolerance);
         const double left = o.reach.solve.time_limit - std::chrono::duration<double>(Clock::now() - t0).count();
         ro.solve.time_limit = std::max(1e-3, left);  // solve_ocp caps each Ipopt run at what is left of it
         // The KKT solver's second thread only where the batch leaves a core for it: from the
@@ -669,6 +669,17 @@ std::optional<ReachResult> warped_start(const VehicleParams& p, const ReachResul
   out.duals = std::move(w.duals);
   out.history = src->history;
   return out;
+}
+
+ReachOptions bearing_options(const FootprintOptions& o) {
+  ReachOptions ro = o.reach;
+  if (ro.solve.mesh.switch_settle > 0)
+    ro.solve.mesh.switch_settle = std::max(ro.solve.mesh.switch_settle, o.bearing_switch_settle * o.tolerance);
+  // No coarser than half the first mesh's interval: the jump pass then splits none of them.
+  ro.solve.mesh.min_interval = std::max(
+      ro.solve.mesh.min_interval,
+      std::min(o.bearing_switch_resolution * o.tolerance, 0.5 / ro.solve.mesh.initial_intervals));
+  return ro;
 }
 
 ReachOptions warped_check_options(ReachOptions o, const ReachResult& start) {

@@ -31,6 +31,11 @@ std::optional<Contour> footprint_contour(Vec2 center, double psi, const std::map
 std::optional<ReachResult> warped_start(const VehicleParams& p, const ReachResult& a, const ReachResult& b,
                                         double share, double knots = 0.1);
 
+/// The reach options of the footprint's bearing solves: `o.reach` with control switches settled
+/// and resolved to the footprint's tolerance (FootprintOptions::bearing_switch_settle and
+/// bearing_switch_resolution). The time limit, threads and callbacks are the caller's.
+ReachOptions bearing_options(const FootprintOptions& o);
+
 /// The options of a check solved from `start` (warped_start): smoothed from its first solve when
 /// the source's last solve was smoothed, never otherwise (the warm first solve's iterations say
 /// nothing about how hard the problem is, which is what MeshOptions::smoothing_trigger reads).

@@ -551,7 +551,7 @@ TEST(Footprint, MovingLanderContourThroughSolvedBearingsMirroredAboutTheVelocity
   EXPECT_GT(f.across_km, f.behind_km);
   EXPECT_LT(f.across_km, f.ahead_km);
   for (double d : {0.3, 1.1, 2.0, 2.9}) EXPECT_NEAR(f.contour->radius_at(psi + d), f.contour->radius_at(psi - d), 1e-12);
-  EXPECT_EQ(f.base, FootprintBase::kEllipse);  // the ellipse predicts its first checks better
+  EXPECT_EQ(f.base, FootprintBase::kEllipseRatio);  // the ellipse as a factor predicts its first checks better
 
   // The divert to a site on the footprint between solved bearings, warm-started from the
   // nearest: it lands on the footprint (within its interpolation tolerance), on the ray, softly,
@@ -834,6 +834,55 @@ TEST(Footprint, AFastLanderLeavesItsGroundPointOutside) {
     o.bearing_switch_settle = settle;
     EXPECT_THROW(solve_footprint(p, {0, 0}, Eigen::Vector3d(1, 0, 0), o), InvalidParameter) << settle;
   }
+  o.bearing_switch_settle = 0.1;
+  for (double resolution : {-1.0, static_cast<double>(NAN), static_cast<double>(INFINITY)}) {
+    o.bearing_switch_resolution = resolution;
+    EXPECT_THROW(solve_footprint(p, {0, 0}, Eigen::Vector3d(1, 0, 0), o), InvalidParameter) << resolution;
+  }
+}
+
+// The bearing solves resolve control switches to the footprint's tolerance
+// (FootprintOptions::bearing_switch_resolution: MeshOptions::min_interval 2 tolerance, no finer than
+// the reach's, no coarser than half the first mesh's interval), not to the reach's 5e-5 of the
+// horizon. At 30 m/s and a tolerance of 1e-3 every solve (the planar ones ahead and behind, the 3-D
+// one across) takes fewer Ipopt iterations, converged and landing, with r within a tenth of the
+// tolerance of the finely resolved one (a switch resolved more coarsely is a less optimal control on
+// as exact a trajectory: r a little lower). Their meshes are smaller by the switch clusters.
+TEST(Footprint, TheBearingsResolveSwitchesToTheTolerance) {
+  VehicleParams p;
+  FootprintOptions o;
+  o.reach = generous();
+  o.tolerance = 1e-3;
+  o.max_bearings = 3;  // ahead, across and behind, no checks (kToleranceNotMet): the test's time
+  o.threads = 2;
+  EXPECT_EQ(detail::bearing_options(o).solve.mesh.min_interval, 2e-3);
+  FootprintOptions loose = o;
+  loose.tolerance = 0.5;  // capped at half the first mesh's interval
+  EXPECT_EQ(detail::bearing_options(loose).solve.mesh.min_interval, 0.5 / o.reach.solve.mesh.initial_intervals);
+  FootprintOptions coarse_reach = o;
+  coarse_reach.reach.solve.mesh.min_interval = 0.01;  // the reach's own where coarser
+  EXPECT_EQ(detail::bearing_options(coarse_reach).solve.mesh.min_interval, 0.01);
+  const Eigen::Vector3d v(30, 0, 0);
+  const Footprint resolved = solve_footprint(p, {0, 0}, v, o);
+  o.bearing_switch_resolution = 0;  // the reach's own min_interval
+  EXPECT_EQ(detail::bearing_options(o).solve.mesh.min_interval, o.reach.solve.mesh.min_interval);
+  const Footprint fine = solve_footprint(p, {0, 0}, v, o);
+  ASSERT_EQ(resolved.solves.size(), 3u);
+  ASSERT_EQ(fine.solves.size(), 3u);
+  int intervals = 0, fine_intervals = 0;
+  for (double offset : {0.0, units::kPi / 2, units::kPi}) {
+    const ReachResult& a = resolved.results.at(offset);
+    const ReachResult& b = fine.results.at(offset);
+    ASSERT_EQ(a.status, ReachStatus::kConverged) << offset << ": " << a.reason;
+    ASSERT_EQ(b.status, ReachStatus::kConverged) << offset << ": " << b.reason;
+    expect_lands(a);
+    EXPECT_LT(a.iterations, b.iterations) << offset;
+    intervals += a.trajectory.intervals(), fine_intervals += b.trajectory.intervals();
+    EXPECT_NEAR(a.x_max, b.x_max, 0.1 * o.tolerance * b.x_max) << offset;  // measured: 2e-5 to 5e-5 of r lower
+  }
+  // Measured: 952 intervals against 1 550 (ahead 284 against 599, behind 342 against 629: the
+  // planar solves' switch clusters; across 326 against 322), 597 Ipopt iterations against 753.
+  EXPECT_LT(intervals, 0.75 * fine_intervals);
 }
 
 // The bearing solves stop sharpening switches at a fraction of the footprint's tolerance
@@ -903,7 +952,7 @@ TEST(Footprint, AboutAnotherCentreWhenTheGroundPointIsOutside) {
   EXPECT_NE(f.reason.find("after 3 bearing solves"), std::string::npos) << f.reason;
   EXPECT_GT(f.iterations, f.solves[1].iterations + f.results.at(0.0).iterations + f.results.at(units::kPi).iterations);
   const Eigen::Vector2d origin(f.center_offset_m.x, f.center_offset_m.y);
-  const ReachResult ahead = solve_bearing_reach(p, 0.0, v, o.reach, nullptr, false, origin);
+  const ReachResult ahead = solve_bearing_reach(p, 0.0, v, detail::bearing_options(o), nullptr, false, origin);
   EXPECT_EQ(f.solves[0].r_m, ahead.x_max);
   EXPECT_EQ(f.results.at(0.0).trajectory.node_states(), ahead.trajectory.node_states());
   const double bearing = units::kPi / 2;  // across, about the centre

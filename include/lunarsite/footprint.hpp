@@ -77,6 +77,18 @@ struct FootprintOptions {
   /// that much more (the CLI test's recentred lander at a tolerance of 0.05: 2.3 m on 10.2 km).
   /// 0 (or the reach's switch_settle at 0, the rule off): the reach options' own.
   double bearing_switch_settle = 0.1;
+  /// The bearing solves resolve control switches (MeshOptions::min_interval, normalised time)
+  /// only down to this multiple of `tolerance` (2e-4 of the horizon, 0.05 s, at the default
+  /// 1e-4; at most half the first mesh's interval, where no switch is split at all), or to the
+  /// reach options' own min_interval where that is coarser. Switch clusters made
+  /// up two thirds of a bearing's mesh at the reach's 5e-5, and the checks warm-started on those
+  /// meshes paid for every interval. A switch resolved more coarsely is a less optimal control on
+  /// as exact a trajectory (the mesh tolerance and the forward simulation are the same), so r comes
+  /// out a little lower: measured by up to 0.16 of `tolerance` (one bearing 6.5e-7 higher, another
+  /// of the nearby optima), and issue 14's footprint (30 m/s to 1e-4) in 1 448 Ipopt iterations
+  /// instead of 1 632, 6.0-6.6 s instead of 7.9-9.7 s (docs/moving-lander.md, "Switches resolved to
+  /// the footprint's tolerance"). 0: the reach options' own.
+  double bearing_switch_resolution = 2.0;
   /// A check in an interval that halves an earlier check's interval, where that check missed by at
   /// most this (relative to r; 0: never), starts from a neighbour's refined solution and
   /// multipliers on its own mesh, moved in time (warp_time) so that its main engine's first burn

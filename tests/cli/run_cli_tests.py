@@ -419,8 +419,9 @@ elif group == "trajectory":
         check("the SVG caption names the footprint and why it is a circle",
               "footprint: circle of 1" in svg and "(no horizontal velocity, 5.0 m/s down)" in svg
               and "at 0.0 m/s" not in svg, re.findall(r"footprint[^<]*", svg)[:2])
-        # Out of time: an unconverged footprint (or none) never exits 0.
-        code, out, err = run("--map", "-", "--time-limit", "0.4", stdin=text)
+        # Out of time: an unconverged footprint (or none) never exits 0. (The planar solve takes 0.3-0.6 s on
+        # two cores; at 0.4 s it finished in one of three runs on 25 December.)
+        code, out, err = run("--map", "-", "--time-limit", "0.1", stdin=text)
         check("a moving lander out of time exits 4", code == 4 and ("warning:" in err or "reach_failed" in err), f"{code} {err}")
         scen = os.path.join(tmp, "no_radius.yaml")
         # The default vehicle (absolute attitude fuel): a reach of about 10.92 km.
@@ -457,9 +458,9 @@ elif group == "trajectory":
               and doc["radius"]["given_km"] == 9 and abs(doc["radius"]["km"] - 10.9205) < 1.1e-3
               and "given radius: 9.0000 km" in out, f"{code} {out}")
         # Unconverged: a warning, exit 4, the answer still written.
-        code, out, err = run("--map", scen, "--time-limit", "0.3", "--json", j)
+        code, out, err = run("--map", scen, "--time-limit", "0.1", "--json", j)
         doc = json.load(open(j)) if os.path.exists(j) else {}
-        check("--time-limit 0.3 exits 4 with a warning", code == 4 and ("warning" in err or "reach_failed" in err)
+        check("--time-limit 0.1 exits 4 with a warning", code == 4 and ("warning" in err or "reach_failed" in err)
               and doc.get("status") in ("chosen_unconverged", "reach_failed"), f"{code} {err}")
         bad = os.path.join(tmp, "no_fuel.yaml")
         open(bad, "w").write(text + "vehicle:\n  m_min: 390\n")
@@ -496,7 +497,8 @@ elif group == "trajectory":
             check_svg(f"the moving cannot-land map ({vel})", os.path.join(tmp, "no_fuel_moving.svg"), tmp)
         # A moving lander's time limit ends its footprint with its own status, exit 4, the JSON written: every
         # solve of the batch that ran out is listed, and without a contour there is no interpolation error.
-        code, out, err = run("--map", os.path.join(src, "data/moving_lander.yaml"), "--time-limit", "1", "--json", j)
+        # (The first batch takes about 1 s on two cores since 25 December: at 1 s it sometimes finished.)
+        code, out, err = run("--map", os.path.join(src, "data/moving_lander.yaml"), "--time-limit", "0.3", "--json", j)
         doc = json.load(open(j)) if os.path.exists(j) else {}
         fp = doc.get("footprint") or {}
         check("a moving lander's time limit exits 4: footprint time_limit", code == 4 and fp.get("status") == "time_limit"

@@ -37,6 +37,7 @@
 #include "lunarsite/errors.hpp"
 #include "footprint_common.hpp"
 #include "lunarsite/scenario.hpp"
+#include "scenario_option.hpp"
 #include "lunarsite/units.hpp"
 
 int main(int argc, char** argv) {
@@ -120,14 +121,10 @@ int main(int argc, char** argv) {
       ->excludes(h0);
   CLI11_PARSE(app, argc, argv);
   if (!map.empty()) {
-    try {
-      const lunarsite::Scenario sc = lunarsite::load_scenario(map);
-      p = sc.vehicle;
-      v = {sc.lander_velocity[0], sc.lander_velocity[1], sc.lander_velocity[2]};
-    } catch (const lunarsite::Error& e) {
-      std::fprintf(stderr, "bench_bearing: %s\n", e.what());
-      return 2;
-    }
+    const std::optional<lunarsite::Scenario> sc = load_bench_scenario("bench_bearing", map);
+    if (!sc) return 2;
+    p = sc->vehicle;
+    v = {sc->lander_velocity[0], sc->lander_velocity[1], sc->lander_velocity[2]};
   }
   if (!vel.empty()) v = {vel[0], vel[1], vel[2]};
   if (no_axis) o.planar_on_axis = false;

@@ -19,6 +19,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -27,8 +28,8 @@
 
 #include "lunarsite/footprint.hpp"
 #include "lunarsite/reach.hpp"
-#include "lunarsite/errors.hpp"
 #include "lunarsite/scenario.hpp"
+#include "scenario_option.hpp"
 #include "form_option.hpp"
 #include "ipopt_option.hpp"
 #include "quadrature_option.hpp"
@@ -124,18 +125,13 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   CLI11_PARSE(app, argc, argv);
   if (!map.empty()) {
-    lunarsite::Scenario sc;
-    try {
-      sc = lunarsite::load_scenario(map);
-    } catch (const lunarsite::Error& e) {
-      std::fprintf(stderr, "bench_footprint: %s\n", e.what());
-      return 2;
-    }
+    const std::optional<lunarsite::Scenario> sc = load_bench_scenario("bench_footprint", map);
+    if (!sc) return 2;
     const double h0 = p.h0;
-    p = sc.vehicle;
+    p = sc->vehicle;
     if (app.count("--h0") > 0) p.h0 = h0;
-    if (app.count("--velocity") == 0) vel = {sc.lander_velocity[0], sc.lander_velocity[1], sc.lander_velocity[2]};
-    if (app.count("--tolerance") == 0) fo.tolerance = sc.footprint_tolerance;
+    if (app.count("--velocity") == 0) vel = {sc->lander_velocity[0], sc->lander_velocity[1], sc->lander_velocity[2]};
+    if (app.count("--tolerance") == 0) fo.tolerance = sc->footprint_tolerance;
   }
   if (base != "auto")
     fo.base = base == "circle"          ? lunarsite::FootprintBase::kCircle

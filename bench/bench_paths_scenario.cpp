@@ -9,6 +9,7 @@
 
 #include "lunarsite/decision.hpp"
 #include "lunarsite/scenario.hpp"
+#include "scenario_option.hpp"
 
 int main(int argc, char** argv) {
   using namespace lunarsite;
@@ -16,7 +17,9 @@ int main(int argc, char** argv) {
   int repeat = 3;
   for (int i = 2; i + 1 < argc; ++i)
     if (std::string(argv[i]) == "--repeat") repeat = std::atoi(argv[i + 1]);
-  const Scenario sc = load_scenario(argv[1]);
+  const std::optional<Scenario> loaded = load_bench_scenario("bench_paths_scenario", argv[1]);
+  if (!loaded) return 2;
+  const Scenario& sc = *loaded;
   SiteQuery q;
   q.contour = Contour::circle(sc.lander, sc.radius.value_or(10.0)), q.target = sc.target, q.candidates = sc.candidates;
   q.obstacles = sc.obstacles;

@@ -80,9 +80,9 @@ struct FootprintOptions {
   /// The bearing solves resolve control switches (MeshOptions::min_interval, normalised time)
   /// only down to this multiple of `tolerance` (2e-4 of the horizon, 0.05 s, at the default
   /// 1e-4; at most half the first mesh's interval, where no switch is split at all), or to the
-  /// reach options' own min_interval where that is coarser. Switch clusters made
-  /// up two thirds of a bearing's mesh at the reach's 5e-5, and the checks warm-started on those
-  /// meshes paid for every interval. A switch resolved more coarsely is a less optimal control on
+  /// reach options' own min_interval where that is coarser. Switch clusters made up two thirds of
+  /// a bearing's mesh at the reach's 5e-5, and the checks warm-started on those meshes paid for
+  /// every interval. A switch resolved more coarsely is a less optimal control on
   /// as exact a trajectory (the mesh tolerance and the forward simulation are the same), so r comes
   /// out a little lower: measured by up to 0.16 of `tolerance` (one bearing 6.5e-7 higher, another
   /// of the nearby optima), and issue 14's footprint (30 m/s to 1e-4) in 1 448 Ipopt iterations
